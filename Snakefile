@@ -1,0 +1,45 @@
+# rtvcore annual daylight workflow. Run: snakemake --workflow-profile profiles/local
+# A second study: snakemake --workflow-profile profiles/local --configfile other.yaml
+import os
+import sys
+
+import yaml
+from snakemake.utils import validate
+
+from rtvcore.config import ConfigError, check_files, validate_config
+
+# the rules call `rtv` from the environment snakemake runs in
+os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
+# one BLAS thread per job: snakemake runs jobs in parallel
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+if "study" not in config:
+    # no --configfile given: the embedded default study, with any --config overrides on top
+    with open("config/config.yaml") as _f:
+        _default = yaml.safe_load(_f)
+    _default.update(config)
+    config.clear()
+    config.update(_default)
+
+try:
+    STUDY_CONFIG = validate_config(config)
+    check_files(STUDY_CONFIG)
+except ConfigError as _exc:
+    raise WorkflowError(f"invalid study config: {_exc}")
+validate(config, "workflow/schemas/config.schema.yaml")
+
+STUDY = STUDY_CONFIG["study"]
+OUT = f"results/{STUDY}"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/scene.smk"
+
+
+rule all:
+    input:
+        f"{OUT}/scene.h5",
+        f"{OUT}/points.h5",
+        f"{OUT}/plots/plan.png",
+    default_target: True

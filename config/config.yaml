@@ -1,0 +1,81 @@
+# The embedded default study: an open-plan office near McGuire AFB, New Jersey
+# (NREL TMY3). Every key is described in rtvcore/schemas/config.schema.yaml.
+study: office_default
+engine: embree
+
+scene:
+  files: [config/scene/office.rad]
+  meshes: []
+  tessellation_tolerance: 0.01
+  allow_commands: false
+
+weather:
+  file: config/weather/USA_NJ_McGuire.AFB.724096_TMY3.epw
+
+site:
+  ground_reflectance: 0.2
+  north_rotation: 0.0
+
+sky:
+  mf: 4
+  sun_spacing: 3.0
+
+schedule:
+  kind: lm83
+  clock: standard
+  start_hour: 8
+  end_hour: 18
+
+grids:
+  - name: open_office
+    floor: [[0, 0], [12, 0], [12, 8], [0, 8]]
+    holes:
+      - [[10.2, 6.2], [10.8, 6.2], [10.8, 6.8], [10.2, 6.8]]   # metal column
+    floor_z: 0.0
+    spacing: 0.61
+    height: 0.76
+    margin: 0.3
+    mode: illuminance
+
+views:
+  - name: south_desk
+    position: [3.3, 1.2, 1.2]
+    directions:
+      - {name: east, direction: [1, 0, 0]}
+      - {name: window, direction: [0, -1, 0]}
+  - name: west_desk
+    position: [1.2, 4.0, 1.2]
+    directions:
+      - {name: north, direction: [0, 1, 0]}
+      - {name: window, direction: [-1, 0, 0]}
+  - name: centre
+    position: [6.0, 4.0, 1.2]
+    directions:
+      - {name: south, direction: [0, -1, 0]}
+      - {name: column, direction: [1, 0.5, 0]}
+  - name: east_desk
+    position: [11.0, 3.5, 1.2]
+    directions:
+      - {name: west, direction: [-1, 0, 0]}
+
+window_groups:
+  - name: south
+    modifiers: [glass_south]
+    shade_transmittance: 0.05
+  - name: west
+    modifiers: [glass_west]
+    shade_transmittance: 0.05
+
+accuracy:
+  preset: default
+
+chunks:
+  points: 64
+  suns: 32
+  hours: 8760
+
+outputs:
+  images:
+    - {view: south_desk, month: 12, day: 21, hour: 12}
+    - {view: west_desk, month: 6, day: 21, hour: 17}
+  dgp_thresholds: [0.35, 0.40, 0.45]

@@ -1,0 +1,14 @@
+# SLURM clusters: pip install 'rtvcore[cluster]'; set your account and partition.
+# Rule resources (mem_mb, runtime in minutes, threads) map to sbatch --mem, --time, --cpus-per-task.
+executor: slurm
+jobs: 200
+printshellcmds: true
+rerun-incomplete: true
+latency-wait: 60
+retries: 1
+default-resources:
+  slurm_account: "your_account"
+  slurm_partition: "standard"
+  mem_mb: 4000
+  runtime: 120
+  cpus_per_task: 1

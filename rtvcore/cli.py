@@ -1,0 +1,131 @@
+"""The ``rtv`` command: every workflow step can be run, timed and debugged by hand."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import RtvError
+
+
+def _scene_compile(args) -> None:
+    from .config import load_config
+    from .scene import compile_scene
+
+    files, meshes = list(args.files), []
+    tol, allow = args.tolerance, args.allow_commands
+    if args.config:
+        cfg = load_config(args.config)
+        files = files or cfg["scene"]["files"]
+        meshes = cfg["scene"].get("meshes", [])
+        tol = cfg["scene"]["tessellation_tolerance"] if tol is None else tol
+        allow = allow or cfg["scene"]["allow_commands"]
+    if not files:
+        raise RtvError("rtv scene compile: give scene files or --config")
+    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow)
+    scene.write(args.output)
+    print(f"{args.output}: {scene.n_triangles} triangles, {len(scene.materials)} materials, "
+          f"{scene.degenerate_dropped} degenerate dropped")
+
+
+def _scene_info(args) -> None:
+    from .scene import Scene, scene_info
+
+    print(scene_info(Scene.read(args.scene)))
+
+
+def _scene_plan(args) -> None:
+    from .plan import plot_plan
+    from .points import read_points
+    from .scene import Scene
+
+    grids, views = read_points(args.points)
+    plot_plan(Scene.read(args.scene), grids, views, args.output, args.cut, args.title)
+
+
+def _points(args) -> None:
+    from .config import check_files, load_config
+    from .points import grids_from_config, make_views, write_points, write_pts
+
+    cfg = load_config(args.config)
+    check_files(cfg)
+    grids = grids_from_config(cfg["grids"])
+    views = make_views(cfg.get("views", []))
+    write_points(args.output, grids, views, {"study": cfg["study"]})
+    if args.pts_dir:
+        Path(args.pts_dir).mkdir(parents=True, exist_ok=True)
+        for g in grids:
+            write_pts(Path(args.pts_dir) / f"{g.name}.pts", g.positions, g.normals)
+    for g in grids:
+        print(f"grid {g.name}: {len(g.positions)} points ({g.mode})")
+    print(f"views: {len(views.names)} with {len(views.directions)} directions")
+
+
+def _config_check(args) -> None:
+    from .config import check_files, load_config
+
+    cfg = load_config(args.config)
+    check_files(cfg)
+    if args.resolved:
+        Path(args.resolved).write_text(json.dumps(cfg, indent=2, sort_keys=True))
+    print(f"{args.config}: valid study '{cfg['study']}'")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="rtv", description=__doc__)
+    p.add_argument("--version", action="version", version=f"rtv {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    sc = sub.add_parser("scene", help="compile and inspect scenes").add_subparsers(
+        dest="scene_command", required=True)
+    c = sc.add_parser("compile", help="Radiance files / meshes -> scene.h5")
+    c.add_argument("files", nargs="*", help="Radiance scene files, in order")
+    c.add_argument("-o", "--output", required=True)
+    c.add_argument("--config", help="take files, meshes and settings from a study config")
+    c.add_argument("--tolerance", type=float, default=None,
+                   help="tessellation tolerance for curved surfaces [m] (default 0.01)")
+    c.add_argument("--allow-commands", action="store_true",
+                   help="run inline '!command' lines with the Radiance tools")
+    c.set_defaults(func=_scene_compile)
+    i = sc.add_parser("info", help="summary of a compiled scene")
+    i.add_argument("scene")
+    i.set_defaults(func=_scene_info)
+    pl = sc.add_parser("plan", help="PNG floor plan with grids and views")
+    pl.add_argument("scene")
+    pl.add_argument("points")
+    pl.add_argument("-o", "--output", required=True)
+    pl.add_argument("--cut", type=float, default=1.5, help="section height [m]")
+    pl.add_argument("--title", default="")
+    pl.set_defaults(func=_scene_plan)
+
+    pt = sub.add_parser("points", help="grids and views of a study -> points.h5")
+    pt.add_argument("config")
+    pt.add_argument("-o", "--output", required=True)
+    pt.add_argument("--pts-dir", help="also write one Radiance .pts file per grid here")
+    pt.set_defaults(func=_points)
+
+    cf = sub.add_parser("config", help="validate a study config").add_subparsers(
+        dest="config_command", required=True)
+    ck = cf.add_parser("check")
+    ck.add_argument("config")
+    ck.add_argument("--resolved", help="write the config with defaults filled in (JSON)")
+    ck.set_defaults(func=_config_check)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except RtvError as exc:
+        print(f"rtv: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""Writing HDF5 outputs so that no half-written file is ever trusted.
+
+Every output goes to a temporary name in the same folder and is renamed to
+its final name only after it is complete and closed (``os.replace`` is
+atomic on POSIX).  Each file carries provenance attributes: the schema name
+and version, the package version, and whatever the caller adds (config,
+input hashes).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Iterator
+
+import h5py
+
+from . import __version__
+from .errors import InputError
+
+
+def sha256_file(path: str | os.PathLike, chunk: int = 1 << 20) -> str:
+    """Hex SHA-256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(chunk):
+            h.update(block)
+    return h.hexdigest()
+
+
+@contextlib.contextmanager
+def atomic_h5(path: str | os.PathLike, schema: str, schema_version: int,
+              attrs: dict | None = None) -> Iterator[h5py.File]:
+    """Open an HDF5 file for writing under a temporary name.
+
+    Parameters
+    ----------
+    path : path
+        Final file name; it appears only when the block exits cleanly.
+    schema : str
+        Name of the file layout (e.g. ``"rtv-scene"``), checked on reading.
+    schema_version : int
+        Version of that layout.
+    attrs : dict, optional
+        More root attributes; non-scalar values are stored as JSON text.
+    """
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["schema"] = schema
+            f.attrs["schema_version"] = schema_version
+            f.attrs["rtvcore_version"] = __version__
+            f.attrs["complete"] = False
+            for key, value in (attrs or {}).items():
+                f.attrs[key] = value if isinstance(value, (str, int, float)) else json.dumps(value)
+            yield f
+            f.attrs["complete"] = True
+        os.replace(tmp, final)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def open_checked(path: str | os.PathLike, schema: str, schema_version: int) -> h5py.File:
+    """Open an rtvcore HDF5 file for reading after checking what it is.
+
+    Raises
+    ------
+    InputError
+        If the file is missing, not HDF5, incomplete, or of another schema
+        or schema version.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("file not found", str(p))
+    try:
+        f = h5py.File(p, "r")
+    except OSError as exc:
+        raise InputError(f"not a readable HDF5 file (truncated or corrupt?): {exc}", str(p)) from None
+    got = f.attrs.get("schema", None)
+    ver = f.attrs.get("schema_version", None)
+    if got != schema or ver != schema_version or not f.attrs.get("complete", False):
+        f.close()
+        raise InputError(f"expected a complete '{schema}' file of schema version "
+                         f"{schema_version}, found schema {got!r} version {ver!r}", str(p))
+    return f
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """Write a text file under a temporary name and rename it when complete."""
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, final)
+    finally:
+        if tmp.exists():
+            tmp.unlink()

@@ -1,0 +1,351 @@
+"""Compiling Radiance scene files and meshes into one triangle scene.
+
+The compiled scene (schema ``rtv-scene`` version 1) is one HDF5 file:
+
+==================  ==============  =============================================
+dataset             shape, type     meaning
+==================  ==============  =============================================
+vertices            (n, 3) float32  vertex positions relative to ``origin`` [m]
+triangles           (m, 3) int32    vertex indices, counter-clockwise = front
+normals             (m, 3) float32  unit front normals
+material_index      (m,) int32      row of the material table
+surface_index       (m,) int32      row of ``surfaces`` (the source primitive)
+surfaces            (k,) str        identifier of each source surface
+surface_modifier    (k,) str        the modifier (material) name of each surface
+materials/name      (j,) str        material names
+materials/type      (j,) str        Radiance type (plastic, glass, ...)
+materials/params    (j, 8) float64  see :data:`rtvcore.materials.PARAM_NAMES`
+materials/alternate (j,) str        alternate material name or ""
+==================  ==============  =============================================
+
+Root attributes: ``origin`` (3 float64, the world position of local
+(0, 0, 0)), ``degenerate_dropped``, ``scene_hash`` (SHA-256 of the inputs and
+settings), ``sources`` (JSON list of input files with their hashes).
+
+Coordinates are shifted to a local origin (the rounded centre of the
+bounding box) before they are stored as float32, so that a building placed
+at 10^5 m keeps millimetre precision.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .errors import InputError
+from .h5store import atomic_h5, open_checked, sha256_file
+from .materials import (MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
+                        MaterialTable, params_array)
+from .radfile import parse_file
+from .tessellate import SURFACE_TYPES, tessellate, triangle_areas
+
+SCHEMA = "rtv-scene"
+SCHEMA_VERSION = 1
+#: triangles whose area is below this [m2] are dropped as degenerate
+MIN_TRIANGLE_AREA = 1e-10
+
+
+@dataclass
+class Scene:
+    """A compiled triangle scene in local coordinates.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float32
+        Local coordinates [m]; world = vertices + origin.
+    triangles : (m, 3) int32
+    normals : (m, 3) float32
+    material_index : (m,) int32
+    surface_index : (m,) int32
+    surfaces : list of str
+    surface_modifier : list of str
+    materials : list of Material
+    origin : (3,) float64
+    degenerate_dropped : int
+    scene_hash : str
+    sources : list of dict
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    normals: np.ndarray
+    material_index: np.ndarray
+    surface_index: np.ndarray
+    surfaces: list[str]
+    surface_modifier: list[str]
+    materials: list[Material]
+    origin: np.ndarray
+    degenerate_dropped: int = 0
+    scene_hash: str = ""
+    sources: list[dict] = field(default_factory=list)
+
+    @property
+    def n_triangles(self) -> int:
+        return int(len(self.triangles))
+
+    def bounds(self) -> np.ndarray:
+        """World-coordinate bounding box, (2, 3) float64 [min, max]."""
+        if len(self.vertices) == 0:
+            return np.zeros((2, 3))
+        v = self.vertices.astype(np.float64)
+        return np.stack([v.min(0), v.max(0)]) + self.origin
+
+    def to_local(self, points: np.ndarray) -> np.ndarray:
+        """World coordinates (n, 3) float64 to local float64 coordinates."""
+        return np.asarray(points, dtype=np.float64) - self.origin
+
+    def material_names(self) -> list[str]:
+        return [m.name for m in self.materials]
+
+    def triangles_of_modifiers(self, names: list[str]) -> np.ndarray:
+        """Boolean mask (m,) of triangles whose surface modifier is in ``names``."""
+        mods = np.array(self.surface_modifier + [""], dtype=object)
+        return np.isin(mods[self.surface_index], list(names))
+
+    def material_counts(self) -> dict[str, int]:
+        counts = Counter(self.material_index.tolist())
+        return {self.materials[i].name: counts.get(i, 0) for i in range(len(self.materials))}
+
+    def areas(self) -> np.ndarray:
+        """Triangle areas (m,) float64 [m2]."""
+        return triangle_areas(self.vertices, self.triangles)
+
+    # -- HDF5 -------------------------------------------------------------
+    def write(self, path: str | Path) -> None:
+        """Write the scene atomically (see the module docstring for the layout)."""
+        str_dt = h5py.string_dtype()
+        attrs = {"degenerate_dropped": int(self.degenerate_dropped),
+                 "scene_hash": self.scene_hash, "sources": json.dumps(self.sources)}
+        with atomic_h5(path, SCHEMA, SCHEMA_VERSION, attrs) as f:
+            f.attrs["origin"] = self.origin
+            f.create_dataset("vertices", data=self.vertices.astype(np.float32), compression="gzip")
+            f.create_dataset("triangles", data=self.triangles.astype(np.int32), compression="gzip")
+            f.create_dataset("normals", data=self.normals.astype(np.float32), compression="gzip")
+            f.create_dataset("material_index", data=self.material_index.astype(np.int32))
+            f.create_dataset("surface_index", data=self.surface_index.astype(np.int32))
+            f.create_dataset("surfaces", data=np.array(self.surfaces, dtype=object), dtype=str_dt)
+            f.create_dataset("surface_modifier", data=np.array(self.surface_modifier, dtype=object),
+                             dtype=str_dt)
+            g = f.create_group("materials")
+            g.create_dataset("name", data=np.array(self.material_names(), dtype=object), dtype=str_dt)
+            g.create_dataset("type", data=np.array([m.mtype for m in self.materials], dtype=object),
+                             dtype=str_dt)
+            g.create_dataset("params", data=params_array(self.materials))
+            g.create_dataset("alternate", data=np.array([m.alternate for m in self.materials],
+                                                        dtype=object), dtype=str_dt)
+            g.attrs["param_names"] = json.dumps(PARAM_NAMES)
+
+    @classmethod
+    def read(cls, path: str | Path) -> "Scene":
+        """Read a compiled scene, checking schema and shapes.
+
+        Raises
+        ------
+        InputError
+            Wrong schema, incomplete file, or inconsistent array shapes.
+        """
+        with open_checked(path, SCHEMA, SCHEMA_VERSION) as f:
+            try:
+                verts = f["vertices"][()]
+                tris = f["triangles"][()]
+                normals = f["normals"][()]
+                mat_index = f["material_index"][()]
+                surf_index = f["surface_index"][()]
+                surfaces = [s.decode() if isinstance(s, bytes) else s for s in f["surfaces"][()]]
+                surf_mod = [s.decode() if isinstance(s, bytes) else s
+                            for s in f["surface_modifier"][()]]
+                g = f["materials"]
+                names = [s.decode() for s in g["name"][()]]
+                types = [s.decode() for s in g["type"][()]]
+                params = g["params"][()]
+                alts = [s.decode() for s in g["alternate"][()]]
+                origin = np.asarray(f.attrs["origin"], dtype=np.float64)
+                dropped = int(f.attrs.get("degenerate_dropped", 0))
+                shash = str(f.attrs.get("scene_hash", ""))
+                sources = json.loads(f.attrs.get("sources", "[]"))
+            except KeyError as exc:
+                raise InputError(f"compiled scene lacks dataset {exc}", str(path)) from None
+        m = len(tris)
+        ok = (verts.ndim == 2 and verts.shape[1] == 3 and tris.ndim == 2 and tris.shape[1] == 3
+              and normals.shape == (m, 3) and mat_index.shape == (m,) and surf_index.shape == (m,)
+              and params.shape == (len(names), len(PARAM_NAMES)) and origin.shape == (3,)
+              and len(types) == len(names) == len(alts) and len(surfaces) == len(surf_mod))
+        if ok and m:
+            ok = (tris.min() >= 0 and tris.max() < len(verts) and mat_index.min() >= 0
+                  and mat_index.max() < len(names) and surf_index.min() >= 0
+                  and surf_index.max() < len(surfaces))
+        if not ok:
+            raise InputError("compiled scene has inconsistent array shapes or indices", str(path))
+        for t in types:
+            if t not in MATERIAL_NREALS:
+                raise InputError(f"compiled scene has unknown material type '{t}'", str(path))
+        mats = [Material(n, t, tuple(float(x) for x in p), a)
+                for n, t, p, a in zip(names, types, params, alts)]
+        return cls(verts, tris, normals, mat_index, surf_index, surfaces, surf_mod, mats, origin,
+                   dropped, shash, sources)
+
+
+def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np.ndarray, np.ndarray]]:
+    """Load an OBJ / PLY / glTF file with trimesh and assign materials by name.
+
+    Parameters
+    ----------
+    spec : dict
+        ``file`` (path), ``materials`` (mesh material or object name ->
+        Radiance material name), optional ``default`` material, optional
+        ``scale`` (factor to metres).
+
+    Returns
+    -------
+    list of (surface name, modifier, material index, verts (n, 3) float64, tris (m, 3))
+    """
+    import trimesh
+
+    path = Path(spec["file"])
+    if not path.is_file():
+        raise InputError("mesh file not found", str(path))
+    try:
+        loaded = trimesh.load(str(path), force="scene", process=False)
+    except Exception as exc:  # trimesh raises many types for bad files
+        raise InputError(f"mesh could not be read: {exc}", str(path)) from None
+    mapping = spec.get("materials", {})
+    default = spec.get("default")
+    scale = float(spec.get("scale", 1.0))
+    out = []
+    for node in loaded.graph.nodes_geometry:
+        transform, geom_name = loaded.graph[node]
+        geom = loaded.geometry[geom_name]
+        if not hasattr(geom, "faces") or len(geom.faces) == 0:
+            continue
+        mat_name = getattr(getattr(geom.visual, "material", None), "name", None)
+        keys = [k for k in (mat_name, geom_name, node) if k]
+        target = next((mapping[k] for k in keys if k in mapping), default)
+        if target is None:
+            raise InputError(f"no material assigned to mesh part {keys[0]!r} (names "
+                             f"{keys}); add it to 'materials' or set 'default' "
+                             f"(known materials: {', '.join(table.names()) or 'none'})", str(path))
+        try:
+            mi = table.index_of(target)
+        except KeyError:
+            raise InputError(f"mesh part {keys[0]!r} is assigned material {target!r}, which no "
+                             "scene file defines", str(path)) from None
+        verts = np.asarray(geom.vertices, dtype=np.float64)
+        verts = (np.c_[verts, np.ones(len(verts))] @ np.asarray(transform).T)[:, :3] * scale
+        out.append((f"{path.name}:{node}", target, mi, verts,
+                    np.asarray(geom.faces, dtype=np.int64)))
+    return out
+
+
+def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
+                  tolerance: float = 0.01, allow_commands: bool = False) -> Scene:
+    """Compile Radiance files and meshes into a :class:`Scene`.
+
+    Parameters
+    ----------
+    rad_files : list of path
+        Radiance scene files, read in order (materials before use).
+    meshes : list of dict, optional
+        Mesh specifications, see :func:`_load_mesh`.
+    tolerance : float
+        Tessellation tolerance for curved surfaces [m].
+    allow_commands : bool
+        Run ``!command`` lines with the pyradiance tools.
+
+    Raises
+    ------
+    InputError
+        Unknown or unsupported primitive, bad arguments, missing modifier,
+        missing file: the message names file and line.
+    """
+    if tolerance <= 0:
+        raise InputError(f"tessellation tolerance must be > 0, got {tolerance}")
+    table = MaterialTable()
+    parts: list[tuple[str, str, int, np.ndarray, np.ndarray]] = []
+    hasher = hashlib.sha256()
+    sources = []
+    for path in rad_files:
+        prims = parse_file(path, allow_commands)
+        digest = sha256_file(path)
+        hasher.update(digest.encode())
+        sources.append({"file": str(path), "sha256": digest})
+        for prim in prims:
+            if prim.ptype in MATERIAL_NREALS or prim.ptype == "alias":
+                table.define(prim)
+            elif prim.ptype in SURFACE_TYPES:
+                mi = table.lookup(prim.modifier, prim)
+                if mi is None:
+                    continue
+                verts, tris = tessellate(prim, tolerance)
+                parts.append((prim.ident, prim.modifier, mi, verts, tris))
+            elif prim.ptype in UNSUPPORTED:
+                raise InputError(f"primitive '{prim.ident}' of type '{prim.ptype}' is not "
+                                 f"supported ({UNSUPPORTED[prim.ptype]}); supported surfaces: "
+                                 f"{', '.join(SURFACE_TYPES)}; materials: "
+                                 f"{', '.join(MATERIAL_NREALS)}, alias, void",
+                                 prim.path, prim.line)
+            else:
+                raise InputError(f"unknown primitive type '{prim.ptype}' (identifier "
+                                 f"'{prim.ident}'); supported surfaces: {', '.join(SURFACE_TYPES)}; "
+                                 f"materials: {', '.join(MATERIAL_NREALS)}, alias, void",
+                                 prim.path, prim.line)
+    for spec in meshes or []:
+        parts.extend(_load_mesh(spec, table))
+        digest = sha256_file(spec["file"])
+        hasher.update(digest.encode())
+        hasher.update(json.dumps(spec, sort_keys=True).encode())
+        sources.append({"file": str(spec["file"]), "sha256": digest})
+    hasher.update(json.dumps({"tolerance": tolerance, "version": SCHEMA_VERSION}).encode())
+    return _assemble(parts, table, hasher.hexdigest(), sources)
+
+
+def _assemble(parts, table: MaterialTable, scene_hash: str, sources: list[dict]) -> Scene:
+    if not parts:
+        raise InputError("the scene has no surfaces (every surface is void or the files are empty)")
+    all_v = [p[3] for p in parts]
+    lo = np.min([v.min(0) for v in all_v], axis=0)
+    hi = np.max([v.max(0) for v in all_v], axis=0)
+    origin = np.round((lo + hi) / 2.0)
+    offsets = np.cumsum([0] + [len(v) for v in all_v])[:-1]
+    verts = np.concatenate(all_v) - origin
+    tris = np.concatenate([p[4] + o for p, o in zip(parts, offsets)])
+    counts = [len(p[4]) for p in parts]
+    mat_index = np.repeat([p[2] for p in parts], counts).astype(np.int32)
+    surf_index = np.repeat(np.arange(len(parts)), counts).astype(np.int32)
+    verts32 = verts.astype(np.float32)
+    # degenerate: repeated index, or zero area after float32 rounding
+    cross = np.cross(verts32[tris[:, 1]].astype(np.float64) - verts32[tris[:, 0]],
+                     verts32[tris[:, 2]].astype(np.float64) - verts32[tris[:, 0]])
+    area2 = np.linalg.norm(cross, axis=1)
+    keep = (area2 > 2 * MIN_TRIANGLE_AREA) & (tris[:, 0] != tris[:, 1]) & \
+           (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
+    dropped = int((~keep).sum())
+    tris, mat_index, surf_index = tris[keep], mat_index[keep], surf_index[keep]
+    normals = (cross[keep] / area2[keep, None]).astype(np.float32)
+    if len(tris) == 0:
+        raise InputError("the scene has no non-degenerate triangles")
+    return Scene(verts32, tris.astype(np.int32), normals, mat_index, surf_index,
+                 [p[0] for p in parts], [p[1] for p in parts], list(table.materials),
+                 origin, dropped, scene_hash, sources)
+
+
+def scene_info(scene: Scene) -> str:
+    """Human-readable summary: triangles, materials with counts, bounding box."""
+    b = scene.bounds()
+    lines = [f"triangles: {scene.n_triangles}",
+             f"degenerate triangles dropped: {scene.degenerate_dropped}",
+             f"surfaces: {len(scene.surfaces)}",
+             f"bounding box min: {b[0][0]:.3f} {b[0][1]:.3f} {b[0][2]:.3f}",
+             f"bounding box max: {b[1][0]:.3f} {b[1][1]:.3f} {b[1][2]:.3f}",
+             f"local origin: {scene.origin[0]:.3f} {scene.origin[1]:.3f} {scene.origin[2]:.3f}",
+             f"scene hash: {scene.scene_hash}",
+             "materials (name, type, triangles):"]
+    counts = scene.material_counts()
+    for m in scene.materials:
+        lines.append(f"  {m.name:24s} {m.mtype:8s} {counts.get(m.name, 0)}")
+    return "\n".join(lines)

@@ -1,0 +1,44 @@
+# Scene compilation, analysis points and the plan picture.
+
+
+rule scene:
+    input:
+        cfg=f"{OUT}/study.json",
+        files=STUDY_CONFIG["scene"]["files"] + [m["file"] for m in STUDY_CONFIG["scene"]["meshes"]],
+    output:
+        f"{OUT}/scene.h5",
+    log:
+        f"{OUT}/logs/scene.log",
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    shell:
+        "rtv scene compile --config {input.cfg} -o {output} > {log} 2>&1"
+
+
+rule points:
+    input:
+        cfg=f"{OUT}/study.json",
+        pts=[g["pts"] for g in STUDY_CONFIG["grids"] if "pts" in g],
+    output:
+        h5=f"{OUT}/points.h5",
+        pts=[f"{OUT}/points/{g['name']}.pts" for g in STUDY_CONFIG["grids"]],
+    log:
+        f"{OUT}/logs/points.log",
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "rtv points {input.cfg} -o {output.h5} --pts-dir {OUT}/points > {log} 2>&1"
+
+
+rule plan:
+    input:
+        scene=f"{OUT}/scene.h5",
+        points=f"{OUT}/points.h5",
+    output:
+        report(f"{OUT}/plots/plan.png", category="Scene", caption="../report/plan.rst"),
+    log:
+        f"{OUT}/logs/plan.log",
+    shell:
+        "rtv scene plan {input.scene} {input.points} -o {output} --title 'study {STUDY}' > {log} 2>&1"

@@ -1,0 +1,1 @@
+../../rtvcore/schemas/config.schema.yaml
