@@ -35,11 +35,13 @@ OUT = f"results/{STUDY}"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/scene.smk"
+include: "workflow/rules/sky.smk"
 
 
 rule all:
     input:
         f"{OUT}/scene.h5",
         f"{OUT}/points.h5",
+        f"{OUT}/sky.h5",
         f"{OUT}/plots/plan.png",
     default_target: True

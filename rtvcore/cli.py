@@ -74,6 +74,26 @@ def _config_check(args) -> None:
     print(f"{args.config}: valid study '{cfg['study']}'")
 
 
+def _sky(args) -> None:
+    from .config import load_config
+    from .sky import build_sky, sky_from_config, sky_summary
+    from .weather import read_weather
+
+    if args.config:
+        sky = sky_from_config(load_config(args.config))
+    else:
+        if not args.weather:
+            raise RtvError("rtv sky: give a weather file or --config")
+        sky = build_sky(read_weather(args.weather), args.mf, args.ground_reflectance,
+                        args.north_rotation, {"kind": args.schedule}, args.sun_spacing,
+                        args.chunk_hours, args.dew_point_hours)
+    if args.format == "h5":
+        sky.write(args.output)
+    else:
+        sky.write_smx(args.output, args.matrix_format, args.with_sun)
+    print(sky_summary(sky))
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rtv", description=__doc__)
     p.add_argument("--version", action="version", version=f"rtv {__version__}")
@@ -106,6 +126,25 @@ def build_parser() -> argparse.ArgumentParser:
     pt.add_argument("-o", "--output", required=True)
     pt.add_argument("--pts-dir", help="also write one Radiance .pts file per grid here")
     pt.set_defaults(func=_points)
+
+    sk = sub.add_parser("sky", help="weather file -> annual Perez sky (HDF5 or Radiance matrix)")
+    sk.add_argument("weather", nargs="?", help="EPW or .wea file")
+    sk.add_argument("-o", "--output", required=True)
+    sk.add_argument("--config", help="take weather file and settings from a study config")
+    sk.add_argument("--mf", type=int, default=4, choices=[1, 2, 4, 6], help="Reinhart subdivision")
+    sk.add_argument("--ground-reflectance", type=float, default=0.2)
+    sk.add_argument("--north-rotation", type=float, default=0.0,
+                    help="angle from model +Y to true north, counter-clockwise [deg]")
+    sk.add_argument("--sun-spacing", type=float, default=3.0, help="representative sun spacing [deg]")
+    sk.add_argument("--schedule", default="lm83", choices=["lm83", "daylight", "all"])
+    sk.add_argument("--chunk-hours", type=int, default=8760)
+    sk.add_argument("--dew-point-hours", type=int, default=3,
+                    help="trailing mean of the dew point over N hours (gendaymtx: 3)")
+    sk.add_argument("--format", choices=["h5", "smx"], default="h5")
+    sk.add_argument("--matrix-format", choices=["float", "ascii", "double"], default="float")
+    sk.add_argument("--with-sun", action="store_true",
+                    help="smx: add the sun to the patch that holds it")
+    sk.set_defaults(func=_sky)
 
     cf = sub.add_parser("config", help="validate a study config").add_subparsers(
         dest="config_command", required=True)

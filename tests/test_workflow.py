@@ -37,7 +37,7 @@ def test_second_study_lands_in_its_own_folder(tmp_path):
     proc = run(tmp_path, "--configfile", str(cfg))
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = tmp_path / "results" / "small"
-    for name in ("scene.h5", "points.h5", "plots/plan.png", "points/desk_row.pts", "study.json"):
+    for name in ("scene.h5", "points.h5", "sky.h5", "plots/plan.png", "points/desk_row.pts", "study.json"):
         assert (out / name).is_file(), name
     from rtvcore.points import read_points
     grids, views = read_points(out / "points.h5")

@@ -122,9 +122,9 @@ properties:
         enum: [lm83, daylight, all, hours]
         default: lm83
       clock:
-        description: hours in local standard time or local clock time with daylight saving
+        description: local standard time, or local clock time with US or EU daylight saving
         type: string
-        enum: [standard, daylight_saving]
+        enum: [standard, dst_us, dst_eu]
         default: standard
       start_hour: {type: number, minimum: 0, maximum: 24, default: 8}
       end_hour: {type: number, minimum: 0, maximum: 24, default: 18}
