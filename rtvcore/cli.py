@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import __version__
 from .errors import RtvError
 
@@ -94,6 +96,33 @@ def _sky(args) -> None:
     print(sky_summary(sky))
 
 
+def _dc(args) -> None:
+    from .dc import sensor_dc, write_dc
+    from .engine import EngineSettings, make_engine
+    from .points import read_pts
+    from .radmatrix import write_matrix
+    from .scene import Scene
+
+    scene = Scene.read(args.scene)
+    pos, nrm = read_pts(args.points)
+    st = EngineSettings(bounces=args.bounces, sensor_samples=args.samples, mf=args.mf,
+                        seed=args.seed)
+    if args.direct_sun:
+        from .sky import AnnualSky
+        if not args.sky:
+            raise RtvError("rtv dc --direct-sun needs --sky sky.h5 (its representative suns)")
+        suns = AnnualSky.read(args.sky).suns.directions
+        coef = make_engine(args.engine, scene, st).direct_sun(pos, nrm, suns)
+        write_matrix(args.output, np.repeat(coef[:, :, None], 3, axis=2), args.format,
+                     command="rtv dc --direct-sun")
+        print(f"{args.output}: {len(pos)} points x {len(suns)} suns (zero-bounce beam)")
+        return
+    coef = sensor_dc(scene, pos, nrm, args.engine, st)
+    write_dc(args.output, coef, args.format)
+    print(f"{args.output}: {coef.shape[0]} points x {coef.shape[1]} patches (ground first), "
+          f"engine {args.engine}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rtv", description=__doc__)
     p.add_argument("--version", action="version", version=f"rtv {__version__}")
@@ -145,6 +174,21 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--with-sun", action="store_true",
                     help="smx: add the sun to the patch that holds it")
     sk.set_defaults(func=_sky)
+
+    dc = sub.add_parser("dc", help="daylight coefficients for a .pts file (Radiance matrix)")
+    dc.add_argument("scene", help="compiled scene.h5")
+    dc.add_argument("points", help="Radiance .pts file (x y z dx dy dz)")
+    dc.add_argument("-o", "--output", required=True)
+    dc.add_argument("--engine", choices=["embree", "radiance"], default="embree")
+    dc.add_argument("--mf", type=int, default=4, choices=[1, 2, 4, 6])
+    dc.add_argument("--bounces", type=int, default=3, help="diffuse bounces (like -ab)")
+    dc.add_argument("--samples", type=int, default=2048, help="hemisphere samples per point")
+    dc.add_argument("--seed", type=int, default=1)
+    dc.add_argument("--format", choices=["float", "ascii", "double"], default="float")
+    dc.add_argument("--direct-sun", action="store_true",
+                    help="zero-bounce beam coefficients for the representative suns of --sky")
+    dc.add_argument("--sky", help="sky.h5 whose representative suns --direct-sun uses")
+    dc.set_defaults(func=_dc)
 
     cf = sub.add_parser("config", help="validate a study config").add_subparsers(
         dest="config_command", required=True)

@@ -1,0 +1,44 @@
+"""Renderers behind one interface.
+
+The samplers ask an engine for light along rays and never care which engine
+answers (:class:`rtvcore.engine.base.Engine`):
+
+- ``sky_coefficients(origins, directions)`` -> (n, p) radiance per unit
+  luminance of each sky patch (ground first, gendaymtx order);
+- ``sensor_sky_coefficients(positions, normals)`` -> (n, p) illuminance per
+  unit patch luminance (cosine weighted);
+- ``sun_coefficients(origins, directions, sun)`` -> (n,) radiance per unit
+  direct-normal illuminance of the sun disc, at full depth;
+- ``direct_sun(positions, normals, suns)`` -> (n, k) zero-bounce beam
+  illuminance per unit direct-normal illuminance (transmittance included);
+- ``radiance(origins, directions, sky_vector, sun, dni)`` -> (n,) luminance.
+
+``embree`` is the default (a batched wavefront Monte Carlo path tracer on
+embreex), ``radiance`` runs rcontrib / rtrace from the pyradiance wheel.
+"""
+
+from .base import Engine, EngineSettings
+
+__all__ = ["Engine", "EngineSettings", "make_engine"]
+
+
+def make_engine(name: str, scene, settings: EngineSettings | None = None, rad_files=None) -> Engine:
+    """Engine by name (``embree`` or ``radiance``) for a compiled scene.
+
+    Parameters
+    ----------
+    name : str
+    scene : rtvcore.scene.Scene
+    settings : EngineSettings
+    rad_files : list of path, optional
+        Radiance scene files for the radiance engine (default: the scene's sources).
+    """
+    settings = settings or EngineSettings()
+    if name == "embree":
+        from .embree import EmbreeEngine
+        return EmbreeEngine(scene, settings)
+    if name == "radiance":
+        from .radiance import RadianceEngine
+        files = rad_files or [s["file"] for s in scene.sources if s["file"].endswith(".rad")]
+        return RadianceEngine(files, settings, scene.sources)
+    raise ValueError(f"unknown engine {name!r}; allowed: embree, radiance")

@@ -1,0 +1,73 @@
+"""The engine protocol and the settings every engine understands."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+#: angular diameter of the sun disc [deg] and its solid angle [sr]
+SUN_DIAMETER_DEG = 0.533
+SUN_SOLID_ANGLE = 2 * np.pi * (1 - np.cos(np.radians(SUN_DIAMETER_DEG / 2)))
+
+
+@dataclass
+class EngineSettings:
+    """Rendering settings shared by the engines.
+
+    Attributes
+    ----------
+    bounces : int
+        Diffuse bounces (Radiance ``-ab``): 0 keeps direct sun and sky seen
+        through specular paths only.
+    ray_samples : int
+        Paths per ray for ray queries (Radiance ``-ad`` at the first hit).
+    sensor_samples : int
+        Hemisphere samples per sensor for illuminance coefficients.
+    mf : int
+        Reinhart sky subdivision of the coefficients.
+    seed : int
+        Random seed; the same seed and inputs give the same result.
+    rr_depth : int
+        Bounce from which Russian roulette may end paths.
+    max_specular : int
+        Specular interactions allowed on top of the diffuse bounces (``-lr``).
+    batch_paths : int
+        Paths traced per wavefront batch (memory bound).
+    split : int
+        Paths each path branches into at its first diffuse interaction.
+    """
+
+    bounces: int = 3
+    ray_samples: int = 64
+    sensor_samples: int = 2048
+    mf: int = 4
+    seed: int = 1
+    rr_depth: int = 3
+    max_specular: int = 8
+    batch_paths: int = 1 << 18
+    split: int = 1
+
+
+class Engine(Protocol):
+    """What the samplers need from a renderer (world coordinates, metres)."""
+
+    settings: EngineSettings
+
+    def sky_coefficients(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        """Radiance per unit patch luminance, (n, p) float32 (ground column first)."""
+
+    def sensor_sky_coefficients(self, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """Illuminance per unit patch luminance, (n, p) float32."""
+
+    def sun_coefficients(self, origins: np.ndarray, directions: np.ndarray,
+                         sun: np.ndarray) -> np.ndarray:
+        """Radiance per unit direct-normal sun illuminance, (n,) float32, full depth."""
+
+    def direct_sun(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray) -> np.ndarray:
+        """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""
+
+    def radiance(self, origins: np.ndarray, directions: np.ndarray, sky_vector: np.ndarray,
+                 sun: np.ndarray | None = None, dni: float = 0.0) -> np.ndarray:
+        """Luminance [cd/m2] under one sky (patch luminances) and sun, (n,) float32."""

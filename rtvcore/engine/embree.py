@@ -1,0 +1,381 @@
+"""The default engine: a batched wavefront Monte Carlo path tracer on embreex.
+
+All rays of a batch advance one interaction per step (intersection by
+Embree, shading with NumPy), so there is no Python loop per ray.  Paths are
+followed through the lobes of :mod:`rtvcore.engine.surfaces`; the sky is
+reached by escaping rays (binned into Reinhart patches, ground below the
+horizon); the sun, a 0.533 deg disc, is reached by next-event estimation
+from every non-delta interaction (shadow rays pass through glass, specular
+transmission and ``illum`` surfaces with their transmittance) and by
+escaping rays whose last interaction was a delta lobe (mirror, glass).
+Russian roulette ends low-weight paths after ``rr_depth`` interactions.
+Coordinates in the public methods are world coordinates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from embreex import rtcore_scene
+from embreex.mesh_construction import TriangleMesh
+
+from ..scene import Scene
+from ..skypatches import sky_patches
+from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings
+from ..mapping import square_to_disk
+from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
+                       glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
+
+COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
+MAX_LAYERS = 16
+
+
+class EmbreeEngine:
+    """Path tracer over a compiled :class:`~rtvcore.scene.Scene`.
+
+    Parameters
+    ----------
+    scene : Scene
+    settings : EngineSettings
+    """
+
+    name = "embree"
+
+    def __init__(self, scene: Scene, settings: EngineSettings | None = None):
+        self.scene = scene
+        self.settings = settings or EngineSettings()
+        self._embree = rtcore_scene.EmbreeScene()
+        self._mesh = TriangleMesh(self._embree, scene.vertices[scene.triangles].astype(np.float32))
+        self.normals = scene.normals.astype(np.float32)
+        self.material_index = scene.material_index.astype(np.int64)
+        self.surfaces = SurfaceTable.from_materials(scene.materials)
+        # lobe parameters per triangle: one gather per interaction
+        mi = self.material_index
+        sf = self.surfaces
+        self._lobes = {"kind": sf.kind[mi], "rd": sf.rd[mi], "rs": sf.rs[mi],
+                       "alpha": sf.alpha[mi], "td": sf.td[mi], "ts": sf.ts[mi]}
+        for key in ("rd", "rs", "td", "ts"):  # black and invisible surfaces scatter nothing
+            self._lobes[key][np.isin(self._lobes["kind"], [KIND_BLACK, KIND_PASS])] = 0.0
+        diag = float(np.linalg.norm(np.ptp(scene.vertices, axis=0))) if len(scene.vertices) else 1.0
+        #: ray offset [m]: far above float32 rounding of local coordinates, far below a 1 mm gap
+        self.eps = max(2e-6 * diag, 2e-5)
+        self.patches = sky_patches(self.settings.mf)
+        self.rays_traced = 0
+
+    # ---- low level --------------------------------------------------------
+    def intersect(self, origins: np.ndarray, directions: np.ndarray, local: bool = False):
+        """First hits of rays.
+
+        Returns
+        -------
+        distance : (n,) float64, inf for a miss
+        triangle : (n,) int64, -1 for a miss
+        """
+        if local:
+            o = np.asarray(origins, dtype=np.float32)
+        else:
+            o = self.scene.to_local(origins).astype(np.float32)
+        d = np.asarray(directions, dtype=np.float32)
+        hit = self._embree.run(o + np.float32(self.eps) * d, d, output=1)
+        self.rays_traced += len(o)
+        prim = hit["primID"].astype(np.int64)
+        miss = hit["geomID"] < 0
+        prim[miss] = -1
+        dist = hit["tfar"] + np.float32(self.eps)
+        dist[miss] = np.inf
+        return dist, prim
+
+    def _transmittance(self, p: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Beam transmittance from local points ``p`` along directions ``s`` to the sky."""
+        n = len(p)
+        trans = np.ones(n)
+        idx = np.arange(n)
+        o = p.copy()
+        d = np.broadcast_to(s, (n, 3)) if s.ndim == 1 else s
+        d = np.ascontiguousarray(d, dtype=np.float32)
+        for _ in range(MAX_LAYERS):
+            if len(idx) == 0:
+                break
+            dist, tri = self.intersect(o, d[idx], local=True)
+            hit = tri >= 0
+            if not hit.any():
+                break
+            idx, o, tri, dist = idx[hit], o[hit], tri[hit], dist[hit]
+            mat = self.material_index[tri]
+            kind = self.surfaces.kind[mat]
+            dd = d[idx]
+            factor = np.zeros(len(idx))
+            glass = kind == KIND_GLASS
+            if glass.any():
+                cos_i = np.abs((dd[glass] * self.normals[tri[glass]]).sum(1))
+                factor[glass] = glass_fresnel(cos_i, self.surfaces.tn[mat[glass]],
+                                              self.surfaces.ior[mat[glass]])[1]
+            factor[kind == KIND_PASS] = 1.0
+            opaque = kind == 0
+            factor[opaque] = self.surfaces.ts[mat[opaque]]
+            trans[idx] *= factor
+            go = factor > 0
+            idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
+            o = o + dist[:, None] * dd
+        else:
+            trans[idx] = 0.0  # too many layers: treat as blocked
+        return trans
+
+    # ---- the path tracer --------------------------------------------------
+    def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
+               view_rays=True):
+        """Follow paths; returns (sky coefficients (n_out, p) or None, scalar sums (n_out,)).
+
+        ``view_rays``: the first segment is a view ray (it sees the sun disc if it
+        points at it); sensor hemisphere samples are not (the sensor's own beam is
+        :meth:`direct_sun`).
+        """
+        st = self.settings
+        lobes = self._lobes
+        npatch = self.patches.n
+        bins, bin_w, acc_i, acc_w = [], [], [], []
+        w_init = w.copy()
+        n_diff = np.zeros(len(o), dtype=np.int32)
+        n_spec = np.zeros(len(o), dtype=np.int32)
+        delta = np.full(len(o), view_rays, dtype=bool)
+        sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
+        for _ in range(st.bounces + st.max_specular + 2 * MAX_LAYERS):
+            if len(o) == 0:
+                break
+            dist, tri = self.intersect(o, d, local=True)
+            miss = tri < 0
+            if miss.any():
+                dm, wm, rm = d[miss], w[miss], rid[miss]
+                if sky_coef or sky_vector is not None:
+                    patch = self.patches.index(dm)
+                    if sky_coef:
+                        bins.append(rm * npatch + patch)
+                        bin_w.append(wm)
+                    if sky_vector is not None:
+                        acc_i.append(rm)
+                        acc_w.append(wm * sky_vector[patch])
+                if sun is not None:
+                    disc = delta[miss] & (dm @ sun >= COS_SUN)
+                    if disc.any():
+                        acc_i.append(rm[disc])
+                        acc_w.append(wm[disc] / SUN_SOLID_ANGLE)
+                keep = ~miss
+                o, d, w, rid, w_init = o[keep], d[keep], w[keep], rid[keep], w_init[keep]
+                n_diff, n_spec, delta = n_diff[keep], n_spec[keep], delta[keep]
+                dist, tri = dist[keep], tri[keep]
+                if len(o) == 0:
+                    break
+            p = o + dist[:, None] * d
+            kind = lobes["kind"][tri]
+            n = self.normals[tri]
+            cos_i = (d * n).sum(1)
+            nf = np.where(cos_i[:, None] < 0, n, -n)
+            rd, rs, alpha = lobes["rd"][tri], lobes["rs"][tri], lobes["alpha"][tri]
+            td, ts = lobes["td"][tri], lobes["ts"][tri]
+            glass = kind == KIND_GLASS
+            if glass.any():
+                mat = self.material_index[tri[glass]]
+                rs = rs.copy()
+                ts = ts.copy()
+                rs[glass], ts[glass] = glass_fresnel(cos_i[glass], self.surfaces.tn[mat],
+                                                     self.surfaces.ior[mat])
+            passing = kind == KIND_PASS
+            if sun is not None:
+                self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w)
+            # choose the next event: 0 diffuse reflection, 1 specular reflection,
+            # 2 diffuse transmission, 3 specular transmission, 4 pass through
+            c1 = rd + rs
+            c2 = c1 + td
+            total = c2 + ts
+            u = rng.random(len(o)) * total
+            ev = (u >= rd).astype(np.int8) + (u >= c1) + (u >= c2)
+            ev[passing] = 4
+            w = np.where(passing, w, w * total)
+            diffuse = (ev == 0) | (ev == 2)
+            specular = (ev == 1) | (ev == 3)
+            alive = ((total > 0) | passing) & ~(diffuse & (n_diff >= st.bounces)) \
+                & ~(specular & (n_spec >= st.max_specular))
+            e0, e1, e2 = ev == 0, ev == 1, ev == 2
+            smooth = e1 & (alpha <= 0)
+            if e0.any():
+                d[e0] = cosine_sample(nf[e0], rng)
+            if smooth.any():
+                d[smooth] = reflect(d[smooth], nf[smooth])
+            rough = e1 & ~smooth
+            if rough.any():
+                wo = reflect(d[rough], lobe_sample(nf[rough], alpha[rough], rng))
+                d[rough] = wo
+                alive[np.flatnonzero(rough)[(wo * nf[rough]).sum(1) <= 0]] = False
+            if e2.any():
+                d[e2] = cosine_sample(-nf[e2], rng)
+            side = np.where(ev >= 2, -self.eps, self.eps)
+            delta = np.where(passing, delta, (ev == 3) | smooth)
+            n_diff += diffuse
+            n_spec += specular
+            o = p + side[:, None] * nf
+            nf_keep = np.where((ev == 2)[:, None], -nf, nf)
+            # Russian roulette on the path weight relative to its start
+            rr = alive & (n_diff + n_spec >= st.rr_depth)
+            if rr.any():
+                idx = np.flatnonzero(rr)
+                q = np.clip(w[idx] / w_init[idx], 0.05, 1.0)
+                survive = rng.random(len(idx)) < q
+                w[idx] = np.where(survive, w[idx] / q, 0.0)
+                alive[idx[~survive]] = False
+            if not alive.all():
+                o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
+                n_diff, n_spec, delta = n_diff[alive], n_spec[alive], delta[alive]
+                diffuse, nf_keep = diffuse[alive], nf_keep[alive]
+            # splitting: paths leaving their first diffuse interaction branch into
+            # `split` paths (like Radiance's ambient divisions one level down)
+            first = diffuse & (n_diff == 1)
+            if st.split > 1 and first.any():
+                rep = np.where(first, st.split, 1)
+                o, rid = np.repeat(o, rep, 0), np.repeat(rid, rep)
+                w = np.repeat(np.where(first, w / st.split, w), rep)
+                w_init = np.repeat(np.where(first, w_init / st.split, w_init), rep)
+                n_diff, n_spec, delta = np.repeat(n_diff, rep), np.repeat(n_spec, rep), np.repeat(delta, rep)
+                firstr = np.repeat(first, rep)
+                d = np.repeat(d, rep, 0)
+                nf_r = np.repeat(nf_keep, rep, 0)
+                d[firstr] = cosine_sample(nf_r[firstr], rng)
+        acc = np.zeros(n_out)
+        if acc_i:
+            acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_out)
+        coef = None
+        if sky_coef:
+            coef = np.zeros(n_out * npatch)
+            if bins:
+                coef = np.bincount(np.concatenate(bins), weights=np.concatenate(bin_w),
+                                   minlength=n_out * npatch)
+            coef = coef.reshape(n_out, npatch)
+        return coef, acc
+
+    def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w):
+        """Next-event estimation towards the sun from the non-delta lobes."""
+        can = n_diff <= self.settings.bounces
+        cs = nf @ sun
+        value = np.zeros(len(p))
+        front = can & (cs > 0)
+        value[front] = rd[front] / np.pi * cs[front]
+        rough = front & (alpha > 0) & (rs > 0)
+        if rough.any():
+            sv = np.broadcast_to(sun, (int(rough.sum()), 3))
+            value[rough] += rs[rough] * lobe_pdf(d[rough], sv, nf[rough], alpha[rough])
+        back = can & (cs < 0) & (td > 0)
+        value[back] = td[back] / np.pi * -cs[back]
+        go = value > 0
+        if not go.any():
+            return
+        side = np.where(cs[go] > 0, 1.0, -1.0)
+        start = p[go] + (self.eps * side)[:, None] * nf[go]
+        t = self._transmittance(start, sun)
+        acc_i.append(rid[go])
+        acc_w.append(w[go] * value[go] * t)
+
+    # ---- public interface -------------------------------------------------
+    def _batches(self, n: int, k: int):
+        per = max(1, self.settings.batch_paths // k)
+        for s in range(0, n, per):
+            yield s, min(n, s + per)
+
+    def _rays(self, origins, directions, k, seed, **mode):
+        o = self.scene.to_local(np.asarray(origins, dtype=np.float64).reshape(-1, 3))
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        rng = np.random.default_rng(self.settings.seed if seed is None else seed)
+        coefs, sums = [], []
+        for a, b in self._batches(len(o), k):
+            m = b - a
+            rid = np.repeat(np.arange(m), k)
+            c, s = self._trace(np.repeat(o[a:b], k, 0).astype(np.float32),
+                               np.repeat(d[a:b], k, 0).astype(np.float32), rid, m,
+                               np.full(m * k, 1.0 / k), rng, **mode)
+            coefs.append(c)
+            sums.append(s)
+        return coefs, sums
+
+    def sky_coefficients(self, origins, directions, seed: int | None = None) -> np.ndarray:
+        """Radiance per unit patch luminance along rays, (n, p) float32."""
+        coefs, _ = self._rays(origins, directions, self.settings.ray_samples, seed, sky_coef=True)
+        return np.concatenate(coefs).astype(np.float32)
+
+    def sun_coefficients(self, origins, directions, sun, seed: int | None = None) -> np.ndarray:
+        """Radiance per unit direct-normal illuminance of the sun, (n,) float32."""
+        _, sums = self._rays(origins, directions, self.settings.ray_samples, seed, sun=sun)
+        return np.concatenate(sums).astype(np.float32)
+
+    def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
+                 seed: int | None = None) -> np.ndarray:
+        """Luminance [cd/m2] under patch luminances ``sky_vector`` (p,) and a sun."""
+        sky = np.asarray(sky_vector, dtype=np.float64)
+        _, sums = self._rays(origins, directions, self.settings.ray_samples, seed, sky_vector=sky)
+        out = np.concatenate(sums)
+        if sun is not None and dni > 0:
+            out += dni * self.sun_coefficients(origins, directions, sun, seed)
+        return out.astype(np.float32)
+
+    def _sensor_paths(self, positions, normals, k, seed):
+        pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))
+        nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+        nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
+        rng = np.random.default_rng(self.settings.seed if seed is None else seed)
+        # stratified: one cosine-weighted sample per cell of a jittered grid on the
+        # Shirley-Chiu square (as Radiance stratifies its ambient samples)
+        nu = max(1, int(round(np.sqrt(k))))
+        nv = max(1, k // nu)
+        k = nu * nv
+        iu, iv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+        cells = np.stack([iu.ravel(), iv.ravel()], axis=1).astype(np.float64)
+        for a, b in self._batches(len(pos), k):
+            m = b - a
+            rid = np.repeat(np.arange(m), k)
+            uv = (np.tile(cells, (m, 1)) + rng.random((m * k, 2))) / np.array([nu, nv])
+            xy = square_to_disk(uv)
+            z = np.sqrt(np.maximum(0.0, 1.0 - (xy * xy).sum(1)))
+            n = np.repeat(nrm[a:b], k, 0)
+            u, v = orthonormal_basis(n)
+            d = xy[:, :1] * u + xy[:, 1:] * v + z[:, None] * n
+            yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k
+
+    def sensor_sky_coefficients(self, positions, normals, seed: int | None = None) -> np.ndarray:
+        """Illuminance per unit patch luminance, (n, p) float32 (cosine-weighted sampling)."""
+        k = self.settings.sensor_samples
+        out = []
+        for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
+            c, _ = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sky_coef=True,
+                               view_rays=False)
+            out.append(c)
+        return np.concatenate(out).astype(np.float32)
+
+    def sensor_sun(self, positions, normals, sun, seed: int | None = None) -> np.ndarray:
+        """Illuminance per unit direct-normal sun illuminance at full depth, (n,) float32."""
+        k = self.settings.sensor_samples
+        out = []
+        for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
+            _, s = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sun=sun,
+                               view_rays=False)
+            out.append(s)
+        # the primary "bounce" is the sensor itself: add its own direct beam
+        direct = self.direct_sun(positions, normals, np.asarray(sun)[None])[:, 0]
+        return (np.concatenate(out) + direct).astype(np.float32)
+
+    def direct_sun(self, positions, normals, suns) -> np.ndarray:
+        """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
+
+        E = T(path) max(0, n . s), T the product of the transmittances of the
+        glass, specular transmission and illum surfaces the beam crosses.
+        """
+        pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))
+        nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+        nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
+        out = np.zeros((len(pos), len(suns)), dtype=np.float32)
+        cos = nrm @ suns.T
+        pi, si = np.nonzero((cos > 0) & (suns[:, 2] > 0)[None, :])
+        step = max(1, self.settings.batch_paths)
+        for a in range(0, len(pi), step):
+            p_, s_ = pi[a:a + step], si[a:a + step]
+            t = self._transmittance(pos[p_], suns[s_])
+            out[p_, s_] = (t * cos[p_, s_]).astype(np.float32)
+        return out

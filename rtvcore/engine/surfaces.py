@@ -1,0 +1,190 @@
+"""Surface optics of the supported Radiance materials, grey (photopic) and vectorised.
+
+Every material is reduced to four lobes with photopic reflectances
+(0.265 R + 0.670 G + 0.065 B of the colour arguments):
+
+============  =========================================================
+lobe          meaning
+============  =========================================================
+rd            diffuse reflection (Lambertian)
+rs, alpha     specular reflection; a delta lobe when alpha == 0, else a
+              Gaussian (Ward-type) lobe of RMS slope alpha
+td            diffuse transmission (Lambertian, to the other side)
+ts            specular transmission, straight through (thin surface)
+============  =========================================================
+
+- ``plastic``: rd = C (1 - s), rs = s (uncoloured), alpha = roughness;
+- ``metal``: rd = C (1 - s), rs = C s;
+- ``trans``: rd = C (1 - s)(1 - t), rs = s, td = C (1 - s) t (1 - ts),
+  ts = C (1 - s) t ts (the specular transmission is kept straight; its
+  roughness is ignored);
+- ``mirror``: rs = C, delta;
+- ``glass``: thin pane, Fresnel reflection and transmission for both
+  polarisations with internal reflections and the transmissivity per unit
+  path (Radiance's convention: transmissivity 0.96 gives 0.88 transmittance
+  at normal incidence for n = 1.52), both delta;
+- ``glow``, ``light``: black (emission is not part of daylight coefficients);
+- ``illum``: invisible (rays pass through), as a secondary source with no
+  alternate material is for view rays.
+
+Radiance's small Fresnel increase of plastic and metal specularity at
+grazing angles is not modelled.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..materials import Material
+
+KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS = 0, 1, 2, 3
+
+
+def grey(rgb) -> float:
+    r, g, b = rgb
+    return 0.265 * r + 0.670 * g + 0.065 * b
+
+
+@dataclass
+class SurfaceTable:
+    """Per-material lobe parameters, arrays of length (n_materials,)."""
+
+    kind: np.ndarray
+    rd: np.ndarray
+    rs: np.ndarray
+    alpha: np.ndarray
+    td: np.ndarray
+    ts: np.ndarray
+    tn: np.ndarray
+    ior: np.ndarray
+
+    @classmethod
+    def from_materials(cls, materials: list[Material]) -> "SurfaceTable":
+        n = len(materials)
+        t = {k: np.zeros(n) for k in ("rd", "rs", "alpha", "td", "ts", "tn")}
+        kind = np.zeros(n, dtype=np.int8)
+        ior = np.full(n, 1.52)
+        for i, m in enumerate(materials):
+            c = grey(m.params[:3])
+            s, rough, trans, tspec = m.params[3:7]
+            if m.mtype == "plastic":
+                t["rd"][i], t["rs"][i], t["alpha"][i] = c * (1 - s), s, rough
+            elif m.mtype == "metal":
+                t["rd"][i], t["rs"][i], t["alpha"][i] = c * (1 - s), c * s, rough
+            elif m.mtype == "trans":
+                t["rd"][i] = c * (1 - s) * (1 - trans)
+                t["rs"][i], t["alpha"][i] = s, rough
+                t["td"][i] = c * (1 - s) * trans * (1 - tspec)
+                t["ts"][i] = c * (1 - s) * trans * tspec
+            elif m.mtype == "mirror":
+                t["rs"][i] = c
+            elif m.mtype == "glass":
+                kind[i] = KIND_GLASS
+                t["tn"][i] = c
+                ior[i] = m.params[7] if m.params[7] >= 1 else 1.52
+            elif m.mtype in ("glow", "light"):
+                kind[i] = KIND_BLACK
+            elif m.mtype == "illum":
+                kind[i] = KIND_PASS
+        return cls(kind, t["rd"], t["rs"], t["alpha"], t["td"], t["ts"], t["tn"], ior)
+
+
+def glass_fresnel(cos_i: np.ndarray, tn: np.ndarray, ior: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reflectance and transmittance of a thin glass pane.
+
+    Parameters
+    ----------
+    cos_i : (n,) float, |cosine| of the incidence angle
+    tn : (n,) float, transmissivity (per unit normal path through the pane)
+    ior : (n,) float, refractive index
+
+    Returns
+    -------
+    R, T : (n,) float64
+    """
+    c1 = np.clip(np.abs(cos_i), 1e-9, 1.0)
+    s2 = np.sqrt(np.maximum(0.0, 1 - c1 * c1)) / ior
+    c2 = np.sqrt(np.maximum(1e-12, 1 - s2 * s2))
+    tr = np.power(np.maximum(tn, 1e-12), 1.0 / c2)
+    rs = ((c1 - ior * c2) / (c1 + ior * c2)) ** 2
+    rp = ((c2 - ior * c1) / (c2 + ior * c1)) ** 2
+    big_r = np.zeros_like(c1)
+    big_t = np.zeros_like(c1)
+    for r in (rs, rp):
+        den = 1 - (r * tr) ** 2
+        big_t += 0.5 * tr * (1 - r) ** 2 / den
+        big_r += 0.5 * (r + (1 - r) ** 2 * r * tr * tr / den)
+    return big_r, big_t
+
+
+def orthonormal_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (m, 3) perpendicular to unit vectors ``n`` and to each other.
+
+    Branchless construction of Duff et al. (2017), "Building an orthonormal
+    basis, revisited", JCGT 6(1).
+    """
+    x, y, z = n[:, 0], n[:, 1], n[:, 2]
+    sign = np.where(z >= 0, 1.0, -1.0).astype(n.dtype)
+    a = -1.0 / (sign + z)
+    b = x * y * a
+    u = np.stack([1.0 + sign * x * x * a, sign * b, -sign * x], axis=1)
+    v = np.stack([b, sign + y * y * a, -y], axis=1)
+    return u, v
+
+
+def cosine_sample(n: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Cosine-weighted directions around unit normals ``n`` (m, 3).
+
+    The normal plus a uniform point on the unit sphere, normalised, is
+    distributed with density cos(theta) / pi about the normal (the sphere
+    point's projection is uniform on the disc under the tangent plane).
+    """
+    m = len(n)
+    u = rng.random((2, m), dtype=np.float32)
+    z = 2.0 * u[0] - 1.0
+    phi = np.float32(2.0 * np.pi) * u[1]
+    r = np.sqrt(np.maximum(np.float32(0.0), 1.0 - z * z))
+    out = np.empty((m, 3), dtype=np.float32)
+    np.multiply(r, np.cos(phi), out=out[:, 0])
+    np.multiply(r, np.sin(phi), out=out[:, 1])
+    out[:, 2] = z
+    out += n
+    norm = np.sqrt(np.einsum("ij,ij->i", out, out))
+    bad = norm < 1e-9
+    if bad.any():  # the sphere point opposite the normal: use the normal itself
+        out[bad] = n[bad]
+        norm[bad] = 1.0
+    out /= norm[:, None]
+    return out if n.dtype == np.float32 else out.astype(n.dtype)
+
+
+def lobe_sample(axis: np.ndarray, alpha: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Half vectors around ``axis`` with tan^2(theta) = -alpha^2 ln(u) (Ward sampling)."""
+    m = len(axis)
+    u1, u2 = rng.random(m), rng.random(m)
+    tan2 = -(alpha ** 2) * np.log(np.maximum(u1, 1e-300))
+    cos_t = 1.0 / np.sqrt(1.0 + tan2)
+    sin_t = np.sqrt(np.maximum(0.0, 1 - cos_t ** 2))
+    phi = 2 * np.pi * u2
+    u, v = orthonormal_basis(axis)
+    out = (sin_t * np.cos(phi))[:, None] * u + (sin_t * np.sin(phi))[:, None] * v + cos_t[:, None] * axis
+    return out.astype(axis.dtype)
+
+
+def lobe_pdf(wi: np.ndarray, wo: np.ndarray, n: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """Solid-angle density of :func:`lobe_sample` reflection from ``wi`` (incoming, pointing
+    at the surface) to ``wo`` about front normal ``n``; equals BRDF x cos / rs of the lobe."""
+    h = wo - wi
+    h /= np.maximum(np.linalg.norm(h, axis=1, keepdims=True), 1e-12)
+    cos_h = np.clip((h * n).sum(1), 1e-6, 1.0)
+    tan2 = (1 - cos_h ** 2) / cos_h ** 2
+    a2 = np.maximum(alpha ** 2, 1e-12)
+    p_h = np.exp(-tan2 / a2) / (np.pi * a2 * cos_h ** 3)
+    return p_h / (4 * np.maximum(np.abs((wo * h).sum(1)), 1e-6))
+
+
+def reflect(d: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Mirror directions of ``d`` about unit normals ``n``."""
+    return d - 2 * (d * n).sum(1, keepdims=True) * n
