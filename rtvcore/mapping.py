@@ -132,3 +132,19 @@ def jittered_grid(nu: int, nv: int, rng: np.random.Generator, width: float = 1.0
     uv = np.stack([(iu.ravel() + rng.random(nu * nv)) / nu * width,
                    (iv.ravel() + rng.random(nu * nv)) / nv], axis=1)
     return uv
+
+
+def square_to_cone(uv: np.ndarray, axis, half_angle: float) -> np.ndarray:
+    """Unit square to directions within ``half_angle`` [rad] of ``axis``, equal area.
+
+    cos(theta) = 1 - r^2 (1 - cos(half_angle)) with r and the azimuth from the
+    concentric disk map.
+    """
+    xy = square_to_disk(uv)
+    r2 = np.minimum((xy * xy).sum(1), 1.0)
+    cos_t = 1.0 - r2 * (1.0 - np.cos(half_angle))
+    sin_t = np.sqrt(np.maximum(0.0, 1.0 - cos_t * cos_t))
+    r = np.sqrt(np.maximum(r2, 1e-300))
+    u, v, w = _frame(axis)
+    return ((xy[:, 0] / r * sin_t)[:, None] * u + (xy[:, 1] / r * sin_t)[:, None] * v
+            + cos_t[:, None] * w)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 from embreex import rtcore_scene
+from scipy import sparse
 from embreex.mesh_construction import TriangleMesh
 
 from ..scene import Scene
@@ -122,12 +123,14 @@ class EmbreeEngine:
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
-               view_rays=True):
+               view_rays=True, reflected_only=False):
         """Follow paths; returns (sky coefficients (n_out, p) or None, scalar sums (n_out,)).
 
         ``view_rays``: the first segment is a view ray (it sees the sun disc if it
         points at it); sensor hemisphere samples are not (the sensor's own beam is
-        :meth:`direct_sun`).
+        :meth:`direct_sun`).  ``reflected_only``: the sun disc counts only for
+        delta paths with at least one reflection (the direct view, also through
+        glass, is left to the view-cone sampler).
         """
         st = self.settings
         lobes = self._lobes
@@ -137,6 +140,7 @@ class EmbreeEngine:
         n_diff = np.zeros(len(o), dtype=np.int32)
         n_spec = np.zeros(len(o), dtype=np.int32)
         delta = np.full(len(o), view_rays, dtype=bool)
+        reflected = np.zeros(len(o), dtype=bool)
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
         for _ in range(st.bounces + st.max_specular + 2 * MAX_LAYERS):
             if len(o) == 0:
@@ -149,19 +153,21 @@ class EmbreeEngine:
                     patch = self.patches.index(dm)
                     if sky_coef:
                         bins.append(rm * npatch + patch)
-                        bin_w.append(wm)
+                        bin_w.append(wm.astype(np.float64))
                     if sky_vector is not None:
                         acc_i.append(rm)
                         acc_w.append(wm * sky_vector[patch])
                 if sun is not None:
                     disc = delta[miss] & (dm @ sun >= COS_SUN)
+                    if reflected_only:
+                        disc &= reflected[miss]
                     if disc.any():
                         acc_i.append(rm[disc])
                         acc_w.append(wm[disc] / SUN_SOLID_ANGLE)
                 keep = ~miss
                 o, d, w, rid, w_init = o[keep], d[keep], w[keep], rid[keep], w_init[keep]
                 n_diff, n_spec, delta = n_diff[keep], n_spec[keep], delta[keep]
-                dist, tri = dist[keep], tri[keep]
+                reflected, dist, tri = reflected[keep], dist[keep], tri[keep]
                 if len(o) == 0:
                     break
             p = o + dist[:, None] * d
@@ -209,6 +215,7 @@ class EmbreeEngine:
                 d[e2] = cosine_sample(-nf[e2], rng)
             side = np.where(ev >= 2, -self.eps, self.eps)
             delta = np.where(passing, delta, (ev == 3) | smooth)
+            reflected |= e1
             n_diff += diffuse
             n_spec += specular
             o = p + side[:, None] * nf
@@ -224,7 +231,7 @@ class EmbreeEngine:
             if not alive.all():
                 o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
                 n_diff, n_spec, delta = n_diff[alive], n_spec[alive], delta[alive]
-                diffuse, nf_keep = diffuse[alive], nf_keep[alive]
+                diffuse, nf_keep, reflected = diffuse[alive], nf_keep[alive], reflected[alive]
             # splitting: paths leaving their first diffuse interaction branch into
             # `split` paths (like Radiance's ambient divisions one level down)
             first = diffuse & (n_diff == 1)
@@ -234,6 +241,7 @@ class EmbreeEngine:
                 w = np.repeat(np.where(first, w / st.split, w), rep)
                 w_init = np.repeat(np.where(first, w_init / st.split, w_init), rep)
                 n_diff, n_spec, delta = np.repeat(n_diff, rep), np.repeat(n_spec, rep), np.repeat(delta, rep)
+                reflected = np.repeat(reflected, rep)
                 firstr = np.repeat(first, rep)
                 d = np.repeat(d, rep, 0)
                 nf_r = np.repeat(nf_keep, rep, 0)
@@ -242,12 +250,12 @@ class EmbreeEngine:
         if acc_i:
             acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_out)
         coef = None
-        if sky_coef:
-            coef = np.zeros(n_out * npatch)
-            if bins:
-                coef = np.bincount(np.concatenate(bins), weights=np.concatenate(bin_w),
-                                   minlength=n_out * npatch)
-            coef = coef.reshape(n_out, npatch)
+        if sky_coef:  # sparse: a ray's paths reach few patches
+            flat = np.concatenate(bins) if bins else np.zeros(0, dtype=np.int64)
+            wts = np.concatenate(bin_w) if bin_w else np.zeros(0)
+            coef = sparse.coo_matrix((wts, (flat // npatch, flat % npatch)),
+                                     shape=(n_out, npatch)).tocsr()
+            coef.sum_duplicates()
         return coef, acc
 
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w):
@@ -294,14 +302,27 @@ class EmbreeEngine:
             sums.append(s)
         return coefs, sums
 
-    def sky_coefficients(self, origins, directions, seed: int | None = None) -> np.ndarray:
-        """Radiance per unit patch luminance along rays, (n, p) float32."""
-        coefs, _ = self._rays(origins, directions, self.settings.ray_samples, seed, sky_coef=True)
-        return np.concatenate(coefs).astype(np.float32)
+    def sky_coefficients(self, origins, directions, seed: int | None = None,
+                         as_sparse: bool = False, samples: int | None = None):
+        """Radiance per unit patch luminance along rays, (n, p) float32.
 
-    def sun_coefficients(self, origins, directions, sun, seed: int | None = None) -> np.ndarray:
-        """Radiance per unit direct-normal illuminance of the sun, (n,) float32."""
-        _, sums = self._rays(origins, directions, self.settings.ray_samples, seed, sun=sun)
+        With ``as_sparse`` a scipy CSR matrix (a ray's paths reach few patches);
+        ``samples`` overrides the paths per ray.
+        """
+        coefs, _ = self._rays(origins, directions, samples or self.settings.ray_samples, seed,
+                              sky_coef=True)
+        out = sparse.vstack(coefs, format="csr").astype(np.float32)
+        return out if as_sparse else out.toarray()
+
+    def sun_coefficients(self, origins, directions, sun, seed: int | None = None,
+                         reflected_only: bool = False, samples: int | None = None) -> np.ndarray:
+        """Radiance per unit direct-normal illuminance of the sun, (n,) float32.
+
+        With ``reflected_only`` the sun disc seen directly (also through glass)
+        does not count; reflections of it and all scattered sun do.
+        """
+        _, sums = self._rays(origins, directions, samples or self.settings.ray_samples, seed,
+                             sun=sun, reflected_only=reflected_only)
         return np.concatenate(sums).astype(np.float32)
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
@@ -344,8 +365,8 @@ class EmbreeEngine:
         for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
             c, _ = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sky_coef=True,
                                view_rays=False)
-            out.append(c)
-        return np.concatenate(out).astype(np.float32)
+            out.append(c.toarray().astype(np.float32))
+        return np.concatenate(out)
 
     def sensor_sun(self, positions, normals, sun, seed: int | None = None) -> np.ndarray:
         """Illuminance per unit direct-normal sun illuminance at full depth, (n,) float32."""
@@ -358,6 +379,23 @@ class EmbreeEngine:
         # the primary "bounce" is the sensor itself: add its own direct beam
         direct = self.direct_sun(positions, normals, np.asarray(sun)[None])[:, 0]
         return (np.concatenate(out) + direct).astype(np.float32)
+
+    def sun_disc_radiance(self, origin, directions, sun) -> np.ndarray:
+        """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,) float32.
+
+        Zero outside the 0.533 deg disc; inside, the beam transmittance along
+        the direction over the disc's solid angle (zero-bounce, so exact).
+        """
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
+        out = np.zeros(len(d), dtype=np.float32)
+        inside = d @ s >= COS_SUN
+        if inside.any():
+            o = np.repeat(self.scene.to_local(np.asarray(origin, dtype=np.float64).reshape(1, 3)),
+                          int(inside.sum()), 0)
+            out[inside] = self._transmittance(o, d[inside]) / SUN_SOLID_ANGLE
+        return out
 
     def direct_sun(self, positions, normals, suns) -> np.ndarray:
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
