@@ -36,6 +36,15 @@ OUT = f"results/{STUDY}"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/scene.smk"
 include: "workflow/rules/sky.smk"
+include: "workflow/rules/grid.smk"
+include: "workflow/rules/views.smk"
+include: "workflow/rules/report.smk"
+
+
+wildcard_constraints:
+    grid=r"[A-Za-z0-9_][A-Za-z0-9_.-]*",
+    view=r"[A-Za-z0-9_][A-Za-z0-9_.-]*",
+    chunk=r"\d+",
 
 
 rule all:
@@ -44,4 +53,9 @@ rule all:
         f"{OUT}/points.h5",
         f"{OUT}/sky.h5",
         f"{OUT}/plots/plan.png",
+        f"{OUT}/summary.csv",
+        f"{OUT}/glare_summary.csv",
+        f"{OUT}/study.h5",
+        expand(f"{OUT}/images/{{view}}.done",
+               view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),
     default_target: True

@@ -123,6 +123,70 @@ def _dc(args) -> None:
           f"engine {args.engine}")
 
 
+def _cfg(path):
+    from .config import load_config
+    return load_config(path)
+
+
+def _grid_chunk(args) -> None:
+    from .study import run_grid_chunk
+    run_grid_chunk(_cfg(args.config), args.scene, args.sky, args.points, args.grid, args.chunk,
+                   args.output)
+    print(f"{args.output}: grid {args.grid} chunk {args.chunk}")
+
+
+def _grid_report(args) -> None:
+    from .study import run_grid_report
+    summary = run_grid_report(_cfg(args.config), args.sky, args.points, args.grid, args.chunks,
+                              args.output, args.h5)
+    from .h5store import write_text_atomic
+    write_text_atomic(args.summary, json.dumps(summary))
+    print(json.dumps(summary))
+
+
+def _sample_view(args) -> None:
+    from .study import run_sample_view_sky, run_sample_view_suns
+    cfg = _cfg(args.config)
+    if args.sun_chunk is None:
+        run_sample_view_sky(cfg, args.scene, args.points, args.view, args.output)
+    else:
+        run_sample_view_suns(cfg, args.scene, args.sky, args.points, args.sky_lightfield, args.view,
+                             args.sun_chunk, args.sun_chunks, args.output)
+    print(f"{args.output}: view {args.view}")
+
+
+def _view_glare(args) -> None:
+    from .study import run_view_glare
+    info = run_view_glare(_cfg(args.config), args.scene, args.sky, args.points, args.view,
+                          args.lightfields, args.output)
+    print(json.dumps(info))
+
+
+def _images(args) -> None:
+    from .study import run_images
+    names = run_images(_cfg(args.config), args.scene, args.sky, args.points, args.view,
+                       args.lightfields, args.out_dir)
+    print("\n".join(names))
+
+
+def _report(args) -> None:
+    from .report import write_report
+    cfg = _cfg(args.config)
+    write_report(cfg, Path(args.out_dir), [Path(p) for p in args.grid_summaries],
+                 [Path(p) for p in args.grid_h5], [Path(p) for p in args.glare],
+                 Path(args.config))
+    print(f"report written to {args.out_dir}")
+
+
+def _glare(args) -> None:
+    from .glare import glare_from_picture
+    from .hdr import read_hdr
+    r = glare_from_picture(read_hdr(args.image), args.threshold, args.low_light)
+    print("dgp,dgps,ugr,ev,avg_lum,max_lum,source_lum,source_omega,sources")
+    print(f"{r.dgp:.6f},{r.dgps:.6f},{r.ugr:.6f},{r.ev:.4f},{r.avg_lum:.4f},{r.max_lum:.4f},"
+          f"{r.source_lum:.4f},{r.source_omega:.6f},{r.n_sources}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rtv", description=__doc__)
     p.add_argument("--version", action="version", version=f"rtv {__version__}")
@@ -189,6 +253,52 @@ def build_parser() -> argparse.ArgumentParser:
                     help="zero-bounce beam coefficients for the representative suns of --sky")
     dc.add_argument("--sky", help="sky.h5 whose representative suns --direct-sun uses")
     dc.set_defaults(func=_dc)
+
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--config", required=True, help="validated study config (study.json)")
+    common.add_argument("--scene", help="scene.h5")
+    common.add_argument("--sky", help="sky.h5")
+    common.add_argument("--points", help="points.h5")
+    common.add_argument("-o", "--output")
+
+    gc = sub.add_parser("grid-chunk", parents=[common], help="hourly illuminance parts of a grid chunk")
+    gc.add_argument("--grid", required=True)
+    gc.add_argument("--chunk", type=int, required=True)
+    gc.set_defaults(func=_grid_chunk)
+    gr = sub.add_parser("grid-report", parents=[common], help="LM-83 metrics of a whole grid")
+    gr.add_argument("--grid", required=True)
+    gr.add_argument("--h5", required=True)
+    gr.add_argument("--summary", required=True)
+    gr.add_argument("chunks", nargs="+")
+    gr.set_defaults(func=_grid_report)
+    sv = sub.add_parser("sample", parents=[common], help="sample a view point's lightfields")
+    sv.add_argument("--view", required=True)
+    sv.add_argument("--sun-chunk", type=int, help="sample this chunk of the view suns (else the sky)")
+    sv.add_argument("--sun-chunks", type=int, default=1)
+    sv.add_argument("--sky-lightfield", help="the view's sky lightfield (for --sun-chunk)")
+    sv.set_defaults(func=_sample_view)
+    vg = sub.add_parser("view-glare", parents=[common], help="annual glare table of a view")
+    vg.add_argument("--view", required=True)
+    vg.add_argument("lightfields", nargs="+")
+    vg.set_defaults(func=_view_glare)
+    im = sub.add_parser("images", parents=[common], help="fisheye HDR + false-colour PNG for configured hours")
+    im.add_argument("--view", required=True)
+    im.add_argument("--out-dir", required=True)
+    im.add_argument("lightfields", nargs="+")
+    im.set_defaults(func=_images)
+    rp = sub.add_parser("report", help="summary tables, study.h5, plots")
+    rp.add_argument("--config", required=True)
+    rp.add_argument("--out-dir", required=True)
+    rp.add_argument("--grid-summaries", nargs="*", default=[])
+    rp.add_argument("--grid-h5", nargs="*", default=[])
+    rp.add_argument("--glare", nargs="*", default=[])
+    rp.set_defaults(func=_report)
+    gl = sub.add_parser("glare", help="glare metrics of an angular fisheye HDR (like evalglare)")
+    gl.add_argument("image")
+    gl.add_argument("--threshold", type=float, default=2000.0,
+                    help="source threshold [cd/m2], or a factor on the mean luminance if <= 100")
+    gl.add_argument("--low-light", action="store_true", help="low-light correction below 1000 lx")
+    gl.set_defaults(func=_glare)
 
     cf = sub.add_parser("config", help="validate a study config").add_subparsers(
         dest="config_command", required=True)

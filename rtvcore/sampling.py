@@ -84,9 +84,10 @@ class LightfieldSettings:
     sky: SamplerSettings = field(default_factory=lambda: SamplerSettings(16, 6, 0.5, 1))
     sun: SamplerSettings = field(default_factory=lambda: SamplerSettings(16, 6, 0.5, 2))
     cone: SamplerSettings = field(default_factory=lambda: SamplerSettings(8, 4, 0.05, 3, 1.0))
-    max_specular_search: int = 20000
+    max_specular_search: int = 4000
     ray_samples: int = 16
     coarse_factor: int = 5
+    sun_ray_samples: int = 8
 
     """``ray_samples``: paths per sample direction; level-0 samples, each of which
     stands for a large solid angle, get ``coarse_factor`` times as many."""
@@ -139,7 +140,9 @@ def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: Lightfiel
     :data:`SPECULAR_COEFFICIENT` (a direct, glass or mirror view of the region,
     not diffuse light, which spreads over many patches) and that do not look
     at the region directly are each expanded to
-    the finest-level cells around them, as far as the region's size.
+    the finest-level cells around them, as far as the region's size, the
+    samples that see the sun's own patch first, up to ``max_specular_search``
+    positions.
     """
     p = sky_patches(mf)
     s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
@@ -155,19 +158,28 @@ def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: Lightfiel
     if not marked.any():
         return np.zeros((0, 2))
     fine = settings.sun.max_resolution()
-    uv = sphere_to_square(sky.directions[marked].astype(np.float64))
+    # most promising first: samples that see the sun's own patch, then the region's strongest
+    own = np.asarray(sky.coefficients[:, p.index(s.reshape(1, 3))].todense()).ravel()
+    order = np.flatnonzero(marked)[np.lexsort((-region[marked], -own[marked]))]
+    uv = sphere_to_square(sky.directions[order].astype(np.float64))
     # a flat mirror shows the region at its own angular size: cover that much around each
     # marked sample (the square spans about pi radians across a hemisphere)
     half = max(1, int(np.ceil(1.5 * radius / np.pi * fine)))
     offs = np.stack(np.meshgrid(np.arange(-half, half + 1), np.arange(-half, half + 1),
                                 indexing="ij"), -1).reshape(-1, 2)
-    out = [np.floor(uv * fine).astype(np.int64)[:, None, :] + offs[None]]
-    cells = np.unique(np.concatenate(out).reshape(-1, 2), axis=0)
-    cells = cells[(cells[:, 0] >= 0) & (cells[:, 0] < 2 * fine) & (cells[:, 1] >= 0) & (cells[:, 1] < fine)]
+    seen: set = set()
+    cells = []
+    for base in np.floor(uv * fine).astype(np.int64):
+        c = base[None] + offs
+        c = c[(c[:, 0] >= 0) & (c[:, 0] < 2 * fine) & (c[:, 1] >= 0) & (c[:, 1] < fine)]
+        new = [tuple(x) for x in c.tolist() if tuple(x) not in seen]
+        seen.update(new)
+        cells.extend(new)
+        if len(cells) >= settings.max_specular_search:
+            break
+    cells = np.array(cells[: settings.max_specular_search], dtype=np.float64).reshape(-1, 2)
     pts = (cells + 0.5) / fine
     pts[:, 0] = np.clip(pts[:, 0], 0, np.nextafter(2.0, 0))
-    if len(pts) > settings.max_specular_search:  # keep an even subset
-        pts = pts[np.linspace(0, len(pts) - 1, settings.max_specular_search).astype(int)]
     return pts
 
 
@@ -189,7 +201,7 @@ def sample_sun(engine, point: np.ndarray, sun: np.ndarray, sky: SkyField,
 
     def evaluate(uv, level):
         d = square_to_sphere(uv)
-        k = settings.ray_samples * (settings.coarse_factor if level == 0 else 1)
+        k = settings.sun_ray_samples * (settings.coarse_factor if level == 0 else 1)
         return engine.sun_coefficients(np.repeat(origin, len(d), 0), d, s, samples=k,
                                        seed=settings.sun.seed + 7919 * level, reflected_only=True)
 

@@ -61,6 +61,36 @@ class EmbreeEngine:
         self.eps = max(2e-6 * diag, 2e-5)
         self.patches = sky_patches(self.settings.mf)
         self.rays_traced = 0
+        #: window group of each triangle (-1: none); see set_window_groups
+        self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
+        self.n_groups = 0
+
+    def set_window_groups(self, masks: list[np.ndarray]) -> None:
+        """Tag triangles with window groups: ``masks[g]`` (m,) bool for group g.
+
+        Sensor coefficients are then split by the first group a path crosses
+        (LM-83 blinds are operated per group); direct sun reports the group
+        the beam enters through.
+        """
+        self.tri_group[:] = -1
+        for g, m in enumerate(masks):
+            self.tri_group[np.asarray(m, dtype=bool)] = g
+        self.n_groups = len(masks)
+
+    def with_closed_shades(self, transmittance: float = 0.05, reflectance: float = 0.4) -> "EmbreeEngine":
+        """A copy whose window-group glazing is a closed diffusing shade.
+
+        LM-83 without shade data: 5 % diffuse transmittance; the shade's
+        reflectance is taken as 0.4.
+        """
+        import copy
+        other = copy.copy(self)
+        other._lobes = {k: v.copy() for k, v in self._lobes.items()}
+        g = self.tri_group >= 0
+        other._lobes["kind"][g] = 0
+        other._lobes["rd"][g], other._lobes["td"][g] = reflectance, transmittance
+        other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
+        return other
 
     # ---- low level --------------------------------------------------------
     def intersect(self, origins: np.ndarray, directions: np.ndarray, local: bool = False):
@@ -85,10 +115,15 @@ class EmbreeEngine:
         dist[miss] = np.inf
         return dist, prim
 
-    def _transmittance(self, p: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """Beam transmittance from local points ``p`` along directions ``s`` to the sky."""
+    def _transmittance(self, p: np.ndarray, s: np.ndarray, groups: bool = False):
+        """Beam transmittance from local points ``p`` along directions ``s`` to the sky.
+
+        With ``groups`` also the window group of the first transparent surface
+        crossed (-1 for none), as a second array.
+        """
         n = len(p)
         trans = np.ones(n)
+        first_group = np.full(n, -1, dtype=np.int64)
         idx = np.arange(n)
         o = p.copy()
         d = np.broadcast_to(s, (n, 3)) if s.ndim == 1 else s
@@ -102,7 +137,10 @@ class EmbreeEngine:
                 break
             idx, o, tri, dist = idx[hit], o[hit], tri[hit], dist[hit]
             mat = self.material_index[tri]
-            kind = self.surfaces.kind[mat]
+            kind = self._lobes["kind"][tri]
+            tg = self.tri_group[tri]
+            unset = first_group[idx] < 0
+            first_group[idx[unset]] = tg[unset]
             dd = d[idx]
             factor = np.zeros(len(idx))
             glass = kind == KIND_GLASS
@@ -112,18 +150,20 @@ class EmbreeEngine:
                                               self.surfaces.ior[mat[glass]])[1]
             factor[kind == KIND_PASS] = 1.0
             opaque = kind == 0
-            factor[opaque] = self.surfaces.ts[mat[opaque]]
+            factor[opaque] = self._lobes["ts"][tri[opaque]]
             trans[idx] *= factor
             go = factor > 0
             idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
             o = o + dist[:, None] * dd
         else:
             trans[idx] = 0.0  # too many layers: treat as blocked
+        if groups:
+            return trans, np.where(trans > 0, first_group, -1)
         return trans
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
-               view_rays=True, reflected_only=False):
+               view_rays=True, reflected_only=False, by_group=False):
         """Follow paths; returns (sky coefficients (n_out, p) or None, scalar sums (n_out,)).
 
         ``view_rays``: the first segment is a view ray (it sees the sun disc if it
@@ -141,6 +181,8 @@ class EmbreeEngine:
         n_spec = np.zeros(len(o), dtype=np.int32)
         delta = np.full(len(o), view_rays, dtype=bool)
         reflected = np.zeros(len(o), dtype=bool)
+        n_slots = self.n_groups + 1 if by_group else 1
+        pgroup = np.full(len(o), n_slots - 1, dtype=np.int64)  # last slot: no window group
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
         for _ in range(st.bounces + st.max_specular + 2 * MAX_LAYERS):
             if len(o) == 0:
@@ -148,26 +190,27 @@ class EmbreeEngine:
             dist, tri = self.intersect(o, d, local=True)
             miss = tri < 0
             if miss.any():
-                dm, wm, rm = d[miss], w[miss], rid[miss]
+                dm, wm, rm = d[miss], w[miss], rid[miss] * n_slots + pgroup[miss]
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
+                    rm_ray = rm // n_slots
                     if sky_coef:
-                        bins.append(rm * npatch + patch)
+                        bins.append(rm * npatch + patch)  # row: ray x group slot
                         bin_w.append(wm.astype(np.float64))
                     if sky_vector is not None:
-                        acc_i.append(rm)
+                        acc_i.append(rm_ray)
                         acc_w.append(wm * sky_vector[patch])
                 if sun is not None:
                     disc = delta[miss] & (dm @ sun >= COS_SUN)
                     if reflected_only:
                         disc &= reflected[miss]
                     if disc.any():
-                        acc_i.append(rm[disc])
+                        acc_i.append(rm[disc] // n_slots)
                         acc_w.append(wm[disc] / SUN_SOLID_ANGLE)
                 keep = ~miss
                 o, d, w, rid, w_init = o[keep], d[keep], w[keep], rid[keep], w_init[keep]
                 n_diff, n_spec, delta = n_diff[keep], n_spec[keep], delta[keep]
-                reflected, dist, tri = reflected[keep], dist[keep], tri[keep]
+                reflected, dist, tri, pgroup = reflected[keep], dist[keep], tri[keep], pgroup[keep]
                 if len(o) == 0:
                     break
             p = o + dist[:, None] * d
@@ -216,6 +259,10 @@ class EmbreeEngine:
             side = np.where(ev >= 2, -self.eps, self.eps)
             delta = np.where(passing, delta, (ev == 3) | smooth)
             reflected |= e1
+            if by_group:
+                tg = self.tri_group[tri]
+                through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (pgroup == n_slots - 1)
+                pgroup[through] = tg[through]
             n_diff += diffuse
             n_spec += specular
             o = p + side[:, None] * nf
@@ -232,6 +279,7 @@ class EmbreeEngine:
                 o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
                 n_diff, n_spec, delta = n_diff[alive], n_spec[alive], delta[alive]
                 diffuse, nf_keep, reflected = diffuse[alive], nf_keep[alive], reflected[alive]
+                pgroup = pgroup[alive]
             # splitting: paths leaving their first diffuse interaction branch into
             # `split` paths (like Radiance's ambient divisions one level down)
             first = diffuse & (n_diff == 1)
@@ -242,6 +290,7 @@ class EmbreeEngine:
                 w_init = np.repeat(np.where(first, w_init / st.split, w_init), rep)
                 n_diff, n_spec, delta = np.repeat(n_diff, rep), np.repeat(n_spec, rep), np.repeat(delta, rep)
                 reflected = np.repeat(reflected, rep)
+                pgroup = np.repeat(pgroup, rep)
                 firstr = np.repeat(first, rep)
                 d = np.repeat(d, rep, 0)
                 nf_r = np.repeat(nf_keep, rep, 0)
@@ -254,7 +303,7 @@ class EmbreeEngine:
             flat = np.concatenate(bins) if bins else np.zeros(0, dtype=np.int64)
             wts = np.concatenate(bin_w) if bin_w else np.zeros(0)
             coef = sparse.coo_matrix((wts, (flat // npatch, flat % npatch)),
-                                     shape=(n_out, npatch)).tocsr()
+                                     shape=(n_out * n_slots, npatch)).tocsr()
             coef.sum_duplicates()
         return coef, acc
 
@@ -358,14 +407,20 @@ class EmbreeEngine:
             d = xy[:, :1] * u + xy[:, 1:] * v + z[:, None] * n
             yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k
 
-    def sensor_sky_coefficients(self, positions, normals, seed: int | None = None) -> np.ndarray:
-        """Illuminance per unit patch luminance, (n, p) float32 (cosine-weighted sampling)."""
+    def sensor_sky_coefficients(self, positions, normals, seed: int | None = None,
+                                by_group: bool = False) -> np.ndarray:
+        """Illuminance per unit patch luminance, (n, p) float32 (cosine-weighted sampling).
+
+        With ``by_group``: (n, groups + 1, p), split by the first window group
+        each path crosses (last slot: light that crosses no window group).
+        """
         k = self.settings.sensor_samples
         out = []
         for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
             c, _ = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sky_coef=True,
-                               view_rays=False)
-            out.append(c.toarray().astype(np.float32))
+                               view_rays=False, by_group=by_group)
+            c = c.toarray().astype(np.float32)
+            out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)
         return np.concatenate(out)
 
     def sensor_sun(self, positions, normals, sun, seed: int | None = None) -> np.ndarray:
@@ -397,11 +452,13 @@ class EmbreeEngine:
             out[inside] = self._transmittance(o, d[inside]) / SUN_SOLID_ANGLE
         return out
 
-    def direct_sun(self, positions, normals, suns) -> np.ndarray:
+    def direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
 
         E = T(path) max(0, n . s), T the product of the transmittances of the
         glass, specular transmission and illum surfaces the beam crosses.
+        With ``with_groups`` also (n, k) int8: the window group the beam enters
+        through (-1: none or no beam).
         """
         pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))
         nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
@@ -409,11 +466,13 @@ class EmbreeEngine:
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
         suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
         out = np.zeros((len(pos), len(suns)), dtype=np.float32)
+        grp = np.full((len(pos), len(suns)), -1, dtype=np.int8)
         cos = nrm @ suns.T
         pi, si = np.nonzero((cos > 0) & (suns[:, 2] > 0)[None, :])
         step = max(1, self.settings.batch_paths)
         for a in range(0, len(pi), step):
             p_, s_ = pi[a:a + step], si[a:a + step]
-            t = self._transmittance(pos[p_], suns[s_])
+            t, g = self._transmittance(pos[p_], suns[s_], groups=True)
             out[p_, s_] = (t * cos[p_, s_]).astype(np.float32)
-        return out
+            grp[p_, s_] = g
+        return (out, grp) if with_groups else out

@@ -1,0 +1,91 @@
+"""Annual glare per view direction from a point's lightfields (paper section 2.2).
+
+For each hour the sky lightfield's coefficients are multiplied by the hour's
+patch luminances and, when the hour has sun, the sun lightfield of its
+representative sun (merged with the sky samples into one view sphere with
+Voronoi solid angles) scaled by the hour's direct-normal illuminance.  Hours
+are processed per representative sun, as float32 matrix products into
+(samples x hours) blocks; sums are accumulated in float64.
+
+Annual metrics treat each sample above the threshold as its own glare source
+(per-sample sums of L^2 omega / P^2, the position index at the sample);
+:func:`rtvcore.glare.glare_metrics` with grouping reproduces evalglare's
+source grouping for single hours and images.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .glare import position_index
+from .hdr import view_basis
+from .lightfield import PointLightfield
+from .sky import AnnualSky
+
+
+def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False):
+    """Per-sample glare metrics for many hours at once.
+
+    Parameters
+    ----------
+    d : (n, 3) float64, omega : (n,) float64 [sr]
+    lum : (n, a) float32/64 luminance [cd/m2] for a hours
+
+    Returns
+    -------
+    dict of (a,) float64 arrays: ev, dgp, dgps, ugr, avg_lum, max_lum
+    """
+    fwd = view_basis(vd, vu)[2]
+    cos = d @ fwd
+    front = (cos > 0) & (omega > 0)
+    d, om, cos = d[front], omega[front], cos[front]
+    L = np.asarray(lum, dtype=np.float64)[front]
+    p = position_index(d, vd, vu)
+    ev = (om * cos) @ L
+    avg = om @ L / max(om.sum(), 1e-30)
+    thr = np.full(L.shape[1], threshold) if threshold > 100 else threshold * avg
+    mask = L > thr[None, :]
+    lm = np.where(mask, L, 0.0)
+    s = (om / (p * p)) @ (lm * lm)
+    edir = (om * cos) @ lm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dgp = np.where(ev > 0, 5.87e-5 * ev + 0.092 * np.log10(1 + s / np.power(ev, 1.87)) + 0.159,
+                       np.nan)
+        dgp = np.minimum(dgp, 1.0)
+        if low_light:
+            c = np.exp(0.024 * ev - 4)
+            dgp = np.where(ev < 1000, dgp * c / (1 + c), dgp)
+        dgps = np.where(ev > 0, np.minimum(6.22e-5 * ev + 0.184, 1.0), np.nan)
+        lb = (ev - edir) / np.pi
+        ugr = np.where((s > 0) & (lb > 0), 8 * np.log10(0.25 / lb * s), np.nan)
+    return {"ev": ev, "dgp": dgp, "dgps": dgps, "ugr": ugr, "avg_lum": avg,
+            "max_lum": L.max(axis=0) if len(L) else np.zeros(L.shape[1])}
+
+
+def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
+                      hours: np.ndarray | None = None, threshold: float = 2000.0,
+                      low_light: bool = False, chunk: int = 512) -> dict:
+    """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
+
+    Hours whose representative sun was skipped or not sampled get the sky
+    only (a skipped sun cannot reach the point).
+    """
+    hours = sky.analysis_hours if hours is None else np.asarray(hours)
+    k = len(directions)
+    out = {key: np.full((k, len(hours)), np.nan) for key in ("ev", "dgp", "dgps", "ugr", "avg_lum", "max_lum")}
+    rep = sky.suns.hour_sun[hours]
+    iv = sky.direct_normal[hours].astype(np.float64)
+    for sun in np.unique(rep):
+        cols = np.flatnonzero(rep == sun)
+        use_sun = sun >= 0 and int(sun) in lf.suns
+        d, om, coef, sval = lf.view_sphere(int(sun) if use_sun else None)
+        for a in range(0, len(cols), chunk):
+            c = cols[a:a + chunk]
+            lum = np.asarray(coef @ sky.patch_luminance[hours[c]].T.astype(np.float32), dtype=np.float64)
+            if use_sun:
+                lum += sval[:, None] * iv[c][None, :]
+            for j in range(k):
+                m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light)
+                for key in out:
+                    out[key][j, c] = m[key]
+    return out

@@ -1,0 +1,126 @@
+"""LM-83 grids: hourly illuminance per point with the blinds rule; DA, UDI, sDA, ASE.
+
+Per point chunk (:func:`grid_components`), for the analysis hours:
+
+- sky: sensor daylight coefficients split by the window group a path
+  enters through (``C``, groups + 1 slots, the last for light through no
+  group), times the hour's patch luminances; with the blinds open and, from
+  a second engine whose group glazing is a closed 5 % diffusing shade,
+  closed;
+- sun, reflected and scattered: the patch holding the hour's exact sun,
+  Iv / Omega_patch times (C - C0), C0 being the same coefficients with zero
+  bounces (the specular view of the patch, which is the beam's share);
+- sun, beam: the zero-bounce beam for the hour's exact sun direction with the
+  glazing transmittance, and the group it enters through.
+
+Aggregation (:func:`grid_metrics`) over all points of a grid:
+
+- blinds of group g are closed in an hour when more than 2 % of the points
+  get beam sunlight of at least 1000 lx through g (LM-83);
+- hourly illuminance = sum over groups of the open or closed state, plus light
+  through no group, plus the beam through open groups or no group;
+- DA300 = share of hours with E >= 300 lx; UDI 100-2000 = share with
+  100 <= E <= 2000 lx (under: E < 100, over: E > 2000);
+- sDA300/50% = share of points with DA300 >= 50 % (blinds operated);
+- ASE1000,250 = share of points with beam >= 1000 lx in more than 250 hours
+  (blinds open).
+
+The boundary values are tested: exactly 300 lx counts, exactly 1000 lx is
+sunlit, exactly 250 hours does not exceed, exactly 2 % of points does not close.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .presets import with_bounces
+from .sky import AnnualSky
+
+SDA_LUX, SDA_FRACTION = 300.0, 0.5
+ASE_LUX, ASE_HOURS = 1000.0, 250
+BLINDS_FRACTION = 0.02
+UDI_LOW, UDI_HIGH = 100.0, 2000.0
+
+
+@dataclass
+class GridComponents:
+    """Hourly illuminance parts of a point chunk [lx], hours = the sky's analysis hours.
+
+    Attributes
+    ----------
+    open, closed : (n, g + 1, a) float32, by entry group (last: no group)
+    beam : (n, a) float32, zero-bounce beam (blinds open)
+    beam_group : (n, a) int8, group the beam enters through (-1 none)
+    """
+
+    open: np.ndarray
+    closed: np.ndarray
+    beam: np.ndarray
+    beam_group: np.ndarray
+
+
+def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool):
+    c = engine.sensor_sky_coefficients(pos, nrm, by_group=by_group).astype(np.float64)
+    c0 = with_bounces(engine, 0).sensor_sky_coefficients(pos, nrm, by_group=by_group).astype(np.float64)
+    lum = sky.patch_luminance[hours].astype(np.float64)            # (a, p)
+    e = c @ lum.T                                                  # (n, g+1, a)
+    iv = sky.direct_normal[hours].astype(np.float64)
+    has = iv > 0
+    patches = engine.patches
+    pidx = patches.index(sky.sun_direction[hours][has].astype(np.float64))
+    scale = iv[has] / patches.solid_angle[pidx]
+    e[..., has] += (c - c0)[..., pidx] * scale
+    return e
+
+
+def grid_components(engine, closed_engine, positions, normals, sky: AnnualSky) -> GridComponents:
+    """Hourly illuminance parts for sensor points (world coordinates)."""
+    hours = sky.analysis_hours
+    e_open = _sky_and_sun(engine, positions, normals, sky, hours, True)
+    e_closed = _sky_and_sun(closed_engine, positions, normals, sky, hours, True)
+    beam, grp = engine.direct_sun(positions, normals, sky.sun_direction[hours], with_groups=True)
+    beam = beam * sky.direct_normal[hours][None, :]
+    return GridComponents(e_open.astype(np.float32), e_closed.astype(np.float32),
+                          beam.astype(np.float32), grp)
+
+
+@dataclass
+class GridMetrics:
+    """Per-point and grid results (see the module docstring for the definitions)."""
+
+    illuminance: np.ndarray      # (n, a) float32 [lx], blinds operated
+    blinds_closed: np.ndarray    # (g, a) bool
+    da300: np.ndarray            # (n,) share of hours
+    udi: np.ndarray              # (n, 3) under, 100-2000, over
+    ase_hours: np.ndarray        # (n,) int
+    mean_illuminance: np.ndarray  # (n,)
+    sda: float                   # share of points
+    ase: float                   # share of points
+
+
+def blinds_state(beam: np.ndarray, beam_group: np.ndarray, n_groups: int) -> np.ndarray:
+    """(g, a) bool: group g closed when more than 2 % of points get >= 1000 lx beam through it."""
+    sunlit = beam >= ASE_LUX
+    return np.stack([(sunlit & (beam_group == g)).mean(axis=0) > BLINDS_FRACTION
+                     for g in range(n_groups)]) if n_groups else np.zeros((0, beam.shape[1]), bool)
+
+
+def grid_metrics(c: GridComponents) -> GridMetrics:
+    """Blinds rule, hourly illuminance and the LM-83 metrics for a whole grid."""
+    n_groups = c.open.shape[1] - 1
+    closed = blinds_state(c.beam, c.beam_group, n_groups)
+    e = c.open[:, n_groups].astype(np.float64)
+    for g in range(n_groups):
+        e += np.where(closed[g][None, :], c.closed[:, g], c.open[:, g])
+    open_beam = np.ones_like(c.beam, dtype=bool)
+    for g in range(n_groups):
+        open_beam &= ~((c.beam_group == g) & closed[g][None, :])
+    e += np.where(open_beam, c.beam, 0.0)
+    da = (e >= SDA_LUX).mean(axis=1)
+    udi = np.stack([(e < UDI_LOW).mean(1), ((e >= UDI_LOW) & (e <= UDI_HIGH)).mean(1),
+                    (e > UDI_HIGH).mean(1)], axis=1)
+    ase_hours = (c.beam >= ASE_LUX).sum(axis=1)
+    return GridMetrics(e.astype(np.float32), closed, da, udi, ase_hours, e.mean(axis=1),
+                       float((da >= SDA_FRACTION).mean()), float((ase_hours > ASE_HOURS).mean()))

@@ -1,0 +1,245 @@
+"""The steps of a study as functions of the validated config (the ``rtv`` commands call these).
+
+Each step reads its inputs, computes, and writes one output atomically, so a
+killed job leaves nothing a rerun would trust.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from .engine import make_engine
+from .errors import InputError
+from .grid import GridComponents, grid_components, grid_metrics
+from .h5store import atomic_h5, open_checked
+from .lightfield import PointLightfield, make_point_lightfield, read_lightfields, write_lightfields
+from .points import read_points
+from .presets import engine_settings, lightfield_settings
+from .sampling import SkyField, sample_sky, sample_sun, sun_reaches
+from .scene import Scene
+from .sky import AnnualSky
+from .suns import RepresentativeSuns, representative_suns
+
+GRID_SCHEMA, GRID_VERSION = "rtv-grid-chunk", 1
+#: representative-sun spacing for view lightfields [deg] (glare needs fewer suns than ASE)
+VIEW_SUN_SPACING = 6.0
+
+
+def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
+    """[start, stop) of point chunks."""
+    return [(a, min(n, a + size)) for a in range(0, n, size)]
+
+
+def study_engine(cfg: dict, scene: Scene):
+    eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg),
+                      rad_files=cfg["scene"]["files"])
+    groups = cfg.get("window_groups", [])
+    if hasattr(eng, "set_window_groups"):
+        eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in groups])
+    return eng
+
+
+def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chunk: int, out) -> None:
+    """Hourly illuminance parts of one chunk of a grid's points."""
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path)
+    grids, _ = read_points(points_path)
+    g = next((x for x in grids if x.name == grid), None)
+    if g is None:
+        raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
+    a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
+    eng = study_engine(cfg, scene)
+    if not hasattr(eng, "with_closed_shades"):
+        raise InputError("LM-83 grids with the blinds rule need the embree engine "
+                         "(the radiance engine has no window-group tagging yet)")
+    shade = min([w["shade_transmittance"] for w in cfg.get("window_groups", [])] or [0.05])
+    comp = grid_components(eng, eng.with_closed_shades(shade), g.positions[a:b], g.normals[a:b], sky)
+    attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
+             "weather_sha256": sky.attrs.get("weather_sha256", "")}
+    with atomic_h5(out, GRID_SCHEMA, GRID_VERSION, attrs) as f:
+        for name in ("open", "closed", "beam", "beam_group"):
+            f.create_dataset(name, data=getattr(comp, name), compression="gzip", shuffle=True)
+
+
+def read_grid_chunks(paths) -> tuple[GridComponents, list[int]]:
+    parts, starts = [], []
+    for p in paths:
+        with open_checked(p, GRID_SCHEMA, GRID_VERSION) as f:
+            parts.append(GridComponents(f["open"][()], f["closed"][()], f["beam"][()],
+                                        f["beam_group"][()]))
+            starts.append(int(f.attrs["start"]))
+    order = np.argsort(starts)
+    parts = [parts[i] for i in order]
+    return GridComponents(*(np.concatenate([getattr(p, k) for p in parts])
+                            for k in ("open", "closed", "beam", "beam_group"))), sorted(starts)
+
+
+def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, csv_out, h5_out) -> dict:
+    """Whole-grid LM-83 metrics: CSV per point and an HDF5 with hourly illuminance."""
+    sky = AnnualSky.read(sky_path)
+    grids, _ = read_points(points_path)
+    g = next(x for x in grids if x.name == grid)
+    comp, _ = read_grid_chunks(chunk_paths)
+    if len(comp.beam) != len(g.positions):
+        raise InputError(f"grid '{grid}': chunks hold {len(comp.beam)} points, the grid has "
+                         f"{len(g.positions)} (a chunk is missing or stale)")
+    m = grid_metrics(comp)
+    table = pd.DataFrame({"x": g.positions[:, 0], "y": g.positions[:, 1], "z": g.positions[:, 2],
+                          "da300": 100 * m.da300, "udi_under_100": 100 * m.udi[:, 0],
+                          "udi_100_2000": 100 * m.udi[:, 1], "udi_over_2000": 100 * m.udi[:, 2],
+                          "ase_hours": m.ase_hours, "mean_illuminance": m.mean_illuminance})
+    Path(csv_out).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(csv_out).with_suffix(".csv.tmp")
+    table.to_csv(tmp, index=False, float_format="%.3f")
+    tmp.replace(csv_out)
+    summary = {"grid": grid, "points": len(g.positions), "sda_300_50": 100 * m.sda,
+               "ase_1000_250": 100 * m.ase,
+               "blinds_closed_hours": int(m.blinds_closed.any(axis=0).sum()) if len(m.blinds_closed) else 0}
+    hours = sky.analysis_hours
+    with atomic_h5(h5_out, "rtv-grid", 1, {"summary": json.dumps(summary)}) as f:
+        f["positions"] = g.positions
+        f["hourly_illuminance"] = m.illuminance
+        f["hours"] = hours
+        f["blinds_closed"] = m.blinds_closed
+        f["beam"] = comp.beam
+        for col in table.columns:
+            f[f"table/{col}"] = table[col].to_numpy()
+    return summary
+
+
+def view_suns(sky: AnnualSky, spacing: float = VIEW_SUN_SPACING) -> RepresentativeSuns:
+    """Representative suns for view lightfields: analysis hours with sun only, coarser spacing."""
+    has = sky.analysis & (sky.direct_normal > 0)
+    return representative_suns(sky.sun_direction, has, spacing)
+
+
+def run_sample_view_sky(cfg: dict, scene_path, points_path, view: str, out) -> None:
+    scene = Scene.read(scene_path)
+    _, views = read_points(points_path)
+    i = views.names.index(view)
+    eng = study_engine(cfg, scene)
+    s = sample_sky(eng, views.positions[i], lightfield_settings(cfg))
+    lf = make_point_lightfield(view, views.positions[i], s)
+    write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky"})
+
+
+def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_path, view: str,
+                         chunk: int, n_chunks: int, out) -> None:
+    """Sun lightfields for one chunk of the view suns (skipped where a sun cannot reach)."""
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path)
+    lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
+    suns = view_suns(sky)
+    idx = np.array_split(np.arange(suns.n), n_chunks)[chunk]
+    eng = study_engine(cfg, scene)
+    ls = lightfield_settings(cfg)
+    skipped = np.zeros(suns.n, dtype=bool)
+    for j in idx:
+        if not sun_reaches(lf.sky, suns.directions[j], sky.mf):
+            skipped[j] = True
+            continue
+        lf.suns[int(j)] = sample_sun(eng, lf.position, suns.directions[j], lf.sky, ls)
+    lf.skipped = skipped
+    write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
+                                  "chunk": chunk, "suns": json.dumps(idx.tolist()),
+                                  "skipped": int(skipped.sum())})
+
+
+def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out) -> dict:
+    """Annual glare table for every direction of a view."""
+    from .annual_glare import annual_view_glare
+
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path)
+    _, views = read_points(points_path)
+    i = views.names.index(view)
+    fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]
+    lf = fields[0]
+    skipped = 0
+    for other in fields[1:]:
+        lf.suns.update(other.suns)
+        skipped += int(np.sum(other.skipped))
+    vs = view_suns(sky)
+    # map hours to the view suns: swap the sky's hour map for the coarser one
+    sky.suns = vs
+    dirs = views.directions[views.direction_view == i]
+    names = [n for n, v in zip(views.direction_names, views.direction_view) if v == i]
+    res = annual_view_glare(lf, sky, dirs, views.up[i])
+    hours = sky.analysis_hours
+    rows = []
+    for j, name in enumerate(names):
+        rows.append(pd.DataFrame({"month": sky.month[hours], "day": sky.day[hours],
+                                  "hour": sky.hour[hours], "direction": name,
+                                  "ev": res["ev"][j], "dgp": res["dgp"][j], "dgps": res["dgps"][j],
+                                  "ugr": res["ugr"][j], "max_luminance": res["max_lum"][j]}))
+    table = pd.concat(rows, ignore_index=True)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(out).with_suffix(".csv.tmp")
+    table.to_csv(tmp, index=False, float_format="%.4f")
+    tmp.replace(out)
+    return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
+
+
+def count_view_suns(cfg: dict) -> int:
+    """Number of view suns of a study (cheap: solar positions and the schedule only)."""
+    from .schedule import analysis_mask
+    from .solar import solar_position
+    from .weather import read_weather
+
+    w = read_weather(cfg["weather"]["file"])
+    pos = solar_position(w.month, w.day, w.hour, w.latitude, w.longitude, w.timezone, w.elevation,
+                         pressure=w.pressure, temperature=w.temperature)
+    mask = analysis_mask(w.month, w.day, w.hour, cfg["schedule"], pos.altitude)
+    has = mask & (w.dni > 0) & (pos.altitude > 0)
+    return representative_suns(pos.directions(cfg["site"]["north_rotation"]), has,
+                               VIEW_SUN_SPACING).n
+
+
+def grid_sizes(cfg: dict) -> dict[str, int]:
+    """Points per grid, computed from the config as the points step does."""
+    from .points import grids_from_config
+    return {g.name: len(g.positions) for g in grids_from_config(cfg["grids"])}
+
+
+def hour_index(sky: AnnualSky, month: int, day: int, hour: float) -> int:
+    """Row of the sky's hour table for a month, day and hour ending (standard time)."""
+    m = np.flatnonzero((sky.month == month) & (sky.day == day) & (np.abs(sky.hour - hour) < 0.01))
+    if len(m) == 0:
+        raise InputError(f"no hour {month}/{day} {hour:g}:00 in the weather year")
+    return int(m[0])
+
+
+def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out_dir) -> list[str]:
+    """HDR and false-colour fisheye pictures of the configured hours for one view point."""
+    from .images import false_colour, fisheye_luminance, write_fisheye
+
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path)
+    sky.suns = view_suns(sky)
+    _, views = read_points(points_path)
+    i = views.names.index(view)
+    fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]
+    lf = fields[0]
+    for other in fields[1:]:
+        lf.suns.update(other.suns)
+    written = []
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for spec in cfg["outputs"]["images"]:
+        if spec["view"] != view:
+            continue
+        h = hour_index(sky, spec["month"], spec["day"], spec["hour"])
+        for j in np.flatnonzero(views.direction_view == i):
+            name = f"{view}_{views.direction_names[j]}_{spec['month']:02d}{spec['day']:02d}_{int(spec['hour']):02d}"
+            lum, _ = fisheye_luminance(lf, sky, h, views.directions[j], views.up[i])
+            write_fisheye(out_dir / f"{name}.hdr", lum, views.directions[j], views.up[i])
+            false_colour(out_dir / f"{name}.png", lum, f"{cfg['study']} {name}")
+            written.append(name)
+    (out_dir / f"{view}.done").write_text("\n".join(written) + "\n")
+    return written

@@ -1,0 +1,47 @@
+# LM-83 grids: hourly illuminance parts per point chunk, then whole-grid metrics.
+import math
+
+from rtvcore.study import grid_sizes
+
+GRID_SIZES = grid_sizes(STUDY_CONFIG)
+GRID_CHUNKS = {g: math.ceil(n / STUDY_CONFIG["chunks"]["points"]) for g, n in GRID_SIZES.items()}
+
+
+rule grid_chunk:
+    input:
+        cfg=f"{OUT}/study.json",
+        scene=f"{OUT}/scene.h5",
+        sky=f"{OUT}/sky.h5",
+        points=f"{OUT}/points.h5",
+    output:
+        f"{OUT}/work/grid/{{grid}}/chunk_{{chunk}}.h5",
+    log:
+        f"{OUT}/logs/grid_{{grid}}_{{chunk}}.log",
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    shell:
+        "rtv grid-chunk --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+        "--points {input.points} --grid {wildcards.grid} --chunk {wildcards.chunk} -o {output} > {log} 2>&1"
+
+
+rule grid_report:
+    input:
+        cfg=f"{OUT}/study.json",
+        sky=f"{OUT}/sky.h5",
+        points=f"{OUT}/points.h5",
+        chunks=lambda wc: [f"{OUT}/work/grid/{wc.grid}/chunk_{k}.h5" for k in range(GRID_CHUNKS[wc.grid])],
+    output:
+        csv=f"{OUT}/grids/{{grid}}.csv",
+        h5=f"{OUT}/grids/{{grid}}.h5",
+        summary=f"{OUT}/grids/{{grid}}.json",
+    log:
+        f"{OUT}/logs/grid_report_{{grid}}.log",
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "rtv grid-report --config {input.cfg} --sky {input.sky} --points {input.points} "
+        "--grid {wildcards.grid} -o {output.csv} --h5 {output.h5} --summary {output.summary} "
+        "{input.chunks} > {log} 2>&1"

@@ -1,0 +1,82 @@
+# View lightfields: the sky per view point, suns per (view point, sun chunk); annual glare per view.
+import math
+
+from rtvcore.study import count_view_suns
+
+VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
+N_VIEW_SUNS = count_view_suns(STUDY_CONFIG) if VIEWS else 0
+SUN_CHUNKS = max(1, math.ceil(N_VIEW_SUNS / STUDY_CONFIG["chunks"]["suns"]))
+
+
+rule sample_view_sky:
+    input:
+        cfg=f"{OUT}/study.json",
+        scene=f"{OUT}/scene.h5",
+        points=f"{OUT}/points.h5",
+    output:
+        f"{OUT}/work/lightfields/{{view}}/sky.h5",
+    log:
+        f"{OUT}/logs/sample_sky_{{view}}.log",
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    shell:
+        "rtv sample --config {input.cfg} --scene {input.scene} --points {input.points} "
+        "--view {wildcards.view} -o {output} > {log} 2>&1"
+
+
+rule sample_view_suns:
+    input:
+        cfg=f"{OUT}/study.json",
+        scene=f"{OUT}/scene.h5",
+        sky=f"{OUT}/sky.h5",
+        points=f"{OUT}/points.h5",
+        skylf=f"{OUT}/work/lightfields/{{view}}/sky.h5",
+    output:
+        f"{OUT}/work/lightfields/{{view}}/suns_{{chunk}}.h5",
+    log:
+        f"{OUT}/logs/sample_suns_{{view}}_{{chunk}}.log",
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    shell:
+        "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+        "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
+        f"--sun-chunk {{wildcards.chunk}} --sun-chunks {SUN_CHUNKS} -o {{output}} > {{log}} 2>&1"
+
+
+rule view_glare:
+    input:
+        cfg=f"{OUT}/study.json",
+        scene=f"{OUT}/scene.h5",
+        sky=f"{OUT}/sky.h5",
+        points=f"{OUT}/points.h5",
+        lfs=lambda wc: [f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
+        + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)],
+    output:
+        f"{OUT}/glare/{{view}}.csv",
+    log:
+        f"{OUT}/logs/view_glare_{{view}}.log",
+    resources:
+        mem_mb=6000,
+        runtime=60,
+    shell:
+        "rtv view-glare --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+        "--points {input.points} --view {wildcards.view} -o {output} {input.lfs} > {log} 2>&1"
+
+
+rule images:
+    input:
+        cfg=f"{OUT}/study.json",
+        scene=f"{OUT}/scene.h5",
+        sky=f"{OUT}/sky.h5",
+        points=f"{OUT}/points.h5",
+        lfs=lambda wc: [f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
+        + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)],
+    output:
+        f"{OUT}/images/{{view}}.done",
+    log:
+        f"{OUT}/logs/images_{{view}}.log",
+    shell:
+        "rtv images --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+        "--points {input.points} --view {wildcards.view} --out-dir {OUT}/images {input.lfs} > {log} 2>&1"
