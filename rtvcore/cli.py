@@ -56,6 +56,16 @@ def _points(args) -> None:
     check_files(cfg)
     grids = grids_from_config(cfg["grids"])
     views = make_views(cfg.get("views", []))
+    if args.scene:
+        from .engine.embree import EmbreeEngine
+        from .point_check import check_points
+        from .scene import Scene
+        eng = EmbreeEngine(Scene.read(args.scene))
+        for g in grids:
+            check_points(eng, g.positions, f"grid {g.name}")
+        if len(views.positions):
+            for name, p in zip(views.names, views.positions):
+                check_points(eng, p[None], f"view {name}")
     write_points(args.output, grids, views, {"study": cfg["study"]})
     if args.pts_dir:
         Path(args.pts_dir).mkdir(parents=True, exist_ok=True)
@@ -218,6 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     pt.add_argument("config")
     pt.add_argument("-o", "--output", required=True)
     pt.add_argument("--pts-dir", help="also write one Radiance .pts file per grid here")
+    pt.add_argument("--scene", help="compiled scene: refuse points inside geometry or on a surface")
     pt.set_defaults(func=_points)
 
     sk = sub.add_parser("sky", help="weather file -> annual Perez sky (HDF5 or Radiance matrix)")

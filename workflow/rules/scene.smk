@@ -19,6 +19,7 @@ rule scene:
 rule points:
     input:
         cfg=f"{OUT}/study.json",
+        scene=f"{OUT}/scene.h5",
         pts=[g["pts"] for g in STUDY_CONFIG["grids"] if "pts" in g],
     output:
         h5=f"{OUT}/points.h5",
@@ -29,7 +30,7 @@ rule points:
         mem_mb=1000,
         runtime=10,
     shell:
-        "rtv points {input.cfg} -o {output.h5} --pts-dir {OUT}/points > {log} 2>&1"
+        "rtv points {input.cfg} --scene {input.scene} -o {output.h5} --pts-dir {OUT}/points > {log} 2>&1"
 
 
 rule plan:
