@@ -39,20 +39,38 @@ SCHEMA_VERSION = 1
 def voronoi_solid_angles(directions: np.ndarray) -> np.ndarray:
     """Solid angle of each direction's spherical Voronoi cell, (n,) float64 summing to 4 pi.
 
-    Duplicate directions share their cell equally.
+    Directions closer than about 1e-7 rad are merged and share their cell
+    equally (the spherical Voronoi construction fails on near-duplicates).
     """
     d = np.asarray(directions, dtype=np.float64)
     d = d / np.linalg.norm(d, axis=1, keepdims=True)
     if len(d) < 4:
         return np.full(len(d), 4 * np.pi / max(len(d), 1))
-    uniq, inverse, counts = np.unique(np.round(d, 12), axis=0, return_inverse=True,
+    uniq, inverse, counts = np.unique(np.round(d, 7), axis=0, return_inverse=True,
                                       return_counts=True)
     inverse = inverse.ravel()
     uniq = uniq / np.linalg.norm(uniq, axis=1, keepdims=True)
     if len(uniq) < 4:
         return np.full(len(d), 4 * np.pi / len(d))
-    areas = SphericalVoronoi(uniq, threshold=1e-9).calculate_areas()
+    try:
+        areas = SphericalVoronoi(uniq, threshold=1e-9).calculate_areas()
+        if not np.all(np.isfinite(areas)) or abs(areas.sum() / (4 * np.pi) - 1) > 1e-6:
+            raise ValueError("inexact Voronoi areas")
+    except ValueError:
+        areas = _nearest_areas(uniq)
     return areas[inverse] / counts[inverse]
+
+
+def _nearest_areas(d: np.ndarray, n: int = 1 << 20) -> np.ndarray:
+    """Fallback solid angles for degenerate sample sets: the share of 2^20 stratified
+    directions nearest to each sample (error ~ 4 pi / 2^20 sr per cell edge)."""
+    from .mapping import jittered_grid, square_to_sphere
+    side = int(np.sqrt(n / 2))
+    probe = square_to_sphere(jittered_grid(2 * side, side, np.random.default_rng(0), width=2))
+    _, idx = cKDTree(d).query(probe)
+    counts = np.bincount(idx, minlength=len(d)).astype(np.float64)
+    counts = np.maximum(counts, 1e-3)
+    return counts / counts.sum() * 4 * np.pi
 
 
 @dataclass

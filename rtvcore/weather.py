@@ -157,6 +157,18 @@ def read_epw(path: str | Path) -> Weather:
     except Exception as exc:  # pvlib / pandas raise several types for bad numbers
         raise InputError(f"EPW data could not be parsed: {exc}", str(p)) from None
     repairs: list[str] = []
+    import pandas as pd
+    for col in ("month", "day", "hour", "dni", "dhi"):
+        num = pd.to_numeric(data[col], errors="coerce")
+        bad = num.isna().to_numpy()
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise InputError(f"field '{col}' is not a number: {data[col].iloc[i]!r}", str(p),
+                             HEADER_LINES + 1 + i)
+        data[col] = num
+    for col in ("temp_dew", "temp_air", "atmospheric_pressure", "global_hor_illum",
+                "direct_normal_illum", "diffuse_horizontal_illum"):
+        data[col] = pd.to_numeric(data[col], errors="coerce")  # optional: NaN where unreadable
     month = data["month"].to_numpy(dtype=int)
     day = data["day"].to_numpy(dtype=int)
     hour = data["hour"].to_numpy(dtype=float)
