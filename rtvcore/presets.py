@@ -8,7 +8,9 @@ default    3        2048             16 x 2^5, thr 1.0 (16)     8 x 2^5, thr 1.0
 high       4        8192             32 x 2^5, thr 0.5 (32)     16 x 2^5, thr 0.5 (16)
 =========  =======  ===============  =========================  ==========================
 
-(``a x 2^b``: start resolution and levels above it.)  The presets are
+(``a x 2^b``: start resolution and levels above it.)  View lightfields use
+representative suns spaced 10 / 6 / 4 deg (quick / default / high) over the
+analysis hours; grids always use each hour's exact sun.  The presets are
 provisional until the speed/accuracy study (issue 8) measures them.
 """
 
@@ -22,11 +24,14 @@ from .wavelet_sampler import SamplerSettings
 
 PRESETS = {
     "quick": {"bounces": 2, "sensor_samples": 512, "ray_samples": 8, "start_resolution": 16,
-              "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 5, "sun_ray_samples": 4},
+              "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 5, "sun_ray_samples": 4,
+              "view_sun_spacing": 10.0},
     "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 16, "start_resolution": 16,
-                "levels": 6, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4},
+                "levels": 6, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
+                "view_sun_spacing": 6.0},
     "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 32, "start_resolution": 32,
-             "levels": 6, "threshold": 0.5, "sun_start": 16, "sun_levels": 6, "sun_ray_samples": 16},
+             "levels": 6, "threshold": 0.5, "sun_start": 16, "sun_levels": 6, "sun_ray_samples": 16,
+             "view_sun_spacing": 4.0},
 }
 
 

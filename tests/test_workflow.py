@@ -125,3 +125,41 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     assert total < 10_000 and elapsed < 60, (total, elapsed)
     from rtvcore.study import grid_sizes
     assert min(grid_sizes(cfg).values()) >= 1900
+
+
+def test_killed_run_resumes_with_the_same_numbers_and_reports(tmp_path):
+    import os
+    import signal
+    import time
+    import pandas as pd
+
+    clean, work = tmp_path / "clean", tmp_path / "work"
+    clean.mkdir()
+    work.mkdir()
+    cfg = small_study(tmp_path, "resume")
+    assert run(clean, "--configfile", str(cfg)).returncode == 0
+    args = SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(work), "--cores", "2",
+                        "--configfile", str(cfg)]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    marker = work / "results" / "resume" / "sky.h5"
+    deadline = time.time() + 120
+    while not marker.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)   # snakemake and its running jobs die mid-way
+    proc.wait()
+    finished = sorted(p.name for p in (work / "results" / "resume").rglob("*.h5"))
+    assert run(work, "--configfile", str(cfg), "--unlock").returncode == 0
+    again = run(work, "--configfile", str(cfg), "--rerun-incomplete")
+    assert again.returncode == 0, again.stderr[-2000:]
+    for name in ("summary.csv", "glare/desk.csv", "grids/desk_row.csv"):
+        a = pd.read_csv(clean / "results" / "resume" / name)
+        b = pd.read_csv(work / "results" / "resume" / name)
+        pd.testing.assert_frame_equal(a, b)
+    # jobs finished before the kill were not run again
+    log = again.stdout + again.stderr
+    assert "rule scene:" not in log.replace("localrule", "rule") or "scene.h5" not in finished
+    # the Snakemake report with the plots
+    rep = run(clean, "--configfile", str(cfg), "--report", str(tmp_path / "report.html"))
+    assert rep.returncode == 0, rep.stderr[-2000:]
+    assert (tmp_path / "report.html").stat().st_size > 10000
