@@ -117,6 +117,11 @@ def _check_references(cfg: dict) -> None:
                 raise ConfigError(f"config.{section}[{i}].name: '{item['name']}' is used twice; "
                                   "names must be unique")
             seen.add(item["name"])
+    for i, grid in enumerate(cfg["grids"]):
+        if grid.get("mode") == "lightfield":
+            raise ConfigError(f"config.grids[{i}].mode: 'lightfield' grids are not computed yet "
+                              "(grids give LM-83 illuminance); list points that need a 360-degree "
+                              "lightfield under 'views'; allowed now: illuminance")
     views = {v["name"] for v in cfg.get("views", [])}
     for i, img in enumerate(cfg.get("outputs", {}).get("images", [])):
         if img["view"] not in views:

@@ -73,6 +73,13 @@ def test_cross_references(default_cfg):
         validate_config(cfg)
 
 
+def test_lightfield_grids_are_refused_clearly(default_cfg):
+    cfg = copy.deepcopy(default_cfg)
+    cfg["grids"][0]["mode"] = "lightfield"
+    with pytest.raises(ConfigError, match=r"config.grids\[0\].mode: 'lightfield' grids are not computed yet"):
+        validate_config(cfg)
+
+
 def test_missing_input_file(default_cfg, tmp_path):
     cfg = validate_config(default_cfg)
     cfg["weather"]["file"] = "nowhere.epw"
