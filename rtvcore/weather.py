@@ -161,7 +161,8 @@ def read_epw(path: str | Path) -> Weather:
     for col in ("month", "day", "hour", "dni", "dhi"):
         num = pd.to_numeric(data[col], errors="coerce")
         # text that is no number at all (a NaN is a missing value, reported below)
-        bad = (num.isna() & ~data[col].astype(str).str.strip().str.lower().eq("nan")).to_numpy()
+        missing = data[col].isna() | data[col].astype(str).str.strip().str.lower().eq("nan")
+        bad = (num.isna() & ~missing.fillna(True)).to_numpy()
         if bad.any():
             i = int(np.argmax(bad))
             raise InputError(f"field '{col}' is not a number: {data[col].iloc[i]!r}", str(p),
