@@ -32,6 +32,24 @@ def sha256_file(path: str | os.PathLike, chunk: int = 1 << 20) -> str:
 
 
 @contextlib.contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary name beside ``path``; rename it to ``path`` when the block succeeds.
+
+    The temporary name is hidden (``.name.PID.tmp``) and removed on failure,
+    so a failed or killed writer never leaves a file under the final name.
+    """
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
+    try:
+        yield tmp
+        os.replace(tmp, final)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+@contextlib.contextmanager
 def atomic_h5(path: str | os.PathLike, schema: str, schema_version: int,
               attrs: dict | None = None) -> Iterator[h5py.File]:
     """Open an HDF5 file for writing under a temporary name.
@@ -47,23 +65,15 @@ def atomic_h5(path: str | os.PathLike, schema: str, schema_version: int,
     attrs : dict, optional
         More root attributes; non-scalar values are stored as JSON text.
     """
-    final = Path(path)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["schema"] = schema
-            f.attrs["schema_version"] = schema_version
-            f.attrs["rtvcore_version"] = __version__
-            f.attrs["complete"] = False
-            for key, value in (attrs or {}).items():
-                f.attrs[key] = value if isinstance(value, (str, int, float)) else json.dumps(value)
-            yield f
-            f.attrs["complete"] = True
-        os.replace(tmp, final)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        f.attrs["schema"] = schema
+        f.attrs["schema_version"] = schema_version
+        f.attrs["rtvcore_version"] = __version__
+        f.attrs["complete"] = False
+        for key, value in (attrs or {}).items():
+            f.attrs[key] = value if isinstance(value, (str, int, float)) else json.dumps(value)
+        yield f
+        f.attrs["complete"] = True
 
 
 def open_checked(path: str | os.PathLike, schema: str, schema_version: int) -> h5py.File:
@@ -93,12 +103,11 @@ def open_checked(path: str | os.PathLike, schema: str, schema_version: int) -> h
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     """Write a text file under a temporary name and rename it when complete."""
-    final = Path(path)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-    try:
+    with atomic_path(path) as tmp:
         tmp.write_text(text)
-        os.replace(tmp, final)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+
+
+def write_csv_atomic(table, path: str | os.PathLike, float_format: str = "%.4f") -> None:
+    """Write a pandas table as CSV under a temporary name and rename it when complete."""
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=False, float_format=float_format)

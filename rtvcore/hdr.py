@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .h5store import atomic_path
 
 
 @dataclass
@@ -146,16 +147,9 @@ def write_hdr(path: str | os.PathLike, rgb: np.ndarray, view: str = "", extra: s
     out[..., 3] = np.where(ok, exp + 128, 0).astype(np.uint8)
     head = "#?RADIANCE\n" + (f"VIEW= {view}\n" if view else "") + extra + \
            "FORMAT=32-bit_rle_rgbe\n\n" + f"-Y {h} +X {w}\n"
-    final = Path(path)
-    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(head.encode())
-            f.write(out.tobytes())
-        os.replace(tmp, final)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        f.write(head.encode())
+        f.write(out.tobytes())
 
 
 def view_basis(vd, vu):

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .h5store import atomic_path
 
 
 def write_matrix(path: str | os.PathLike, data: np.ndarray, fmt: str = "float",
@@ -36,19 +37,12 @@ def write_matrix(path: str | os.PathLike, data: np.ndarray, fmt: str = "float",
     elif fmt != "ascii":
         raise ValueError(f"format must be float, double or ascii, got {fmt!r}")
     head.append(f"FORMAT={fmt}")
-    final = Path(path)
-    tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(("\n".join(head) + "\n\n").encode())
-            if fmt == "ascii":
-                np.savetxt(f, arr.reshape(nrows * ncols, ncomp), fmt="%.6g")
-            else:
-                f.write(np.ascontiguousarray(arr, dtype=np.float32 if fmt == "float" else np.float64).tobytes())
-        os.replace(tmp, final)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        f.write(("\n".join(head) + "\n\n").encode())
+        if fmt == "ascii":
+            np.savetxt(f, arr.reshape(nrows * ncols, ncomp), fmt="%.6g")
+        else:
+            f.write(np.ascontiguousarray(arr, dtype=np.float32 if fmt == "float" else np.float64).tobytes())
 
 
 def read_matrix(path: str | os.PathLike) -> np.ndarray:

@@ -11,14 +11,7 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .h5store import atomic_h5, sha256_file
-
-
-def _write_csv(df: pd.DataFrame, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".csv.tmp")
-    df.to_csv(tmp, index=False, float_format="%.4f")
-    tmp.replace(path)
+from .h5store import atomic_h5, sha256_file, write_csv_atomic
 
 
 def glare_summary(glare_csvs: list[Path], thresholds: list[float]) -> pd.DataFrame:
@@ -88,10 +81,10 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
                  glare_csvs: list[Path], study_json: Path) -> None:
     """summary.csv, glare_summary.csv, study.h5 and plots in ``out_dir``."""
     summaries = [json.loads(Path(p).read_text()) for p in grid_jsons]
-    _write_csv(pd.DataFrame(summaries, columns=["grid", "points", "sda_300_50", "ase_1000_250",
+    write_csv_atomic(pd.DataFrame(summaries, columns=["grid", "points", "sda_300_50", "ase_1000_250",
                                                 "blinds_closed_hours"]), out_dir / "summary.csv")
     gs = glare_summary(glare_csvs, cfg["outputs"]["dgp_thresholds"])
-    _write_csv(gs, out_dir / "glare_summary.csv")
+    write_csv_atomic(gs, out_dir / "glare_summary.csv")
     (out_dir / "plots").mkdir(parents=True, exist_ok=True)
     for p in grid_h5s:
         name = Path(p).stem

@@ -17,7 +17,7 @@ import pandas as pd
 from .engine import make_engine
 from .errors import InputError
 from .grid import GridComponents, grid_components, grid_metrics
-from .h5store import atomic_h5, open_checked
+from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import PointLightfield, make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings
@@ -94,10 +94,7 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
                           "da300": 100 * m.da300, "udi_under_100": 100 * m.udi[:, 0],
                           "udi_100_2000": 100 * m.udi[:, 1], "udi_over_2000": 100 * m.udi[:, 2],
                           "ase_hours": m.ase_hours, "mean_illuminance": m.mean_illuminance})
-    Path(csv_out).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(csv_out).with_suffix(".csv.tmp")
-    table.to_csv(tmp, index=False, float_format="%.3f")
-    tmp.replace(csv_out)
+    write_csv_atomic(table, csv_out, "%.3f")
     summary = {"grid": grid, "points": len(g.positions), "sda_300_50": 100 * m.sda,
                "ase_1000_250": 100 * m.ase,
                "blinds_closed_hours": int(m.blinds_closed.any(axis=0).sum()) if len(m.blinds_closed) else 0}
@@ -180,10 +177,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
                                   "ev": res["ev"][j], "dgp": res["dgp"][j], "dgps": res["dgps"][j],
                                   "ugr": res["ugr"][j], "max_luminance": res["max_lum"][j]}))
     table = pd.concat(rows, ignore_index=True)
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(out).with_suffix(".csv.tmp")
-    table.to_csv(tmp, index=False, float_format="%.4f")
-    tmp.replace(out)
+    write_csv_atomic(table, out)
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
 
 
