@@ -78,4 +78,6 @@ outputs:
   images:
     - {view: south_desk, month: 12, day: 21, hour: 12}
     - {view: west_desk, month: 6, day: 21, hour: 17}
+    - {view: centre, month: 3, day: 21, hour: 10, angle: 360}
+  glare_threshold: 2000
   dgp_thresholds: [0.35, 0.40, 0.45]

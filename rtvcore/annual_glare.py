@@ -15,6 +15,8 @@ source grouping for single hours and images.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from .glare import position_index
@@ -23,17 +25,22 @@ from .lightfield import PointLightfield
 from .sky import AnnualSky
 
 
-def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False):
+def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
+                        task_angle: float | None = None):
     """Per-sample glare metrics for many hours at once.
 
     Parameters
     ----------
     d : (n, 3) float64, omega : (n,) float64 [sr]
     lum : (n, a) float32/64 luminance [cd/m2] for a hours
+    threshold : float
+        Source threshold [cd/m2], or (<= 100) a factor on the mean luminance of the
+        view, or of the task area within ``task_angle`` [deg] of the view direction.
 
     Returns
     -------
-    dict of (a,) float64 arrays: ev, dgp, dgps, ugr, avg_lum, max_lum
+    dict of (a,) float64 arrays: ev, dgp, dgps, ugr, avg_lum, max_lum, source_lum
+    (NaN without source), source_omega [sr]
     """
     fwd = view_basis(vd, vu)[2]
     cos = d @ fwd
@@ -43,7 +50,13 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     p = position_index(d, vd, vu)
     ev = (om * cos) @ L
     avg = om @ L / max(om.sum(), 1e-30)
-    thr = np.full(L.shape[1], threshold) if threshold > 100 else threshold * avg
+    if threshold > 100:
+        thr = np.full(L.shape[1], threshold)
+    elif task_angle is not None:
+        task = cos >= np.cos(np.radians(task_angle))
+        thr = threshold * (om[task] @ L[task]) / max(om[task].sum(), 1e-30)
+    else:
+        thr = threshold * avg
     mask = L > thr[None, :]
     lm = np.where(mask, L, 0.0)
     s = (om / (p * p)) @ (lm * lm)
@@ -58,13 +71,18 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         dgps = np.where(ev > 0, np.minimum(6.22e-5 * ev + 0.184, 1.0), np.nan)
         lb = (ev - edir) / np.pi
         ugr = np.where((s > 0) & (lb > 0), 8 * np.log10(0.25 / lb * s), np.nan)
+    src_w = om @ mask
+    with np.errstate(invalid="ignore", divide="ignore"):
+        src_l = np.where(src_w > 0, (om @ lm) / src_w, np.nan)
     return {"ev": ev, "dgp": dgp, "dgps": dgps, "ugr": ugr, "avg_lum": avg,
-            "max_lum": L.max(axis=0) if len(L) else np.zeros(L.shape[1])}
+            "max_lum": L.max(axis=0) if len(L) else np.zeros(L.shape[1]),
+            "source_lum": src_l, "source_omega": src_w}
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
                       hours: np.ndarray | None = None, threshold: float = 2000.0,
-                      low_light: bool = False, chunk: int = 512) -> dict:
+                      low_light: bool = False, chunk: int = 512,
+                      task_angle: float | None = None, progress: bool = False) -> dict:
     """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
 
     Hours whose representative sun was skipped or not sampled get the sky
@@ -72,10 +90,13 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     """
     hours = sky.analysis_hours if hours is None else np.asarray(hours)
     k = len(directions)
-    out = {key: np.full((k, len(hours)), np.nan) for key in ("ev", "dgp", "dgps", "ugr", "avg_lum", "max_lum")}
+    keys = ("ev", "dgp", "dgps", "ugr", "avg_lum", "max_lum", "source_lum", "source_omega")
+    out = {key: np.full((k, len(hours)), np.nan) for key in keys}
     rep = sky.suns.hour_sun[hours]
     iv = sky.direct_normal[hours].astype(np.float64)
-    for sun in np.unique(rep):
+    from tqdm import tqdm
+    for sun in tqdm(np.unique(rep), desc="integrating suns", unit="sun", mininterval=5,
+                    disable=not progress, file=sys.stderr):
         cols = np.flatnonzero(rep == sun)
         use_sun = sun >= 0 and int(sun) in lf.suns
         d, om, coef, sval = lf.view_sphere(int(sun) if use_sun else None)
@@ -85,7 +106,8 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
             if use_sun:
                 lum += sval[:, None] * iv[c][None, :]
             for j in range(k):
-                m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light)
+                m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light,
+                                        task_angle)
                 for key in out:
                     out[key][j, c] = m[key]
     return out

@@ -76,7 +76,7 @@ def format_error(error: jsonschema.ValidationError) -> str:
 def _fill_defaults(instance: Any, schema: dict, root: dict) -> None:
     if "$ref" in schema:
         ref = schema["$ref"].split("/")[-1]
-        schema = root["definitions"][ref]
+        schema = root["$defs"][ref]
     if isinstance(instance, dict):
         for name, sub in schema.get("properties", {}).items():
             if name not in instance and "default" in sub:
@@ -100,7 +100,7 @@ def validate_config(config: dict) -> dict:
         raise ConfigError(f"config: expected a mapping of keys, got {type(config).__name__}")
     schema = load_schema()
     cfg = copy.deepcopy(config)
-    validator = jsonschema.Draft7Validator(schema)
+    validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(cfg), key=lambda e: (len(list(e.absolute_path)), str(e.absolute_path)))
     if errors:
         raise ConfigError(format_error(errors[0]))

@@ -158,7 +158,7 @@ def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int
 
 def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, vd, vu,
                   threshold: float = 2000.0, low_light: bool = False, group: bool = True,
-                  search_radius: float = 0.2) -> GlareResult:
+                  search_radius: float = 0.2, task_angle: float | None = None) -> GlareResult:
     """Ev, DGP, DGPs, UGR and source statistics for one view.
 
     Parameters
@@ -168,7 +168,8 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
     luminance : (n,) float [cd/m2]
     vd, vu : view direction and up vector
     threshold : float
-        Source threshold [cd/m2], or, if <= 100, a factor on the mean luminance.
+        Source threshold [cd/m2], or, if <= 100, a factor on the mean luminance of the
+        view (or of the task area within ``task_angle`` [deg] of the view direction).
     low_light : bool
         Apply the low-light correction below Ev = 1000 lx.
     group : bool
@@ -183,7 +184,13 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
     d, om, lum, cos = d[front], om[front], lum[front], cos[front]
     ev = float((lum * om * cos).sum())
     avg = float((lum * om).sum() / om.sum()) if om.sum() > 0 else 0.0
-    thr = threshold if threshold > 100 else threshold * avg
+    if threshold > 100:
+        thr = threshold
+    elif task_angle is not None:
+        task = cos >= np.cos(np.radians(task_angle))
+        thr = threshold * float((lum * om)[task].sum() / max(om[task].sum(), 1e-30))
+    else:
+        thr = threshold * avg
     mask = lum > thr
     src_d, src_l, src_w = np.zeros((0, 3)), np.zeros(0), np.zeros(0)
     if mask.any():

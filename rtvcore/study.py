@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import h5py
@@ -138,7 +139,8 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
     skipped = np.zeros(suns.n, dtype=bool)
-    for j in idx:
+    from tqdm import tqdm
+    for j in tqdm(idx, desc=f"{view} suns chunk {chunk}", unit="sun", mininterval=5, file=sys.stderr):
         if not sun_reaches(lf.sky, suns.directions[j], sky.mf):
             skipped[j] = True
             continue
@@ -168,14 +170,18 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     sky.suns = vs
     dirs = views.directions[views.direction_view == i]
     names = [n for n, v in zip(views.direction_names, views.direction_view) if v == i]
-    res = annual_view_glare(lf, sky, dirs, views.up[i])
+    out_cfg = cfg.get("outputs", {})
+    res = annual_view_glare(lf, sky, dirs, views.up[i], threshold=out_cfg.get("glare_threshold", 2000.0),
+                            task_angle=out_cfg.get("task_angle"), progress=True)
     hours = sky.analysis_hours
     rows = []
     for j, name in enumerate(names):
         rows.append(pd.DataFrame({"month": sky.month[hours], "day": sky.day[hours],
                                   "hour": sky.hour[hours], "direction": name,
                                   "ev": res["ev"][j], "dgp": res["dgp"][j], "dgps": res["dgps"][j],
-                                  "ugr": res["ugr"][j], "max_luminance": res["max_lum"][j]}))
+                                  "ugr": res["ugr"][j], "max_luminance": res["max_lum"][j],
+                                  "source_luminance": res["source_lum"][j],
+                                  "source_omega": res["source_omega"][j]}))
     table = pd.concat(rows, ignore_index=True)
     write_csv_atomic(table, out)
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
@@ -236,9 +242,11 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
             continue
         h = hour_index(sky, spec["month"], spec["day"], spec["hour"])
         for j in np.flatnonzero(views.direction_view == i):
-            name = f"{view}_{views.direction_names[j]}_{spec['month']:02d}{spec['day']:02d}_{int(spec['hour']):02d}"
-            lum, _ = fisheye_luminance(lf, sky, h, views.directions[j], views.up[i])
-            write_fisheye(out_dir / f"{name}.hdr", lum, views.directions[j], views.up[i])
+            angle = float(spec.get("angle", 180))
+            name = (f"{view}_{views.direction_names[j]}_{spec['month']:02d}{spec['day']:02d}_"
+                    f"{int(spec['hour']):02d}" + ("_360" if angle == 360 else ""))
+            lum, _ = fisheye_luminance(lf, sky, h, views.directions[j], views.up[i], angle=angle)
+            write_fisheye(out_dir / f"{name}.hdr", lum, views.directions[j], views.up[i], angle)
             false_colour(out_dir / f"{name}.png", lum, f"{cfg['study']} {name}")
             written.append(name)
     (out_dir / f"{view}.done").write_text("\n".join(written) + "\n")

@@ -102,3 +102,22 @@ def test_hdr_round_trip(tmp_path):
     back = read_hdr(tmp_path / "x.hdr")
     assert np.allclose(back.luminance, pic.luminance, rtol=0.01)
     assert back.view["vv"] == 180 and np.allclose(back.view["vd"], [0, 1, 0])
+
+
+def test_full_sphere_fisheye_covers_4pi():
+    view = parse_view("-vta -vv 360 -vh 360 -vd 0 1 0 -vu 0 0 1")
+    d, om = fisheye_directions(1200, 1200, view)
+    assert om.sum() == pytest.approx(4 * np.pi, rel=2e-3)
+    assert np.allclose(np.linalg.norm(d[om > 0], axis=1), 1)
+
+
+def test_task_area_threshold():
+    # a bright task area raises a relative threshold: a 3000 cd/m2 patch outside it is no source
+    pic, centre = disc_picture(0, "side", size=600, ls=20000.0, lb=500.0, radius_deg=10.0)
+    view_thr = glare_from_picture(pic, 5)            # 5 x view mean (~ 5 x 600): the disc is a source
+    from rtvcore.hdr import fisheye_directions as fd
+    d, om = fd(600, 600, pic.view)
+    m = om > 0
+    task = glare_metrics(d[m], om[m], pic.luminance[m], [0, 1, 0], [0, 0, 1], threshold=5,
+                         task_angle=5.0)              # 5 x the disc's own luminance: nothing above
+    assert view_thr.n_sources == 1 and task.n_sources == 0 and np.isnan(task.ugr)

@@ -1,4 +1,4 @@
-$schema: "http://json-schema.org/draft-07/schema#"
+$schema: "https://json-schema.org/draft/2020-12/schema"
 title: rtvcore study configuration
 description: >
   One daylight study: scene, weather, site, analysis points, schedule,
@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [study, scene, weather, grids]
-definitions:
+$defs:
   vec3:
     type: array
     items: {type: number}
@@ -19,7 +19,7 @@ definitions:
     maxItems: 2
   polygon:
     type: array
-    items: {$ref: "#/definitions/xy"}
+    items: {$ref: "#/$defs/xy"}
     minItems: 3
   name:
     type: string
@@ -27,7 +27,7 @@ definitions:
 properties:
   study:
     description: study name; results land in results/<study>/
-    $ref: "#/definitions/name"
+    $ref: "#/$defs/name"
   engine:
     description: renderer that answers the samplers
     type: string
@@ -142,13 +142,13 @@ properties:
         - required: [floor]
         - required: [pts]
       properties:
-        name: {$ref: "#/definitions/name"}
+        name: {$ref: "#/$defs/name"}
         floor:
           description: floor outline in plan [m]
-          $ref: "#/definitions/polygon"
+          $ref: "#/$defs/polygon"
         holes:
           type: array
-          items: {$ref: "#/definitions/polygon"}
+          items: {$ref: "#/$defs/polygon"}
         pts:
           description: Radiance points file (x y z dx dy dz)
           type: string
@@ -169,21 +169,21 @@ properties:
       additionalProperties: false
       required: [name, position, directions]
       properties:
-        name: {$ref: "#/definitions/name"}
-        position: {$ref: "#/definitions/vec3"}
-        up: {$ref: "#/definitions/vec3"}
+        name: {$ref: "#/$defs/name"}
+        position: {$ref: "#/$defs/vec3"}
+        up: {$ref: "#/$defs/vec3"}
         directions:
           type: array
           minItems: 1
           items:
             oneOf:
-              - $ref: "#/definitions/vec3"
+              - $ref: "#/$defs/vec3"
               - type: object
                 additionalProperties: false
                 required: [name, direction]
                 properties:
-                  name: {$ref: "#/definitions/name"}
-                  direction: {$ref: "#/definitions/vec3"}
+                  name: {$ref: "#/$defs/name"}
+                  direction: {$ref: "#/$defs/vec3"}
   window_groups:
     type: array
     default: []
@@ -192,7 +192,7 @@ properties:
       additionalProperties: false
       required: [name, modifiers]
       properties:
-        name: {$ref: "#/definitions/name"}
+        name: {$ref: "#/$defs/name"}
         modifiers:
           description: glazing material names of this group's windows
           type: array
@@ -244,6 +244,23 @@ properties:
             month: {type: integer, minimum: 1, maximum: 12}
             day: {type: integer, minimum: 1, maximum: 31}
             hour: {type: number, minimum: 0, maximum: 24}
+            angle:
+              description: angular fisheye field of view [deg]; 360 shows the whole sphere
+              type: number
+              enum: [180, 360]
+              default: 180
+      glare_threshold:
+        description: >
+          glare source threshold: a luminance [cd/m2] above 100, or a factor (<= 100) on the
+          mean luminance of the view (or of the task area, with task_angle)
+        type: number
+        exclusiveMinimum: 0
+        default: 2000
+      task_angle:
+        description: half-angle [deg] of the task area around the view direction for a relative threshold
+        type: number
+        exclusiveMinimum: 0
+        maximum: 90
       dgp_thresholds:
         type: array
         items: {type: number, minimum: 0, maximum: 1}

@@ -1,0 +1,122 @@
+"""A 2000-point LM-83 grid: rtvcore against a Radiance two-phase run, side by side in one run.
+
+Usage: python benchmarks/bench_two_phase.py [--spacing 0.2] [--samples 1024]
+
+Radiance, as consultants do it: daylight coefficients from rcontrib with the
+rfluxmtx sky receivers (ground + Reinhart MF patches), multiplied by a
+gendaymtx sky matrix (sun smeared into its 4 nearest patches, the two-phase
+way) with dctimestep for the total illuminance; plus a zero-bounce direct-sun
+rcontrib (-ab 0) for the representative suns (one `light` source each) for
+ASE.  rtvcore: the grid step of the workflow (window-group daylight
+coefficients, exact hourly sun beam, patch-sun reflections).  Both with the
+blinds open (the two-phase run has no blinds), same bounces and samples.
+Prints wall time of each, the ratio, and sDA / ASE / mean illuminance of both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from rtvcore.config import load_config  # noqa: E402
+from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
+from rtvcore.engine.base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
+from rtvcore.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, grid_components  # noqa: E402
+from rtvcore.points import floor_grid, write_pts  # noqa: E402
+from rtvcore.radfile import radiance_bin_env  # noqa: E402
+from rtvcore.radmatrix import read_matrix, rgb_to_luminance, write_matrix  # noqa: E402
+from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.sky import sky_from_config  # noqa: E402
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def radiance_two_phase(cfg, pos, nrm, sky, st, tmp: Path):
+    env = radiance_bin_env()
+    files = cfg["scene"]["files"]
+    t0 = time.perf_counter()
+    eng = make_engine("radiance", compile_scene(files), st, rad_files=files)
+    dc = eng.sensor_sky_coefficients(pos, nrm)                  # rcontrib (rfluxmtx receivers)
+    write_matrix(tmp / "dc.mtx", np.repeat(dc[:, :, None], 3, axis=2))
+    with open(tmp / "sky.smx", "wb") as f:                       # sun smeared in 4 patches
+        subprocess.run(["gendaymtx", "-m", str(st.mf), "-of", cfg["weather"]["file"]], stdout=f,
+                       stderr=subprocess.DEVNULL, env=env, check=True)
+    with open(tmp / "ill.mtx", "wb") as f:
+        subprocess.run(["dctimestep", "-of", str(tmp / "dc.mtx"), str(tmp / "sky.smx")], stdout=f,
+                       env=env, check=True)
+    total = rgb_to_luminance(read_matrix(tmp / "ill.mtx"))     # (points, 8760)
+    # direct sun for ASE: every representative sun a light source, rcontrib -ab 0
+    suns = sky.suns.directions
+    rad = 1.0 / (SUN_SOLID_ANGLE * 179.0)
+    lines = []
+    for j, s in enumerate(suns):
+        lines.append(f"void light sol{j} 0 0 3 {rad:.6g} {rad:.6g} {rad:.6g}\n"
+                     f"sol{j} source sun{j} 0 0 4 {s[0]:.6f} {s[1]:.6f} {s[2]:.6f} {SUN_DIAMETER_DEG}\n")
+    (tmp / "suns.rad").write_text("".join(lines))
+    (tmp / "mods.txt").write_text("".join(f"sol{j}\n" for j in range(len(suns))))
+    with open(tmp / "suns.oct", "wb") as f:
+        subprocess.run(["oconv", *files, str(tmp / "suns.rad")], stdout=f, env=env, check=True,
+                       cwd=str(REPO))
+    rays = np.hstack([pos, nrm]).astype(np.float64).tobytes()
+    out = subprocess.run(["rcontrib", "-fdd", "-h", "-I+", "-ab", "0", "-dc", "1", "-dt", "0", "-dj", "0",
+                          "-M", str(tmp / "mods.txt"), str(tmp / "suns.oct")], input=rays,
+                         capture_output=True, env=env, check=True).stdout
+    sun_coef = rgb_to_luminance(np.frombuffer(out, dtype=np.float64).reshape(len(pos), len(suns), 3)) / 179.0
+    hours = sky.analysis_hours
+    hs = sky.suns.hour_sun[hours]
+    beam = np.where(hs >= 0, sun_coef[:, np.maximum(hs, 0)] * sky.direct_normal[hours], 0.0)
+    return time.perf_counter() - t0, total[:, hours], beam
+
+
+def ours(cfg, pos, nrm, sky, st):
+    t0 = time.perf_counter()
+    scene = compile_scene(cfg["scene"]["files"])
+    eng = make_engine("embree", scene, st)
+    eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in cfg["window_groups"]])
+    comp = grid_components(eng, eng.with_closed_shades(0.05), pos, nrm, sky)
+    total = comp.open.sum(axis=1) + comp.beam                   # blinds open
+    return time.perf_counter() - t0, total, comp.beam
+
+
+def metrics(total, beam):
+    da = (total >= SDA_LUX).mean(axis=1)
+    return (100 * (da >= SDA_FRACTION).mean(), 100 * ((beam >= ASE_LUX).sum(axis=1) > ASE_HOURS).mean(),
+            total.mean())
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--spacing", type=float, default=0.2)
+    ap.add_argument("--samples", type=int, default=1024)
+    ap.add_argument("--bounces", type=int, default=3)
+    args = ap.parse_args()
+    import os
+    os.chdir(REPO)
+    cfg = load_config("config/config.yaml")
+    cfg["sky"]["mf"] = 1
+    pos = floor_grid(cfg["grids"][0]["floor"], args.spacing, 0.76, 0.0, 0.3, cfg["grids"][0].get("holes"))
+    nrm = np.tile([0, 0, 1.0], (len(pos), 1))
+    sky = sky_from_config(cfg)
+    st = EngineSettings(mf=1, sensor_samples=args.samples, bounces=args.bounces)
+    with tempfile.TemporaryDirectory() as d:
+        t_rad, tot_r, beam_r = radiance_two_phase(cfg, pos, nrm, sky, st, Path(d))
+    t_our, tot_o, beam_o = ours(cfg, pos, nrm, sky, st)
+    m_r, m_o = metrics(tot_r, beam_r), metrics(tot_o, beam_o)
+    print(f"{len(pos)} points, MF 1, {args.samples} samples, {args.bounces} bounces, "
+          f"{len(sky.analysis_hours)} hours, blinds open")
+    print(f"{'':>24} {'time [s]':>9} {'sDA [%]':>8} {'ASE [%]':>8} {'mean E [lx]':>12}")
+    print(f"{'Radiance two-phase':>24} {t_rad:>9.1f} {m_r[0]:>8.1f} {m_r[1]:>8.1f} {m_r[2]:>12.0f}")
+    print(f"{'rtvcore':>24} {t_our:>9.1f} {m_o[0]:>8.1f} {m_o[1]:>8.1f} {m_o[2]:>12.0f}")
+    print(f"ratio Radiance / rtvcore time: {t_rad / t_our:.2f}")
+
+
+if __name__ == "__main__":
+    main()
