@@ -66,10 +66,10 @@ def radiance_two_phase(cfg, pos, nrm, sky, st, tmp: Path):
         subprocess.run(["oconv", *files, str(tmp / "suns.rad")], stdout=f, env=env, check=True,
                        cwd=str(REPO))
     rays = np.hstack([pos, nrm]).astype(np.float64).tobytes()
-    out = subprocess.run(["rcontrib", "-fdd", "-h", "-I+", "-ab", "0", "-dc", "1", "-dt", "0", "-dj", "0",
+    out = subprocess.run(["rcontrib", "-fdd", "-h", "-V+", "-I+", "-ab", "0", "-dc", "1", "-dt", "0", "-dj", "0",
                           "-M", str(tmp / "mods.txt"), str(tmp / "suns.oct")], input=rays,
                          capture_output=True, env=env, check=True).stdout
-    sun_coef = rgb_to_luminance(np.frombuffer(out, dtype=np.float64).reshape(len(pos), len(suns), 3)) / 179.0
+    sun_coef = rgb_to_luminance(np.frombuffer(out, dtype=np.float64).reshape(len(pos), len(suns), 3))
     hours = sky.analysis_hours
     hs = sky.suns.hour_sun[hours]
     beam = np.where(hs >= 0, sun_coef[:, np.maximum(hs, 0)] * sky.direct_normal[hours], 0.0)
