@@ -81,12 +81,12 @@ class SunField:
 class LightfieldSettings:
     """Settings of the sky and sun samplers (the accuracy presets set these)."""
 
-    sky: SamplerSettings = field(default_factory=lambda: SamplerSettings(16, 6, 0.5, 1))
+    sky: SamplerSettings = field(default_factory=lambda: SamplerSettings(32, 5, 1.0, 1, 0.016))
     sun: SamplerSettings = field(default_factory=lambda: SamplerSettings(16, 6, 0.5, 2))
     cone: SamplerSettings = field(default_factory=lambda: SamplerSettings(8, 4, 0.05, 3, 1.0))
     max_specular_search: int = 4000
     ray_samples: int = 16
-    coarse_factor: int = 5
+    coarse_factor: int = 2
     sun_ray_samples: int = 8
 
     """``ray_samples``: paths per sample direction; level-0 samples, each of which

@@ -219,12 +219,11 @@ def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
     ref_rays = eng.rays_traced
     for seed in (1, 2):
         eng.rays_traced = 0
-        ls = LightfieldSettings(sky=SamplerSettings(16, 6, 1.0, seed))
+        ls = LightfieldSettings(sky=SamplerSettings(32, 5, 1.0, seed, 0.016), coarse_factor=2)
         s = sample_sky(eng, point, ls)
         lf = make_point_lightfield("v", point, s)
         got = ev(s.directions.astype(np.float64), lf.sky_omega.astype(np.float64), s.coefficients)
         err = got / ref - 1
-        # measured: 2.9 % of the rays, errors +0.3 % to +3.5 % (a small positive bias that the
-        # same sampler driven by the reference's own values does not show; open, see README)
+        # measured: 2.7 % of the rays; errors -0.6 % to +3.0 % (seed 1), -0.6 % to +1.7 % (seed 2)
         assert s.rays <= 0.03 * ref_rays
-        assert np.mean(np.abs(err)) < 0.03 and np.all(np.abs(err) < 0.04), err
+        assert np.all(np.abs(err) < 0.03), err
