@@ -38,7 +38,6 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=1024)
     ap.add_argument("--bounces", type=int, default=3)
     ap.add_argument("--mf", type=int, default=4)
-    ap.add_argument("--split", type=int, default=1)
     ap.add_argument("--rr-depth", type=int, default=3)
     args = ap.parse_args()
     import os
@@ -51,7 +50,7 @@ def main() -> None:
     overcast = (1 + 2 * np.sin(p.altitude)) / 3
     overcast[0] = 0.2 * 7 / 9
     st = EngineSettings(mf=args.mf, sensor_samples=args.samples, bounces=args.bounces,
-                        split=args.split, rr_depth=args.rr_depth)
+                        rr_depth=args.rr_depth)
     ref_st = EngineSettings(mf=args.mf, sensor_samples=16 * args.samples, bounces=args.bounces, seed=77)
     ref = make_engine("embree", scene, ref_st).sensor_sky_coefficients(pos, nrm) @ overcast
     rows = []

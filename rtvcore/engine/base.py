@@ -35,8 +35,6 @@ class EngineSettings:
         Specular interactions allowed on top of the diffuse bounces (``-lr``).
     batch_paths : int
         Paths traced per wavefront batch (memory bound).
-    split : int
-        Paths each path branches into at its first diffuse interaction.
     """
 
     bounces: int = 3
@@ -47,7 +45,6 @@ class EngineSettings:
     rr_depth: int = 3
     max_specular: int = 8
     batch_paths: int = 1 << 18
-    split: int = 1
 
 
 class Engine(Protocol):

@@ -256,7 +256,7 @@ class EmbreeEngine:
                 alive[np.flatnonzero(rough)[(wo * nf[rough]).sum(1) <= 0]] = False
             if e2.any():
                 d[e2] = cosine_sample(-nf[e2], rng)
-            side = np.where(ev >= 2, -self.eps, self.eps)
+            side = np.where(ev >= 2, np.float32(-self.eps), np.float32(self.eps))
             delta = np.where(passing, delta, (ev == 3) | smooth)
             reflected |= e1
             if by_group:
@@ -266,7 +266,6 @@ class EmbreeEngine:
             n_diff += diffuse
             n_spec += specular
             o = p + side[:, None] * nf
-            nf_keep = np.where((ev == 2)[:, None], -nf, nf)
             # Russian roulette on the path weight relative to its start
             rr = alive & (n_diff + n_spec >= st.rr_depth)
             if rr.any():
@@ -278,23 +277,7 @@ class EmbreeEngine:
             if not alive.all():
                 o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
                 n_diff, n_spec, delta = n_diff[alive], n_spec[alive], delta[alive]
-                diffuse, nf_keep, reflected = diffuse[alive], nf_keep[alive], reflected[alive]
-                pgroup = pgroup[alive]
-            # splitting: paths leaving their first diffuse interaction branch into
-            # `split` paths (like Radiance's ambient divisions one level down)
-            first = diffuse & (n_diff == 1)
-            if st.split > 1 and first.any():
-                rep = np.where(first, st.split, 1)
-                o, rid = np.repeat(o, rep, 0), np.repeat(rid, rep)
-                w = np.repeat(np.where(first, w / st.split, w), rep)
-                w_init = np.repeat(np.where(first, w_init / st.split, w_init), rep)
-                n_diff, n_spec, delta = np.repeat(n_diff, rep), np.repeat(n_spec, rep), np.repeat(delta, rep)
-                reflected = np.repeat(reflected, rep)
-                pgroup = np.repeat(pgroup, rep)
-                firstr = np.repeat(first, rep)
-                d = np.repeat(d, rep, 0)
-                nf_r = np.repeat(nf_keep, rep, 0)
-                d[firstr] = cosine_sample(nf_r[firstr], rng)
+                reflected, pgroup = reflected[alive], pgroup[alive]
         acc = np.zeros(n_out)
         if acc_i:
             acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_out)
