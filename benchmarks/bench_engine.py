@@ -21,15 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rtvcore.config import load_config  # noqa: E402
+from default_study import DefaultStudy  # noqa: E402
+
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.points import grids_from_config  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
 from rtvcore.skypatches import sky_patches  # noqa: E402
 
-REPO = Path(__file__).resolve().parent.parent
 
 
 def main() -> None:
@@ -40,11 +39,8 @@ def main() -> None:
     ap.add_argument("--mf", type=int, default=4)
     ap.add_argument("--rr-depth", type=int, default=3)
     args = ap.parse_args()
-    import os
-    os.chdir(REPO)
-    cfg = load_config("config/config.yaml")
-    scene = compile_scene(cfg["scene"]["files"])
-    grid = grids_from_config(cfg["grids"])[0]
+    study = DefaultStudy()
+    cfg, scene, grid = study.cfg, study.scene, study.grid
     pos, nrm = grid.positions, grid.normals
     p = sky_patches(args.mf)
     overcast = (1 + 2 * np.sin(p.altitude)) / 3

@@ -21,19 +21,17 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from default_study import DefaultStudy  # noqa: E402
+
 from rtvcore.annual_glare import annual_view_glare  # noqa: E402
-from rtvcore.config import load_config  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.points import grids_from_config, make_views  # noqa: E402
 from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling import sample_sky  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.sky import sky_from_config  # noqa: E402
 
-REPO = Path(__file__).resolve().parent.parent
 
 
 def median_time(fn, runs):
@@ -49,13 +47,10 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
     args = ap.parse_args()
-    import os
-    os.chdir(REPO)
-    cfg = load_config("config/config.yaml")
-    scene = compile_scene(cfg["scene"]["files"])
-    sky = sky_from_config(cfg)
+    study = DefaultStudy()
+    cfg, scene, sky = study.cfg, study.scene, study.sky
     eng = make_engine("embree", scene, engine_settings(cfg))
-    views = make_views(cfg["views"])
+    views = study.views
     lf = make_point_lightfield("v", views.positions[0], sample_sky(eng, views.positions[0],
                                                                     lightfield_settings(cfg)))
     dirs = np.array([[1, 0, 0], [0, -1, 0], [-1, 0, 0], [0, 1, 0.0]])
@@ -73,7 +68,7 @@ def main() -> None:
           f"{'ours/sparse':>12} {'ours/dense':>11}")
     print(f"{t_ours:>33.3f}s {t_sparse:>14.3f}s {t_dense:>14.3f}s {t_ours / t_sparse:>12.1f} "
           f"{t_ours / t_dense:>11.2f}")
-    grid = grids_from_config(cfg["grids"])[0]
+    grid = study.grid
     c = eng.sensor_sky_coefficients(grid.positions, grid.normals).astype(np.float32)
     lum_all = np.ascontiguousarray(sky.patch_luminance.T)
     out = np.empty((len(c), lum_all.shape[1]), dtype=np.float32)

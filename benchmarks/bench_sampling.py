@@ -13,28 +13,24 @@ dense sky is 524288 directions).
 from __future__ import annotations
 
 import argparse
-import io
 import sys
 import time
 from pathlib import Path
 
-import h5py
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rtvcore.config import load_config  # noqa: E402
+from default_study import DefaultStudy  # noqa: E402
+
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.lightfield import make_point_lightfield, write_lightfields  # noqa: E402
 from rtvcore.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.points import make_views  # noqa: E402
 from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling import sample_sky, sample_sun, sun_reaches  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.sky import sky_from_config  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 
-REPO = Path(__file__).resolve().parent.parent
 
 
 def stored_bytes(lf) -> int:
@@ -49,12 +45,8 @@ def main() -> None:
     ap.add_argument("--view", type=int, default=0)
     ap.add_argument("--suns", type=int, default=3)
     args = ap.parse_args()
-    import os
-    os.chdir(REPO)
-    cfg = load_config("config/config.yaml")
-    scene = compile_scene(cfg["scene"]["files"])
-    views = make_views(cfg["views"])
-    sky = sky_from_config(cfg)
+    study = DefaultStudy()
+    cfg, scene, views, sky = study.cfg, study.scene, study.views, study.sky
     eng = make_engine("embree", scene, engine_settings(cfg))
     ls = lightfield_settings(cfg)
     point = views.positions[args.view]

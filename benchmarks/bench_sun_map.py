@@ -17,20 +17,18 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from default_study import DefaultStudy  # noqa: E402
+
 from rtvcore.annual_glare import hourly_view_metrics  # noqa: E402
-from rtvcore.config import load_config  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.points import make_views  # noqa: E402
 from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling import sample_sky, sample_sun  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.sky import sky_from_config  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 
-REPO = Path(__file__).resolve().parent.parent
 
 
 def metrics(lf, key, sky, h, vd, vu):
@@ -45,15 +43,12 @@ def main() -> None:
     ap.add_argument("--hours", type=int, default=12)
     ap.add_argument("--view", type=int, default=1)
     args = ap.parse_args()
-    import os
-    os.chdir(REPO)
-    cfg = load_config("config/config.yaml")
-    scene = compile_scene(cfg["scene"]["files"])
-    sky = sky_from_config(cfg)
+    study = DefaultStudy()
+    cfg, scene, sky = study.cfg, study.scene, study.sky
     suns = view_suns(sky)
     eng = make_engine("embree", scene, engine_settings(cfg))
     ls = lightfield_settings(cfg)
-    views = make_views(cfg["views"])
+    views = study.views
     i = args.view
     point, vu = views.positions[i], views.up[i]
     lf = make_point_lightfield("v", point, sample_sky(eng, point, ls))

@@ -24,17 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rtvcore.config import load_config  # noqa: E402
+from default_study import DefaultStudy  # noqa: E402
+
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
 from rtvcore.engine.base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
 from rtvcore.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, grid_components  # noqa: E402
-from rtvcore.points import floor_grid, write_pts  # noqa: E402
+from rtvcore.points import floor_grid  # noqa: E402
 from rtvcore.radfile import radiance_bin_env  # noqa: E402
 from rtvcore.radmatrix import read_matrix, rgb_to_luminance, write_matrix  # noqa: E402
 from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.sky import sky_from_config  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -98,13 +99,11 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=1024)
     ap.add_argument("--bounces", type=int, default=3)
     args = ap.parse_args()
-    import os
-    os.chdir(REPO)
-    cfg = load_config("config/config.yaml")
-    cfg["sky"]["mf"] = 1
+    study = DefaultStudy(mf=1)
+    cfg = study.cfg
     pos = floor_grid(cfg["grids"][0]["floor"], args.spacing, 0.76, 0.0, 0.3, cfg["grids"][0].get("holes"))
     nrm = np.tile([0, 0, 1.0], (len(pos), 1))
-    sky = sky_from_config(cfg)
+    sky = study.sky
     st = EngineSettings(mf=1, sensor_samples=args.samples, bounces=args.bounces)
     with tempfile.TemporaryDirectory() as d:
         t_rad, tot_r, beam_r = radiance_two_phase(cfg, pos, nrm, sky, st, Path(d))

@@ -23,6 +23,17 @@ def office_scene(tmp_path_factory):
     return compile_scene([str(REPO / "config" / "scene" / "office.rad")])
 
 
+def three_skies(sky):
+    """Patch luminances (p, 3) of a clear (June, strongest beam), an intermediate (about half
+    the year's largest beam, bright diffuse) and an overcast hour (no beam, brightest diffuse)."""
+    import numpy as np
+    clear = int(np.argmax(sky.direct_normal * (sky.month == 6)))
+    overcast = int(np.argmax(sky.diffuse_horizontal * (sky.direct_normal == 0)))
+    mid = int(np.argmin(np.abs(sky.direct_normal - 0.5 * sky.direct_normal.max())
+                        + 1e9 * (sky.diffuse_horizontal < 20000)))
+    return sky.patch_luminance[[clear, mid, overcast]].astype(np.float64).T
+
+
 def write(path: Path, text: str) -> Path:
     path.write_text(text)
     return path

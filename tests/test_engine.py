@@ -14,7 +14,7 @@ from rtvcore.engine.surfaces import glass_fresnel
 from rtvcore.scene import compile_scene
 from rtvcore.skypatches import sky_patches
 
-from conftest import write
+from conftest import three_skies, write
 
 pytest.importorskip("pyradiance")
 
@@ -164,12 +164,7 @@ def test_office_embree_against_radiance(office_scene, repo):
     cfg = load_config(repo / "config" / "config.yaml")
     grid = grids_from_config(cfg["grids"])[0]
     pos, nrm = grid.positions[::7], grid.normals[::7]
-    sky = build_sky(read_epw(cfg["weather"]["file"]), 2, schedule={"kind": "all"})
-    clear = int(np.argmax(sky.direct_normal * (sky.month == 6)))
-    overcast = int(np.argmax(sky.diffuse_horizontal * (sky.direct_normal == 0)))
-    mid = int(np.argmin(np.abs(sky.direct_normal - 0.5 * sky.direct_normal.max())
-                        + 1e9 * (sky.diffuse_horizontal < 20000)))
-    skies = sky.patch_luminance[[clear, mid, overcast]].astype(np.float64).T
+    skies = three_skies(build_sky(read_epw(cfg["weather"]["file"]), 2, schedule={"kind": "all"}))
     st = EngineSettings(mf=2, sensor_samples=16384, bounces=2, seed=5)
     e = make_engine("embree", office_scene, st).sensor_sky_coefficients(pos, nrm) @ skies
     st2 = EngineSettings(mf=2, sensor_samples=16384, bounces=2, seed=6)

@@ -16,7 +16,7 @@ from rtvcore.scene import compile_scene
 from rtvcore.skypatches import sky_patches
 from rtvcore.wavelet_sampler import SamplerSettings, wavelet_sample
 
-from conftest import write
+from conftest import three_skies, write
 
 
 # ---- mapping -----------------------------------------------------------------
@@ -198,12 +198,7 @@ def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
 
     cfg = load_config(repo / "config" / "config.yaml")
     views = make_views(cfg["views"])
-    sky = build_sky(read_epw(cfg["weather"]["file"]), 4, schedule={"kind": "all"})
-    clear = int(np.argmax(sky.direct_normal * (sky.month == 6)))
-    overcast = int(np.argmax(sky.diffuse_horizontal * (sky.direct_normal == 0)))
-    mid = int(np.argmin(np.abs(sky.direct_normal - 0.5 * sky.direct_normal.max())
-                        + 1e9 * (sky.diffuse_horizontal < 20000)))
-    skies = sky.patch_luminance[[clear, mid, overcast]].astype(np.float64).T
+    skies = three_skies(build_sky(read_epw(cfg["weather"]["file"]), 4, schedule={"kind": "all"}))
     point = views.positions[0]
     vdirs = views.directions[views.direction_view == 0]
 
