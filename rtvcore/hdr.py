@@ -9,7 +9,6 @@ from elsewhere are read as data only, with their size checked.
 from __future__ import annotations
 
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 

@@ -20,7 +20,6 @@ kd-trees (scipy) are built when loading, never stored.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 

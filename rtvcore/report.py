@@ -93,7 +93,7 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
     for p in glare_csvs:
         plot_dgp_map(p, out_dir / "plots" / f"dgp_{Path(p).stem}.png",
                      f"{cfg['study']}: DGP by day and hour, view {Path(p).stem}")
-    import pvlib, scipy, snakemake, trimesh, embreex  # noqa: F401  (versions for provenance)
+    import pvlib, scipy, snakemake, trimesh  # their versions go into the provenance
     versions = {"rtvcore": __version__, "python": platform.python_version(), "numpy": np.__version__,
                 "scipy": scipy.__version__, "h5py": h5py.__version__, "pandas": pd.__version__,
                 "pvlib": pvlib.__version__, "trimesh": trimesh.__version__,

@@ -7,11 +7,9 @@ killed job leaves nothing a rerun would trust.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pandas as pd
 
@@ -19,10 +17,10 @@ from .engine import make_engine
 from .errors import InputError
 from .grid import GridComponents, grid_components, grid_metrics
 from .h5store import atomic_h5, open_checked, write_csv_atomic
-from .lightfield import PointLightfield, make_point_lightfield, read_lightfields, write_lightfields
+from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings
-from .sampling import SkyField, sample_sky, sample_sun, sun_reaches
+from .sampling import sample_sky, sample_sun, sun_reaches
 from .scene import Scene
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns

@@ -1,6 +1,3 @@
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -17,7 +14,7 @@ def repo() -> Path:
 
 
 @pytest.fixture(scope="session")
-def office_scene(tmp_path_factory):
+def office_scene():
     from rtvcore.scene import compile_scene
 
     return compile_scene([str(REPO / "config" / "scene" / "office.rad")])

@@ -1,12 +1,10 @@
 """Numerical stability at the extremes, bad input, faults and security (issue 9)."""
 
-import os
 import re
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import h5py
 import numpy as np
@@ -26,7 +24,7 @@ from rtvcore.scene import compile_scene
 from rtvcore.skypatches import sky_patches
 from rtvcore.weather import read_epw
 
-from conftest import BOX_ROOM, EPW_TMY3, REPO, write
+from conftest import EPW_TMY3, REPO, write
 from helpers_epw import DNI, epw_lines, set_field, write_epw
 
 BLACK = "void plastic black\n0\n0\n5 0 0 0 0 0\n"
@@ -91,13 +89,6 @@ def test_beam_at_the_horizon(tmp_path, altitude, expect):
 
 
 # ---- geometry extremes ------------------------------------------------------------
-
-def room_text(offset):
-    x, y, z = offset
-    return BLACK + (f"!genbox black room 4 4 3 -i | xform -t {x} {y} {z}\n"
-                    f"black polygon hole_cover\n0\n0\n12 {x + 1} {y + 1} {z + 3.001} {x + 3} {y + 1} {z + 3.001} "
-                    f"{x + 3} {y + 3} {z + 3.001} {x + 1} {y + 3} {z + 3.001}\n")
-
 
 def test_building_far_from_the_origin_gives_the_same_light(tmp_path):
     pytest.importorskip("pyradiance")

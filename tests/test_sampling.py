@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 from scipy import stats
-from scipy.spatial import SphericalVoronoi
 
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.engine.base import SUN_SOLID_ANGLE

@@ -4,7 +4,7 @@ import pytest
 from rtvcore.errors import InputError
 from rtvcore.scene import Scene, compile_scene, scene_info
 
-from conftest import BOX_ROOM, REPO, write
+from conftest import BOX_ROOM, write
 
 
 def test_office_invariants(office_scene):

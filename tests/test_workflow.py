@@ -1,11 +1,9 @@
 """The Snakemake workflow runs for real on a small study (second config, own results folder)."""
 
-import copy
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 import yaml
 
 from conftest import REPO

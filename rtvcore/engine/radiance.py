@@ -14,7 +14,6 @@ diffuse interactions as the Embree engine.
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import tempfile
