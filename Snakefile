@@ -39,6 +39,7 @@ include: "workflow/rules/sky.smk"
 include: "workflow/rules/grid.smk"
 include: "workflow/rules/views.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/tradeoff.smk"
 
 
 wildcard_constraints:

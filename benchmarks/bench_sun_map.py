@@ -5,8 +5,10 @@ Usage: python benchmarks/bench_sun_map.py [--hours 12] [--view 1]
 For sunny analysis hours spread over the year, the view's Ev and DGP are
 computed twice from the same sky lightfield: with the sun lightfield of the
 hour's representative view sun (6 deg spacing, what the workflow uses) and
-with a sun lightfield sampled for the hour's exact sun direction.  Prints the
-per-hour values and the mean and largest differences.
+with a sun lightfield sampled for the hour's exact sun direction; both with
+the hour's own sun disc for the direct view (as the workflow integrates), so
+the difference is the representative sun's reflected and scattered light.
+Prints the per-hour values and the mean and largest differences.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.annual_glare import hourly_view_metrics  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
+from rtvcore.engine.base import SUN_SOLID_ANGLE  # noqa: E402
 from rtvcore.lightfield import make_point_lightfield  # noqa: E402
 from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling import sample_sky, sample_sun  # noqa: E402
@@ -31,10 +34,15 @@ from rtvcore.study import view_suns  # noqa: E402
 
 
 
-def metrics(lf, key, sky, h, vd, vu):
-    d, om, coef, sval = lf.view_sphere(key)
+def metrics(lf, key, sky, h, vd, vu, disc):
+    """Ev and DGP at hour h with sun field ``key`` for the reflected sun and the hour's own
+    disc (transmittance, visible share) for the direct view, as the workflow integrates."""
+    d, om, coef, sval = lf.view_sphere(key, direct=False)
     lum = coef @ sky.patch_luminance[h].astype(np.float64) + sval * sky.direct_normal[h]
-    m = hourly_view_metrics(d, om, lum[:, None], vd, vu)
+    t, vis = disc
+    hour_disc = (sky.sun_direction[h][None], np.array([vis * SUN_SOLID_ANGLE]),
+                 np.array([sky.direct_normal[h] * t / SUN_SOLID_ANGLE]))
+    m = hourly_view_metrics(d, om, lum[:, None], vd, vu, disc=hour_disc)
     return m["ev"][0], m["dgp"][0]
 
 
@@ -59,8 +67,10 @@ def main() -> None:
         rep = int(suns.hour_sun[h])
         lf.suns = {0: sample_sun(eng, point, suns.directions[rep], lf.sky, ls),
                    1: sample_sun(eng, point, sky.sun_direction[h], lf.sky, ls)}
+        t, vis = eng.disc_view(point, sky.sun_direction[h][None])
         for vd in views.directions[views.direction_view == i]:
-            (ev_r, dgp_r), (ev_e, dgp_e) = (metrics(lf, 0, sky, h, vd, vu), metrics(lf, 1, sky, h, vd, vu))
+            (ev_r, dgp_r), (ev_e, dgp_e) = (metrics(lf, 0, sky, h, vd, vu, (t[0], vis[0])),
+                                            metrics(lf, 1, sky, h, vd, vu, (t[0], vis[0])))
             rows.append((h, suns.hour_error[h], ev_r, ev_e, dgp_r, dgp_e))
     r = np.array(rows)
     print(f"view {views.names[i]}: representative (6 deg) against exact sun, {len(hours)} sunny hours")

@@ -19,6 +19,7 @@ import sys
 
 import numpy as np
 
+from .engine.base import SUN_SOLID_ANGLE
 from .glare import position_index
 from .hdr import view_basis
 from .lightfield import PointLightfield
@@ -26,7 +27,7 @@ from .sky import AnnualSky
 
 
 def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
-                        task_angle: float | None = None):
+                        task_angle: float | None = None, disc=None):
     """Per-sample glare metrics for many hours at once.
 
     Parameters
@@ -36,6 +37,9 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     threshold : float
         Source threshold [cd/m2], or (<= 100) a factor on the mean luminance of the
         view, or of the task area within ``task_angle`` [deg] of the view direction.
+    disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2], optional
+        Each hour's directly seen sun disc, one more sample per hour (its own
+        direction); the samples ``d`` then hold no direct view of the sun.
 
     Returns
     -------
@@ -50,8 +54,16 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     p = position_index(d, vd, vu)
     ev = (om * cos) @ L
     avg = om @ L / max(om.sum(), 1e-30)
+    a = L.shape[1]
+    if disc is not None:
+        sd = np.asarray(disc[0], dtype=np.float64).reshape(a, 3)
+        scos = sd @ fwd
+        sw = np.where(scos > 0, np.asarray(disc[1], dtype=np.float64), 0.0)
+        sl = np.asarray(disc[2], dtype=np.float64)
+        ev = ev + sw * sl * scos
+        avg = avg + sw * sl / max(om.sum(), 1e-30)
     if threshold > 100:
-        thr = np.full(L.shape[1], threshold)
+        thr = np.full(a, threshold)
     elif task_angle is not None:
         task = cos >= np.cos(np.radians(task_angle))
         thr = threshold * (om[task] @ L[task]) / max(om[task].sum(), 1e-30)
@@ -61,6 +73,15 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     lm = np.where(mask, L, 0.0)
     s = (om / (p * p)) @ (lm * lm)
     edir = (om * cos) @ lm
+    src_w = om @ mask
+    src_lw = om @ lm
+    if disc is not None:
+        smask = (sw > 0) & (sl > thr)
+        sp = position_index(sd, vd, vu)
+        s = s + np.where(smask, sw * sl * sl / (sp * sp), 0.0)
+        edir = edir + np.where(smask, sw * sl * scos, 0.0)
+        src_w = src_w + np.where(smask, sw, 0.0)
+        src_lw = src_lw + np.where(smask, sw * sl, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         dgp = np.where(ev > 0, 5.87e-5 * ev + 0.092 * np.log10(1 + s / np.power(ev, 1.87)) + 0.159,
                        np.nan)
@@ -71,22 +92,29 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         dgps = np.where(ev > 0, np.minimum(6.22e-5 * ev + 0.184, 1.0), np.nan)
         lb = (ev - edir) / np.pi
         ugr = np.where((s > 0) & (lb > 0), 8 * np.log10(0.25 / lb * s), np.nan)
-    src_w = om @ mask
     with np.errstate(invalid="ignore", divide="ignore"):
-        src_l = np.where(src_w > 0, (om @ lm) / src_w, np.nan)
+        src_l = np.where(src_w > 0, src_lw / src_w, np.nan)
+    max_lum = L.max(axis=0) if len(L) else np.zeros(a)
+    if disc is not None:
+        max_lum = np.maximum(max_lum, np.where(sw > 0, sl, 0.0))
     return {"ev": ev, "dgp": dgp, "dgps": dgps, "ugr": ugr, "avg_lum": avg,
-            "max_lum": L.max(axis=0) if len(L) else np.zeros(L.shape[1]),
+            "max_lum": max_lum,
             "source_lum": src_l, "source_omega": src_w}
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
                       hours: np.ndarray | None = None, threshold: float = 2000.0,
                       low_light: bool = False, chunk: int = 512,
-                      task_angle: float | None = None, progress: bool = False) -> dict:
+                      task_angle: float | None = None, progress: bool = False,
+                      disc: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
     """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
 
     Hours whose representative sun was skipped or not sampled get the sky
-    only (a skipped sun cannot reach the point).
+    only (a skipped sun cannot reach the point).  With ``disc``, the
+    (transmittance, visible share) of each hour's own sun disc from the point
+    (``EmbreeEngine.disc_view``, (a,) each), the directly seen sun is that
+    hour's exact disc instead of the representative sun's view cone: the
+    representative sun then stands in for reflected and scattered sun only.
     """
     hours = sky.analysis_hours if hours is None else np.asarray(hours)
     k = len(directions)
@@ -99,15 +127,19 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                     disable=not progress, file=sys.stderr):
         cols = np.flatnonzero(rep == sun)
         use_sun = sun >= 0 and int(sun) in lf.suns
-        d, om, coef, sval = lf.view_sphere(int(sun) if use_sun else None)
+        d, om, coef, sval = lf.view_sphere(int(sun) if use_sun else None, direct=disc is None)
         for a in range(0, len(cols), chunk):
             c = cols[a:a + chunk]
             lum = np.asarray(coef @ sky.patch_luminance[hours[c]].T.astype(np.float32), dtype=np.float64)
             if use_sun:
                 lum += sval[:, None] * iv[c][None, :]
+            hour_disc = None
+            if disc is not None:
+                hour_disc = (sky.sun_direction[hours[c]], disc[1][c] * SUN_SOLID_ANGLE,
+                             iv[c] * disc[0][c] / SUN_SOLID_ANGLE)
             for j in range(k):
                 m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light,
-                                        task_angle)
+                                        task_angle, hour_disc)
                 for key in out:
                     out[key][j, c] = m[key]
     return out

@@ -197,6 +197,24 @@ def _glare(args) -> None:
           f"{r.source_lum:.4f},{r.source_omega:.6f},{r.n_sources}")
 
 
+def _tradeoff(args) -> None:
+    from .tradeoff import steps
+    cfg = _cfg(args.config)
+    if args.tradeoff_command == "hours":
+        rows = steps.run_hours(cfg, args.scene, args.sky, args.points, args.output)
+        print(rows.to_string(index=False))
+    elif args.tradeoff_command == "method":
+        steps.run_method(cfg, args.method, args.scene, args.points, args.hours, args.view,
+                         args.output, args.costs, args.adaptive_costs)
+    elif args.tradeoff_command == "radiance":
+        steps.run_radiance(cfg, args.points, args.hours, args.view, args.output, args.costs)
+    elif args.tradeoff_command == "grid":
+        steps.run_grid(cfg, args.run, args.scene, args.points, args.output)
+    else:
+        from .tradeoff.report import write_report
+        print(write_report(cfg, args.folder, args.out_dir))
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rtv", description=__doc__)
     p.add_argument("--version", action="version", version=f"rtv {__version__}")
@@ -310,6 +328,31 @@ def build_parser() -> argparse.ArgumentParser:
                     help="source threshold [cd/m2], or a factor on the mean luminance if <= 100")
     gl.add_argument("--low-light", action="store_true", help="low-light correction below 1000 lx")
     gl.set_defaults(func=_glare)
+
+    to = sub.add_parser("tradeoff", help="the speed/accuracy study (snakemake tradeoff)").add_subparsers(
+        dest="tradeoff_command", required=True)
+    th = to.add_parser("hours", parents=[common], help="choose the test hours")
+    th.set_defaults(func=_tradeoff)
+    tm = to.add_parser("method", parents=[common], help="one setting or reference at one view point")
+    tm.add_argument("--method", required=True)
+    tm.add_argument("--view", required=True)
+    tm.add_argument("--hours", required=True)
+    tm.add_argument("--costs", required=True, help="JSON of rays, samples, times, bytes")
+    tm.add_argument("--adaptive-costs", help="the default setting's cost JSON (for LOW)")
+    tm.set_defaults(func=_tradeoff)
+    tr = to.add_parser("radiance", parents=[common], help="rpict + evalglare + rtrace reference")
+    tr.add_argument("--view", required=True)
+    tr.add_argument("--hours", required=True)
+    tr.add_argument("--costs", required=True)
+    tr.set_defaults(func=_tradeoff)
+    tg = to.add_parser("grid", parents=[common], help="blinds-open grid illuminance of one run")
+    tg.add_argument("--run", required=True)
+    tg.set_defaults(func=_tradeoff)
+    tp = to.add_parser("report", help="error tables and Pareto plot")
+    tp.add_argument("--config", required=True)
+    tp.add_argument("--folder", required=True, help="results/<study>/tradeoff")
+    tp.add_argument("--out-dir", required=True)
+    tp.set_defaults(func=_tradeoff)
 
     cf = sub.add_parser("config", help="validate a study config").add_subparsers(
         dest="config_command", required=True)

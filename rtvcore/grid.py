@@ -62,8 +62,9 @@ class GridComponents:
 
 
 def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool):
-    c = engine.sensor_sky_coefficients(pos, nrm, by_group=by_group).astype(np.float64)
-    c0 = with_bounces(engine, 0).sensor_sky_coefficients(pos, nrm, by_group=by_group).astype(np.float64)
+    kw = {"by_group": True} if by_group else {}
+    c = engine.sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
+    c0 = with_bounces(engine, 0).sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
     lum = sky.patch_luminance[hours].astype(np.float64)            # (a, p)
     e = c @ lum.T                                                  # (n, g+1, a)
     iv = sky.direct_normal[hours].astype(np.float64)
@@ -84,6 +85,18 @@ def grid_components(engine, closed_engine, positions, normals, sky: AnnualSky) -
     beam = beam * sky.direct_normal[hours][None, :]
     return GridComponents(e_open.astype(np.float32), e_closed.astype(np.float32),
                           beam.astype(np.float32), grp)
+
+
+def open_illuminance(engine, positions, normals, sky: AnnualSky) -> tuple[np.ndarray, np.ndarray]:
+    """Hourly illuminance with every blind open and its beam part, each (n, a) float64 [lx].
+
+    Needs only the engine protocol (no window-group tagging), so either engine computes it.
+    """
+    hours = sky.analysis_hours
+    e = _sky_and_sun(engine, positions, normals, sky, hours, False)
+    beam = engine.direct_sun(positions, normals, sky.sun_direction[hours]).astype(np.float64)
+    beam *= sky.direct_normal[hours][None, :]
+    return e + beam, beam
 
 
 @dataclass

@@ -1,17 +1,19 @@
 """Accuracy presets and the config's accuracy overrides, turned into engine and sampler settings.
 
-=========  =======  ===============  =========================  ==========================
-preset     bounces  sensor samples   sky sampler (paths/ray)    sun sampler (paths/ray)
-=========  =======  ===============  =========================  ==========================
-quick      2        512              16 x 2^4, thr 1.0 (8)      8 x 2^4, thr 1.0 (4)
-default    3        2048             32 x 2^4, thr 1.0 (16)     8 x 2^5, thr 1.0 (4)
-high       4        8192             32 x 2^5, thr 0.5 (32)     16 x 2^5, thr 0.5 (16)
-=========  =======  ===============  =========================  ==========================
+=========  =======  =======  ==========================  =============================  =========
+preset     bounces  sensor   sky sampler (paths/ray)     sun sampler: view part /       view suns
+                    samples                              scattered grid (paths)
+=========  =======  =======  ==========================  =============================  =========
+quick      2        512      16 x 2^4, thr 1.0 (8)       8 x 2^4 (4) / 64 x 32 (16)     10 deg
+default    3        2048     32 x 2^4, thr 1.0 (16)      8 x 2^5 (4) / 128 x 64 (16)    6 deg
+high       4        8192     32 x 2^5, thr 0.5 (32)      16 x 2^5 (16) / 128 x 64 (32)  4 deg
+=========  =======  =======  ==========================  =============================  =========
 
-(``a x 2^b``: start resolution and levels above it.)  View lightfields use
-representative suns spaced 10 / 6 / 4 deg (quick / default / high) over the
-analysis hours; grids always use each hour's exact sun.  The presets are
-provisional until the speed/accuracy study (issue 8) measures them.
+(``a x 2^b``: start resolution and levels above it; the sky sampler draws at most
+``sky_budget`` = 1.6 % of a level's cells.)  View lightfields use representative
+suns at the spacing in the last column; grids always use each hour's exact sun,
+and view glare each hour's exact sun disc.  Chosen from the speed/accuracy
+study (``snakemake tradeoff``, docs/tradeoff.md).
 """
 
 from __future__ import annotations
@@ -25,26 +27,30 @@ from .wavelet_sampler import SamplerSettings
 PRESETS = {
     "quick": {"bounces": 2, "sensor_samples": 512, "ray_samples": 8, "start_resolution": 16,
               "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 5, "sun_ray_samples": 4,
-              "view_sun_spacing": 10.0},
+              "view_sun_spacing": 10.0, "sky_budget": 0.016,
+              "scatter_resolution": 32, "scatter_samples": 16},
     "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 16, "start_resolution": 32,
                 "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
-                "view_sun_spacing": 6.0},
+                "view_sun_spacing": 6.0, "sky_budget": 0.016,
+                "scatter_resolution": 64, "scatter_samples": 16},
     "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 32, "start_resolution": 32,
              "levels": 6, "threshold": 0.5, "sun_start": 16, "sun_levels": 6, "sun_ray_samples": 16,
-             "view_sun_spacing": 4.0},
+             "view_sun_spacing": 4.0, "sky_budget": 0.016,
+             "scatter_resolution": 64, "scatter_samples": 32},
 }
 
 
-#: share of a level's cells the sky sampler may draw (measured on the default study: 2.7 % of a
-#: dense sampling's rays for vertical illuminance within 3 %)
-SKY_BUDGET = 0.016
+#: keys of a preset that a config's ``accuracy`` section may override
+OVERRIDABLE = ("bounces", "sensor_samples", "ray_samples", "start_resolution", "levels", "threshold",
+               "sun_start", "sun_levels", "sun_ray_samples", "view_sun_spacing", "sky_budget",
+               "scatter_resolution", "scatter_samples")
 
 
 def resolve_accuracy(cfg: dict) -> dict:
     """Preset values with the config's overrides (``accuracy.*``) applied."""
     acc = cfg.get("accuracy", {})
     out = dict(PRESETS[acc.get("preset", "default")])
-    for key in ("bounces", "sensor_samples", "start_resolution", "levels", "threshold"):
+    for key in OVERRIDABLE:
         if key in acc:
             out[key] = acc[key]
     out["seed"] = acc.get("seed", 1)
@@ -61,10 +67,11 @@ def lightfield_settings(cfg: dict) -> LightfieldSettings:
     a = resolve_accuracy(cfg)
     return LightfieldSettings(
         sky=SamplerSettings(a["start_resolution"], a["levels"], a["threshold"], a["seed"],
-                            SKY_BUDGET),
+                            a["sky_budget"]),
         sun=SamplerSettings(a["sun_start"], a["sun_levels"], a["threshold"], a["seed"] + 1),
         cone=SamplerSettings(8, 4, 0.05, a["seed"] + 2, 1.0),
-        ray_samples=a["ray_samples"], sun_ray_samples=a["sun_ray_samples"])
+        ray_samples=a["ray_samples"], sun_ray_samples=a["sun_ray_samples"],
+        scatter_resolution=a["scatter_resolution"], scatter_samples=a["scatter_samples"])
 
 
 def with_bounces(engine, bounces: int):

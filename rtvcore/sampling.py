@@ -31,9 +31,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .engine.base import SUN_DIAMETER_DEG
-from .mapping import sphere_to_square, square_to_cone, square_to_sphere
+from .mapping import jittered_grid, sphere_to_square, square_to_cone, square_to_sphere
 from .skypatches import sky_patches
 from .wavelet_sampler import SamplerSettings, wavelet_sample
 
@@ -88,9 +89,13 @@ class LightfieldSettings:
     ray_samples: int = 16
     coarse_factor: int = 2
     sun_ray_samples: int = 8
+    scatter_resolution: int = 32
+    scatter_samples: int = 16
 
     """``ray_samples``: paths per sample direction; level-0 samples, each of which
-    stands for a large solid angle, get ``coarse_factor`` times as many."""
+    stands for a large solid angle, get ``coarse_factor`` times as many.  The
+    scattered sun is sampled on a uniform 2 ``scatter_resolution`` x
+    ``scatter_resolution`` grid with ``scatter_samples`` paths per direction."""
 
 
 def sample_sky(engine, point: np.ndarray, settings: LightfieldSettings) -> SkyField:
@@ -203,13 +208,28 @@ def sample_sun(engine, point: np.ndarray, sun: np.ndarray, sky: SkyField,
         d = square_to_sphere(uv)
         k = settings.sun_ray_samples * (settings.coarse_factor if level == 0 else 1)
         return engine.sun_coefficients(np.repeat(origin, len(d), 0), d, s, samples=k,
-                                       seed=settings.sun.seed + 7919 * level, reflected_only=True)
+                                       seed=settings.sun.seed + 7919 * level, reflected_only=True,
+                                       split_view=True, view_only=True)[:, 0]
 
+    # the scattered sun (after a diffuse or rough bounce) is smooth but noisy per path: a
+    # uniform stratified grid with many paths per direction
+    r = settings.scatter_resolution
+    su_dirs = square_to_sphere(jittered_grid(2 * r, r, np.random.default_rng(settings.sun.seed + 31),
+                                             width=2))
+    scat = engine.sun_coefficients(np.repeat(origin, len(su_dirs), 0), su_dirs, s,
+                                   samples=settings.scatter_samples, seed=settings.sun.seed + 37,
+                                   reflected_only=True, split_view=True)
     extra = specular_search(sky, s, engine.settings.mf, settings)
+    # the adaptive part: sunlit surfaces seen along specular paths (directly, through glass,
+    # in mirrors), which has no Monte Carlo noise.  Guiding on the noisy scattered part instead
+    # refines around samples that came out high by chance and shrinks their cells, and keeps the
+    # large cells of those that came out low (measured: reflected-sun illuminance 20-45 % low).
     refl = wavelet_sample(evaluate, lambda v: v[:, 0], settings.sun, width=2, extra_uv=extra)
-    dirs = [square_to_sphere(refl.uv)]
-    vals = [refl.values[:, 0]]
-    kinds = [np.full(len(refl.uv), KIND_REFLECTED, dtype=np.int8)]
+    refl_d = square_to_sphere(refl.uv)
+    _, near = cKDTree(su_dirs).query(refl_d)
+    dirs = [refl_d, su_dirs]
+    vals = [refl.values[:, 0] + scat[near, 1], scat.sum(axis=1)]
+    kinds = [np.full(len(refl_d) + len(su_dirs), KIND_REFLECTED, dtype=np.int8)]
     if sun_visible(engine, point, s):
         half = np.radians(SUN_DIAMETER_DEG / 2) * CONE_RADII
         cone = wavelet_sample(lambda uv, lev: engine.sun_disc_radiance(point, square_to_cone(uv, s, half), s),

@@ -39,7 +39,9 @@ def study_engine(cfg: dict, scene: Scene):
     eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg),
                       rad_files=cfg["scene"]["files"])
     groups = cfg.get("window_groups", [])
-    if hasattr(eng, "set_window_groups"):
+    if cfg.get("engine", "embree") == "radiance":
+        eng.set_window_groups(modifiers=[g["modifiers"] for g in groups])
+    else:
         eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in groups])
     return eng
 
@@ -54,9 +56,6 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
         raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
     a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
     eng = study_engine(cfg, scene)
-    if not hasattr(eng, "with_closed_shades"):
-        raise InputError("LM-83 grids with the blinds rule need the embree engine "
-                         "(the radiance engine has no window-group tagging yet)")
     shade = min([w["shade_transmittance"] for w in cfg.get("window_groups", [])] or [0.05])
     comp = grid_components(eng, eng.with_closed_shades(shade), g.positions[a:b], g.normals[a:b], sky)
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
@@ -169,8 +168,12 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     dirs = views.directions[views.direction_view == i]
     names = [n for n, v in zip(views.direction_names, views.direction_view) if v == i]
     out_cfg = cfg.get("outputs", {})
+    eng = study_engine(cfg, scene)
+    # each hour's own sun disc, seen directly (zero-bounce, exact); embree only
+    disc = (eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
+            if hasattr(eng, "disc_view") else None)
     res = annual_view_glare(lf, sky, dirs, views.up[i], threshold=out_cfg.get("glare_threshold", 2000.0),
-                            task_angle=out_cfg.get("task_angle"), progress=True)
+                            task_angle=out_cfg.get("task_angle"), progress=True, disc=disc)
     hours = sky.analysis_hours
     rows = []
     for j, name in enumerate(names):

@@ -161,3 +161,29 @@ def test_killed_run_resumes_with_the_same_numbers_and_reports(tmp_path):
     rep = run(clean, "--configfile", str(cfg), "--report", str(tmp_path / "report.html"))
     assert rep.returncode == 0, rep.stderr[-2000:]
     assert (tmp_path / "report.html").stat().st_size > 10000
+
+
+def test_radiance_engine_runs_the_whole_study(tmp_path):
+    """`engine: radiance` through grid, view sampling, glare and report, against embree."""
+    import pandas as pd
+    import pytest
+    pytest.importorskip("pyradiance")
+    results = {}
+    for engine in ("embree", "radiance"):
+        cfg_path = small_study(tmp_path, f"eng_{engine}")
+        cfg = yaml.safe_load(cfg_path.read_text())
+        cfg["engine"] = engine
+        cfg["accuracy"]["sensor_samples"] = 2048   # the hourly sun reflections are noisy below
+        cfg_path.write_text(yaml.safe_dump(cfg))
+        proc = run(tmp_path, "--configfile", str(cfg_path))
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        out = tmp_path / "results" / f"eng_{engine}"
+        results[engine] = (pd.read_csv(out / "grids" / "desk_row.csv"), pd.read_csv(out / "glare" / "desk.csv"))
+    (ge, ve), (gr, vr) = results["embree"], results["radiance"]
+    # mean illuminance per point, 2048 sensor samples: the sun's reflections come from one
+    # patch's coefficient (MF 1), noisy in both engines
+    ratio = gr["mean_illuminance"] / ge["mean_illuminance"]
+    assert abs(ratio.median() - 1) < 0.1 and ratio.between(0.75, 1.33).all(), ratio.to_list()
+    assert (gr["ase_hours"] - ge["ase_hours"]).abs().max() <= 3
+    assert abs(vr["ev"].median() / ve["ev"].median() - 1) < 0.15
+    assert abs(vr["dgp"].median() - ve["dgp"].median()) < 0.05

@@ -22,7 +22,7 @@ from embreex.mesh_construction import TriangleMesh
 from ..scene import Scene
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings
-from ..mapping import square_to_disk
+from ..mapping import square_to_cone, square_to_disk
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
 
@@ -163,8 +163,15 @@ class EmbreeEngine:
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
-               view_rays=True, reflected_only=False, by_group=False):
+               view_rays=True, reflected_only=False, by_group=False, split_view=False,
+               view_only=False):
         """Follow paths; returns (sky coefficients (n_out, p) or None, scalar sums (n_out,)).
+
+        ``split_view``: the sums as (n_out, 2), the sun seen at the vertices a view ray
+        reaches through specular events only (sunlit surfaces seen directly, through glass
+        or in mirrors: next-event estimates without Monte Carlo scattering noise), and the
+        rest (light scattered on the way).  ``view_only``: paths end at their first
+        non-specular event (only the first part is wanted; much cheaper).
 
         ``view_rays``: the first segment is a view ray (it sees the sun disc if it
         points at it); sensor hemisphere samples are not (the sensor's own beam is
@@ -176,10 +183,12 @@ class EmbreeEngine:
         lobes = self._lobes
         npatch = self.patches.n
         bins, bin_w, acc_i, acc_w = [], [], [], []
+        view_i, view_w = [], []            # split_view: the specular-path part
         w_init = w.copy()
         n_diff = np.zeros(len(o), dtype=np.int32)
         n_spec = np.zeros(len(o), dtype=np.int32)
         delta = np.full(len(o), view_rays, dtype=bool)
+        seen = np.full(len(o), view_rays and split_view, dtype=bool)   # all events specular so far
         reflected = np.zeros(len(o), dtype=bool)
         n_slots = self.n_groups + 1 if by_group else 1
         pgroup = np.full(len(o), n_slots - 1, dtype=np.int64)  # last slot: no window group
@@ -205,11 +214,16 @@ class EmbreeEngine:
                     if reflected_only:
                         disc &= reflected[miss]
                     if disc.any():
-                        acc_i.append(rm[disc] // n_slots)
-                        acc_w.append(wm[disc] / SUN_SOLID_ANGLE)
+                        # the disc seen along a specular path (a mirror image) is "view"
+                        to_view = disc & seen[miss] if split_view else np.zeros_like(disc)
+                        for sel, li, lw in ((disc & ~to_view, acc_i, acc_w),
+                                            (to_view, view_i, view_w)):
+                            if sel.any():
+                                li.append(rm[sel] // n_slots)
+                                lw.append(wm[sel] / SUN_SOLID_ANGLE)
                 keep = ~miss
                 o, d, w, rid, w_init = o[keep], d[keep], w[keep], rid[keep], w_init[keep]
-                n_diff, n_spec, delta = n_diff[keep], n_spec[keep], delta[keep]
+                n_diff, n_spec, delta, seen = n_diff[keep], n_spec[keep], delta[keep], seen[keep]
                 reflected, dist, tri, pgroup = reflected[keep], dist[keep], tri[keep], pgroup[keep]
                 if len(o) == 0:
                     break
@@ -229,7 +243,14 @@ class EmbreeEngine:
                                                      self.surfaces.ior[mat])
             passing = kind == KIND_PASS
             if sun is not None:
-                self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w)
+                if split_view and seen.any():
+                    dl, rest = seen, ~seen
+                    self._sun_event(p[dl], d[dl], nf[dl], w[dl], rid[dl], n_diff[dl], rd[dl], rs[dl],
+                                    alpha[dl], td[dl], sun, view_i, view_w)
+                    self._sun_event(p[rest], d[rest], nf[rest], w[rest], rid[rest], n_diff[rest],
+                                    rd[rest], rs[rest], alpha[rest], td[rest], sun, acc_i, acc_w)
+                else:
+                    self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w)
             # choose the next event: 0 diffuse reflection, 1 specular reflection,
             # 2 diffuse transmission, 3 specular transmission, 4 pass through
             c1 = rd + rs
@@ -258,6 +279,9 @@ class EmbreeEngine:
                 d[e2] = cosine_sample(-nf[e2], rng)
             side = np.where(ev >= 2, np.float32(-self.eps), np.float32(self.eps))
             delta = np.where(passing, delta, (ev == 3) | smooth)
+            seen &= passing | (ev == 3) | smooth
+            if view_only:
+                alive &= seen
             reflected |= e1
             if by_group:
                 tg = self.tri_group[tri]
@@ -276,11 +300,17 @@ class EmbreeEngine:
                 alive[idx[~survive]] = False
             if not alive.all():
                 o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
-                n_diff, n_spec, delta = n_diff[alive], n_spec[alive], delta[alive]
+                n_diff, n_spec, delta, seen = n_diff[alive], n_spec[alive], delta[alive], seen[alive]
                 reflected, pgroup = reflected[alive], pgroup[alive]
         acc = np.zeros(n_out)
         if acc_i:
             acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_out)
+        if split_view:
+            by_view = np.zeros(n_out)
+            if view_i:
+                by_view = np.bincount(np.concatenate(view_i), weights=np.concatenate(view_w),
+                                      minlength=n_out)
+            acc = np.stack([by_view, acc], axis=1)
         coef = None
         if sky_coef:  # sparse: a ray's paths reach few patches
             flat = np.concatenate(bins) if bins else np.zeros(0, dtype=np.int64)
@@ -347,14 +377,19 @@ class EmbreeEngine:
         return out if as_sparse else out.toarray()
 
     def sun_coefficients(self, origins, directions, sun, seed: int | None = None,
-                         reflected_only: bool = False, samples: int | None = None) -> np.ndarray:
+                         reflected_only: bool = False, samples: int | None = None,
+                         split_view: bool = False, view_only: bool = False) -> np.ndarray:
         """Radiance per unit direct-normal illuminance of the sun, (n,) float32.
 
         With ``reflected_only`` the sun disc seen directly (also through glass)
-        does not count; reflections of it and all scattered sun do.
+        does not count; reflections of it and all scattered sun do.  With
+        ``split_view`` (n, 2): the sunlit surfaces seen along specular paths
+        (noise-free) and the scattered rest; their sum is the radiance.  ``view_only``
+        (with ``split_view``): the first part only, the rest left at 0.
         """
         _, sums = self._rays(origins, directions, samples or self.settings.ray_samples, seed,
-                             sun=sun, reflected_only=reflected_only)
+                             sun=sun, reflected_only=reflected_only, split_view=split_view,
+                             view_only=view_only and split_view)
         return np.concatenate(sums).astype(np.float32)
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
@@ -434,6 +469,35 @@ class EmbreeEngine:
                           int(inside.sum()), 0)
             out[inside] = self._transmittance(o, d[inside]) / SUN_SOLID_ANGLE
         return out
+
+    def disc_view(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """The sun disc as seen from one point, for many sun directions (zero-bounce, exact).
+
+        ``rays`` stratified directions over each 0.533 deg disc are traced.
+
+        Returns
+        -------
+        transmittance : (k,) float64, mean beam transmittance over the disc's visible part
+        visible : (k,) float64, visible share of the disc (0 below the horizon)
+        """
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
+        side = max(1, int(round(np.sqrt(rays))))
+        g = (np.arange(side) + 0.5) / side
+        uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+        local = square_to_cone(uv, np.array([0.0, 0.0, 1.0]), np.radians(SUN_DIAMETER_DEG / 2) * 0.999)
+        up = np.flatnonzero(suns[:, 2] > 0)
+        t = np.zeros((len(suns), len(local)))
+        if len(up):
+            u, v = orthonormal_basis(suns[up])
+            d = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
+                 + local[None, :, 2:] * suns[up][:, None])
+            o = np.repeat(self.scene.to_local(np.asarray(origin, dtype=np.float64).reshape(1, 3)),
+                          d.shape[0] * d.shape[1], 0)
+            t[up] = self._transmittance(o, d.reshape(-1, 3)).reshape(len(up), -1)
+        visible = (t > 0).mean(axis=1)
+        trans = np.where(visible > 0, t.sum(axis=1) / np.maximum((t > 0).sum(axis=1), 1), 0.0)
+        return trans, visible
 
     def direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.

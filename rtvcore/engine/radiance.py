@@ -14,18 +14,24 @@ diffuse interactions as the Embree engine.
 
 from __future__ import annotations
 
+import copy
 import shutil
 import subprocess
 import tempfile
+import weakref
 from pathlib import Path
 
 import numpy as np
+from scipy import sparse
 
 from ..errors import InputError
 from ..radfile import radiance_bin_env
+from ..mapping import square_to_cone
+from ..radfile import parse_file
 from ..radmatrix import rgb_to_luminance
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings
+from .surfaces import orthonormal_basis
 
 SKY_RAD = """void glow groundglow
 0
@@ -44,6 +50,11 @@ skyglow source skydome
 0
 4 0 0 1 180
 """
+
+
+#: reflectance into the room of glazing made opaque for the window-group split (clear glass,
+#: both faces, near normal incidence)
+GLASS_REFLECTANCE = 0.08
 
 
 class RadianceEngine:
@@ -65,14 +76,64 @@ class RadianceEngine:
         if not self.files:
             raise InputError("the radiance engine needs the scene's Radiance files")
         self.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-"))
+        # removed with this engine, not with its shallow copies (``presets.with_bounces``)
+        weakref.finalize(self, shutil.rmtree, str(self.tmp), True)
         (self.tmp / "sky.rad").write_text(SKY_RAD)
         self.sky_oct = self.tmp / "sky.oct"
         self._oconv(self.files + [str(self.tmp / "sky.rad")], self.sky_oct)
         self.patches = sky_patches(self.settings.mf)
         self.rays_traced = 0
+        self.group_modifiers: list[list[str]] = []
+        self.shade: tuple[float, float] | None = None
 
-    def __del__(self):
-        shutil.rmtree(getattr(self, "tmp", ""), ignore_errors=True)
+    # ---- window groups (the LM-83 blinds rule) ----------------------------
+    @property
+    def n_groups(self) -> int:
+        return len(self.group_modifiers)
+
+    def set_window_groups(self, masks=None, modifiers: list[list[str]] | None = None) -> None:
+        """Window groups by their glazing modifiers (the triangle masks the Embree engine takes
+        are not needed: Radiance knows surfaces by modifier)."""
+        self.group_modifiers = [list(m) for m in (modifiers or [])]
+
+    def with_closed_shades(self, transmittance: float = 0.05, reflectance: float = 0.4) -> "RadianceEngine":
+        """A copy whose window-group glazing is a closed diffusing shade (``trans``)."""
+        other = copy.copy(self)
+        other.shade = (transmittance, reflectance)
+        return other
+
+    def _variant(self, black: int | None) -> "RadianceEngine":
+        """This engine with window group ``black``'s glazing opaque (none: all as they are),
+        every other group's glazing a closed shade if this engine has one; own octrees."""
+        other = copy.copy(self)
+        other.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-", dir=self.tmp))
+        lines = []
+        for g, mods in enumerate(self.group_modifiers):
+            for m in mods:
+                if g == black:
+                    # opaque, reflecting into the room as the glazing or shade would
+                    r = self.shade[1] if self.shade is not None else GLASS_REFLECTANCE
+                    lines.append(f"void plastic {m}\n0\n0\n5 {r:.6g} {r:.6g} {r:.6g} 0 0\n")
+                elif self.shade is not None:
+                    t, r = self.shade
+                    # trans: diffuse reflectance r and diffuse transmittance t
+                    a = r + t
+                    lines.append(f"void trans {m}\n0\n0\n7 {a:.6g} {a:.6g} {a:.6g} 0 0 {t / a:.6g} 0\n")
+        other.files = [str(f) for f in _rewrite_with(self.files, lines, other.tmp)] if lines else self.files
+        (other.tmp / "sky.rad").write_text(SKY_RAD)
+        other.sky_oct = other.tmp / "sky.oct"
+        other._oconv(other.files + [str(other.tmp / "sky.rad")], other.sky_oct)
+        return other
+
+    def _by_group(self, compute) -> np.ndarray:
+        """(n, g + 1, ...) parts by window group: group g's part is what making its glazing
+        opaque (same reflectance into the room) removes, the last slot the rest, so the parts
+        sum to the whole (1 + g runs).  Light that crosses two groups' glazing counts in both
+        groups' parts and is taken out of the rest once."""
+        full = compute(self._variant(None))
+        parts = [full - compute(self._variant(g)) for g in range(self.n_groups)]
+        return np.stack(parts + [full - sum(parts)], axis=1)
+
 
     def _oconv(self, files, out: Path) -> None:
         with open(out, "wb") as f:
@@ -111,17 +172,23 @@ class RadianceEngine:
         out = self._run(args, rays, 3 * npatch)
         return rgb_to_luminance(out.reshape(len(rays), npatch, 3)) / 179.0
 
-    def sky_coefficients(self, origins, directions, seed=None) -> np.ndarray:
-        rays = np.hstack([np.asarray(origins, float).reshape(-1, 3),
-                          np.asarray(directions, float).reshape(-1, 3)])
+    def sky_coefficients(self, origins, directions, seed=None, as_sparse: bool = False,
+                         samples: int | None = None):
+        """Radiance per unit patch luminance along rays, (n, p) float32 (CSR with ``as_sparse``)."""
+        rays = _rays(origins, directions)
         st = self.settings
-        return self._contrib(rays, False, st.bounces, st.ray_samples, seed).astype(np.float32)
+        out = self._contrib(rays, False, st.bounces, samples or st.ray_samples, seed).astype(np.float32)
+        return sparse.csr_matrix(out) if as_sparse else out
 
-    def sensor_sky_coefficients(self, positions, normals, seed=None) -> np.ndarray:
-        rays = np.hstack([np.asarray(positions, float).reshape(-1, 3),
-                          np.asarray(normals, float).reshape(-1, 3)])
+    def sensor_sky_coefficients(self, positions, normals, seed=None, by_group: bool = False) -> np.ndarray:
+        """Illuminance per unit patch luminance, (n, p) float32; with ``by_group`` (n, g + 1, p)
+        split by window group (see :meth:`set_window_groups`)."""
+        rays = _rays(positions, normals)
         st = self.settings
-        return self._contrib(rays, True, st.bounces + 1, st.sensor_samples, seed).astype(np.float32)
+        if not by_group:
+            return self._contrib(rays, True, st.bounces + 1, st.sensor_samples, seed).astype(np.float32)
+        return self._by_group(lambda eng: eng._contrib(rays, True, st.bounces + 1, st.sensor_samples,
+                                                       seed)).astype(np.float32)
 
     def _sun_octree(self, sun: np.ndarray, with_scene: bool = True) -> Path:
         s = np.asarray(sun, dtype=np.float64)
@@ -134,16 +201,78 @@ class RadianceEngine:
         self._oconv(self.files + [str(path)], out)
         return out
 
-    def _rtrace(self, octree, rays, irradiance, ab, ad) -> np.ndarray:
+    def _rtrace(self, octree, rays, irradiance, ab, ad, extra=()) -> np.ndarray:
         args = ["rtrace", "-fdd", "-h", "-I+" if irradiance else "-I-", *self._common(ab, ad),
-                str(octree)]
+                *extra, str(octree)]
         return rgb_to_luminance(self._run(args, rays, 3))
 
-    def sun_coefficients(self, origins, directions, sun, seed=None) -> np.ndarray:
-        rays = np.hstack([np.asarray(origins, float).reshape(-1, 3),
-                          np.asarray(directions, float).reshape(-1, 3)])
+    def sun_coefficients(self, origins, directions, sun, seed=None, reflected_only: bool = False,
+                         samples: int | None = None, split_view: bool = False,
+                         view_only: bool = False) -> np.ndarray:
+        """Radiance per unit direct-normal sun illuminance, (n,) float32, as the Embree engine's.
+
+        The "view" part of ``split_view`` is ``rtrace -ab 0`` (the sun at the first
+        non-specular vertex, through glass and mirrors); the rest is ``-ab bounces``
+        minus that.  ``reflected_only`` removes the directly seen disc (rays inside it).
+        """
+        rays = _rays(origins, directions)
         st = self.settings
-        return self._rtrace(self._sun_octree(sun), rays, False, st.bounces, st.ray_samples).astype(np.float32)
+        octree = self._sun_octree(sun)
+        view = self._rtrace(octree, rays, False, 0, 1)
+        if reflected_only:
+            view = view - self._disc_part(octree, rays, sun)
+        if split_view and view_only:
+            return np.stack([view, np.zeros_like(view)], axis=1).astype(np.float32)
+        full = self._rtrace(octree, rays, False, st.bounces, samples or st.ray_samples)
+        rest = full - self._rtrace(octree, rays, False, 0, 1)
+        if split_view:
+            return np.stack([view, rest], axis=1).astype(np.float32)
+        return (view + rest).astype(np.float32)
+
+    def _disc_part(self, octree, rays, sun) -> np.ndarray:
+        """Radiance of the directly seen sun disc along rays (0 for rays outside it)."""
+        s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
+        d = rays[:, 3:] / np.linalg.norm(rays[:, 3:], axis=1, keepdims=True)
+        inside = d @ s >= np.cos(np.radians(SUN_DIAMETER_DEG / 2))
+        out = np.zeros(len(rays))
+        if inside.any():
+            r = rays[inside]
+            out[inside] = (self._rtrace(octree, r, False, 0, 1)
+                           - self._rtrace(octree, r, False, 0, 1, extra=["-dv-"]))
+        return out
+
+    def sun_disc_radiance(self, origin, directions, sun) -> np.ndarray:
+        """Radiance of the directly seen disc per unit direct-normal illuminance, (n,) float32."""
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        rays = _rays(np.repeat(np.asarray(origin, float).reshape(1, 3), len(d), 0), d)
+        return self._disc_part(self._sun_octree(sun), rays, sun).astype(np.float32)
+
+    def _escape(self, rays) -> np.ndarray:
+        """Transmittance to the sky along rays (``rtrace -ab 0`` under unit glow sky and ground)."""
+        return rgb_to_luminance(self._run(["rtrace", "-fdd", "-h", "-ab", "0", "-dj", "0",
+                                           "-lr", str(-self.settings.max_specular), "-n", "1",
+                                           str(self.sky_oct)], rays, 3)) / 179.0
+
+    def disc_view(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """Visible share and mean transmittance of each sun's disc from a point (as Embree's)."""
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
+        side = max(1, int(round(np.sqrt(rays))))
+        g = (np.arange(side) + 0.5) / side
+        uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+        local = square_to_cone(uv, np.array([0.0, 0.0, 1.0]), np.radians(SUN_DIAMETER_DEG / 2) * 0.999)
+        up = np.flatnonzero(suns[:, 2] > 0)
+        t = np.zeros((len(suns), len(local)))
+        if len(up):
+            u, v = orthonormal_basis(suns[up])
+            d = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
+                 + local[None, :, 2:] * suns[up][:, None]).reshape(-1, 3)
+            o = np.repeat(np.asarray(origin, dtype=np.float64).reshape(1, 3), len(d), 0)
+            t[up] = np.clip(self._escape(_rays(o, d)), 0, None).reshape(len(up), -1)
+        t[t < 1e-6] = 0.0
+        visible = (t > 0).mean(axis=1)
+        trans = np.where(visible > 0, t.sum(axis=1) / np.maximum((t > 0).sum(axis=1), 1), 0.0)
+        return trans, visible
 
     def sensor_sun(self, positions, normals, sun, seed=None) -> np.ndarray:
         rays = np.hstack([np.asarray(positions, float).reshape(-1, 3),
@@ -152,15 +281,58 @@ class RadianceEngine:
         return self._rtrace(self._sun_octree(sun), rays, True, st.bounces + 1,
                             st.sensor_samples).astype(np.float32)
 
-    def direct_sun(self, positions, normals, suns) -> np.ndarray:
+    def direct_sun(self, positions, normals, suns, with_groups: bool = False):
+        """Zero-bounce beam per unit direct-normal illuminance, (n, k): one ``rcontrib -ab 0``
+        with every distinct sun above the horizon as its own light source.  With
+        ``with_groups`` also (n, k) int8, the window group of the first surface on the beam
+        (``rtrace -om``; -1 none or no beam)."""
+        out = self._direct_sun(positions, normals, suns)
+        if not with_groups:
+            return out
+        pos = np.asarray(positions, float).reshape(-1, 3)
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        grp = np.full(out.shape, -1, dtype=np.int8)
+        pi, si = np.nonzero(out > 0)
+        if len(pi) and self.group_modifiers:
+            names = self._first_modifier(_rays(pos[pi], suns[si]))
+            lookup = {m: g for g, mods in enumerate(self.group_modifiers) for m in mods}
+            grp[pi, si] = [lookup.get(n, -1) for n in names]
+        return out, grp
+
+    def _first_modifier(self, rays) -> list[str]:
+        proc = subprocess.run(["rtrace", "-fda", "-h", "-ab", "0", "-om", str(self.sky_oct)],
+                              input=np.ascontiguousarray(rays, dtype=np.float64).tobytes(),
+                              capture_output=True, env=self.env)
+        if proc.returncode != 0:
+            raise InputError(f"rtrace failed: {proc.stderr.decode(errors='replace')[:500]}")
+        self.rays_traced += len(rays)
+        return proc.stdout.decode().split()
+
+    def _direct_sun(self, positions, normals, suns) -> np.ndarray:
         rays = np.hstack([np.asarray(positions, float).reshape(-1, 3),
                           np.asarray(normals, float).reshape(-1, 3)])
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
         out = np.zeros((len(rays), len(suns)), dtype=np.float32)
-        for j, s in enumerate(suns):
-            if s[2] <= 0:
-                continue
-            out[:, j] = self._rtrace(self._sun_octree(s), rays, True, 0, 1)
+        up = np.flatnonzero(suns[:, 2] > 0)
+        if len(up) == 0 or len(rays) == 0:
+            return out
+        uniq, inverse = np.unique(np.round(suns[up], 9), axis=0, return_inverse=True)
+        uniq = uniq / np.linalg.norm(uniq, axis=1, keepdims=True)
+        rad = 1.0 / (SUN_SOLID_ANGLE * 179.0)
+        src = self.tmp / "suns.rad"
+        with open(src, "w") as f:
+            for j, s in enumerate(uniq):
+                f.write(f"void light sol{j} 0 0 3 {rad:.8g} {rad:.8g} {rad:.8g}\n"
+                        f"sol{j} source sun{j} 0 0 4 {s[0]:.9f} {s[1]:.9f} {s[2]:.9f} "
+                        f"{SUN_DIAMETER_DEG}\n")
+        mods = self.tmp / "suns.mod"
+        mods.write_text("".join(f"sol{j}\n" for j in range(len(uniq))))
+        octree = self.tmp / "suns.oct"
+        self._oconv(self.files + [str(src)], octree)
+        args = ["rcontrib", "-fdd", "-h", "-V+", "-I+", "-ab", "0", "-dc", "1", "-dt", "0",
+                "-dj", "0", "-ds", "0", "-M", str(mods), str(octree)]
+        res = rgb_to_luminance(self._run(args, rays, 3 * len(uniq)).reshape(len(rays), len(uniq), 3))
+        out[:, up] = res[:, inverse.ravel()]
         return out
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0, seed=None):
@@ -169,3 +341,56 @@ class RadianceEngine:
         if sun is not None and dni > 0:
             out += dni * self.sun_coefficients(origins, directions, sun, seed)
         return out.astype(np.float32)
+
+
+def _rays(origins, directions) -> np.ndarray:
+    return np.hstack([np.asarray(origins, float).reshape(-1, 3),
+                      np.asarray(directions, float).reshape(-1, 3)])
+
+
+def _rewrite_with(files: list[str], redefinitions: list[str], folder: Path) -> list[Path]:
+    """Copies of the scene files with the named materials' definitions replaced.
+
+    Radiance binds a modifier by name when a surface is read, so the new
+    definitions go where the old ones were: each file is written back from its
+    parsed primitives, the replaced materials swapped in place.
+    """
+    new = {}
+    for text in redefinitions:
+        name = text.split()[2]
+        new[name] = text
+    geometry = ("polygon", "sphere", "cone", "cup", "cylinder", "tube", "ring", "bubble",
+                "instance", "mesh", "source")
+
+    def text(p, ident=None):
+        return (f"{p.modifier} {p.ptype} {ident or p.ident}\n{len(p.sargs)} {' '.join(p.sargs)}\n"
+                f"{len(p.iargs)} {' '.join(map(str, p.iargs))}\n"
+                f"{len(p.rargs)} {' '.join(repr(float(x)) for x in p.rargs)}\n")
+
+    out = []
+    defined = {}                         # material definitions read so far, by name
+    for k, f in enumerate(files):
+        lines = []
+        for p in parse_file(f):
+            if p.ptype in geometry:
+                lines.append(text(p))
+                continue
+            if p.ident in new:
+                lines.append(new[p.ident])
+            elif p.ptype == "alias":
+                target = defined.get(p.sargs[0])
+                # an alias of a replaced material keeps the original: write a copy of it
+                if p.sargs[0] in new and target is not None:
+                    lines.append(text(target, p.ident))
+                else:
+                    lines.append(f"{p.modifier} alias {p.ident} {p.sargs[0]}\n")
+                if target is not None:
+                    defined[p.ident] = target
+                continue
+            else:
+                lines.append(text(p))
+            defined[p.ident] = p
+        path = folder / f"scene{k}.rad"
+        path.write_text("".join(lines))
+        out.append(path)
+    return out

@@ -218,6 +218,14 @@ properties:
       start_resolution: {type: integer, minimum: 2, maximum: 256}
       bounces: {type: integer, minimum: 0, maximum: 16}
       sensor_samples: {type: integer, minimum: 1, maximum: 1000000}
+      ray_samples: {type: integer, minimum: 1, maximum: 4096}
+      sun_start: {type: integer, minimum: 2, maximum: 256}
+      sun_levels: {type: integer, minimum: 1, maximum: 12}
+      sun_ray_samples: {type: integer, minimum: 1, maximum: 4096}
+      view_sun_spacing: {type: number, minimum: 0.5, maximum: 30}
+      sky_budget: {type: number, exclusiveMinimum: 0, maximum: 1}
+      scatter_resolution: {type: integer, minimum: 2, maximum: 512}
+      scatter_samples: {type: integer, minimum: 1, maximum: 4096}
       seed: {type: integer, minimum: 0}
   chunks:
     type: object

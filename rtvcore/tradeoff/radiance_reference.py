@@ -1,0 +1,101 @@
+"""The Radiance reference of the trade-off study: rpict fisheye images, evalglare, rtrace -I.
+
+For each test hour the sky is Radiance's own: ``gendaylit -ang`` at the
+hour's sun position (the same mid-hour sun as ours) with the weather file's
+direct-normal and diffuse-horizontal irradiance, a ground glow of the
+study's reflectance; the scene's .rad files as they are.  Per view point and
+hour one ambient file is shared by the view directions.  Metrics:
+
+- ``ev``: ``rtrace -I`` at the eye, the view direction as the normal (the
+  sun as a light source, so exact for a visible disc); ``ev_image`` is
+  evalglare's image-based value for comparison;
+- ``dgp``, ``ugr``: ``evalglare -d`` of a 180 deg angular fisheye (2000 cd/m2
+  threshold as ours).  With the sun in view, a pixel ray either hits the
+  0.533 deg disc or not, so the image's sun is only as good as its pixel
+  grid (stated with the results).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..radfile import radiance_bin_env
+
+#: rpict / rtrace settings: bounces from the setting, the rest chosen so one 512 x 512 fisheye
+#: of the default office takes about 15 s (first direction of a view and hour) on this machine
+RPICT_RESOLUTION = 512
+AMBIENT = ["-ad", "512", "-as", "256", "-aa", "0.2", "-ar", "64", "-lw", "1e-4"]
+
+
+def radiance_azimuth(direction: np.ndarray) -> float:
+    """Sun azimuth as gendaylit's ``-ang`` takes it: degrees from south, positive west."""
+    x, y = float(direction[0]), float(direction[1])
+    return float(np.degrees(np.arctan2(-x, -y)))
+
+
+def sky_description(sun: np.ndarray, dni_w: float, dhi_w: float, ground: float, env) -> str:
+    """gendaylit sky (sun and Perez sky glow) plus the ground glow, as Radiance scene text."""
+    alt = float(np.degrees(np.arcsin(np.clip(sun[2] / np.linalg.norm(sun), -1, 1))))
+    args = ["gendaylit", "-ang", f"{alt:.4f}", f"{radiance_azimuth(sun):.4f}",
+            "-W", f"{max(dni_w, 0.0):.2f}", f"{max(dhi_w, 0.0):.2f}", "-g", f"{ground:.3f}"]
+    if dni_w <= 0 or alt <= 0:
+        args += ["-s"]                       # no sun
+    text = subprocess.run(args, capture_output=True, text=True, env=env, check=True).stdout
+    return text + ("\nskyfunc glow sky_glow 0 0 4 1 1 1 0\nsky_glow source sky 0 0 4 0 0 1 180\n"
+                   "skyfunc glow ground_glow 0 0 4 1 1 1 0\n"
+                   "ground_glow source ground 0 0 4 0 0 -1 180\n")
+
+
+def _evalglare(path: Path, env) -> dict:
+    out = subprocess.run(["evalglare", "-d", str(path)], capture_output=True, text=True,
+                         env=env, check=True).stdout
+    line = [x for x in out.splitlines() if x.startswith("dgp,")][-1]
+    names, values = line.split(":", 1)
+    rec = dict(zip(names.split(","), (float(v) for v in values.split())))
+    return {"dgp": rec["dgp"], "ugr": rec["ugr"], "ev_image": rec["E_v"]}
+
+
+def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours, sky_rows,
+                  bounces: int, ground: float, workdir: str | Path | None = None):
+    """Rows (direction, hour) of the Radiance reference for one view point, and costs.
+
+    ``sky_rows``: for each hour, (sun direction (3,), DNI [W/m2], DHI [W/m2]).
+    """
+    env = radiance_bin_env()
+    rows, t_pict, t_ev = [], [], []
+    with tempfile.TemporaryDirectory(dir=workdir) as tmp:
+        tmp = Path(tmp)
+        for h, (sun, dni_w, dhi_w) in zip(hours, sky_rows):
+            (tmp / "sky.rad").write_text(sky_description(np.asarray(sun), dni_w, dhi_w, ground, env))
+            with open(tmp / "s.oct", "wb") as f:
+                subprocess.run(["oconv", *rad_files, str(tmp / "sky.rad")], stdout=f, env=env,
+                               check=True)
+            amb = tmp / f"h{h}.amb"
+            common = ["-ab", str(bounces), *AMBIENT, "-af", str(amb)]
+            for vd, name in zip(dirs, names):
+                img = tmp / "view.hdr"
+                t = time.perf_counter()
+                with open(img, "wb") as f:
+                    subprocess.run(["rpict", "-vta", "-vp", *map(str, point), "-vd", *map(str, vd),
+                                    "-vu", *map(str, up), "-vh", "180", "-vv", "180",
+                                    "-x", str(RPICT_RESOLUTION), "-y", str(RPICT_RESOLUTION),
+                                    "-ps", "1", *common, str(tmp / "s.oct")],
+                                   stdout=f, stderr=subprocess.DEVNULL, env=env, check=True)
+                t_pict.append(time.perf_counter() - t)
+                rec = _evalglare(img, env)
+                t = time.perf_counter()
+                ray = " ".join(f"{x:.6f}" for x in (*point, *vd)) + "\n"
+                out = subprocess.run(["rtrace", "-I+", "-h", "-w", *common, str(tmp / "s.oct")],
+                                     input=ray, capture_output=True, text=True, env=env,
+                                     check=True).stdout.split()
+                t_ev.append(time.perf_counter() - t)
+                rgb = np.array([float(x) for x in out[:3]])
+                ev = 179.0 * float(rgb @ np.array([0.265, 0.670, 0.065]))
+                rows.append({"view": view, "direction": name, "hour": int(h), "ev": ev, **rec})
+    return pd.DataFrame(rows), {"t_rpict": t_pict, "t_rtrace": t_ev}

@@ -1,0 +1,83 @@
+"""The accuracy settings the trade-off study measures: the presets and one-parameter variations."""
+
+from __future__ import annotations
+
+import copy
+
+from ..errors import InputError
+from ..presets import PRESETS, resolve_accuracy
+
+#: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
+TRADEOFF_SETTINGS: dict[str, dict] = {
+    "quick": {"preset": "quick"},
+    "default": {"preset": "default"},
+    "high": {"preset": "high"},
+    "budget_0.004": {"preset": "default", "sky_budget": 0.004},
+    "budget_0.008": {"preset": "default", "sky_budget": 0.008},
+    "budget_0.032": {"preset": "default", "sky_budget": 0.032},
+    "threshold_4": {"preset": "default", "threshold": 4.0},
+    "levels_4": {"preset": "default", "levels": 4},
+    "suns_3deg": {"preset": "default", "view_sun_spacing": 3.0},
+    "suns_10deg": {"preset": "default", "view_sun_spacing": 10.0},
+    "sun_start_16": {"preset": "default", "sun_start": 16, "sun_levels": 5},
+    "scatter_32": {"preset": "default", "scatter_resolution": 32},
+    "scatter_k32": {"preset": "default", "scatter_samples": 32},
+    "mf_2": {"preset": "default", "mf": 2},
+    "bounces_2": {"preset": "default", "bounces": 2},
+    "bounces_4": {"preset": "default", "bounces": 4},
+}
+
+#: settings whose annual integration is timed (the others scale the default's time by their
+#: sample count: the integration's work is proportional to it)
+TIMED_SETTINGS = ("quick", "default", "high", "suns_3deg", "scatter_32")
+
+#: the paper's comparison methods, evaluated with the default preset's rendering
+COMPARISON_METHODS = ("low", "ill")
+
+
+def setting_config(cfg: dict, name: str) -> dict:
+    """A copy of the study config with the named setting's accuracy and sky subdivision."""
+    if name not in TRADEOFF_SETTINGS:
+        raise InputError(f"unknown trade-off setting '{name}'; known: {', '.join(TRADEOFF_SETTINGS)}")
+    over = dict(TRADEOFF_SETTINGS[name])
+    out = copy.deepcopy(cfg)
+    if "mf" in over:
+        out["sky"]["mf"] = over.pop("mf")
+    seed = out.get("accuracy", {}).get("seed", 1)
+    out["accuracy"] = {**over, "seed": seed}
+    return out
+
+
+def render_key(cfg: dict) -> str:
+    """Which dense reference a setting is compared with: same bounces and sky subdivision."""
+    return f"b{resolve_accuracy(cfg)['bounces']}_mf{cfg['sky']['mf']}"
+
+
+def render_config(cfg: dict, key: str) -> dict:
+    """The config of a dense reference ``b<bounces>_mf<mf>`` (default preset otherwise)."""
+    try:
+        b, mf = key.split("_")
+        bounces, mf = int(b[1:]), int(mf[2:])
+    except ValueError:
+        raise InputError(f"render key '{key}' is not of the form b<bounces>_mf<mf>") from None
+    out = copy.deepcopy(cfg)
+    out["sky"]["mf"] = mf
+    out["accuracy"] = {"preset": "default", "bounces": bounces,
+                       "seed": cfg.get("accuracy", {}).get("seed", 1)}
+    return out
+
+
+def render_keys(cfg: dict) -> list[str]:
+    """The dense references the settings need, sorted."""
+    return sorted({render_key(setting_config(cfg, n)) for n in TRADEOFF_SETTINGS})
+
+
+def describe(name: str) -> str:
+    """One line of what a setting changes, for the tables."""
+    over = {k: v for k, v in TRADEOFF_SETTINGS[name].items() if k != "preset"}
+    base = TRADEOFF_SETTINGS[name]["preset"]
+    if not over:
+        p = PRESETS[base]
+        return (f"preset {base}: {p['bounces']} bounces, sky {p['start_resolution']}x2^{p['levels'] - 1} "
+                f"thr {p['threshold']:g} budget {p['sky_budget']:g}, suns {p['view_sun_spacing']:g} deg")
+    return f"{base} with " + ", ".join(f"{k} {v:g}" for k, v in over.items())

@@ -1,0 +1,187 @@
+"""The trade-off study's workflow steps: read the study's files, run one method, write atomically.
+
+Outputs (under ``results/<study>/tradeoff/``): ``hours.csv``; per method and
+view point a CSV of (direction, hour) rows and a JSON of costs; per grid run
+an HDF5 of hourly illuminance; the report (:mod:`.report`).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+
+from ..engine import make_engine
+from ..errors import InputError
+from ..grid import open_illuminance
+from ..h5store import atomic_h5, open_checked, write_csv_atomic, write_text_atomic
+from ..points import read_points
+from ..presets import engine_settings, lightfield_settings, resolve_accuracy
+from ..scene import Scene
+from ..sky import AnnualSky, sky_from_config
+from ..study import study_engine
+from ..weather import read_weather
+from . import methods
+from .hours import select_test_hours
+from .radiance_reference import radiance_view
+from .settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, render_config,
+                       setting_config)
+
+GRID_SCHEMA = "rtv-tradeoff-grid"
+#: sensor samples of the grid's same-engine reference (8 x the default preset)
+GRID_REFERENCE_SAMPLES = 16384
+#: sensor samples of the grid's Radiance reference (rcontrib -ad)
+GRID_RADIANCE_SAMPLES = 4096
+
+
+def _view(points_path, view: str):
+    _, views = read_points(points_path)
+    if view not in views.names:
+        raise InputError(f"view '{view}' is not in the points file", str(points_path))
+    i = views.names.index(view)
+    sel = views.direction_view == i
+    names = [n for n, s in zip(views.direction_names, sel) if s]
+    return views.positions[i], views.up[i], views.directions[sel], names
+
+
+def read_hours(path) -> pd.DataFrame:
+    rows = pd.read_csv(path)
+    if "hour" not in rows or "label" not in rows:
+        raise InputError("not a trade-off hours table (needs hour and label columns)", str(path))
+    return rows
+
+
+def run_hours(cfg: dict, scene_path, sky_path, points_path, out) -> pd.DataFrame:
+    scene = Scene.read(scene_path)
+    _, views = read_points(points_path)
+    rows = select_test_hours(study_engine(cfg, scene), AnnualSky.read(sky_path), views, cfg)
+    write_csv_atomic(rows, out, "%.2f")
+    return rows
+
+
+def _write(rows: pd.DataFrame, cost: dict, method: str, out_csv, out_json) -> None:
+    rows.insert(0, "method", method)
+    write_csv_atomic(rows, out_csv, "%.6g")
+    write_text_atomic(out_json, json.dumps({"method": method, **cost}, indent=1))
+
+
+def run_method(cfg: dict, method: str, scene_path, points_path, hours_path, view: str,
+               out_csv, out_json, adaptive_costs=None) -> None:
+    """One method at the test hours for one view point.
+
+    ``method``: a name of :data:`TRADEOFF_SETTINGS`, ``dense_<render key>`` (e.g.
+    ``dense_b3_mf4``), or one of :data:`COMPARISON_METHODS`; ``low`` needs
+    ``adaptive_costs``, the default setting's cost JSON of the same view (its sample count).
+    """
+    if method.startswith("dense_"):
+        run_cfg = render_config(cfg, method[len("dense_"):])
+    elif method in COMPARISON_METHODS:
+        run_cfg = setting_config(cfg, "default")
+    elif method in TRADEOFF_SETTINGS:
+        run_cfg = setting_config(cfg, method)
+    else:
+        raise InputError(f"unknown trade-off method '{method}'; known: dense_b<bounces>_mf<mf>, "
+                         f"{', '.join(COMPARISON_METHODS)}, {', '.join(TRADEOFF_SETTINGS)}")
+    scene = Scene.read(scene_path)
+    sky = sky_from_config(run_cfg)
+    hours = read_hours(hours_path)["hour"].to_numpy()
+    point, up, dirs, names = _view(points_path, view)
+    eng = study_engine(run_cfg, scene)
+    ls = lightfield_settings(run_cfg)
+    args = (eng, view, point, up, dirs, names, sky, hours)
+    if method.startswith("dense_"):
+        rows, cost = methods.dense_view(*args, ls)
+    elif method == "low":
+        n = _adaptive_mean_samples(adaptive_costs)
+        rows, cost = methods.low_view(*args, ls, n)
+    elif method == "ill":
+        rows, cost = methods.ill_view(*args)
+    else:
+        rows, cost = methods.adaptive_view(*args, ls, resolve_accuracy(run_cfg)["view_sun_spacing"],
+                                           time_annual=method in TIMED_SETTINGS)
+    _write(rows, cost, method, out_csv, out_json)
+
+
+def _adaptive_mean_samples(path) -> int:
+    """Samples per hour (sky + mean sun) of an adaptive run, from its cost JSON."""
+    if path is None:
+        raise InputError("LOW needs the default setting's cost file (--adaptive-costs)")
+    c = json.loads(open(path).read())
+    return int(c["samples_sky"] + (np.mean(c["samples_sun"]) if c["samples_sun"] else 0))
+
+
+def run_radiance(cfg: dict, points_path, hours_path, view: str, out_csv, out_json) -> None:
+    sky = sky_from_config(cfg)
+    w = read_weather(cfg["weather"]["file"])
+    hours = read_hours(hours_path)["hour"].to_numpy()
+    point, up, dirs, names = _view(points_path, view)
+    sky_rows = [(sky.sun_direction[h], float(w.dni[h]), float(w.dhi[h])) for h in hours]
+    rows, cost = radiance_view(cfg["scene"]["files"], view, point, up, dirs, names, hours, sky_rows,
+                               resolve_accuracy(cfg)["bounces"], cfg["site"]["ground_reflectance"])
+    _write(rows, cost, "radiance", out_csv, out_json)
+
+
+def grid_runs(cfg: dict) -> dict[str, dict]:
+    """Distinct grid computations: setting name -> config (settings differing only in the
+    lightfield sampler share the default's grid), plus ``reference_<key>`` and ``radiance``."""
+    runs, seen = {}, {}
+    for name in TRADEOFF_SETTINGS:
+        c = setting_config(cfg, name)
+        a = resolve_accuracy(c)
+        key = (a["bounces"], a["sensor_samples"], c["sky"]["mf"])
+        if key not in seen:
+            seen[key] = name
+            runs[name] = c
+    for name, c in list(runs.items()):
+        a = resolve_accuracy(c)
+        ref = f"reference_b{a['bounces']}_mf{c['sky']['mf']}"
+        if ref not in runs:
+            rc = render_config(cfg, ref[len("reference_"):])
+            rc["accuracy"]["sensor_samples"] = GRID_REFERENCE_SAMPLES
+            runs[ref] = rc
+    rad = setting_config(cfg, "default")
+    rad["engine"] = "radiance"
+    rad["accuracy"]["sensor_samples"] = GRID_RADIANCE_SAMPLES
+    runs["radiance"] = rad
+    return runs
+
+
+def grid_setting_of(cfg: dict, name: str) -> str:
+    """The grid run whose numbers a setting uses."""
+    c = setting_config(cfg, name)
+    a = resolve_accuracy(c)
+    for run, rc in grid_runs(cfg).items():
+        ra = resolve_accuracy(rc)
+        if (not run.startswith(("reference_", "radiance")) and rc["sky"]["mf"] == c["sky"]["mf"]
+                and (ra["bounces"], ra["sensor_samples"]) == (a["bounces"], a["sensor_samples"])):
+            return run
+    raise InputError(f"no grid run for setting '{name}'")
+
+
+def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:
+    """Blinds-open hourly illuminance of the study's first grid for one grid run."""
+    import time
+    runs = grid_runs(cfg)
+    if run not in runs:
+        raise InputError(f"unknown grid run '{run}'; known: {', '.join(runs)}")
+    rc = runs[run]
+    scene = Scene.read(scene_path)
+    grids, _ = read_points(points_path)
+    g = grids[0]
+    sky = sky_from_config(rc)
+    t = time.perf_counter()
+    eng = make_engine(rc.get("engine", "embree"), scene, engine_settings(rc),
+                      rad_files=rc["scene"]["files"])
+    total, beam = open_illuminance(eng, g.positions, g.normals, sky)
+    elapsed = time.perf_counter() - t
+    with atomic_h5(out, GRID_SCHEMA, 1, {"run": run, "grid": g.name, "seconds": elapsed,
+                                         "config": json.dumps(rc.get("accuracy", {})),
+                                         "engine": rc.get("engine", "embree"), "mf": rc["sky"]["mf"]}) as f:
+        f.create_dataset("total", data=total.astype(np.float32), compression="gzip")
+        f.create_dataset("beam", data=beam.astype(np.float32), compression="gzip")
+
+
+def read_grid(path) -> tuple[np.ndarray, np.ndarray, dict]:
+    with open_checked(path, GRID_SCHEMA, 1) as f:
+        return f["total"][()], f["beam"][()], dict(f.attrs)
