@@ -14,7 +14,7 @@ os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.g
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-if "study" not in config:
+if not workflow.configfiles:
     # no --configfile given: the embedded default study, with any --config overrides on top
     with open("config/config.yaml") as _f:
         _default = yaml.safe_load(_f)

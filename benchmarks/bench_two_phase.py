@@ -7,9 +7,10 @@ rfluxmtx sky receivers (ground + Reinhart MF patches), multiplied by a
 gendaymtx sky matrix (sun smeared into its 4 nearest patches, the two-phase
 way) with dctimestep for the total illuminance; plus a zero-bounce direct-sun
 rcontrib (-ab 0) for the representative suns (one `light` source each) for
-ASE.  rtvcore: the grid step of the workflow (window-group daylight
-coefficients, exact hourly sun beam, patch-sun reflections).  Both with the
-blinds open (the two-phase run has no blinds), same bounces and samples.
+ASE.  rtvcore: the grid step's computation with the blinds open (the
+two-phase run has no blinds): daylight coefficients, the exact hourly sun
+beam, and the reflected sun by next-event estimation per 6 deg representative
+sun (``--sun-samples`` paths per point); same bounces and sky samples.
 Prints wall time of each, the ratio, and sDA / ASE / mean illuminance of both.
 """
 
@@ -31,7 +32,7 @@ from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
 from rtvcore.engine.base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
-from rtvcore.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, grid_components  # noqa: E402
+from rtvcore.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, open_illuminance  # noqa: E402
 from rtvcore.points import floor_grid  # noqa: E402
 from rtvcore.radfile import radiance_bin_env  # noqa: E402
 from rtvcore.radmatrix import read_matrix, rgb_to_luminance, write_matrix  # noqa: E402
@@ -77,14 +78,12 @@ def radiance_two_phase(cfg, pos, nrm, sky, st, tmp: Path):
     return time.perf_counter() - t0, total[:, hours], beam
 
 
-def ours(cfg, pos, nrm, sky, st):
+def ours(cfg, pos, nrm, sky, st, sun_samples):
     t0 = time.perf_counter()
     scene = compile_scene(cfg["scene"]["files"])
     eng = make_engine("embree", scene, st)
-    eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in cfg["window_groups"]])
-    comp = grid_components(eng, eng.with_closed_shades(0.05), pos, nrm, sky)
-    total = comp.open.sum(axis=1) + comp.beam                   # blinds open
-    return time.perf_counter() - t0, total, comp.beam
+    total, beam = open_illuminance(eng, pos, nrm, sky, sun_samples=sun_samples)   # blinds open
+    return time.perf_counter() - t0, total, beam
 
 
 def metrics(total, beam):
@@ -98,6 +97,8 @@ def main() -> None:
     ap.add_argument("--spacing", type=float, default=0.2)
     ap.add_argument("--samples", type=int, default=1024)
     ap.add_argument("--bounces", type=int, default=3)
+    ap.add_argument("--sun-samples", type=int, default=256,
+                    help="paths per point and representative sun for the reflected sun")
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     cfg = study.cfg
@@ -107,7 +108,7 @@ def main() -> None:
     st = EngineSettings(mf=1, sensor_samples=args.samples, bounces=args.bounces)
     with tempfile.TemporaryDirectory() as d:
         t_rad, tot_r, beam_r = radiance_two_phase(cfg, pos, nrm, sky, st, Path(d))
-    t_our, tot_o, beam_o = ours(cfg, pos, nrm, sky, st)
+    t_our, tot_o, beam_o = ours(cfg, pos, nrm, sky, st, args.sun_samples)
     m_r, m_o = metrics(tot_r, beam_r), metrics(tot_o, beam_o)
     print(f"{len(pos)} points, MF 1, {args.samples} samples, {args.bounces} bounces, "
           f"{len(sky.analysis_hours)} hours, blinds open")

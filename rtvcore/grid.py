@@ -7,9 +7,13 @@ Per point chunk (:func:`grid_components`), for the analysis hours:
   group), times the hour's patch luminances; with the blinds open and, from
   a second engine whose group glazing is a closed 5 % diffusing shade,
   closed;
-- sun, reflected and scattered: the patch holding the hour's exact sun,
-  Iv / Omega_patch times (C - C0), C0 being the same coefficients with zero
-  bounces (the specular view of the patch, which is the beam's share);
+- sun, reflected and scattered: per representative sun (``sun_spacing``, 6 deg),
+  the sensor's sun illuminance without its own beam, by next-event estimation
+  to the sun at every path vertex (``sun_samples`` paths per point), split by
+  the window group the sun comes through; each hour takes its representative
+  sun's value times its direct-normal illuminance.  (Distributing the sun over
+  the coefficient of the patch that holds it, the two-phase way, is unusable
+  hour by hour: one path in 2048 that reaches a 0.003 sr patch adds 45 klx.)
 - sun, beam: the zero-bounce beam for the hour's exact sun direction with the
   glazing transmittance, and the group it enters through.
 
@@ -35,8 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .presets import with_bounces
 from .sky import AnnualSky
+from .suns import representative_suns
 
 SDA_LUX, SDA_FRACTION = 300.0, 0.5
 ASE_LUX, ASE_HOURS = 1000.0, 250
@@ -61,39 +65,51 @@ class GridComponents:
     beam_group: np.ndarray
 
 
-def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool):
+#: representative-sun spacing [deg] and paths per point of the grid's reflected sun
+GRID_SUN_SPACING = 6.0
+GRID_SUN_SAMPLES = 256
+
+
+def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool,
+                 sun_samples: int = GRID_SUN_SAMPLES, sun_spacing: float = GRID_SUN_SPACING):
+    """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a)."""
     kw = {"by_group": True} if by_group else {}
     c = engine.sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
-    c0 = with_bounces(engine, 0).sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
-    lum = sky.patch_luminance[hours].astype(np.float64)            # (a, p)
-    e = c @ lum.T                                                  # (n, g+1, a)
+    e = c @ sky.patch_luminance[hours].astype(np.float64).T        # (n, [g+1,] a)
     iv = sky.direct_normal[hours].astype(np.float64)
-    has = iv > 0
-    patches = engine.patches
-    pidx = patches.index(sky.sun_direction[hours][has].astype(np.float64))
-    scale = iv[has] / patches.solid_angle[pidx]
-    e[..., has] += (c - c0)[..., pidx] * scale
+    has = sky.analysis & (sky.direct_normal > 0) & (sky.sun_altitude > 0)
+    suns = representative_suns(sky.sun_direction, has, sun_spacing)
+    rep = suns.hour_sun[hours]
+    for j in np.unique(rep[rep >= 0]):
+        cols = np.flatnonzero(rep == j)
+        s = engine.sensor_sun(pos, nrm, suns.directions[j], beam=False, samples=sun_samples,
+                              seed=engine.settings.seed + 1000 + int(j), **kw).astype(np.float64)
+        e[..., cols] += s[..., None] * iv[cols]
     return e
 
 
-def grid_components(engine, closed_engine, positions, normals, sky: AnnualSky) -> GridComponents:
+def grid_components(engine, closed_engine, positions, normals, sky: AnnualSky,
+                    sun_samples: int = GRID_SUN_SAMPLES,
+                    sun_spacing: float = GRID_SUN_SPACING) -> GridComponents:
     """Hourly illuminance parts for sensor points (world coordinates)."""
     hours = sky.analysis_hours
-    e_open = _sky_and_sun(engine, positions, normals, sky, hours, True)
-    e_closed = _sky_and_sun(closed_engine, positions, normals, sky, hours, True)
+    e_open = _sky_and_sun(engine, positions, normals, sky, hours, True, sun_samples, sun_spacing)
+    e_closed = _sky_and_sun(closed_engine, positions, normals, sky, hours, True, sun_samples,
+                            sun_spacing)
     beam, grp = engine.direct_sun(positions, normals, sky.sun_direction[hours], with_groups=True)
     beam = beam * sky.direct_normal[hours][None, :]
     return GridComponents(e_open.astype(np.float32), e_closed.astype(np.float32),
                           beam.astype(np.float32), grp)
 
 
-def open_illuminance(engine, positions, normals, sky: AnnualSky) -> tuple[np.ndarray, np.ndarray]:
+def open_illuminance(engine, positions, normals, sky: AnnualSky, sun_samples: int = GRID_SUN_SAMPLES,
+                     sun_spacing: float = GRID_SUN_SPACING) -> tuple[np.ndarray, np.ndarray]:
     """Hourly illuminance with every blind open and its beam part, each (n, a) float64 [lx].
 
     Needs only the engine protocol (no window-group tagging), so either engine computes it.
     """
     hours = sky.analysis_hours
-    e = _sky_and_sun(engine, positions, normals, sky, hours, False)
+    e = _sky_and_sun(engine, positions, normals, sky, hours, False, sun_samples, sun_spacing)
     beam = engine.direct_sun(positions, normals, sky.sun_direction[hours]).astype(np.float64)
     beam *= sky.direct_normal[hours][None, :]
     return e + beam, beam

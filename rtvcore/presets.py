@@ -1,24 +1,24 @@
 """Accuracy presets and the config's accuracy overrides, turned into engine and sampler settings.
 
-=========  =======  =======  ==========================  =============================  =========
-preset     bounces  sensor   sky sampler (paths/ray)     sun sampler: view part /       view suns
-                    samples                              scattered grid (paths)
-=========  =======  =======  ==========================  =============================  =========
-quick      2        512      16 x 2^4, thr 1.0 (8)       8 x 2^4 (4) / 64 x 32 (16)     10 deg
-default    3        2048     32 x 2^4, thr 1.0 (16)      8 x 2^5 (4) / 128 x 64 (16)    6 deg
-high       4        8192     32 x 2^5, thr 0.5 (32)      16 x 2^5 (16) / 128 x 64 (32)  4 deg
-=========  =======  =======  ==========================  =============================  =========
+=========  =======  =======  =======================  ============================  =========
+preset     bounces  sensor   sky sampler (paths/ray,  sun sampler: view part /      view suns
+                    samples  budget per level)        scattered grid (paths)
+=========  =======  =======  =======================  ============================  =========
+quick      2        512      16 x 2^4 (8, 1.6 %)      8 x 2^4 (4) / 64 x 32 (16)    10 deg
+default    3        2048     32 x 2^4 (16, 1.6 %)     8 x 2^5 (4) / 64 x 32 (16)    6 deg
+high       4        8192     32 x 2^4 (16, 3.2 %)     8 x 2^5 (4) / 128 x 64 (16)   6 deg
+=========  =======  =======  =======================  ============================  =========
 
-(``a x 2^b``: start resolution and levels above it; the sky sampler draws at most
-``sky_budget`` = 1.6 % of a level's cells.)  View lightfields use representative
-suns at the spacing in the last column; grids always use each hour's exact sun,
-and view glare each hour's exact sun disc.  Chosen from the speed/accuracy
-study (``snakemake tradeoff``, docs/tradeoff.md).
+(``a x 2^b``: start resolution and levels above it; threshold 1.0 throughout.)
+Grids use each hour's exact sun for the beam and ``grid_sun_samples`` (128 /
+256 / 1024) paths per point and 6 deg representative sun for its reflections;
+view glare each hour's exact sun disc.  Chosen from the speed/accuracy study
+(``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the measured
+``scatter_32`` setting, ``high`` the measured ``budget_0.032`` one with the
+grid's samples raised.
 """
 
 from __future__ import annotations
-
-import copy
 
 from .engine import EngineSettings
 from .sampling import LightfieldSettings
@@ -28,22 +28,22 @@ PRESETS = {
     "quick": {"bounces": 2, "sensor_samples": 512, "ray_samples": 8, "start_resolution": 16,
               "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 5, "sun_ray_samples": 4,
               "view_sun_spacing": 10.0, "sky_budget": 0.016,
-              "scatter_resolution": 32, "scatter_samples": 16},
+              "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 128},
     "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 16, "start_resolution": 32,
                 "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
                 "view_sun_spacing": 6.0, "sky_budget": 0.016,
-                "scatter_resolution": 64, "scatter_samples": 16},
-    "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 32, "start_resolution": 32,
-             "levels": 6, "threshold": 0.5, "sun_start": 16, "sun_levels": 6, "sun_ray_samples": 16,
-             "view_sun_spacing": 4.0, "sky_budget": 0.016,
-             "scatter_resolution": 64, "scatter_samples": 32},
+                "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 256},
+    "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 16, "start_resolution": 32,
+             "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
+             "view_sun_spacing": 6.0, "sky_budget": 0.032,
+             "scatter_resolution": 64, "scatter_samples": 16, "grid_sun_samples": 1024},
 }
 
 
 #: keys of a preset that a config's ``accuracy`` section may override
 OVERRIDABLE = ("bounces", "sensor_samples", "ray_samples", "start_resolution", "levels", "threshold",
                "sun_start", "sun_levels", "sun_ray_samples", "view_sun_spacing", "sky_budget",
-               "scatter_resolution", "scatter_samples")
+               "scatter_resolution", "scatter_samples", "grid_sun_samples")
 
 
 def resolve_accuracy(cfg: dict) -> dict:
@@ -72,11 +72,3 @@ def lightfield_settings(cfg: dict) -> LightfieldSettings:
         cone=SamplerSettings(8, 4, 0.05, a["seed"] + 2, 1.0),
         ray_samples=a["ray_samples"], sun_ray_samples=a["sun_ray_samples"],
         scatter_resolution=a["scatter_resolution"], scatter_samples=a["scatter_samples"])
-
-
-def with_bounces(engine, bounces: int):
-    """A shallow copy of an engine with another bounce count (shares the scene)."""
-    other = copy.copy(engine)
-    other.settings = copy.copy(engine.settings)
-    other.settings.bounces = bounces
-    return other

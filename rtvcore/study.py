@@ -19,7 +19,7 @@ from .grid import GridComponents, grid_components, grid_metrics
 from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
-from .presets import engine_settings, lightfield_settings
+from .presets import engine_settings, lightfield_settings, resolve_accuracy
 from .sampling import sample_sky, sample_sun, sun_reaches
 from .scene import Scene
 from .sky import AnnualSky
@@ -57,7 +57,8 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
     eng = study_engine(cfg, scene)
     shade = min([w["shade_transmittance"] for w in cfg.get("window_groups", [])] or [0.05])
-    comp = grid_components(eng, eng.with_closed_shades(shade), g.positions[a:b], g.normals[a:b], sky)
+    comp = grid_components(eng, eng.with_closed_shades(shade), g.positions[a:b], g.normals[a:b], sky,
+                           sun_samples=resolve_accuracy(cfg)["grid_sun_samples"])
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
              "weather_sha256": sky.attrs.get("weather_sha256", "")}
     with atomic_h5(out, GRID_SCHEMA, GRID_VERSION, attrs) as f:
@@ -204,7 +205,6 @@ def count_view_suns(cfg: dict) -> int:
 
 
 def _view_spacing(cfg: dict) -> float:
-    from .presets import resolve_accuracy
     return float(resolve_accuracy(cfg).get("view_sun_spacing", VIEW_SUN_SPACING))
 
 

@@ -68,3 +68,38 @@ class Engine(Protocol):
     def radiance(self, origins: np.ndarray, directions: np.ndarray, sky_vector: np.ndarray,
                  sun: np.ndarray | None = None, dni: float = 0.0) -> np.ndarray:
         """Luminance [cd/m2] under one sky (patch luminances) and sun, (n,) float32."""
+
+
+def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stratified directions over each sun's disc, for the engines' ``disc_view``.
+
+    Returns
+    -------
+    suns : (k, 3) unit sun directions
+    up : (u,) indices of the suns above the horizon
+    directions : (u, m, 3) directions over their discs (m about ``rays``)
+    """
+    from ..mapping import square_to_cone
+    from .surfaces import orthonormal_basis
+    suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+    suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
+    side = max(1, int(round(np.sqrt(rays))))
+    g = (np.arange(side) + 0.5) / side
+    uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    local = square_to_cone(uv, np.array([0.0, 0.0, 1.0]), np.radians(SUN_DIAMETER_DEG / 2) * 0.999)
+    up = np.flatnonzero(suns[:, 2] > 0)
+    if len(up) == 0:
+        return suns, up, np.zeros((0, len(local), 3))
+    u, v = orthonormal_basis(suns[up])
+    d = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
+         + local[None, :, 2:] * suns[up][:, None])
+    return suns, up, d
+
+
+def disc_summary(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mean transmittance of the visible part (k,), visible share (k,)) from per-ray
+    transmittances (k, m)."""
+    seen = t > 0
+    visible = seen.mean(axis=1)
+    trans = np.where(visible > 0, t.sum(axis=1) / np.maximum(seen.sum(axis=1), 1), 0.0)
+    return trans, visible

@@ -21,8 +21,8 @@ from embreex.mesh_construction import TriangleMesh
 
 from ..scene import Scene
 from ..skypatches import sky_patches
-from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings
-from ..mapping import square_to_cone, square_to_disk
+from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
+from ..mapping import square_to_disk
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
 
@@ -219,7 +219,7 @@ class EmbreeEngine:
                         for sel, li, lw in ((disc & ~to_view, acc_i, acc_w),
                                             (to_view, view_i, view_w)):
                             if sel.any():
-                                li.append(rm[sel] // n_slots)
+                                li.append(rm[sel] if by_group else rm[sel] // n_slots)
                                 lw.append(wm[sel] / SUN_SOLID_ANGLE)
                 keep = ~miss
                 o, d, w, rid, w_init = o[keep], d[keep], w[keep], rid[keep], w_init[keep]
@@ -249,6 +249,9 @@ class EmbreeEngine:
                                     alpha[dl], td[dl], sun, view_i, view_w)
                     self._sun_event(p[rest], d[rest], nf[rest], w[rest], rid[rest], n_diff[rest],
                                     rd[rest], rs[rest], alpha[rest], td[rest], sun, acc_i, acc_w)
+                elif by_group:
+                    self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
+                                    slots=(n_slots, pgroup), tri=tri)
                 else:
                     self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w)
             # choose the next event: 0 diffuse reflection, 1 specular reflection,
@@ -302,9 +305,12 @@ class EmbreeEngine:
                 o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
                 n_diff, n_spec, delta, seen = n_diff[alive], n_spec[alive], delta[alive], seen[alive]
                 reflected, pgroup = reflected[alive], pgroup[alive]
-        acc = np.zeros(n_out)
+        n_acc = n_out * n_slots if (by_group and sun is not None) else n_out
+        acc = np.zeros(n_acc)
         if acc_i:
-            acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_out)
+            acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_acc)
+        if by_group and sun is not None:
+            acc = acc.reshape(n_out, n_slots)
         if split_view:
             by_view = np.zeros(n_out)
             if view_i:
@@ -320,8 +326,15 @@ class EmbreeEngine:
             coef.sum_duplicates()
         return coef, acc
 
-    def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w):
-        """Next-event estimation towards the sun from the non-delta lobes."""
+    def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
+                   slots=None, tri=None):
+        """Next-event estimation towards the sun from the non-delta lobes.
+
+        ``slots`` (n_slots, path group (m,)): accumulate per (ray, window group) instead of
+        per ray: the path's group, else the group of the vertex itself (sun through a
+        group's shade), else the group the shadow ray crosses (sun on an interior surface
+        through that window).
+        """
         can = n_diff <= self.settings.bounces
         cs = nf @ sun
         value = np.zeros(len(p))
@@ -338,8 +351,19 @@ class EmbreeEngine:
             return
         side = np.where(cs[go] > 0, 1.0, -1.0)
         start = p[go] + (self.eps * side)[:, None] * nf[go]
-        t = self._transmittance(start, sun)
-        acc_i.append(rid[go])
+        if slots is None:
+            t = self._transmittance(start, sun)
+            acc_i.append(rid[go])
+        else:
+            n_slots, pgroup = slots
+            t, beam_group = self._transmittance(start, sun, groups=True)
+            g = pgroup[go]
+            none = g == n_slots - 1
+            own = self.tri_group[tri[go]]
+            g = np.where(none & (own >= 0), own, g)
+            none = g == n_slots - 1
+            g = np.where(none & (beam_group >= 0), beam_group, g)
+            acc_i.append(rid[go] * n_slots + g)
         acc_w.append(w[go] * value[go] * t)
 
     # ---- public interface -------------------------------------------------
@@ -441,17 +465,32 @@ class EmbreeEngine:
             out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)
         return np.concatenate(out)
 
-    def sensor_sun(self, positions, normals, sun, seed: int | None = None) -> np.ndarray:
-        """Illuminance per unit direct-normal sun illuminance at full depth, (n,) float32."""
-        k = self.settings.sensor_samples
+    def sensor_sun(self, positions, normals, sun, seed: int | None = None,
+                   by_group: bool = False, beam: bool = True, samples: int | None = None) -> np.ndarray:
+        """Illuminance per unit direct-normal sun illuminance at full depth, (n,) float32.
+
+        Without ``beam`` the sensor's own zero-bounce beam is left out (reflected and
+        scattered sun only).  With ``by_group`` (n, g + 1): split by the window group the
+        sun comes through (the path's, else the shadow ray's; last slot none).
+        """
+        k = samples or self.settings.sensor_samples
         out = []
         for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
+            # reflected_only: a path that leaves straight through glass into the disc is the
+            # sensor's own beam, counted exactly below (not by the rare path that finds it)
             _, s = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sun=sun,
-                               view_rays=False)
+                               view_rays=False, by_group=by_group, reflected_only=True)
             out.append(s)
-        # the primary "bounce" is the sensor itself: add its own direct beam
-        direct = self.direct_sun(positions, normals, np.asarray(sun)[None])[:, 0]
-        return (np.concatenate(out) + direct).astype(np.float32)
+        res = np.concatenate(out)
+        if beam:
+            # the primary "bounce" is the sensor itself: add its own direct beam
+            e, g = self.direct_sun(positions, normals, np.asarray(sun)[None], with_groups=True)
+            if by_group:
+                slot = np.where(g[:, 0] >= 0, g[:, 0], self.n_groups)
+                res[np.arange(len(res)), slot] += e[:, 0]
+            else:
+                res = res + e[:, 0]
+        return res.astype(np.float32)
 
     def sun_disc_radiance(self, origin, directions, sun) -> np.ndarray:
         """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,) float32.
@@ -480,24 +519,13 @@ class EmbreeEngine:
         transmittance : (k,) float64, mean beam transmittance over the disc's visible part
         visible : (k,) float64, visible share of the disc (0 below the horizon)
         """
-        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
-        suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
-        side = max(1, int(round(np.sqrt(rays))))
-        g = (np.arange(side) + 0.5) / side
-        uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
-        local = square_to_cone(uv, np.array([0.0, 0.0, 1.0]), np.radians(SUN_DIAMETER_DEG / 2) * 0.999)
-        up = np.flatnonzero(suns[:, 2] > 0)
-        t = np.zeros((len(suns), len(local)))
+        suns, up, d = disc_directions(suns, rays)
+        t = np.zeros((len(suns), d.shape[1]))
         if len(up):
-            u, v = orthonormal_basis(suns[up])
-            d = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
-                 + local[None, :, 2:] * suns[up][:, None])
             o = np.repeat(self.scene.to_local(np.asarray(origin, dtype=np.float64).reshape(1, 3)),
                           d.shape[0] * d.shape[1], 0)
             t[up] = self._transmittance(o, d.reshape(-1, 3)).reshape(len(up), -1)
-        visible = (t > 0).mean(axis=1)
-        trans = np.where(visible > 0, t.sum(axis=1) / np.maximum((t > 0).sum(axis=1), 1), 0.0)
-        return trans, visible
+        return disc_summary(t)
 
     def direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.

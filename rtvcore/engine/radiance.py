@@ -26,12 +26,10 @@ from scipy import sparse
 
 from ..errors import InputError
 from ..radfile import radiance_bin_env
-from ..mapping import square_to_cone
 from ..radfile import parse_file
 from ..radmatrix import rgb_to_luminance
 from ..skypatches import sky_patches
-from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings
-from .surfaces import orthonormal_basis
+from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
 
 SKY_RAD = """void glow groundglow
 0
@@ -76,7 +74,7 @@ class RadianceEngine:
         if not self.files:
             raise InputError("the radiance engine needs the scene's Radiance files")
         self.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-"))
-        # removed with this engine, not with its shallow copies (``presets.with_bounces``)
+        # removed with this engine, not with its shallow copies (closed shades, group variants)
         weakref.finalize(self, shutil.rmtree, str(self.tmp), True)
         (self.tmp / "sky.rad").write_text(SKY_RAD)
         self.sky_oct = self.tmp / "sky.oct"
@@ -255,31 +253,28 @@ class RadianceEngine:
 
     def disc_view(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
         """Visible share and mean transmittance of each sun's disc from a point (as Embree's)."""
-        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
-        suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
-        side = max(1, int(round(np.sqrt(rays))))
-        g = (np.arange(side) + 0.5) / side
-        uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
-        local = square_to_cone(uv, np.array([0.0, 0.0, 1.0]), np.radians(SUN_DIAMETER_DEG / 2) * 0.999)
-        up = np.flatnonzero(suns[:, 2] > 0)
-        t = np.zeros((len(suns), len(local)))
+        suns, up, d = disc_directions(suns, rays)
+        t = np.zeros((len(suns), d.shape[1]))
         if len(up):
-            u, v = orthonormal_basis(suns[up])
-            d = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
-                 + local[None, :, 2:] * suns[up][:, None]).reshape(-1, 3)
+            d = d.reshape(-1, 3)
             o = np.repeat(np.asarray(origin, dtype=np.float64).reshape(1, 3), len(d), 0)
             t[up] = np.clip(self._escape(_rays(o, d)), 0, None).reshape(len(up), -1)
         t[t < 1e-6] = 0.0
-        visible = (t > 0).mean(axis=1)
-        trans = np.where(visible > 0, t.sum(axis=1) / np.maximum((t > 0).sum(axis=1), 1), 0.0)
-        return trans, visible
+        return disc_summary(t)
 
-    def sensor_sun(self, positions, normals, sun, seed=None) -> np.ndarray:
-        rays = np.hstack([np.asarray(positions, float).reshape(-1, 3),
-                          np.asarray(normals, float).reshape(-1, 3)])
+    def sensor_sun(self, positions, normals, sun, seed=None, by_group: bool = False,
+                   beam: bool = True, samples: int | None = None) -> np.ndarray:
+        """Sun illuminance per unit direct-normal illuminance, (n,) float32 (as Embree's:
+        without ``beam`` the sensor's own zero-bounce beam left out; ``by_group`` (n, g + 1))."""
+        rays = _rays(positions, normals)
         st = self.settings
-        return self._rtrace(self._sun_octree(sun), rays, True, st.bounces + 1,
-                            st.sensor_samples).astype(np.float32)
+
+        def compute(eng):
+            octree = eng._sun_octree(sun)
+            e = eng._rtrace(octree, rays, True, st.bounces + 1, samples or st.sensor_samples)
+            return e if beam else e - eng._rtrace(octree, rays, True, 0, 1)
+
+        return (self._by_group(compute) if by_group else compute(self)).astype(np.float32)
 
     def direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam per unit direct-normal illuminance, (n, k): one ``rcontrib -ab 0``

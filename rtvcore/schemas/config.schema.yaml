@@ -226,6 +226,7 @@ properties:
       sky_budget: {type: number, exclusiveMinimum: 0, maximum: 1}
       scatter_resolution: {type: integer, minimum: 2, maximum: 512}
       scatter_samples: {type: integer, minimum: 1, maximum: 4096}
+      grid_sun_samples: {type: integer, minimum: 1, maximum: 1000000}
       seed: {type: integer, minimum: 0}
   chunks:
     type: object

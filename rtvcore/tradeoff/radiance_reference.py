@@ -6,9 +6,10 @@ direct-normal and diffuse-horizontal irradiance, a ground glow of the
 study's reflectance; the scene's .rad files as they are.  Per view point and
 hour one ambient file is shared by the view directions.  Metrics:
 
-- ``ev``: ``rtrace -I`` at the eye, the view direction as the normal (the
-  sun as a light source, so exact for a visible disc); ``ev_image`` is
-  evalglare's image-based value for comparison;
+- ``ev``: ``rtrace -I -ab (bounces + 1)`` at the eye, the view direction as
+  the normal (the sun as a light source, so exact for a visible disc; the
+  sensor's hemisphere is the first ambient level, as in the engine);
+  ``ev_image`` is evalglare's image-based value for comparison;
 - ``dgp``, ``ugr``: ``evalglare -d`` of a 180 deg angular fisheye (2000 cd/m2
   threshold as ours).  With the sun in view, a pixel ray either hits the
   0.533 deg disc or not, so the image's sun is only as good as its pixel
@@ -91,7 +92,10 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
                 rec = _evalglare(img, env)
                 t = time.perf_counter()
                 ray = " ".join(f"{x:.6f}" for x in (*point, *vd)) + "\n"
-                out = subprocess.run(["rtrace", "-I+", "-h", "-w", *common, str(tmp / "s.oct")],
+                # a sensor's hemisphere is itself the first ambient level: -ab bounces + 1
+                # counts the same interreflections as the view rays' -ab bounces
+                sensor = ["-ab", str(bounces + 1), *AMBIENT, "-af", str(tmp / f"h{h}i.amb")]
+                out = subprocess.run(["rtrace", "-I+", "-h", "-w", *sensor, str(tmp / "s.oct")],
                                      input=ray, capture_output=True, text=True, env=env,
                                      check=True).stdout.split()
                 t_ev.append(time.perf_counter() - t)

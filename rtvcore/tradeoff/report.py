@@ -75,6 +75,8 @@ def adaptive_costs(costs: list[dict], integration_per_sample: float | None = Non
                   for c in costs]
         sampling = [c["t_sky"] + sun(c, "t_sun") * c["suns_reaching"] for c in costs]
         stored = [c["bytes_sky"] + c["bytes_sun"] * c["suns_reaching"] for c in costs]
+        rays = [c["rays_sky"] + sun(c, "rays_sun") * c["suns_reaching"] for c in costs]
+        out["rays_annual"] = float(np.mean(rays))
         out.update(t_annual=float(np.mean(annual)), t_annual_sampling=float(np.mean(sampling)),
                    t_annual_integration=float(np.mean([c["t_integrate_annual"] for c in costs])),
                    bytes_annual=float(np.mean(stored)),
@@ -97,6 +99,7 @@ def dense_costs(costs: list[dict], sun_hours: int, analysis_hours: int) -> dict:
     annual = [c["t_sky"] + sun_hours * sun(c, "t_sun") + analysis_hours * float(np.mean(c["t_integrate"]))
               for c in costs]
     return {"rays_per_hour": float(np.mean([c["rays_sky"] + sun(c, "rays_sun") for c in costs])),
+            "rays_annual": float(np.mean([c["rays_sky"] + sun_hours * sun(c, "rays_sun") for c in costs])),
             "samples_per_sr": float(np.mean([c["samples_sky"] for c in costs])) / (4 * np.pi),
             "t_annual": float(np.mean(annual))}
 
@@ -172,6 +175,8 @@ def write_report(cfg: dict, folder, out_dir) -> str:
         key = render_key(setting_config(cfg, name if name in TRADEOFF_SETTINGS else "default"))
         row = {"method": name, "reference_key": key, **adaptive_costs(costs, rate)}
         row["rays_fraction"] = row["rays_per_hour"] / dense_cost[key]["rays_per_hour"]
+        if "rays_annual" in row:
+            row["rays_fraction_annual"] = row["rays_annual"] / dense_cost[key]["rays_annual"]
         if "t_annual" in row:
             row["speedup_dense"] = dense_cost[key]["t_annual"] / row["t_annual"]
             row["speedup_radiance"] = rad_annual / row["t_annual"]
@@ -201,28 +206,33 @@ def write_report(cfg: dict, folder, out_dir) -> str:
 
 
 def _pareto(errors: pd.DataFrame, path: Path) -> None:
+    """Error against annual time per view point for every setting (LOW and ILL are in the
+    tables: they have no annual lightfield to time), the dense reference as a line."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from ..h5store import atomic_path
-    e = errors[errors["method"].isin(errors["method"][errors["ev_rel_mad"].notna()])]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    e = errors[errors["ev_rel_mad"].notna() & errors.get("t_annual", pd.Series(dtype=float)).notna()]
+    dense = errors[errors["method"] == "dense_b3_mf4"]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
     for ax, col, label in ((axes[0], "ev_rel_mad", "Ev relative MAD [%]"),
                            (axes[1], "dgp_mad", "DGP MAD")):
         for _, r in e.iterrows():
-            x = r.get("t_annual", np.nan)
-            if not np.isfinite(x):
-                x = r["t_sample_hour"]
-            mk = "s" if r["method"] in ("low", "ill") else ("*" if r["method"] in ("quick", "default", "high") else "o")
-            ax.scatter(x, r[col], marker=mk, s=60 if mk == "*" else 30,
-                       c="C3" if mk == "*" else ("C1" if mk == "s" else "C0"))
-            ax.annotate(r["method"], (x, r[col]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            preset = r["method"] in ("quick", "default", "high")
+            ax.scatter(r["t_annual"], r[col], marker="*" if preset else "o", s=120 if preset else 25,
+                       c="C3" if preset else "C0", zorder=3)
+            ax.annotate(r["method"], (r["t_annual"], r[col]), fontsize=7, xytext=(4, 2),
+                        textcoords="offset points")
+        if len(dense):
+            ax.axvline(float(dense["t_annual"].iloc[0]), color="k", ls="--", lw=1)
+            ax.annotate("dense reference", (float(dense["t_annual"].iloc[0]), ax.get_ylim()[1]),
+                        fontsize=8, ha="right", va="top", rotation=90)
         ax.set_xscale("log")
-        ax.set_xlabel("annual wall time per view point [s] (2 cores)")
-        ax.set_ylabel(label + " vs dense same-engine")
+        ax.set_xlabel("annual wall time per view point, all directions [s] (2 cores)")
+        ax.set_ylabel(label + " against the dense same-engine reference")
         ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle("Speed / accuracy trade (stars: presets; squares: LOW, ILL at test-hour cost)")
+    fig.suptitle("Speed / accuracy of the view lightfields (stars: the presets)")
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
@@ -239,16 +249,20 @@ def _markdown(errors, labels, grid, hours, describe) -> str:
         lines.append(f"| {int(h['hour'])} | {int(h['month'])}/{int(h['day'])} | {h['clock']:g} | {h['label']} | "
                      f"{h['view'] if isinstance(h['view'], str) else ''} | {h['altitude']:.1f} | {h['dni']:.0f} | {h['dhi']:.0f} |")
     lines += ["", "## Views: errors against the dense same-engine reference, costs per view point", "",
-              "| method | rays/hour | % of dense rays | samples/sr | annual time [s] | x faster than dense | "
-              "Ev rMSE [lx] | Ev rel MAD [%] | Ev rel MSD [%] | DGP rMSE | DGP MAD | DGP MSD | max dDGP | "
-              "> 0.05 | UGR MAD | UGR MSD |", "|" + "---|" * 16]
+              "| method | rays/hour | % of dense rays (hour) | % (year) | samples/sr | annual time [s] | "
+              "x faster than dense | Ev rMSE [lx] | Ev rel MAD [%] | Ev rel MSD [%] | DGP rMSE | DGP MAD | "
+              "DGP MSD | max dDGP | > 0.05 | UGR MAD | UGR MSD |", "|" + "---|" * 17]
     for _, r in errors[errors["ev_rel_mad"].notna()].iterrows():
         lines.append(f"| {r['method']} | {r['rays_per_hour']:.3g} | {f(100 * r['rays_fraction'])} | "
-                     f"{r['samples_per_sr']:.0f} | {f(r.get('t_annual'), 1)} | {f(r.get('speedup_dense'), 0)} | "
+                     f"{f(100 * r.get('rays_fraction_annual', np.nan), 3)} | "
+                     f"{r['samples_per_sr']:.0f} | {f(r.get('t_annual'), 1)}"
+                     f"{'*' if r.get('integration_estimated') in (True, 1.0) else ''} | {f(r.get('speedup_dense'), 0)} | "
                      f"{f(r['ev_rmse'], 0)} | {f(r['ev_rel_mad'])} | {f(r['ev_rel_msd'])} | {f(r['dgp_rmse'], 3)} | "
                      f"{f(r['dgp_mad'], 4)} | {f(r['dgp_msd'], 4)} | {f(r['dgp_max'], 3)} | {int(r['dgp_over_005'])} | "
                      f"{f(r.get('ugr_mad'))} | {f(r.get('ugr_msd'))} |")
-    lines += ["", "## Views: errors against Radiance (rpict + evalglare, rtrace -I)", "",
+    lines += ["", "\\* annual integration time scaled from the default preset's measured time per stored "
+              "sample; all other times measured.", "",
+              "## Views: errors against Radiance (rpict + evalglare, rtrace -I)", "",
               "| method | Ev rel MAD [%] | Ev rel MSD [%] | DGP MAD | DGP MSD | max dDGP | > 0.05 | UGR MAD | annual time [s] |",
               "|" + "---|" * 9]
     for _, r in errors[errors["ev_rel_mad_radiance"].notna()].iterrows():

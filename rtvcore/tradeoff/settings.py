@@ -8,28 +8,32 @@ from ..errors import InputError
 from ..presets import PRESETS, resolve_accuracy
 
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
+#: the one-parameter variations are taken around ``BASE`` (the default preset before the study
+#: chose a coarser scattered-sun grid; ``scatter_32`` is today's ``default``)
+BASE = {"preset": "default", "scatter_resolution": 64}
+
 TRADEOFF_SETTINGS: dict[str, dict] = {
     "quick": {"preset": "quick"},
     "default": {"preset": "default"},
     "high": {"preset": "high"},
-    "budget_0.004": {"preset": "default", "sky_budget": 0.004},
-    "budget_0.008": {"preset": "default", "sky_budget": 0.008},
-    "budget_0.032": {"preset": "default", "sky_budget": 0.032},
-    "threshold_4": {"preset": "default", "threshold": 4.0},
-    "levels_4": {"preset": "default", "levels": 4},
-    "suns_3deg": {"preset": "default", "view_sun_spacing": 3.0},
-    "suns_10deg": {"preset": "default", "view_sun_spacing": 10.0},
-    "sun_start_16": {"preset": "default", "sun_start": 16, "sun_levels": 5},
-    "scatter_32": {"preset": "default", "scatter_resolution": 32},
-    "scatter_k32": {"preset": "default", "scatter_samples": 32},
-    "mf_2": {"preset": "default", "mf": 2},
-    "bounces_2": {"preset": "default", "bounces": 2},
-    "bounces_4": {"preset": "default", "bounces": 4},
+    "scatter_64": dict(BASE),
+    "budget_0.004": {**BASE, "sky_budget": 0.004},
+    "budget_0.008": {**BASE, "sky_budget": 0.008},
+    "budget_0.032": {**BASE, "sky_budget": 0.032},
+    "threshold_4": {**BASE, "threshold": 4.0},
+    "levels_4": {**BASE, "levels": 4},
+    "suns_3deg": {**BASE, "view_sun_spacing": 3.0},
+    "suns_10deg": {**BASE, "view_sun_spacing": 10.0},
+    "sun_start_16": {**BASE, "sun_start": 16, "sun_levels": 5},
+    "scatter_k32": {**BASE, "scatter_samples": 32},
+    "mf_2": {**BASE, "mf": 2},
+    "bounces_2": {**BASE, "bounces": 2},
+    "bounces_4": {**BASE, "bounces": 4},
 }
 
 #: settings whose annual integration is timed (the others scale the default's time by their
 #: sample count: the integration's work is proportional to it)
-TIMED_SETTINGS = ("quick", "default", "high", "suns_3deg", "scatter_32")
+TIMED_SETTINGS = ("quick", "default", "high", "suns_3deg", "scatter_64")
 
 #: the paper's comparison methods, evaluated with the default preset's rendering
 COMPARISON_METHODS = ("low", "ill")
@@ -79,5 +83,7 @@ def describe(name: str) -> str:
     if not over:
         p = PRESETS[base]
         return (f"preset {base}: {p['bounces']} bounces, sky {p['start_resolution']}x2^{p['levels'] - 1} "
-                f"thr {p['threshold']:g} budget {p['sky_budget']:g}, suns {p['view_sun_spacing']:g} deg")
+                f"thr {p['threshold']:g} budget {p['sky_budget']:g}, scattered sun "
+                f"{2 * p['scatter_resolution']}x{p['scatter_resolution']} x {p['scatter_samples']} paths, "
+                f"suns {p['view_sun_spacing']:g} deg")
     return f"{base} with " + ", ".join(f"{k} {v:g}" for k, v in over.items())

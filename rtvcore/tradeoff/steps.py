@@ -31,6 +31,8 @@ from .settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, re
 GRID_SCHEMA = "rtv-tradeoff-grid"
 #: sensor samples of the grid's same-engine reference (8 x the default preset)
 GRID_REFERENCE_SAMPLES = 16384
+#: paths per point and sun of the grid reference's reflected sun (8 x the default preset)
+GRID_REFERENCE_SUN_SAMPLES = 2048
 #: sensor samples of the grid's Radiance reference (rcontrib -ad)
 GRID_RADIANCE_SAMPLES = 4096
 
@@ -122,14 +124,19 @@ def run_radiance(cfg: dict, points_path, hours_path, view: str, out_csv, out_jso
     _write(rows, cost, "radiance", out_csv, out_json)
 
 
+def _grid_key(c: dict) -> tuple:
+    """What a grid computation depends on."""
+    a = resolve_accuracy(c)
+    return a["bounces"], a["sensor_samples"], a["grid_sun_samples"], c["sky"]["mf"]
+
+
 def grid_runs(cfg: dict) -> dict[str, dict]:
     """Distinct grid computations: setting name -> config (settings differing only in the
     lightfield sampler share the default's grid), plus ``reference_<key>`` and ``radiance``."""
     runs, seen = {}, {}
     for name in TRADEOFF_SETTINGS:
         c = setting_config(cfg, name)
-        a = resolve_accuracy(c)
-        key = (a["bounces"], a["sensor_samples"], c["sky"]["mf"])
+        key = _grid_key(c)
         if key not in seen:
             seen[key] = name
             runs[name] = c
@@ -139,6 +146,7 @@ def grid_runs(cfg: dict) -> dict[str, dict]:
         if ref not in runs:
             rc = render_config(cfg, ref[len("reference_"):])
             rc["accuracy"]["sensor_samples"] = GRID_REFERENCE_SAMPLES
+            rc["accuracy"]["grid_sun_samples"] = GRID_REFERENCE_SUN_SAMPLES
             runs[ref] = rc
     rad = setting_config(cfg, "default")
     rad["engine"] = "radiance"
@@ -149,12 +157,9 @@ def grid_runs(cfg: dict) -> dict[str, dict]:
 
 def grid_setting_of(cfg: dict, name: str) -> str:
     """The grid run whose numbers a setting uses."""
-    c = setting_config(cfg, name)
-    a = resolve_accuracy(c)
+    key = _grid_key(setting_config(cfg, name))
     for run, rc in grid_runs(cfg).items():
-        ra = resolve_accuracy(rc)
-        if (not run.startswith(("reference_", "radiance")) and rc["sky"]["mf"] == c["sky"]["mf"]
-                and (ra["bounces"], ra["sensor_samples"]) == (a["bounces"], a["sensor_samples"])):
+        if not run.startswith(("reference_", "radiance")) and _grid_key(rc) == key:
             return run
     raise InputError(f"no grid run for setting '{name}'")
 
@@ -173,7 +178,8 @@ def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:
     t = time.perf_counter()
     eng = make_engine(rc.get("engine", "embree"), scene, engine_settings(rc),
                       rad_files=rc["scene"]["files"])
-    total, beam = open_illuminance(eng, g.positions, g.normals, sky)
+    total, beam = open_illuminance(eng, g.positions, g.normals, sky,
+                                   sun_samples=resolve_accuracy(rc)["grid_sun_samples"])
     elapsed = time.perf_counter() - t
     with atomic_h5(out, GRID_SCHEMA, 1, {"run": run, "grid": g.name, "seconds": elapsed,
                                          "config": json.dumps(rc.get("accuracy", {})),
