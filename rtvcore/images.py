@@ -20,18 +20,22 @@ def view_string(vd, vu, angle: float = 180.0) -> str:
 
 
 def fisheye_luminance(lf: PointLightfield, sky: AnnualSky, hour: int, vd, vu, size: int = 600,
-                      angle: float = 180.0, sun_index: int | None = None):
+                      angle: float = 180.0, sun_index: int | None = None, disc=None):
     """Luminance image (size, size) [cd/m2] of one hour seen from the lightfield's point.
 
     Each pixel takes the nearest sample of the merged view sphere (sky
-    coefficients x the hour's patch luminances + the hour's sun).
+    coefficients x the hour's patch luminances + the hour's sun).  With
+    ``disc`` = (transmittance, visible share) of the hour's own sun disc
+    (``disc_view``), the representative sun stands in for reflected sun only
+    and the disc goes into the pixel that holds the hour's sun, its energy
+    kept (luminance x visible solid angle / pixel solid angle).
     Returns (luminance, view dict); pixels outside the image circle are 0.
     """
     view = parse_view(view_string(vd, vu, angle))
     d, om = fisheye_directions(size, size, view)
     sun = sun_index if sun_index is not None else int(sky.suns.hour_sun[hour])
     use_sun = sun >= 0 and sun in lf.suns
-    sd, _, coef, sval = lf.view_sphere(sun if use_sun else None)
+    sd, _, coef, sval = lf.view_sphere(sun if use_sun else None, direct=disc is None)
     inside = om > 0
     _, idx = cKDTree(sd).query(d[inside])
     lum = np.zeros((size, size))
@@ -39,6 +43,14 @@ def fisheye_luminance(lf: PointLightfield, sky: AnnualSky, hour: int, vd, vu, si
     if use_sun:
         val = val + sval[idx] * float(sky.direct_normal[hour])
     lum[inside] = val
+    if disc is not None and disc[1] > 0 and sky.direct_normal[hour] > 0:
+        s = sky.sun_direction[hour].astype(np.float64)
+        flat = d.reshape(-1, 3) @ s
+        flat[~inside.ravel()] = -2.0
+        px = int(np.argmax(flat))
+        if flat[px] > np.cos(np.radians(1.0)):          # the sun is in the picture
+            e = float(sky.direct_normal[hour]) * disc[0] * disc[1]     # disc's share [lx . sr / sr]
+            lum.flat[px] += e / om.flat[px]
     return lum, view
 
 

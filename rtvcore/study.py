@@ -235,6 +235,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
     lf = fields[0]
     for other in fields[1:]:
         lf.suns.update(other.suns)
+    eng = study_engine(cfg, scene)
     written = []
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -242,11 +243,16 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
         if spec["view"] != view:
             continue
         h = hour_index(sky, spec["month"], spec["day"], spec["hour"])
+        disc = None
+        if hasattr(eng, "disc_view"):
+            t, vis = eng.disc_view(views.positions[i], sky.sun_direction[h][None])
+            disc = (float(t[0]), float(vis[0]))
         for j in np.flatnonzero(views.direction_view == i):
             angle = float(spec.get("angle", 180))
             name = (f"{view}_{views.direction_names[j]}_{spec['month']:02d}{spec['day']:02d}_"
                     f"{int(spec['hour']):02d}" + ("_360" if angle == 360 else ""))
-            lum, _ = fisheye_luminance(lf, sky, h, views.directions[j], views.up[i], angle=angle)
+            lum, _ = fisheye_luminance(lf, sky, h, views.directions[j], views.up[i], angle=angle,
+                                       disc=disc)
             write_fisheye(out_dir / f"{name}.hdr", lum, views.directions[j], views.up[i], angle)
             false_colour(out_dir / f"{name}.png", lum, f"{cfg['study']} {name}")
             written.append(name)

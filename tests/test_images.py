@@ -77,3 +77,28 @@ def test_evalglare_reads_the_reconstructed_picture(room_lightfield, tmp_path):
     dgp_ref = float(vals[0])
     ours = glare_from_picture(read_hdr(tmp_path / "v.hdr"), 2000)
     assert ours.dgp == pytest.approx(dgp_ref, abs=0.01)
+
+
+def test_picture_with_the_hours_own_sun_disc(room_lightfield, tmp_path):
+    """Looking at the sun: the picture with the hour's own disc keeps the disc's illuminance
+    (Ev within 2 % of the lightfield's metrics with the same disc) and its glare."""
+    lf, sky, hour, sun = room_lightfield
+    s = sky.sun_direction[hour].astype(np.float64)
+    vd = s * np.array([1, 1, 0])
+    vd /= np.linalg.norm(vd)
+    vu = np.array([0, 0, 1.0])
+    t, vis = 0.9, 0.5            # a half-visible disc behind 90 % transmission
+    d, om, coef, sval = lf.view_sphere(sun, direct=False)
+    lum = coef @ sky.patch_luminance[hour].astype(np.float64) + sval * sky.direct_normal[hour]
+    from rtvcore.engine.base import SUN_SOLID_ANGLE
+    disc = (s[None], np.array([vis * SUN_SOLID_ANGLE]),
+            np.array([sky.direct_normal[hour] * t / SUN_SOLID_ANGLE]))
+    ref = hourly_view_metrics(d, om, lum[:, None], vd, vu, disc=disc)
+    img, _ = fisheye_luminance(lf, sky, hour, vd, vu, size=800, sun_index=sun, disc=(t, vis))
+    write_fisheye(tmp_path / "s.hdr", img, vd, vu)
+    pic = read_hdr(tmp_path / "s.hdr")
+    ours = glare_from_picture(pic, 2000)
+    assert ours.ev == pytest.approx(ref["ev"][0], rel=0.02)
+    e_disc = sky.direct_normal[hour] * t * vis * float(s @ vd)
+    assert e_disc > 0.3 * ref["ev"][0]          # the disc matters in this view
+    assert ours.dgp == pytest.approx(ref["dgp"][0], abs=0.03)
