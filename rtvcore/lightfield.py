@@ -76,7 +76,7 @@ def _hull_voronoi_areas(d: np.ndarray) -> np.ndarray:
     Each Delaunay triangle (a, b, c) gives vertex a the part of it nearest to a, the
     quadrilateral (a, mid ab, circumcentre, mid ca), as two signed spherical triangles (an
     obtuse triangle's circumcentre lies outside it; the signs make the sums exact).  Same
-    areas as scipy's SphericalVoronoi to 1e-10, in half the time.
+    areas as scipy's SphericalVoronoi to 1e-8, in half the time.
     """
     s = ConvexHull(d).simplices.copy()
     a, b, c = d[s[:, 0]], d[s[:, 1]], d[s[:, 2]]

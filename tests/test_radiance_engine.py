@@ -58,17 +58,16 @@ def test_disc_view_and_disc_radiance(engines, office_scene):
 
 def test_group_split_coefficients_agree(engines):
     """Window-group daylight coefficients, blinds open and closed, under a uniform sky: totals
-    within 10 % (closed: 20 %) and, blinds open, each group's share within 0.10 of Embree's (a share
-    is a difference of two estimates: about 0.04 noise).  At 4096 samples
-    and 2 bounces Embree's seed-to-seed spread is about 4 % at the room's centre and +-11 % at
-    the west desk behind closed shades (paths through a 5 % diffuser), and Radiance's split
-    is a difference of two such estimates; the engines' group splits also differ by light
-    that crosses two groups' glazing."""
+    within 8 % (closed: 10 %) and, blinds open, each group's share within 0.06 of Embree's.
+    At 16384 samples and 2 bounces the seed-to-seed spread is about 4 % for Embree behind the
+    closed shades (paths through a 5 % diffuser) and 1 % for Radiance; a share is a
+    difference of two estimates, and the engines' splits differ by light that crosses two
+    groups' glazing."""
     import copy
     emb, rad = (copy.copy(e) for e in engines)
     for e in (emb, rad):
         e.settings = copy.copy(e.settings)
-        e.settings.sensor_samples = 4096
+        e.settings.sensor_samples = 16384
     pos = np.array([[2.0, 1.5, 0.76], [1.5, 4.0, 0.76], [6.0, 4.0, 0.76]])
     nrm = np.tile([0, 0, 1.0], (3, 1))
     for closed in (False, True):
@@ -76,10 +75,10 @@ def test_group_split_coefficients_agree(engines):
         er = rad.with_closed_shades(0.05) if closed else rad
         a = eb.sensor_sky_coefficients(pos, nrm, by_group=True).sum(axis=2)   # (n, g + 1)
         b = er.sensor_sky_coefficients(pos, nrm, by_group=True).sum(axis=2)
-        np.testing.assert_allclose(b.sum(axis=1), a.sum(axis=1), rtol=0.20 if closed else 0.10)
+        np.testing.assert_allclose(b.sum(axis=1), a.sum(axis=1), rtol=0.10 if closed else 0.08)
         if not closed:   # behind 5 % shades the split is a difference of two noisy estimates
             np.testing.assert_allclose(b / b.sum(axis=1, keepdims=True),
-                                       a / a.sum(axis=1, keepdims=True), atol=0.10)
+                                       a / a.sum(axis=1, keepdims=True), atol=0.06)
 
 
 def test_grid_step_runs_on_radiance(engines):
