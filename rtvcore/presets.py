@@ -5,7 +5,7 @@ preset     bounces  sensor   sky sampler (paths/ray,  sun sampler: view part /  
                     samples  budget per level)        scattered grid (paths)
 =========  =======  =======  =======================  ============================  =========
 quick      2        512      16 x 2^4 (8, 1.6 %)      8 x 2^4 (4) / 64 x 32 (16)    10 deg
-default    3        2048     32 x 2^4 (16, 1.6 %)     8 x 2^5 (4) / 64 x 32 (16)    6 deg
+default    3        2048     32 x 2^4 (6, 0.4 %)      8 x 2^5 (4) / 64 x 32 (16)    6 deg
 high       4        8192     32 x 2^4 (16, 3.2 %)     8 x 2^5 (4) / 128 x 64 (16)   6 deg
 =========  =======  =======  =======================  ============================  =========
 
@@ -13,9 +13,10 @@ high       4        8192     32 x 2^4 (16, 3.2 %)     8 x 2^5 (4) / 128 x 64 (16
 Grids use each hour's exact sun for the beam and ``grid_sun_samples`` (128 /
 256 / 1024) paths per point and 6 deg representative sun for its reflections;
 view glare each hour's exact sun disc.  Chosen from the speed/accuracy study
-(``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the measured
-``scatter_32`` setting, ``high`` the measured ``budget_0.032`` one with the
-grid's samples raised.
+(``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the cheapest
+measured setting that meets every target of the study (under 1 % of the
+dense reference's rays per hour), ``high`` the measured ``budget_0.032``
+setting with 4 bounces and the grid's samples raised.
 """
 
 from __future__ import annotations
@@ -29,9 +30,9 @@ PRESETS = {
               "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 5, "sun_ray_samples": 4,
               "view_sun_spacing": 10.0, "sky_budget": 0.016,
               "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 128},
-    "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 16, "start_resolution": 32,
+    "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 6, "start_resolution": 32,
                 "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
-                "view_sun_spacing": 6.0, "sky_budget": 0.016,
+                "view_sun_spacing": 6.0, "sky_budget": 0.004,
                 "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 256},
     "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 16, "start_resolution": 32,
              "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,

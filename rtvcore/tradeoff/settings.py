@@ -8,9 +8,11 @@ from ..errors import InputError
 from ..presets import PRESETS, resolve_accuracy
 
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
-#: the one-parameter variations are taken around ``BASE`` (the default preset before the study
-#: chose a coarser scattered-sun grid; ``scatter_32`` is today's ``default``)
-BASE = {"preset": "default", "scatter_resolution": 64}
+#: the one-parameter variations are taken around ``BASE`` (the default preset before the study:
+#: 16 paths per sky sample, sky budget 1.6 % per level, a 128 x 64 scattered-sun grid)
+BASE = {"preset": "default", "scatter_resolution": 64, "ray_samples": 16, "sky_budget": 0.016}
+#: the first round's pick, the second round's base
+BASE32 = {**BASE, "scatter_resolution": 32}
 
 TRADEOFF_SETTINGS: dict[str, dict] = {
     "quick": {"preset": "quick"},
@@ -29,11 +31,21 @@ TRADEOFF_SETTINGS: dict[str, dict] = {
     "mf_2": {**BASE, "mf": 2},
     "bounces_2": {**BASE, "bounces": 2},
     "bounces_4": {**BASE, "bounces": 4},
+    # a second round around the first round's pick (scatter_32): fewer paths per sky sample
+    # and a smaller sky budget; today's default is 6 paths with budget 0.004
+    "scatter_32": dict(BASE32),
+    "paths_8": {**BASE32, "ray_samples": 8},
+    "paths_8_budget_0.008": {**BASE32, "ray_samples": 8, "sky_budget": 0.008},
+    "paths_8_budget_0.004": {**BASE32, "ray_samples": 8, "sky_budget": 0.004},
+    "paths_4": {**BASE32, "ray_samples": 4},
 }
 
 #: settings whose annual integration is timed (the others scale the default's time by their
 #: sample count: the integration's work is proportional to it)
 TIMED_SETTINGS = ("quick", "default", "high", "suns_3deg", "scatter_64")
+
+#: paths per direction of the dense references
+DENSE_SKY_PATHS, DENSE_SUN_PATHS = 16, 4
 
 #: the paper's comparison methods, evaluated with the default preset's rendering
 COMPARISON_METHODS = ("low", "ill")
@@ -66,7 +78,10 @@ def render_config(cfg: dict, key: str) -> dict:
         raise InputError(f"render key '{key}' is not of the form b<bounces>_mf<mf>") from None
     out = copy.deepcopy(cfg)
     out["sky"]["mf"] = mf
-    out["accuracy"] = {"preset": "default", "bounces": bounces,
+    # fixed paths per direction (16 for the sky, 4 for the sun), whatever the presets say: the
+    # dense grid's 2^19 directions average the per-direction noise away
+    out["accuracy"] = {"preset": "default", "bounces": bounces, "ray_samples": DENSE_SKY_PATHS,
+                       "sun_ray_samples": DENSE_SUN_PATHS,
                        "seed": cfg.get("accuracy", {}).get("seed", 1)}
     return out
 
