@@ -216,13 +216,12 @@ class RadianceEngine:
         rays = _rays(origins, directions)
         st = self.settings
         octree = self._sun_octree(sun)
-        view = self._rtrace(octree, rays, False, 0, 1)
-        if reflected_only:
-            view = view - self._disc_part(octree, rays, sun)
+        zero_bounce = self._rtrace(octree, rays, False, 0, 1)
+        view = zero_bounce - self._disc_part(octree, rays, sun) if reflected_only else zero_bounce
         if split_view and view_only:
             return np.stack([view, np.zeros_like(view)], axis=1).astype(np.float32)
         full = self._rtrace(octree, rays, False, st.bounces, samples or st.ray_samples)
-        rest = full - self._rtrace(octree, rays, False, 0, 1)
+        rest = full - zero_bounce
         if split_view:
             return np.stack([view, rest], axis=1).astype(np.float32)
         return (view + rest).astype(np.float32)

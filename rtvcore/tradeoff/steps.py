@@ -8,6 +8,7 @@ an HDF5 of hourly illuminance; the report (:mod:`.report`).
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -109,7 +110,7 @@ def _adaptive_mean_samples(path) -> int:
     """Samples per hour (sky + mean sun) of an adaptive run, from its cost JSON."""
     if path is None:
         raise InputError("LOW needs the default setting's cost file (--adaptive-costs)")
-    c = json.loads(open(path).read())
+    c = json.loads(Path(path).read_text())
     return int(c["samples_sky"] + (np.mean(c["samples_sun"]) if c["samples_sun"] else 0))
 
 
