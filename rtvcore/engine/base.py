@@ -35,6 +35,10 @@ class EngineSettings:
         Specular interactions allowed on top of the diffuse bounces (``-lr``).
     batch_paths : int
         Paths traced per wavefront batch (memory bound).
+    aperture_bounces : int
+        Embree engine: at the first this many diffuse bounces of a path, also
+        reach the sky by sampling a point on the glazing (next-event estimation,
+        MIS with the diffuse lobe); 0 turns it off.
     """
 
     bounces: int = 3
@@ -45,6 +49,7 @@ class EngineSettings:
     rr_depth: int = 3
     max_specular: int = 8
     batch_paths: int = 1 << 18
+    aperture_bounces: int = 0
 
 
 class Engine(Protocol):

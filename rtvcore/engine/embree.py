@@ -23,11 +23,17 @@ from ..scene import Scene
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
 from ..mapping import square_to_disk
+from .apertures import Apertures
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
 
 COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 MAX_LAYERS = 16
+
+
+def _take(arrays: tuple, idx: np.ndarray) -> tuple:
+    """The rows ``idx`` of each array (a compaction, or a split when indices repeat)."""
+    return tuple(a.take(idx, axis=0) for a in arrays)
 
 
 class EmbreeEngine:
@@ -45,7 +51,7 @@ class EmbreeEngine:
         self.scene = scene
         self.settings = settings or EngineSettings()
         self._embree = rtcore_scene.EmbreeScene()
-        self._mesh = TriangleMesh(self._embree, scene.vertices[scene.triangles].astype(np.float32))
+        self._mesh = TriangleMesh(self._embree, self._corners().astype(np.float32))
         self.normals = scene.normals.astype(np.float32)
         self.material_index = scene.material_index.astype(np.int64)
         self.surfaces = SurfaceTable.from_materials(scene.materials)
@@ -64,6 +70,11 @@ class EmbreeEngine:
         #: window group of each triangle (-1: none); see set_window_groups
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
+        self.apertures = Apertures.from_lobes(self._corners(), self._lobes["kind"], self._lobes["ts"])
+
+    def _corners(self) -> np.ndarray:
+        """Triangle corners in local coordinates, (t, 3, 3) float64."""
+        return self.scene.vertices[self.scene.triangles]
 
     def set_window_groups(self, masks: list[np.ndarray]) -> None:
         """Tag triangles with window groups: ``masks[g]`` (m,) bool for group g.
@@ -90,6 +101,7 @@ class EmbreeEngine:
         other._lobes["kind"][g] = 0
         other._lobes["rd"][g], other._lobes["td"][g] = reflectance, transmittance
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
+        other.apertures = Apertures.from_lobes(self._corners(), other._lobes["kind"], other._lobes["ts"])
         return other
 
     # ---- low level --------------------------------------------------------
@@ -121,13 +133,32 @@ class EmbreeEngine:
         With ``groups`` also the window group of the first transparent surface
         crossed (-1 for none), as a second array.
         """
+        trans, first_group, _ = self._straight_chain(p, s)
+        if groups:
+            return trans, np.where(trans > 0, first_group, -1)
+        return trans
+
+    def _straight_chain(self, p: np.ndarray, s: np.ndarray):
+        """Follow rays from local points ``p`` along ``s`` straight through transmitters.
+
+        Returns
+        -------
+        trans : (n,) float64, transmittance to the sky (0 when blocked)
+        first_group : (n,) int64, window group of the first transparent surface crossed (-1: none)
+        aperture_density : (n,) float64, the density [1/sr] with which
+            :meth:`Apertures.sample` from ``p`` yields this direction (summed over the
+            aperture triangles crossed; 0 when none is)
+        """
         n = len(p)
         trans = np.ones(n)
+        density = np.zeros(n)
+        travelled = np.zeros(n)
         first_group = np.full(n, -1, dtype=np.int64)
         idx = np.arange(n)
         o = p.copy()
         d = np.broadcast_to(s, (n, 3)) if s.ndim == 1 else s
         d = np.ascontiguousarray(d, dtype=np.float32)
+        ap = self.apertures
         for _ in range(MAX_LAYERS):
             if len(idx) == 0:
                 break
@@ -144,22 +175,24 @@ class EmbreeEngine:
             dd = d[idx]
             factor = np.zeros(len(idx))
             glass = kind == KIND_GLASS
+            cos_i = np.abs((dd * self.normals[tri]).sum(1))
             if glass.any():
-                cos_i = np.abs((dd[glass] * self.normals[tri[glass]]).sum(1))
-                factor[glass] = glass_fresnel(cos_i, self.surfaces.tn[mat[glass]],
+                factor[glass] = glass_fresnel(cos_i[glass], self.surfaces.tn[mat[glass]],
                                               self.surfaces.ior[mat[glass]])[1]
             factor[kind == KIND_PASS] = 1.0
             opaque = kind == 0
             factor[opaque] = self._lobes["ts"][tri[opaque]]
             trans[idx] *= factor
+            travelled[idx] += dist
+            crossed = ap.mask[tri] & (factor > 0)
+            if crossed.any():
+                density[idx[crossed]] += ap.density(travelled[idx[crossed]], cos_i[crossed])
             go = factor > 0
             idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
             o = o + dist[:, None] * dd
         else:
             trans[idx] = 0.0  # too many layers: treat as blocked
-        if groups:
-            return trans, np.where(trans > 0, first_group, -1)
-        return trans
+        return trans, first_group, density
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
@@ -193,73 +226,126 @@ class EmbreeEngine:
         n_slots = self.n_groups + 1 if by_group else 1
         pgroup = np.full(len(o), n_slots - 1, dtype=np.int64)  # last slot: no window group
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
+        # sky through apertures by next-event estimation, MIS-weighted against the diffuse
+        # lobe; per path: the lobe's density of its last diffuse direction (0: none or the
+        # straight chain since is broken), the aperture density so far, the distance since
+        nee_bounces = min(st.bounces, st.aperture_bounces)
+        sky_nee = nee_bounces > 0 and (sky_coef or sky_vector is not None) and self.apertures.n > 0
+        mis = np.zeros((len(o), 3 if sky_nee else 0))
+        # per-path state; rows ``sel`` of it are alive.  Compaction (and splitting) takes
+        # the rows of every array at once with np.take, far cheaper than boolean indexing
+        state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, mis)
+        sel = np.arange(len(o))
+        # split at diffuse transmitters (skylight diffusers, closed shades): a path goes on
+        # to each side instead of choosing reflection or transmission at random, as the
+        # light on the two sides differs by orders of magnitude
+        splittable = (lobes["td"] > 0) & (lobes["rd"] + lobes["rs"] > 0)
         for _ in range(st.bounces + st.max_specular + 2 * MAX_LAYERS):
-            if len(o) == 0:
+            if len(sel) == 0:
                 break
-            dist, tri = self.intersect(o, d, local=True)
+            dist, tri = self.intersect(state[0].take(sel, axis=0), state[1].take(sel, axis=0),
+                                       local=True)
             miss = tri < 0
             if miss.any():
-                dm, wm, rm = d[miss], w[miss], rid[miss] * n_slots + pgroup[miss]
+                _, dm, wm, rid_m, _, _, _, delta_m, seen_m, refl_m, pg_m, mis_m = _take(state,
+                                                                                    sel[miss])
+                rm = rid_m * n_slots + pg_m
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
-                    rm_ray = rm // n_slots
+                    ws = wm.astype(np.float64)
+                    if sky_nee:  # MIS weight of a diffuse direction through apertures
+                        pa, pl = mis_m[:, 0], mis_m[:, 1]
+                        ws = np.where(pl > 0, ws * pa / np.maximum(pa + pl, 1e-300), ws)
                     if sky_coef:
                         bins.append(rm * npatch + patch)  # row: ray x group slot
-                        bin_w.append(wm.astype(np.float64))
+                        bin_w.append(ws)
                     if sky_vector is not None:
-                        acc_i.append(rm_ray)
-                        acc_w.append(wm * sky_vector[patch])
+                        acc_i.append(rid_m)
+                        acc_w.append(ws * sky_vector[patch])
                 if sun is not None:
-                    disc = delta[miss] & (dm @ sun >= COS_SUN)
+                    disc = delta_m & (dm @ sun >= COS_SUN)
                     if reflected_only:
-                        disc &= reflected[miss]
+                        disc &= refl_m
                     if disc.any():
                         # the disc seen along a specular path (a mirror image) is "view"
-                        to_view = disc & seen[miss] if split_view else np.zeros_like(disc)
-                        for sel, li, lw in ((disc & ~to_view, acc_i, acc_w),
-                                            (to_view, view_i, view_w)):
-                            if sel.any():
-                                li.append(rm[sel] if by_group else rm[sel] // n_slots)
-                                lw.append(wm[sel] / SUN_SOLID_ANGLE)
-                keep = ~miss
-                o, d, w, rid, w_init = o[keep], d[keep], w[keep], rid[keep], w_init[keep]
-                n_diff, n_spec, delta, seen = n_diff[keep], n_spec[keep], delta[keep], seen[keep]
-                reflected, dist, tri, pgroup = reflected[keep], dist[keep], tri[keep], pgroup[keep]
-                if len(o) == 0:
+                        to_view = disc & seen_m if split_view else np.zeros_like(disc)
+                        for part, li, lw in ((disc & ~to_view, acc_i, acc_w),
+                                             (to_view, view_i, view_w)):
+                            if part.any():
+                                li.append(rm[part] if by_group else rid_m[part])
+                                lw.append(wm[part] / SUN_SOLID_ANGLE)
+                hit = np.flatnonzero(~miss)
+                sel, dist, tri = sel.take(hit), dist.take(hit), tri.take(hit)
+                if len(sel) == 0:
                     break
+            # the copies that take the reflection side of a split vertex go last
+            n_orig = len(sel)
+            cl = np.flatnonzero(splittable.take(tri) & (state[5].take(sel) < st.bounces))
+            if len(cl):
+                sel = np.concatenate([sel, sel.take(cl)])
+                dist, tri = np.concatenate([dist, dist.take(cl)]), np.concatenate([tri, tri.take(cl)])
+            state = _take(state, sel)
+            sel = None
+            o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, mis = state
+            if sky_nee:
+                mis[:, 2] += dist
             p = o + dist[:, None] * d
-            kind = lobes["kind"][tri]
-            n = self.normals[tri]
-            cos_i = (d * n).sum(1)
+            kind = lobes["kind"].take(tri)
+            n = self.normals.take(tri, axis=0)
+            cos_i = np.einsum("ij,ij->i", d, n)
             nf = np.where(cos_i[:, None] < 0, n, -n)
-            rd, rs, alpha = lobes["rd"][tri], lobes["rs"][tri], lobes["alpha"][tri]
-            td, ts = lobes["td"][tri], lobes["ts"][tri]
+            rd, rs, alpha = lobes["rd"].take(tri), lobes["rs"].take(tri), lobes["alpha"].take(tri)
+            td, ts = lobes["td"].take(tri), lobes["ts"].take(tri)
             glass = kind == KIND_GLASS
             if glass.any():
-                mat = self.material_index[tri[glass]]
-                rs = rs.copy()
-                ts = ts.copy()
-                rs[glass], ts[glass] = glass_fresnel(cos_i[glass], self.surfaces.tn[mat],
-                                                     self.surfaces.ior[mat])
+                ig = np.flatnonzero(glass)
+                mat = self.material_index.take(tri.take(ig))
+                rs[ig], ts[ig] = glass_fresnel(cos_i.take(ig), self.surfaces.tn[mat],
+                                               self.surfaces.ior[mat])
             passing = kind == KIND_PASS
+            # next-event estimates once per vertex: on the original rows, with all lobes
+            v = slice(0, n_orig)
             if sun is not None:
-                if split_view and seen.any():
-                    dl, rest = seen, ~seen
-                    self._sun_event(p[dl], d[dl], nf[dl], w[dl], rid[dl], n_diff[dl], rd[dl], rs[dl],
-                                    alpha[dl], td[dl], sun, view_i, view_w)
-                    self._sun_event(p[rest], d[rest], nf[rest], w[rest], rid[rest], n_diff[rest],
-                                    rd[rest], rs[rest], alpha[rest], td[rest], sun, acc_i, acc_w)
+                if split_view and seen[v].any():
+                    dl = np.flatnonzero(seen[v])
+                    rest = np.flatnonzero(~seen[v])
+                    for rows, li, lw in ((dl, view_i, view_w), (rest, acc_i, acc_w)):
+                        self._sun_event(*_take((p, d, nf, w, rid, n_diff, rd, rs, alpha, td), rows),
+                                        sun, li, lw)
                 elif by_group:
-                    self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
-                                    slots=(n_slots, pgroup), tri=tri)
+                    self._sun_event(p[v], d[v], nf[v], w[v], rid[v], n_diff[v], rd[v], rs[v],
+                                    alpha[v], td[v], sun, acc_i, acc_w,
+                                    slots=(n_slots, pgroup[v]), tri=tri[v])
                 else:
-                    self._sun_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w)
+                    self._sun_event(p[v], d[v], nf[v], w[v], rid[v], n_diff[v], rd[v], rs[v],
+                                    alpha[v], td[v], sun, acc_i, acc_w)
             # choose the next event: 0 diffuse reflection, 1 specular reflection,
             # 2 diffuse transmission, 3 specular transmission, 4 pass through
             c1 = rd + rs
+            if sky_nee:
+                # the odds of the diffuse reflection lobe as the path will choose it
+                choice = (c1 + td + ts)[v]
+                choice[cl] = c1[cl]
+                k, patch, wk, g = self._sky_event(p[v], nf[v], w[v], n_diff[v] < nee_bounces,
+                                                  rd[v], choice, rng)
+                if len(k):
+                    slot = pgroup[k]
+                    if by_group:
+                        slot = np.where((slot == n_slots - 1) & (g >= 0), g, slot)
+                    rows = rid[k] * n_slots + slot
+                    if sky_coef:
+                        bins.append(rows * npatch + patch)
+                        bin_w.append(wk)
+                    if sky_vector is not None:
+                        acc_i.append(rid[k])
+                        acc_w.append(wk * sky_vector[patch])
+            if len(cl):  # the original keeps the transmission side, its copy the reflection side
+                rd[cl] = rs[cl] = 0.0
+                td[n_orig:] = ts[n_orig:] = 0.0
+                c1 = rd + rs
+            total = c1 + td + ts
             c2 = c1 + td
-            total = c2 + ts
-            u = rng.random(len(o)) * total
+            u = rng.random(len(p)) * total
             ev = (u >= rd).astype(np.int8) + (u >= c1) + (u >= c2)
             ev[passing] = 4
             w = np.where(passing, w, w * total)
@@ -269,8 +355,11 @@ class EmbreeEngine:
                 & ~(specular & (n_spec >= st.max_specular))
             e0, e1, e2 = ev == 0, ev == 1, ev == 2
             smooth = e1 & (alpha <= 0)
-            if e0.any():
-                d[e0] = cosine_sample(nf[e0], rng)
+            i_diff = np.flatnonzero(diffuse & alive)
+            if len(i_diff):  # cosine-weighted about the front (reflection) or back normal
+                about = nf.take(i_diff, axis=0)
+                about[e2.take(i_diff)] *= -1
+                d[i_diff] = cosine_sample(about, rng)
             if smooth.any():
                 d[smooth] = reflect(d[smooth], nf[smooth])
             rough = e1 & ~smooth
@@ -278,8 +367,6 @@ class EmbreeEngine:
                 wo = reflect(d[rough], lobe_sample(nf[rough], alpha[rough], rng))
                 d[rough] = wo
                 alive[np.flatnonzero(rough)[(wo * nf[rough]).sum(1) <= 0]] = False
-            if e2.any():
-                d[e2] = cosine_sample(-nf[e2], rng)
             side = np.where(ev >= 2, np.float32(-self.eps), np.float32(self.eps))
             delta = np.where(passing, delta, (ev == 3) | smooth)
             seen &= passing | (ev == 3) | smooth
@@ -287,9 +374,17 @@ class EmbreeEngine:
                 alive &= seen
             reflected |= e1
             if by_group:
-                tg = self.tri_group[tri]
+                tg = self.tri_group.take(tri)
                 through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (pgroup == n_slots - 1)
                 pgroup[through] = tg[through]
+            if sky_nee:
+                straight = (ev == 3) & self.apertures.mask.take(tri) & (mis[:, 0] > 0)
+                if straight.any():
+                    mis[straight, 1] += self.apertures.density(mis[straight, 2], cos_i[straight])
+                mis[~(passing | (ev == 3))] = 0.0
+                new = e0 & (n_diff < nee_bounces)
+                if new.any():
+                    mis[new, 0] = rd[new] / total[new] * (d[new] * nf[new]).sum(1) / np.pi
             n_diff += diffuse
             n_spec += specular
             o = p + side[:, None] * nf
@@ -301,10 +396,8 @@ class EmbreeEngine:
                 survive = rng.random(len(idx)) < q
                 w[idx] = np.where(survive, w[idx] / q, 0.0)
                 alive[idx[~survive]] = False
-            if not alive.all():
-                o, d, w, rid, w_init = o[alive], d[alive], w[alive], rid[alive], w_init[alive]
-                n_diff, n_spec, delta, seen = n_diff[alive], n_spec[alive], delta[alive], seen[alive]
-                reflected, pgroup = reflected[alive], pgroup[alive]
+            state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, mis)
+            sel = np.flatnonzero(alive)
         n_acc = n_out * n_slots if (by_group and sun is not None) else n_out
         acc = np.zeros(n_acc)
         if acc_i:
@@ -325,6 +418,38 @@ class EmbreeEngine:
                                      shape=(n_out * n_slots, npatch)).tocsr()
             coef.sum_duplicates()
         return coef, acc
+
+    def _sky_event(self, p, nf, w, eligible, rd, total, rng):
+        """Next-event estimation of the sky through the apertures from diffuse vertices.
+
+        One point uniform over the aperture area per ``eligible`` vertex (a diffuse
+        bounce the path may still take); the estimate is weighted by the balance heuristic against the
+        diffuse lobe's own sampling (``rd / total`` cos / pi), so the two together
+        are unbiased.
+
+        Returns
+        -------
+        vertex : (k,) int64, index into the vertex arrays
+        patch : (k,) int64, sky patch (ground 0) the shadow ray leaves into
+        weight : (k,) float64, radiance weight per unit patch luminance
+        group : (k,) int64, window group of the first transparent surface crossed (-1: none)
+        """
+        can = np.flatnonzero((rd > 0) & eligible)
+        q = self.apertures.sample(len(can), rng)
+        v = q - p[can]
+        wdir = v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
+        cos_p = (nf[can] * wdir).sum(1)
+        front = cos_p > 1e-6
+        can, wdir, cos_p = can[front], wdir[front], cos_p[front]
+        start = p[can] + self.eps * nf[can]
+        trans, group, density = self._straight_chain(start, wdir)
+        ok = (trans > 0) & (density > 0)
+        can, wdir, cos_p, trans, group, density = (a[ok] for a in (can, wdir, cos_p, trans, group,
+                                                                  density))
+        f_cos = rd[can] / np.pi * cos_p
+        lobe_density = f_cos / total[can]
+        weight = w[can] * f_cos * trans / (lobe_density + density)
+        return can, self.patches.index(wdir), weight, group
 
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
                    slots=None, tri=None):
