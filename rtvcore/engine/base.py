@@ -30,15 +30,18 @@ class EngineSettings:
     seed : int
         Random seed; the same seed and inputs give the same result.
     rr_depth : int
-        Bounce from which Russian roulette may end paths.
+        Interactions (diffuse and specular) after which Russian roulette may end paths;
+        5 leaves the first three diffuse bounces whole (measured: rr 3 raised the noise
+        at equal time by 1.5-2x, benchmarks/bench_engine.py).
     max_specular : int
         Specular interactions allowed on top of the diffuse bounces (``-lr``).
     batch_paths : int
         Paths traced per wavefront batch (memory bound).
-    aperture_bounces : int
-        Embree engine: at the first this many diffuse bounces of a path, also
-        reach the sky by sampling a point on the glazing (next-event estimation,
-        MIS with the diffuse lobe); 0 turns it off.
+    qmc : bool
+        Embree engine: a sensor's paths are the points of a randomised Sobol'
+        net in the sensor direction and every diffuse bounce direction
+        (:mod:`rtvcore.engine.qmc`); else independent random numbers and a
+        jittered grid of sensor directions.
     """
 
     bounces: int = 3
@@ -46,10 +49,10 @@ class EngineSettings:
     sensor_samples: int = 2048
     mf: int = 4
     seed: int = 1
-    rr_depth: int = 3
+    rr_depth: int = 5
     max_specular: int = 8
     batch_paths: int = 1 << 18
-    aperture_bounces: int = 0
+    qmc: bool = True
 
 
 class Engine(Protocol):

@@ -23,12 +23,20 @@ from ..scene import Scene
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
 from ..mapping import square_to_disk
-from .apertures import Apertures
+from .qmc import PathSequence
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
 
 COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 MAX_LAYERS = 16
+
+
+def jittered_square(nu: int, nv: int, m: int, rng: np.random.Generator) -> np.ndarray:
+    """``m`` jittered ``nu`` x ``nv`` grids on the unit square, (m nu nv, 2): one uniform
+    random point per cell."""
+    iu, iv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    cells = np.stack([iu.ravel(), iv.ravel()], axis=1).astype(np.float64)
+    return (np.tile(cells, (m, 1)) + rng.random((m * nu * nv, 2))) / np.array([nu, nv])
 
 
 def _take(arrays: tuple, idx: np.ndarray) -> tuple:
@@ -51,7 +59,7 @@ class EmbreeEngine:
         self.scene = scene
         self.settings = settings or EngineSettings()
         self._embree = rtcore_scene.EmbreeScene()
-        self._mesh = TriangleMesh(self._embree, self._corners().astype(np.float32))
+        self._mesh = TriangleMesh(self._embree, scene.vertices[scene.triangles].astype(np.float32))
         self.normals = scene.normals.astype(np.float32)
         self.material_index = scene.material_index.astype(np.int64)
         self.surfaces = SurfaceTable.from_materials(scene.materials)
@@ -70,11 +78,6 @@ class EmbreeEngine:
         #: window group of each triangle (-1: none); see set_window_groups
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
-        self.apertures = Apertures.from_lobes(self._corners(), self._lobes["kind"], self._lobes["ts"])
-
-    def _corners(self) -> np.ndarray:
-        """Triangle corners in local coordinates, (t, 3, 3) float64."""
-        return self.scene.vertices[self.scene.triangles]
 
     def set_window_groups(self, masks: list[np.ndarray]) -> None:
         """Tag triangles with window groups: ``masks[g]`` (m,) bool for group g.
@@ -101,7 +104,6 @@ class EmbreeEngine:
         other._lobes["kind"][g] = 0
         other._lobes["rd"][g], other._lobes["td"][g] = reflectance, transmittance
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
-        other.apertures = Apertures.from_lobes(self._corners(), other._lobes["kind"], other._lobes["ts"])
         return other
 
     # ---- low level --------------------------------------------------------
@@ -133,32 +135,13 @@ class EmbreeEngine:
         With ``groups`` also the window group of the first transparent surface
         crossed (-1 for none), as a second array.
         """
-        trans, first_group, _ = self._straight_chain(p, s)
-        if groups:
-            return trans, np.where(trans > 0, first_group, -1)
-        return trans
-
-    def _straight_chain(self, p: np.ndarray, s: np.ndarray):
-        """Follow rays from local points ``p`` along ``s`` straight through transmitters.
-
-        Returns
-        -------
-        trans : (n,) float64, transmittance to the sky (0 when blocked)
-        first_group : (n,) int64, window group of the first transparent surface crossed (-1: none)
-        aperture_density : (n,) float64, the density [1/sr] with which
-            :meth:`Apertures.sample` from ``p`` yields this direction (summed over the
-            aperture triangles crossed; 0 when none is)
-        """
         n = len(p)
         trans = np.ones(n)
-        density = np.zeros(n)
-        travelled = np.zeros(n)
         first_group = np.full(n, -1, dtype=np.int64)
         idx = np.arange(n)
         o = p.copy()
         d = np.broadcast_to(s, (n, 3)) if s.ndim == 1 else s
         d = np.ascontiguousarray(d, dtype=np.float32)
-        ap = self.apertures
         for _ in range(MAX_LAYERS):
             if len(idx) == 0:
                 break
@@ -175,29 +158,27 @@ class EmbreeEngine:
             dd = d[idx]
             factor = np.zeros(len(idx))
             glass = kind == KIND_GLASS
-            cos_i = np.abs((dd * self.normals[tri]).sum(1))
             if glass.any():
-                factor[glass] = glass_fresnel(cos_i[glass], self.surfaces.tn[mat[glass]],
+                cos_i = np.abs((dd[glass] * self.normals[tri[glass]]).sum(1))
+                factor[glass] = glass_fresnel(cos_i, self.surfaces.tn[mat[glass]],
                                               self.surfaces.ior[mat[glass]])[1]
             factor[kind == KIND_PASS] = 1.0
             opaque = kind == 0
             factor[opaque] = self._lobes["ts"][tri[opaque]]
             trans[idx] *= factor
-            travelled[idx] += dist
-            crossed = ap.mask[tri] & (factor > 0)
-            if crossed.any():
-                density[idx[crossed]] += ap.density(travelled[idx[crossed]], cos_i[crossed])
             go = factor > 0
             idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
             o = o + dist[:, None] * dd
         else:
             trans[idx] = 0.0  # too many layers: treat as blocked
-        return trans, first_group, density
+        if groups:
+            return trans, np.where(trans > 0, first_group, -1)
+        return trans
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
                view_rays=True, reflected_only=False, by_group=False, split_view=False,
-               view_only=False):
+               view_only=False, sequence=None):
         """Follow paths; returns (sky coefficients (n_out, p) or None, scalar sums (n_out,)).
 
         ``split_view``: the sums as (n_out, 2), the sun seen at the vertices a view ray
@@ -210,7 +191,9 @@ class EmbreeEngine:
         points at it); sensor hemisphere samples are not (the sensor's own beam is
         :meth:`direct_sun`).  ``reflected_only``: the sun disc counts only for
         delta paths with at least one reflection (the direct view, also through
-        glass, is left to the view-cone sampler).
+        glass, is left to the view-cone sampler).  ``sequence``: a
+        :class:`~rtvcore.engine.qmc.PathSequence` for the diffuse bounce directions of
+        each ray's or sensor's (``rid``) paths, which are its rows in order.
         """
         st = self.settings
         lobes = self._lobes
@@ -226,15 +209,12 @@ class EmbreeEngine:
         n_slots = self.n_groups + 1 if by_group else 1
         pgroup = np.full(len(o), n_slots - 1, dtype=np.int64)  # last slot: no window group
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
-        # sky through apertures by next-event estimation, MIS-weighted against the diffuse
-        # lobe; per path: the lobe's density of its last diffuse direction (0: none or the
-        # straight chain since is broken), the aperture density so far, the distance since
-        nee_bounces = min(st.bounces, st.aperture_bounces)
-        sky_nee = nee_bounces > 0 and (sky_coef or sky_vector is not None) and self.apertures.n > 0
-        mis = np.zeros((len(o), 3 if sky_nee else 0))
         # per-path state; rows ``sel`` of it are alive.  Compaction (and splitting) takes
         # the rows of every array at once with np.take, far cheaper than boolean indexing
-        state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, mis)
+        path = np.zeros(len(o), dtype=np.int32)  # a sensor path's index within its sensor
+        if sequence is not None:
+            path = np.tile(np.arange(len(o) // n_out, dtype=np.int32), n_out)
+        state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, path)
         sel = np.arange(len(o))
         # split at diffuse transmitters (skylight diffusers, closed shades): a path goes on
         # to each side instead of choosing reflection or transmission at random, as the
@@ -247,15 +227,12 @@ class EmbreeEngine:
                                        local=True)
             miss = tri < 0
             if miss.any():
-                _, dm, wm, rid_m, _, _, _, delta_m, seen_m, refl_m, pg_m, mis_m = _take(state,
-                                                                                    sel[miss])
+                _, dm, wm, rid_m, _, _, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
+                    state, sel[miss])
                 rm = rid_m * n_slots + pg_m
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
                     ws = wm.astype(np.float64)
-                    if sky_nee:  # MIS weight of a diffuse direction through apertures
-                        pa, pl = mis_m[:, 0], mis_m[:, 1]
-                        ws = np.where(pl > 0, ws * pa / np.maximum(pa + pl, 1e-300), ws)
                     if sky_coef:
                         bins.append(rm * npatch + patch)  # row: ray x group slot
                         bin_w.append(ws)
@@ -286,14 +263,12 @@ class EmbreeEngine:
                 dist, tri = np.concatenate([dist, dist.take(cl)]), np.concatenate([tri, tri.take(cl)])
             state = _take(state, sel)
             sel = None
-            o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, mis = state
-            if sky_nee:
-                mis[:, 2] += dist
+            o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, path = state
             p = o + dist[:, None] * d
             kind = lobes["kind"].take(tri)
             n = self.normals.take(tri, axis=0)
             cos_i = np.einsum("ij,ij->i", d, n)
-            nf = np.where(cos_i[:, None] < 0, n, -n)
+            nf = n * np.where(cos_i < 0, np.float32(1), np.float32(-1))[:, None]
             rd, rs, alpha = lobes["rd"].take(tri), lobes["rs"].take(tri), lobes["alpha"].take(tri)
             td, ts = lobes["td"].take(tri), lobes["ts"].take(tri)
             glass = kind == KIND_GLASS
@@ -322,23 +297,6 @@ class EmbreeEngine:
             # choose the next event: 0 diffuse reflection, 1 specular reflection,
             # 2 diffuse transmission, 3 specular transmission, 4 pass through
             c1 = rd + rs
-            if sky_nee:
-                # the odds of the diffuse reflection lobe as the path will choose it
-                choice = (c1 + td + ts)[v]
-                choice[cl] = c1[cl]
-                k, patch, wk, g = self._sky_event(p[v], nf[v], w[v], n_diff[v] < nee_bounces,
-                                                  rd[v], choice, rng)
-                if len(k):
-                    slot = pgroup[k]
-                    if by_group:
-                        slot = np.where((slot == n_slots - 1) & (g >= 0), g, slot)
-                    rows = rid[k] * n_slots + slot
-                    if sky_coef:
-                        bins.append(rows * npatch + patch)
-                        bin_w.append(wk)
-                    if sky_vector is not None:
-                        acc_i.append(rid[k])
-                        acc_w.append(wk * sky_vector[patch])
             if len(cl):  # the original keeps the transmission side, its copy the reflection side
                 rd[cl] = rs[cl] = 0.0
                 td[n_orig:] = ts[n_orig:] = 0.0
@@ -359,9 +317,14 @@ class EmbreeEngine:
             if len(i_diff):  # cosine-weighted about the front (reflection) or back normal
                 about = nf.take(i_diff, axis=0)
                 about[e2.take(i_diff)] *= -1
-                d[i_diff] = cosine_sample(about, rng)
-            if smooth.any():
-                d[smooth] = reflect(d[smooth], nf[smooth])
+                u = None
+                if sequence is not None:  # the path's own dimensions for this bounce
+                    u = sequence.uniform(path.take(i_diff), rid.take(i_diff),
+                                         2 + 2 * n_diff.take(i_diff), 2)
+                d[i_diff] = cosine_sample(about, rng, u)
+            i_smooth = np.flatnonzero(smooth)
+            if len(i_smooth):
+                d[i_smooth] = reflect(d.take(i_smooth, axis=0), nf.take(i_smooth, axis=0))
             rough = e1 & ~smooth
             if rough.any():
                 wo = reflect(d[rough], lobe_sample(nf[rough], alpha[rough], rng))
@@ -377,14 +340,6 @@ class EmbreeEngine:
                 tg = self.tri_group.take(tri)
                 through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (pgroup == n_slots - 1)
                 pgroup[through] = tg[through]
-            if sky_nee:
-                straight = (ev == 3) & self.apertures.mask.take(tri) & (mis[:, 0] > 0)
-                if straight.any():
-                    mis[straight, 1] += self.apertures.density(mis[straight, 2], cos_i[straight])
-                mis[~(passing | (ev == 3))] = 0.0
-                new = e0 & (n_diff < nee_bounces)
-                if new.any():
-                    mis[new, 0] = rd[new] / total[new] * (d[new] * nf[new]).sum(1) / np.pi
             n_diff += diffuse
             n_spec += specular
             o = p + side[:, None] * nf
@@ -396,7 +351,7 @@ class EmbreeEngine:
                 survive = rng.random(len(idx)) < q
                 w[idx] = np.where(survive, w[idx] / q, 0.0)
                 alive[idx[~survive]] = False
-            state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, mis)
+            state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, path)
             sel = np.flatnonzero(alive)
         n_acc = n_out * n_slots if (by_group and sun is not None) else n_out
         acc = np.zeros(n_acc)
@@ -418,38 +373,6 @@ class EmbreeEngine:
                                      shape=(n_out * n_slots, npatch)).tocsr()
             coef.sum_duplicates()
         return coef, acc
-
-    def _sky_event(self, p, nf, w, eligible, rd, total, rng):
-        """Next-event estimation of the sky through the apertures from diffuse vertices.
-
-        One point uniform over the aperture area per ``eligible`` vertex (a diffuse
-        bounce the path may still take); the estimate is weighted by the balance heuristic against the
-        diffuse lobe's own sampling (``rd / total`` cos / pi), so the two together
-        are unbiased.
-
-        Returns
-        -------
-        vertex : (k,) int64, index into the vertex arrays
-        patch : (k,) int64, sky patch (ground 0) the shadow ray leaves into
-        weight : (k,) float64, radiance weight per unit patch luminance
-        group : (k,) int64, window group of the first transparent surface crossed (-1: none)
-        """
-        can = np.flatnonzero((rd > 0) & eligible)
-        q = self.apertures.sample(len(can), rng)
-        v = q - p[can]
-        wdir = v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
-        cos_p = (nf[can] * wdir).sum(1)
-        front = cos_p > 1e-6
-        can, wdir, cos_p = can[front], wdir[front], cos_p[front]
-        start = p[can] + self.eps * nf[can]
-        trans, group, density = self._straight_chain(start, wdir)
-        ok = (trans > 0) & (density > 0)
-        can, wdir, cos_p, trans, group, density = (a[ok] for a in (can, wdir, cos_p, trans, group,
-                                                                  density))
-        f_cos = rd[can] / np.pi * cos_p
-        lobe_density = f_cos / total[can]
-        weight = w[can] * f_cos * trans / (lobe_density + density)
-        return can, self.patches.index(wdir), weight, group
 
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
                    slots=None, tri=None):
@@ -506,9 +429,12 @@ class EmbreeEngine:
         for a, b in self._batches(len(o), k):
             m = b - a
             rid = np.repeat(np.arange(m), k)
+            # a ray's k paths: a Sobol' net in the diffuse bounce directions (the first two
+            # dimensions, a sensor's direction, are not used)
+            seq = PathSequence(k, 2 + 2 * self.settings.bounces, m, rng) if self.settings.qmc else None
             c, s = self._trace(np.repeat(o[a:b], k, 0).astype(np.float32),
                                np.repeat(d[a:b], k, 0).astype(np.float32), rid, m,
-                               np.full(m * k, 1.0 / k), rng, **mode)
+                               np.full(m * k, 1.0 / k), rng, sequence=seq, **mode)
             coefs.append(c)
             sums.append(s)
         return coefs, sums
@@ -556,23 +482,30 @@ class EmbreeEngine:
         nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
         nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
         rng = np.random.default_rng(self.settings.seed if seed is None else seed)
-        # stratified: one cosine-weighted sample per cell of a jittered grid on the
-        # Shirley-Chiu square (as Radiance stratifies its ambient samples)
-        nu = max(1, int(round(np.sqrt(k))))
-        nv = max(1, k // nu)
-        k = nu * nv
-        iu, iv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-        cells = np.stack([iu.ravel(), iv.ravel()], axis=1).astype(np.float64)
+        # stratified: the sensor's k paths are k points of a Sobol' net in the sensor
+        # direction (on the Shirley-Chiu square) and every diffuse bounce direction;
+        # without qmc a jittered grid of sensor directions
+        dims = 2 + 2 * self.settings.bounces
+        if not self.settings.qmc:
+            nu = max(1, int(round(np.sqrt(k))))
+            nv = max(1, k // nu)
+            k = nu * nv
         for a, b in self._batches(len(pos), k):
             m = b - a
             rid = np.repeat(np.arange(m), k)
-            uv = (np.tile(cells, (m, 1)) + rng.random((m * k, 2))) / np.array([nu, nv])
+            if self.settings.qmc:
+                seq = PathSequence(k, dims, m, rng)
+                pidx = np.tile(np.arange(k), m)
+                uv = seq.uniform(pidx, rid, 0, 2).T
+            else:
+                seq = None
+                uv = jittered_square(nu, nv, m, rng)
             xy = square_to_disk(uv)
             z = np.sqrt(np.maximum(0.0, 1.0 - (xy * xy).sum(1)))
             n = np.repeat(nrm[a:b], k, 0)
             u, v = orthonormal_basis(n)
             d = xy[:, :1] * u + xy[:, 1:] * v + z[:, None] * n
-            yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k
+            yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k, seq
 
     def sensor_sky_coefficients(self, positions, normals, seed: int | None = None,
                                 by_group: bool = False) -> np.ndarray:
@@ -583,9 +516,9 @@ class EmbreeEngine:
         """
         k = self.settings.sensor_samples
         out = []
-        for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
+        for rid, o, d, m, rng, kk, seq in self._sensor_paths(positions, normals, k, seed):
             c, _ = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sky_coef=True,
-                               view_rays=False, by_group=by_group)
+                               view_rays=False, by_group=by_group, sequence=seq)
             c = c.toarray().astype(np.float32)
             out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)
         return np.concatenate(out)
@@ -600,11 +533,12 @@ class EmbreeEngine:
         """
         k = samples or self.settings.sensor_samples
         out = []
-        for rid, o, d, m, rng, kk in self._sensor_paths(positions, normals, k, seed):
+        for rid, o, d, m, rng, kk, seq in self._sensor_paths(positions, normals, k, seed):
             # reflected_only: a path that leaves straight through glass into the disc is the
             # sensor's own beam, counted exactly below (not by the rare path that finds it)
             _, s = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sun=sun,
-                               view_rays=False, by_group=by_group, reflected_only=True)
+                               view_rays=False, by_group=by_group, reflected_only=True,
+                               sequence=seq)
             out.append(s)
         res = np.concatenate(out)
         if beam:

@@ -39,14 +39,18 @@ class PathSequence:
         m = max(0, int(np.ceil(np.log2(max(k, 1)))))
         sob = qmc.Sobol(d=dims, scramble=True, bits=32, seed=rng)
         points = sob.random_base2(m)[:k]
-        #: (k, dims) uint32: the points' binary fractions
-        self.table = np.floor(points * 2.0 ** 32).astype(np.uint32)
-        #: (n_sensors, dims) uint32: each sensor's digital shift
-        self.shift = rng.integers(0, 2 ** 32, size=(n_sensors, dims), dtype=np.uint32)
+        # (k dims,) uint32: the points' binary fractions, row-major
+        self._table = np.floor(points * 2.0 ** 32).astype(np.uint32).ravel()
+        # (n_sensors dims,) uint32: each sensor's digital shift
+        self._shift = rng.integers(0, 2 ** 32, size=n_sensors * dims, dtype=np.uint32)
         self.dims = dims
 
-    def uniform(self, path: np.ndarray, sensor: np.ndarray, dim: np.ndarray) -> np.ndarray:
-        """Numbers in [0, 1) for paths ``path`` (index within its sensor) of sensors
-        ``sensor`` in dimensions ``dim``; arrays of the same shape, float64."""
-        bits = self.table[path, dim] ^ self.shift[sensor, dim]
-        return bits * _SCALE
+    def uniform(self, path: np.ndarray, sensor: np.ndarray, dim, count: int = 1) -> np.ndarray:
+        """Numbers in [0, 1) for paths ``path`` (index within its sensor) of sensors ``sensor``
+        in dimensions ``dim`` to ``dim + count - 1`` (``dim`` a scalar or per path), (count, n)."""
+        t = path.astype(np.int64) * self.dims + dim
+        s = sensor.astype(np.int64) * self.dims + dim
+        out = np.empty((count, len(t)))
+        for j in range(count):
+            np.multiply(self._table.take(t + j) ^ self._shift.take(s + j), _SCALE, out=out[j])
+        return out

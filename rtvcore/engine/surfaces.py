@@ -134,15 +134,16 @@ def orthonormal_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return u, v
 
 
-def cosine_sample(n: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+def cosine_sample(n: np.ndarray, rng: np.random.Generator, u: np.ndarray | None = None) -> np.ndarray:
     """Cosine-weighted directions around unit normals ``n`` (m, 3).
 
     The normal plus a uniform point on the unit sphere, normalised, is
     distributed with density cos(theta) / pi about the normal (the sphere
     point's projection is uniform on the disc under the tangent plane).
+    ``u`` (2, m) in [0, 1): the uniform numbers to use (else drawn from ``rng``).
     """
     m = len(n)
-    u = rng.random((2, m), dtype=np.float32)
+    u = rng.random((2, m), dtype=np.float32) if u is None else np.asarray(u, dtype=np.float32)
     z = 2.0 * u[0] - 1.0
     phi = np.float32(2.0 * np.pi) * u[1]
     r = np.sqrt(np.maximum(np.float32(0.0), 1.0 - z * z))
