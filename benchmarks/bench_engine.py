@@ -41,18 +41,14 @@ def overcast_vector(mf: int) -> np.ndarray:
     return v
 
 
-def measure(name, scene, cfg, pos, nrm, settings, runs, ref):
-    """Median time [s], median noise, rays traced (Embree) of ``runs`` seeds."""
-    times, noise, rays = [], [], 0
-    for run in range(runs):
-        settings.seed = 1 + run
-        eng = make_engine(name, scene, settings, rad_files=cfg["scene"]["files"])
-        t = time.perf_counter()
-        c = eng.sensor_sky_coefficients(pos, nrm)
-        times.append(time.perf_counter() - t)
-        noise.append(np.mean(np.abs(c @ ref[1] / ref[0] - 1)))
-        rays = eng.rays_traced if name == "embree" else 0  # rcontrib counts its input rays only
-    return statistics.median(times), statistics.median(noise), rays
+def run_once(name, scene, cfg, pos, nrm, settings, ref):
+    """Time [s], noise and rays traced (Embree; 0 for rcontrib) of one run."""
+    eng = make_engine(name, scene, settings, rad_files=cfg["scene"]["files"])
+    t = time.perf_counter()
+    c = eng.sensor_sky_coefficients(pos, nrm)
+    t = time.perf_counter() - t
+    rays = eng.rays_traced if name == "embree" else 0  # rcontrib counts its input rays only
+    return t, np.mean(np.abs(c @ ref[1] / ref[0] - 1)), rays
 
 
 def main() -> None:
@@ -76,10 +72,17 @@ def main() -> None:
                           rad_files=cfg["scene"]["files"])
         refs[name] = (eng.sensor_sky_coefficients(pos, nrm) @ sky, sky)
     bias = np.mean(refs["embree"][0] / refs["radiance"][0] - 1)
-    rc = measure("radiance", scene, cfg, pos, nrm, settings(args.samples), args.runs, refs["radiance"])
     ladder = [args.samples // 4, args.samples // 2, args.samples, 2 * args.samples]
-    emb = {k: measure("embree", scene, cfg, pos, nrm, settings(k), args.runs, refs["embree"])
-           for k in ladder}
+    cases = [("radiance", args.samples)] + [("embree", k) for k in ladder]
+    runs = {case: [] for case in cases}
+    for run in range(args.runs):   # interleaved, so a busy spell of the machine hits all
+        for name, k in cases:
+            runs[(name, k)].append(run_once(name, scene, cfg, pos, nrm, settings(k, seed=1 + run),
+                                            refs[name]))
+    med = {case: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs), rs[0][2])
+           for case, rs in runs.items()}
+    rc = med[("radiance", args.samples)]
+    emb = {k: med[("embree", k)] for k in ladder}
 
     print(f"sky coefficients, {len(pos)} points, MF {args.mf}, {args.bounces} bounces, median of "
           f"{args.runs} runs; noise against the engine's own {16 * args.samples}-sample reference "

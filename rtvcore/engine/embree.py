@@ -176,10 +176,11 @@ class EmbreeEngine:
         return trans
 
     # ---- the path tracer --------------------------------------------------
-    def _trace(self, o, d, rid, n_out, w, rng, sky_coef=False, sky_vector=None, sun=None,
+    def _trace(self, o, d, rid, n_out, weight, rng, sky_coef=False, sky_vector=None, sun=None,
                view_rays=True, reflected_only=False, by_group=False, split_view=False,
                view_only=False, sequence=None):
-        """Follow paths; returns (sky coefficients (n_out, p) or None, scalar sums (n_out,)).
+        """Follow paths of start ``weight`` each; returns (sky coefficients (n_out, p) or None,
+        scalar sums (n_out,)).
 
         ``split_view``: the sums as (n_out, 2), the sun seen at the vertices a view ray
         reaches through specular events only (sunlit surfaces seen directly, through glass
@@ -200,21 +201,21 @@ class EmbreeEngine:
         npatch = self.patches.n
         bins, bin_w, acc_i, acc_w = [], [], [], []
         view_i, view_w = [], []            # split_view: the specular-path part
-        w_init = w.copy()
+        w = np.full(len(o), float(weight))
         n_diff = np.zeros(len(o), dtype=np.int32)
         n_spec = np.zeros(len(o), dtype=np.int32)
         delta = np.full(len(o), view_rays, dtype=bool)
         seen = np.full(len(o), view_rays and split_view, dtype=bool)   # all events specular so far
         reflected = np.zeros(len(o), dtype=bool)
         n_slots = self.n_groups + 1 if by_group else 1
-        pgroup = np.full(len(o), n_slots - 1, dtype=np.int64)  # last slot: no window group
+        pgroup = np.full(len(o), n_slots - 1, dtype=np.int32)  # last slot: no window group
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
         # per-path state; rows ``sel`` of it are alive.  Compaction (and splitting) takes
         # the rows of every array at once with np.take, far cheaper than boolean indexing
         path = np.zeros(len(o), dtype=np.int32)  # a sensor path's index within its sensor
         if sequence is not None:
             path = np.tile(np.arange(len(o) // n_out, dtype=np.int32), n_out)
-        state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, path)
+        state = (o, d, w, rid, n_diff, n_spec, delta, seen, reflected, pgroup, path)
         sel = np.arange(len(o))
         # split at diffuse transmitters (skylight diffusers, closed shades): a path goes on
         # to each side instead of choosing reflection or transmission at random, as the
@@ -227,9 +228,9 @@ class EmbreeEngine:
                                        local=True)
             miss = tri < 0
             if miss.any():
-                _, dm, wm, rid_m, _, _, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
+                _, dm, wm, rid_m, _, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
                     state, sel[miss])
-                rm = rid_m * n_slots + pg_m
+                rm = rid_m.astype(np.int64) * n_slots + pg_m
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
                     ws = wm.astype(np.float64)
@@ -257,13 +258,13 @@ class EmbreeEngine:
                     break
             # the copies that take the reflection side of a split vertex go last
             n_orig = len(sel)
-            cl = np.flatnonzero(splittable.take(tri) & (state[5].take(sel) < st.bounces))
+            cl = np.flatnonzero(splittable.take(tri) & (state[4].take(sel) < st.bounces))
             if len(cl):
                 sel = np.concatenate([sel, sel.take(cl)])
                 dist, tri = np.concatenate([dist, dist.take(cl)]), np.concatenate([tri, tri.take(cl)])
             state = _take(state, sel)
             sel = None
-            o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, path = state
+            o, d, w, rid, n_diff, n_spec, delta, seen, reflected, pgroup, path = state
             p = o + dist[:, None] * d
             kind = lobes["kind"].take(tri)
             n = self.normals.take(tri, axis=0)
@@ -347,11 +348,11 @@ class EmbreeEngine:
             rr = alive & (n_diff + n_spec >= st.rr_depth)
             if rr.any():
                 idx = np.flatnonzero(rr)
-                q = np.clip(w[idx] / w_init[idx], 0.05, 1.0)
+                q = np.clip(w[idx] / weight, 0.05, 1.0)
                 survive = rng.random(len(idx)) < q
                 w[idx] = np.where(survive, w[idx] / q, 0.0)
                 alive[idx[~survive]] = False
-            state = (o, d, w, rid, w_init, n_diff, n_spec, delta, seen, reflected, pgroup, path)
+            state = (o, d, w, rid, n_diff, n_spec, delta, seen, reflected, pgroup, path)
             sel = np.flatnonzero(alive)
         n_acc = n_out * n_slots if (by_group and sun is not None) else n_out
         acc = np.zeros(n_acc)
@@ -428,13 +429,13 @@ class EmbreeEngine:
         coefs, sums = [], []
         for a, b in self._batches(len(o), k):
             m = b - a
-            rid = np.repeat(np.arange(m), k)
+            rid = np.repeat(np.arange(m, dtype=np.int32), k)
             # a ray's k paths: a Sobol' net in the diffuse bounce directions (the first two
             # dimensions, a sensor's direction, are not used)
             seq = PathSequence(k, 2 + 2 * self.settings.bounces, m, rng) if self.settings.qmc else None
             c, s = self._trace(np.repeat(o[a:b], k, 0).astype(np.float32),
                                np.repeat(d[a:b], k, 0).astype(np.float32), rid, m,
-                               np.full(m * k, 1.0 / k), rng, sequence=seq, **mode)
+                               1.0 / k, rng, sequence=seq, **mode)
             coefs.append(c)
             sums.append(s)
         return coefs, sums
@@ -492,7 +493,7 @@ class EmbreeEngine:
             k = nu * nv
         for a, b in self._batches(len(pos), k):
             m = b - a
-            rid = np.repeat(np.arange(m), k)
+            rid = np.repeat(np.arange(m, dtype=np.int32), k)
             if self.settings.qmc:
                 seq = PathSequence(k, dims, m, rng)
                 pidx = np.tile(np.arange(k), m)
@@ -500,11 +501,12 @@ class EmbreeEngine:
             else:
                 seq = None
                 uv = jittered_square(nu, nv, m, rng)
-            xy = square_to_disk(uv)
-            z = np.sqrt(np.maximum(0.0, 1.0 - (xy * xy).sum(1)))
-            n = np.repeat(nrm[a:b], k, 0)
-            u, v = orthonormal_basis(n)
-            d = xy[:, :1] * u + xy[:, 1:] * v + z[:, None] * n
+            xy = square_to_disk(uv).reshape(m, k, 2)
+            z = np.sqrt(np.maximum(0.0, 1.0 - (xy * xy).sum(2)))
+            n = nrm[a:b]
+            u, v = orthonormal_basis(n)   # per sensor, broadcast over its k paths
+            d = (xy[..., :1] * u[:, None] + xy[..., 1:] * v[:, None]
+                 + z[..., None] * n[:, None]).reshape(m * k, 3)
             yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k, seq
 
     def sensor_sky_coefficients(self, positions, normals, seed: int | None = None,
@@ -517,7 +519,7 @@ class EmbreeEngine:
         k = self.settings.sensor_samples
         out = []
         for rid, o, d, m, rng, kk, seq in self._sensor_paths(positions, normals, k, seed):
-            c, _ = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sky_coef=True,
+            c, _ = self._trace(o, d, rid, m, np.pi / kk, rng, sky_coef=True,
                                view_rays=False, by_group=by_group, sequence=seq)
             c = c.toarray().astype(np.float32)
             out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)
@@ -536,7 +538,7 @@ class EmbreeEngine:
         for rid, o, d, m, rng, kk, seq in self._sensor_paths(positions, normals, k, seed):
             # reflected_only: a path that leaves straight through glass into the disc is the
             # sensor's own beam, counted exactly below (not by the rare path that finds it)
-            _, s = self._trace(o, d, rid, m, np.full(len(o), np.pi / kk), rng, sun=sun,
+            _, s = self._trace(o, d, rid, m, np.pi / kk, rng, sun=sun,
                                view_rays=False, by_group=by_group, reflected_only=True,
                                sequence=seq)
             out.append(s)
