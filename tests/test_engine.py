@@ -173,7 +173,8 @@ def test_office_embree_against_radiance(office_scene, repo):
     r = make_engine("radiance", office_scene, st, rad_files=files).sensor_sky_coefficients(pos, nrm) @ skies
     rel = e / r - 1
     noise = np.mean(np.abs(e / e2 - 1))  # the Embree engine's own run-to-run difference
-    # measured: mean |embree / radiance - 1| 2.4 %, embree seed-to-seed 2.7 %, bias 0.8 %
+    # measured: mean |embree / radiance - 1| 1.9 %, embree seed-to-seed 1.6 % (rcontrib's noise
+    # is larger: plain Monte Carlo), bias +0.8 %
     assert np.mean(np.abs(rel)) < 0.03, np.mean(np.abs(rel))
     assert np.mean(np.abs(rel)) < 1.3 * noise + 0.005
     assert abs(np.mean(rel)) < 0.015, np.mean(rel)

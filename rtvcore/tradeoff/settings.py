@@ -38,6 +38,9 @@ TRADEOFF_SETTINGS: dict[str, dict] = {
     "paths_8_budget_0.008": {**BASE32, "ray_samples": 8, "sky_budget": 0.008},
     "paths_8_budget_0.004": {**BASE32, "ray_samples": 8, "sky_budget": 0.004},
     "paths_4": {**BASE32, "ray_samples": 4},
+    # after the engine's Sobol' paths and later Russian roulette (less noise per path, 26 %
+    # more rays per path): the default with fewer paths per sky sample
+    "default_paths_4": {"preset": "default", "ray_samples": 4},
 }
 
 #: settings whose annual integration is timed (the others scale the default's time by their
