@@ -7,7 +7,9 @@ reached by escaping rays (binned into Reinhart patches, ground below the
 horizon); the sun, a 0.533 deg disc, is reached by next-event estimation
 from every non-delta interaction (shadow rays pass through glass, specular
 transmission and ``illum`` surfaces with their transmittance) and by
-escaping rays whose last interaction was a delta lobe (mirror, glass).
+escaping rays that reached it through delta lobes only (mirror, glass) from
+the view ray or sensor; after a diffuse bounce such a path is a caustic that
+only chance would find, and it is left out, as in Radiance.
 Russian roulette ends low-weight paths after ``rr_depth`` interactions.
 Coordinates in the public methods are world coordinates.
 """
@@ -228,7 +230,7 @@ class EmbreeEngine:
                                        local=True)
             miss = tri < 0
             if miss.any():
-                _, dm, wm, rid_m, _, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
+                _, dm, wm, rid_m, ndiff_m, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
                     state, sel[miss])
                 rm = rid_m.astype(np.int64) * n_slots + pg_m
                 if sky_coef or sky_vector is not None:
@@ -241,7 +243,10 @@ class EmbreeEngine:
                         acc_i.append(rid_m)
                         acc_w.append(ws * sky_vector[patch])
                 if sun is not None:
-                    disc = delta_m & (dm @ sun >= COS_SUN)
+                    # the disc along a specular chain from the view ray or sensor; after a
+                    # diffuse bounce it is a caustic (the sun in a mirror, seen on a wall) that
+                    # only a lucky path would find: left out, as Radiance does
+                    disc = delta_m & (ndiff_m == 0) & (dm @ sun >= COS_SUN)
                     if reflected_only:
                         disc &= refl_m
                     if disc.any():
