@@ -38,8 +38,8 @@ class EngineSettings:
     batch_paths : int
         Paths traced per wavefront batch (memory bound).
     qmc : bool
-        Embree engine: a sensor's paths are the points of a randomised Sobol'
-        net in the sensor direction and every diffuse bounce direction
+        Embree engine: a sensor's (or ray's) paths are the points of a randomised
+        Sobol' net in the sensor direction and every diffuse bounce direction
         (:mod:`rtvcore.engine.qmc`); else independent random numbers and a
         jittered grid of sensor directions.
     """

@@ -1,10 +1,11 @@
-"""Quasi-Monte Carlo numbers for the paths of a sensor.
+"""Quasi-Monte Carlo numbers for the paths of a sensor (or of a ray).
 
 A sensor's k paths are k points of one scrambled Sobol' sequence (SciPy's
 :class:`scipy.stats.qmc.Sobol`) in 2 + 2 x bounces dimensions: the first two
 place the sensor's hemisphere direction on the Shirley-Chiu square, the next
-two the direction of the path's first diffuse bounce, and so on.  Together
-the k points are a (t, m, s)-net, so not only the first directions are
+two the direction of the path's first diffuse bounce, and so on (a ray's
+paths use the bounce dimensions only).  For k a power of two the k points
+are a (t, m, s)-net, so not only the first directions are
 stratified (as with a jittered grid) but every pair of bounce directions
 jointly, which lowers the noise of the interreflected light at the same
 number of paths.  Each sensor's points get their own random digital shift
