@@ -126,11 +126,14 @@ def sphere_to_square(d: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
     return uv
 
 
-def jittered_grid(nu: int, nv: int, rng: np.random.Generator, width: float = 1.0) -> np.ndarray:
-    """One random point in each cell of an nu x nv grid over [0, width) x [0, 1), (nu nv, 2)."""
+def jittered_grid(nu: int, nv: int, rng: np.random.Generator, width: float = 1.0,
+                  count: int = 1) -> np.ndarray:
+    """One random point in each cell of an nu x nv grid over [0, width) x [0, 1), (nu nv, 2);
+    ``count`` independent grids one after the other, (count nu nv, 2)."""
     iu, iv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-    uv = np.stack([(iu.ravel() + rng.random(nu * nv)) / nu * width,
-                   (iv.ravel() + rng.random(nu * nv)) / nv], axis=1)
+    n = count * nu * nv
+    uv = np.stack([(np.tile(iu.ravel(), count) + rng.random(n)) / nu * width,
+                   (np.tile(iv.ravel(), count) + rng.random(n)) / nv], axis=1)
     return uv
 
 

@@ -24,21 +24,13 @@ from embreex.mesh_construction import TriangleMesh
 from ..scene import Scene
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
-from ..mapping import square_to_disk
+from ..mapping import jittered_grid, square_to_disk
 from .qmc import PathSequence
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
 
 COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 MAX_LAYERS = 16
-
-
-def jittered_square(nu: int, nv: int, m: int, rng: np.random.Generator) -> np.ndarray:
-    """``m`` jittered ``nu`` x ``nv`` grids on the unit square, (m nu nv, 2): one uniform
-    random point per cell."""
-    iu, iv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-    cells = np.stack([iu.ravel(), iv.ravel()], axis=1).astype(np.float64)
-    return (np.tile(cells, (m, 1)) + rng.random((m * nu * nv, 2))) / np.array([nu, nv])
 
 
 def _take(arrays: tuple, idx: np.ndarray) -> tuple:
@@ -235,13 +227,12 @@ class EmbreeEngine:
                 rm = rid_m.astype(np.int64) * n_slots + pg_m
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
-                    ws = wm.astype(np.float64)
                     if sky_coef:
                         bins.append(rm * npatch + patch)  # row: ray x group slot
-                        bin_w.append(ws)
+                        bin_w.append(wm)
                     if sky_vector is not None:
                         acc_i.append(rid_m)
-                        acc_w.append(ws * sky_vector[patch])
+                        acc_w.append(wm * sky_vector[patch])
                 if sun is not None:
                     # the disc along a specular chain from the view ray or sensor; after a
                     # diffuse bounce it is a caustic (the sun in a mirror, seen on a wall) that
@@ -263,7 +254,8 @@ class EmbreeEngine:
                     break
             # the copies that take the reflection side of a split vertex go last
             n_orig = len(sel)
-            cl = np.flatnonzero(splittable.take(tri) & (state[4].take(sel) < st.bounces))
+            n_diff_sel = state[4].take(sel)   # state[4]: diffuse bounces so far
+            cl = np.flatnonzero(splittable.take(tri) & (n_diff_sel < st.bounces))
             if len(cl):
                 sel = np.concatenate([sel, sel.take(cl)])
                 dist, tri = np.concatenate([dist, dist.take(cl)]), np.concatenate([tri, tri.take(cl)])
@@ -505,7 +497,7 @@ class EmbreeEngine:
                 uv = seq.uniform(pidx, rid, 0, 2).T
             else:
                 seq = None
-                uv = jittered_square(nu, nv, m, rng)
+                uv = jittered_grid(nu, nv, rng, count=m)
             xy = square_to_disk(uv).reshape(m, k, 2)
             z = np.sqrt(np.maximum(0.0, 1.0 - (xy * xy).sum(2)))
             n = nrm[a:b]
