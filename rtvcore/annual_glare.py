@@ -122,15 +122,18 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     out = {key: np.full((k, len(hours)), np.nan) for key in keys}
     rep = sky.suns.hour_sun[hours]
     iv = sky.direct_normal[hours].astype(np.float64)
+    # the sky part of every sample and hour in one product: (n_sky, hours)
+    sky_lum = np.asarray(lf.sky.coefficients @ sky.patch_luminance[hours].T.astype(np.float32),
+                         dtype=np.float32)
     from tqdm import tqdm
     for sun in tqdm(np.unique(rep), desc="integrating suns", unit="sun", mininterval=5,
                     disable=not progress, file=sys.stderr):
         cols = np.flatnonzero(rep == sun)
         use_sun = sun >= 0 and int(sun) in lf.suns
-        d, om, coef, sval = lf.view_sphere(int(sun) if use_sun else None, direct=disc is None)
+        d, om, si, sval = lf.sun_layer(int(sun) if use_sun else None, direct=disc is None)
         for a in range(0, len(cols), chunk):
             c = cols[a:a + chunk]
-            lum = np.asarray(coef @ sky.patch_luminance[hours[c]].T.astype(np.float32), dtype=np.float64)
+            lum = sky_lum[np.ix_(si, c)].astype(np.float64)
             if use_sun:
                 lum += sval[:, None] * iv[c][None, :]
             hour_disc = None

@@ -23,8 +23,9 @@ def fisheye_luminance(lf: PointLightfield, sky: AnnualSky, hour: int, vd, vu, si
                       angle: float = 180.0, sun_index: int | None = None, disc=None):
     """Luminance image (size, size) [cd/m2] of one hour seen from the lightfield's point.
 
-    Each pixel takes the nearest sample of the merged view sphere (sky
-    coefficients x the hour's patch luminances + the hour's sun).  With
+    Each pixel takes the nearest sky sample (its coefficients x the hour's patch
+    luminances) plus the hour's sun layers at the pixel (view layer cell and scattered
+    grid, :meth:`~rtvcore.sampling.SunField.radiance`).  With
     ``disc`` = (transmittance, visible share) of the hour's own sun disc
     (``disc_view``), the representative sun stands in for reflected sun only
     and the disc goes into the pixel that holds the hour's sun, its energy
@@ -35,13 +36,22 @@ def fisheye_luminance(lf: PointLightfield, sky: AnnualSky, hour: int, vd, vu, si
     d, om = fisheye_directions(size, size, view)
     sun = sun_index if sun_index is not None else int(sky.suns.hour_sun[hour])
     use_sun = sun >= 0 and sun in lf.suns
-    sd, _, coef, sval = lf.view_sphere(sun if use_sun else None, direct=disc is None)
     inside = om > 0
-    _, idx = cKDTree(sd).query(d[inside])
+    pix = d[inside]
     lum = np.zeros((size, size))
-    val = coef[idx] @ sky.patch_luminance[hour].astype(np.float64)
+    val = lf.sky_luminance(pix, sky.patch_luminance[hour])
     if use_sun:
-        val = val + sval[idx] * float(sky.direct_normal[hour])
+        sf = lf.suns[sun]
+        sval = lf.sun_radiance(sun, pix)
+        if disc is None and len(sf.cone_values):       # the cone's own samples near the sun
+            axis = sf.cone_directions.astype(np.float64).mean(0)
+            axis /= np.linalg.norm(axis)
+            cone_cos = float((sf.cone_directions @ axis).min())
+            near = pix @ axis >= cone_cos
+            if near.any():
+                _, ci = cKDTree(sf.cone_directions.astype(np.float64)).query(pix[near])
+                sval[near] += sf.cone_values[ci]
+        val = val + sval * float(sky.direct_normal[hour])
     lum[inside] = val
     if disc is not None and disc[1] > 0 and sky.direct_normal[hour] > 0:
         s = sky.sun_direction[hour].astype(np.float64)

@@ -8,9 +8,11 @@ One file per sampling job (schema ``rtv-lightfield`` version 1)::
         sky/coefficients/{data,indices,indptr}  CSR matrix (n, p) of radiance per
                          unit patch luminance (ground first); attrs shape
         sky/level        (n,) int8        sampling level
-        suns/<j>/direction (m, 3) float32
-        suns/<j>/value     (m,) float32   radiance per unit direct-normal illuminance
-        suns/<j>/kind      (m,) int8      0 reflected / scattered, 1 direct-view cone
+        suns/<j>/view/{level,index,value}  the view layer's non-zero leaves (int8, int32,
+                         float32; radiance per unit direct-normal illuminance [1/sr]);
+                         attrs base, top (the sun sampler's level-0 resolution, finest level)
+        suns/<j>/scatter   (2 r, r) float16  the scattered layer on its uniform grid
+        suns/<j>/cone/{direction,value,omega}  the direct-view cone (only if sampled)
         sun_skipped      (s,) bool        suns that cannot reach the point (not sampled)
         sun_index        (t,) int32       representative-sun indices sampled here
 
@@ -29,10 +31,13 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from .errors import InputError
 from .h5store import atomic_h5, open_checked
-from .sampling import KIND_DIRECT, SkyField, SunField
+from . import cellmap
+from .cellmap import Leaves
+from .mapping import square_to_sphere
+from .sampling import SkyField, SunField
 
 SCHEMA = "rtv-lightfield"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 def voronoi_solid_angles(directions: np.ndarray) -> np.ndarray:
@@ -134,45 +139,73 @@ class PointLightfield:
         _, i = self.sky_tree.query(np.asarray(directions, dtype=np.float64))
         return self.sky.coefficients[i] @ np.asarray(sky_vector, dtype=np.float64)
 
+    def sun_layer(self, sun: int | None = None, direct: bool = True):
+        """The sky samples and one sun's view layer laid over each other as one view sphere.
+
+        The sun's view layer is a set of cells (:mod:`rtvcore.cellmap`); each of its
+        finest cells takes the sky sample nearest to it, and every (view leaf, sky sample)
+        pair becomes a piece of the sphere with its own solid angle, taken from that sky
+        sample's Voronoi cell.  The scattered layer is added at every direction from its
+        grid.  Without ``sun`` (or one not sampled): the sky samples alone.
+
+        Returns
+        -------
+        directions : (n, 3) float64, sky samples first, then the pieces
+        omega : (n,) float64 [sr], summing to 4 pi
+        sky_index : (n,) int64, the sky sample whose coefficients hold at each direction
+        sun_values : (n,) float64, sun radiance per unit DNI [1/sr]
+        """
+        sky_d = self.sky.directions.astype(np.float64)
+        n_sky = len(sky_d)
+        omega = self.sky_omega.astype(np.float64)
+        if sun is None or sun not in self.suns:
+            return sky_d, omega, np.arange(n_sky), np.zeros(n_sky)
+        sf = self.suns[sun]
+        cells, leaf = cellmap.finest_cells(sf.view, sf.base, sf.top)
+        cell_d = square_to_sphere(cellmap.cell_centres(cells, sf.base, sf.top))
+        parts_d, parts_om, parts_i, parts_v = [sky_d], [omega], [np.arange(n_sky)], [sf.scatter_at(sky_d)]
+        if len(cells):
+            _, near = self.sky_tree.query(cell_d)
+            key = leaf * n_sky + near
+            uniq, inv, count = np.unique(key, return_inverse=True, return_counts=True)
+            inv = inv.ravel()
+            pd = np.stack([np.bincount(inv, weights=cell_d[:, a]) for a in range(3)], axis=1)
+            pd /= np.linalg.norm(pd, axis=1, keepdims=True)
+            pom = count * float(cellmap.cell_omega(sf.base, sf.top))
+            psky = uniq % n_sky
+            parts_om[0] = np.maximum(omega - np.bincount(psky, weights=pom, minlength=n_sky), 0.0)
+            parts_d.append(pd)
+            parts_om.append(pom)
+            parts_i.append(psky)
+            parts_v.append(sf.view.value[uniq // n_sky].astype(np.float64) + sf.scatter_at(pd))
+        if direct and len(sf.cone_values):
+            cd = sf.cone_directions.astype(np.float64)
+            com = sf.cone_omega.astype(np.float64)
+            _, near = self.sky_tree.query(cd)
+            parts_om[0] = np.maximum(parts_om[0] - np.bincount(near, weights=com, minlength=n_sky), 0.0)
+            parts_d.append(cd)
+            parts_om.append(com)
+            parts_i.append(near)
+            parts_v.append(sf.cone_values.astype(np.float64) + sf.scatter_at(cd))
+        return (np.concatenate(parts_d), np.concatenate(parts_om), np.concatenate(parts_i),
+                np.concatenate(parts_v))
+
     def view_sphere(self, sun: int | None = None, direct: bool = True):
-        """Sky and sun samples merged into one view sphere (without ``direct``: the sun's
-        reflected samples only, its direct-view cone left out).
+        """:meth:`sun_layer` with the sky coefficients of each direction.
 
         Returns
         -------
         directions : (n, 3) float64
-        omega : (n,) float64, Voronoi solid angles of the union [sr]
-        coefficients : (n, p) CSR float32, sky coefficients (nearest sky sample)
-        sun_values : (n,) float64, sun radiance per unit DNI (nearest reflected sample plus
-            nearest direct-view sample inside the view cone); zeros without ``sun``
+        omega : (n,) float64 [sr]
+        coefficients : (n, p) CSR float32, sky coefficients
+        sun_values : (n,) float64, sun radiance per unit DNI
         """
-        sky_d = self.sky.directions.astype(np.float64)
-        if sun is None or sun not in self.suns:
-            return sky_d, self.sky_omega.astype(np.float64), self.sky.coefficients, np.zeros(len(sky_d))
-        sf = self.suns[sun]
-        if not direct:
-            keep = sf.kind != KIND_DIRECT
-            sf = SunField(sf.directions[keep], sf.values[keep], sf.kind[keep], sf.rays)
-        sun_d = sf.directions.astype(np.float64)
-        d = np.concatenate([sky_d, sun_d])
-        omega = voronoi_solid_angles(d)
-        _, ci = self.sky_tree.query(sun_d)
-        coef = sparse.vstack([self.sky.coefficients, self.sky.coefficients[ci]], format="csr")
-        values = np.zeros(len(d))
-        refl = sf.kind != KIND_DIRECT
-        if refl.any():
-            _, ri = cKDTree(sun_d[refl]).query(d)
-            values += sf.values[refl][ri]
-        direct = ~refl
-        if direct.any():
-            cone_d = sun_d[direct]
-            axis = cone_d.mean(0)
-            axis /= np.linalg.norm(axis)
-            cone_cos = float((cone_d @ axis).min())
-            inside = d @ axis >= cone_cos
-            _, di = cKDTree(cone_d).query(d[inside])
-            values[inside] += sf.values[direct][di]
-        return d, omega, coef, values
+        d, omega, idx, values = self.sun_layer(sun, direct)
+        return d, omega, self.sky.coefficients[idx], values
+
+    def sun_radiance(self, sun: int, directions: np.ndarray) -> np.ndarray:
+        """One sun's view and scattered layers along directions (no direct disc), (n,) float64."""
+        return self.suns[sun].radiance(directions)
 
 
 def write_lightfields(path: str | Path, fields: list[PointLightfield], attrs: dict,
@@ -200,9 +233,18 @@ def write_lightfields(path: str | Path, fields: list[PointLightfield], attrs: di
             ug = pg.create_group("suns")
             for j, sf in lf.suns.items():
                 jg = ug.create_group(str(j))
-                jg["direction"] = sf.directions.astype(np.float32)
-                jg["value"] = sf.values.astype(np.float32)
-                jg["kind"] = sf.kind.astype(np.int8)
+                vg = jg.create_group("view")
+                vg["level"] = sf.view.level.astype(np.int8)
+                vg["index"] = sf.view.index.astype(np.int32)
+                vg["value"] = sf.view.value.astype(np.float32)
+                vg.attrs["base"], vg.attrs["top"] = int(sf.base), int(sf.top)
+                jg.create_dataset("scatter", data=sf.scatter.astype(np.float16),
+                                  compression="gzip", shuffle=True)
+                if len(sf.cone_values):
+                    cg = jg.create_group("cone")
+                    cg["direction"] = sf.cone_directions.astype(np.float32)
+                    cg["value"] = sf.cone_values.astype(np.float32)
+                    cg["omega"] = sf.cone_omega.astype(np.float32)
                 jg.attrs["rays"] = sf.rays
             pg["sun_skipped"] = np.asarray(lf.skipped, dtype=bool)
 
@@ -227,10 +269,20 @@ def read_lightfields(path: str | Path, scene_hash: str | None = None) -> list[Po
             sky = SkyField(d, coef, pg["sky/level"][()], int(pg["sky"].attrs.get("rays", 0)))
             suns = {}
             for j, jg in pg["suns"].items():
-                sd, sv, sk = jg["direction"][()], jg["value"][()], jg["kind"][()]
-                if sd.shape != (len(sv), 3) or sk.shape != sv.shape:
+                vg = jg["view"]
+                view = Leaves(vg["level"][()], vg["index"][()], vg["value"][()])
+                base, top = int(vg.attrs["base"]), int(vg.attrs["top"])
+                scatter = jg["scatter"][()].astype(np.float32)
+                if (view.index.shape != view.level.shape or view.value.shape != view.level.shape
+                        or scatter.ndim != 2 or scatter.shape[0] != 2 * scatter.shape[1]
+                        or (len(view.level) and (view.level.max() > top or view.level.min() < 0))):
                     raise InputError(f"point {key} sun {j}: inconsistent arrays", str(path))
-                suns[int(j)] = SunField(sd, sv, sk, int(jg.attrs.get("rays", 0)))
+                sf = SunField(view, scatter, base, top, rays=int(jg.attrs.get("rays", 0)))
+                if "cone" in jg:
+                    sf.cone_directions = jg["cone/direction"][()]
+                    sf.cone_values = jg["cone/value"][()]
+                    sf.cone_omega = jg["cone/omega"][()]
+                suns[int(j)] = sf
             out.append(PointLightfield(str(pg.attrs["name"]), pg.attrs["position"], sky, omega, suns,
                                        pg["sun_skipped"][()]))
     return out

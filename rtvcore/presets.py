@@ -4,9 +4,9 @@
 preset     bounces  sensor   sky sampler (paths/ray,  sun sampler: view part /      view suns
                     samples  budget per level)        scattered grid (paths)
 =========  =======  =======  =======================  ============================  =========
-quick      2        512      16 x 2^4 (8, 1.6 %)      8 x 2^4 (4) / 64 x 32 (16)    10 deg
-default    3        2048     32 x 2^4 (6, 0.4 %)      8 x 2^5 (4) / 64 x 32 (16)    6 deg
-high       4        8192     32 x 2^4 (16, 3.2 %)     8 x 2^5 (4) / 128 x 64 (16)   6 deg
+quick      2        512      16 x 2^4 (8, 1.6 %)      32 x 2^2 (1) / 64 x 32 (16)   10 deg
+default    3        2048     32 x 2^4 (6, 0.4 %)      32 x 2^3 (1) / 64 x 32 (16)   6 deg
+high       4        8192     32 x 2^4 (16, 3.2 %)     32 x 2^3 (1) / 128 x 64 (16)  6 deg
 =========  =======  =======  =======================  ============================  =========
 
 (``a x 2^b``: start resolution and levels above it; threshold 1.0 throughout.)
@@ -27,15 +27,15 @@ from .wavelet_sampler import SamplerSettings
 
 PRESETS = {
     "quick": {"bounces": 2, "sensor_samples": 512, "ray_samples": 8, "start_resolution": 16,
-              "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 5, "sun_ray_samples": 4,
+              "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 3, "sun_ray_samples": 1,
               "view_sun_spacing": 10.0, "sky_budget": 0.016,
               "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 128},
     "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 6, "start_resolution": 32,
-                "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
+                "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 4, "sun_ray_samples": 1,
                 "view_sun_spacing": 6.0, "sky_budget": 0.004,
                 "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 256},
     "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 16, "start_resolution": 32,
-             "levels": 5, "threshold": 1.0, "sun_start": 8, "sun_levels": 6, "sun_ray_samples": 4,
+             "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 4, "sun_ray_samples": 1,
              "view_sun_spacing": 6.0, "sky_budget": 0.032,
              "scatter_resolution": 64, "scatter_samples": 16, "grid_sun_samples": 1024},
 }

@@ -33,10 +33,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from . import cellmap
+from .cellmap import Leaves
 from .engine.base import SUN_DIAMETER_DEG
-from .mapping import jittered_grid, sphere_to_square, square_to_cone, square_to_sphere
+from .mapping import sphere_to_square, square_to_cone, square_to_sphere
 from .skypatches import sky_patches
-from .wavelet_sampler import SamplerSettings, wavelet_sample
+from .wavelet_sampler import SamplerSettings, level0_uv, wavelet_sample
 
 #: ground weight of the guiding scalar (a ground of 0.2 x the sky's luminance)
 GUIDE_GROUND = 0.2
@@ -63,19 +65,67 @@ class SkyField:
 
 @dataclass
 class SunField:
-    """Sun lightfield of one point and one sun.
+    """Sun lightfield of one point and one sun, in layers, per unit direct-normal illuminance.
 
     Attributes
     ----------
-    directions : (m, 3) float32
-    values : (m,) float32, radiance per unit direct-normal illuminance
-    kind : (m,) int8, KIND_REFLECTED or KIND_DIRECT (view-cone samples)
+    view : Leaves
+        The part seen along specular view paths (sunlit surfaces seen directly, through
+        glass or in mirrors, and the sun's mirror images): the non-zero leaves of the
+        adaptive sampler's cell partition (:mod:`rtvcore.cellmap`) with ``base`` and
+        ``top`` its level-0 resolution and finest level; radiance [1/sr].
+    scatter : (2 r, r) float32
+        The sun scattered on the way (after a diffuse or rough bounce), on a uniform
+        grid of the double square (row-major cells), radiance [1/sr].
+    cone_directions : (c, 3) float32, cone_values : (c,) float32, cone_omega : (c,) float32
+        The directly seen disc, sampled in a small cone about the sun (only when asked
+        for; the workflow uses each hour's own disc instead), radiance and solid angle [sr].
     """
 
-    directions: np.ndarray
-    values: np.ndarray
-    kind: np.ndarray
+    view: Leaves
+    scatter: np.ndarray
+    base: int
+    top: int
+    cone_directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
+    cone_values: np.ndarray = field(default_factory=lambda: np.zeros(0, np.float32))
+    cone_omega: np.ndarray = field(default_factory=lambda: np.zeros(0, np.float32))
     rays: int = 0
+
+    @property
+    def view_directions(self) -> np.ndarray:
+        """Centres of the view leaves, (m, 3) float64."""
+        uv = np.zeros((len(self.view.level), 2))
+        for lev in np.unique(self.view.level):
+            sel = self.view.level == lev
+            uv[sel] = cellmap.cell_centres(self.view.index[sel], self.base, int(lev))
+        return square_to_sphere(uv) if len(uv) else np.zeros((0, 3))
+
+    @property
+    def directions(self) -> np.ndarray:
+        """View leaf centres and cone directions, (m + c, 3) float32."""
+        return np.concatenate([self.view_directions, self.cone_directions]).astype(np.float32)
+
+    @property
+    def values(self) -> np.ndarray:
+        """View leaf and cone radiance, (m + c,) float32 (order of :attr:`directions`)."""
+        return np.concatenate([self.view.value, self.cone_values]).astype(np.float32)
+
+    @property
+    def kind(self) -> np.ndarray:
+        """KIND_REFLECTED for view leaves, KIND_DIRECT for cone samples, (m + c,) int8."""
+        return np.concatenate([np.full(len(self.view.value), KIND_REFLECTED, np.int8),
+                               np.full(len(self.cone_values), KIND_DIRECT, np.int8)])
+
+    def scatter_at(self, directions: np.ndarray) -> np.ndarray:
+        """The scattered layer along directions (its grid cell), (n,) float64."""
+        r = self.scatter.shape[1]
+        iu, iv = cellmap.cells_at(sphere_to_square(np.asarray(directions, dtype=np.float64)), r, 0)
+        return self.scatter[iu, iv].astype(np.float64)
+
+    def radiance(self, directions: np.ndarray) -> np.ndarray:
+        """View and scattered layers along directions (no direct disc), (n,) float64."""
+        uv = sphere_to_square(np.asarray(directions, dtype=np.float64))
+        return cellmap.lookup(self.view, self.base, self.top, uv) + self.scatter_at(directions)
 
 
 @dataclass
@@ -88,14 +138,19 @@ class LightfieldSettings:
     max_specular_search: int = 4000
     ray_samples: int = 16
     coarse_factor: int = 2
-    sun_ray_samples: int = 8
+    sun_ray_samples: int = 1
     scatter_resolution: int = 32
     scatter_samples: int = 16
+    scatter_cell: float = 0.1
+    direct_cone: bool = False
 
     """``ray_samples``: paths per sample direction; level-0 samples, each of which
     stands for a large solid angle, get ``coarse_factor`` times as many.  The
     scattered sun is sampled on a uniform 2 ``scatter_resolution`` x
-    ``scatter_resolution`` grid with ``scatter_samples`` paths per direction."""
+    ``scatter_resolution`` grid with ``scatter_samples`` paths per direction, vertices
+    within ``scatter_cell`` [m] of each other on a triangle sharing their shadow rays.
+    ``direct_cone``: also sample the directly seen disc in a cone about the sun (the workflow
+    takes each hour's own disc from the engine's ``disc_view`` instead)."""
 
 
 def sample_sky(engine, point: np.ndarray, settings: LightfieldSettings) -> SkyField:
@@ -197,45 +252,95 @@ def sun_visible(engine, point: np.ndarray, sun: np.ndarray, rays: int = 25) -> b
     return bool(np.any(engine.sun_disc_radiance(point, d, s) > 0))
 
 
+def scatter_directions(settings: LightfieldSettings) -> np.ndarray:
+    """Directions of the scattered-sun grid, one jittered per cell (2 r * r, 3), row-major."""
+    r = settings.scatter_resolution
+    iu, iv = np.meshgrid(np.arange(2 * r), np.arange(r), indexing="ij")
+    jitter = np.random.default_rng(settings.sun.seed + 31).random((2 * r * r, 2))
+    uv = (np.stack([iu.ravel(), iv.ravel()], axis=1) + jitter) / r
+    return square_to_sphere(uv)
+
+
+def sample_suns(engine, point: np.ndarray, suns: np.ndarray, sky: SkyField,
+                settings: LightfieldSettings) -> list[SunField]:
+    """Sun lightfields of one point for many suns (k, 3), sharing what does not depend on the sun.
+
+    The scattered layer of every sun comes from one set of paths on the uniform grid
+    (:meth:`~rtvcore.engine.embree.EmbreeEngine.scattered_sun`); the view layer is
+    sampled per sun, wavelet guided on the noise-free sunlit surfaces seen along
+    specular paths, seeded by the specular search, and stored as the non-zero leaves
+    of its cell partition.
+    """
+    origin = np.asarray(point, dtype=np.float64).reshape(1, 3)
+    suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+    suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
+    before = engine.rays_traced
+    r = settings.scatter_resolution
+    su_dirs = scatter_directions(settings)
+    scat = engine.scattered_sun(np.repeat(origin, len(su_dirs), 0), su_dirs, suns,
+                                seed=settings.sun.seed + 37, samples=settings.scatter_samples,
+                                cell=settings.scatter_cell) if len(suns) else np.zeros((0, 0))
+    # the view layer's level-0 grid is the same for every sun: one set of view paths
+    uv0 = level0_uv(settings.sun)
+    first = engine.view_sun(np.repeat(origin, len(uv0), 0), square_to_sphere(uv0), suns,
+                            seed=settings.sun.seed, samples=settings.sun_ray_samples)
+    shared = (engine.rays_traced - before) // max(len(suns), 1)
+    out = []
+    for j, s in enumerate(suns):
+        before = engine.rays_traced
+        view = _sample_view_layer(engine, origin, s, sky, settings, first[:, j])
+        cone = _sample_cone(engine, point, s, settings) if settings.direct_cone else None
+        sf = SunField(view, scat[:, j].reshape(2 * r, r).astype(np.float32),
+                      settings.sun.start_resolution, settings.sun.levels - 1,
+                      rays=engine.rays_traced - before + shared)
+        if cone is not None:
+            sf.cone_directions, sf.cone_values, sf.cone_omega = cone
+        out.append(sf)
+    return out
+
+
 def sample_sun(engine, point: np.ndarray, sun: np.ndarray, sky: SkyField,
                settings: LightfieldSettings) -> SunField:
-    """Reflected/scattered sun lightfield plus the direct-view cone for one point and sun."""
-    origin = np.asarray(point, dtype=np.float64).reshape(1, 3)
-    s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
-    before = engine.rays_traced
+    """The sun lightfield of one point and one sun (:func:`sample_suns` for one)."""
+    return sample_suns(engine, point, np.asarray(sun, dtype=np.float64).reshape(1, 3), sky,
+                       settings)[0]
+
+
+def _sample_view_layer(engine, origin: np.ndarray, s: np.ndarray, sky: SkyField,
+                       settings: LightfieldSettings, first: np.ndarray) -> Leaves:
+    """The view layer of one sun: adaptive samples, painted into cells, encoded as leaves."""
 
     def evaluate(uv, level):
         d = square_to_sphere(uv)
-        k = settings.sun_ray_samples * (settings.coarse_factor if level == 0 else 1)
-        return engine.sun_coefficients(np.repeat(origin, len(d), 0), d, s, samples=k,
+        return engine.sun_coefficients(np.repeat(origin, len(d), 0), d, s,
+                                       samples=settings.sun_ray_samples,
                                        seed=settings.sun.seed + 7919 * level, reflected_only=True,
                                        split_view=True, view_only=True)[:, 0]
 
-    # the scattered sun (after a diffuse or rough bounce) is smooth but noisy per path: a
-    # uniform stratified grid with many paths per direction
-    r = settings.scatter_resolution
-    su_dirs = square_to_sphere(jittered_grid(2 * r, r, np.random.default_rng(settings.sun.seed + 31),
-                                             width=2))
-    scat = engine.sun_coefficients(np.repeat(origin, len(su_dirs), 0), su_dirs, s,
-                                   samples=settings.scatter_samples, seed=settings.sun.seed + 37,
-                                   reflected_only=True, split_view=True)
     extra = specular_search(sky, s, engine.settings.mf, settings)
-    # the adaptive part: sunlit surfaces seen along specular paths (directly, through glass,
-    # in mirrors), which has no Monte Carlo noise.  Guiding on the noisy scattered part instead
-    # refines around samples that came out high by chance and shrinks their cells, and keeps the
-    # large cells of those that came out low (measured: reflected-sun illuminance 20-45 % low).
-    refl = wavelet_sample(evaluate, lambda v: v[:, 0], settings.sun, width=2, extra_uv=extra)
-    refl_d = square_to_sphere(refl.uv)
-    _, near = cKDTree(su_dirs).query(refl_d)
-    dirs = [refl_d, su_dirs]
-    vals = [refl.values[:, 0] + scat[near, 1], scat.sum(axis=1)]
-    kinds = [np.full(len(refl_d) + len(su_dirs), KIND_REFLECTED, dtype=np.int8)]
-    if sun_visible(engine, point, s):
-        half = np.radians(SUN_DIAMETER_DEG / 2) * CONE_RADII
-        cone = wavelet_sample(lambda uv, lev: engine.sun_disc_radiance(point, square_to_cone(uv, s, half), s),
-                              lambda v: v[:, 0], settings.cone, width=1)
-        dirs.append(square_to_cone(cone.uv, s, half))
-        vals.append(cone.values[:, 0])
-        kinds.append(np.full(len(cone.uv), KIND_DIRECT, dtype=np.int8))
-    return SunField(np.concatenate(dirs).astype(np.float32), np.concatenate(vals).astype(np.float32),
-                    np.concatenate(kinds), engine.rays_traced - before)
+    # guided by the noise-free view part only: guiding on noisy scattered values refines
+    # around samples that came out high by chance and shrinks their cells (measured:
+    # reflected-sun illuminance 20-45 % low)
+    refl = wavelet_sample(evaluate, lambda v: v[:, 0], settings.sun, width=2, extra_uv=extra,
+                          estimate="cells", first=first)
+    top = settings.sun.levels - 1
+    owner = cellmap.paint(refl.uv, refl.level, settings.sun.start_resolution, top)
+    return cellmap.encode(refl.values[:, 0][owner], settings.sun.start_resolution)
+
+
+def _sample_cone(engine, point, s, settings: LightfieldSettings):
+    """Directly seen disc in a cone about the sun: (directions, values, solid angles) or None."""
+    if not sun_visible(engine, point, s):
+        return None
+    half = np.radians(SUN_DIAMETER_DEG / 2) * CONE_RADII
+    cone = wavelet_sample(lambda uv, lev: engine.sun_disc_radiance(point, square_to_cone(uv, s, half), s),
+                          lambda v: v[:, 0], settings.cone, width=1)
+    # equal-area cone map: a sample's solid angle is its share of the finest cells
+    # (nearest sample, as the cone sampler's own estimate)
+    fine = settings.cone.max_resolution()
+    g = (np.arange(fine) + 0.5) / fine
+    centres = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    _, near = cKDTree(cone.uv).query(centres)
+    omega = np.bincount(near, minlength=len(cone.uv)) * (2 * np.pi * (1 - np.cos(half)) / fine ** 2)
+    return (square_to_cone(cone.uv, s, half).astype(np.float32), cone.values[:, 0].astype(np.float32),
+            omega.astype(np.float32))

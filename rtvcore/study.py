@@ -7,7 +7,6 @@ killed job leaves nothing a rerun would trust.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +19,7 @@ from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
-from .sampling import sample_sky, sample_sun, sun_reaches
+from .sampling import sample_sky, sample_suns, sun_reaches
 from .scene import Scene
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
@@ -137,12 +136,11 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
     skipped = np.zeros(suns.n, dtype=bool)
-    from tqdm import tqdm
-    for j in tqdm(idx, desc=f"{view} suns chunk {chunk}", unit="sun", mininterval=5, file=sys.stderr):
-        if not sun_reaches(lf.sky, suns.directions[j], sky.mf):
-            skipped[j] = True
-            continue
-        lf.suns[int(j)] = sample_sun(eng, lf.position, suns.directions[j], lf.sky, ls)
+    reach = np.array([sun_reaches(lf.sky, suns.directions[j], sky.mf) for j in idx], dtype=bool)
+    skipped[idx[~reach]] = True
+    todo = idx[reach]
+    for j, sf in zip(todo, sample_suns(eng, lf.position, suns.directions[todo], lf.sky, ls)):
+        lf.suns[int(j)] = sf
     lf.skipped = skipped
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "chunk": chunk, "suns": json.dumps(idx.tolist()),

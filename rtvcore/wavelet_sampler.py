@@ -4,7 +4,7 @@ Sampling walks the levels of a multi-level wavelet decomposition from the
 coarsest: level 0 samples every cell of a jittered ``start_resolution`` grid;
 at each next level (twice the resolution) the current samples are spread to
 that level's grid (nearest sample in the square), a one-level Haar transform
-of that estimate (PyWavelets) gives the detail coefficients, their magnitude
+of that estimate gives the detail coefficients, their magnitude
 (taken on the grid and on the grid shifted by one cell) divided by
 ``threshold x mean`` is the probability of drawing a new jittered sample in
 each cell, and the drawn cells are evaluated.  ``threshold`` is the accuracy
@@ -21,9 +21,10 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-import pywt
 from scipy import sparse
 from scipy.spatial import cKDTree
+
+from .cellmap import paint
 
 
 @dataclass
@@ -81,9 +82,13 @@ def _grid_cells(nu: int, nv: int) -> np.ndarray:
 
 
 def _haar_detail(img: np.ndarray) -> np.ndarray:
+    """Summed magnitude of the one-level Haar details (horizontal, vertical, diagonal) of
+    each 2 x 2 block, spread back to the block's cells (as ``pywt.dwt2(img, "haar")``)."""
     nu, nv = img.shape
-    _, (ch, cv, cd) = pywt.dwt2(img, "haar", mode="periodization")
-    return np.kron(np.abs(ch) + np.abs(cv) + np.abs(cd), np.ones((2, 2)))[:nu, :nv]
+    a, b = img[0:nu - 1:2, 0:nv - 1:2], img[0:nu - 1:2, 1::2]
+    c, d = img[1::2, 0:nv - 1:2], img[1::2, 1::2]
+    det = 0.5 * (np.abs(a + b - c - d) + np.abs(a - b + c - d) + np.abs(a - b - c + d))
+    return np.repeat(np.repeat(det, 2, axis=0), 2, axis=1)[:nu, :nv]
 
 
 def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
@@ -106,7 +111,8 @@ def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
 def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
                    guide: Callable[[np.ndarray], np.ndarray],
                    settings: SamplerSettings, width: int = 2,
-                   extra_uv: np.ndarray | None = None) -> Samples:
+                   extra_uv: np.ndarray | None = None, estimate: str = "nearest",
+                   first: np.ndarray | None = None) -> Samples:
     """Adaptively sample a function over the (double) square.
 
     Parameters
@@ -121,34 +127,57 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
     width : int
         1 for the unit square, 2 for the double square.
     extra_uv : (e, 2) float, optional
-        Positions sampled in addition at level 0 (e.g. a specular search).
+        Positions sampled in addition at level 0 (e.g. a specular search); they stand
+        for finest-level cells (their ``level`` in the result is the finest).
+    estimate : {"nearest", "cells"}
+        How a level's estimate image is made from the samples so far: the nearest
+        sample to each cell centre, or (double square only) each sample's own cell
+        painted from the coarsest level up (:func:`rtvcore.cellmap.paint`), the
+        partition the samples then stand for.
+    first : (c, k) values, optional
+        ``evaluate`` at the level-0 grid (:func:`level0_uv`, without ``extra_uv``), computed
+        beforehand (e.g. for many suns on one set of paths).
     """
     rng = np.random.default_rng(settings.seed)
     r0 = settings.start_resolution
-    nu, nv = width * r0, r0
-    cells = _grid_cells(nu, nv)
-    uv = (cells + rng.random(cells.shape)) / np.array([nu / width, nv])
+    uv = _level0(settings, width, rng)
+    n0 = len(uv)
     if extra_uv is not None and len(extra_uv):
         uv = np.concatenate([uv, np.asarray(extra_uv, dtype=np.float64)])
-    values = _as_values(evaluate(uv, 0))
+    if first is None:
+        values = _as_values(evaluate(uv, 0))
+    else:
+        values = _as_values(first)
+        if len(values) != n0:
+            raise ValueError(f"first: {len(values)} values for a level-0 grid of {n0} cells")
+        if len(uv) > n0:
+            extra = _as_values(evaluate(uv[n0:], 0))
+            values = sparse.vstack([values, extra], format="csr") if sparse.issparse(values) \
+                else np.concatenate([values, extra])
     g = np.asarray(guide(values), dtype=np.float64).ravel()
     level = np.zeros(len(uv), dtype=np.int8)
+    level[n0:] = settings.levels - 1
     all_uv, all_v, all_g, all_l = [uv], [values], [g], [level]
     for lev in range(1, settings.levels):
         res = settings.resolution(lev)
         nu, nv = width * res, res
         cur_uv = np.concatenate(all_uv)
         cur_g = np.concatenate(all_g)
-        centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
-        _, nearest = cKDTree(cur_uv).query(centres)
-        estimate = cur_g[nearest].reshape(nu, nv)
-        prob = detail_probability(estimate, settings.threshold)
+        if estimate == "cells":
+            owner = paint(cur_uv, np.concatenate(all_l), r0, lev)
+            image = cur_g[owner]
+        else:
+            centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
+            _, nearest = cKDTree(cur_uv).query(centres)
+            image = cur_g[nearest].reshape(nu, nv)
+        prob = detail_probability(image, settings.threshold)
         draw = rng.random(prob.shape)
         pick = draw < prob
         budget = int(settings.max_fraction * pick.size)
-        if pick.sum() > budget:  # keep the most detailed cells
-            score = np.where(pick, prob - draw * 1e-6, -1.0).ravel()
-            keep = np.argpartition(score, -budget)[-budget:]
+        idx = np.flatnonzero(pick)
+        if len(idx) > budget:  # keep the most detailed cells
+            score = prob.ravel()[idx] - draw.ravel()[idx] * 1e-6
+            keep = idx[np.argpartition(score, -budget)[-budget:]]
             pick = np.zeros(pick.size, dtype=bool)
             pick[keep] = True
             pick = pick.reshape(prob.shape)
@@ -163,6 +192,17 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
         all_l.append(np.full(len(new_uv), lev, dtype=np.int8))
     vals = sparse.vstack(all_v, format="csr") if sparse.issparse(all_v[0]) else np.concatenate(all_v)
     return Samples(np.concatenate(all_uv), vals, np.concatenate(all_g), np.concatenate(all_l))
+
+
+def _level0(settings: SamplerSettings, width: int, rng: np.random.Generator) -> np.ndarray:
+    r0 = settings.start_resolution
+    cells = _grid_cells(width * r0, r0)
+    return (cells + rng.random(cells.shape)) / np.array([r0, r0])
+
+
+def level0_uv(settings: SamplerSettings, width: int = 2) -> np.ndarray:
+    """The level-0 sample positions :func:`wavelet_sample` draws for ``settings``, (c, 2)."""
+    return _level0(settings, width, np.random.default_rng(settings.seed))
 
 
 def _as_values(v):

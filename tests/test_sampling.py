@@ -155,7 +155,7 @@ def test_mirror_reflection_of_the_sun_is_found(tmp_path):
     mirror_hit = np.array([0.0, 3.0, 0.01])
     to_mirror = (mirror_hit - point) / np.linalg.norm(mirror_hit - point)
     sun = to_mirror * np.array([1, 1, -1])  # the mirror sends the sun towards the point
-    ls = LightfieldSettings()
+    ls = LightfieldSettings(direct_cone=True)
     sky = sample_sky(eng, point, ls)
     assert sun_reaches(sky, sun, 4)
     sf = sample_sun(eng, point, sun, sky, ls)

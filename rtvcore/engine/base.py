@@ -70,6 +70,17 @@ class Engine(Protocol):
                          sun: np.ndarray) -> np.ndarray:
         """Radiance per unit direct-normal sun illuminance, (n,) float32, full depth."""
 
+    def scattered_sun(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
+                      seed: int | None = None, samples: int | None = None,
+                      cell: float = 0.0) -> np.ndarray:
+        """Sun scattered on the way (not seen along a specular view path) per unit
+        direct-normal illuminance, for many suns (k, 3) at once, (n, k) float32."""
+
+    def view_sun(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
+                 seed: int | None = None, samples: int | None = None) -> np.ndarray:
+        """Sun seen along specular view paths (sunlit surfaces, mirror images of the disc)
+        per unit direct-normal illuminance, for many suns (k, 3), (n, k) float32."""
+
     def direct_sun(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray) -> np.ndarray:
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""
 

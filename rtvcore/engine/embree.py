@@ -31,6 +31,35 @@ from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_s
 
 COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 MAX_LAYERS = 16
+#: view_only paths split at surfaces with two smooth lobes up to this many specular events
+#: (deeper, the transmission alone goes on: the reflections dropped there carry ~R^2)
+VIEW_SPLIT_DEPTH = 2
+#: what :meth:`EmbreeEngine._trace` records per vertex for later sun estimates
+VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tri")
+
+
+def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """Group points (n, 3) on triangles (n,) into cells of size ``cell`` [m] per triangle.
+
+    Returns the first member of each group (g,) and each point's group (n,); with
+    ``cell`` <= 0 every point is its own group.
+    """
+    n = len(p)
+    if cell <= 0 or n == 0:
+        return np.arange(n), np.arange(n)
+    q = np.floor(p.astype(np.float64) / cell).astype(np.int64)
+    q -= q.min(axis=0)
+    cols = [tri.astype(np.int64) - int(tri.min()), q[:, 0], q[:, 1], q[:, 2]]
+    bits = [max(1, int(c.max()).bit_length()) for c in cols]
+    if sum(bits) > 62:   # too wide for one integer key: rows as keys
+        _, rep, owner = np.unique(np.stack(cols, axis=1), axis=0, return_index=True,
+                                  return_inverse=True)
+        return rep, owner.ravel()
+    key = np.zeros(n, dtype=np.int64)
+    for c, b in zip(cols, bits):
+        key = (key << b) | c
+    _, rep, owner = np.unique(key, return_index=True, return_inverse=True)
+    return rep, owner.ravel()
 
 
 def _take(arrays: tuple, idx: np.ndarray) -> tuple:
@@ -172,7 +201,7 @@ class EmbreeEngine:
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, weight, rng, sky_coef=False, sky_vector=None, sun=None,
                view_rays=True, reflected_only=False, by_group=False, split_view=False,
-               view_only=False, sequence=None):
+               view_only=False, sequence=None, record=None, record_view=False, escapes=None):
         """Follow paths of start ``weight`` each; returns (sky coefficients (n_out, p) or None,
         scalar sums (n_out,)).
 
@@ -189,6 +218,12 @@ class EmbreeEngine:
         glass, is left to the view-cone sampler).  ``sequence``: a
         :class:`~rtvcore.engine.qmc.PathSequence` for the diffuse bounce directions of
         each ray's or sensor's (``rid``) paths, which are its rows in order.
+        ``record``: a list that receives, per step, the vertices where a sun would be
+        estimated (with ``split_view`` those off the specular view paths, or with
+        ``record_view`` those on them) as :data:`VERTEX_FIELDS` arrays, for
+        :meth:`scattered_sun` / :meth:`view_sun` to estimate many suns on one set of
+        paths; ``escapes`` receives (direction, weight, ray) of escaping rays that could
+        see the sun disc along a reflecting specular view path.
         """
         st = self.settings
         lobes = self._lobes
@@ -215,6 +250,10 @@ class EmbreeEngine:
         # to each side instead of choosing reflection or transmission at random, as the
         # light on the two sides differs by orders of magnitude
         splittable = (lobes["td"] > 0) & (lobes["rd"] + lobes["rs"] > 0)
+        # view_only: a view path goes on along its smooth lobes only, and on both where a
+        # surface has two (glass): no random choice, so one path per direction is exact
+        smooth_both = (lobes["kind"] == KIND_GLASS) | (
+            (lobes["ts"] > 0) & (lobes["rs"] > 0) & (lobes["alpha"] <= 0))
         for _ in range(st.bounces + st.max_specular + 2 * MAX_LAYERS):
             if len(sel) == 0:
                 break
@@ -225,6 +264,10 @@ class EmbreeEngine:
                 _, dm, wm, rid_m, ndiff_m, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
                     state, sel[miss])
                 rm = rid_m.astype(np.int64) * n_slots + pg_m
+                if escapes is not None:
+                    mirror = delta_m & (ndiff_m == 0) & refl_m & seen_m
+                    if mirror.any():
+                        escapes.append((dm[mirror], wm[mirror], rid_m[mirror]))
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
                     if sky_coef:
@@ -255,7 +298,10 @@ class EmbreeEngine:
             # the copies that take the reflection side of a split vertex go last
             n_orig = len(sel)
             n_diff_sel = state[4].take(sel)   # state[4]: diffuse bounces so far
-            cl = np.flatnonzero(splittable.take(tri) & (n_diff_sel < st.bounces))
+            split = splittable.take(tri) & (n_diff_sel < st.bounces)
+            if view_only:   # state[5]: specular events so far
+                split |= smooth_both.take(tri) & (state[5].take(sel) < VIEW_SPLIT_DEPTH)
+            cl = np.flatnonzero(split)
             if len(cl):
                 sel = np.concatenate([sel, sel.take(cl)])
                 dist, tri = np.concatenate([dist, dist.take(cl)]), np.concatenate([tri, tri.take(cl)])
@@ -278,6 +324,10 @@ class EmbreeEngine:
             passing = kind == KIND_PASS
             # next-event estimates once per vertex: on the original rows, with all lobes
             v = slice(0, n_orig)
+            if record is not None:
+                rows = np.flatnonzero(seen[v] if record_view else ~seen[v]) if split_view \
+                    else np.arange(n_orig)
+                record.append(_take((p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tri), rows))
             if sun is not None:
                 if split_view and seen[v].any():
                     dl = np.flatnonzero(seen[v])
@@ -303,6 +353,10 @@ class EmbreeEngine:
             c2 = c1 + td
             u = rng.random(len(p)) * total
             ev = (u >= rd).astype(np.int8) + (u >= c1) + (u >= c2)
+            if view_only:   # the smooth lobe, transmission first (the split's originals)
+                smooth_r = (rs > 0) & (alpha <= 0)
+                ev = np.where(ts > 0, 3, np.where(smooth_r, 1, 0)).astype(np.int8)
+                total = np.where(ts > 0, ts, np.where(smooth_r, rs, 0.0))
             ev[passing] = 4
             w = np.where(passing, w, w * total)
             diffuse = (ev == 0) | (ev == 2)
@@ -464,6 +518,94 @@ class EmbreeEngine:
                              sun=sun, reflected_only=reflected_only, split_view=split_view,
                              view_only=view_only and split_view)
         return np.concatenate(sums).astype(np.float32)
+
+    def scattered_sun(self, origins, directions, suns, seed: int | None = None,
+                      samples: int | None = None, cell: float = 0.0) -> np.ndarray:
+        """The scattered sun for many suns on one set of paths, (n, k) float32.
+
+        The part of :meth:`sun_coefficients` with ``split_view`` that is not seen along a
+        specular view path (light scattered on the way), per unit direct-normal
+        illuminance, for each of ``suns`` (k, 3): the paths do not depend on the sun, so
+        they are traced once and every vertex gets a next-event estimate per sun.  With
+        ``cell`` > 0 [m], vertices on the same triangle within one cell of that size
+        share one shadow ray per sun (the blur this gives a shadow edge is averaged out
+        by the diffuse bounce that follows).
+        """
+        return self._sun_layer(origins, directions, suns, seed, samples, cell, view=False)
+
+    def view_sun(self, origins, directions, suns, seed: int | None = None,
+                 samples: int | None = None) -> np.ndarray:
+        """The sun seen along specular view paths for many suns on one set of paths, (n, k).
+
+        The ``view_only`` part of :meth:`sun_coefficients` with ``split_view`` and
+        ``reflected_only`` (sunlit surfaces seen directly, through glass or in mirrors,
+        and the sun's mirror images), per unit direct-normal illuminance, for each of
+        ``suns`` (k, 3).  Paths that reach the same point share its shadow ray.
+        """
+        return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True)
+
+    def _sun_layer(self, origins, directions, suns, seed, samples, cell, view: bool) -> np.ndarray:
+        k = samples or self.settings.ray_samples
+        o = self.scene.to_local(np.asarray(origins, dtype=np.float64).reshape(-1, 3))
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
+        rng = np.random.default_rng(self.settings.seed if seed is None else seed)
+        out = np.zeros((len(o), len(suns)))
+        for a, b in self._batches(len(o), k):
+            m = b - a
+            rid = np.repeat(np.arange(m, dtype=np.int32), k)
+            seq = PathSequence(k, 2 + 2 * self.settings.bounces, m, rng) if self.settings.qmc else None
+            rec: list = []
+            esc: list = []
+            self._trace(np.repeat(o[a:b], k, 0).astype(np.float32),
+                        np.repeat(d[a:b], k, 0).astype(np.float32), rid, m, 1.0 / k, rng,
+                        sequence=seq, split_view=True, view_only=view, record=rec,
+                        record_view=view, escapes=esc if view else None)
+            if rec:
+                v = dict(zip(VERTEX_FIELDS, (np.concatenate(x) for x in zip(*rec))))
+                out[a:b] = self._sun_estimates(v, suns, m, cell)
+            if esc:
+                # the sun disc along a reflecting specular chain (a mirror image)
+                ed, ew, er = (np.concatenate(x) for x in zip(*esc))
+                hit = (ed.astype(np.float64) @ suns.T) >= COS_SUN
+                ri, sj = np.nonzero(hit)
+                np.add.at(out[a:b], (er[ri], sj), ew[ri] / SUN_SOLID_ANGLE)
+        return out.astype(np.float32)
+
+    def _sun_estimates(self, v: dict, suns: np.ndarray, m: int, cell: float) -> np.ndarray:
+        """Next-event estimates of recorded vertices for each sun, summed per ray, (m, k)."""
+        nf = v["nf"]
+        s32 = suns.astype(np.float32)
+        cs = nf @ s32.T                                    # (n, k) cosines at the vertices
+        front = np.maximum(cs, 0)
+        value = front * (v["rd"] / np.float32(np.pi))[:, None]
+        if (v["td"] > 0).any():
+            value += np.maximum(-cs, 0) * (v["td"] / np.float32(np.pi))[:, None]
+        rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0))
+        for j in range(len(suns) if len(rough) else 0):
+            rows = rough[cs[rough, j] > 0]
+            if len(rows):
+                value[rows, j] += v["rs"][rows] * lobe_pdf(
+                    v["d"][rows], np.broadcast_to(suns[j], (len(rows), 3)), nf[rows],
+                    v["alpha"][rows])
+        value *= np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float32)[:, None]
+        # one shadow ray per (vertex or shared cell, sun) with a non-zero estimate
+        n = len(nf)
+        rep, owner = _cells(v["p"], v["tri"], cell)
+        gather = sparse.csr_matrix((np.ones(n, np.float32), (owner, np.arange(n))),
+                                   shape=(len(rep), n))
+        ri, sj = np.nonzero(gather @ (value > 0).astype(np.float32))
+        trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
+        step = max(1, self.settings.batch_paths)
+        for a in range(0, len(ri), step):
+            r_, s_ = ri[a:a + step], sj[a:a + step]
+            src = rep[r_]
+            side = np.where(cs[src, s_] > 0, np.float32(self.eps), np.float32(-self.eps))
+            trans[r_, s_] = self._transmittance(v["p"][src] + side[:, None] * nf[src], suns[s_])
+        per_ray = sparse.csr_matrix((np.ones(n), (v["rid"], np.arange(n))), shape=(m, n))
+        return per_ray @ (value * trans[owner]).astype(np.float64)
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
                  seed: int | None = None) -> np.ndarray:

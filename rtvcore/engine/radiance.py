@@ -226,6 +226,26 @@ class RadianceEngine:
             return np.stack([view, rest], axis=1).astype(np.float32)
         return (view + rest).astype(np.float32)
 
+    def scattered_sun(self, origins, directions, suns, seed=None, samples: int | None = None,
+                      cell: float = 0.0) -> np.ndarray:
+        """The scattered part of :meth:`sun_coefficients` (``split_view``) per sun, (n, k)
+        float32 (one rtrace pair per sun; ``cell`` is the Embree engine's and unused here)."""
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        cols = [self.sun_coefficients(origins, directions, s, seed, reflected_only=True,
+                                      samples=samples, split_view=True)[:, 1] for s in suns]
+        return np.stack(cols, axis=1).astype(np.float32) if cols else \
+            np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
+
+    def view_sun(self, origins, directions, suns, seed=None, samples: int | None = None) -> np.ndarray:
+        """The ``view_only`` part of :meth:`sun_coefficients` (``split_view``,
+        ``reflected_only``) per sun, (n, k) float32 (one rtrace per sun)."""
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        cols = [self.sun_coefficients(origins, directions, s, seed, reflected_only=True,
+                                      samples=samples, split_view=True, view_only=True)[:, 0]
+                for s in suns]
+        return np.stack(cols, axis=1).astype(np.float32) if cols else \
+            np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
+
     def _disc_part(self, octree, rays, sun) -> np.ndarray:
         """Radiance of the directly seen sun disc along rays (0 for rays outside it)."""
         s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)

@@ -1,0 +1,167 @@
+"""One annual lightfield point: this checkout against a reference revision, side by side.
+
+Usage: python benchmarks/bench_lightfield_point.py [--views 2 0] [--runs 3] [--reference REV]
+       [--noise]
+
+For each workstation view point of the default study (default preset), the
+whole annual lightfield point is computed by both implementations in
+separate processes, alternating: sky lightfield, sun lightfields of every
+view sun that reaches the point, annual integration of 3650 hours x 4
+horizontal view directions (+Y, +X, -Y, -X) of Ev, DGP, DGPs and UGR with
+each hour's own sun disc.  Printed per point: median wall and CPU time of
+each phase over ``--runs``, the ratio, bytes stored, and the agreement of
+the hourly results (Ev mean ratio and relative MAD, DGP and UGR MAD);
+``--noise`` adds the reference against itself with other seeds, the scale
+the agreement is to be read on.  The reference code is ``git archive``d
+into a temporary folder (default: the last commit before the whole-floor
+lightfield work).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+REFERENCE = "789608f"
+DIRECTIONS = [[0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 0]]
+
+
+def worker(view: int, seed: int, out: str) -> None:
+    """Compute one annual point with the ``rtvcore`` on sys.path; print timings as JSON."""
+    sys.path.insert(0, str(Path.cwd() / "benchmarks"))
+    from default_study import DefaultStudy
+
+    from rtvcore import sampling
+    from rtvcore.annual_glare import annual_view_glare
+    from rtvcore.engine import make_engine
+    from rtvcore.lightfield import make_point_lightfield, write_lightfields
+    from rtvcore.presets import engine_settings, lightfield_settings, resolve_accuracy
+    from rtvcore.study import view_suns
+
+    st = DefaultStudy()
+    cfg = st.cfg
+    eng = make_engine("embree", st.scene, engine_settings(cfg))
+    ls = lightfield_settings(cfg)
+    ls.sky.seed += seed - 1
+    ls.sun.seed += seed - 1
+    sky = st.sky
+    p = st.views.positions[view]
+    times = {}
+    c0, t0 = time.process_time(), time.perf_counter()
+    s = sampling.sample_sky(eng, p, ls)
+    times["sky"] = time.perf_counter() - t0
+    lf = make_point_lightfield("v", p, s)
+    suns = view_suns(sky, resolve_accuracy(cfg)["view_sun_spacing"])
+    t = time.perf_counter()
+    reach = [j for j in range(suns.n) if sampling.sun_reaches(s, suns.directions[j], sky.mf)]
+    if hasattr(sampling, "sample_suns"):
+        for a in range(0, len(reach), cfg["chunks"]["suns"]):
+            idx = reach[a:a + cfg["chunks"]["suns"]]
+            for j, sf in zip(idx, sampling.sample_suns(eng, p, suns.directions[idx], s, ls)):
+                lf.suns[j] = sf
+    else:
+        for j in reach:
+            lf.suns[j] = sampling.sample_sun(eng, p, suns.directions[j], s, ls)
+    times["suns"] = time.perf_counter() - t
+    sky.suns = suns
+    t = time.perf_counter()
+    disc = eng.disc_view(p, sky.sun_direction[sky.analysis_hours])
+    res = annual_view_glare(lf, sky, np.array(DIRECTIONS, dtype=float), np.array([0, 0, 1.0]),
+                            disc=disc)
+    times["integrate"] = time.perf_counter() - t
+    times["total"] = time.perf_counter() - t0
+    times["cpu"] = time.process_time() - c0
+    with tempfile.TemporaryDirectory() as d:
+        write_lightfields(Path(d) / "lf.h5", [lf], {})
+        times["bytes"] = (Path(d) / "lf.h5").stat().st_size
+    times["suns_sampled"] = len(reach)
+    np.savez(out, **{k: res[k] for k in ("ev", "dgp", "dgps", "ugr")})
+    print(json.dumps(times))
+
+
+def run(root: Path, view: int, seed: int, out: Path) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(root), OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    cmd = [sys.executable, str(REPO / "benchmarks" / "bench_lightfield_point.py"), "--worker",
+           str(view), str(seed), str(out)]
+    r = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, check=True)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def agreement(a: dict, b: dict) -> str:
+    out = []
+    for k in ("ev", "dgp", "ugr"):
+        u, v = a[k], b[k]
+        ok = np.isfinite(u) & np.isfinite(v)
+        if k == "ev":
+            out.append(f"Ev {np.mean(u[ok]) / np.mean(v[ok]):.4f} / {np.mean(np.abs(u[ok] - v[ok])) / np.mean(v[ok]):.2%}")
+        else:
+            out.append(f"{np.mean(np.abs(u[ok] - v[ok])):.4f}")
+    return " | ".join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--views", type=int, nargs="+", default=[2, 0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--reference", default=REFERENCE)
+    ap.add_argument("--noise", action="store_true")
+    ap.add_argument("--worker", nargs=3)
+    args = ap.parse_args()
+    if args.worker:
+        worker(int(args.worker[0]), int(args.worker[1]), args.worker[2])
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        ref = Path(tmp) / "reference"
+        ref.mkdir()
+        arc = subprocess.run(["git", "-C", str(REPO), "archive", args.reference], check=True,
+                             capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(ref)], input=arc, check=True)
+        for sub in ("config",):   # the study's inputs come from this checkout
+            subprocess.run(["rm", "-rf", str(ref / sub)], check=True)
+            subprocess.run(["cp", "-r", str(REPO / sub), str(ref / sub)], check=True)
+        (ref / "benchmarks" / "bench_lightfield_point.py").write_bytes(
+            (REPO / "benchmarks" / "bench_lightfield_point.py").read_bytes())
+        rows = []
+        for view in args.views:
+            t_ref, t_our = [], []
+            for k in range(args.runs):
+                t_ref.append(run(ref, view, 1, Path(tmp) / f"ref_{view}.npz"))
+                t_our.append(run(REPO, view, 1, Path(tmp) / f"our_{view}.npz"))
+            ra = dict(np.load(Path(tmp) / f"ref_{view}.npz"))
+            oa = dict(np.load(Path(tmp) / f"our_{view}.npz"))
+            noise = ""
+            if args.noise:
+                run(ref, view, 2, Path(tmp) / f"ref2_{view}.npz")
+                noise = agreement(dict(np.load(Path(tmp) / f"ref2_{view}.npz")), ra)
+            med = {name: {key: statistics.median(r[key] for r in ts) for key in ts[0]}
+                   for name, ts in (("ref", t_ref), ("our", t_our))}
+            rows.append((view, med, agreement(oa, ra), noise))
+    print(f"annual lightfield point, default study, default preset, {len(DIRECTIONS)} directions x "
+          f"3650 h; medians of {args.runs} runs; reference {args.reference}")
+    print(f"{'view':>4} {'impl':>5} {'sky s':>6} {'suns s':>7} {'integr s':>8} {'total s':>8} "
+          f"{'cpu s':>6} {'suns':>5} {'MB':>6}")
+    for view, med, agree, noise in rows:
+        for name in ("ref", "our"):
+            m = med[name]
+            print(f"{view:>4} {name:>5} {m['sky']:6.2f} {m['suns']:7.2f} {m['integrate']:8.2f} "
+                  f"{m['total']:8.2f} {m['cpu']:6.2f} {int(m['suns_sampled']):5d} {m['bytes'] / 1e6:6.2f}")
+        r, o = med["ref"], med["our"]
+        print(f"{view:>4} ratio  total {o['total'] / r['total']:.3f} (x{r['total'] / o['total']:.1f} "
+              f"faster), cpu x{r['cpu'] / o['cpu']:.1f}, bytes x{r['bytes'] / o['bytes']:.1f} smaller")
+        print(f"{'':>4} ours vs reference (Ev mean ratio / rel MAD | DGP MAD | UGR MAD): {agree}")
+        if noise:
+            print(f"{'':>4} reference seed 2 vs seed 1 (same columns):              {noise}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,158 @@
+"""Quadtree cells of the double square: the partition an adaptive sampler draws.
+
+The wavelet sampler (:mod:`rtvcore.wavelet_sampler`) draws one sample per
+cell of a level's grid; the double square ``[0, 2) x [0, 1)`` maps to the
+sphere with equal area (:func:`rtvcore.mapping.square_to_sphere`), so every
+cell of a level has the same solid angle, ``4 pi / (2 r^2)`` at resolution
+``r``.  A sample stands for its own cell except where finer samples were
+drawn inside it: painting the samples' cells from the coarsest level to the
+finest gives that partition exactly, as a raster of sample ids at the finest
+resolution.
+
+Level ``l`` of a sampler with start resolution ``base`` has ``r_l = base 2^l``
+cells along v and ``2 r_l`` along u; a cell's flat index is ``iu r_l + iv``.
+A raster of values can be stored compactly as its non-zero *leaves*: the
+largest cells (merging equal 2 x 2 blocks up to level 0) over which the
+value is constant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+WIDTH = 2  # the double square (full sphere)
+
+
+def resolution(base: int, level: int) -> int:
+    """Cells along v at ``level`` (twice as many along u)."""
+    return int(base) * 2 ** int(level)
+
+
+def cell_omega(base: int, level) -> np.ndarray:
+    """Solid angle of one cell at ``level`` [sr] (float or array like ``level``)."""
+    r = int(base) * np.power(2.0, np.asarray(level, dtype=np.float64))
+    return 4 * np.pi / (WIDTH * r * r)
+
+
+def cells_at(uv: np.ndarray, base: int, level: int) -> tuple[np.ndarray, np.ndarray]:
+    """(iu, iv) of the level-``level`` cells holding square positions ``uv`` (n, 2)."""
+    r = resolution(base, level)
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    iu = np.clip(np.floor(uv[:, 0] * r).astype(np.int64), 0, WIDTH * r - 1)
+    iv = np.clip(np.floor(uv[:, 1] * r).astype(np.int64), 0, r - 1)
+    return iu, iv
+
+
+def paint(uv: np.ndarray, level: np.ndarray, base: int, at_level: int) -> np.ndarray:
+    """Raster (2 r, r) at ``at_level`` of the sample owning each cell (-1: none).
+
+    Samples are painted from the coarsest level up (each over its whole cell;
+    a sample finer than ``at_level`` paints the cell holding it), so a finer
+    sample takes its cell from the coarser one around it.
+
+    Parameters
+    ----------
+    uv : (n, 2) float64, sample positions in the double square
+    level : (n,) int, the level each sample's cell belongs to
+    base : int, level-0 resolution
+    at_level : int
+    """
+    level = np.minimum(np.asarray(level, dtype=np.int64), at_level)
+    img = np.full((WIDTH * base, base), -1, dtype=np.int64)
+    for k in range(at_level + 1):
+        if k:
+            img = np.repeat(np.repeat(img, 2, axis=0), 2, axis=1)
+        sel = np.flatnonzero(level == k)
+        if len(sel):
+            iu, iv = cells_at(uv[sel], base, k)
+            img[iu, iv] = sel
+    return img
+
+
+@dataclass
+class Leaves:
+    """Non-zero constant cells of a raster (see the module docstring).
+
+    Attributes
+    ----------
+    level : (m,) int8, the cell's level
+    index : (m,) int32, flat cell index at that level
+    value : (m,) float32
+    """
+
+    level: np.ndarray
+    index: np.ndarray
+    value: np.ndarray
+
+    @classmethod
+    def empty(cls) -> "Leaves":
+        return cls(np.zeros(0, np.int8), np.zeros(0, np.int32), np.zeros(0, np.float32))
+
+
+def encode(values: np.ndarray, base: int) -> Leaves:
+    """The non-zero leaves of a raster of values (2 r, r) at resolution ``r = base 2^L``."""
+    val = np.asarray(values, dtype=np.float32)
+    top = int(round(np.log2(val.shape[1] / base)))
+    uni = np.ones(val.shape, dtype=bool)
+    levels, index, value = [], [], []
+    for lev in range(top, 0, -1):
+        nu, nv = val.shape
+        v4 = val.reshape(nu // 2, 2, nv // 2, 2).transpose(0, 2, 1, 3).reshape(nu // 2, nv // 2, 4)
+        u4 = uni.reshape(nu // 2, 2, nv // 2, 2).transpose(0, 2, 1, 3).reshape(nu // 2, nv // 2, 4)
+        parent = u4.all(-1) & (v4 == v4[..., :1]).all(-1)
+        emit = u4 & ~parent[..., None] & (v4 != 0)
+        a, b, k = np.nonzero(emit)
+        if len(a):
+            iu, iv = 2 * a + k // 2, 2 * b + k % 2
+            levels.append(np.full(len(a), lev, np.int8))
+            index.append((iu * nv + iv).astype(np.int32))
+            value.append(v4[a, b, k])
+        val, uni = v4[..., 0], parent
+    iu, iv = np.nonzero(uni & (val != 0))
+    levels.append(np.zeros(len(iu), np.int8))
+    index.append((iu * val.shape[1] + iv).astype(np.int32))
+    value.append(val[iu, iv])
+    return Leaves(np.concatenate(levels), np.concatenate(index), np.concatenate(value))
+
+
+def finest_cells(leaves: Leaves, base: int, top: int) -> tuple[np.ndarray, np.ndarray]:
+    """The finest-level cells the leaves cover.
+
+    Returns
+    -------
+    cells : (c,) int64, flat cell indices at level ``top``
+    leaf : (c,) int64, the leaf covering each
+    """
+    out_c, out_l = [], []
+    r_top = resolution(base, top)
+    for lev in np.unique(leaves.level):
+        sel = np.flatnonzero(leaves.level == lev)
+        r = resolution(base, int(lev))
+        f = 2 ** (top - int(lev))
+        iu, iv = leaves.index[sel] // r, leaves.index[sel] % r
+        du, dv = np.meshgrid(np.arange(f), np.arange(f), indexing="ij")
+        cu = (iu[:, None] * f + du.ravel()[None]).ravel()
+        cv = (iv[:, None] * f + dv.ravel()[None]).ravel()
+        out_c.append(cu.astype(np.int64) * r_top + cv)
+        out_l.append(np.repeat(sel, f * f))
+    if not out_c:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(out_c), np.concatenate(out_l)
+
+
+def cell_centres(cells: np.ndarray, base: int, level: int) -> np.ndarray:
+    """Square positions (c, 2) of the centres of flat cell indices at ``level``."""
+    r = resolution(base, level)
+    cells = np.asarray(cells, dtype=np.int64)
+    return np.stack([(cells // r + 0.5) / r, (cells % r + 0.5) / r], axis=1)
+
+
+def lookup(leaves: Leaves, base: int, top: int, uv: np.ndarray) -> np.ndarray:
+    """Value of the leaf holding each square position (0 outside every leaf), (n,) float64."""
+    img = np.zeros(WIDTH * resolution(base, top) * resolution(base, top), dtype=np.float64)
+    cells, leaf = finest_cells(leaves, base, top)
+    img[cells] = leaves.value[leaf]
+    iu, iv = cells_at(uv, base, top)
+    return img[iu * resolution(base, top) + iv]

@@ -1,0 +1,139 @@
+"""Sun lightfields in layers: the cell partition, sharing across suns, deterministic view paths."""
+
+import numpy as np
+import pytest
+
+from rtvcore import cellmap
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.lightfield import make_point_lightfield, read_lightfields, write_lightfields
+from rtvcore.mapping import jittered_grid, square_to_sphere
+from rtvcore.sampling import LightfieldSettings, sample_sky, sample_sun, sample_suns
+from rtvcore.scene import compile_scene
+from rtvcore.wavelet_sampler import SamplerSettings
+
+from conftest import write
+
+ROOM = ("void plastic white\n0\n0\n5 .6 .6 .6 0 0\n"
+        "void plastic desk\n0\n0\n5 .4 .4 .4 .03 .08\n"
+        "void glass clear\n0\n0\n3 .96 .96 .96\n"
+        "void mirror mir\n0\n0\n3 .9 .9 .9\n"
+        "white polygon floor\n0\n0\n12 0 0 0 0 6 0 4 6 0 4 0 0\n"
+        "white polygon ceiling\n0\n0\n12 0 0 3 4 0 3 4 6 3 0 6 3\n"
+        "white polygon north\n0\n0\n12 0 6 0 0 6 3 4 6 3 4 6 0\n"
+        "white polygon east\n0\n0\n12 4 0 0 4 6 0 4 6 3 4 0 3\n"
+        "white polygon west\n0\n0\n12 0 0 0 0 0 3 0 6 3 0 6 0\n"
+        "white polygon sill\n0\n0\n12 0 0 0 4 0 0 4 0 .8 0 0 .8\n"
+        "white polygon head\n0\n0\n12 0 0 2.4 4 0 2.4 4 0 3 0 0 3\n"
+        "clear polygon pane\n0\n0\n12 0 0 .8 4 0 .8 4 0 2.4 0 0 2.4\n"
+        "desk polygon top\n0\n0\n12 1 1 .75 3 1 .75 3 2 .75 1 2 .75\n"
+        "mir polygon m\n0\n0\n12 3.2 3 .01 3.8 3 .01 3.8 3.6 .01 3.2 3.6 .01\n")
+
+
+@pytest.fixture(scope="module")
+def room(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("layers")
+    return compile_scene([str(write(tmp / "room.rad", ROOM))])
+
+
+SUNS = np.array([[0.2, -0.8, 0.55], [-0.5, -0.7, 0.5], [0.0, -0.6, 0.8]])
+
+
+def test_leaves_encode_a_raster_exactly():
+    rng = np.random.default_rng(0)
+    base, top = 4, 3
+    r = cellmap.resolution(base, top)
+    img = np.zeros((2 * r, r), np.float32)
+    img[5:20, 3:11] = 2.5                         # a block: merged into coarse leaves
+    img[rng.integers(0, 2 * r, 40), rng.integers(0, r, 40)] = rng.random(40) + 0.1
+    leaves = cellmap.encode(img, base)
+    assert len(leaves.value) < np.count_nonzero(img)
+    assert set(np.unique(leaves.level)) > {top}
+    cells, leaf = cellmap.finest_cells(leaves, base, top)
+    back = np.zeros(img.size, np.float32)
+    back[cells] = leaves.value[leaf]
+    assert np.array_equal(back.reshape(img.shape), img)
+    uv = cellmap.cell_centres(np.arange(img.size), base, top)
+    assert np.array_equal(cellmap.lookup(leaves, base, top, uv), img.ravel())
+
+
+def test_painted_cells_partition_the_sphere():
+    rng = np.random.default_rng(2)
+    base = 4
+    uv, level = [cellmap.cell_centres(np.arange(2 * base * base), base, 0)], [np.zeros(32, int)]
+    for lev in (1, 2, 3):    # distinct cells per level, as the sampler draws them
+        r = cellmap.resolution(base, lev)
+        cells = rng.choice(2 * r * r, 10, replace=False)
+        uv.append(cellmap.cell_centres(cells, base, lev))
+        level.append(np.full(10, lev))
+    level = np.concatenate(level)
+    owner = cellmap.paint(np.concatenate(uv), level, base, 3)
+    assert owner.min() >= 0
+    counts = np.bincount(owner.ravel(), minlength=len(level))
+    omega = counts * cellmap.cell_omega(base, 3)
+    assert omega.sum() == pytest.approx(4 * np.pi)
+    # a sample owns at most its own cell; one of the finest level exactly that
+    assert np.all(counts <= 4 ** (3 - level))
+    assert np.all(counts[level == 3] == 1)
+
+
+def test_shared_paths_match_one_sun_at_a_time(room):
+    eng = make_engine("embree", room, EngineSettings(mf=1, bounces=2))
+    point = np.array([2.0, 4.5, 1.2])
+    d = square_to_sphere(jittered_grid(16, 8, np.random.default_rng(4), width=2))
+    o = np.repeat(point[None], len(d), 0)
+    scat = eng.scattered_sun(o, d, SUNS, seed=9, samples=8)
+    view = eng.view_sun(o, d, SUNS, seed=9, samples=1)
+    for j, s in enumerate(SUNS):
+        one = eng.sun_coefficients(o, d, s, seed=9, samples=8, reflected_only=True, split_view=True)
+        assert np.allclose(scat[:, j], one[:, 1], rtol=1e-4, atol=1e-7)
+        v1 = eng.sun_coefficients(o, d, s, seed=9, samples=1, reflected_only=True,
+                                  split_view=True, view_only=True)[:, 0]
+        assert np.allclose(view[:, j], v1, rtol=1e-4, atol=1e-7)
+    assert view.max() > 0.05 and scat.max() > 0    # sunlit floor seen; light scattered
+    # shared shadow rays on 5 cm cells: the mean changes by far less than the noise
+    coarse = eng.scattered_sun(o, d, SUNS, seed=9, samples=8, cell=0.05)
+    assert np.allclose(coarse.mean(0), scat.mean(0), rtol=0.03)
+
+
+def test_view_paths_are_deterministic(room):
+    """One view path per direction equals the mean of many random ones (glass R and T, mirror)."""
+    eng = make_engine("embree", room, EngineSettings(mf=1, bounces=1, qmc=False))
+    point = np.array([2.0, 4.5, 1.2])
+    d = square_to_sphere(jittered_grid(32, 16, np.random.default_rng(5), width=2))
+    o = np.repeat(point[None], len(d), 0)
+    a = eng.view_sun(o, d, SUNS, seed=1, samples=1)
+    b = eng.view_sun(o, d, SUNS, seed=2, samples=1)
+    assert np.array_equal(a, b)
+    many = eng.view_sun(o, d, SUNS, seed=3, samples=16)
+    assert np.allclose(many, a, rtol=1e-4, atol=1e-6)
+
+
+def test_sun_layers_store_and_integrate(room, tmp_path):
+    eng = make_engine("embree", room, EngineSettings(mf=2, bounces=2))
+    ls = LightfieldSettings(sky=SamplerSettings(16, 4, 1.0, 1, 0.02), sun=SamplerSettings(16, 4, 1.0, 2),
+                            ray_samples=4, scatter_resolution=16, scatter_samples=8)
+    point = np.array([2.0, 4.5, 1.2])
+    sky = sample_sky(eng, point, ls)
+    lf = make_point_lightfield("p", point, sky)
+    fields = sample_suns(eng, point, SUNS, sky, ls)
+    one = sample_sun(eng, point, SUNS[1], sky, ls)
+    assert np.array_equal(one.view.value, fields[1].view.value)
+    assert np.array_equal(one.scatter, fields[1].scatter)
+    lf.suns = dict(enumerate(fields))
+    for j in range(len(SUNS)):
+        d, om, si, sv = lf.sun_layer(j, direct=False)
+        assert om.sum() == pytest.approx(4 * np.pi, rel=2e-3)
+        # the layered sphere integrates the sun as the layers do on their own
+        sf = fields[j]
+        vd = sf.view_directions
+        e_view = (cellmap.cell_omega(sf.base, sf.view.level) * sf.view.value
+                  * np.maximum(vd[:, 2], 0)).sum()
+        e_all = (om * sv * np.maximum(d[:, 2], 0)).sum()
+        e_scat = e_all - (om[len(sky.directions):] * (sv[len(sky.directions):] - sf.scatter_at(
+            d[len(sky.directions):])) * np.maximum(d[len(sky.directions):, 2], 0)).sum()
+        assert e_all - e_scat == pytest.approx(e_view, rel=0.02)
+    write_lightfields(tmp_path / "lf.h5", [lf], {"scene_hash": room.scene_hash})
+    back = read_lightfields(tmp_path / "lf.h5", room.scene_hash)[0]
+    for j, sf in back.suns.items():
+        assert np.array_equal(sf.view.index, fields[j].view.index)
+        assert np.allclose(sf.scatter, fields[j].scatter, rtol=2e-3, atol=1e-6)
