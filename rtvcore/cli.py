@@ -61,11 +61,10 @@ def _points(args) -> None:
         from .point_check import check_points
         from .scene import Scene
         eng = EmbreeEngine(Scene.read(args.scene))
-        for g in grids:
-            check_points(eng, g.positions, f"grid {g.name}")
-        if len(views.positions):
-            for name, p in zip(views.names, views.positions):
-                check_points(eng, p[None], f"view {name}")
+        for g, spec in zip(grids, cfg["grids"]):
+            check_points(eng, g.positions, f"grid {g.name}", mode=spec["point_check"])
+        for name, p, spec in zip(views.names, views.positions, cfg.get("views", [])):
+            check_points(eng, p[None], f"view {name}", mode=spec["point_check"])
     write_points(args.output, grids, views, {"study": cfg["study"]})
     if args.pts_dir:
         Path(args.pts_dir).mkdir(parents=True, exist_ok=True)

@@ -98,6 +98,15 @@ class Material:
         r, g, b = self.params[:3]
         return 0.265 * r + 0.670 * g + 0.065 * b
 
+    @property
+    def transmits(self) -> bool:
+        """Light passes through: glass, ``trans`` with transmissivity > 0, or ``illum``."""
+        if self.mtype == "glass":
+            return max(self.params[:3]) > 0
+        if self.mtype == "trans":
+            return self.params[5] > 0 and max(self.params[:3]) > 0 and self.params[3] < 1
+        return self.mtype == "illum"
+
 
 def _params(prim: Primitive) -> tuple[float, ...]:
     r = prim.rargs

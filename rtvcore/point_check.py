@@ -1,30 +1,130 @@
 """Analysis points that sit inside geometry, on a surface, or under the floor.
 
-A point is probed with 26 rays (the directions of a cube's faces, edges and
-corners).  It is *inside* closed geometry (a desk, a wall, below the floor)
-when more than half of the rays that hit something hit a back face (the
-surface's front normal points away from the point) — open rooms have their
-surfaces facing the occupant; it is *on a surface* when the nearest hit is
-closer than ``tolerance``.  Radiance surfaces are two-sided for light, so
-this relies on the scene's normals facing the rooms, as Radiance models are
-built; a point the check flags gets an error that names the grid, the point
-and why, instead of a silent zero.
+Each point is probed with 64 rays: 32 lines (the three axes and 29 spread
+over the upper hemisphere) in both of their directions.
+
+A point is *on a surface* when the nearest hit is closer than ``tolerance``.
+
+A point whose probe rays mostly hit *front* faces is in a room (or outside):
+Radiance models whose rooms face their occupants pass at once.  A point
+whose probe rays mostly hit *back* faces is either inside a closed object
+(desk, column, the solid of a wall, below a floor) or inside a room whose
+surfaces face *out*, the way ``genbox mat room 5 10 3`` builds it.  Radiance
+renders both orientations alike, so the two are told apart by where the
+point lies, not by the normals alone:
+
+* the **winding number** along the upward probe rays: following a ray out
+  to the sky, every surface it crosses counts +1 when the ray leaves
+  through the back (the normal points along the ray) and -1 when it enters
+  through the front.  Inside one outward-facing shell (a ``genbox`` room)
+  the count is 1; below the floor of an inward-facing room, or in a desk of
+  such a room, the count is 0 (the ray leaves the desk, then enters the
+  room's ceiling from the front); in a desk inside an outward-facing room it
+  is 2.  The most common count over the rays that hit something is taken, so
+  an open surface crossed by a few rays (a partition, an overhang) does not
+  decide; the lower hemisphere is left out because open ground planes lie
+  there.
+* with a count of 1 the shell is a room unless it is **thin and closed to
+  light**: an opaque free-standing object (a wall box, a column) has no
+  window, so no probe ray reaches the sky or a transmitting surface, and
+  its thinnest chord through the point is below :data:`MIN_ROOM_SIZE`.
+
+A point the check flags gets an error (or, with ``point_check: warn``, a
+warning) that names the grid, the point and why, instead of a silent zero.
 """
 
 from __future__ import annotations
 
-import itertools
+import sys
 
 import numpy as np
 
 from .errors import InputError
 
-_DIRS = np.array([d for d in itertools.product((-1, 0, 1), repeat=3) if any(d)], dtype=np.float64)
-_DIRS /= np.linalg.norm(_DIRS, axis=1, keepdims=True)
+#: a shell of outward-facing surfaces thinner than this [m] through the point,
+#: seen with no window, is a closed object; a thicker one (or one with a window) is a room
+MIN_ROOM_SIZE = 1.0
+#: surfaces followed along a winding-number ray before it counts as undecided
+MAX_CROSSINGS = 64
+#: what ``point_check`` may be set to
+POINT_CHECK_MODES = ("error", "warn", "off")
 
 
-def probe_points(engine, positions: np.ndarray, tolerance: float = 1e-3):
-    """Classify points.
+def _probe_lines(n_hemi: int = 29) -> np.ndarray:
+    """Unit line directions: the 3 axes, then ``n_hemi`` spread over z > 0 (Fibonacci).
+
+    The Fibonacci set is turned by an irrational angle so that no probe runs
+    along the edges or diagonals of axis-aligned boxes.
+    """
+    i = np.arange(n_hemi) + 0.5
+    z = 1.0 - i / n_hemi                       # uniform in z over (0, 1): uniform on the hemisphere
+    phi = i * np.pi * (3.0 - np.sqrt(5.0)) + 0.37
+    r = np.sqrt(1.0 - z * z)
+    fib = np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+    return np.vstack([np.eye(3), fib])
+
+
+_LINES = _probe_lines()
+#: probe directions: the lines, then their opposites (row i + len(_LINES) is -row i)
+_DIRS = np.vstack([_LINES, -_LINES])
+#: the probes used for the winding number (z >= 0)
+_UP = np.flatnonzero(_DIRS[:, 2] >= 0)
+
+
+def _transmitting(engine) -> np.ndarray:
+    """(materials,) bool: light passes the material (glass, trans with transmission, illum)."""
+    return np.array([m.transmits for m in engine.scene.materials] + [False], dtype=bool)
+
+
+def _winding(engine, pos: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+    """Signed crossings from each ``pos`` along each of ``dirs`` out to the sky.
+
+    Parameters
+    ----------
+    pos : (n, 3) float64, world coordinates
+    dirs : (k, 3) float64, unit directions
+
+    Returns
+    -------
+    (n, k) int64
+        +1 per surface left through its back, -1 per surface entered through
+        its front; ``MAX_CROSSINGS + 1`` where the ray did not reach the sky.
+    """
+    n, k = len(pos), len(dirs)
+    o = np.repeat(engine.scene.to_local(pos), k, axis=0)
+    d = np.tile(dirs, (n, 1))
+    w = np.zeros(n * k, dtype=np.int64)
+    alive = np.arange(n * k)
+    for _ in range(MAX_CROSSINGS):
+        if len(alive) == 0:
+            break
+        dist, tri = engine.intersect(o[alive], d[alive], local=True)
+        hit = tri >= 0
+        alive, dist, tri = alive[hit], dist[hit], tri[hit]
+        w[alive] += np.where((engine.normals[tri].astype(np.float64) * d[alive]).sum(1) > 0, 1, -1)
+        o[alive] += dist[:, None] * d[alive]
+    w[alive] = MAX_CROSSINGS + 1
+    return w.reshape(n, k)
+
+
+def probe_points(engine, positions: np.ndarray, tolerance: float = 1e-3, details: bool = False):
+    """Classify points as inside closed geometry, on a surface, or clear.
+
+    Parameters
+    ----------
+    engine : EmbreeEngine
+        Anything with ``intersect``, ``normals``, ``eps`` and ``scene``.
+    positions : (n, 3) array_like
+        World coordinates [m].
+    tolerance : float
+        Closer than this to a surface [m] is *on* it.
+    details : bool
+        Also return a dict of per-point diagnostics: ``backs`` (fraction of
+        hits on back faces), ``winding`` (most common count, see the module
+        docstring; 0 where not needed), ``thickness`` (thinnest chord
+        through the point between back faces [m], inf if none), ``light``
+        (a probe reached the sky or a transmitting surface) and ``outward_room``
+        (mostly back faces, but inside a room whose surfaces face out).
 
     Returns
     -------
@@ -40,21 +140,98 @@ def probe_points(engine, positions: np.ndarray, tolerance: float = 1e-3):
     hit = tri >= 0
     back = np.zeros(len(tri), dtype=bool)
     back[hit] = (engine.normals[tri[hit]].astype(np.float64) * d[hit]).sum(1) > 0
-    hits = hit.reshape(n, k).sum(1)
-    backs = back.reshape(n, k).sum(1)
-    inside = (hits > 0) & (backs > hits / 2)
-    nearest = np.where(hit, dist - engine.eps, np.inf).reshape(n, k).min(1)
-    return inside, nearest < tolerance, nearest
+    light = _transmitting(engine)[np.where(hit, engine.scene.material_index[np.maximum(tri, 0)], -1)]
+    light |= ~hit
+    dist = np.where(hit, dist - engine.eps, np.inf).reshape(n, k)
+    hit, back, light = hit.reshape(n, k), back.reshape(n, k), light.reshape(n, k)
+    hits, backs = hit.sum(1), back.sum(1)
+    mostly_back = (hits > 0) & (backs > hits / 2)
+    nearest = dist.min(1)
+
+    m = len(_LINES)
+    pair_back = back[:, :m] & back[:, m:]
+    thickness = np.where(pair_back, dist[:, :m] + dist[:, m:], np.inf).min(1)
+    winding = np.zeros(n, dtype=np.int64)
+    cand = np.flatnonzero(mostly_back)
+    if len(cand):
+        w = _winding(engine, pos[cand], _DIRS[_UP])
+        valid = hit[cand][:, _UP] & (w <= MAX_CROSSINGS)  # rays that met a surface and left
+        shifted = np.where(valid, w + MAX_CROSSINGS, 2 * MAX_CROSSINGS + 1)
+        counts = np.zeros((len(cand), 2 * MAX_CROSSINGS + 2), dtype=np.int64)
+        np.add.at(counts, (np.repeat(np.arange(len(cand)), shifted.shape[1]), shifted.ravel()), 1)
+        counts[:, -1] = 0
+        winding[cand] = np.where(counts.any(1), counts.argmax(1) - MAX_CROSSINGS, 0)
+    outward_room = mostly_back & (winding == 1) & (light.any(1) | (thickness >= MIN_ROOM_SIZE))
+    inside = mostly_back & ~outward_room
+    on_surface = nearest < tolerance
+    if details:
+        info = {"backs": np.where(hits > 0, backs / np.maximum(hits, 1), 0.0), "winding": winding,
+                "thickness": thickness, "light": light.any(1), "outward_room": outward_room}
+        return inside, on_surface, nearest, info
+    return inside, on_surface, nearest
 
 
-def check_points(engine, positions: np.ndarray, name: str, tolerance: float = 1e-3) -> None:
-    """Raise InputError naming the points of ``name`` that are inside geometry or on a surface."""
-    inside, on_surface, nearest = probe_points(engine, positions, tolerance)
+def _why(i: int, inside, nearest, info) -> str:
+    if not inside[i]:
+        return f"on a surface ({nearest[i] * 1000:.2f} mm away)"
+    w, t = int(info["winding"][i]), info["thickness"][i]
+    if w >= 2:
+        return f"inside geometry (inside a closed object within a room whose surfaces face out; " \
+               f"crossing count {w})"
+    if w == 1:
+        return f"inside geometry (inside a closed object {t:.2f} m thick with no window; rooms " \
+               f"whose surfaces face out pass when thicker than {MIN_ROOM_SIZE} m or lit)"
+    return "inside geometry (most probe rays hit back faces: inside a closed object, a wall " \
+           "or below a floor)"
+
+
+def check_points(engine, positions: np.ndarray, name: str, tolerance: float = 1e-3,
+                 mode: str = "error") -> np.ndarray:
+    """Refuse (or warn about) the points of ``name`` that are inside geometry or on a surface.
+
+    Parameters
+    ----------
+    engine : EmbreeEngine
+    positions : (n, 3) array_like
+        World coordinates [m].
+    name : str
+        What the points are, for the message (``"grid open_office"``).
+    tolerance : float
+        Closer than this to a surface [m] is *on* it.
+    mode : {'error', 'warn', 'off'} or False
+        ``error`` raises, ``warn`` prints the same message to stderr as a
+        warning and keeps the points, ``off`` (or False, what YAML makes
+        of a bare ``off``) checks nothing.
+
+    Returns
+    -------
+    (b,) int64
+        Indices of the flagged points (empty with ``off``).
+
+    Raises
+    ------
+    InputError
+        With ``mode='error'``: names ``name``, up to 10 points with their
+        coordinates and why each is blocked; or an unknown ``mode``.
+    """
+    if mode is False:  # YAML 1.1 reads a bare ``off`` as false
+        mode = "off"
+    if mode not in POINT_CHECK_MODES:
+        raise InputError(f"'{name}': point_check '{mode}' is not allowed; allowed: "
+                         f"{', '.join(POINT_CHECK_MODES)}")
+    if mode == "off":
+        return np.zeros(0, dtype=np.int64)
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    inside, on_surface, nearest, info = probe_points(engine, positions, tolerance, details=True)
     bad = np.flatnonzero(inside | on_surface)
     if len(bad):
-        lines = [f"point {i} at ({positions[i][0]:.3f}, {positions[i][1]:.3f}, {positions[i][2]:.3f}): "
-                 + ("inside geometry (most probe rays hit back faces)" if inside[i] else
-                    f"on a surface ({nearest[i] * 1000:.2f} mm away)") for i in bad[:10]]
+        lines = [f"point {i} at ({positions[i][0]:.3f}, {positions[i][1]:.3f}, "
+                 f"{positions[i][2]:.3f}): {_why(i, inside, nearest, info)}" for i in bad[:10]]
         more = f" and {len(bad) - 10} more" if len(bad) > 10 else ""
-        raise InputError(f"'{name}': {len(bad)} analysis points are blocked: " + "; ".join(lines)
-                         + more + ". Move them, or leave the object out of the grid with 'holes'.")
+        msg = (f"'{name}': {len(bad)} analysis points are blocked: " + "; ".join(lines) + more
+               + ". Move them, or leave the object out of the grid with 'holes'")
+        if mode == "error":
+            raise InputError(msg + ", or set point_check: warn (or off) for this grid if the "
+                             "check is wrong.")
+        print(f"rtv: warning: {msg}; kept because point_check is 'warn'.", file=sys.stderr)
+    return bad

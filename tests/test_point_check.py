@@ -51,3 +51,191 @@ def test_default_study_points_are_clear(office_scene, repo):
     # a point inside the metal column is refused
     with pytest.raises(InputError, match="inside geometry"):
         check_points(eng, np.array([[10.5, 6.5, 1.0]]), "grid open_office")
+
+
+# ---- rooms whose surfaces face out (genbox without -i), issue 14 item 1 --------------------------
+MATS = """void plastic white
+0
+0
+5 .5 .5 .5 0 0
+void glass clear
+0
+0
+3 .96 .96 .96
+"""
+
+
+def _rect(mod, name, corners, outward):
+    pts = corners if outward else corners[::-1]
+    return f"{mod} polygon {name}\n0\n0\n12 " + "  ".join(" ".join(map(str, p)) for p in pts) + "\n"
+
+
+def _south(x0, x1, z0, z1):
+    """Rectangle in the plane y = 0 with its normal along -y (out of a room at y > 0)."""
+    return [(x1, 0, z0), (x1, 0, z1), (x0, 0, z1), (x0, 0, z0)]
+
+
+def genbox_room(outward=True, glass=True, extra=""):
+    """``genbox white room 5 10 3`` (``-i`` when not ``outward``) with a 3 x 1.5 m window.
+
+    The room's south face (y = 0) from genbox is replaced by four wall pieces of the
+    same orientation around the opening, which holds a glass pane (or stays open).
+    """
+    import subprocess
+    from rtvcore.radfile import parse_text, radiance_bin_env
+    cmd = ["genbox", "white", "room", "5", "10", "3"] + ([] if outward else ["-i"])
+    out = subprocess.run(cmd, env=radiance_bin_env(), capture_output=True, text=True, check=True).stdout
+    text = MATS
+    faces = parse_text(out, "genbox")
+    assert len(faces) == 6
+    for p in faces:
+        ys = np.array(p.rargs).reshape(-1, 3)[:, 1]
+        if np.all(ys == 0):
+            continue  # the south face: rebuilt with an opening below
+        text += f"{p.modifier} polygon {p.ident}\n0\n0\n{len(p.rargs)} " + " ".join(map(str, p.rargs)) + "\n"
+    for name, c in [("s_low", _south(0, 5, 0, 0.9)), ("s_high", _south(0, 5, 2.4, 3)),
+                    ("s_left", _south(0, 1, 0.9, 2.4)), ("s_right", _south(4, 5, 0.9, 2.4))]:
+        text += _rect("white", name, c, outward)
+    if glass:
+        text += _rect("clear", "pane", _south(1, 4, 0.9, 2.4), outward)
+    return text + extra
+
+
+def _engine(tmp_path, text, name="room.rad"):
+    path = write(tmp_path / name, text)
+    return EmbreeEngine(compile_scene([str(path)], allow_commands=True))
+
+
+ROOM_GRID = dict(outline=[[0, 0], [5, 0], [5, 10], [0, 10]])
+
+
+@pytest.mark.parametrize("outward", [True, False], ids=["normals-out", "normals-in"])
+@pytest.mark.parametrize("glass", [True, False], ids=["glass-pane", "open-aperture"])
+def test_genbox_room_grid_passes(tmp_path, outward, glass):
+    pytest.importorskip("pyradiance")
+    from rtvcore.points import floor_grid
+    eng = _engine(tmp_path, genbox_room(outward, glass))
+    pts = floor_grid(ROOM_GRID["outline"])
+    assert len(pts) > 100
+    check_points(eng, pts, "grid room")
+    inside, on, _, info = probe_points(eng, pts, details=True)
+    assert not inside.any() and not on.any()
+    # the outward room really is the hard case: its points see back faces all around
+    if outward:
+        assert (info["backs"] > 0.5).all() and info["outward_room"].all()
+
+
+def test_outward_room_among_others_on_a_ground_plane(tmp_path):
+    """Open ground below, a second outward room behind a 0.2 m gap, a room above: still a room."""
+    pytest.importorskip("pyradiance")
+    from rtvcore.points import floor_grid
+    extra = ("white polygon ground\n0\n0\n12 -50 -50 -0.01  50 -50 -0.01  50 50 -0.01  -50 50 -0.01\n"
+             "!genbox white next 5 10 3 | xform -t 5.2 0 0\n"
+             "!genbox white above 5 10 3 | xform -t 0 0 3.2\n" + SOLIDS)
+    eng = _engine(tmp_path, genbox_room(True, True, extra))
+    pts = floor_grid(ROOM_GRID["outline"], holes=[[[0.9, 5.9], [2.7, 5.9], [2.7, 6.9], [0.9, 6.9]],
+                                                  [[3.4, 2.9], [4.0, 2.9], [4.0, 3.5], [3.4, 3.5]],
+                                                  [[2.3, 6.9], [2.7, 6.9], [2.7, 10], [2.3, 10]]])
+    check_points(eng, pts, "grid room")
+    inside, _, _, info = probe_points(eng, SOLID_POINTS, details=True)
+    assert inside.tolist() == [True, True, True, False]
+    assert info["winding"].tolist() == [2, 2, 2, 1]
+
+
+SOLIDS = """!genbox white desk 1.6 0.8 0.73 | xform -t 1 6 0
+!genbox white column 0.4 0.4 3 | xform -t 3.5 3 0
+!genbox white partition 0.2 3 3 | xform -t 2.4 7 0
+"""
+#: a point inside the desk, the column, the partition's solid, and one in the room
+SOLID_POINTS = np.array([[1.8, 6.4, 0.5], [3.7, 3.2, 1.2], [2.5, 8.0, 0.76], [2.0, 2.0, 0.76]])
+
+
+@pytest.mark.parametrize("outward", [True, False], ids=["normals-out", "normals-in"])
+def test_closed_objects_in_a_genbox_room_are_refused(tmp_path, outward):
+    pytest.importorskip("pyradiance")
+    eng = _engine(tmp_path, genbox_room(outward, True, SOLIDS))
+    inside, on, _ = probe_points(eng, SOLID_POINTS)
+    assert inside.tolist() == [True, True, True, False]
+    assert not on.any()
+    with pytest.raises(InputError, match=r"'grid g': 3 analysis points are blocked: point 0 at "
+                                         r"\(1.800, 6.400, 0.500\): inside geometry"):
+        check_points(eng, SOLID_POINTS, "grid g")
+    check_points(eng, SOLID_POINTS[3:], "grid g")
+
+
+def test_free_standing_solids_are_refused(tmp_path):
+    """No room around them: a thick wall, a column and a slab are single outward shells."""
+    pytest.importorskip("pyradiance")
+    eng = _engine(tmp_path, MATS + "!genbox white wall 6 0.3 3\n"
+                  "!genbox white column 0.6 0.6 3 | xform -t 8 0 0\n"
+                  "!genbox white slab 10 10 0.3 | xform -t 0 3 -1\n")
+    pts = np.array([[3.0, 0.15, 1.5], [8.3, 0.3, 1.0], [5.0, 8.0, -0.85]])
+    inside, _, _, info = probe_points(eng, pts, details=True)
+    assert inside.all()
+    assert info["winding"].tolist() == [1, 1, 1]
+    assert np.allclose(info["thickness"], [0.3, 0.6, 0.3], atol=1e-4)
+    with pytest.raises(InputError, match=r"closed object 0.30 m thick with no window"):
+        check_points(eng, pts[:1], "grid g")
+
+
+def test_below_the_floor_of_an_outward_room_is_outside(tmp_path):
+    """Under an outward-facing room a point sees the floor's front face: it is outdoors, not inside."""
+    pytest.importorskip("pyradiance")
+    eng = _engine(tmp_path, genbox_room(True, True))
+    inside, _, _ = probe_points(eng, np.array([[2.0, 2.0, -0.5]]))
+    assert not inside.any()
+
+
+def test_point_check_modes(tmp_path, capsys):
+    pytest.importorskip("pyradiance")
+    eng = _engine(tmp_path, genbox_room(True, True, SOLIDS))
+    bad = check_points(eng, SOLID_POINTS, "grid g", mode="warn")
+    assert bad.tolist() == [0, 1, 2]
+    err = capsys.readouterr().err
+    assert "warning: 'grid g': 3 analysis points are blocked: point 0 at (1.800, 6.400, 0.500)" in err
+    assert "kept because point_check is 'warn'" in err
+    assert check_points(eng, SOLID_POINTS, "grid g", mode="off").tolist() == []
+    assert capsys.readouterr().err == ""
+    with pytest.raises(InputError, match=r"point_check 'loud' is not allowed; allowed: error, warn, off"):
+        check_points(eng, SOLID_POINTS, "grid g", mode="loud")
+
+
+def test_rtv_points_per_grid_point_check(tmp_path, capsys):
+    """`rtv points --scene`: a genbox room passes; a grid over a desk stops the run unless 'warn'."""
+    pytest.importorskip("pyradiance")
+    import yaml
+    from rtvcore.cli import main
+    from conftest import EPW_TMY3
+    write(tmp_path / "room.rad", genbox_room(True, True, SOLIDS))
+    room = {"name": "room", "floor": [[0, 0], [5, 0], [5, 10], [0, 10]],
+            "holes": [[[0.9, 5.9], [2.7, 5.9], [2.7, 6.9], [0.9, 6.9]],
+                      [[3.4, 2.9], [4.0, 2.9], [4.0, 3.5], [3.4, 3.5]],
+                      [[2.3, 6.9], [2.7, 6.9], [2.7, 10], [2.3, 10]]]}
+    desk = {"name": "over_desk", "floor": [[1.1, 6.1], [2.5, 6.1], [2.5, 6.7], [1.1, 6.7]],
+            "height": 0.5, "margin": 0.1, "spacing": 0.3}
+    cfg = {"study": "genbox", "scene": {"files": [str(tmp_path / "room.rad")], "allow_commands": True},
+           "weather": {"file": str(EPW_TMY3)}, "grids": [room, desk],
+           "views": [{"name": "v", "position": [2.5, 2.0, 1.2], "directions": [[0, -1, 0]]}]}
+    cpath = tmp_path / "study.yaml"
+    cpath.write_text(yaml.safe_dump(cfg))
+    scene, pts = str(tmp_path / "scene.h5"), str(tmp_path / "points.h5")
+    assert main(["scene", "compile", "--config", str(cpath), "-o", scene]) == 0
+    assert main(["points", str(cpath), "--scene", scene, "-o", pts]) == 2
+    err = capsys.readouterr().err
+    assert "'grid over_desk': 5 analysis points are blocked" in err and "inside a closed object within a room" in err and "'grid room'" not in err
+    desk["point_check"] = "warn"
+    cpath.write_text(yaml.safe_dump(cfg))
+    assert main(["points", str(cpath), "--scene", scene, "-o", pts]) == 0
+    captured = capsys.readouterr()
+    assert "rtv: warning: 'grid over_desk': 5 analysis points are blocked" in captured.err
+    assert "grid room: " in captured.out and "grid over_desk: 5 points" in captured.out
+    text = yaml.safe_dump(cfg).replace("point_check: warn", "point_check: off")  # YAML: false
+    assert "point_check: off" in text
+    cpath.write_text(text)
+    assert main(["points", str(cpath), "--scene", scene, "-o", pts]) == 0
+    assert "blocked" not in capsys.readouterr().err
+    cfg["grids"][1]["point_check"] = "sometimes"
+    cpath.write_text(yaml.safe_dump(cfg))
+    assert main(["points", str(cpath), "--scene", scene, "-o", pts]) == 2
+    assert ("config.grids[1].point_check: value 'sometimes' is not allowed; allowed values: "
+            "error, warn, off, False") in capsys.readouterr().err

@@ -161,6 +161,10 @@ properties:
           type: string
           enum: [illuminance, lightfield]
           default: illuminance
+        point_check:
+          description: points inside geometry or on a surface stop the run (error), are reported (warn), or are not looked for (off); a bare off reads as false in YAML and means off too
+          enum: [error, warn, "off", false]
+          default: error
   views:
     type: array
     default: []
@@ -171,6 +175,10 @@ properties:
       properties:
         name: {$ref: "#/$defs/name"}
         position: {$ref: "#/$defs/vec3"}
+        point_check:
+          description: a view point inside geometry or on a surface stops the run (error), is reported (warn), or is not looked for (off); a bare off reads as false in YAML and means off too
+          enum: [error, warn, "off", false]
+          default: error
         up: {$ref: "#/$defs/vec3"}
         directions:
           type: array
