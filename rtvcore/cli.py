@@ -28,6 +28,9 @@ def _scene_compile(args) -> None:
     if not files:
         raise RtvError("rtv scene compile: give scene files or --config")
     scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow)
+    if args.config:
+        from .scene import check_window_groups
+        check_window_groups(scene, cfg.get("window_groups", []))
     scene.write(args.output)
     print(f"{args.output}: {scene.n_triangles} triangles, {len(scene.materials)} materials, "
           f"{scene.degenerate_dropped} degenerate dropped")

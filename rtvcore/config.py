@@ -109,6 +109,11 @@ def validate_config(config: dict) -> dict:
     return cfg
 
 
+_DAYS = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
+_MONTHS = ("January", "February", "March", "April", "May", "June", "July", "August",
+           "September", "October", "November", "December")
+
+
 def _check_references(cfg: dict) -> None:
     for section in ("grids", "views", "window_groups"):
         seen = set()
@@ -122,11 +127,33 @@ def _check_references(cfg: dict) -> None:
             raise ConfigError(f"config.grids[{i}].mode: 'lightfield' grids are not computed yet "
                               "(grids give LM-83 illuminance); list points that need a 360-degree "
                               "lightfield under 'views'; allowed now: illuminance")
+    for i, view in enumerate(cfg.get("views", [])):
+        names = [d["name"] for d in view["directions"] if isinstance(d, dict)]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ConfigError(f"config.views[{i}].directions: name '{dup[0]}' is used twice in "
+                              f"view '{view['name']}'; direction names must be unique")
+    owner: dict[str, str] = {}
+    for i, grp in enumerate(cfg.get("window_groups", [])):
+        for j, mod in enumerate(grp["modifiers"]):
+            if owner.get(mod, grp["name"]) != grp["name"]:
+                raise ConfigError(f"config.window_groups[{i}].modifiers[{j}]: '{mod}' is already "
+                                  f"in window group '{owner[mod]}'; each glazing belongs to one group")
+            owner[mod] = grp["name"]
     views = {v["name"] for v in cfg.get("views", [])}
     for i, img in enumerate(cfg.get("outputs", {}).get("images", [])):
         if img["view"] not in views:
             raise ConfigError(f"config.outputs.images[{i}].view: '{img['view']}' is not a view; "
                               f"defined views: {', '.join(sorted(views)) or 'none'}")
+        last = _DAYS[img["month"] - 1]
+        if img["day"] > last:
+            raise ConfigError(f"config.outputs.images[{i}].day: {img['day']} is not a day of "
+                              f"{_MONTHS[img['month'] - 1]}; allowed: 1 to {last} (the weather "
+                              "year has 365 days: 29 February is dropped)")
+        if img["hour"] != int(img["hour"]) or not 1 <= img["hour"] <= 24:
+            raise ConfigError(f"config.outputs.images[{i}].hour: {img['hour']} is not an hour of "
+                              "the weather year; allowed: whole hours 1 to 24 (hour ending, local "
+                              "standard time: 12 is 11:00-12:00)")
     sched = cfg.get("schedule", {})
     if sched.get("start_hour", 8) >= sched.get("end_hour", 18):
         raise ConfigError(f"config.schedule.start_hour: {sched['start_hour']} must be before "

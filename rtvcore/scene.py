@@ -218,6 +218,7 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
     default = spec.get("default")
     scale = float(spec.get("scale", 1.0))
     out = []
+    seen: list[str] = []
     for node in loaded.graph.nodes_geometry:
         transform, geom_name = loaded.graph[node]
         geom = loaded.geometry[geom_name]
@@ -225,6 +226,7 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
             continue
         mat_name = getattr(getattr(geom.visual, "material", None), "name", None)
         keys = [k for k in (mat_name, geom_name, node) if k]
+        seen.extend(k for k in keys if k not in seen)
         target = next((mapping[k] for k in keys if k in mapping), default)
         if target is None:
             raise InputError(f"no material assigned to mesh part {keys[0]!r} (names "
@@ -239,6 +241,12 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
         verts = (np.c_[verts, np.ones(len(verts))] @ np.asarray(transform).T)[:, :3] * scale
         out.append((f"{path.name}:{node}", target, mi, verts,
                     np.asarray(geom.faces, dtype=np.int64)))
+    unused = [k for k in mapping if k not in seen]
+    if unused:
+        raise InputError(f"'materials' names {', '.join(repr(k) for k in unused)}, which no part "
+                         f"of the mesh is called (its material, geometry or node names: "
+                         f"{', '.join(seen) or 'none'}); a misspelt name would leave its part "
+                         "with the default material", str(path))
     return out
 
 
@@ -332,6 +340,57 @@ def _assemble(parts, table: MaterialTable, scene_hash: str, sources: list[dict])
     return Scene(verts32, tris.astype(np.int32), normals, mat_index, surf_index,
                  [p[0] for p in parts], [p[1] for p in parts], list(table.materials),
                  origin, dropped, scene_hash, sources)
+
+
+def surface_modifier_materials(scene: Scene) -> dict[str, Material]:
+    """Each modifier that surfaces of the scene use (with triangles), and its material."""
+    used, first = np.unique(scene.surface_index, return_index=True)
+    mat_of = scene.material_index[first]
+    out: dict[str, Material] = {}
+    for s, mi in zip(used.tolist(), mat_of.tolist()):
+        out.setdefault(scene.surface_modifier[s], scene.materials[mi])
+    return out
+
+
+def glazing_modifiers(scene: Scene) -> list[str]:
+    """Modifiers of surfaces that transmit light (glass, trans, illum), sorted."""
+    return sorted(n for n, m in surface_modifier_materials(scene).items() if m.transmits)
+
+
+def check_window_groups(scene: Scene, groups: list[dict]) -> None:
+    """Refuse window groups whose modifiers name no glazing surface of the scene.
+
+    A group's blinds act on the surfaces its modifiers name; a misspelt
+    modifier would leave that window unshaded all year without a word.
+
+    Parameters
+    ----------
+    scene : Scene
+    groups : list of dict
+        ``config.window_groups`` entries (``name``, ``modifiers``).
+
+    Raises
+    ------
+    InputError
+        Naming the group, the modifier, why it does not match, and the
+        glazing modifiers the scene has.
+    """
+    mods = surface_modifier_materials(scene)
+    glazing = ", ".join(glazing_modifiers(scene)) or "none"
+    defined = {m.name: m for m in scene.materials}
+    for i, g in enumerate(groups):
+        for j, mod in enumerate(g["modifiers"]):
+            key = f"config.window_groups[{i}].modifiers[{j}]: '{mod}' of window group '{g['name']}'"
+            if mod in mods and mods[mod].transmits:
+                continue
+            if mod in mods:
+                why = (f"is on surfaces of {mods[mod].mtype} material, which lets no light "
+                       "through; a window group names the glazing its blinds cover")
+            elif mod in defined:
+                why = "is a material of the scene, but no surface uses it"
+            else:
+                why = "matches no surface of the scene"
+            raise InputError(f"{key} {why}; glazing modifiers in the scene: {glazing}")
 
 
 def scene_info(scene: Scene) -> str:

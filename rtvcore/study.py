@@ -21,7 +21,7 @@ from .lightfield import make_point_lightfield, read_lightfields, write_lightfiel
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
 from .sampling import sample_sky, sample_sun, sun_reaches
-from .scene import Scene
+from .scene import Scene, check_window_groups
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
 
@@ -39,6 +39,7 @@ def study_engine(cfg: dict, scene: Scene):
     eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg),
                       rad_files=cfg["scene"]["files"])
     groups = cfg.get("window_groups", [])
+    check_window_groups(scene, groups)
     if cfg.get("engine", "embree") == "radiance":
         eng.set_window_groups(modifiers=[g["modifiers"] for g in groups])
     else:
