@@ -17,6 +17,8 @@ def _scene_compile(args) -> None:
     from .config import load_config
     from .scene import compile_scene
 
+    from .formats import check_extension
+    check_extension(args.output, "h5", "rtv scene compile")
     files, meshes = list(args.files), []
     tol, allow = args.tolerance, args.allow_commands
     if args.config:
@@ -55,6 +57,8 @@ def _points(args) -> None:
     from .config import check_files, load_config
     from .points import grids_from_config, make_views, write_points, write_pts
 
+    from .formats import check_extension
+    check_extension(args.output, "h5", "rtv points")
     cfg = load_config(args.config)
     check_files(cfg)
     grids = grids_from_config(cfg["grids"])
@@ -92,7 +96,12 @@ def _sky(args) -> None:
     from .config import load_config
     from .sky import build_sky, sky_from_config, sky_summary
     from .weather import read_weather
+    from .formats import output_format
 
+    fmt = output_format(args.output, args.format, command="rtv sky")
+    if fmt == "h5" and (args.with_sun or args.matrix_format):
+        raise RtvError(f"rtv sky: {args.output} is HDF5 (it holds the sun separately); "
+                       "--with-sun and --matrix-format apply to Radiance matrices (-o *.smx)")
     if args.config:
         sky = sky_from_config(load_config(args.config))
     else:
@@ -101,10 +110,10 @@ def _sky(args) -> None:
         sky = build_sky(read_weather(args.weather), args.mf, args.ground_reflectance,
                         args.north_rotation, {"kind": args.schedule}, args.sun_spacing,
                         args.chunk_hours, args.dew_point_hours)
-    if args.format == "h5":
+    if fmt == "h5":
         sky.write(args.output)
     else:
-        sky.write_smx(args.output, args.matrix_format, args.with_sun)
+        sky.write_smx(args.output, args.matrix_format or "float", args.with_sun)
     print(sky_summary(sky))
 
 
@@ -115,6 +124,8 @@ def _dc(args) -> None:
     from .radmatrix import write_matrix
     from .scene import Scene
 
+    from .formats import check_extension
+    check_extension(args.output, "smx", "rtv dc")
     scene = Scene.read(args.scene)
     pos, nrm = read_pts(args.points)
     st = EngineSettings(bounces=args.bounces, sensor_samples=args.samples, mf=args.mf,
@@ -264,8 +275,10 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--chunk-hours", type=int, default=8760)
     sk.add_argument("--dew-point-hours", type=int, default=3,
                     help="trailing mean of the dew point over N hours (gendaymtx: 3)")
-    sk.add_argument("--format", choices=["h5", "smx"], default="h5")
-    sk.add_argument("--matrix-format", choices=["float", "ascii", "double"], default="float")
+    sk.add_argument("--format", choices=["h5", "smx"], default=None,
+                    help="default: from the extension of -o (.h5 .hdf5: HDF5; .smx .mtx: matrix)")
+    sk.add_argument("--matrix-format", choices=["float", "ascii", "double"], default=None,
+                    help="number format of a Radiance matrix (default float)")
     sk.add_argument("--with-sun", action="store_true",
                     help="smx: add the sun to the patch that holds it")
     sk.set_defaults(func=_sky)
