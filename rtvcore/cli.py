@@ -19,20 +19,21 @@ def _scene_compile(args) -> None:
 
     from .formats import check_extension
     check_extension(args.output, "h5", "rtv scene compile")
-    files, meshes = list(args.files), []
+    files, meshes, groups = list(args.files), [], []
     tol, allow = args.tolerance, args.allow_commands
     if args.config:
         cfg = load_config(args.config)
         files = files or cfg["scene"]["files"]
         meshes = cfg["scene"].get("meshes", [])
+        groups = cfg.get("window_groups", [])
         tol = cfg["scene"]["tessellation_tolerance"] if tol is None else tol
         allow = allow or cfg["scene"]["allow_commands"]
     if not files:
         raise RtvError("rtv scene compile: give scene files or --config")
-    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow)
+    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow, groups)
     if args.config:
         from .scene import check_window_groups
-        check_window_groups(scene, cfg.get("window_groups", []))
+        check_window_groups(scene, groups)
     scene.write(args.output)
     print(f"{args.output}: {scene.n_triangles} triangles, {len(scene.materials)} materials, "
           f"{scene.degenerate_dropped} degenerate dropped")

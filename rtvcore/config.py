@@ -70,6 +70,8 @@ def format_error(error: jsonschema.ValidationError) -> str:
         return f"{key}: value {shown} is not a valid name; allowed: letters, digits, _ . - ({val})"
     if v == "oneOf" and isinstance(inst, dict) and "floor" in e.schema.get("properties", {}):
         return f"{key}: give exactly one of 'floor' (a polygon) or 'pts' (a points file)"
+    if v == "anyOf" and isinstance(inst, dict) and "apertures" in e.schema.get("properties", {}):
+        return f"{key}: give 'modifiers' (glazing names), 'apertures' (opening polygons) or both"
     return f"{key}: {e.message}"
 
 
@@ -135,7 +137,7 @@ def _check_references(cfg: dict) -> None:
                               f"view '{view['name']}'; direction names must be unique")
     owner: dict[str, str] = {}
     for i, grp in enumerate(cfg.get("window_groups", [])):
-        for j, mod in enumerate(grp["modifiers"]):
+        for j, mod in enumerate(grp.get("modifiers", [])):
             if owner.get(mod, grp["name"]) != grp["name"]:
                 raise ConfigError(f"config.window_groups[{i}].modifiers[{j}]: '{mod}' is already "
                                   f"in window group '{owner[mod]}'; each glazing belongs to one group")

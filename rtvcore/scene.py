@@ -42,8 +42,8 @@ from .errors import InputError
 from .h5store import atomic_h5, open_checked, sha256_file
 from .materials import (MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
                         MaterialTable, params_array)
-from .radfile import parse_file
-from .tessellate import SURFACE_TYPES, tessellate, triangle_areas
+from .radfile import parse_file, parse_text
+from .tessellate import SURFACE_TYPES, newell_normal, tessellate, triangle_areas
 
 SCHEMA = "rtv-scene"
 SCHEMA_VERSION = 1
@@ -250,8 +250,99 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
     return out
 
 
+#: modifier of the invisible surfaces that stand for a window group's apertures
+APERTURE_PREFIX = "rtv_aperture."
+#: an aperture polygon's vertices may lie this far off its plane [m]
+APERTURE_PLANARITY = 1e-3
+
+
+def aperture_modifier(group: str) -> str:
+    """The modifier of window group ``group``'s aperture surfaces."""
+    return APERTURE_PREFIX + group
+
+
+def group_modifiers(group: dict) -> list[str]:
+    """Every modifier whose surfaces belong to a window group: its glazing and its apertures."""
+    mods = list(group.get("modifiers", []))
+    if group.get("apertures"):
+        mods.append(aperture_modifier(group["name"]))
+    return mods
+
+
+def aperture_text(groups: list[dict] | None) -> str:
+    """Radiance text of the window groups' aperture polygons.
+
+    Each group with ``apertures`` gets a material ``rtv_aperture.<group>``:
+    ``glass`` of transmissivity 1 and refractive index 1, which neither
+    reflects nor absorbs (an open opening: both engines pass light straight
+    through), and one polygon per aperture.  The engines tag these surfaces
+    with the group like its glazing, so the group's shade closes them and the
+    light through them is credited to the group.
+
+    Raises
+    ------
+    InputError
+        An aperture that is not a plane polygon of positive area, named by its
+        config key.
+    """
+    out = []
+    for i, g in enumerate(groups or []):
+        polys = g.get("apertures") or []
+        if not polys:
+            continue
+        mod = aperture_modifier(g["name"])
+        out.append(f"# window group '{g['name']}': apertures (open: no reflection, no absorption)\n"
+                   f"void glass {mod}\n0\n0\n4 1 1 1 1\n")
+        for k, poly in enumerate(polys):
+            key = f"config.window_groups[{i}].apertures[{k}]"
+            v = np.asarray(poly, dtype=np.float64)
+            if v.ndim != 2 or v.shape[1] != 3 or len(v) < 3 or not np.isfinite(v).all():
+                raise InputError(f"{key}: an aperture is a polygon of at least 3 [x, y, z] vertices")
+            normal = newell_normal(v)
+            area = 0.5 * np.linalg.norm(normal)
+            if area < 1e-6:
+                raise InputError(f"{key}: the aperture polygon has no area ({area:.3g} m2); give "
+                                 "its corners in order around the opening")
+            off = np.abs((v - v.mean(0)) @ (normal / (2 * area))).max()
+            if off > APERTURE_PLANARITY:
+                raise InputError(f"{key}: the aperture's vertices lie up to {off * 1000:.1f} mm off "
+                                 f"its plane; allowed: {APERTURE_PLANARITY * 1000:g} mm (split it "
+                                 "into plane polygons)")
+            coords = "  ".join(" ".join(f"{x:.9g}" for x in row) for row in v)
+            out.append(f"{mod} polygon {g['name']}.aperture.{k}\n0\n0\n{3 * len(v)} {coords}\n")
+    return "".join(out)
+
+
+def radiance_files(cfg: dict):
+    """The Radiance files of a study, with its window groups' apertures (for the radiance engine).
+
+    Returns
+    -------
+    files : list of str
+        ``config.scene.files``, then a temporary file of :func:`aperture_text` if
+        any group has apertures.
+    keep : callable
+        ``keep(obj)`` removes the temporary file once ``obj`` (the engine that
+        reads it) is gone.
+    """
+    text = aperture_text(cfg.get("window_groups"))
+    files = [str(f) for f in cfg["scene"]["files"]]
+    if not text:
+        return files, lambda obj: None
+    import shutil
+    import tempfile
+    import weakref
+    folder = Path(tempfile.mkdtemp(prefix="rtv-apertures-"))
+    (folder / "apertures.rad").write_text(text)
+
+    def keep(obj):
+        weakref.finalize(obj, shutil.rmtree, str(folder), True)
+    return files + [str(folder / "apertures.rad")], keep
+
+
 def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
-                  tolerance: float = 0.01, allow_commands: bool = False) -> Scene:
+                  tolerance: float = 0.01, allow_commands: bool = False,
+                  window_groups: list[dict] | None = None) -> Scene:
     """Compile Radiance files and meshes into a :class:`Scene`.
 
     Parameters
@@ -264,6 +355,9 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         Tessellation tolerance for curved surfaces [m].
     allow_commands : bool
         Run ``!command`` lines with the pyradiance tools.
+    window_groups : list of dict, optional
+        ``config.window_groups``: their ``apertures`` become surfaces (see
+        :func:`aperture_text`), read after the files and meshes.
 
     Raises
     ------
@@ -277,9 +371,17 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
     parts: list[tuple[str, str, int, np.ndarray, np.ndarray]] = []
     hasher = hashlib.sha256()
     sources = []
-    for path in rad_files:
-        prims = parse_file(path, allow_commands)
-        digest = sha256_file(path)
+    inputs = [(path, None) for path in rad_files]
+    apertures = aperture_text(window_groups)
+    if apertures:
+        inputs.append(("config.window_groups", apertures))
+    for path, text in inputs:
+        if text is None:
+            prims = parse_file(path, allow_commands)
+            digest = sha256_file(path)
+        else:
+            prims = parse_text(text, path)
+            digest = hashlib.sha256(text.encode()).hexdigest()
         hasher.update(digest.encode())
         sources.append({"file": str(path), "sha256": digest})
         for prim in prims:
@@ -354,7 +456,8 @@ def surface_modifier_materials(scene: Scene) -> dict[str, Material]:
 
 def glazing_modifiers(scene: Scene) -> list[str]:
     """Modifiers of surfaces that transmit light (glass, trans, illum), sorted."""
-    return sorted(n for n, m in surface_modifier_materials(scene).items() if m.transmits)
+    return sorted(n for n, m in surface_modifier_materials(scene).items()
+                  if m.transmits and not n.startswith(APERTURE_PREFIX))
 
 
 def check_window_groups(scene: Scene, groups: list[dict]) -> None:
@@ -379,7 +482,11 @@ def check_window_groups(scene: Scene, groups: list[dict]) -> None:
     glazing = ", ".join(glazing_modifiers(scene)) or "none"
     defined = {m.name: m for m in scene.materials}
     for i, g in enumerate(groups):
-        for j, mod in enumerate(g["modifiers"]):
+        if g.get("apertures") and aperture_modifier(g["name"]) not in mods:
+            raise InputError(f"config.window_groups[{i}].apertures: window group '{g['name']}' has "
+                             "apertures, but the scene was compiled without them; compile it with "
+                             "'rtv scene compile --config' (the workflow's scene step does)")
+        for j, mod in enumerate(g.get("modifiers", [])):
             key = f"config.window_groups[{i}].modifiers[{j}]: '{mod}' of window group '{g['name']}'"
             if mod in mods and mods[mod].transmits:
                 continue

@@ -21,7 +21,7 @@ from .lightfield import make_point_lightfield, read_lightfields, write_lightfiel
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
 from .sampling import sample_sky, sample_sun, sun_reaches
-from .scene import Scene, check_window_groups
+from .scene import Scene, check_window_groups, group_modifiers, radiance_files
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
 
@@ -36,14 +36,16 @@ def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
 
 
 def study_engine(cfg: dict, scene: Scene):
-    eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg),
-                      rad_files=cfg["scene"]["files"])
     groups = cfg.get("window_groups", [])
     check_window_groups(scene, groups)
     if cfg.get("engine", "embree") == "radiance":
-        eng.set_window_groups(modifiers=[g["modifiers"] for g in groups])
+        files, keep = radiance_files(cfg)  # the scene files and the groups' apertures
+        eng = make_engine("radiance", scene, engine_settings(cfg), rad_files=files)
+        keep(eng)
+        eng.set_window_groups(modifiers=[group_modifiers(g) for g in groups])
     else:
-        eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in groups])
+        eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg))
+        eng.set_window_groups([scene.triangles_of_modifiers(group_modifiers(g)) for g in groups])
     return eng
 
 

@@ -198,7 +198,10 @@ properties:
     items:
       type: object
       additionalProperties: false
-      required: [name, modifiers]
+      required: [name]
+      anyOf:
+        - required: [modifiers]
+        - required: [apertures]
       properties:
         name: {$ref: "#/$defs/name"}
         modifiers:
@@ -206,6 +209,16 @@ properties:
           type: array
           items: {type: string}
           minItems: 1
+        apertures:
+          description: >
+            openings without glass, each a plane polygon [[x, y, z], ...] [m] across the
+            opening: invisible while the blinds are open, the group's shade when they close
+          type: array
+          minItems: 1
+          items:
+            type: array
+            items: {$ref: "#/$defs/vec3"}
+            minItems: 3
         shade_transmittance:
           description: diffuse transmittance of the closed shade (LM-83 default 5 %)
           type: number
