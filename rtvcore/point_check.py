@@ -27,7 +27,22 @@ point lies, not by the normals alone:
 * with a count of 1 the shell is a room unless it is **thin and closed to
   light**: an opaque free-standing object (a wall box, a column) has no
   window, so no probe ray reaches the sky or a transmitting surface, and
-  its thinnest chord through the point is below :data:`MIN_ROOM_SIZE`.
+  its shortest chord through the point between back faces that face
+  opposite ways (across it; a chord cutting a room's corner ends on faces
+  at an angle) is below :data:`MIN_ROOM_SIZE`.
+* with any other count the shell is an object in a room (or the point is
+  below a floor), unless it is a **room in a room**: closed around the
+  point (every probe hits), glazed (a probe meets a transmitting surface)
+  and at least :data:`MIN_ROOM_SIZE` thick, like a meeting box with a glass
+  front built as an outward ``genbox``.  A windowless box inside a room (a
+  core, a cupboard) is refused.
+
+Windows and openings are looked for with :data:`LIGHT_PROBES` more rays (a
+far window covers a small share of the sphere).  Known limit: a surface that
+coincides with another (the top of a floor-to-ceiling core on the ceiling of
+an outward-facing room) is crossed once, not twice; near such faces a
+windowless box 1 m or more across in an outward-facing room counts as a
+windowless room, and its points pass.
 
 A point the check flags gets an error (or, with ``point_check: warn``, a
 warning) that names the grid, the point and why, instead of a silent zero.
@@ -44,8 +59,12 @@ from .errors import InputError
 #: a shell of outward-facing surfaces thinner than this [m] through the point,
 #: seen with no window, is a closed object; a thicker one (or one with a window) is a room
 MIN_ROOM_SIZE = 1.0
+#: the two ends of a thickness chord face opposite ways: their normals' dot product is below -this
+OPPOSITE_COS = 0.7
 #: surfaces followed along a winding-number ray before it counts as undecided
-MAX_CROSSINGS = 64
+MAX_CROSSINGS = 256
+#: rays per point that look for a window, an opening or the sky (only for points that see back faces)
+LIGHT_PROBES = 1024
 #: what ``point_check`` may be set to
 POINT_CHECK_MODES = ("error", "warn", "off")
 
@@ -74,6 +93,33 @@ _UP = np.flatnonzero(_DIRS[:, 2] >= 0)
 def _transmitting(engine) -> np.ndarray:
     """(materials,) bool: light passes the material (glass, trans with transmission, illum)."""
     return np.array([m.transmits for m in engine.scene.materials] + [False], dtype=bool)
+
+
+def _fibonacci_sphere(n: int) -> np.ndarray:
+    """``n`` unit directions spread evenly over the sphere, turned off the axes."""
+    i = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * i / n
+    phi = i * np.pi * (3.0 - np.sqrt(5.0)) + 0.37
+    r = np.sqrt(1.0 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+#: directions that look for windows, openings and the sky
+_LIGHT_DIRS = _fibonacci_sphere(LIGHT_PROBES)
+
+
+def _light(engine, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each point: does a ray reach the sky or a transmitting surface first; does none escape.
+
+    Returns
+    -------
+    sees_light, enclosed : (n,) bool
+    """
+    n, k = len(pos), len(_LIGHT_DIRS)
+    _, tri = engine.intersect(np.repeat(pos, k, axis=0), np.tile(_LIGHT_DIRS, (n, 1)))
+    tri = tri.reshape(n, k)
+    through = _transmitting(engine)[np.where(tri >= 0, engine.scene.material_index[np.maximum(tri, 0)], -1)]
+    return (through | (tri < 0)).any(1), (tri >= 0).all(1)
 
 
 def _winding(engine, pos: np.ndarray, dirs: np.ndarray) -> np.ndarray:
@@ -121,10 +167,13 @@ def probe_points(engine, positions: np.ndarray, tolerance: float = 1e-3, details
     details : bool
         Also return a dict of per-point diagnostics: ``backs`` (fraction of
         hits on back faces), ``winding`` (most common count, see the module
-        docstring; 0 where not needed), ``thickness`` (thinnest chord
-        through the point between back faces [m], inf if none), ``light``
-        (a probe reached the sky or a transmitting surface) and ``outward_room``
-        (mostly back faces, but inside a room whose surfaces face out).
+        docstring; 0 where not needed), ``thickness`` (the shortest chord
+        through the point between back faces that face opposite ways [m],
+        inf if none), ``light``
+        (a probe reached the sky or a transmitting surface), ``outward_room``
+        (mostly back faces, but inside a room whose surfaces face out) and
+        ``dark`` (such a room in which no probe found a window, an opening or
+        the sky).
 
     Returns
     -------
@@ -148,8 +197,13 @@ def probe_points(engine, positions: np.ndarray, tolerance: float = 1e-3, details
     mostly_back = (hits > 0) & (backs > hits / 2)
     nearest = dist.min(1)
 
+    # thickness: the shortest chord through the point between two back faces that face opposite
+    # ways (across a wall, a column, a desk); a chord that cuts a room's corner ends on faces at
+    # an angle and does not count
     m = len(_LINES)
-    pair_back = back[:, :m] & back[:, m:]
+    nrm = engine.normals[np.maximum(tri, 0)].astype(np.float64).reshape(n, k, 3)
+    opposite = (nrm[:, :m] * nrm[:, m:]).sum(2) < -OPPOSITE_COS
+    pair_back = back[:, :m] & back[:, m:] & opposite
     thickness = np.where(pair_back, dist[:, :m] + dist[:, m:], np.inf).min(1)
     winding = np.zeros(n, dtype=np.int64)
     cand = np.flatnonzero(mostly_back)
@@ -161,12 +215,23 @@ def probe_points(engine, positions: np.ndarray, tolerance: float = 1e-3, details
         np.add.at(counts, (np.repeat(np.arange(len(cand)), shifted.shape[1]), shifted.ravel()), 1)
         counts[:, -1] = 0
         winding[cand] = np.where(counts.any(1), counts.argmax(1) - MAX_CROSSINGS, 0)
-    outward_room = mostly_back & (winding == 1) & (light.any(1) | (thickness >= MIN_ROOM_SIZE))
+    # light: a window, an opening or the sky, looked for with many more rays (a window far off
+    # covers a small share of the sphere); enclosed: no ray leaves straight to the sky
+    sees_light = light.any(1)
+    enclosed = hit.all(1)
+    if len(cand):
+        ls, le = _light(engine, pos[cand])
+        sees_light[cand] |= ls
+        enclosed[cand] &= le
+    big = thickness >= MIN_ROOM_SIZE
+    glazed = sees_light & enclosed   # a room in a room shows its glazing and lets no ray out
+    outward_room = mostly_back & np.where(winding == 1, sees_light | big, glazed & big)
     inside = mostly_back & ~outward_room
     on_surface = nearest < tolerance
     if details:
         info = {"backs": np.where(hits > 0, backs / np.maximum(hits, 1), 0.0), "winding": winding,
-                "thickness": thickness, "light": light.any(1), "outward_room": outward_room}
+                "thickness": thickness, "light": sees_light, "outward_room": outward_room,
+                "dark": outward_room & ~sees_light}
         return inside, on_surface, nearest, info
     return inside, on_surface, nearest
 
@@ -177,12 +242,12 @@ def _why(i: int, inside, nearest, info) -> str:
     w, t = int(info["winding"][i]), info["thickness"][i]
     if w >= 2:
         return f"inside geometry (inside a closed object within a room whose surfaces face out; " \
-               f"crossing count {w})"
+               f"crossing count {w}; a glazed room-in-room {MIN_ROOM_SIZE} m or more across passes)"
     if w == 1:
         return f"inside geometry (inside a closed object {t:.2f} m thick with no window; rooms " \
                f"whose surfaces face out pass when thicker than {MIN_ROOM_SIZE} m or lit)"
     return "inside geometry (most probe rays hit back faces: inside a closed object, a wall " \
-           "or below a floor)"
+           f"or below a floor; a glazed room-in-room {MIN_ROOM_SIZE} m or more across passes)"
 
 
 def check_points(engine, positions: np.ndarray, name: str, tolerance: float = 1e-3,

@@ -239,3 +239,66 @@ def test_rtv_points_per_grid_point_check(tmp_path, capsys):
     assert main(["points", str(cpath), "--scene", scene, "-o", pts]) == 2
     assert ("config.grids[1].point_check: value 'sometimes' is not allowed; allowed values: "
             "error, warn, off, False") in capsys.readouterr().err
+
+
+def _pod(x=1.0, y=4.0, dx=3.0, dy=2.5):
+    """A meeting box dx x dy x 2.6 m at (x, y, 0), ``genbox`` (outward), its south face glass."""
+    import subprocess
+    from rtvcore.radfile import parse_text, radiance_bin_env
+    out = subprocess.run(f"genbox white pod {dx} {dy} 2.6 | xform -t {x} {y} 0", shell=True,
+                         env=radiance_bin_env(), capture_output=True, text=True, check=True).stdout
+    text = ""
+    for p in parse_text(out, "genbox"):
+        south = np.allclose(np.array(p.rargs).reshape(-1, 3)[:, 1], y)
+        text += (f"{'clear' if south else p.modifier} polygon {p.ident}\n0\n0\n{len(p.rargs)} "
+                 + " ".join(map(str, p.rargs)) + "\n")
+    return text
+
+
+#: the glazed pod, and a 2 x 2 m opaque core
+POD = "!genbox white core 2 2 3 | xform -t 2.5 7.5 0\n"
+
+
+@pytest.mark.parametrize("outward", [True, False], ids=["normals-out", "normals-in"])
+def test_a_glazed_room_in_a_room_passes_a_windowless_core_does_not(tmp_path, outward):
+    """Rooms in rooms: the pod's point sees its glass front, the core's point no glass."""
+    pytest.importorskip("pyradiance")
+    eng = _engine(tmp_path, genbox_room(outward, True, _pod() + POD))
+    pts = np.array([[2.5, 5.2, 0.76], [3.5, 8.5, 1.2]])
+    inside, _, _, info = probe_points(eng, pts, details=True)
+    assert inside.tolist() == [False, True]
+    assert info["winding"].tolist() == ([2, 2] if outward else [0, 0])
+
+
+#: boxes (min corner, max corner) of the solids in SOLIDS, then of a windowless 2.2 m high core
+SOLID_BOXES = np.array([[[1, 6, 0], [2.6, 6.8, 0.73]], [[3.5, 3, 0], [3.9, 3.4, 3]],
+                        [[2.4, 7, 0], [2.6, 10, 3]], [[3, 7, 0], [4.8, 9, 2.2]]])
+CORE = "!genbox white core 1.8 2 2.2 | xform -t 3 7 0\n"
+#: the glazed meeting box of _pod(1, 3.6, 3, 2)
+POD_BOX = np.array([[1, 3.6, 0], [4, 5.6, 2.6]])
+
+
+@pytest.mark.parametrize("outward", [True, False], ids=["normals-out", "normals-in"])
+@pytest.mark.parametrize("glass", [True, False], ids=["glass-pane", "open-aperture"])
+def test_random_points_in_air_pass_and_in_solids_are_refused(tmp_path, outward, glass):
+    """Random points 1 cm or more from every surface: 400 in the room's air and 100 in a glazed
+    meeting box pass; 200 inside the desk, column, partition and core are refused.
+
+    Measured offline with 5000 / 1000 / 3000 + 1000 points of another seed: no error either way.
+    """
+    pytest.importorskip("pyradiance")
+    eng = _engine(tmp_path, genbox_room(outward, glass, SOLIDS + CORE + _pod(1, 3.6, 3, 2)))
+    rng = np.random.default_rng(7)
+    m = 0.01
+    boxes = np.vstack([SOLID_BOXES, POD_BOX[None]])
+    air = rng.uniform([m] * 3, [5 - m, 10 - m, 3 - m], (3000, 3))
+    near = ((air[:, None, :] > boxes[None, :, 0] - m) & (air[:, None, :] < boxes[None, :, 1] + m)).all(2).any(1)
+    air = air[~near][:400]
+    k = rng.integers(0, len(SOLID_BOXES), 200)
+    lo, hi = SOLID_BOXES[k, 0] + m, SOLID_BOXES[k, 1] - m
+    solid = lo + rng.random((200, 3)) * (hi - lo)
+    pod = POD_BOX[0] + m + rng.random((100, 3)) * (POD_BOX[1] - POD_BOX[0] - 2 * m)
+    inside, on, _ = probe_points(eng, np.vstack([air, pod, solid]))
+    assert not on.any()
+    assert not inside[:500].any(), np.vstack([air, pod])[inside[:500]]
+    assert inside[500:].all(), solid[~inside[500:]]
