@@ -152,7 +152,7 @@ def _check_references(cfg: dict) -> None:
             raise ConfigError(f"config.outputs.images[{i}].day: {img['day']} is not a day of "
                               f"{_MONTHS[img['month'] - 1]}; allowed: 1 to {last} (the weather "
                               "year has 365 days: 29 February is dropped)")
-        if img["hour"] != int(img["hour"]) or not 1 <= img["hour"] <= 24:
+        if not float(img["hour"]).is_integer() or not 1 <= img["hour"] <= 24:
             raise ConfigError(f"config.outputs.images[{i}].hour: {img['hour']} is not an hour of "
                               "the weather year; allowed: whole hours 1 to 24 (hour ending, local "
                               "standard time: 12 is 11:00-12:00)")
