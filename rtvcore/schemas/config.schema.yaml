@@ -161,6 +161,10 @@ properties:
           type: string
           enum: [illuminance, lightfield]
           default: illuminance
+        point_check:
+          description: points inside geometry or on a surface stop the run (error), are reported (warn), or are not looked for (off); a bare off reads as false in YAML and means off too
+          enum: [error, warn, "off", false]
+          default: error
   views:
     type: array
     default: []
@@ -171,6 +175,10 @@ properties:
       properties:
         name: {$ref: "#/$defs/name"}
         position: {$ref: "#/$defs/vec3"}
+        point_check:
+          description: a view point inside geometry or on a surface stops the run (error), is reported (warn), or is not looked for (off); a bare off reads as false in YAML and means off too
+          enum: [error, warn, "off", false]
+          default: error
         up: {$ref: "#/$defs/vec3"}
         directions:
           type: array
@@ -190,7 +198,10 @@ properties:
     items:
       type: object
       additionalProperties: false
-      required: [name, modifiers]
+      required: [name]
+      anyOf:
+        - required: [modifiers]
+        - required: [apertures]
       properties:
         name: {$ref: "#/$defs/name"}
         modifiers:
@@ -198,6 +209,16 @@ properties:
           type: array
           items: {type: string}
           minItems: 1
+        apertures:
+          description: >
+            openings without glass, each a plane polygon [[x, y, z], ...] [m] across the
+            opening: invisible while the blinds are open, the group's shade when they close
+          type: array
+          minItems: 1
+          items:
+            type: array
+            items: {$ref: "#/$defs/vec3"}
+            minItems: 3
         shade_transmittance:
           description: diffuse transmittance of the closed shade (LM-83 default 5 %)
           type: number
