@@ -209,53 +209,69 @@ class PointLightfield:
 
 
 def write_lightfields(path: str | Path, fields: list[PointLightfield], attrs: dict,
-                      half: bool = False) -> None:
-    """Write point lightfields atomically (layout in the module docstring)."""
-    with atomic_h5(path, SCHEMA, SCHEMA_VERSION, attrs) as f:
+                      half: bool = False, with_sky: bool = True) -> None:
+    """Write point lightfields atomically (layout in the module docstring).
+
+    ``half``: float16 values; without ``with_sky`` the suns only (a sun job's file, read
+    with :func:`read_sun_fields`).
+    """
+    with atomic_h5(path, SCHEMA, SCHEMA_VERSION, dict(attrs, with_sky=int(with_sky))) as f:
         g = f.create_group("points")
         for k, lf in enumerate(fields):
             pg = g.create_group(str(k))
             pg.attrs["position"] = np.asarray(lf.position, dtype=np.float64)
             pg.attrs["name"] = lf.name
-            sg = pg.create_group("sky")
-            sg["direction"] = lf.sky.directions.astype(np.float32)
-            sg["omega"] = lf.sky_omega.astype(np.float32)
-            csr = sparse.csr_matrix(lf.sky.coefficients)
-            cg = sg.create_group("coefficients")
-            cg.create_dataset("data", data=csr.data.astype(np.float16 if half else np.float32),
-                              compression="gzip", shuffle=True)
-            cg.create_dataset("indices", data=csr.indices.astype(np.int16 if csr.shape[1] < 32768 else np.int32),
-                              compression="gzip", shuffle=True)
-            cg.create_dataset("indptr", data=csr.indptr.astype(np.int64), compression="gzip")
-            cg.attrs["shape"] = np.array(csr.shape, dtype=np.int64)
-            sg["level"] = lf.sky.level.astype(np.int8)
-            sg.attrs["rays"] = lf.sky.rays
-            ug = pg.create_group("suns")
-            for j, sf in lf.suns.items():
-                jg = ug.create_group(str(j))
-                vg = jg.create_group("view")
-                vg["level"] = sf.view.level.astype(np.int8)
-                vg["index"] = sf.view.index.astype(np.int32)
-                vg["value"] = sf.view.value.astype(np.float32)
-                vg.attrs["base"], vg.attrs["top"] = int(sf.base), int(sf.top)
-                jg.create_dataset("scatter", data=sf.scatter.astype(np.float16),
-                                  compression="gzip", shuffle=True)
-                if len(sf.cone_values):
-                    cg = jg.create_group("cone")
-                    cg["direction"] = sf.cone_directions.astype(np.float32)
-                    cg["value"] = sf.cone_values.astype(np.float32)
-                    cg["omega"] = sf.cone_omega.astype(np.float32)
-                jg.attrs["rays"] = sf.rays
-            pg["sun_skipped"] = np.asarray(lf.skipped, dtype=bool)
+            if with_sky:
+                _write_sky(pg, lf, half)
+            _write_suns(pg, lf, half)
+
+
+def _write_sky(pg, lf: PointLightfield, half: bool) -> None:
+    sg = pg.create_group("sky")
+    sg["direction"] = lf.sky.directions.astype(np.float32)
+    sg["omega"] = lf.sky_omega.astype(np.float32)
+    csr = sparse.csr_matrix(lf.sky.coefficients)
+    cg = sg.create_group("coefficients")
+    cg.create_dataset("data", data=csr.data.astype(np.float16 if half else np.float32),
+                      compression="gzip", shuffle=True)
+    cg.create_dataset("indices", data=csr.indices.astype(np.int16 if csr.shape[1] < 32768 else np.int32),
+                      compression="gzip", shuffle=True)
+    cg.create_dataset("indptr", data=csr.indptr.astype(np.int64), compression="gzip")
+    cg.attrs["shape"] = np.array(csr.shape, dtype=np.int64)
+    sg["level"] = lf.sky.level.astype(np.int8)
+    sg.attrs["rays"] = lf.sky.rays
+
+
+def _write_suns(pg, lf: PointLightfield, half: bool) -> None:
+    ug = pg.create_group("suns")
+    for j, sf in lf.suns.items():
+        jg = ug.create_group(str(j))
+        vg = jg.create_group("view")
+        order = np.lexsort((sf.view.index, sf.view.level))  # runs compress well
+        for name, arr, dt in (("level", sf.view.level, np.int8),
+                              ("index", sf.view.index, np.int32),
+                              ("value", sf.view.value, np.float16 if half else np.float32)):
+            vg.create_dataset(name, data=arr[order].astype(dt), compression="gzip",
+                              shuffle=True)
+        vg.attrs["base"], vg.attrs["top"] = int(sf.base), int(sf.top)
+        jg.create_dataset("scatter", data=sf.scatter.astype(np.float16),
+                          compression="gzip", shuffle=True)
+        if len(sf.cone_values):
+            cg = jg.create_group("cone")
+            cg["direction"] = sf.cone_directions.astype(np.float32)
+            cg["value"] = sf.cone_values.astype(np.float32)
+            cg["omega"] = sf.cone_omega.astype(np.float32)
+        jg.attrs["rays"] = sf.rays
+    pg["sun_skipped"] = np.asarray(lf.skipped, dtype=bool)
 
 
 def read_lightfields(path: str | Path, scene_hash: str | None = None) -> list[PointLightfield]:
     """Read lightfields, checking schema, shapes and (optionally) the scene they belong to."""
     out = []
     with open_checked(path, SCHEMA, SCHEMA_VERSION) as f:
-        if scene_hash is not None and f.attrs.get("scene_hash") != scene_hash:
-            raise InputError("lightfield was sampled in another scene (scene hash differs); "
-                             "resample it", str(path))
+        _check_scene(f, path, scene_hash)
+        if not int(f.attrs.get("with_sky", 1)):
+            raise InputError("a sun job's file holds no sky lightfields (read_sun_fields)", str(path))
         for key in sorted(f["points"], key=int):
             pg = f["points"][key]
             d = pg["sky/direction"][()]
@@ -267,25 +283,43 @@ def read_lightfields(path: str | Path, scene_hash: str | None = None) -> list[Po
             if d.ndim != 2 or d.shape[1] != 3 or coef.shape[0] != len(d) or omega.shape != (len(d),):
                 raise InputError(f"point {key}: inconsistent sky arrays", str(path))
             sky = SkyField(d, coef, pg["sky/level"][()], int(pg["sky"].attrs.get("rays", 0)))
-            suns = {}
-            for j, jg in pg["suns"].items():
-                vg = jg["view"]
-                view = Leaves(vg["level"][()], vg["index"][()], vg["value"][()])
-                base, top = int(vg.attrs["base"]), int(vg.attrs["top"])
-                scatter = jg["scatter"][()].astype(np.float32)
-                if (view.index.shape != view.level.shape or view.value.shape != view.level.shape
-                        or scatter.ndim != 2 or scatter.shape[0] != 2 * scatter.shape[1]
-                        or (len(view.level) and (view.level.max() > top or view.level.min() < 0))):
-                    raise InputError(f"point {key} sun {j}: inconsistent arrays", str(path))
-                sf = SunField(view, scatter, base, top, rays=int(jg.attrs.get("rays", 0)))
-                if "cone" in jg:
-                    sf.cone_directions = jg["cone/direction"][()]
-                    sf.cone_values = jg["cone/value"][()]
-                    sf.cone_omega = jg["cone/omega"][()]
-                suns[int(j)] = sf
-            out.append(PointLightfield(str(pg.attrs["name"]), pg.attrs["position"], sky, omega, suns,
-                                       pg["sun_skipped"][()]))
+            out.append(PointLightfield(str(pg.attrs["name"]), pg.attrs["position"], sky, omega,
+                                       _read_suns(pg, key, path), pg["sun_skipped"][()]))
     return out
+
+
+def read_sun_fields(path: str | Path, scene_hash: str | None = None) -> list[tuple[dict, np.ndarray]]:
+    """The sun fields of each point of a lightfield file: [(suns {index: SunField}, skipped)]."""
+    with open_checked(path, SCHEMA, SCHEMA_VERSION) as f:
+        _check_scene(f, path, scene_hash)
+        return [(_read_suns(f["points"][key], key, path), f["points"][key]["sun_skipped"][()])
+                for key in sorted(f["points"], key=int)]
+
+
+def _check_scene(f, path, scene_hash) -> None:
+    if scene_hash is not None and f.attrs.get("scene_hash") != scene_hash:
+        raise InputError("lightfield was sampled in another scene (scene hash differs); "
+                         "resample it", str(path))
+
+
+def _read_suns(pg, key, path) -> dict:
+    suns = {}
+    for j, jg in pg["suns"].items():
+        vg = jg["view"]
+        view = Leaves(vg["level"][()], vg["index"][()], vg["value"][()].astype(np.float32))
+        base, top = int(vg.attrs["base"]), int(vg.attrs["top"])
+        scatter = jg["scatter"][()].astype(np.float32)
+        if (view.index.shape != view.level.shape or view.value.shape != view.level.shape
+                or scatter.ndim != 2 or scatter.shape[0] != 2 * scatter.shape[1]
+                or (len(view.level) and (view.level.max() > top or view.level.min() < 0))):
+            raise InputError(f"point {key} sun {j}: inconsistent arrays", str(path))
+        sf = SunField(view, scatter, base, top, rays=int(jg.attrs.get("rays", 0)))
+        if "cone" in jg:
+            sf.cone_directions = jg["cone/direction"][()]
+            sf.cone_values = jg["cone/value"][()]
+            sf.cone_omega = jg["cone/omega"][()]
+        suns[int(j)] = sf
+    return suns
 
 
 def make_point_lightfield(name: str, position, sky: SkyField) -> PointLightfield:

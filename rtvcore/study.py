@@ -134,7 +134,7 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
-    suns = view_suns(sky, _view_spacing(cfg))
+    suns = view_suns(sky, view_spacing(cfg))
     idx = np.array_split(np.arange(suns.n), n_chunks)[chunk]
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
@@ -164,7 +164,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     for other in fields[1:]:
         lf.suns.update(other.suns)
         skipped += int(np.sum(other.skipped))
-    vs = view_suns(sky, _view_spacing(cfg))
+    vs = view_suns(sky, view_spacing(cfg))
     # map hours to the view suns: swap the sky's hour map for the coarser one
     sky.suns = vs
     dirs = views.directions[views.direction_view == i]
@@ -202,10 +202,11 @@ def count_view_suns(cfg: dict) -> int:
     mask = analysis_mask(w.month, w.day, w.hour, cfg["schedule"], pos.altitude)
     has = mask & (w.dni > 0) & (pos.altitude > 0)
     return representative_suns(pos.directions(cfg["site"]["north_rotation"]), has,
-                               _view_spacing(cfg)).n
+                               view_spacing(cfg)).n
 
 
-def _view_spacing(cfg: dict) -> float:
+def view_spacing(cfg: dict) -> float:
+    """Representative-sun spacing of lightfields [deg] (the preset's ``view_sun_spacing``)."""
     return float(resolve_accuracy(cfg).get("view_sun_spacing", VIEW_SUN_SPACING))
 
 
@@ -229,7 +230,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
-    sky.suns = view_suns(sky, _view_spacing(cfg))
+    sky.suns = view_suns(sky, view_spacing(cfg))
     _, views = read_points(points_path)
     i = views.names.index(view)
     fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]

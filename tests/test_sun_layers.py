@@ -135,5 +135,7 @@ def test_sun_layers_store_and_integrate(room, tmp_path):
     write_lightfields(tmp_path / "lf.h5", [lf], {"scene_hash": room.scene_hash})
     back = read_lightfields(tmp_path / "lf.h5", room.scene_hash)[0]
     for j, sf in back.suns.items():
-        assert np.array_equal(sf.view.index, fields[j].view.index)
+        order = np.lexsort((fields[j].view.index, fields[j].view.level))
+        assert np.array_equal(sf.view.index, fields[j].view.index[order])
+        assert np.array_equal(sf.view.value, fields[j].view.value[order])
         assert np.allclose(sf.scatter, fields[j].scatter, rtol=2e-3, atol=1e-6)

@@ -1,0 +1,260 @@
+"""Lightfield grids: annual glare at every point of a floor grid, in several view directions.
+
+A grid with ``mode: lightfield`` gets a sky and sun lightfield per point (the
+same samplers as the views) and, per point and direction, the hourly Ev,
+DGP, DGPs and UGR of the analysis hours.  The steps, each one job of the
+workflow:
+
+1. :func:`run_sample_grid_sky`: sky lightfields of one point chunk;
+2. :func:`run_sample_grid_suns`: sun lightfields of one point chunk for one
+   share of the view suns (sun-only files; the sky stays in step 1's file);
+3. :func:`run_grid_glare`: annual glare of one point chunk, (n, d, h) float32;
+4. :func:`run_glare_grid_report`: the whole grid out of core, chunk by chunk:
+   ``glare_grids/<grid>.h5`` (``points`` (n, 3), ``directions`` (d, 3),
+   ``hours`` (h,) 0-based hours of the year, ``ev``, ``dgp``, ``dgps``, ``ugr``
+   (n, d, h) float32), ``glare_grids/<grid>.csv`` (a row per point and
+   direction: position, direction, mean Ev, glare autonomy ``ga_40`` = percent
+   of analysis hours with DGP < 0.40, percent of hours above each DGP
+   threshold) and the grid's summary (spatial glare autonomy ``sga_40`` =
+   percent of point-directions with ``ga_40`` >= 95 %, percent of points where
+   every direction does).
+
+Glare is computed with the blinds open (the hours' blinds state of the
+illuminance grids is not applied); an hour whose Ev is 0 (a dark view) has
+no glare and counts as below every threshold.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .errors import InputError
+from .h5store import atomic_h5, open_checked, write_csv_atomic
+from .lightfield import (make_point_lightfield, read_lightfields, read_sun_fields,
+                         write_lightfields)
+from .points import read_points
+from .presets import lightfield_settings
+from .sampling import sample_sky, sample_suns, sun_reaches
+from .scene import Scene
+from .sky import AnnualSky
+
+CHUNK_SCHEMA, CHUNK_VERSION = "rtv-glare-grid-chunk", 1
+GRID_SCHEMA, GRID_VERSION = "rtv-glare-grid", 1
+#: glare autonomy: DGP below this in an hour is no disturbing glare (EN 17037, honeybee)
+GA_DGP = 0.40
+#: a point-direction with glare autonomy of at least this [%] passes (spatial glare autonomy)
+GA_PASS = 95.0
+METRICS = ("ev", "dgp", "dgps", "ugr")
+
+
+def horizontal_directions(n: int) -> np.ndarray:
+    """``n`` horizontal view directions, the first +Y, then clockwise seen from above, (n, 3).
+
+    4 gives +Y, +X, -Y, -X.
+    """
+    a = 2 * np.pi * np.arange(int(n)) / int(n)
+    d = np.stack([np.sin(a), np.cos(a), np.zeros_like(a)], axis=1)
+    d[np.abs(d) < 1e-12] = 0.0
+    return d
+
+
+def grid_view_directions(spec: dict) -> tuple[list[str], np.ndarray]:
+    """Names and unit directions (d, 3) of a lightfield grid's view directions.
+
+    ``directions`` (a list as for views: vectors or ``{name, direction}``) if
+    given, else ``view_directions`` (default 4) horizontal directions.
+    """
+    if spec.get("directions"):
+        names, dirs = [], []
+        for j, d in enumerate(spec["directions"]):
+            vec = np.asarray(d["direction"] if isinstance(d, dict) else d, dtype=np.float64)
+            names.append(d.get("name", f"d{j}") if isinstance(d, dict) else f"d{j}")
+            dirs.append(vec / np.linalg.norm(vec))
+        return names, np.asarray(dirs)
+    d = horizontal_directions(spec.get("view_directions", 4))
+    names = [f"az{int(round(np.degrees(np.arctan2(x, y)) % 360)):03d}" for x, y, _ in d]
+    return names, d
+
+
+def _grid(cfg: dict, points_path, grid: str):
+    grids, _ = read_points(points_path)
+    g = next((x for x in grids if x.name == grid), None)
+    if g is None:
+        raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
+    spec = next((s for s in cfg["grids"] if s["name"] == grid), None)
+    if spec is None:
+        raise InputError(f"grid '{grid}' is not in the config (config.grids)")
+    return g, spec
+
+
+def chunk_bounds(n: int, size: int, chunk: int) -> tuple[int, int]:
+    """[start, stop) of point chunk ``chunk`` of ``n`` points in chunks of ``size``."""
+    a = chunk * size
+    if chunk < 0 or a >= max(n, 1):
+        raise InputError(f"point chunk {chunk} does not exist ({n} points in chunks of {size})")
+    return a, min(n, a + size)
+
+
+def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: int, out) -> None:
+    """Sky lightfields of the points of one chunk of a lightfield grid."""
+    from .study import study_engine
+
+    scene = Scene.read(scene_path)
+    g, _ = _grid(cfg, points_path, grid)
+    a, b = chunk_bounds(len(g.positions), cfg["chunks"]["lightfield_points"], chunk)
+    eng = study_engine(cfg, scene)
+    ls = lightfield_settings(cfg)
+    fields = [make_point_lightfield(f"{grid}:{k}", g.positions[k], sample_sky(eng, g.positions[k], ls))
+              for k in range(a, b)]
+    write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "sky",
+                                    "start": a, "stop": b})
+
+
+def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str, chunk: int,
+                         sun_chunk: int, n_sun_chunks: int, out) -> None:
+    """Sun lightfields of one point chunk for one share of the view suns (suns only)."""
+    from .study import study_engine, view_suns, view_spacing
+
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path)
+    fields = read_lightfields(sky_lf_path, scene.scene_hash)
+    suns = view_suns(sky, view_spacing(cfg))
+    idx = np.array_split(np.arange(suns.n), n_sun_chunks)[sun_chunk]
+    eng = study_engine(cfg, scene)
+    ls = lightfield_settings(cfg)
+    for lf in fields:
+        reach = np.array([sun_reaches(lf.sky, suns.directions[j], sky.mf) for j in idx], dtype=bool)
+        lf.skipped = np.zeros(suns.n, dtype=bool)
+        lf.skipped[idx[~reach]] = True
+        todo = idx[reach]
+        lf.suns = dict(zip(todo.tolist(), sample_suns(eng, lf.position, suns.directions[todo],
+                                                      lf.sky, ls)))
+    write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "suns",
+                                    "chunk": chunk, "sun_chunk": sun_chunk,
+                                    "suns": json.dumps(idx.tolist())}, half=True, with_sky=False)
+
+
+def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chunk: int,
+                   lf_paths, out) -> None:
+    """Annual Ev, DGP, DGPs, UGR of one point chunk in every view direction, (n, d, h)."""
+    from .annual_glare import annual_view_glare
+    from .study import study_engine, view_suns, view_spacing
+
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path)
+    g, spec = _grid(cfg, points_path, grid)
+    a, b = chunk_bounds(len(g.positions), cfg["chunks"]["lightfield_points"], chunk)
+    fields = read_lightfields(lf_paths[0], scene.scene_hash)
+    if len(fields) != b - a:
+        raise InputError(f"grid '{grid}' chunk {chunk}: the sky lightfields hold {len(fields)} "
+                         f"points, the chunk has {b - a} (stale file)", str(lf_paths[0]))
+    for p in lf_paths[1:]:
+        for lf, (suns, _) in zip(fields, read_sun_fields(p, scene.scene_hash)):
+            lf.suns.update(suns)
+    sky.suns = view_suns(sky, view_spacing(cfg))
+    _, dirs = grid_view_directions(spec)
+    up = np.array([0.0, 0.0, 1.0])
+    hours = sky.analysis_hours
+    eng = study_engine(cfg, scene)
+    out_cfg = cfg.get("outputs", {})
+    res = {m: np.zeros((b - a, len(dirs), len(hours)), dtype=np.float32) for m in METRICS}
+    for k, lf in enumerate(fields):
+        disc = eng.disc_view(lf.position, sky.sun_direction[hours])
+        r = annual_view_glare(lf, sky, dirs, up, threshold=out_cfg.get("glare_threshold", 2000.0),
+                              task_angle=out_cfg.get("task_angle"), disc=disc)
+        for m in METRICS:
+            res[m][k] = r[m]
+    attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
+             "blinds": "open"}
+    with atomic_h5(out, CHUNK_SCHEMA, CHUNK_VERSION, attrs) as f:
+        f["hours"] = hours
+        for m in METRICS:
+            f.create_dataset(m, data=res[m], compression="gzip", shuffle=True)
+
+
+def glare_autonomy(dgp: np.ndarray, limit: float = GA_DGP) -> np.ndarray:
+    """Percent of hours (last axis) with DGP below ``limit``; NaN (dark view) counts as below."""
+    return 100.0 * np.mean(~(dgp >= limit), axis=-1)
+
+
+def run_glare_grid_report(cfg: dict, points_path, grid: str, chunk_paths, h5_out, csv_out) -> dict:
+    """The whole lightfield grid from its chunks, chunk by chunk (never all in memory)."""
+    g, spec = _grid(cfg, points_path, grid)
+    names, dirs = grid_view_directions(spec)
+    n, nd = len(g.positions), len(dirs)
+    thresholds = cfg.get("outputs", {}).get("dgp_thresholds", [0.35, 0.40, 0.45])
+    parts = []
+    for p in chunk_paths:
+        with open_checked(p, CHUNK_SCHEMA, CHUNK_VERSION) as f:
+            parts.append((int(f.attrs["start"]), int(f.attrs["stop"]), str(p)))
+    parts.sort()
+    covered = sum(b - a for a, b, _ in parts)
+    if covered != n or any(parts[i][1] != parts[i + 1][0] for i in range(len(parts) - 1)):
+        raise InputError(f"glare grid '{grid}': the chunks cover {covered} of {n} points "
+                         "(a chunk is missing or stale)")
+    rows = []
+    with open_checked(parts[0][2], CHUNK_SCHEMA, CHUNK_VERSION) as f:
+        hours = f["hours"][()]
+    attrs = {"grid": grid, "blinds": "open", "direction_names": json.dumps(names)}
+    with atomic_h5(h5_out, GRID_SCHEMA, GRID_VERSION, attrs) as out:
+        out["points"] = g.positions
+        out["directions"] = dirs
+        out["hours"] = hours
+        for m in METRICS:
+            out.create_dataset(m, shape=(n, nd, len(hours)), dtype=np.float32,
+                               chunks=(1, nd, len(hours)), compression="gzip", shuffle=True)
+        for a, b, p in parts:
+            with open_checked(p, CHUNK_SCHEMA, CHUNK_VERSION) as f:
+                if not np.array_equal(f["hours"][()], hours):
+                    raise InputError("glare grid chunks hold different hours", p)
+                block = {m: f[m][()] for m in METRICS}
+            for m in METRICS:
+                out[m][a:b] = block[m]
+            ga = glare_autonomy(block["dgp"])
+            mean_ev = np.nanmean(block["ev"], axis=-1)
+            for k in range(b - a):
+                for j in range(nd):
+                    row = {"x": g.positions[a + k, 0], "y": g.positions[a + k, 1],
+                           "z": g.positions[a + k, 2], "direction": names[j],
+                           "dx": dirs[j, 0], "dy": dirs[j, 1], "dz": dirs[j, 2],
+                           "mean_ev": mean_ev[k, j], "ga_40": ga[k, j]}
+                    for thr in thresholds:
+                        row[f"percent_dgp_above_{thr:.2f}"] = 100.0 * float(
+                            np.mean(block["dgp"][k, j] > thr))
+                    rows.append(row)
+    table = pd.DataFrame(rows)
+    write_csv_atomic(table, csv_out, "%.4f")
+    passes = (table["ga_40"].to_numpy() >= GA_PASS).reshape(n, nd)
+    return {"grid": grid, "points": n, "directions": nd, "hours": int(len(hours)),
+            "sga_40": 100.0 * float(passes.mean()),
+            "percent_points_all_directions_pass": 100.0 * float(passes.all(axis=1).mean()),
+            "blinds": "open"}
+
+
+def plot_glare_grid(csv: Path, out: Path, title: str) -> None:
+    """Glare autonomy on the plan, one panel per view direction."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = pd.read_csv(csv)
+    names = list(dict.fromkeys(t["direction"]))
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.0), dpi=100, squeeze=False)
+    for ax, name in zip(axes[0], names):
+        s = t[t["direction"] == name]
+        sc = ax.scatter(s["x"], s["y"], c=s["ga_40"], cmap="RdYlGn", vmin=50, vmax=100, s=60,
+                        marker="s")
+        ax.quiver(s["x"], s["y"], s["dx"], s["dy"], scale=25, width=0.004, color="k", alpha=0.5)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"{name}: {100 * float((s['ga_40'] >= GA_PASS).mean()):.0f} % pass", fontsize=10)
+    fig.colorbar(sc, ax=axes[0].tolist(), shrink=0.8, label="glare autonomy: % of hours DGP < 0.40")
+    fig.suptitle(title + " (blinds open)", fontsize=10)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    plt.close(fig)
