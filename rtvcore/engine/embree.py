@@ -38,6 +38,16 @@ def _take(arrays: tuple, idx: np.ndarray) -> tuple:
     return tuple(a.take(idx, axis=0) for a in arrays)
 
 
+def _per_group(value, n_groups: int, what: str) -> np.ndarray:
+    """A shade property as one value per window group, (g,) float64."""
+    v = np.asarray(value, dtype=np.float64)
+    if v.ndim == 0:
+        return np.full(n_groups, float(v))
+    if v.shape != (n_groups,):
+        raise ValueError(f"closed shades: {len(v)} {what} values for {n_groups} window groups")
+    return v
+
+
 class EmbreeEngine:
     """Path tracer over a compiled :class:`~rtvcore.scene.Scene`.
 
@@ -85,18 +95,21 @@ class EmbreeEngine:
             self.tri_group[np.asarray(m, dtype=bool)] = g
         self.n_groups = len(masks)
 
-    def with_closed_shades(self, transmittance: float = 0.05, reflectance: float = 0.4) -> "EmbreeEngine":
+    def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "EmbreeEngine":
         """A copy whose window-group glazing is a closed diffusing shade.
 
         LM-83 without shade data: 5 % diffuse transmittance; the shade's
-        reflectance is taken as 0.4.
+        reflectance is taken as 0.4.  ``transmittance`` and ``reflectance``
+        are one value for every group or one per group (in group order).
         """
         import copy
         other = copy.copy(self)
         other._lobes = {k: v.copy() for k, v in self._lobes.items()}
         g = self.tri_group >= 0
+        t = _per_group(transmittance, self.n_groups, "transmittance")
+        r = _per_group(reflectance, self.n_groups, "reflectance")
         other._lobes["kind"][g] = 0
-        other._lobes["rd"][g], other._lobes["td"][g] = reflectance, transmittance
+        other._lobes["rd"][g], other._lobes["td"][g] = r[self.tri_group[g]], t[self.tri_group[g]]
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
         return other
 

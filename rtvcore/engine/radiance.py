@@ -82,7 +82,7 @@ class RadianceEngine:
         self.patches = sky_patches(self.settings.mf)
         self.rays_traced = 0
         self.group_modifiers: list[list[str]] = []
-        self.shade: tuple[float, float] | None = None
+        self.shade: list[tuple[float, float]] | None = None   # per window group
 
     # ---- window groups (the LM-83 blinds rule) ----------------------------
     @property
@@ -94,10 +94,14 @@ class RadianceEngine:
         are not needed: Radiance knows surfaces by modifier)."""
         self.group_modifiers = [list(m) for m in (modifiers or [])]
 
-    def with_closed_shades(self, transmittance: float = 0.05, reflectance: float = 0.4) -> "RadianceEngine":
-        """A copy whose window-group glazing is a closed diffusing shade (``trans``)."""
+    def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "RadianceEngine":
+        """A copy whose window-group glazing is a closed diffusing shade (``trans``);
+        ``transmittance`` and ``reflectance`` one value for every group or one per group."""
         other = copy.copy(self)
-        other.shade = (transmittance, reflectance)
+        n = self.n_groups
+        t = np.broadcast_to(np.asarray(transmittance, dtype=np.float64), (n,))
+        r = np.broadcast_to(np.asarray(reflectance, dtype=np.float64), (n,))
+        other.shade = [(float(a), float(b)) for a, b in zip(t, r)]
         return other
 
     def _variant(self, black: int | None) -> "RadianceEngine":
@@ -110,10 +114,10 @@ class RadianceEngine:
             for m in mods:
                 if g == black:
                     # opaque, reflecting into the room as the glazing or shade would
-                    r = self.shade[1] if self.shade is not None else GLASS_REFLECTANCE
+                    r = self.shade[g][1] if self.shade is not None else GLASS_REFLECTANCE
                     lines.append(f"void plastic {m}\n0\n0\n5 {r:.6g} {r:.6g} {r:.6g} 0 0\n")
                 elif self.shade is not None:
-                    t, r = self.shade
+                    t, r = self.shade[g]
                     # trans: diffuse reflectance r and diffuse transmittance t
                     a = r + t
                     lines.append(f"void trans {m}\n0\n0\n7 {a:.6g} {a:.6g} {a:.6g} 0 0 {t / a:.6g} 0\n")
