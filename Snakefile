@@ -1,12 +1,16 @@
-# rtvcore annual daylight workflow. Run: snakemake --workflow-profile profiles/local
-# A second study: snakemake --workflow-profile profiles/local --configfile other.yaml
+# rtvcore annual daylight workflow. Run: .venv/bin/snakemake --workflow-profile profiles/local
+# A second study: .venv/bin/snakemake --workflow-profile profiles/local --configfile other.yaml
+# Single keys: --config "sky={'mf': 2}" "accuracy={'preset': 'quick'}" study=office_quick
 import os
 import sys
 
 import yaml
-from snakemake.utils import validate
+from snakemake.utils import min_version, validate
 
-from rtvcore.config import ConfigError, check_files, validate_config
+from rtvcore.config import (ConfigError, check_files, coerce_overrides, deep_merge,
+                            override_paths, validate_config)
+
+min_version("8.0")
 
 # the rules call `rtv` from the environment snakemake runs in
 os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
@@ -14,13 +18,22 @@ os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.g
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+# --config key=value overrides: snakemake reads nested values as strings ({'mf': '2'});
+# give them the schema's types, then merge them recursively (lists replace lists)
+_overrides = coerce_overrides(dict(workflow.config_settings.config or {}))
 if not workflow.configfiles:
-    # no --configfile given: the embedded default study, with any --config overrides on top
-    with open("config/config.yaml") as _f:
-        _default = yaml.safe_load(_f)
-    _default.update(config)
-    config.clear()
-    config.update(_default)
+    # no --configfile given: the embedded default study, with the overrides on top
+    with open(os.path.join(workflow.basedir, "config", "config.yaml")) as _f:
+        _base = yaml.safe_load(_f)
+else:
+    # --configfile: snakemake merged the files and the (string-typed) overrides already
+    _base = dict(config)
+_merged = deep_merge(_base, _overrides)
+config.clear()
+config.update(_merged)
+if _overrides:
+    print("config overrides: " + ", ".join(f"{k} = {v!r}" for k, v in override_paths(_overrides)),
+          file=sys.stderr)
 
 try:
     STUDY_CONFIG = validate_config(config)
@@ -48,6 +61,15 @@ wildcard_constraints:
     chunk=r"\d+",
 
 
+# small bookkeeping rules run on the host that runs snakemake, never as cluster jobs
+localrules:
+    all,
+    study_config,
+    step_config,
+    item_config,
+    plan,
+
+
 rule all:
     input:
         f"{OUT}/scene.h5",
@@ -60,3 +82,11 @@ rule all:
         expand(f"{OUT}/images/{{view}}.done",
                view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),
     default_target: True
+
+
+onsuccess:
+    # what the run found and where it is (only once the study's report exists)
+    from rtvcore.report import run_summary_text
+
+    if os.path.exists(f"{OUT}/summary.csv"):
+        print(run_summary_text(OUT), file=sys.stderr)

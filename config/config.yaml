@@ -1,5 +1,6 @@
 # The embedded default study: an open-plan office near McGuire AFB, New Jersey
-# (NREL TMY3). Every key is described in rtvcore/schemas/config.schema.yaml.
+# (NREL TMY3). Every key is described in config/README.md (generated from
+# rtvcore/schemas/config.schema.yaml).
 study: office_default
 engine: embree
 
@@ -18,7 +19,7 @@ site:
 
 sky:
   mf: 4
-  sun_spacing: 3.0
+  sun_spacing: 6.0
 
 schedule:
   kind: lm83
@@ -71,8 +72,7 @@ accuracy:
 
 chunks:
   points: 64
-  suns: 32
-  hours: 8760
+  sun_jobs: 6
 
 outputs:
   images:

@@ -160,8 +160,9 @@ def _sample_view(args) -> None:
     if args.sun_chunk is None:
         run_sample_view_sky(cfg, args.scene, args.points, args.view, args.output)
     else:
+        n_chunks = args.sun_chunks if args.sun_chunks is not None else cfg["chunks"]["sun_jobs"]
         run_sample_view_suns(cfg, args.scene, args.sky, args.points, args.sky_lightfield, args.view,
-                             args.sun_chunk, args.sun_chunks, args.output)
+                             args.sun_chunk, n_chunks, args.output)
     print(f"{args.output}: view {args.view}")
 
 
@@ -184,8 +185,14 @@ def _report(args) -> None:
     cfg = _cfg(args.config)
     write_report(cfg, Path(args.out_dir), [Path(p) for p in args.grid_summaries],
                  [Path(p) for p in args.grid_h5], [Path(p) for p in args.glare],
-                 Path(args.config))
+                 Path(args.study_json or args.config),
+                 [Path(p) for p in args.grid_csv] if args.grid_csv else None)
     print(f"report written to {args.out_dir}")
+
+
+def _summary(args) -> None:
+    from .report import run_summary_text
+    print(run_summary_text(args.folder))
 
 
 def _glare(args) -> None:
@@ -303,7 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     sv = sub.add_parser("sample", parents=[common], help="sample a view point's lightfields")
     sv.add_argument("--view", required=True)
     sv.add_argument("--sun-chunk", type=int, help="sample this chunk of the view suns (else the sky)")
-    sv.add_argument("--sun-chunks", type=int, default=1)
+    sv.add_argument("--sun-chunks", type=int, default=None,
+                    help="number of sun chunks (default: the config's chunks.sun_jobs)")
     sv.add_argument("--sky-lightfield", help="the view's sky lightfield (for --sun-chunk)")
     sv.set_defaults(func=_sample_view)
     vg = sub.add_parser("view-glare", parents=[common], help="annual glare table of a view")
@@ -321,7 +329,13 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--grid-summaries", nargs="*", default=[])
     rp.add_argument("--grid-h5", nargs="*", default=[])
     rp.add_argument("--glare", nargs="*", default=[])
+    rp.add_argument("--grid-csv", nargs="*", default=[],
+                    help="grid tables for the plots (default: OUT_DIR/grids/<grid>.csv)")
+    rp.add_argument("--study-json", help="the whole validated config for study.h5 (default: --config)")
     rp.set_defaults(func=_report)
+    sm = sub.add_parser("summary", help="what a finished study found, and where its files are")
+    sm.add_argument("folder", help="results/<study>")
+    sm.set_defaults(func=_summary)
     gl = sub.add_parser("glare", help="glare metrics of an angular fisheye HDR (like evalglare)")
     gl.add_argument("image")
     gl.add_argument("--threshold", type=float, default=2000.0,

@@ -9,6 +9,7 @@ problem as ``config.<key path>: <what is wrong>; <what is allowed>``.
 from __future__ import annotations
 
 import copy
+import json
 from pathlib import Path
 from typing import Any
 
@@ -142,11 +143,14 @@ def check_files(cfg: dict, base: Path | None = None) -> None:
         Naming the key and the missing path.
     """
     base = base or Path.cwd()
-    items = [(f"config.scene.files[{i}]", f) for i, f in enumerate(cfg["scene"]["files"])]
+    scene = cfg.get("scene", {})   # a step's config slice may hold only some sections
+    items = [(f"config.scene.files[{i}]", f) for i, f in enumerate(scene.get("files", []))]
     items += [(f"config.scene.meshes[{i}].file", m["file"])
-              for i, m in enumerate(cfg["scene"].get("meshes", []))]
-    items.append(("config.weather.file", cfg["weather"]["file"]))
-    items += [(f"config.grids[{i}].pts", g["pts"]) for i, g in enumerate(cfg["grids"]) if "pts" in g]
+              for i, m in enumerate(scene.get("meshes", []))]
+    if "file" in cfg.get("weather", {}):
+        items.append(("config.weather.file", cfg["weather"]["file"]))
+    items += [(f"config.grids[{i}].pts", g["pts"]) for i, g in enumerate(cfg.get("grids", []))
+              if "pts" in g]
     for key, path in items:
         p = Path(path)
         if not p.is_absolute():
@@ -156,7 +160,12 @@ def check_files(cfg: dict, base: Path | None = None) -> None:
 
 
 def load_config(path: str | Path) -> dict:
-    """Read a YAML study config (safe loader only) and validate it.
+    """Read a study config and validate it.
+
+    ``path`` is a YAML (or JSON) study config, read with the safe loader only
+    and returned with defaults filled in, or a step's config slice written
+    by the workflow (:func:`rtvcore.step_config.write_step_config`), returned
+    as its slice: only the keys that step reads, already resolved.
 
     Raises
     ------
@@ -173,4 +182,250 @@ def load_config(path: str | Path) -> dict:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""
         raise ConfigError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    if isinstance(data, dict) and STEP_CONFIG_MARK in data:
+        return validate_slice(data.get("config"), f"{p} (step {data.get('step', '?')})")
     return validate_config(data)
+
+
+#: top-level key of a step's config slice file (its value: the slice format version)
+STEP_CONFIG_MARK = "rtv-step-config"
+
+
+def validate_slice(cfg: Any, where: str = "config slice") -> dict:
+    """Check a step's config slice: every key it holds must be valid under the schema.
+
+    A slice holds only some sections (no key is required) and is already
+    resolved, so no defaults are filled in: a step that reads a key its slice
+    lacks fails with a ``KeyError`` instead of silently taking a default.
+
+    Raises
+    ------
+    ConfigError
+        Naming the key, the value and what is allowed.
+    """
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"{where}: expected a mapping of keys, got {type(cfg).__name__}")
+    schema = load_schema()
+    schema.pop("required", None)
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(cfg),
+                    key=lambda e: (len(list(e.absolute_path)), str(e.absolute_path)))
+    if errors:
+        raise ConfigError(f"{where}: {format_error(errors[0])}")
+    return copy.deepcopy(cfg)
+
+
+# ---- command-line overrides (snakemake --config key=value) ----------------------------------
+
+def _types(schema: dict, root: dict) -> set[str]:
+    if "$ref" in schema:
+        schema = root["$defs"][schema["$ref"].split("/")[-1]]
+    t = schema.get("type")
+    return {t} if isinstance(t, str) else set(t or ())
+
+
+def _resolve(schema: dict, root: dict) -> dict:
+    while "$ref" in schema:
+        schema = root["$defs"][schema["$ref"].split("/")[-1]]
+    return schema
+
+
+def _coerce(value: Any, schema: dict, root: dict) -> Any:
+    """``value`` with strings turned into the numbers / booleans the schema expects there."""
+    schema = _resolve(schema, root)
+    if "oneOf" in schema or "anyOf" in schema:
+        for sub in schema.get("oneOf", []) + schema.get("anyOf", []):
+            out = _coerce(value, sub, root)
+            try:
+                jsonschema.Draft202012Validator(_with_defs(sub, root)).validate(out)
+                return out
+            except jsonschema.ValidationError:
+                continue
+        return value
+    types = _types(schema, root)
+    if isinstance(value, dict):
+        props = schema.get("properties", {})
+        extra = schema.get("additionalProperties")
+        return {k: _coerce(v, props.get(k, extra if isinstance(extra, dict) else {}), root)
+                for k, v in value.items()}
+    if isinstance(value, list):
+        items = schema.get("items", {})
+        return [_coerce(v, items if isinstance(items, dict) else {}, root) for v in value]
+    if isinstance(value, str) and types & {"integer", "number", "boolean", "null"}:
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+        if isinstance(parsed, bool) and "boolean" in types:
+            return parsed
+        if isinstance(parsed, int) and not isinstance(parsed, bool) and types & {"integer", "number"}:
+            return parsed
+        if isinstance(parsed, float) and "number" in types:
+            return parsed
+        if parsed is None and "null" in types:
+            return None
+    if isinstance(value, int) and not isinstance(value, bool) and types == {"string"}:
+        return str(value)   # study=2024: snakemake reads a top-level 2024 as a number
+    return value
+
+
+def _with_defs(schema: dict, root: dict) -> dict:
+    return {**schema, "$defs": root.get("$defs", {})}
+
+
+def coerce_overrides(overrides: dict) -> dict:
+    """Command-line overrides with the types the schema expects.
+
+    ``snakemake --config "sky={'mf': 2}"`` parses the value with YAML's base
+    loader, so nested scalars arrive as strings (``{'mf': '2'}``); here every
+    string whose key the schema types as a number, integer or boolean is read
+    as YAML again (``'2'`` -> 2, ``'0.4'`` -> 0.4, ``'true'`` -> True).
+    Strings where the schema wants strings stay strings; a value that does not
+    parse as the expected type is left for validation to report with its key.
+    """
+    schema = load_schema()
+    return _coerce(overrides, schema, schema)
+
+
+def deep_merge(base: dict, overrides: dict) -> dict:
+    """``base`` with ``overrides`` merged in recursively: mappings merge key by key, anything
+    else (numbers, strings, lists) replaces the value.  Neither argument is modified."""
+    out = copy.deepcopy(base)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def override_paths(overrides: dict, prefix: str = "") -> list[tuple[str, Any]]:
+    """(key path, value) of every leaf of an override mapping, e.g. ``('sky.mf', 2)``."""
+    out = []
+    for key, value in overrides.items():
+        path = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict) and value:
+            out += override_paths(value, path)
+        else:
+            out.append((path, value))
+    return out
+
+
+# ---- the schema as documentation (config/README.md) ------------------------------------------
+
+def schema_keys(schema: dict | None = None) -> list[tuple[str, dict]]:
+    """Every key of the schema as (path, schema), depth first: ``sky.mf``, ``grids[].name``,
+    ``views[].directions[].direction``.  Sections and lists of mappings come before their
+    keys."""
+    root = schema or load_schema()
+    out: list[tuple[str, dict]] = []
+
+    def walk(sub: dict, path: str) -> None:
+        sub = _resolve(sub, root)
+        for name, prop in sub.get("properties", {}).items():
+            p = f"{path}.{name}" if path else name
+            out.append((p, prop))
+            walk_value(prop, p)
+
+    def walk_value(prop: dict, p: str) -> None:
+        prop = _resolve(prop, root)
+        if "properties" in prop:
+            walk(prop, p)
+        items = prop.get("items")
+        if isinstance(items, dict):
+            for alt in _alternatives(items, root):
+                walk(alt, f"{p}[]")
+
+    walk(root, "")
+    return out
+
+
+def is_leaf(prop: dict, root: dict | None = None) -> bool:
+    """A key holding a value (not a section or a list of mappings)."""
+    root = root or load_schema()
+    prop = _resolve(prop, root)
+    if "properties" in prop:
+        return False
+    items = prop.get("items")
+    return not (isinstance(items, dict) and _alternatives(items, root))
+
+
+def _alternatives(items: dict, root: dict) -> list[dict]:
+    """The mapping schemas a list's entries may be (its own properties, or oneOf ones)."""
+    items = _resolve(items, root)
+    if "properties" in items:
+        return [items]
+    return [a for a in (_resolve(x, root) for x in items.get("oneOf", [])) if "properties" in a]
+
+
+def _describe_type(prop: dict, root: dict) -> str:
+    p = _resolve(prop, root)
+    if "oneOf" in p:
+        return " or ".join(_describe_type(a, root) for a in p["oneOf"])
+    t = p.get("type", "")
+    if t == "array":
+        items = p.get("items", {})
+        inner = _describe_type(items, root) if isinstance(items, dict) else ""
+        n = ""
+        if p.get("minItems") is not None and p.get("minItems") == p.get("maxItems"):
+            n = f" of {p['minItems']}"
+        return f"list{n} of {inner}" if inner else "list"
+    if t == "object" and "properties" not in p:
+        return "mapping"
+    return {"object": "mapping"}.get(t, t)
+
+
+def _allowed(prop: dict, root: dict) -> str:
+    p = _resolve(prop, root)
+    parts = []
+    if "enum" in p:
+        parts.append(", ".join(str(x) for x in p["enum"]))
+    for k, op in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="),
+                  ("exclusiveMaximum", "<")):
+        if k in p:
+            parts.append(f"{op} {p[k]}")
+    if "pattern" in p:
+        parts.append("letters, digits, _ . -")
+    items = p.get("items")
+    if isinstance(items, dict) and not parts:
+        inner = _allowed(items, root)
+        if inner:
+            parts.append(f"each {inner}")
+    return "; ".join(parts)
+
+
+def config_docs() -> str:
+    """config/README.md: every key of the schema with type, default, allowed values and
+    description (``python scripts/make_config_docs.py`` writes it; a test keeps it current)."""
+    from .presets import PRESETS
+
+    root = load_schema()
+    required = set(root.get("required", []))
+    lines = ["# Study configuration keys", "",
+             "Generated from `rtvcore/schemas/config.schema.yaml` by "
+             "`python scripts/make_config_docs.py`; do not edit by hand.", "",
+             root.get("description", "").strip(), "",
+             "Give a study with `--configfile study.yaml` (it replaces the embedded default study "
+             "`config/config.yaml`), or override single keys with `--config`, e.g. "
+             "`--config \"sky={'mf': 2}\" study=office_mf2`: overrides merge key by key into "
+             "the study, a list replaces the list. `x[]` is a key of each entry of list `x`; "
+             "`accuracy.*` defaults are the `quick / default / high` presets' values.", "",
+             "| key | type | default | allowed | description |", "|---|---|---|---|---|"]
+    for path, prop in schema_keys(root):
+        p = _resolve(prop, root)
+        desc = " ".join(str(prop.get("description", p.get("description", ""))).split())
+        if path in required:
+            desc = ("**required.** " + desc).strip()
+        default = json.dumps(prop["default"]) if "default" in prop else (
+            json.dumps(p["default"]) if "default" in p else "")
+        key = path.split(".", 1)[-1]
+        if path.startswith("accuracy.") and key in PRESETS["default"]:
+            default = "preset: " + " / ".join(f"{PRESETS[k][key]:g}" for k in ("quick", "default", "high"))
+        if not is_leaf(prop, root):
+            kind = "list of mappings" if p.get("type") == "array" else "section"
+            lines.append(f"| **`{path}`** | {kind} | | | {desc} |")
+            continue
+        cell = lambda s: s.replace("|", "\\|")
+        shown = default if default.startswith("preset") else (f"`{default}`" if default else "")
+        lines.append(f"| `{path}` | {cell(_describe_type(prop, root))} | {cell(shown)} | "
+                     f"{cell(_allowed(prop, root))} | {cell(desc)} |")
+    return "\n".join(lines) + "\n"

@@ -5,9 +5,10 @@ Per point chunk (:func:`grid_components`), for the analysis hours:
 - sky: sensor daylight coefficients split by the window group a path
   enters through (``C``, groups + 1 slots, the last for light through no
   group), times the hour's patch luminances; with the blinds open and, from
-  a second engine whose group glazing is a closed 5 % diffusing shade,
-  closed;
-- sun, reflected and scattered: per representative sun (``sun_spacing``, 6 deg),
+  a second engine whose group glazing is a closed diffusing shade (each
+  group's ``shade_transmittance``, LM-83 default 5 %), closed;
+- sun, reflected and scattered: per representative sun (``sun_spacing``, the config's
+  ``sky.sun_spacing``, 6 deg by default),
   the sensor's sun illuminance without its own beam, by next-event estimation
   to the sun at every path vertex (``sun_samples`` paths per point), split by
   the window group the sun comes through; each hour takes its representative
@@ -70,6 +71,18 @@ GRID_SUN_SPACING = 6.0
 GRID_SUN_SAMPLES = 256
 
 
+def grid_suns(sky: AnnualSky, sun_spacing: float = GRID_SUN_SPACING):
+    """Representative suns of the grid's reflected sun: analysis hours with sun, on cells of
+    ``sun_spacing`` degrees (the config's ``sky.sun_spacing``)."""
+    has = sky.analysis & (sky.direct_normal > 0) & (sky.sun_altitude > 0)
+    return representative_suns(sky.sun_direction, has, sun_spacing)
+
+
+def grid_sun_count(sky: AnnualSky, sun_spacing: float = GRID_SUN_SPACING) -> int:
+    """Number of representative suns whose reflections a grid computes."""
+    return grid_suns(sky, sun_spacing).n
+
+
 def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool,
                  sun_samples: int = GRID_SUN_SAMPLES, sun_spacing: float = GRID_SUN_SPACING):
     """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a)."""
@@ -77,8 +90,7 @@ def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: 
     c = engine.sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
     e = c @ sky.patch_luminance[hours].astype(np.float64).T        # (n, [g+1,] a)
     iv = sky.direct_normal[hours].astype(np.float64)
-    has = sky.analysis & (sky.direct_normal > 0) & (sky.sun_altitude > 0)
-    suns = representative_suns(sky.sun_direction, has, sun_spacing)
+    suns = grid_suns(sky, sun_spacing)
     rep = suns.hour_sun[hours]
     for j in np.unique(rep[rep >= 0]):
         cols = np.flatnonzero(rep == j)

@@ -78,18 +78,30 @@ def plot_dgp_map(csv: Path, out: Path, title: str) -> None:
 
 
 def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: list[Path],
-                 glare_csvs: list[Path], study_json: Path) -> None:
-    """summary.csv, glare_summary.csv, study.h5 and plots in ``out_dir``."""
+                 glare_csvs: list[Path], study_json: Path,
+                 grid_csvs: list[Path] | None = None) -> None:
+    """summary.csv, glare_summary.csv, study.h5 and plots in ``out_dir``.
+
+    Parameters
+    ----------
+    cfg : dict
+        The study config or the report's slice (``study``, ``scene.files``,
+        ``weather.file``, ``outputs.dgp_thresholds``).
+    study_json : Path
+        The whole validated config, stored in study.h5.
+    grid_csvs : list of Path, optional
+        Per-point tables in the order of ``grid_h5s`` (default ``out_dir/grids/<grid>.csv``).
+    """
     summaries = [json.loads(Path(p).read_text()) for p in grid_jsons]
     write_csv_atomic(pd.DataFrame(summaries, columns=["grid", "points", "sda_300_50", "ase_1000_250",
                                                 "blinds_closed_hours"]), out_dir / "summary.csv")
     gs = glare_summary(glare_csvs, cfg["outputs"]["dgp_thresholds"])
     write_csv_atomic(gs, out_dir / "glare_summary.csv")
     (out_dir / "plots").mkdir(parents=True, exist_ok=True)
-    for p in grid_h5s:
+    csvs = grid_csvs or [out_dir / "grids" / f"{Path(p).stem}.csv" for p in grid_h5s]
+    for p in csvs:
         name = Path(p).stem
-        plot_grid(out_dir / "grids" / f"{name}.csv", out_dir / "plots" / f"grid_{name}.png",
-                  f"{cfg['study']}: grid {name}")
+        plot_grid(Path(p), out_dir / "plots" / f"grid_{name}.png", f"{cfg['study']}: grid {name}")
     for p in glare_csvs:
         plot_dgp_map(p, out_dir / "plots" / f"dgp_{Path(p).stem}.png",
                      f"{cfg['study']}: DGP by day and hour, view {Path(p).stem}")
@@ -117,3 +129,36 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
                     g.create_dataset(col, data=vals.astype(str).astype(object), dtype=h5py.string_dtype())
                 else:
                     g[col] = vals
+
+
+def run_summary_text(folder: str | Path, worst: int = 3) -> str:
+    """What a finished study found and where its files are (printed at the end of a run).
+
+    Per grid sDA300/50%, ASE1000,250 and the hours with blinds closed
+    (``summary.csv``), the ``worst`` view directions by hours above the middle
+    DGP threshold (``glare_summary.csv``), and the result files.
+    """
+    folder = Path(folder)
+    lines = [f"study results in {folder}/"]
+    s = folder / "summary.csv"
+    if s.is_file():
+        for r in pd.read_csv(s).itertuples():
+            lines.append(f"  grid {r.grid} ({r.points} points): sDA300/50% {r.sda_300_50:.1f} %, "
+                         f"ASE1000,250 {r.ase_1000_250:.1f} %, blinds closed in "
+                         f"{r.blinds_closed_hours} hours")
+    g = folder / "glare_summary.csv"
+    if g.is_file():
+        t = pd.read_csv(g)
+        cols = [c for c in t.columns if c.startswith("hours_dgp_above_")]
+        if len(t) and cols:
+            col = cols[len(cols) // 2]
+            thr = col.rsplit("_", 1)[-1]
+            pct = col.replace("hours_", "percent_")
+            top = t.sort_values([col, "max_dgp"], ascending=False).head(worst)
+            lines.append(f"  worst glare (hours with DGP > {thr}):")
+            for r in top.to_dict("records"):
+                lines.append(f"    {r['view']} / {r['direction']}: {r[col]} h ({r[pct]:.1f} % of "
+                             f"{r['hours']}), max DGP {r['max_dgp']:.2f}")
+    lines.append("  files: summary.csv, glare_summary.csv, study.h5, grids/<grid>.csv|.h5, "
+                 "glare/<view>.csv, plots/, images/, logs/")
+    return "\n".join(lines)

@@ -241,8 +241,7 @@ def sky_from_config(cfg: dict) -> AnnualSky:
     """Build the annual sky a validated study config describes."""
     weather = read_weather(cfg["weather"]["file"])
     return build_sky(weather, cfg["sky"]["mf"], cfg["site"]["ground_reflectance"],
-                     cfg["site"]["north_rotation"], cfg["schedule"], cfg["sky"]["sun_spacing"],
-                     cfg["chunks"]["hours"])
+                     cfg["site"]["north_rotation"], cfg["schedule"], cfg["sky"]["sun_spacing"])
 
 
 def sky_summary(sky: AnnualSky) -> str:

@@ -15,7 +15,7 @@ import pandas as pd
 
 from .engine import make_engine
 from .errors import InputError
-from .grid import GridComponents, grid_components, grid_metrics
+from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
 from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
@@ -56,11 +56,15 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
         raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
     a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
     eng = study_engine(cfg, scene)
-    shade = min([w["shade_transmittance"] for w in cfg.get("window_groups", [])] or [0.05])
-    comp = grid_components(eng, eng.with_closed_shades(shade), g.positions[a:b], g.normals[a:b], sky,
-                           sun_samples=resolve_accuracy(cfg)["grid_sun_samples"])
+    # each group's closed shade with its own transmittance
+    shades = [w["shade_transmittance"] for w in cfg["window_groups"]]
+    spacing = float(cfg["sky"]["sun_spacing"])
+    comp = grid_components(eng, eng.with_closed_shades(shades), g.positions[a:b], g.normals[a:b], sky,
+                           sun_samples=resolve_accuracy(cfg)["grid_sun_samples"], sun_spacing=spacing)
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
-             "weather_sha256": sky.attrs.get("weather_sha256", "")}
+             "weather_sha256": sky.attrs.get("weather_sha256", ""), "sun_spacing": spacing,
+             "suns": grid_sun_count(sky, spacing), "shade_transmittance": json.dumps(shades),
+             "window_groups": json.dumps([w["name"] for w in cfg["window_groups"]])}
     with atomic_h5(out, GRID_SCHEMA, GRID_VERSION, attrs) as f:
         for name in ("open", "closed", "beam", "beam_group"):
             f.create_dataset(name, data=getattr(comp, name), compression="gzip", shuffle=True)
@@ -85,6 +89,8 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
     grids, _ = read_points(points_path)
     g = next(x for x in grids if x.name == grid)
     comp, _ = read_grid_chunks(chunk_paths)
+    with open_checked(chunk_paths[0], GRID_SCHEMA, GRID_VERSION) as f:
+        group_names = f.attrs.get("window_groups", "[]")   # rows of blinds_closed
     if len(comp.beam) != len(g.positions):
         raise InputError(f"grid '{grid}': chunks hold {len(comp.beam)} points, the grid has "
                          f"{len(g.positions)} (a chunk is missing or stale)")
@@ -98,7 +104,8 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
                "ase_1000_250": 100 * m.ase,
                "blinds_closed_hours": int(m.blinds_closed.any(axis=0).sum()) if len(m.blinds_closed) else 0}
     hours = sky.analysis_hours
-    with atomic_h5(h5_out, "rtv-grid", 1, {"summary": json.dumps(summary)}) as f:
+    with atomic_h5(h5_out, "rtv-grid", 1, {"summary": json.dumps(summary),
+                                           "window_groups": group_names}) as f:
         f["positions"] = g.positions
         f["hourly_illuminance"] = m.illuminance
         f["hours"] = hours
@@ -187,21 +194,6 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     table = pd.concat(rows, ignore_index=True)
     write_csv_atomic(table, out)
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
-
-
-def count_view_suns(cfg: dict) -> int:
-    """Number of view suns of a study (cheap: solar positions and the schedule only)."""
-    from .schedule import analysis_mask
-    from .solar import solar_position
-    from .weather import read_weather
-
-    w = read_weather(cfg["weather"]["file"])
-    pos = solar_position(w.month, w.day, w.hour, w.latitude, w.longitude, w.timezone, w.elevation,
-                         pressure=w.pressure, temperature=w.temperature)
-    mask = analysis_mask(w.month, w.day, w.hour, cfg["schedule"], pos.altitude)
-    has = mask & (w.dni > 0) & (pos.altitude > 0)
-    return representative_suns(pos.directions(cfg["site"]["north_rotation"]), has,
-                               _view_spacing(cfg)).n
 
 
 def _view_spacing(cfg: dict) -> float:

@@ -95,3 +95,150 @@ def test_yaml_tags_that_construct_objects_are_refused(tmp_path):
     p.write_text("study: x\n  bad: [\n")
     with pytest.raises(ConfigError, match=r"evil.yaml:\d+: not valid YAML"):
         load_config(p)
+
+
+# ---- command-line overrides ------------------------------------------------------------------
+
+def test_overrides_get_the_schema_types_and_merge_key_by_key(default_cfg):
+    from rtvcore.config import coerce_overrides, deep_merge, override_paths
+    # what snakemake's --config gives for "sky={'mf': 2}" etc. (YAML base loader: strings)
+    raw = {"sky": {"mf": "2"}, "outputs": {"dgp_thresholds": ["0.3", "0.5"]},
+           "accuracy": {"preset": "quick", "threshold": "1.5"}, "scene": {"allow_commands": "true"},
+           "study": 2024, "views": [{"name": "south_desk", "position": ["1", "2", "1.2"],
+                                     "directions": [["1", "0", "0"], {"name": "n", "direction": ["0", "1", "0"]}]}]}
+    typed = coerce_overrides(raw)
+    assert typed["sky"]["mf"] == 2 and isinstance(typed["sky"]["mf"], int)
+    assert typed["outputs"]["dgp_thresholds"] == [0.3, 0.5]
+    assert typed["accuracy"] == {"preset": "quick", "threshold": 1.5}
+    assert typed["scene"]["allow_commands"] is True and typed["study"] == "2024"
+    assert typed["views"][0]["position"] == [1, 2, 1.2]
+    assert typed["views"][0]["directions"] == [[1, 0, 0], {"name": "n", "direction": [0, 1, 0]}]
+    # a string where a number belongs stays a string: validation names it
+    assert coerce_overrides({"sky": {"mf": "four"}}) == {"sky": {"mf": "four"}}
+    merged = deep_merge(default_cfg, typed)
+    assert merged["sky"] == {"mf": 2, "sun_spacing": default_cfg["sky"]["sun_spacing"]}
+    assert merged["outputs"]["images"] == default_cfg["outputs"]["images"]   # siblings kept
+    assert len(merged["views"]) == 1                                          # lists replace
+    assert default_cfg["sky"]["mf"] == 4                                      # input untouched
+    merged["outputs"]["images"] = [i for i in merged["outputs"]["images"] if i["view"] == "south_desk"]
+    validate_config(merged)
+    assert ("sky.mf", 2) in override_paths(typed)
+
+
+# ---- config slices per step ------------------------------------------------------------------
+
+def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
+    from rtvcore.config import schema_keys
+    from rtvcore.presets import resolve_accuracy
+    from rtvcore.step_config import ITEM_STEPS, STEP_KEYS, step_config, write_step_config
+    cfg = copy.deepcopy(default_cfg)
+    cfg["accuracy"] = {"preset": "high", "levels": 3}
+    cfg = validate_config(cfg)
+    keys = {p for p, _ in schema_keys()}
+    for step, paths in STEP_KEYS.items():
+        assert set(paths) <= keys, (step, set(paths) - keys)
+        item = cfg["views"][0]["name"] if ITEM_STEPS.get(step) == "views" else (
+            cfg["grids"][0]["name"] if step in ITEM_STEPS else None)
+        part = step_config(cfg, step, item)
+        top = {p.split(".")[0] for p in paths}
+        assert set(part) <= top | {"grids", "views", "outputs"}, step
+        if "accuracy" in part:   # the resolved values the step reads, as from the whole config
+            full, sliced = resolve_accuracy(cfg), resolve_accuracy(part)
+            for p in paths:
+                if p.startswith("accuracy."):
+                    assert sliced[p.split(".")[1]] == full[p.split(".")[1]], (step, p)
+    assert step_config(cfg, "sky", None)["sky"] == cfg["sky"]
+    assert "accuracy" not in step_config(cfg, "report") and "views" not in step_config(cfg, "grid_chunk")
+    one = step_config(cfg, "view_point", "west_desk")
+    assert [v["name"] for v in one["views"]] == ["west_desk"] and one["grids"] == []
+    assert [i["view"] for i in step_config(cfg, "images", "centre")["outputs"]["images"]] == ["centre"]
+    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: grid_chunk"):
+        step_config(cfg, "glare")
+    with pytest.raises(ConfigError, match="config.views: no entry named 'nowhere'"):
+        step_config(cfg, "view_point", "nowhere")
+    # the rtv commands read a slice file as its slice, a study config whole
+    path = tmp_path / "grid_chunk.json"
+    write_step_config(cfg, "grid_chunk", path)
+    loaded = load_config(path)
+    assert loaded == step_config(cfg, "grid_chunk") and "weather" not in loaded
+    import json
+    doc = json.loads(path.read_text())
+    doc["config"]["sky"]["mf"] = 5
+    path.write_text(json.dumps(doc))
+    with pytest.raises(ConfigError, match=r"step grid_chunk\): config.sky.mf: value 5 is not allowed"):
+        load_config(path)
+
+
+# ---- every key documented and read by code ---------------------------------------------------
+
+def test_every_key_is_described_and_config_readme_is_current():
+    from rtvcore.config import config_docs, schema_keys
+    missing = [p for p, prop in schema_keys() if not prop.get("description")]
+    assert not missing, f"keys without a description: {missing}"
+    readme = REPO / "config" / "README.md"
+    assert readme.read_text() == config_docs(), "run: python scripts/make_config_docs.py"
+
+
+def _sources() -> dict[str, list[str]]:
+    files = [p for p in (REPO / "rtvcore").rglob("*.py") if p.name not in ("config.py", "step_config.py")]
+    files += list((REPO / "workflow").rglob("*.smk")) + [REPO / "Snakefile"]
+    return {str(p): p.read_text().splitlines() for p in files}
+
+
+def _accessor(name: str) -> str:
+    import re
+    n = re.escape(name)
+    return rf"""\[\s*["']{n}["']\s*\]|\.get\(\s*["']{n}["']"""
+
+
+#: besides a subscript, how code reaches a section: accuracy values come resolved, some
+#: sections (or their entries) are handed whole to the function that reads them
+SECTION_READERS = {"accuracy": r"resolve_accuracy\(", "schedule": r"def analysis_mask\(",
+                   "grids": r"def grids_from_config\(", "views": r"def make_views\(",
+                   "meshes": r"def _load_mesh\("}
+WINDOW = 30   # lines: a key is read where its section was reached just before (or on its line)
+
+
+def unread_keys(paths: list[str], sources: dict[str, list[str]]) -> list[str]:
+    """Key paths that no source reads: the key's subscript or get() on the line of, or within
+    WINDOW lines after, a read of its section (``cfg["chunks"]`` ... ``["points"]``)."""
+    import re
+    out = []
+    for path in paths:
+        parts = [k.rstrip("[]") for k in path.split(".")]
+        key = re.compile(_accessor(parts[-1]))
+        if len(parts) == 1:
+            found = any(key.search(line) for lines in sources.values() for line in lines)
+        else:
+            sec = parts[-2]
+            section = re.compile(_accessor(sec) + (f"|{SECTION_READERS[sec]}" if sec in SECTION_READERS else ""))
+            found = False
+            for lines in sources.values():
+                hits = [i for i, line in enumerate(lines) if section.search(line)]
+                if any(key.search(line) for i in hits for line in lines[i:i + WINDOW + 1]):
+                    found = True
+                    break
+        if not found:
+            out.append(path)
+    return out
+
+
+def test_every_schema_key_is_read_by_some_step_and_some_code():
+    """A knob that no code reads fails here (config.py's file checks and the slice table
+    itself do not count)."""
+    from rtvcore.config import is_leaf, schema_keys
+    from rtvcore.step_config import STEP_KEYS
+    sources = _sources()
+    listed = {p for paths in STEP_KEYS.values() for p in paths}
+    listed.add("accuracy.preset")   # written with every slice's resolved accuracy values
+    leaves = [p for p, prop in schema_keys() if is_leaf(prop)]
+    # the step that reads a key gets it: the key or one of its sections is in a slice
+    unsliced = [p for p in leaves
+                if not any(".".join(k.rstrip("[]") for k in p.split(".")[:i]) in listed
+                           for i in range(1, p.count(".") + 2))]
+    assert not unsliced, f"keys in no step's config slice: {unsliced}"
+    unread = unread_keys(leaves, sources)
+    assert not unread, f"keys read by no code: {unread}"
+    # the check is precise about the path: keys dropped or never wired are caught
+    assert unread_keys(["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade"],
+                       sources) == ["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade"]

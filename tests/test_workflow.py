@@ -1,51 +1,78 @@
-"""The Snakemake workflow runs for real on a small study (second config, own results folder)."""
+"""The Snakemake workflow runs for real on the small study of ``.test/config.yaml``.
 
+One finished run (module fixture) serves the output checks, the rerun checks (which jobs a
+config change schedules, by real dry runs against it) and the resume test's reference.
+"""
+
+import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 from conftest import REPO
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+TEST_CONFIG = REPO / ".test" / "config.yaml"
+#: bookkeeping rules (config slices, the aggregate target): scheduled with any real change
+BOOKKEEPING = {"study_config", "step_config", "item_config", "all"}
 
 
-def small_study(tmp_path: Path, name: str = "small") -> Path:
-    with open(REPO / "config" / "config.yaml") as f:
-        cfg = yaml.safe_load(f)
-    cfg["study"] = name
-    cfg["scene"]["files"] = [str(REPO / f) for f in cfg["scene"]["files"]]
-    cfg["weather"]["file"] = str(REPO / cfg["weather"]["file"])
-    cfg["grids"] = [{"name": "desk_row", "floor": [[0, 0], [12, 0], [12, 2], [0, 2]],
-                     "spacing": 1.0, "mode": "illuminance"}]
-    cfg["views"] = [{"name": "desk", "position": [3.3, 1.2, 1.2],
-                     "directions": [{"name": "window", "direction": [0, -1, 0]}]}]
-    cfg["outputs"]["images"] = []
-    cfg["accuracy"] = {"preset": "quick", "sensor_samples": 128}
-    cfg["sky"]["mf"] = 1
-    # June working hours only: few suns, so the run takes seconds
-    cfg["schedule"] = {"kind": "hours", "start_hour": 9, "end_hour": 17, "months": [6]}
-    cfg["chunks"] = {"points": 6, "suns": 8, "hours": 8760}
-    path = tmp_path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(cfg))
+def workdir(path: Path) -> Path:
+    """A folder to run the workflow in: the .test study's paths (config/...) resolve there."""
+    path.mkdir(parents=True, exist_ok=True)
+    if not (path / "config").exists():
+        (path / "config").symlink_to(REPO / "config")
     return path
 
 
-def run(tmp_path, *args):
-    return subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(tmp_path),
-                                       "--cores", "2", *args],
-                          capture_output=True, text=True, timeout=900)
+def run(folder, *args, configfile=TEST_CONFIG, env=None, timeout=900):
+    cf = ["--configfile", str(configfile)] if configfile else []
+    return subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(folder),
+                                       "--cores", "2", *args, *cf],
+                          capture_output=True, text=True, timeout=timeout, env=env, cwd=str(folder))
 
 
-def test_second_study_lands_in_its_own_folder(tmp_path):
-    cfg = small_study(tmp_path)
-    proc = run(tmp_path, "--configfile", str(cfg))
+def scheduled(proc) -> dict[str, int]:
+    """Jobs per rule of a dry run (``-n --quiet rules``): the first job stats table."""
     assert proc.returncode == 0, proc.stderr[-3000:]
-    out = tmp_path / "results" / "small"
+    out = proc.stdout + proc.stderr
+    if "Nothing to be done" in out:
+        return {}
+    lines = out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.split() == ["job", "count"])
+    jobs = {}
+    for line in lines[start + 2:]:
+        parts = line.split()
+        if not parts or parts[0] == "total":
+            break
+        jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def work_jobs(proc) -> dict[str, int]:
+    return {k: v for k, v in scheduled(proc).items() if k not in BOOKKEEPING}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """The .test study run once to the end (about a minute on 2 cores)."""
+    folder = workdir(tmp_path_factory.mktemp("finished"))
+    proc = run(folder)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return folder, proc
+
+
+def test_test_study_runs_and_says_what_it_found(finished):
+    folder, proc = finished
+    out = folder / "results" / "test"
     for name in ("scene.h5", "points.h5", "sky.h5", "plots/plan.png", "points/desk_row.pts",
                  "study.json", "summary.csv", "glare_summary.csv", "study.h5", "grids/desk_row.csv",
-                 "glare/desk.csv", "plots/grid_desk_row.png", "plots/dgp_desk.png"):
+                 "glare/desk.csv", "plots/grid_desk_row.png", "plots/dgp_desk.png",
+                 "config/grid_chunk.json", "config/view_point/desk.json"):
         assert (out / name).is_file(), name
     import pandas as pd
     summary = pd.read_csv(out / "summary.csv")
@@ -61,123 +88,197 @@ def test_second_study_lands_in_its_own_folder(tmp_path):
     import h5py
     with h5py.File(out / "study.h5", "r") as f:
         assert "config" in f.attrs and "versions" in f.attrs and "input_sha256" in f.attrs
+        assert json.loads(f.attrs["config"])["study"] == "test"   # the whole config, not a slice
         assert f["grids/desk_row/hourly_illuminance"].shape == (11, 240)
+    # the grid's reflected sun uses sky.sun_spacing, each group its own shade
+    with h5py.File(out / "work" / "grid" / "desk_row" / "chunk_0.h5", "r") as f:
+        assert float(f.attrs["sun_spacing"]) == 6.0 and int(f.attrs["suns"]) > 0
+        assert json.loads(f.attrs["shade_transmittance"]) == [0.05, 0.05]
     from rtvcore.points import read_points
     grids, views = read_points(out / "points.h5")
     assert grids[0].name == "desk_row" and len(grids[0].positions) == 11  # x = 1..11 m at y = 1 m
+    # the end of the run: each grid's numbers, the worst glare, where the files are
+    log = proc.stdout + proc.stderr
+    row = summary.iloc[0]
+    assert (f"grid desk_row (11 points): sDA300/50% {row.sda_300_50:.1f} %, "
+            f"ASE1000,250 {row.ase_1000_250:.1f} %, blinds closed in {row.blinds_closed_hours} hours") in log
+    assert "worst glare (hours with DGP > 0.40):" in log and "desk / window:" in log
+    assert "study results in results/test/" in log
     # nothing to do on a rerun
-    again = run(tmp_path, "--configfile", str(cfg), "-n")
-    assert "Nothing to be done" in again.stdout + again.stderr
+    assert scheduled(run(folder, "-n")) == {}
+
+
+def test_a_report_only_change_reruns_only_the_report(finished):
+    folder, _ = finished
+    proc = run(folder, "-n", "--quiet", "rules", "--config", "outputs={'dgp_thresholds': [0.3, 0.5]}")
+    assert work_jobs(proc) == {"report": 1}
+    assert scheduled(proc)["step_config"] == 1     # only the report's slice is rewritten
+
+
+def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
+    folder, _ = finished
+    proc = run(folder, "-n", "--quiet", "rules", "--config", "site={'ground_reflectance': 0.3}")
+    assert work_jobs(proc) == {"sky": 1, "grid_chunk": 2, "grid_report": 1, "sample_view_suns": 2,
+                               "view_glare": 1, "report": 1}
+
+
+def test_a_shade_change_reruns_the_grid_only(finished):
+    folder, _ = finished
+    groups = ("window_groups=[{'name': 'south', 'modifiers': ['glass_south'], 'shade_transmittance': 0.1},"
+              " {'name': 'west', 'modifiers': ['glass_west']}]")
+    proc = run(folder, "-n", "--quiet", "rules", "--config", groups)
+    assert work_jobs(proc) == {"grid_chunk": 2, "grid_report": 1, "report": 1}
+
+
+def test_a_new_view_adds_only_its_own_jobs(finished):
+    folder, _ = finished
+    views = ("views=[{'name': 'desk', 'position': [3.3, 1.2, 1.2], "
+             "'directions': [{'name': 'window', 'direction': [0, -1, 0]}]}, "
+             "{'name': 'door', 'position': [6, 4, 1.2], 'directions': [[1, 0, 0]]}]")
+    proc = run(folder, "-n", "--quiet", "rules", "--config", views)
+    # the new view's point, lightfields (1 sky + 2 sun jobs) and glare; points.h5 and the plan
+    # show every view, the report every view's glare
+    assert work_jobs(proc) == {"view_point": 1, "sample_view_sky": 1, "sample_view_suns": 2,
+                               "view_glare": 1, "points": 1, "plan": 1, "report": 1}
+    # the existing view's jobs are not among them
+    dry = run(folder, "-n", "--config", views)
+    text = dry.stdout + dry.stderr
+    assert "lightfields/door/sky.h5" in text and "lightfields/desk/" not in text.replace(
+        "lightfields/desk/sky.h5, results", "")  # desk's files appear only as unchanged inputs
+
+
+def test_override_forms_keep_their_types(tmp_path):
+    """--config with a nested number, a list and strings, on the .test study, for real."""
+    folder = workdir(tmp_path)
+    targets = [f"results/2024/config/{s}.json" for s in ("sky", "report", "sample_view_sky")]
+    proc = run(folder, *targets, "--config", "sky={'mf': 2}", "outputs={'dgp_thresholds': [0.3, 0.5]}",
+               "accuracy={'preset': 'default', 'levels': 4}", "study=2024")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert ("config overrides: sky.mf = 2, outputs.dgp_thresholds = [0.3, 0.5], "
+            "accuracy.preset = 'default', accuracy.levels = 4, study = '2024'") in proc.stderr
+    sky, report, lf = (json.loads((folder / t).read_text())["config"] for t in targets)
+    assert sky["sky"] == {"mf": 2, "sun_spacing": 6.0} and isinstance(sky["sky"]["mf"], int)
+    # single keys: the rest of the section stays as the config file has it
+    assert sky["schedule"]["months"] == [6] and sky["schedule"]["kind"] == "hours"
+    assert report["outputs"]["dgp_thresholds"] == [0.3, 0.5] and report["study"] == "2024"
+    assert lf["accuracy"]["preset"] == "default" and lf["accuracy"]["levels"] == 4
+    assert lf["accuracy"]["sensor_samples"] == 128      # from the config file, kept
+
+
+def test_overrides_of_the_default_study_merge_single_keys(tmp_path):
+    folder = workdir(tmp_path)
+    proc = run(folder, "-n", "--quiet", "rules", "--config", "sky={'mf': 2}", configfile=None)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    # sky.sun_spacing and the rest of the default study are kept: the whole study is planned
+    jobs = scheduled(proc)
+    assert jobs["view_glare"] == 4 and jobs["grid_chunk"] == 4 and jobs["sample_view_suns"] == 24
+    bad = run(folder, "-n", "--config", "sky={'mf': 'four'}", configfile=None)
+    assert bad.returncode != 0
+    assert "config.sky.mf: value 'four' has the wrong type; expected integer" in bad.stderr + bad.stdout
 
 
 def test_invalid_config_stops_with_the_key(tmp_path):
-    cfg_path = small_study(tmp_path, "broken")
-    cfg = yaml.safe_load(cfg_path.read_text())
-    cfg["sky"]["mf"] = 5
-    cfg_path.write_text(yaml.safe_dump(cfg))
-    proc = run(tmp_path, "--configfile", str(cfg_path), "-n")
+    proc = run(workdir(tmp_path), "-n", "--config", "sky={'mf': 5}")
     assert proc.returncode != 0
     assert "config.sky.mf: value 5 is not allowed; allowed values: 1, 2, 4, 6" in proc.stderr + proc.stdout
 
 
 def test_cluster_generic_executor_with_a_fake_scheduler(tmp_path):
     """The cluster path for real: jobs go through submit/status scripts, not a dry run."""
-    cfg = small_study(tmp_path, "cluster")
+    folder = workdir(tmp_path / "run")
     prof = tmp_path / "profile"
     prof.mkdir()
     src = REPO / "profiles" / "fake-cluster"
     text = (src / "config.yaml").read_text().replace("profiles/fake-cluster", str(src))
     (prof / "config.yaml").write_text(text)
     env_spool = tmp_path / "spool"
-    proc = subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(tmp_path),
-                                       "--workflow-profile", str(prof), "--configfile", str(cfg)],
-                          capture_output=True, text=True, timeout=900,
-                          env={**__import__("os").environ, "FAKE_SCHEDULER_SPOOL": str(env_spool)})
+    proc = subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(folder),
+                                       "--workflow-profile", str(prof), "--configfile", str(TEST_CONFIG),
+                                       "--config", "study=cluster"],
+                          capture_output=True, text=True, timeout=900, cwd=str(folder),
+                          env={**os.environ, "FAKE_SCHEDULER_SPOOL": str(env_spool)})
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert (tmp_path / "results" / "cluster" / "summary.csv").is_file()
+    assert (folder / "results" / "cluster" / "summary.csv").is_file()
     exits = list(env_spool.glob("*.exit"))
     assert len(exits) >= 8 and all(p.read_text().strip() == "0" for p in exits)
+    # the config slices are local rules: never submitted
+    submitted = " ".join(p.read_text() for p in env_spool.glob("*") if p.suffix != ".exit")
+    assert "rule study_config" not in submitted and "rule step_config" not in submitted
 
 
 def test_whole_building_dry_run_plans_quickly(tmp_path):
-    """10 floors x ~2000 points x 20 views: planned in under a minute with fewer than 10^4 jobs."""
+    """10 floors x ~2000 points x 20 views: planned in under a minute with fewer than 10^4 jobs,
+    without reading the weather file at planning time."""
     import time
     with open(REPO / "config" / "config.yaml") as f:
         cfg = yaml.safe_load(f)
     cfg["study"] = "building"
-    cfg["scene"]["files"] = [str(REPO / p) for p in cfg["scene"]["files"]]
-    cfg["weather"]["file"] = str(REPO / cfg["weather"]["file"])
     cfg["grids"] = [{"name": f"floor{k:02d}", "floor": [[0, 0], [27.5, 0], [27.5, 27.5], [0, 27.5]],
                      "floor_z": 3.5 * k} for k in range(10)]
     cfg["views"] = [{"name": f"v{k:02d}", "position": [1 + k, 2, 1.2 + 3.5 * (k % 10)],
                      "directions": [[0, -1, 0], [1, 0, 0]]} for k in range(20)]
     cfg["outputs"]["images"] = []
+    folder = workdir(tmp_path)
     path = tmp_path / "building.yaml"
     path.write_text(yaml.safe_dump(cfg))
     t = time.perf_counter()
-    proc = run(tmp_path, "--configfile", str(path), "-n", "--quiet", "rules")
+    proc = run(folder, "-n", "--quiet", "rules", configfile=path)
     elapsed = time.perf_counter() - t
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    out = proc.stdout + proc.stderr
-    total = next(int(line.split()[-1]) for line in out.splitlines() if line.strip().startswith("total"))
+    jobs = scheduled(proc)
+    total = sum(jobs.values())
     assert total < 10_000 and elapsed < 60, (total, elapsed)
+    assert jobs["sample_view_suns"] == 20 * cfg["chunks"]["sun_jobs"]
     from rtvcore.study import grid_sizes
     assert min(grid_sizes(cfg).values()) >= 1900
 
 
-def test_killed_run_resumes_with_the_same_numbers_and_reports(tmp_path):
-    import os
+def test_killed_run_resumes_with_the_same_numbers_and_reports(finished, tmp_path):
     import signal
     import time
     import pandas as pd
 
-    clean, work = tmp_path / "clean", tmp_path / "work"
-    clean.mkdir()
-    work.mkdir()
-    cfg = small_study(tmp_path, "resume")
-    assert run(clean, "--configfile", str(cfg)).returncode == 0
+    clean, _ = finished
+    work = workdir(tmp_path / "work")
     args = SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(work), "--cores", "2",
-                        "--configfile", str(cfg)]
+                        "--configfile", str(TEST_CONFIG)]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    marker = work / "results" / "resume" / "sky.h5"
+                            start_new_session=True, cwd=str(work))
+    marker = work / "results" / "test" / "sky.h5"
     deadline = time.time() + 120
     while not marker.exists() and time.time() < deadline and proc.poll() is None:
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)   # snakemake and its running jobs die mid-way
     proc.wait()
-    finished = sorted(p.name for p in (work / "results" / "resume").rglob("*.h5"))
-    assert run(work, "--configfile", str(cfg), "--unlock").returncode == 0
-    again = run(work, "--configfile", str(cfg), "--rerun-incomplete")
+    finished_files = sorted(p.name for p in (work / "results" / "test").rglob("*.h5"))
+    assert run(work, "--unlock").returncode == 0
+    again = run(work, "--rerun-incomplete")
     assert again.returncode == 0, again.stderr[-2000:]
     for name in ("summary.csv", "glare/desk.csv", "grids/desk_row.csv"):
-        a = pd.read_csv(clean / "results" / "resume" / name)
-        b = pd.read_csv(work / "results" / "resume" / name)
+        a = pd.read_csv(clean / "results" / "test" / name)
+        b = pd.read_csv(work / "results" / "test" / name)
         pd.testing.assert_frame_equal(a, b)
     # jobs finished before the kill were not run again
     log = again.stdout + again.stderr
-    assert "rule scene:" not in log.replace("localrule", "rule") or "scene.h5" not in finished
-    # the Snakemake report with the plots
-    rep = run(clean, "--configfile", str(cfg), "--report", str(tmp_path / "report.html"))
+    assert "rule scene:" not in log.replace("localrule", "rule") or "scene.h5" not in finished_files
+    # the Snakemake report with the plots, in the study's folder
+    report = clean / "results" / "test" / "report.html"
+    rep = run(clean, "--report", str(report))
     assert rep.returncode == 0, rep.stderr[-2000:]
-    assert (tmp_path / "report.html").stat().st_size > 10000
+    assert report.stat().st_size > 10000
 
 
 def test_radiance_engine_runs_the_whole_study(tmp_path):
     """`engine: radiance` through grid, view sampling, glare and report, against embree."""
     import pandas as pd
-    import pytest
     pytest.importorskip("pyradiance")
+    folder = workdir(tmp_path)
     results = {}
     for engine in ("embree", "radiance"):
-        cfg_path = small_study(tmp_path, f"eng_{engine}")
-        cfg = yaml.safe_load(cfg_path.read_text())
-        cfg["engine"] = engine
-        cfg["accuracy"]["sensor_samples"] = 2048   # the hourly sun reflections are noisy below
-        cfg_path.write_text(yaml.safe_dump(cfg))
-        proc = run(tmp_path, "--configfile", str(cfg_path))
+        # the hourly sun reflections are noisy below 2048 sensor samples
+        proc = run(folder, "--config", f"study=eng_{engine}", f"engine={engine}",
+                   "accuracy={'sensor_samples': 2048}")
         assert proc.returncode == 0, proc.stderr[-3000:]
-        out = tmp_path / "results" / f"eng_{engine}"
+        out = folder / "results" / f"eng_{engine}"
         results[engine] = (pd.read_csv(out / "grids" / "desk_row.csv"), pd.read_csv(out / "glare" / "desk.csv"))
     (ge, ve), (gr, vr) = results["embree"], results["radiance"]
     # mean illuminance per point, 2048 sensor samples: the sun's reflections come from one

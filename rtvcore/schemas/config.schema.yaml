@@ -34,6 +34,7 @@ properties:
     enum: [embree, radiance]
     default: embree
   scene:
+    description: the model
     type: object
     additionalProperties: false
     required: [files]
@@ -52,13 +53,22 @@ properties:
           additionalProperties: false
           required: [file]
           properties:
-            file: {type: string}
+            file:
+              description: the mesh file (.obj, .ply, .gltf, .glb)
+              type: string
             materials:
+              description: mesh material or object name -> Radiance material name of the scene files
               type: object
               additionalProperties: {type: string}
               default: {}
-            default: {type: string}
-            scale: {type: number, exclusiveMinimum: 0, default: 1.0}
+            default:
+              description: material for mesh parts that 'materials' does not name
+              type: string
+            scale:
+              description: factor on the mesh coordinates (e.g. 0.001 for millimetres)
+              type: number
+              exclusiveMinimum: 0
+              default: 1.0
       tessellation_tolerance:
         description: largest distance between a curved surface and its triangles [m]
         type: number
@@ -70,6 +80,7 @@ properties:
         type: boolean
         default: false
   weather:
+    description: the weather year
     type: object
     additionalProperties: false
     required: [file]
@@ -78,11 +89,13 @@ properties:
         description: EPW (or Radiance .wea) weather file
         type: string
   site:
+    description: the site's ground and orientation
     type: object
     additionalProperties: false
     default: {}
     properties:
       ground_reflectance:
+        description: reflectance of the ground (the sky model's ground patch)
         type: number
         minimum: 0
         maximum: 1
@@ -96,6 +109,7 @@ properties:
         maximum: 360
         default: 0.0
   sky:
+    description: annual sky and representative suns
     type: object
     additionalProperties: false
     default: {}
@@ -106,12 +120,17 @@ properties:
         enum: [1, 2, 4, 6]
         default: 4
       sun_spacing:
-        description: angular spacing of representative suns over the sun path [deg]
+        description: >
+          cell size [deg] of the representative suns over the sun path: the grid's reflected and
+          scattered sun is computed once per representative sun (smaller: more suns, longer grid
+          jobs), and the sky file's suns (rtv dc --direct-sun) use it. View glare uses
+          accuracy.view_sun_spacing; beams and the directly seen sun are each hour's own.
         type: number
         minimum: 0.5
         maximum: 20
-        default: 3.0
+        default: 6.0
   schedule:
+    description: analysis hours
     type: object
     additionalProperties: false
     default: {}
@@ -126,13 +145,25 @@ properties:
         type: string
         enum: [standard, dst_us, dst_eu]
         default: standard
-      start_hour: {type: number, minimum: 0, maximum: 24, default: 8}
-      end_hour: {type: number, minimum: 0, maximum: 24, default: 18}
+      start_hour:
+        description: start of the analysis hours of the day (kind hours; lm83 is 08:00-18:00) [h]
+        type: number
+        minimum: 0
+        maximum: 24
+        default: 8
+      end_hour:
+        description: end of the analysis hours of the day (kind hours) [h]
+        type: number
+        minimum: 0
+        maximum: 24
+        default: 18
       months:
+        description: months of the analysis hours (kind hours)
         type: array
         items: {type: integer, minimum: 1, maximum: 12}
         default: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
   grids:
+    description: LM-83 illuminance grids
     type: array
     items:
       type: object
@@ -142,26 +173,48 @@ properties:
         - required: [floor]
         - required: [pts]
       properties:
-        name: {$ref: "#/$defs/name"}
+        name:
+          description: grid name (results/<study>/grids/<name>.csv)
+          $ref: "#/$defs/name"
         floor:
           description: floor outline in plan [m]
           $ref: "#/$defs/polygon"
         holes:
+          description: outlines in plan left out of the grid (columns, shafts) [m]
           type: array
           items: {$ref: "#/$defs/polygon"}
         pts:
           description: Radiance points file (x y z dx dy dz)
           type: string
-        floor_z: {type: number, default: 0.0}
-        spacing: {type: number, minimum: 0.05, maximum: 10, default: 0.61}
-        height: {type: number, minimum: 0, maximum: 10, default: 0.76}
-        margin: {type: number, minimum: 0, maximum: 5, default: 0.3}
+        floor_z:
+          description: height of the floor [m]
+          type: number
+          default: 0.0
+        spacing:
+          description: distance between grid points [m] (LM-83 at most 0.61)
+          type: number
+          minimum: 0.05
+          maximum: 10
+          default: 0.61
+        height:
+          description: height of the work plane above the floor [m]
+          type: number
+          minimum: 0
+          maximum: 10
+          default: 0.76
+        margin:
+          description: distance of the points from the floor outline [m]
+          type: number
+          minimum: 0
+          maximum: 5
+          default: 0.3
         mode:
           description: illuminance (sensor coefficients) or lightfield (360-degree)
           type: string
           enum: [illuminance, lightfield]
           default: illuminance
   views:
+    description: view points for annual glare (each with one or more view directions)
     type: array
     default: []
     items:
@@ -169,10 +222,17 @@ properties:
       additionalProperties: false
       required: [name, position, directions]
       properties:
-        name: {$ref: "#/$defs/name"}
-        position: {$ref: "#/$defs/vec3"}
-        up: {$ref: "#/$defs/vec3"}
+        name:
+          description: view point name (results/<study>/glare/<name>.csv)
+          $ref: "#/$defs/name"
+        position:
+          description: eye position [m]
+          $ref: "#/$defs/vec3"
+        up:
+          description: up direction of the views (default [0, 0, 1])
+          $ref: "#/$defs/vec3"
         directions:
+          description: view directions, as [dx, dy, dz] (named d0, d1, ...) or {name, direction}
           type: array
           minItems: 1
           items:
@@ -182,9 +242,14 @@ properties:
                 additionalProperties: false
                 required: [name, direction]
                 properties:
-                  name: {$ref: "#/$defs/name"}
-                  direction: {$ref: "#/$defs/vec3"}
+                  name:
+                    description: direction name (the glare tables' direction column)
+                    $ref: "#/$defs/name"
+                  direction:
+                    description: view direction [dx, dy, dz]
+                    $ref: "#/$defs/vec3"
   window_groups:
+    description: windows whose blinds are operated together (LM-83)
     type: array
     default: []
     items:
@@ -192,56 +257,139 @@ properties:
       additionalProperties: false
       required: [name, modifiers]
       properties:
-        name: {$ref: "#/$defs/name"}
+        name:
+          description: >
+            window group name (blinds are operated per group; grids/<grid>.h5 names the rows of
+            blinds_closed with it)
+          $ref: "#/$defs/name"
         modifiers:
           description: glazing material names of this group's windows
           type: array
           items: {type: string}
           minItems: 1
         shade_transmittance:
-          description: diffuse transmittance of the closed shade (LM-83 default 5 %)
+          description: >
+            diffuse transmittance of this group's closed shade (LM-83 default 5 %); each group's
+            glazing becomes its own shade when its blinds close
           type: number
           minimum: 0
           maximum: 1
           default: 0.05
   accuracy:
+    description: sampling accuracy, a preset and overrides of its values
     type: object
     additionalProperties: false
     default: {}
     properties:
       preset:
+        description: >
+          accuracy preset (rtvcore/presets.py: quick, default, high); every other accuracy key
+          overrides one of its values
         type: string
         enum: [quick, default, high]
         default: default
-      threshold: {type: number, exclusiveMinimum: 0, maximum: 10}
-      levels: {type: integer, minimum: 1, maximum: 12}
-      start_resolution: {type: integer, minimum: 2, maximum: 256}
-      bounces: {type: integer, minimum: 0, maximum: 16}
-      sensor_samples: {type: integer, minimum: 1, maximum: 1000000}
-      ray_samples: {type: integer, minimum: 1, maximum: 4096}
-      sun_start: {type: integer, minimum: 2, maximum: 256}
-      sun_levels: {type: integer, minimum: 1, maximum: 12}
-      sun_ray_samples: {type: integer, minimum: 1, maximum: 4096}
-      view_sun_spacing: {type: number, minimum: 0.5, maximum: 30}
-      sky_budget: {type: number, exclusiveMinimum: 0, maximum: 1}
-      scatter_resolution: {type: integer, minimum: 2, maximum: 512}
-      scatter_samples: {type: integer, minimum: 1, maximum: 4096}
-      grid_sun_samples: {type: integer, minimum: 1, maximum: 1000000}
-      seed: {type: integer, minimum: 0}
+      threshold:
+        description: wavelet refinement threshold, a factor on the mean detail coefficient (sky and sun samplers)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+      levels:
+        description: sky lightfield levels above the start resolution
+        type: integer
+        minimum: 1
+        maximum: 12
+      start_resolution:
+        description: sky lightfield start resolution (cells across the Shirley-Chiu square's height)
+        type: integer
+        minimum: 2
+        maximum: 256
+      bounces:
+        description: diffuse bounces of a path (as Radiance's -ab)
+        type: integer
+        minimum: 0
+        maximum: 16
+      sensor_samples:
+        description: paths per grid point for the sky coefficients
+        type: integer
+        minimum: 1
+        maximum: 1000000
+      ray_samples:
+        description: paths per sky lightfield direction
+        type: integer
+        minimum: 1
+        maximum: 4096
+      sun_start:
+        description: sun lightfield start resolution (the specular view part)
+        type: integer
+        minimum: 2
+        maximum: 256
+      sun_levels:
+        description: sun lightfield levels above its start resolution
+        type: integer
+        minimum: 1
+        maximum: 12
+      sun_ray_samples:
+        description: paths per sun lightfield direction (the specular view part)
+        type: integer
+        minimum: 1
+        maximum: 4096
+      view_sun_spacing:
+        description: cell size [deg] of the representative suns of the view lightfields and glare
+        type: number
+        minimum: 0.5
+        maximum: 30
+      sky_budget:
+        description: largest share of a level's cells the sky sampler refines
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+      scatter_resolution:
+        description: >
+          height of the uniform grid of directions for the sun scattered after a diffuse or
+          rough bounce (width twice that)
+        type: integer
+        minimum: 2
+        maximum: 512
+      scatter_samples:
+        description: paths per direction of the scattered-sun grid
+        type: integer
+        minimum: 1
+        maximum: 4096
+      grid_sun_samples:
+        description: paths per grid point for the reflected and scattered sun, per representative sun
+        type: integer
+        minimum: 1
+        maximum: 1000000
+      seed:
+        description: random seed of every sampler (same seed, same result)
+        type: integer
+        minimum: 0
   chunks:
+    description: how the work is split into jobs
     type: object
     additionalProperties: false
     default: {}
     properties:
-      points: {type: integer, minimum: 1, default: 64}
-      suns: {type: integer, minimum: 1, default: 32}
-      hours: {type: integer, minimum: 1, default: 8760}
+      points:
+        description: grid points per grid job
+        type: integer
+        minimum: 1
+        default: 64
+      sun_jobs:
+        description: >
+          sun-lightfield jobs per view point; the view suns (known once the sky is built) are
+          split evenly among them, so planning the workflow reads no weather
+        type: integer
+        minimum: 1
+        default: 6
   outputs:
+    description: pictures and glare thresholds
     type: object
     additionalProperties: false
     default: {}
     properties:
       images:
+        description: hours to picture as fisheye HDR and false-colour PNG per view
         type: array
         default: []
         items:
@@ -249,10 +397,24 @@ properties:
           additionalProperties: false
           required: [view, month, day, hour]
           properties:
-            view: {type: string}
-            month: {type: integer, minimum: 1, maximum: 12}
-            day: {type: integer, minimum: 1, maximum: 31}
-            hour: {type: number, minimum: 0, maximum: 24}
+            view:
+              description: a view point's name (every direction of it is pictured)
+              type: string
+            month:
+              description: month of the picture
+              type: integer
+              minimum: 1
+              maximum: 12
+            day:
+              description: day of the month
+              type: integer
+              minimum: 1
+              maximum: 31
+            hour:
+              description: hour ending, standard time
+              type: number
+              minimum: 0
+              maximum: 24
             angle:
               description: angular fisheye field of view [deg]; 360 shows the whole sphere
               type: number
@@ -271,6 +433,7 @@ properties:
         exclusiveMinimum: 0
         maximum: 90
       dgp_thresholds:
+        description: DGP limits counted per view direction in glare_summary.csv (hours and percent above)
         type: array
         items: {type: number, minimum: 0, maximum: 1}
         default: [0.35, 0.40, 0.45]

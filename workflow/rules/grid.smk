@@ -3,16 +3,17 @@ import math
 
 from rtvcore.study import grid_sizes
 
+# points per grid from the config alone (geometry, no weather): the chunk count
 GRID_SIZES = grid_sizes(STUDY_CONFIG)
 GRID_CHUNKS = {g: math.ceil(n / STUDY_CONFIG["chunks"]["points"]) for g, n in GRID_SIZES.items()}
 
 
 rule grid_chunk:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/grid_chunk.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/points.h5",
+        points=f"{OUT}/work/points/grid_{{grid}}.h5",
     output:
         f"{OUT}/work/grid/{{grid}}/chunk_{{chunk}}.h5",
     log:
@@ -28,9 +29,9 @@ rule grid_chunk:
 
 rule grid_report:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/grid_report.json",
         sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/points.h5",
+        points=f"{OUT}/work/points/grid_{{grid}}.h5",
         chunks=lambda wc: [f"{OUT}/work/grid/{wc.grid}/chunk_{k}.h5" for k in range(GRID_CHUNKS[wc.grid])],
     output:
         csv=f"{OUT}/grids/{{grid}}.csv",

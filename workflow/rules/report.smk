@@ -5,10 +5,15 @@ GRIDS = [g["name"] for g in STUDY_CONFIG["grids"]]
 
 rule report:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/report.json",
+        # the whole config, stored in study.h5 as provenance: any config change reruns the report
+        study=f"{OUT}/study.json",
         summaries=expand(f"{OUT}/grids/{{grid}}.json", grid=GRIDS),
         h5=expand(f"{OUT}/grids/{{grid}}.h5", grid=GRIDS),
+        csv=expand(f"{OUT}/grids/{{grid}}.csv", grid=GRIDS),
         glare=expand(f"{OUT}/glare/{{view}}.csv", view=VIEWS),
+        # hashed into study.h5
+        files=STUDY_CONFIG["scene"]["files"] + [STUDY_CONFIG["weather"]["file"]],
     output:
         summary=f"{OUT}/summary.csv",
         glare=f"{OUT}/glare_summary.csv",
@@ -21,5 +26,6 @@ rule report:
     log:
         f"{OUT}/logs/report.log",
     shell:
-        "rtv report --config {input.cfg} --out-dir {OUT} --grid-summaries {input.summaries} "
-        "--grid-h5 {input.h5} --glare {input.glare} > {log} 2>&1"
+        "rtv report --config {input.cfg} --study-json {input.study} --out-dir {OUT} "
+        "--grid-summaries {input.summaries} --grid-h5 {input.h5} --grid-csv {input.csv} "
+        "--glare {input.glare} > {log} 2>&1"

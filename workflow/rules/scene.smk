@@ -3,7 +3,7 @@
 
 rule scene:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/scene.json",
         files=STUDY_CONFIG["scene"]["files"] + [m["file"] for m in STUDY_CONFIG["scene"]["meshes"]],
     output:
         f"{OUT}/scene.h5",
@@ -16,9 +16,10 @@ rule scene:
         "rtv scene compile --config {input.cfg} -o {output} > {log} 2>&1"
 
 
+# all grids and views: points.h5 and the .pts files for users, the plan picture
 rule points:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/points.json",
         scene=f"{OUT}/scene.h5",
         pts=[g["pts"] for g in STUDY_CONFIG["grids"] if "pts" in g],
     output:
@@ -31,6 +32,39 @@ rule points:
         runtime=10,
     shell:
         "rtv points {input.cfg} --scene {input.scene} -o {output.h5} --pts-dir {OUT}/points > {log} 2>&1"
+
+
+# one grid's points, the input of its chunks: another grid or a view changes nothing here
+rule grid_points:
+    input:
+        cfg=f"{CFG}/grid_points/{{grid}}.json",
+        scene=f"{OUT}/scene.h5",
+        pts=lambda wc: [g["pts"] for g in STUDY_CONFIG["grids"] if g["name"] == wc.grid and "pts" in g],
+    output:
+        f"{OUT}/work/points/grid_{{grid}}.h5",
+    log:
+        f"{OUT}/logs/points_grid_{{grid}}.log",
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "rtv points {input.cfg} --scene {input.scene} -o {output} > {log} 2>&1"
+
+
+# one view point, the input of its lightfields and glare
+rule view_point:
+    input:
+        cfg=f"{CFG}/view_point/{{view}}.json",
+        scene=f"{OUT}/scene.h5",
+    output:
+        f"{OUT}/work/points/view_{{view}}.h5",
+    log:
+        f"{OUT}/logs/points_view_{{view}}.log",
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "rtv points {input.cfg} --scene {input.scene} -o {output} > {log} 2>&1"
 
 
 rule plan:

@@ -1,9 +1,9 @@
-# Annual Perez sky, sun positions, representative suns and hour chunks.
+# Annual Perez sky, sun positions and representative suns.
 
 
 rule sky:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/sky.json",
         weather=STUDY_CONFIG["weather"]["file"],
     output:
         f"{OUT}/sky.h5",

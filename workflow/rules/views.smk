@@ -1,18 +1,21 @@
-# View lightfields: the sky per view point, suns per (view point, sun chunk); annual glare per view.
-import math
-
-from rtvcore.study import count_view_suns
+# View lightfields: the sky per view point, suns per (view point, sun job); annual glare per view.
+# The view suns are known only once the sky is built (weather, schedule, spacing), so they are
+# split evenly into a fixed number of jobs per view (chunks.sun_jobs): planning reads no weather.
 
 VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
-N_VIEW_SUNS = count_view_suns(STUDY_CONFIG) if VIEWS else 0
-SUN_CHUNKS = max(1, math.ceil(N_VIEW_SUNS / STUDY_CONFIG["chunks"]["suns"]))
+SUN_CHUNKS = STUDY_CONFIG["chunks"]["sun_jobs"]
+
+
+def view_lightfields(wc):
+    return ([f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
+            + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)])
 
 
 rule sample_view_sky:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/sample_view_sky.json",
         scene=f"{OUT}/scene.h5",
-        points=f"{OUT}/points.h5",
+        points=f"{OUT}/work/points/view_{{view}}.h5",
     output:
         f"{OUT}/work/lightfields/{{view}}/sky.h5",
     log:
@@ -27,10 +30,10 @@ rule sample_view_sky:
 
 rule sample_view_suns:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/sample_view_suns.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/points.h5",
+        points=f"{OUT}/work/points/view_{{view}}.h5",
         skylf=f"{OUT}/work/lightfields/{{view}}/sky.h5",
     output:
         f"{OUT}/work/lightfields/{{view}}/suns_{{chunk}}.h5",
@@ -42,17 +45,16 @@ rule sample_view_suns:
     shell:
         "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
         "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
-        f"--sun-chunk {{wildcards.chunk}} --sun-chunks {SUN_CHUNKS} -o {{output}} > {{log}} 2>&1"
+        "--sun-chunk {wildcards.chunk} -o {output} > {log} 2>&1"
 
 
 rule view_glare:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/view_glare.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/points.h5",
-        lfs=lambda wc: [f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
-        + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)],
+        points=f"{OUT}/work/points/view_{{view}}.h5",
+        lfs=view_lightfields,
     output:
         f"{OUT}/glare/{{view}}.csv",
     log:
@@ -67,12 +69,11 @@ rule view_glare:
 
 rule images:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/images/{{view}}.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/points.h5",
-        lfs=lambda wc: [f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
-        + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)],
+        points=f"{OUT}/work/points/view_{{view}}.h5",
+        lfs=view_lightfields,
     output:
         f"{OUT}/images/{{view}}.done",
     log:
