@@ -219,6 +219,10 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
                      "directions": [[0, -1, 0], [1, 0, 0]]} for k in range(20)]
     cfg["outputs"]["images"] = []
     folder = workdir(tmp_path)
+    # planning reads no weather (it would again in every cluster job): a file that is not
+    # weather at all plans fine
+    (folder / "garbage.epw").write_text("not a weather file\n")
+    cfg["weather"]["file"] = "garbage.epw"
     path = tmp_path / "building.yaml"
     path.write_text(yaml.safe_dump(cfg))
     t = time.perf_counter()

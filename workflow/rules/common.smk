@@ -8,6 +8,8 @@ from rtvcore.h5store import write_text_atomic
 from rtvcore.step_config import ITEM_STEPS, STEP_KEYS, step_config_text
 
 CFG = f"{OUT}/config"
+# the radiance engine reads the scene's Radiance files in every job that renders
+RADIANCE_FILES = STUDY_CONFIG["scene"]["files"] if STUDY_CONFIG["engine"] == "radiance" else []
 
 
 wildcard_constraints:

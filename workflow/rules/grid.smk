@@ -10,6 +10,7 @@ GRID_CHUNKS = {g: math.ceil(n / STUDY_CONFIG["chunks"]["points"]) for g, n in GR
 
 rule grid_chunk:
     input:
+        rad=RADIANCE_FILES,
         cfg=f"{CFG}/grid_chunk.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",

@@ -57,6 +57,7 @@ rule tradeoff_method:
 
 rule tradeoff_radiance:
     input:
+        rad=STUDY_CONFIG["scene"]["files"],
         cfg=f"{OUT}/study.json",
         points=f"{OUT}/points.h5",
         hours=f"{TRADEOFF}/hours.csv",

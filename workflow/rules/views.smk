@@ -13,6 +13,7 @@ def view_lightfields(wc):
 
 rule sample_view_sky:
     input:
+        rad=RADIANCE_FILES,
         cfg=f"{CFG}/sample_view_sky.json",
         scene=f"{OUT}/scene.h5",
         points=f"{OUT}/work/points/view_{{view}}.h5",
@@ -30,6 +31,7 @@ rule sample_view_sky:
 
 rule sample_view_suns:
     input:
+        rad=RADIANCE_FILES,
         cfg=f"{CFG}/sample_view_suns.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
@@ -50,6 +52,7 @@ rule sample_view_suns:
 
 rule view_glare:
     input:
+        rad=RADIANCE_FILES,
         cfg=f"{CFG}/view_glare.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
@@ -69,6 +72,7 @@ rule view_glare:
 
 rule images:
     input:
+        rad=RADIANCE_FILES,
         cfg=f"{CFG}/images/{{view}}.json",
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
