@@ -1,5 +1,6 @@
 """`pip install .` gives a working package: the wheel, installed into a fresh venv, runs
-`rtv sky` and a workflow step, importing rtvcore from that venv (not from the checkout)."""
+`rtv sky` and the workflow's small study, importing rtvcore from that venv (not from the
+checkout)."""
 
 import os
 import shutil
@@ -81,14 +82,33 @@ def test_installed_package_runs_rtv_sky_and_a_workflow_step(installed, tmp_path)
                          cwd=tmp_path, timeout=300)
     assert sky.returncode == 0, sky.stderr[-2000:]
     assert "representative suns" in sky.stdout and (tmp_path / "sky.h5").is_file()
-    # a workflow step from the installed package: the .test study's scene and points, with the
-    # Snakefile of the clean copy (jobs call the venv's rtv)
-    (tmp_path / "config").symlink_to(src / "config")
-    wf = subprocess.run([str(py), "-m", "snakemake", "-s", str(src / "Snakefile"), "-d", str(tmp_path),
-                         "--cores", "1", "results/test/points.h5",
-                         "--configfile", str(src / ".test" / "config.yaml")],
-                        capture_output=True, text=True, env=_env(), cwd=tmp_path, timeout=300)
+    # a workflow step from the installed package (the .test study's points), with the Snakefile
+    # of the clean copy: its jobs call the venv's rtv
+    wf = _snakemake(venv, src, tmp_path, "results/test/points.h5")
     assert wf.returncode == 0, wf.stderr[-3000:]
     assert (tmp_path / "results" / "test" / "points.h5").is_file()
-    # the jobs ran the venv's rtv (the Snakefile puts the interpreter's bin first on PATH)
     assert (venv / "bin" / "rtv").read_text().startswith(f"#!{py}")
+    # and the embedded default study plans from it
+    plan = _snakemake(venv, src, tmp_path, "-n", "--quiet", "rules", configfile=None)
+    assert plan.returncode == 0, plan.stderr[-3000:]
+    assert "sample_view_suns" in plan.stdout + plan.stderr
+
+
+def _snakemake(venv, src, folder, *args, configfile=".test/config.yaml"):
+    if not (folder / "config").exists():
+        (folder / "config").symlink_to(src / "config")
+    cf = ["--configfile", str(src / configfile)] if configfile else []
+    return subprocess.run([str(venv / "bin" / "python"), "-m", "snakemake", "-s", str(src / "Snakefile"),
+                           "-d", str(folder), "--cores", "2", *args, *cf],
+                          capture_output=True, text=True, env=_env(), cwd=folder, timeout=900)
+
+
+@pytest.mark.slow
+def test_installed_package_runs_a_whole_study(installed, tmp_path):
+    """The .test study end to end from the wheel's venv (about a minute)."""
+    venv, src, _ = installed
+    wf = _snakemake(venv, src, tmp_path)
+    assert wf.returncode == 0, wf.stderr[-3000:]
+    for name in ("points.h5", "summary.csv", "glare/desk.csv", "study.h5"):
+        assert (tmp_path / "results" / "test" / name).is_file(), name
+    assert "grid desk_row (11 points): sDA300/50%" in wf.stderr
