@@ -4,6 +4,11 @@ The schema (``rtvcore/schemas/config.schema.yaml``, also used by the
 Snakefile through ``snakemake.utils.validate``) is the single definition of
 what a study may contain.  :func:`validate_config` reports the first
 problem as ``config.<key path>: <what is wrong>; <what is allowed>``.
+
+Also here: command-line overrides (:func:`coerce_overrides`, :func:`deep_merge`),
+the check of a step's config slice (:func:`validate_slice`; the slices are
+defined in :mod:`rtvcore.step_config`) and the schema as a table of keys
+(:func:`config_docs`, written to ``config/README.md``).
 """
 
 from __future__ import annotations

@@ -143,8 +143,7 @@ def test_a_new_view_adds_only_its_own_jobs(finished):
     # the existing view's jobs are not among them
     dry = run(folder, "-n", "--config", views)
     text = dry.stdout + dry.stderr
-    assert "lightfields/door/sky.h5" in text and "lightfields/desk/" not in text.replace(
-        "lightfields/desk/sky.h5, results", "")  # desk's files appear only as unchanged inputs
+    assert "work/lightfields/door/sky.h5" in text and "work/lightfields/desk/" not in text
 
 
 def test_override_forms_keep_their_types(tmp_path):
