@@ -48,6 +48,14 @@ def test_radiance_engine_keeps_a_shade_per_group():
     pytest.importorskip("pyradiance")
     from rtvcore.engine.radiance import RadianceEngine
     eng = RadianceEngine([str(REPO / "config" / "scene" / "office.rad")])
+    assert eng.shade is None
+    early = eng.with_closed_shades(0.1)          # groups may be set after closing
     eng.set_window_groups(modifiers=[["glass_south"], ["glass_west"]])
-    assert eng.with_closed_shades([0.05, 0.3]).shade == [(0.05, 0.4), (0.3, 0.4)]
-    assert eng.with_closed_shades(0.1).shade == [(0.1, 0.4), (0.1, 0.4)]
+    closed = eng.with_closed_shades([0.05, 0.3])
+    assert closed.shade == [(0.05, 0.4), (0.3, 0.4)]
+    early.set_window_groups(modifiers=[["glass_south"], ["glass_west"]])
+    assert early.shade == [(0.1, 0.4), (0.1, 0.4)]
+    # the scene variant writes each group's own shade material
+    text = "".join(open(f).read() for f in closed._variant(None).files)
+    assert "void trans glass_south\n0\n0\n7 0.45 0.45 0.45 0 0 0.111111 0" in text
+    assert "void trans glass_west\n0\n0\n7 0.7 0.7 0.7 0 0 0.428571 0" in text

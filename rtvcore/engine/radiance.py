@@ -82,7 +82,7 @@ class RadianceEngine:
         self.patches = sky_patches(self.settings.mf)
         self.rays_traced = 0
         self.group_modifiers: list[list[str]] = []
-        self.shade: list[tuple[float, float]] | None = None   # per window group
+        self._shade_values = None   # closed shades: transmittance, reflectance (one or per group)
 
     # ---- window groups (the LM-83 blinds rule) ----------------------------
     @property
@@ -98,11 +98,17 @@ class RadianceEngine:
         """A copy whose window-group glazing is a closed diffusing shade (``trans``);
         ``transmittance`` and ``reflectance`` one value for every group or one per group."""
         other = copy.copy(self)
-        n = self.n_groups
-        t = np.broadcast_to(np.asarray(transmittance, dtype=np.float64), (n,))
-        r = np.broadcast_to(np.asarray(reflectance, dtype=np.float64), (n,))
-        other.shade = [(float(a), float(b)) for a, b in zip(t, r)]
+        other._shade_values = (transmittance, reflectance)
         return other
+
+    @property
+    def shade(self) -> list[tuple[float, float]] | None:
+        """(transmittance, reflectance) of each window group's closed shade, None if open."""
+        if self._shade_values is None:
+            return None
+        n = self.n_groups
+        t, r = (np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)) for v in self._shade_values)
+        return [(float(a), float(b)) for a, b in zip(t, r)]
 
     def _variant(self, black: int | None) -> "RadianceEngine":
         """This engine with window group ``black``'s glazing opaque (none: all as they are),
@@ -110,14 +116,15 @@ class RadianceEngine:
         other = copy.copy(self)
         other.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-", dir=self.tmp))
         lines = []
+        shade = self.shade
         for g, mods in enumerate(self.group_modifiers):
             for m in mods:
                 if g == black:
                     # opaque, reflecting into the room as the glazing or shade would
-                    r = self.shade[g][1] if self.shade is not None else GLASS_REFLECTANCE
+                    r = shade[g][1] if shade is not None else GLASS_REFLECTANCE
                     lines.append(f"void plastic {m}\n0\n0\n5 {r:.6g} {r:.6g} {r:.6g} 0 0\n")
-                elif self.shade is not None:
-                    t, r = self.shade[g]
+                elif shade is not None:
+                    t, r = shade[g]
                     # trans: diffuse reflectance r and diffuse transmittance t
                     a = r + t
                     lines.append(f"void trans {m}\n0\n0\n7 {a:.6g} {a:.6g} {a:.6g} 0 0 {t / a:.6g} 0\n")
