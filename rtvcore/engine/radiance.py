@@ -82,7 +82,7 @@ class RadianceEngine:
         self.patches = sky_patches(self.settings.mf)
         self.rays_traced = 0
         self.group_modifiers: list[list[str]] = []
-        self.shade: tuple[float, float] | None = None
+        self._shade_values = None   # closed shades: transmittance, reflectance (one or per group)
 
     # ---- window groups (the LM-83 blinds rule) ----------------------------
     @property
@@ -94,11 +94,21 @@ class RadianceEngine:
         are not needed: Radiance knows surfaces by modifier)."""
         self.group_modifiers = [list(m) for m in (modifiers or [])]
 
-    def with_closed_shades(self, transmittance: float = 0.05, reflectance: float = 0.4) -> "RadianceEngine":
-        """A copy whose window-group glazing is a closed diffusing shade (``trans``)."""
+    def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "RadianceEngine":
+        """A copy whose window-group glazing is a closed diffusing shade (``trans``);
+        ``transmittance`` and ``reflectance`` one value for every group or one per group."""
         other = copy.copy(self)
-        other.shade = (transmittance, reflectance)
+        other._shade_values = (transmittance, reflectance)
         return other
+
+    @property
+    def shade(self) -> list[tuple[float, float]] | None:
+        """(transmittance, reflectance) of each window group's closed shade, None if open."""
+        if self._shade_values is None:
+            return None
+        n = self.n_groups
+        t, r = (np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)) for v in self._shade_values)
+        return [(float(a), float(b)) for a, b in zip(t, r)]
 
     def _variant(self, black: int | None) -> "RadianceEngine":
         """This engine with window group ``black``'s glazing opaque (none: all as they are),
@@ -106,14 +116,15 @@ class RadianceEngine:
         other = copy.copy(self)
         other.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-", dir=self.tmp))
         lines = []
+        shade = self.shade
         for g, mods in enumerate(self.group_modifiers):
             for m in mods:
                 if g == black:
                     # opaque, reflecting into the room as the glazing or shade would
-                    r = self.shade[1] if self.shade is not None else GLASS_REFLECTANCE
+                    r = shade[g][1] if shade is not None else GLASS_REFLECTANCE
                     lines.append(f"void plastic {m}\n0\n0\n5 {r:.6g} {r:.6g} {r:.6g} 0 0\n")
-                elif self.shade is not None:
-                    t, r = self.shade
+                elif shade is not None:
+                    t, r = shade[g]
                     # trans: diffuse reflectance r and diffuse transmittance t
                     a = r + t
                     lines.append(f"void trans {m}\n0\n0\n7 {a:.6g} {a:.6g} {a:.6g} 0 0 {t / a:.6g} 0\n")
