@@ -51,6 +51,7 @@ include: "workflow/rules/scene.smk"
 include: "workflow/rules/sky.smk"
 include: "workflow/rules/grid.smk"
 include: "workflow/rules/views.smk"
+include: "workflow/rules/glare_grids.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/tradeoff.smk"
 
@@ -68,6 +69,7 @@ localrules:
     step_config,
     item_config,
     plan,
+    glare_grid_summary,
 
 
 rule all:
@@ -79,6 +81,7 @@ rule all:
         f"{OUT}/summary.csv",
         f"{OUT}/glare_summary.csv",
         f"{OUT}/study.h5",
+        [f"{OUT}/glare_grid_summary.csv"] if GLARE_GRIDS else [],
         expand(f"{OUT}/images/{{view}}.done",
                view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),
     default_target: True

@@ -24,6 +24,10 @@ grids:
   - name: desk_row
     floor: [[0, 0], [12, 0], [12, 2], [0, 2]]
     spacing: 1.0
+  - name: desk_glare                # lightfield grid: the first point is the view 'desk'
+    pts: .test/glare_points.pts
+    mode: lightfield
+    view_directions: 4
 
 views:
   - name: desk
@@ -44,6 +48,7 @@ accuracy:
 chunks:
   points: 6
   sun_jobs: 2
+  lightfield_points: 1
 
 outputs:
   images: []

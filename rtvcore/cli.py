@@ -180,6 +180,32 @@ def _sample_view(args) -> None:
     print(f"{args.output}: view {args.view}")
 
 
+def _glare_grid(args) -> None:
+    from . import glare_grid as gg
+    cfg = _cfg(args.config)
+    cmd = args.glare_grid_command
+    if cmd == "sky":
+        gg.run_sample_grid_sky(cfg, args.scene, args.points, args.grid, args.chunk, args.output)
+    elif cmd == "suns":
+        n_jobs = args.sun_jobs if args.sun_jobs is not None else cfg["chunks"]["sun_jobs"]
+        gg.run_sample_grid_suns(cfg, args.scene, args.sky, args.sky_lightfield, args.grid,
+                                args.chunk, args.sun_job, n_jobs, args.output)
+    elif cmd == "glare":
+        gg.run_grid_glare(cfg, args.scene, args.sky, args.points, args.grid, args.chunk,
+                          args.lightfields, args.output)
+    else:
+        summary = gg.run_glare_grid_report(cfg, args.points, args.grid, args.chunks, args.h5,
+                                           args.output)
+        from .h5store import write_text_atomic
+        write_text_atomic(args.summary, json.dumps(summary))
+        if args.plot:
+            gg.plot_glare_grid(Path(args.output), Path(args.plot),
+                               f"{cfg.get('study', '')}: glare autonomy, grid {args.grid}")
+        print(json.dumps(summary))
+        return
+    print(f"{args.output}: glare grid {args.grid} {cmd} chunk {args.chunk}")
+
+
 def _view_glare(args) -> None:
     from .study import run_view_glare
     info = run_view_glare(_cfg(args.config), args.scene, args.sky, args.points, args.view,
@@ -330,6 +356,29 @@ def build_parser() -> argparse.ArgumentParser:
                     help="number of sun chunks (default: the config's chunks.sun_jobs)")
     sv.add_argument("--sky-lightfield", help="the view's sky lightfield (for --sun-chunk)")
     sv.set_defaults(func=_sample_view)
+    gg = sub.add_parser("glare-grid", help="lightfield grids: annual glare at every point").add_subparsers(
+        dest="glare_grid_command", required=True)
+    for name, text in (("sky", "sky lightfields of a point chunk"),
+                       ("suns", "sun lightfields of a point chunk for one sun job"),
+                       ("glare", "annual Ev, DGP, DGPs, UGR of a point chunk"),
+                       ("report", "the whole grid: HDF5, CSV, summary, plot")):
+        q = gg.add_parser(name, parents=[common], help=text)
+        q.add_argument("--grid", required=True)
+        if name != "report":
+            q.add_argument("--chunk", type=int, required=True, help="point chunk")
+        if name == "suns":
+            q.add_argument("--sun-job", type=int, required=True)
+            q.add_argument("--sun-jobs", type=int, default=None,
+                           help="number of sun jobs (default: the config's chunks.sun_jobs)")
+            q.add_argument("--sky-lightfield", required=True)
+        if name == "glare":
+            q.add_argument("lightfields", nargs="+", help="the chunk's sky file, then its sun files")
+        if name == "report":
+            q.add_argument("--h5", required=True)
+            q.add_argument("--summary", required=True)
+            q.add_argument("--plot")
+            q.add_argument("chunks", nargs="+")
+        q.set_defaults(func=_glare_grid)
     vg = sub.add_parser("view-glare", parents=[common], help="annual glare table of a view")
     vg.add_argument("--view", required=True)
     vg.add_argument("lightfields", nargs="+")

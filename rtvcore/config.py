@@ -131,10 +131,11 @@ def _check_references(cfg: dict) -> None:
                                   "names must be unique")
             seen.add(item["name"])
     for i, grid in enumerate(cfg["grids"]):
-        if grid.get("mode") == "lightfield":
-            raise ConfigError(f"config.grids[{i}].mode: 'lightfield' grids are not computed yet "
-                              "(grids give LM-83 illuminance); list points that need a 360-degree "
-                              "lightfield under 'views'; allowed now: illuminance")
+        if grid.get("mode", "illuminance") == "illuminance" and (
+                "directions" in grid or "view_directions" in grid):
+            key = "directions" if "directions" in grid else "view_directions"
+            raise ConfigError(f"config.grids[{i}].{key}: view directions apply to lightfield grids "
+                              "only (mode: lightfield); an illuminance grid has sensor normals")
     for i, view in enumerate(cfg.get("views", [])):
         names = [d["name"] for d in view["directions"] if isinstance(d, dict)]
         dup = sorted({n for n in names if names.count(n) > 1})

@@ -63,12 +63,21 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
                                  "outputs.task_angle"),
     # rtv images (per view: that view's hours only)
     "images": ENGINE_KEYS + ("study", "accuracy.view_sun_spacing", "outputs.images"),
+    # rtv glare-grid sky / suns / glare / report (per lightfield grid)
+    "glare_grid_sky": ENGINE_KEYS + LIGHTFIELD_KEYS + ("chunks.lightfield_points",),
+    "glare_grid_suns": ENGINE_KEYS + LIGHTFIELD_KEYS + ("accuracy.view_sun_spacing",
+                                                         "chunks.sun_jobs", "chunks.lightfield_points"),
+    "glare_grid": ENGINE_KEYS + ("accuracy.view_sun_spacing", "outputs.glare_threshold",
+                                 "outputs.task_angle", "chunks.lightfield_points"),
+    "glare_grid_report": ("study", "outputs.dgp_thresholds"),
     # rtv report (study.json, the whole config, goes into study.h5 as provenance)
     "report": ("study", "scene.files", "weather.file", "outputs.dgp_thresholds"),
 }
 
 #: steps whose slice is per item, and the config list the item is taken from
-ITEM_STEPS = {"grid_points": "grids", "view_point": "views", "images": "views"}
+ITEM_STEPS = {"grid_points": "grids", "view_point": "views", "images": "views",
+              "glare_grid_sky": "grids", "glare_grid_suns": "grids", "glare_grid": "grids",
+              "glare_grid_report": "grids"}
 
 
 def _get(cfg: dict, path: str):
@@ -130,7 +139,7 @@ def step_config(cfg: dict, step: str, item: str | None = None) -> dict:
             _put(out, path, _get(cfg, path))
         except KeyError:
             continue   # an optional key without default (e.g. outputs.task_angle)
-    if step in ("grid_points", "view_point"):
+    if step in ("grid_points", "view_point") or step.startswith("glare_grid"):
         section = ITEM_STEPS[step]
         chosen = [x for x in cfg.get(section, []) if x["name"] == item]
         if not chosen:

@@ -73,10 +73,16 @@ def test_cross_references(default_cfg):
         validate_config(cfg)
 
 
-def test_lightfield_grids_are_refused_clearly(default_cfg):
+def test_view_directions_belong_to_lightfield_grids(default_cfg):
     cfg = copy.deepcopy(default_cfg)
+    cfg["grids"][0]["view_directions"] = 8
+    with pytest.raises(ConfigError, match=r"config.grids\[0\].view_directions: view directions apply "
+                                          r"to lightfield grids only"):
+        validate_config(cfg)
     cfg["grids"][0]["mode"] = "lightfield"
-    with pytest.raises(ConfigError, match=r"config.grids\[0\].mode: 'lightfield' grids are not computed yet"):
+    assert validate_config(cfg)["grids"][0]["view_directions"] == 8
+    cfg["grids"][0]["view_directions"] = 0
+    with pytest.raises(ConfigError, match=r"config.grids\[0\].view_directions: value 0 is out of range"):
         validate_config(cfg)
 
 
@@ -195,7 +201,7 @@ def _accessor(name: str) -> str:
 #: sections (or their entries) are handed whole to the function that reads them
 SECTION_READERS = {"accuracy": r"resolve_accuracy\(", "schedule": r"def analysis_mask\(",
                    "grids": r"def grids_from_config\(", "views": r"def make_views\(",
-                   "meshes": r"def _load_mesh\("}
+                   "meshes": r"def _load_mesh\(", "window_groups": r"def group_modifiers\("}
 WINDOW = 30   # lines: a key is read where its section was reached just before (or on its line)
 
 

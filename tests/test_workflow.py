@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -24,8 +25,9 @@ BOOKKEEPING = {"study_config", "step_config", "item_config", "all"}
 def workdir(path: Path) -> Path:
     """A folder to run the workflow in: the .test study's paths (config/...) resolve there."""
     path.mkdir(parents=True, exist_ok=True)
-    if not (path / "config").exists():
-        (path / "config").symlink_to(REPO / "config")
+    for name in ("config", ".test"):
+        if not (path / name).exists():
+            (path / name).symlink_to(REPO / name)
     return path
 
 
@@ -106,6 +108,36 @@ def test_test_study_runs_and_says_what_it_found(finished):
     assert "study results in results/test/" in log
     # nothing to do on a rerun
     assert scheduled(run(folder, "-n")) == {}
+
+
+def test_lightfield_grid_gives_the_views_glare_and_its_tables(finished):
+    """The .test study's lightfield grid: shapes, tables, and its first point (the view 'desk'
+    looking -Y) gives the view's annual glare (same lightfields, same seeds)."""
+    import h5py
+    import pandas as pd
+    folder, _ = finished
+    out = folder / "results" / "test"
+    with h5py.File(out / "glare_grids" / "desk_glare.h5", "r") as f:
+        assert f["ev"].shape == f["dgp"].shape == f["ugr"].shape == (2, 4, 240)
+        assert f["ev"].dtype == np.float32 and f.attrs["blinds"] == "open"
+        assert np.allclose(f["directions"][()], [[0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 0]])
+        assert np.allclose(f["points"][0], [3.3, 1.2, 1.2])
+        ev, dgp, ugr = f["ev"][0, 2], f["dgp"][0, 2], f["ugr"][0, 2]
+        hours = f["hours"][()]
+    view = pd.read_csv(out / "glare" / "desk.csv")
+    assert np.allclose(view["ev"], ev, rtol=1e-4)
+    assert np.allclose(view["dgp"], dgp, atol=2e-4)
+    assert np.allclose(view["ugr"].fillna(-99), np.nan_to_num(ugr, nan=-99), atol=2e-3)
+    with h5py.File(out / "sky.h5", "r") as f:
+        assert len(hours) == 240
+    table = pd.read_csv(out / "glare_grids" / "desk_glare.csv")
+    assert len(table) == 8 and {"ga_40", "mean_ev", "percent_dgp_above_0.40"} <= set(table.columns)
+    row = table[(table.x == 3.3) & (table.dy == -1)].iloc[0]
+    assert row.ga_40 == pytest.approx(100 * np.mean(~(dgp >= 0.40)), abs=1e-3)
+    summary = pd.read_csv(out / "glare_grid_summary.csv")
+    passes = (table["ga_40"] >= 95).to_numpy()
+    assert summary.loc[0, "sga_40"] == pytest.approx(100 * passes.mean())
+    assert (out / "plots" / "glare_grid_desk_glare.png").stat().st_size > 5000
 
 
 def test_a_report_only_change_reruns_only_the_report(finished):
@@ -233,6 +265,32 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     assert jobs["sample_view_suns"] == 20 * cfg["chunks"]["sun_jobs"]
     from rtvcore.study import grid_sizes
     assert min(grid_sizes(cfg).values()) >= 1900
+
+
+def test_lightfield_floor_plans_in_seconds(tmp_path):
+    """A 2000-point x 4-direction lightfield floor: planned in seconds, every job small."""
+    import time
+    with open(REPO / "config" / "config.yaml") as f:
+        cfg = yaml.safe_load(f)
+    cfg["study"] = "glarefloor"
+    cfg["grids"] = [{"name": "floor", "floor": [[0, 0], [27.5, 0], [27.5, 27.5], [0, 27.5]],
+                     "mode": "lightfield", "view_directions": 4, "height": 1.2}]
+    cfg["views"], cfg["outputs"]["images"] = [], []
+    folder = workdir(tmp_path)
+    (folder / "garbage.epw").write_text("not a weather file\n")
+    cfg["weather"]["file"] = "garbage.epw"
+    path = tmp_path / "floor.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    t = time.perf_counter()
+    jobs = scheduled(run(folder, "-n", "--quiet", "rules", configfile=path))
+    elapsed = time.perf_counter() - t
+    from rtvcore.study import grid_sizes
+    n = grid_sizes(cfg)["floor"]
+    chunks = -(-n // 16)   # chunks.lightfield_points default
+    assert n >= 1900 and elapsed < 30, (n, elapsed)
+    assert jobs["glare_grid_sky"] == chunks and jobs["glare_grid_chunk"] == chunks
+    assert jobs["glare_grid_suns"] == chunks * 6 and jobs["glare_grid_report"] == 1
+    assert "grid_chunk" not in jobs   # a lightfield grid is no LM-83 illuminance grid
 
 
 def test_killed_run_resumes_with_the_same_numbers_and_reports(finished, tmp_path):

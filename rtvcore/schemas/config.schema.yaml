@@ -213,6 +213,27 @@ properties:
           type: string
           enum: [illuminance, lightfield]
           default: illuminance
+        view_directions:
+          description: >
+            lightfield grids: number of horizontal view directions per point, the first +Y,
+            then clockwise seen from above (4: +Y, +X, -Y, -X; 4 when neither this nor directions
+            is given)
+          type: integer
+          minimum: 1
+          maximum: 72
+        directions:
+          description: lightfield grids, instead of view_directions - view directions as [dx, dy, dz] or {name, direction}
+          type: array
+          minItems: 1
+          items:
+            oneOf:
+              - {$ref: "#/$defs/vec3"}
+              - type: object
+                additionalProperties: false
+                required: [name, direction]
+                properties:
+                  name: {$ref: "#/$defs/name"}
+                  direction: {$ref: "#/$defs/vec3"}
         point_check:
           description: points inside geometry or on a surface stop the run (error), are reported (warn), or are not looked for (off); a bare off reads as false in YAML and means off too
           enum: [error, warn, "off", false]
@@ -403,6 +424,13 @@ properties:
         type: integer
         minimum: 1
         default: 6
+      lightfield_points:
+        description: >
+          lightfield-grid points per job (each job samples and integrates these points; its sun
+          jobs split the view suns into chunks.sun_jobs shares)
+        type: integer
+        minimum: 1
+        default: 16
   outputs:
     description: pictures and glare thresholds
     type: object

@@ -5,7 +5,8 @@ from rtvcore.study import grid_sizes
 
 # points per grid from the config alone (geometry, no weather): the chunk count
 GRID_SIZES = grid_sizes(STUDY_CONFIG)
-GRID_CHUNKS = {g: math.ceil(n / STUDY_CONFIG["chunks"]["points"]) for g, n in GRID_SIZES.items()}
+ILLUMINANCE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode", "illuminance") == "illuminance"]
+GRID_CHUNKS = {g: math.ceil(GRID_SIZES[g] / STUDY_CONFIG["chunks"]["points"]) for g in ILLUMINANCE_GRIDS}
 
 
 rule grid_chunk:

@@ -1,6 +1,6 @@
 # The hand-off: summary.csv, glare_summary.csv, study.h5, plots.
 
-GRIDS = [g["name"] for g in STUDY_CONFIG["grids"]]
+GRIDS = ILLUMINANCE_GRIDS
 
 
 rule report:

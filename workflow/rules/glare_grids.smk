@@ -1,0 +1,109 @@
+# Lightfield grids (mode: lightfield): annual glare at every point, several view directions.
+# Per grid: sky lightfields per point chunk, sun lightfields per (point chunk, sun job), annual
+# glare per point chunk, then the whole grid (glare_grids/<grid>.h5, .csv, .json, plot).
+import math
+
+GLARE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode") == "lightfield"]
+GLARE_GRID_CHUNKS = {g: math.ceil(GRID_SIZES[g] / STUDY_CONFIG["chunks"]["lightfield_points"])
+                     for g in GLARE_GRIDS}
+GG = f"{OUT}/work/glare_grid"
+
+
+def glare_grid_lightfields(wc):
+    return ([f"{GG}/{wc.grid}/sky_{wc.chunk}.h5"]
+            + [f"{GG}/{wc.grid}/suns_{wc.chunk}_{k}.h5" for k in range(SUN_CHUNKS)])
+
+
+rule glare_grid_sky:
+    input:
+        rad=RADIANCE_FILES,
+        cfg=f"{CFG}/glare_grid_sky/{{grid}}.json",
+        scene=f"{OUT}/scene.h5",
+        points=f"{OUT}/work/points/grid_{{grid}}.h5",
+    output:
+        f"{GG}/{{grid}}/sky_{{chunk}}.h5",
+    log:
+        f"{OUT}/logs/glare_grid_sky_{{grid}}_{{chunk}}.log",
+    resources:
+        mem_mb=3000,
+        runtime=60,
+    shell:
+        "rtv glare-grid sky --config {input.cfg} --scene {input.scene} --points {input.points} "
+        "--grid {wildcards.grid} --chunk {wildcards.chunk} -o {output} > {log} 2>&1"
+
+
+rule glare_grid_suns:
+    input:
+        rad=RADIANCE_FILES,
+        cfg=f"{CFG}/glare_grid_suns/{{grid}}.json",
+        scene=f"{OUT}/scene.h5",
+        sky=f"{OUT}/sky.h5",
+        skylf=f"{GG}/{{grid}}/sky_{{chunk}}.h5",
+    output:
+        f"{GG}/{{grid}}/suns_{{chunk}}_{{sunjob}}.h5",
+    wildcard_constraints:
+        sunjob=r"\d+",
+    log:
+        f"{OUT}/logs/glare_grid_suns_{{grid}}_{{chunk}}_{{sunjob}}.log",
+    resources:
+        mem_mb=3000,
+        runtime=60,
+    shell:
+        "rtv glare-grid suns --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+        "--sky-lightfield {input.skylf} --grid {wildcards.grid} --chunk {wildcards.chunk} "
+        "--sun-job {wildcards.sunjob} -o {output} > {log} 2>&1"
+
+
+rule glare_grid_chunk:
+    input:
+        rad=RADIANCE_FILES,
+        cfg=f"{CFG}/glare_grid/{{grid}}.json",
+        scene=f"{OUT}/scene.h5",
+        sky=f"{OUT}/sky.h5",
+        points=f"{OUT}/work/points/grid_{{grid}}.h5",
+        lfs=glare_grid_lightfields,
+    output:
+        f"{GG}/{{grid}}/glare_{{chunk}}.h5",
+    log:
+        f"{OUT}/logs/glare_grid_{{grid}}_{{chunk}}.log",
+    resources:
+        mem_mb=3000,
+        runtime=60,
+    shell:
+        "rtv glare-grid glare --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+        "--points {input.points} --grid {wildcards.grid} --chunk {wildcards.chunk} -o {output} "
+        "{input.lfs} > {log} 2>&1"
+
+
+rule glare_grid_report:
+    input:
+        cfg=f"{CFG}/glare_grid_report/{{grid}}.json",
+        points=f"{OUT}/work/points/grid_{{grid}}.h5",
+        chunks=lambda wc: [f"{GG}/{wc.grid}/glare_{k}.h5" for k in range(GLARE_GRID_CHUNKS[wc.grid])],
+    output:
+        h5=f"{OUT}/glare_grids/{{grid}}.h5",
+        csv=f"{OUT}/glare_grids/{{grid}}.csv",
+        summary=f"{OUT}/glare_grids/{{grid}}.json",
+        plot=report(f"{OUT}/plots/glare_grid_{{grid}}.png", category="Glare grids",
+                    caption="../report/glare_grid.rst"),
+    log:
+        f"{OUT}/logs/glare_grid_report_{{grid}}.log",
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    shell:
+        "rtv glare-grid report --config {input.cfg} --points {input.points} --grid {wildcards.grid} "
+        "--h5 {output.h5} -o {output.csv} --summary {output.summary} --plot {output.plot} "
+        "{input.chunks} > {log} 2>&1"
+
+
+rule glare_grid_summary:
+    input:
+        expand(f"{OUT}/glare_grids/{{grid}}.json", grid=GLARE_GRIDS),
+    output:
+        f"{OUT}/glare_grid_summary.csv",
+    run:
+        import pandas as pd
+        from rtvcore.h5store import write_csv_atomic
+        rows = [json.loads(open(p).read()) for p in input]
+        write_csv_atomic(pd.DataFrame(rows), output[0])
