@@ -80,6 +80,11 @@ def grid_view_directions(spec: dict) -> tuple[list[str], np.ndarray]:
     return names, d
 
 
+def points_per_job(cfg: dict) -> int:
+    """Points of a lightfield grid per job (``chunks.lightfield_points``)."""
+    return int(cfg["chunks"]["lightfield_points"])
+
+
 def _grid(cfg: dict, points_path, grid: str):
     grids, _ = read_points(points_path)
     g = next((x for x in grids if x.name == grid), None)
@@ -105,7 +110,7 @@ def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: in
 
     scene = Scene.read(scene_path)
     g, _ = _grid(cfg, points_path, grid)
-    a, b = chunk_bounds(len(g.positions), cfg["chunks"]["lightfield_points"], chunk)
+    a, b = chunk_bounds(len(g.positions), points_per_job(cfg), chunk)
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
     fields = [make_point_lightfield(f"{grid}:{k}", g.positions[k], sample_sky(eng, g.positions[k], ls))
@@ -147,7 +152,7 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     g, spec = _grid(cfg, points_path, grid)
-    a, b = chunk_bounds(len(g.positions), cfg["chunks"]["lightfield_points"], chunk)
+    a, b = chunk_bounds(len(g.positions), points_per_job(cfg), chunk)
     fields = read_lightfields(lf_paths[0], scene.scene_hash)
     if len(fields) != b - a:
         raise InputError(f"grid '{grid}' chunk {chunk}: the sky lightfields hold {len(fields)} "

@@ -158,7 +158,7 @@ def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
     one = step_config(cfg, "view_point", "west_desk")
     assert [v["name"] for v in one["views"]] == ["west_desk"] and one["grids"] == []
     assert [i["view"] for i in step_config(cfg, "images", "centre")["outputs"]["images"]] == ["centre"]
-    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: grid_chunk"):
+    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: glare_grid, "):
         step_config(cfg, "glare")
     with pytest.raises(ConfigError, match="config.views: no entry named 'nowhere'"):
         step_config(cfg, "view_point", "nowhere")
@@ -200,7 +200,7 @@ def _accessor(name: str) -> str:
 #: besides a subscript, how code reaches a section: accuracy values come resolved, some
 #: sections (or their entries) are handed whole to the function that reads them
 SECTION_READERS = {"accuracy": r"resolve_accuracy\(", "schedule": r"def analysis_mask\(",
-                   "grids": r"def grids_from_config\(", "views": r"def make_views\(",
+                   "grids": r"def grids_from_config\(|def grid_view_directions\(", "views": r"def make_views\(",
                    "meshes": r"def _load_mesh\(", "window_groups": r"def group_modifiers\("}
 WINDOW = 30   # lines: a key is read where its section was reached just before (or on its line)
 

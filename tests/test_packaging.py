@@ -95,8 +95,9 @@ def test_installed_package_runs_rtv_sky_and_a_workflow_step(installed, tmp_path)
 
 
 def _snakemake(venv, src, folder, *args, configfile=".test/config.yaml"):
-    if not (folder / "config").exists():
-        (folder / "config").symlink_to(src / "config")
+    for name in ("config", ".test"):
+        if not (folder / name).exists():
+            (folder / name).symlink_to(src / name)
     cf = ["--configfile", str(src / configfile)] if configfile else []
     return subprocess.run([str(venv / "bin" / "python"), "-m", "snakemake", "-s", str(src / "Snakefile"),
                            "-d", str(folder), "--cores", "2", *args, *cf],

@@ -588,37 +588,52 @@ class EmbreeEngine:
         return out.astype(np.float32)
 
     def _sun_estimates(self, v: dict, suns: np.ndarray, m: int, cell: float) -> np.ndarray:
-        """Next-event estimates of recorded vertices for each sun, summed per ray, (m, k)."""
-        nf = v["nf"]
+        """Next-event estimates of recorded vertices for each sun, summed per ray, (m, k).
+
+        Vertices on one side of one triangle within one ``cell`` share the cosine, the
+        diffuse lobes and the shadow ray of each sun (their path weights add up); rough
+        specular lobes, which depend on each vertex's incoming direction, are added per
+        vertex with the shared shadow ray.
+        """
+        n = len(v["nf"])
         s32 = suns.astype(np.float32)
-        cs = nf @ s32.T                                    # (n, k) cosines at the vertices
-        front = np.maximum(cs, 0)
-        value = front * (v["rd"] / np.float32(np.pi))[:, None]
+        # the side of the triangle a vertex is on (nf is its normal flipped towards the ray)
+        side = np.einsum("ij,ij->i", v["nf"], self.normals[v["tri"]]) > 0
+        rep, owner = _cells(v["p"], v["tri"] * 2 + side, cell)
+        nf = v["nf"][rep]
+        cs = nf @ s32.T                                    # (g, k) cosines at the cells
+        f = np.maximum(cs, 0) * (v["rd"][rep] / np.float32(np.pi))[:, None]
         if (v["td"] > 0).any():
-            value += np.maximum(-cs, 0) * (v["td"] / np.float32(np.pi))[:, None]
-        rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0))
-        for j in range(len(suns) if len(rough) else 0):
-            rows = rough[cs[rough, j] > 0]
-            if len(rows):
-                value[rows, j] += v["rs"][rows] * lobe_pdf(
-                    v["d"][rows], np.broadcast_to(suns[j], (len(rows), 3)), nf[rows],
-                    v["alpha"][rows])
-        value *= np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float32)[:, None]
-        # one shadow ray per (vertex or shared cell, sun) with a non-zero estimate
-        n = len(nf)
-        rep, owner = _cells(v["p"], v["tri"], cell)
-        gather = sparse.csr_matrix((np.ones(n, np.float32), (owner, np.arange(n))),
-                                   shape=(len(rep), n))
-        ri, sj = np.nonzero(gather @ (value > 0).astype(np.float32))
+            f += np.maximum(-cs, 0) * (v["td"][rep] / np.float32(np.pi))[:, None]
+        w = np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float64)
+        rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0) & (w > 0))
+        need = f > 0
+        if len(rough):
+            need[owner[rough]] |= cs[owner[rough]] > 0
+        ri, sj = np.nonzero(need)
         trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
         step = max(1, self.settings.batch_paths)
         for a in range(0, len(ri), step):
             r_, s_ = ri[a:a + step], sj[a:a + step]
             src = rep[r_]
-            side = np.where(cs[src, s_] > 0, np.float32(self.eps), np.float32(-self.eps))
-            trans[r_, s_] = self._transmittance(v["p"][src] + side[:, None] * nf[src], suns[s_])
-        per_ray = sparse.csr_matrix((np.ones(n), (v["rid"], np.arange(n))), shape=(m, n))
-        return per_ray @ (value * trans[owner]).astype(np.float64)
+            off = np.where(cs[r_, s_] > 0, np.float32(self.eps), np.float32(-self.eps))
+            trans[r_, s_] = self._transmittance(v["p"][src] + off[:, None] * nf[r_], suns[s_])
+        weights = sparse.csr_matrix((w, (v["rid"], owner)), shape=(m, len(rep)))
+        out = weights @ (f * trans).astype(np.float64)
+        if len(rough):
+            lobe = np.zeros((len(rough), len(suns)))
+            oc = owner[rough]
+            for j in range(len(suns)):
+                front = np.flatnonzero((cs[oc, j] > 0) & (trans[oc, j] > 0))
+                if len(front):
+                    rows = rough[front]
+                    lobe[front, j] = v["rs"][rows] * lobe_pdf(
+                        v["d"][rows], np.broadcast_to(suns[j], (len(rows), 3)), v["nf"][rows],
+                        v["alpha"][rows]) * trans[oc[front], j]
+            per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
+                                        shape=(m, len(rough)))
+            out += per_ray @ lobe
+        return out
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
                  seed: int | None = None) -> np.ndarray:

@@ -232,8 +232,12 @@ properties:
                 additionalProperties: false
                 required: [name, direction]
                 properties:
-                  name: {$ref: "#/$defs/name"}
-                  direction: {$ref: "#/$defs/vec3"}
+                  name:
+                    description: direction name (the direction column of glare_grids/<grid>.csv)
+                    $ref: "#/$defs/name"
+                  direction:
+                    description: view direction [dx, dy, dz]
+                    $ref: "#/$defs/vec3"
         point_check:
           description: points inside geometry or on a surface stop the run (error), are reported (warn), or are not looked for (off); a bare off reads as false in YAML and means off too
           enum: [error, warn, "off", false]
