@@ -116,7 +116,7 @@ def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: in
     fields = [make_point_lightfield(f"{grid}:{k}", g.positions[k], sample_sky(eng, g.positions[k], ls))
               for k in range(a, b)]
     write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "sky",
-                                    "start": a, "stop": b})
+                                    "start": a, "stop": b}, half=True)
 
 
 def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str, chunk: int,

@@ -8,11 +8,14 @@ One file per sampling job (schema ``rtv-lightfield`` version 1)::
         sky/coefficients/{data,indices,indptr}  CSR matrix (n, p) of radiance per
                          unit patch luminance (ground first); attrs shape
         sky/level        (n,) int8        sampling level
-        suns/<j>/view/{level,index,value}  the view layer's non-zero leaves (int8, int32,
-                         float32; radiance per unit direct-normal illuminance [1/sr]);
-                         attrs base, top (the sun sampler's level-0 resolution, finest level)
-        suns/<j>/scatter   (2 r, r) float16  the scattered layer on its uniform grid
-        suns/<j>/cone/{direction,value,omega}  the direct-view cone (only if sampled)
+        suns/index       (s,) int32       representative-sun ids of the point's sun fields
+        suns/view_{level,index,value}  (L,) int8, int32, float16/32: every sun's view-layer
+                         leaves, sun k's at view_ptr[k]:view_ptr[k + 1] (radiance per unit
+                         direct-normal illuminance [1/sr]); attrs base, top (the view layer's
+                         level-0 resolution and finest level)
+        suns/scatter     (s, 2 r, r) float16  each sun's scattered layer on its uniform grid
+        suns/cone_{direction,value,omega}  the direct-view cones (if sampled), at cone_ptr
+        suns/rays        (s,) int64       rays traced per sun
         sun_skipped      (s,) bool        suns that cannot reach the point (not sampled)
         sun_index        (t,) int32       representative-sun indices sampled here
 
@@ -243,25 +246,38 @@ def _write_sky(pg, lf: PointLightfield, half: bool) -> None:
 
 
 def _write_suns(pg, lf: PointLightfield, half: bool) -> None:
+    """All suns of a point in a few concatenated datasets (HDF5 objects cost ~2 kB each)."""
     ug = pg.create_group("suns")
-    for j, sf in lf.suns.items():
-        jg = ug.create_group(str(j))
-        vg = jg.create_group("view")
-        order = np.lexsort((sf.view.index, sf.view.level))  # runs compress well
-        for name, arr, dt in (("level", sf.view.level, np.int8),
-                              ("index", sf.view.index, np.int32),
-                              ("value", sf.view.value, np.float16 if half else np.float32)):
-            vg.create_dataset(name, data=arr[order].astype(dt), compression="gzip",
-                              shuffle=True)
-        vg.attrs["base"], vg.attrs["top"] = int(sf.base), int(sf.top)
-        jg.create_dataset("scatter", data=sf.scatter.astype(np.float16),
-                          compression="gzip", shuffle=True)
-        if len(sf.cone_values):
-            cg = jg.create_group("cone")
-            cg["direction"] = sf.cone_directions.astype(np.float32)
-            cg["value"] = sf.cone_values.astype(np.float32)
-            cg["omega"] = sf.cone_omega.astype(np.float32)
-        jg.attrs["rays"] = sf.rays
+    ids = sorted(lf.suns)
+    fields = [lf.suns[j] for j in ids]
+    order = [np.lexsort((sf.view.index, sf.view.level)) for sf in fields]   # runs compress well
+    ptr = np.concatenate([[0], np.cumsum([len(sf.view.value) for sf in fields])]).astype(np.int64)
+    cptr = np.concatenate([[0], np.cumsum([len(sf.cone_values) for sf in fields])]).astype(np.int64)
+
+    def cat(get, dtype, width=None):
+        parts = [np.asarray(get(sf, o)) for sf, o in zip(fields, order)]
+        empty = np.zeros((0,) if width is None else (0, width))
+        return (np.concatenate(parts) if parts else empty).astype(dtype)
+
+    gz = {"compression": "gzip", "shuffle": True}
+    ug.create_dataset("index", data=np.asarray(ids, dtype=np.int32))
+    ug.create_dataset("view_ptr", data=ptr, **gz)
+    ug.create_dataset("view_level", data=cat(lambda sf, o: sf.view.level[o], np.int8), **gz)
+    ug.create_dataset("view_index", data=cat(lambda sf, o: sf.view.index[o], np.int32), **gz)
+    ug.create_dataset("view_value", data=cat(lambda sf, o: sf.view.value[o],
+                                             np.float16 if half else np.float32), **gz)
+    r = fields[0].scatter.shape[1] if fields else 0
+    scatter = np.stack([sf.scatter for sf in fields]) if fields else np.zeros((0, 2 * r, r))
+    ug.create_dataset("scatter", data=scatter.astype(np.float16), **gz)
+    ug.create_dataset("rays", data=np.asarray([sf.rays for sf in fields], dtype=np.int64))
+    ug.create_dataset("cone_ptr", data=cptr)
+    ug.create_dataset("cone_direction", data=cat(lambda sf, o: sf.cone_directions, np.float32, 3))
+    ug.create_dataset("cone_value", data=cat(lambda sf, o: sf.cone_values, np.float32))
+    ug.create_dataset("cone_omega", data=cat(lambda sf, o: sf.cone_omega, np.float32))
+    ug.attrs["base"] = int(fields[0].base) if fields else 0
+    ug.attrs["top"] = int(fields[0].top) if fields else 0
+    if any((sf.base, sf.top) != (fields[0].base, fields[0].top) for sf in fields):
+        raise ValueError("the suns of a point were sampled with different view-layer grids")
     pg["sun_skipped"] = np.asarray(lf.skipped, dtype=bool)
 
 
@@ -303,22 +319,29 @@ def _check_scene(f, path, scene_hash) -> None:
 
 
 def _read_suns(pg, key, path) -> dict:
+    ug = pg["suns"]
+    ids = ug["index"][()]
+    if len(ids) == 0:
+        return {}
+    ptr, cptr = ug["view_ptr"][()], ug["cone_ptr"][()]
+    level, index = ug["view_level"][()], ug["view_index"][()]
+    value = ug["view_value"][()].astype(np.float32)
+    scatter = ug["scatter"][()].astype(np.float32)
+    rays = ug["rays"][()]
+    cd, cv, co = ug["cone_direction"][()], ug["cone_value"][()], ug["cone_omega"][()]
+    base, top = int(ug.attrs["base"]), int(ug.attrs["top"])
+    n = len(ids)
+    if (ptr.shape != (n + 1,) or cptr.shape != (n + 1,) or ptr[-1] != len(level)
+            or index.shape != level.shape or value.shape != level.shape
+            or scatter.ndim != 3 or len(scatter) != n or scatter.shape[1] != 2 * scatter.shape[2]
+            or (len(level) and (level.max() > top or level.min() < 0)) or cptr[-1] != len(cv)):
+        raise InputError(f"point {key}: inconsistent sun arrays", str(path))
     suns = {}
-    for j, jg in pg["suns"].items():
-        vg = jg["view"]
-        view = Leaves(vg["level"][()], vg["index"][()], vg["value"][()].astype(np.float32))
-        base, top = int(vg.attrs["base"]), int(vg.attrs["top"])
-        scatter = jg["scatter"][()].astype(np.float32)
-        if (view.index.shape != view.level.shape or view.value.shape != view.level.shape
-                or scatter.ndim != 2 or scatter.shape[0] != 2 * scatter.shape[1]
-                or (len(view.level) and (view.level.max() > top or view.level.min() < 0))):
-            raise InputError(f"point {key} sun {j}: inconsistent arrays", str(path))
-        sf = SunField(view, scatter, base, top, rays=int(jg.attrs.get("rays", 0)))
-        if "cone" in jg:
-            sf.cone_directions = jg["cone/direction"][()]
-            sf.cone_values = jg["cone/value"][()]
-            sf.cone_omega = jg["cone/omega"][()]
-        suns[int(j)] = sf
+    for k, j in enumerate(ids.tolist()):
+        a, b = ptr[k], ptr[k + 1]
+        c, d = cptr[k], cptr[k + 1]
+        suns[j] = SunField(Leaves(level[a:b], index[a:b], value[a:b]), scatter[k], base, top,
+                           cd[c:d], cv[c:d], co[c:d], int(rays[k]))
     return suns
 
 

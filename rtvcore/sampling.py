@@ -15,15 +15,21 @@
 - :func:`sun_reaches`: whether a sun can reach the point at all, read off the
   sky lightfield: the sky patch that holds the sun and its neighbours must
   contribute through some path; otherwise the sun is skipped (and recorded).
-- :func:`sample_sun`: the reflected and scattered sun at full depth, wavelet
-  guided, seeded by the specular search of Figure 3c (sky samples that see
-  the sun's patch through a purely specular path, i.e. with a coefficient
-  near that of the patch seen directly, are resampled at the finest level);
-  and, where the sun disc is visible from the point, the same iterative
-  sampling inside a small cone around the sun so that a partly occluded sun
-  is resolved.  The direct view is zero-bounce and exact (transmittance over
-  the disc's solid angle); the reflected sampler leaves it out so the two
-  never count the sun twice.
+- :func:`sample_suns`: the sun lightfields of one point for many suns, in two
+  layers.  The *view layer* is the sun seen along specular view paths (sunlit
+  surfaces seen directly, through glass or in mirrors, and the sun's mirror
+  images): view paths follow every smooth lobe without a random choice, so it
+  has no Monte Carlo noise and one path per direction is exact; it is wavelet
+  guided, seeded by the specular search of Figure 3c (sky samples that see the
+  sun's patch through a purely specular path are resampled at the finest
+  level), and stored as the non-zero leaves of its cell partition
+  (:mod:`rtvcore.cellmap`).  Its level-0 grid is the same for every sun and is
+  traced once for all suns of a job.  The *scattered layer* (after a diffuse or
+  rough bounce) is smooth and noisy: a uniform grid of directions whose paths do
+  not depend on the sun, traced once per point with a next-event estimate per
+  sun at every vertex (shadow rays shared by vertices within ``scatter_cell``).
+  The directly seen disc is left to each hour's own ``disc_view`` (or, asked for,
+  sampled in a small cone around the sun), so the layers never count it.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from .engine import make_engine
 from .errors import InputError
 from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
 from .h5store import atomic_h5, open_checked, write_csv_atomic
-from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
+from .lightfield import make_point_lightfield, read_lightfields, read_sun_fields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
 from .sampling import sample_sky, sample_suns, sun_reaches
@@ -132,7 +132,8 @@ def run_sample_view_sky(cfg: dict, scene_path, points_path, view: str, out) -> N
     eng = study_engine(cfg, scene)
     s = sample_sky(eng, views.positions[i], lightfield_settings(cfg))
     lf = make_point_lightfield(view, views.positions[i], s)
-    write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky"})
+    write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky"},
+                      half=True)
 
 
 def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_path, view: str,
@@ -154,7 +155,18 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     lf.skipped = skipped
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "chunk": chunk, "suns": json.dumps(idx.tolist()),
-                                  "skipped": int(skipped.sum())})
+                                  "skipped": int(skipped.sum())}, half=True, with_sky=False)
+
+
+def view_lightfield(lf_paths, scene_hash: str):
+    """A view point's lightfield from its sky file and sun files: (PointLightfield, suns skipped)."""
+    lf = read_lightfields(lf_paths[0], scene_hash)[0]
+    skipped = 0
+    for p in lf_paths[1:]:
+        suns, skip = read_sun_fields(p, scene_hash)[0]
+        lf.suns.update(suns)
+        skipped += int(np.sum(skip))
+    return lf, skipped
 
 
 def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out) -> dict:
@@ -165,12 +177,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     sky = AnnualSky.read(sky_path)
     _, views = read_points(points_path)
     i = views.names.index(view)
-    fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]
-    lf = fields[0]
-    skipped = 0
-    for other in fields[1:]:
-        lf.suns.update(other.suns)
-        skipped += int(np.sum(other.skipped))
+    lf, skipped = view_lightfield(lf_paths, scene.scene_hash)
     vs = view_suns(sky, view_spacing(cfg))
     # map hours to the view suns: swap the sky's hour map for the coarser one
     sky.suns = vs
@@ -225,10 +232,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
     sky.suns = view_suns(sky, view_spacing(cfg))
     _, views = read_points(points_path)
     i = views.names.index(view)
-    fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]
-    lf = fields[0]
-    for other in fields[1:]:
-        lf.suns.update(other.suns)
+    lf, _ = view_lightfield(lf_paths, scene.scene_hash)
     eng = study_engine(cfg, scene)
     written = []
     out_dir = Path(out_dir)

@@ -98,7 +98,8 @@ def test_test_study_runs_and_says_what_it_found(finished):
         assert json.loads(f.attrs["shade_transmittance"]) == [0.05, 0.05]
     from rtvcore.points import read_points
     grids, views = read_points(out / "points.h5")
-    assert grids[0].name == "desk_row" and len(grids[0].positions) == 11  # x = 1..11 m at y = 1 m
+    row_grid = next(g for g in grids if g.name == "desk_row")
+    assert len(row_grid.positions) == 11  # x = 1..11 m at y = 1 m
     # the end of the run: each grid's numbers, the worst glare, where the files are
     log = proc.stdout + proc.stderr
     row = summary.iloc[0]
