@@ -141,11 +141,48 @@ def test_lightfield_grid_gives_the_views_glare_and_its_tables(finished):
     assert (out / "plots" / "glare_grid_desk_glare.png").stat().st_size > 5000
 
 
+def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
+    """The second lightfield-grid point sits on an illuminance-grid point: the lightfield's
+    up-facing illuminance agrees with the grid's hourly illuminance within the noise."""
+    import h5py
+    from rtvcore.annual_glare import annual_view_glare
+    from rtvcore.engine import make_engine
+    from rtvcore.lightfield import read_lightfields, read_sun_fields
+    from rtvcore.presets import engine_settings
+    from rtvcore.scene import Scene
+    from rtvcore.sky import AnnualSky
+    from rtvcore.study import view_spacing, view_suns
+    folder, _ = finished
+    out = folder / "results" / "test"
+    work = out / "work" / "glare_grid" / "desk_glare"
+    lf = read_lightfields(work / "sky_1.h5")[0]
+    for p in sorted(work.glob("suns_1_*.h5")):
+        lf.suns.update(read_sun_fields(p)[0][0])
+    cfg = json.loads((out / "study.json").read_text())
+    sky = AnnualSky.read(out / "sky.h5")
+    sky.suns = view_suns(sky, view_spacing(cfg))
+    eng = make_engine("embree", Scene.read(out / "scene.h5"), engine_settings(cfg))
+    hours = sky.analysis_hours
+    disc = eng.disc_view(lf.position, sky.sun_direction[hours])
+    e_lf = annual_view_glare(lf, sky, np.array([[0, 0, 1.0]]), np.array([0, 1.0, 0]),
+                             disc=disc)["ev"][0]
+    with h5py.File(out / "grids" / "desk_row.h5", "r") as f:
+        k = int(np.argmin(np.linalg.norm(f["positions"][()] - lf.position, axis=1)))
+        assert np.allclose(f["positions"][k], [6.0, 1.0, 0.76])
+        assert not f["blinds_closed"][()].any()     # blinds open all June: the same light
+        e_grid = f["hourly_illuminance"][k]
+    assert len(e_grid) == len(e_lf) == 240
+    assert np.mean(e_lf) == pytest.approx(np.mean(e_grid), rel=0.08)
+    assert np.median(np.abs(e_lf - e_grid) / e_grid) < 0.15
+
+
 def test_a_report_only_change_reruns_only_the_report(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "outputs={'dgp_thresholds': [0.3, 0.5]}")
-    assert work_jobs(proc) == {"report": 1}
+    # the thresholds are columns of the report's tables and of the lightfield grid's table
+    assert work_jobs(proc) == {"report": 1, "glare_grid_report": 1, "glare_grid_summary": 1}
     assert scheduled(proc)["step_config"] == 1     # only the report's slice is rewritten
+    assert scheduled(proc)["item_config"] == 1     # and the glare grid report's
 
 
 def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
