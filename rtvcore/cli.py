@@ -191,7 +191,8 @@ def _report(args) -> None:
 def _glare(args) -> None:
     from .glare import glare_from_picture
     from .hdr import read_hdr
-    r = glare_from_picture(read_hdr(args.image), args.threshold, args.low_light)
+    r = glare_from_picture(read_hdr(args.image), args.threshold, args.low_light,
+                           peaks=not args.no_peaks, search_radius=args.search_radius)
     print("dgp,dgps,ugr,ev,avg_lum,max_lum,source_lum,source_omega,sources")
     print(f"{r.dgp:.6f},{r.dgps:.6f},{r.ugr:.6f},{r.ev:.4f},{r.avg_lum:.4f},{r.max_lum:.4f},"
           f"{r.source_lum:.4f},{r.source_omega:.6f},{r.n_sources}")
@@ -327,6 +328,10 @@ def build_parser() -> argparse.ArgumentParser:
     gl.add_argument("--threshold", type=float, default=2000.0,
                     help="source threshold [cd/m2], or a factor on the mean luminance if <= 100")
     gl.add_argument("--low-light", action="store_true", help="low-light correction below 1000 lx")
+    gl.add_argument("--no-peaks", action="store_true",
+                    help="no peak extraction (evalglare -x): pixels >= 50000 cd/m2 stay in their source")
+    gl.add_argument("--search-radius", type=float, default=0.2,
+                    help="evalglare's -r [rad]: source pixels within half of it are one source")
     gl.set_defaults(func=_glare)
 
     to = sub.add_parser("tradeoff", help="the speed/accuracy study (snakemake tradeoff)").add_subparsers(

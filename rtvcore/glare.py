@@ -4,26 +4,43 @@ Works on any set of view samples (image pixels or lightfield samples):
 directions (n, 3), solid angles (n,) [sr] and luminances (n,) or (n, hours).
 
 - Ev: sum L omega cos(theta) over the hemisphere in front of the view.
-- Glare sources: samples above a threshold (default 2000 cd/m2; a value
-  <= 100 is a factor on the view's mean luminance), grouped into sources
-  by connectivity (samples closer than ``link`` times their own spacing are
-  one source) and pieces whose centres are within the search radius (0.2
-  rad, evalglare's default) merged, each source with its average luminance,
-  solid angle and (L omega)-weighted mean position in the view's angular
-  fisheye plane, as evalglare groups pixels.
+- Glare sources, as evalglare 3.06 defines them (measured against its
+  binary, ``tests/test_glare.py``):
+
+  * source samples: luminance above a threshold (default 2000 cd/m2; a
+    value <= 100 is a factor on the view's mean luminance, or on the task
+    area's);
+  * grouping: source samples closer than half the search radius (evalglare's
+    ``-r``, default 0.2 rad: it compares twice the angle with ``-r``, so
+    pieces up to 0.1 rad = 5.7 deg apart merge) are one source; samples
+    whose cells touch (pixel neighbours, Voronoi neighbours) are one source
+    whatever their spacing;
+  * peak extraction (evalglare's default, ``-x`` turns it off): the samples
+    at or above 50000 cd/m2 (a sun disc, a specular highlight) leave their
+    source and are grouped, by the same rule, into sources of their own;
+    the rest of the source keeps its pixels;
+  * each source with its average luminance, solid angle and (L omega)-
+    weighted mean position in the view's angular fisheye plane (evalglare's
+    pixel-position average), where its position index is evaluated.
+
+  ``glare_sources="samples"`` (annual path) instead counts every source
+  sample as a source of its own at its own position.
 - DGP = 5.87e-5 Ev + 0.092 log10(1 + sum Ls^2 ws / (Ev^1.87 P^2)) + 0.159,
   clipped at 1; with the low-light correction (optional) below 1000 lx.
 - DGPs = 6.22e-5 Ev + 0.184.
 - UGR = 8 log10(0.25 / Lb sum Ls^2 ws / P^2), Lb = (Ev - Edir) / pi with Edir
-  the illuminance of the sources; NaN (documented: undefined) without
-  sources or with Lb <= 0.
+  the illuminance of the sources.  0 without a glare source (as evalglare
+  prints), and never negative: a sum too small for a positive log is 0.
 - Guth position index above the line of sight, the Iwata form below,
   capped at 16.
 
-Undefined values are NaN: UGR without a glare source, every metric of a
-view with Ev = 0 except Ev itself (DGP of a black view is NaN, not 0.159).
-Sums of L^2 omega are accumulated in float64 so a 10^9 cd/m2 sun disc does
-not overflow.
+The formulas live in :func:`glare_indices` (both the picture path and the
+annual path call it).  NaN marks undefined values only: every metric but Ev
+of a view with Ev = 0 (a dark view: DGP's glare term divides by Ev, UGR's
+background is 0), UGR when all the light comes from the sources (Lb <= 0,
+evalglare prints -99), the source luminance without a source.  Sums of
+L^2 omega are accumulated in float64 so a 10^9 cd/m2 sun disc does not
+overflow.
 """
 
 from __future__ import annotations
@@ -33,9 +50,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, cKDTree
 
 from .hdr import view_basis
+
+#: evalglare's peak-extraction limit [cd/m2] (``-Y``): samples at or above it become sources of their own
+PEAK_LUMINANCE = 50000.0
+#: evalglare's search radius ``-r`` [rad]; source samples within half of it are one source
+SEARCH_RADIUS = 0.2
+#: the glare-source definitions of the annual path (``outputs.glare_sources``)
+GLARE_SOURCES = ("evalglare", "samples")
 
 
 @dataclass
@@ -51,6 +75,43 @@ class GlareResult:
     source_lum: np.ndarray
     source_omega: np.ndarray
     n_sources: np.ndarray
+
+
+def glare_indices(ev, s, edir, n_sources, low_light: bool = False):
+    """DGP, DGPs and UGR from a view's sums (the one home of the formulas).
+
+    Parameters
+    ----------
+    ev : float or (a,) float, vertical illuminance [lx]
+    s : float or (a,) float, sum over the glare sources of Ls^2 ws / P^2 [cd^2 m^-4 sr]
+    edir : float or (a,) float, illuminance of the glare sources [lx]
+    n_sources : int or (a,) int, number of glare sources
+    low_light : bool, the low-light correction below Ev = 1000 lx (off in evalglare 3.06)
+
+    Returns
+    -------
+    dgp, dgps, ugr : float64 arrays of the broadcast shape.  Ev <= 0: NaN (all three);
+    no source: UGR 0; Lb = (Ev - Edir) / pi <= 0 with sources: UGR NaN; UGR >= 0.
+    """
+    ev = np.asarray(ev, dtype=np.float64)
+    s = np.asarray(s, dtype=np.float64)
+    edir = np.asarray(edir, dtype=np.float64)
+    n = np.asarray(n_sources)
+    lit = ev > 0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        term = np.where(lit & (n > 0) & (s > 0),
+                        0.092 * np.log10(1 + s / np.power(np.where(lit, ev, 1.0), 1.87)), 0.0)
+        dgp = np.where(lit, np.minimum(5.87e-5 * ev + term + 0.159, 1.0), np.nan)
+        if low_light:
+            c = np.exp(np.minimum(0.024 * ev - 4, 50.0))
+            dgp = np.where(ev < 1000, dgp * c / (1 + c), dgp)
+        dgps = np.where(lit, np.minimum(6.22e-5 * ev + 0.184, 1.0), np.nan)
+        lb = (ev - edir) / np.pi
+        ugr = np.maximum(8 * np.log10(0.25 * s / np.where(lb > 0, lb, 1.0)), 0.0)
+        ugr = np.where(lb > 0, ugr, np.nan)
+        ugr = np.where((n > 0) & (s > 0), ugr, 0.0)
+        ugr = np.where(lit, ugr, np.nan)
+    return dgp, dgps, ugr
 
 
 def position_index(directions: np.ndarray, vd, vu) -> np.ndarray:
@@ -74,9 +135,15 @@ def position_index(directions: np.ndarray, vd, vu) -> np.ndarray:
     return np.minimum(p, 16.0)
 
 
+def _chord(angle: float) -> float:
+    """Chord length between unit vectors ``angle`` [rad] apart."""
+    return float(2 * np.sin(angle / 2))
+
+
 def group_sources(directions: np.ndarray, omega: np.ndarray, mask: np.ndarray,
                   link: float = 1.5) -> np.ndarray:
-    """Label glare-source samples by connectivity, (n,) int (-1 for non-source samples)."""
+    """Label touching source samples (closer than ``link`` x their spacing sqrt(omega)),
+    (n,) int (-1 for non-source samples)."""
     labels = np.full(len(mask), -1, dtype=np.int64)
     idx = np.flatnonzero(mask)
     if len(idx) == 0:
@@ -92,21 +159,25 @@ def group_sources(directions: np.ndarray, omega: np.ndarray, mask: np.ndarray,
         dist = np.linalg.norm(d[pairs[:, 0]] - d[pairs[:, 1]], axis=1)
         ok = dist <= link * np.maximum(spacing[pairs[:, 0]], spacing[pairs[:, 1]])
         pairs = pairs[ok]
-    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])) if len(pairs) else
-                   (np.zeros(0), (np.zeros(0, int), np.zeros(0, int))), shape=(len(idx), len(idx)))
-    _, lab = connected_components(g, directed=False)
+    _, lab = _components(len(idx), pairs)
     labels[idx] = lab
     return labels
 
 
-def merge_sources(labels: np.ndarray, directions: np.ndarray, omega: np.ndarray,
-                  radius: float = 0.2) -> np.ndarray:
-    """Merge source pieces that come closer than ``radius`` [rad] to each other.
+def _components(n: int, pairs: np.ndarray):
+    """Connected components of ``n`` nodes joined by ``pairs`` (m, 2): (count, (n,) labels)."""
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    g = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(g.tocsr(), directed=False)
 
-    Like evalglare's search radius: a glare sample within the radius of a
-    source joins it, so pieces separated by less than the radius form one
-    source.  Candidate pairs are found from the pieces' bounding caps, then
-    checked with kd-tree nearest distances.
+
+def merge_sources(labels: np.ndarray, directions: np.ndarray, angle: float) -> np.ndarray:
+    """Merge source pieces whose nearest samples are at most ``angle`` [rad] apart.
+
+    Candidate pairs come from the pieces' bounding caps, then kd-tree nearest
+    distances decide.  With ``angle`` = half evalglare's search radius this
+    is evalglare's grouping (its second scan joins pieces with pixels that
+    close, until nothing changes).
     """
     sel = labels >= 0
     if not sel.any():
@@ -114,7 +185,7 @@ def merge_sources(labels: np.ndarray, directions: np.ndarray, omega: np.ndarray,
     k = labels.max() + 1
     if k == 1:
         return labels
-    chord = 2 * np.sin(radius / 2)
+    chord = _chord(angle)
     members = [np.flatnonzero(labels == i) for i in range(k)]
     cen = np.stack([directions[m].mean(0) for m in members])
     cen /= np.maximum(np.linalg.norm(cen, axis=1, keepdims=True), 1e-300)
@@ -132,33 +203,72 @@ def merge_sources(labels: np.ndarray, directions: np.ndarray, omega: np.ndarray,
                 cols.append(j)
     if not rows:
         return labels
-    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(k, k))
-    _, merged = connected_components(g, directed=False)
+    _, merged = _components(k, np.column_stack([rows, cols]))
     out = labels.copy()
     out[sel] = merged[labels[sel]]
     return out
 
 
-def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int, vd, vu) -> np.ndarray:
-    """Source directions: the (L omega)-weighted mean position in the view's angular fisheye
-    plane, mapped back to a direction (evalglare averages pixel positions this way)."""
+def _compact(labels: np.ndarray) -> np.ndarray:
+    out = labels.copy()
+    sel = out >= 0
+    out[sel] = np.unique(out[sel], return_inverse=True)[1]
+    return out
+
+
+def source_labels(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, mask: np.ndarray,
+                  search_radius: float = SEARCH_RADIUS, peaks: bool = True,
+                  peak_luminance: float = PEAK_LUMINANCE) -> np.ndarray:
+    """evalglare's glare sources of one view: (n,) int labels 0..k-1, -1 for no source.
+
+    Source samples (``mask``) that touch or come within ``search_radius / 2``
+    [rad] are one source; with ``peaks``, the source samples at or above
+    ``peak_luminance`` [cd/m2] are taken out of their sources and grouped by
+    the same rule into sources of their own (evalglare's peak extraction).
+    """
+    half = search_radius / 2
+    labels = _compact(merge_sources(group_sources(directions, omega, mask), directions, half))
+    if peaks:
+        pmask = mask & (luminance >= peak_luminance)
+        if pmask.any():
+            plab = _compact(merge_sources(group_sources(directions, omega, pmask), directions, half))
+            labels[pmask] = labels.max() + 1 + plab[pmask]
+            labels = _compact(labels)
+    return labels
+
+
+def _plane(d: np.ndarray, vd, vu):
+    """Angular fisheye plane coordinates (x, y) [rad] of directions (n, 3)."""
     right, up, fwd = view_basis(vd, vu)
     theta = np.arccos(np.clip(d @ fwd, -1, 1))
     x, y = d @ right, d @ up
     r = np.maximum(np.hypot(x, y), 1e-12)
-    px, py = theta * x / r, theta * y / r
-    wsum = np.bincount(labels, weights=weight, minlength=k)
-    mx = np.bincount(labels, weights=weight * px, minlength=k) / wsum
-    my = np.bincount(labels, weights=weight * py, minlength=k) / wsum
+    return theta * x / r, theta * y / r
+
+
+def _from_plane(mx: np.ndarray, my: np.ndarray, vd, vu) -> np.ndarray:
+    """Directions (k, 3) of angular fisheye plane positions [rad]."""
+    right, up, fwd = view_basis(vd, vu)
     t = np.hypot(mx, my)
     s = np.where(t > 0, np.sin(t) / np.maximum(t, 1e-12), 1.0)
     out = np.cos(t)[:, None] * fwd + (mx * s)[:, None] * right + (my * s)[:, None] * up
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
+def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int, vd, vu) -> np.ndarray:
+    """Source directions: the (L omega)-weighted mean position in the view's angular fisheye
+    plane, mapped back to a direction (evalglare averages pixel positions this way)."""
+    px, py = _plane(d, vd, vu)
+    wsum = np.bincount(labels, weights=weight, minlength=k)
+    mx = np.bincount(labels, weights=weight * px, minlength=k) / wsum
+    my = np.bincount(labels, weights=weight * py, minlength=k) / wsum
+    return _from_plane(mx, my, vd, vu)
+
+
 def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, vd, vu,
                   threshold: float = 2000.0, low_light: bool = False, group: bool = True,
-                  search_radius: float = 0.2, task_angle: float | None = None) -> GlareResult:
+                  search_radius: float = SEARCH_RADIUS, task_angle: float | None = None,
+                  peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE) -> GlareResult:
     """Ev, DGP, DGPs, UGR and source statistics for one view.
 
     Parameters
@@ -174,6 +284,14 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
         Apply the low-light correction below Ev = 1000 lx.
     group : bool
         Group source samples into sources (as evalglare); False: each sample is a source.
+    search_radius : float
+        evalglare's ``-r`` [rad]: source samples within half of it are one source.
+    peaks, peak_luminance : bool, float
+        evalglare's peak extraction (default on, ``-x`` off) and its limit [cd/m2] (``-Y``).
+
+    Returns
+    -------
+    GlareResult of scalars; ``n_sources`` counts the sources after peak extraction.
     """
     d = np.asarray(directions, dtype=np.float64)
     om = np.asarray(omega, dtype=np.float64)
@@ -192,11 +310,10 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
     else:
         thr = threshold * avg
     mask = lum > thr
-    src_d, src_l, src_w = np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+    src_l, src_w, s = np.zeros(0), np.zeros(0), 0.0
     if mask.any():
         if group:
-            labels = merge_sources(group_sources(d, om, mask), d, om, search_radius)
-            labels[labels >= 0] = np.unique(labels[labels >= 0], return_inverse=True)[1]
+            labels = source_labels(d, om, lum, mask, search_radius, peaks, peak_luminance)
         else:
             labels = np.where(mask, np.cumsum(mask) - 1, -1)
         k = labels.max() + 1
@@ -205,31 +322,24 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
         lw = np.bincount(labels[sel], weights=(lum * om)[sel], minlength=k)
         src_d = source_centres(d[sel], (lum * om)[sel], labels[sel], k, vd, vu)
         src_l, src_w = lw / w, w
-    p = position_index(src_d, vd, vu) if len(src_l) else np.zeros(0)
-    s = float(np.sum(src_l * src_l * src_w / (p * p))) if len(src_l) else 0.0
+        p = position_index(src_d, vd, vu)
+        s = float(np.sum(src_l * src_l * src_w / (p * p)))
     edir = float(np.sum((lum * om * cos)[mask]))  # illuminance of the source samples
-    if ev > 0:
-        dgp = 5.87e-5 * ev + 0.092 * np.log10(1 + s / (ev ** 1.87)) + 0.159
-        dgp = min(dgp, 1.0)
-        if low_light and ev < 1000:
-            c = np.exp(0.024 * ev - 4)
-            dgp *= c / (1 + c)
-        dgps = min(6.22e-5 * ev + 0.184, 1.0)
-    else:
-        dgp = dgps = np.nan
-    lb = (ev - edir) / np.pi
-    ugr = 8 * np.log10(0.25 / lb * s) if (len(src_l) and lb > 0 and s > 0) else np.nan
+    dgp, dgps, ugr = (float(x) for x in glare_indices(ev, s, edir, len(src_l), low_light))
     return GlareResult(ev, dgp, dgps, ugr, avg, float(lum.max()) if len(lum) else 0.0,
                        float(src_l @ src_w / src_w.sum()) if len(src_l) else np.nan,
                        float(src_w.sum()), len(src_l))
 
 
-def glare_from_picture(picture, threshold: float = 2000.0, low_light: bool = False) -> GlareResult:
-    """Metrics of an angular fisheye HDR picture (as ``evalglare`` computes them)."""
+def glare_from_picture(picture, threshold: float = 2000.0, low_light: bool = False,
+                       peaks: bool = True, search_radius: float = SEARCH_RADIUS) -> GlareResult:
+    """Metrics of an angular fisheye HDR picture (as ``evalglare`` computes them; ``peaks=False``
+    is evalglare's ``-x``)."""
     from .hdr import fisheye_directions
 
     h, w = picture.rgb.shape[:2]
     d, om = fisheye_directions(h, w, picture.view)
     m = om > 0
     return glare_metrics(d[m], om[m], picture.luminance[m], picture.view["vd"],
-                         picture.view["vu"], threshold, low_light)
+                         picture.view["vu"], threshold, low_light, search_radius=search_radius,
+                         peaks=peaks)
