@@ -7,10 +7,12 @@ Voronoi solid angles) scaled by the hour's direct-normal illuminance.  Hours
 are processed per representative sun, as float32 matrix products into
 (samples x hours) blocks; sums are accumulated in float64.
 
-Annual metrics treat each sample above the threshold as its own glare source
-(per-sample sums of L^2 omega / P^2, the position index at the sample);
-:func:`rtvcore.glare.glare_metrics` with grouping reproduces evalglare's
-source grouping for single hours and images.
+Glare sources: ``sources="evalglare"`` (default, ``outputs.glare_sources``)
+groups the samples above the threshold as evalglare groups pixels (within
+half its 0.2 rad search radius, Voronoi neighbours joined) and extracts the
+samples >= 50000 cd/m2 (the sun disc) as sources of their own, for all hours
+of a block at once (:func:`rtvcore.glare.hourly_source_sums`);
+``sources="samples"`` counts each sample above the threshold as its own source.
 """
 
 from __future__ import annotations
@@ -20,15 +22,16 @@ import sys
 import numpy as np
 
 from .engine.base import SUN_SOLID_ANGLE
-from .glare import position_index
+from .glare import glare_indices, hourly_source_sums, sample_graph
 from .hdr import view_basis
 from .lightfield import PointLightfield
 from .sky import AnnualSky
 
 
 def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
-                        task_angle: float | None = None, disc=None):
-    """Per-sample glare metrics for many hours at once.
+                        task_angle: float | None = None, disc=None, sources: str = "evalglare",
+                        graph: np.ndarray | None = None):
+    """Glare metrics of one view direction for many hours at once.
 
     Parameters
     ----------
@@ -40,18 +43,28 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2], optional
         Each hour's directly seen sun disc, one more sample per hour (its own
         direction); the samples ``d`` then hold no direct view of the sun.
+    sources : ``"evalglare"`` (evalglare's grouping and peak extraction) or ``"samples"``
+        (every sample above the threshold a source), :func:`rtvcore.glare.hourly_source_sums`.
+    graph : (m, 2) int, optional
+        :func:`rtvcore.glare.sample_graph` of ``d`` (all n samples), to build it once per
+        sample set; built here when needed and not given.
 
     Returns
     -------
-    dict of (a,) float64 arrays: ev, dgp, dgps, ugr, avg_lum, max_lum, source_lum
-    (NaN without source), source_omega [sr]
+    dict of (a,) float64 arrays: ev, dgp, dgps, ugr (0 without source, NaN when Ev = 0 or
+    Lb <= 0), avg_lum, max_lum, source_lum (NaN without source), source_omega [sr], n_sources
     """
     fwd = view_basis(vd, vu)[2]
     cos = d @ fwd
     front = (cos > 0) & (omega > 0)
+    if sources == "evalglare" and graph is None:
+        graph = sample_graph(d)
+    if graph is not None:
+        pos = np.cumsum(front) - 1
+        graph = np.asarray(graph).reshape(-1, 2)
+        graph = pos[graph[front[graph].all(axis=1)]]
     d, om, cos = d[front], omega[front], cos[front]
     L = np.asarray(lum, dtype=np.float64)[front]
-    p = position_index(d, vd, vu)
     ev = (om * cos) @ L
     avg = om @ L / max(om.sum(), 1e-30)
     a = L.shape[1]
@@ -71,42 +84,33 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         thr = threshold * avg
     mask = L > thr[None, :]
     lm = np.where(mask, L, 0.0)
-    s = (om / (p * p)) @ (lm * lm)
     edir = (om * cos) @ lm
     src_w = om @ mask
     src_lw = om @ lm
+    hour_disc = None
     if disc is not None:
         smask = (sw > 0) & (sl > thr)
-        sp = position_index(sd, vd, vu)
-        s = s + np.where(smask, sw * sl * sl / (sp * sp), 0.0)
+        hour_disc = (sd, sw, sl, smask)
         edir = edir + np.where(smask, sw * sl * scos, 0.0)
         src_w = src_w + np.where(smask, sw, 0.0)
         src_lw = src_lw + np.where(smask, sw * sl, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dgp = np.where(ev > 0, 5.87e-5 * ev + 0.092 * np.log10(1 + s / np.power(ev, 1.87)) + 0.159,
-                       np.nan)
-        dgp = np.minimum(dgp, 1.0)
-        if low_light:
-            c = np.exp(0.024 * ev - 4)
-            dgp = np.where(ev < 1000, dgp * c / (1 + c), dgp)
-        dgps = np.where(ev > 0, np.minimum(6.22e-5 * ev + 0.184, 1.0), np.nan)
-        lb = (ev - edir) / np.pi
-        ugr = np.where((s > 0) & (lb > 0), 8 * np.log10(0.25 / lb * s), np.nan)
+    s, n_src = hourly_source_sums(d, om, L, mask, vd, vu, graph, sources, disc=hour_disc)
+    dgp, dgps, ugr = glare_indices(ev, s, edir, n_src, low_light)
     with np.errstate(invalid="ignore", divide="ignore"):
         src_l = np.where(src_w > 0, src_lw / src_w, np.nan)
     max_lum = L.max(axis=0) if len(L) else np.zeros(a)
     if disc is not None:
         max_lum = np.maximum(max_lum, np.where(sw > 0, sl, 0.0))
     return {"ev": ev, "dgp": dgp, "dgps": dgps, "ugr": ugr, "avg_lum": avg,
-            "max_lum": max_lum,
-            "source_lum": src_l, "source_omega": src_w}
+            "max_lum": max_lum, "source_lum": src_l, "source_omega": src_w, "n_sources": n_src}
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
                       hours: np.ndarray | None = None, threshold: float = 2000.0,
                       low_light: bool = False, chunk: int = 512,
                       task_angle: float | None = None, progress: bool = False,
-                      disc: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+                      disc: tuple[np.ndarray, np.ndarray] | None = None,
+                      sources: str = "evalglare") -> dict:
     """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
 
     Hours whose representative sun was skipped or not sampled get the sky
@@ -115,6 +119,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     (``EmbreeEngine.disc_view``, (a,) each), the directly seen sun is that
     hour's exact disc instead of the representative sun's view cone: the
     representative sun then stands in for reflected and scattered sun only.
+    ``sources``: the glare-source definition, see :func:`hourly_view_metrics`.
     """
     hours = sky.analysis_hours if hours is None else np.asarray(hours)
     k = len(directions)
@@ -128,6 +133,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
         cols = np.flatnonzero(rep == sun)
         use_sun = sun >= 0 and int(sun) in lf.suns
         d, om, coef, sval = lf.view_sphere(int(sun) if use_sun else None, direct=disc is None)
+        graph = sample_graph(d) if sources == "evalglare" else None
         for a in range(0, len(cols), chunk):
             c = cols[a:a + chunk]
             lum = np.asarray(coef @ sky.patch_luminance[hours[c]].T.astype(np.float32), dtype=np.float64)
@@ -139,7 +145,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                              iv[c] * disc[0][c] / SUN_SOLID_ANGLE)
             for j in range(k):
                 m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light,
-                                        task_angle, hour_disc)
+                                        task_angle, hour_disc, sources, graph)
                 for key in out:
                     out[key][j, c] = m[key]
     return out

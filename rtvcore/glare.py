@@ -265,6 +265,146 @@ def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int
     return _from_plane(mx, my, vd, vu)
 
 
+def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -> np.ndarray:
+    """The pairs of samples that are one source whenever both are source samples.
+
+    Voronoi neighbours (the edges of the convex hull of the unit vectors: the
+    spherical Delaunay triangulation, so touching cells of any size join) and
+    samples within ``search_radius / 2`` [rad] of each other (evalglare's rule).
+    Fixed for a sample set, so it is built once and masked per hour.
+
+    Parameters
+    ----------
+    directions : (n, 3) float, unit vectors spread over the sphere (the whole view sphere,
+        not a hemisphere: a hemisphere's hull has a flat face across its rim)
+
+    Returns
+    -------
+    (m, 2) int64, i < j, unique
+    """
+    d = np.asarray(directions, dtype=np.float64)
+    n = len(d)
+    if n < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    near = cKDTree(d).query_pairs(_chord(search_radius / 2), output_type="ndarray").astype(np.int64)
+    parts = [near.reshape(-1, 2)]
+    if n >= 4:
+        try:
+            tri = ConvexHull(d).simplices.astype(np.int64)
+            parts.append(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]))
+        except Exception:  # degenerate (coplanar) sets: the radius rule alone
+            pass
+    pairs = np.sort(np.concatenate(parts), axis=1)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    return np.unique(pairs, axis=0) if len(pairs) else pairs
+
+
+def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: np.ndarray, vd, vu,
+                       pairs: np.ndarray | None = None, sources: str = "evalglare",
+                       peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
+                       search_radius: float = SEARCH_RADIUS, disc=None):
+    """Sum of Ls^2 ws / P^2 and the number of glare sources per hour, for many hours at once.
+
+    Parameters
+    ----------
+    d : (n, 3) float64 unit vectors, omega : (n,) float64 [sr] (the samples in front of the view)
+    lum : (n, a) float64 [cd/m2], mask : (n, a) bool, the source samples of each hour
+    pairs : (m, 2) int, :func:`sample_graph` of ``d`` (built here when None)
+    sources : ``"evalglare"``: evalglare's sources (grouping and peak extraction as
+        :func:`source_labels`, vectorised over hours: one connected-components pass over the
+        (sample, hour) nodes joined by the masked edges of the fixed sample graph);
+        ``"samples"``: every source sample is a source at its own position.
+    disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
+        (a,) bool (the disc is a source sample), optional: one more sample per hour.
+
+    Returns
+    -------
+    s : (a,) float64, n_sources : (a,) int64
+    """
+    n, a = mask.shape
+    if disc is not None:
+        sd, sw, sl, smask = (np.asarray(x) for x in disc)
+    if sources == "samples":
+        p = position_index(d, vd, vu)
+        lm = np.where(mask, lum, 0.0)
+        s = (omega / (p * p)) @ (lm * lm)
+        cnt = mask.sum(axis=0).astype(np.int64)
+        if disc is not None:
+            sp = position_index(sd, vd, vu)
+            s = s + np.where(smask, sw * sl * sl / (sp * sp), 0.0)
+            cnt = cnt + smask
+        return s, cnt
+    if sources != "evalglare":
+        raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
+    if pairs is None:
+        pairs = sample_graph(d, search_radius)
+    act = np.flatnonzero(mask.any(axis=1))
+    pos = np.full(n, -1, dtype=np.int64)
+    pos[act] = np.arange(len(act))
+    pr = pos[np.asarray(pairs, dtype=np.int64).reshape(-1, 2)]
+    pr = pr[(pr >= 0).all(axis=1)]
+    m = mask[act]
+    na = len(act)
+    hh, ss = np.nonzero(m.T)                     # nodes (sample, hour), hour-major: keys sorted
+    keys = hh * na + ss
+    node_l = lum[act][ss, hh]
+    node_w = omega[act][ss]
+    px, py = _plane(d[act], vd, vu)
+    node_x, node_y = px[ss], py[ss]
+    node_h = hh
+    edges = []
+    step = max(1, int(2e7 // max(len(pr), 1)))   # bound the (pairs x hours) masks to ~20 MB
+    for h0 in range(0, a, step):
+        both = m[pr[:, 0], h0:h0 + step] & m[pr[:, 1], h0:h0 + step]
+        pe, he = np.nonzero(both)
+        he = he + h0
+        edges.append(np.column_stack([np.searchsorted(keys, he * na + pr[pe, 0]),
+                                      np.searchsorted(keys, he * na + pr[pe, 1])]))
+    nn = len(keys)
+    if disc is not None and smask.any():
+        dh = np.flatnonzero(smask)
+        tree = cKDTree(d[act]) if na else None
+        dn = nn + np.arange(len(dh))
+        if tree is not None:
+            near = tree.query_ball_point(sd[dh], _chord(search_radius / 2))
+            _, nearest = tree.query(sd[dh])
+            rows = [(dn[i], j) for i, lst in enumerate(near) for j in set(lst) | {int(nearest[i])}
+                    if m[j, dh[i]]]
+            if rows:
+                r = np.asarray(rows, dtype=np.int64)
+                edges.append(np.column_stack([r[:, 0], np.searchsorted(keys, dh[r[:, 0] - nn] * na + r[:, 1])]))
+        dx, dy = _plane(sd[dh], vd, vu)
+        node_l = np.concatenate([node_l, sl[dh]])
+        node_w = np.concatenate([node_w, sw[dh]])
+        node_x = np.concatenate([node_x, dx])
+        node_y = np.concatenate([node_y, dy])
+        node_h = np.concatenate([node_h, dh])
+        nn += len(dh)
+    e = np.concatenate(edges) if edges else np.zeros((0, 2), dtype=np.int64)
+    _, lab = _components(nn, e)
+    if peaks:
+        pk = node_l >= peak_luminance
+        if pk.any():
+            pidx = np.full(nn, -1, dtype=np.int64)
+            pidx[pk] = np.arange(int(pk.sum()))
+            pe = pidx[e]
+            _, plab = _components(int(pk.sum()), pe[(pe >= 0).all(axis=1)])
+            lab = np.where(pk, lab.max() + 1 + plab[pidx.clip(0)], lab)
+    lab = np.unique(lab, return_inverse=True)[1] if nn else lab
+    k = int(lab.max()) + 1 if nn else 0
+    lw = node_l * node_w
+    w = np.bincount(lab, weights=node_w, minlength=k)
+    slw = np.bincount(lab, weights=lw, minlength=k)
+    mx = np.bincount(lab, weights=lw * node_x, minlength=k) / np.where(slw > 0, slw, 1.0)
+    my = np.bincount(lab, weights=lw * node_y, minlength=k) / np.where(slw > 0, slw, 1.0)
+    hour = np.zeros(k, dtype=np.int64)
+    hour[lab] = node_h
+    p = position_index(_from_plane(mx, my, vd, vu), vd, vu) if k else np.zeros(0)
+    contrib = slw * slw / (np.where(w > 0, w, 1.0) * p * p)
+    return (np.bincount(hour, weights=contrib, minlength=a),
+            np.bincount(hour, minlength=a).astype(np.int64))
+
+
 def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, vd, vu,
                   threshold: float = 2000.0, low_light: bool = False, group: bool = True,
                   search_radius: float = SEARCH_RADIUS, task_angle: float | None = None,

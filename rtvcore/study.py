@@ -174,7 +174,8 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     disc = (eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
             if hasattr(eng, "disc_view") else None)
     res = annual_view_glare(lf, sky, dirs, views.up[i], threshold=out_cfg.get("glare_threshold", 2000.0),
-                            task_angle=out_cfg.get("task_angle"), progress=True, disc=disc)
+                            task_angle=out_cfg.get("task_angle"), progress=True, disc=disc,
+                            sources=out_cfg.get("glare_sources", "evalglare"))
     hours = sky.analysis_hours
     rows = []
     for j, name in enumerate(names):

@@ -57,7 +57,7 @@ def test_billion_candela_sun_disc_in_view():
 def test_near_zero_illuminance_and_no_source():
     d, om = sphere_samples()
     m = hourly_view_metrics(d, om, np.full((len(d), 1), 1e-9), [0, 1, 0], [0, 0, 1], low_light=True)
-    assert np.isfinite(m["dgp"][0]) and 0 <= m["dgp"][0] < 0.2 and np.isnan(m["ugr"][0])
+    assert np.isfinite(m["dgp"][0]) and 0 <= m["dgp"][0] < 0.2 and m["ugr"][0] == 0.0  # no source: 0
 
 
 def test_single_sample_and_tiny_solid_angles():

@@ -265,6 +265,14 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 2000
+      glare_sources:
+        description: >
+          annual glare sources: evalglare (samples above the threshold grouped as evalglare
+          groups pixels, samples >= 50000 cd/m2 extracted as sources of their own) or samples
+          (every sample above the threshold a source of its own)
+        type: string
+        enum: [evalglare, samples]
+        default: evalglare
       task_angle:
         description: half-angle [deg] of the task area around the view direction for a relative threshold
         type: number

@@ -1,0 +1,113 @@
+"""Annual glare sources (issue 14 items 6 and 7): evalglare's grouping over hours, vectorised."""
+
+import numpy as np
+import pytest
+
+from rtvcore.annual_glare import hourly_view_metrics
+from rtvcore.glare import glare_metrics, hourly_source_sums, position_index, sample_graph
+from rtvcore.lightfield import voronoi_solid_angles
+
+from helpers_glare import direction
+
+VD, VU = [0, 1, 0], [0, 0, 1]
+
+
+def sphere(n, seed=3):
+    d = np.random.default_rng(seed).normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    return d, voronoi_solid_angles(d)
+
+
+@pytest.fixture(scope="module")
+def hours_case():
+    """8000 samples, 24 hours: a window and a second bright patch whose luminance changes per
+    hour (sources appear, grow and join), a highlight of 8e4 cd/m2 every third hour and a sun
+    disc from 1e3 to 1e9 cd/m2."""
+    d, om = sphere(8000)
+    az = np.degrees(np.arctan2(d[:, 0], d[:, 1]))
+    el = np.degrees(np.arcsin(d[:, 2]))
+    a = 24
+    scale = np.linspace(0.2, 3, a)
+    lum = np.full((len(d), a), 300.0)
+    lum[(np.abs(az) < 20) & (el > 0) & (el < 30)] = 4000 * scale
+    lum[(az > 26) & (az < 40) & (np.abs(el) < 10)] = 2500 * scale[::-1]
+    lum[(d @ direction(10, 10) > np.cos(np.radians(3))), ::3] = 8e4
+    disc = (np.repeat(direction(5, 20)[None], a, 0), np.full(a, 6.8e-5), np.geomspace(1e3, 1e9, a))
+    return d, om, lum, disc
+
+
+def test_vectorised_grouping_equals_the_picture_path(hours_case):
+    d, om, lum, disc = hours_case
+    m = hourly_view_metrics(d, om, lum, VD, VU, disc=disc, graph=sample_graph(d))
+    counts = set()
+    for h in range(lum.shape[1]):
+        r = glare_metrics(np.vstack([d, disc[0][h]]), np.append(om, disc[1][h]),
+                          np.append(lum[:, h], disc[2][h]), VD, VU)
+        assert m["n_sources"][h] == r.n_sources
+        assert m["dgp"][h] == pytest.approx(r.dgp, abs=1e-9)
+        assert m["ugr"][h] == pytest.approx(r.ugr, abs=1e-9)
+        counts.add(r.n_sources)
+    assert len(counts) >= 3          # the case exercises joins, peaks and the disc
+
+
+def test_samples_definition_is_per_sample(hours_case):
+    d, om, lum, disc = hours_case
+    m = hourly_view_metrics(d, om, lum, VD, VU, sources="samples")
+    front = d @ np.array(VD, float) > 0
+    p = position_index(d[front], VD, VU)
+    lf = lum[front]
+    mask = lf > 2000
+    s = ((om[front] / p ** 2)[:, None] * np.where(mask, lf, 0) ** 2).sum(0)
+    ev = (om[front] * d[front, 1]) @ lf
+    assert m["n_sources"].tolist() == mask.sum(0).tolist()
+    dgp = np.minimum(5.87e-5 * ev + 0.092 * np.log10(1 + s / ev ** 1.87) + 0.159, 1)
+    assert np.allclose(m["dgp"], dgp, atol=1e-12)
+    with pytest.raises(ValueError, match="glare sources"):
+        hourly_view_metrics(d, om, lum, VD, VU, sources="pixels")
+
+
+def test_peak_extraction_in_the_annual_path(hours_case):
+    d, om, lum, _ = hours_case
+    # the 8e4 cd/m2 highlight inside the window: its own source only in the hours it is there
+    s, n = hourly_source_sums(*_front(d, om, lum), VD, VU, sources="evalglare")
+    s0, n0 = hourly_source_sums(*_front(d, om, lum), VD, VU, sources="evalglare", peaks=False)
+    hot = np.zeros(lum.shape[1], bool)
+    hot[::3] = True
+    lit = 4000 * np.linspace(0.2, 3, lum.shape[1]) > 2000     # the window is a source
+    assert np.all(n[hot & lit] == n0[hot & lit] + 1) and np.all(n[~hot] == n0[~hot])
+    assert np.all(s[hot & lit] > s0[hot & lit]) and np.all(s[~hot] == s0[~hot])
+    assert n[0] == n0[0]              # the highlight alone (dim window): nothing to extract
+
+
+def _front(d, om, lum, thr=2000.0):
+    f = d @ np.array(VD, float) > 0
+    return d[f], om[f], lum[f], lum[f] > thr
+
+
+def test_voronoi_neighbours_join_coarse_samples():
+    # 300 samples: about 12 deg apart, more than half the search radius (5.7 deg); a bright cap of
+    # touching cells is still one source (evalglare would join the pixels of that region)
+    d, om = sphere(300, seed=5)
+    cap = d @ direction(0, 15) > np.cos(np.radians(30))
+    lum = np.where(cap, 5000.0, 200.0)[:, None]
+    assert cap.sum() >= 5
+    m = hourly_view_metrics(d, om, lum, VD, VU)
+    assert m["n_sources"][0] == 1
+    assert hourly_view_metrics(d, om, lum, VD, VU, sources="samples")["n_sources"][0] == cap.sum()
+
+
+def test_annual_ugr_zero_without_source_nan_at_night():
+    d, om = sphere(3000)
+    lum = np.full((len(d), 3), 100.0)
+    lum[:, 2] = 0.0
+    lum[np.argmax(d @ np.array(VD, float)), 1] = 3e4     # one bright sample, straight ahead
+    for sources in ("evalglare", "samples"):
+        m = hourly_view_metrics(d, om, lum, VD, VU, sources=sources)
+        assert m["ugr"][0] == 0.0 and m["n_sources"][0] == 0         # no source: 0
+        assert m["ugr"][1] >= 0 and m["n_sources"][1] == 1
+        assert m["ev"][2] == 0 and np.isnan(m["ugr"][2]) and np.isnan(m["dgp"][2])   # dark
+    # a source too weak for a positive log: 0, never negative
+    lum = np.full((len(d), 1), 1500.0)
+    lum[np.argmax(d @ direction(70, 40)), 0] = 2100.0
+    m = hourly_view_metrics(d, om, lum, VD, VU)
+    assert m["n_sources"][0] == 1 and m["ugr"][0] == 0.0
