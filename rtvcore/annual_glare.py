@@ -30,7 +30,7 @@ from .sky import AnnualSky
 
 def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
                         task_angle: float | None = None, disc=None, sources: str = "evalglare",
-                        graph: np.ndarray | None = None):
+                        graph=None):
     """Glare metrics of one view direction for many hours at once.
 
     Parameters
@@ -45,7 +45,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         direction); the samples ``d`` then hold no direct view of the sun.
     sources : ``"evalglare"`` (evalglare's grouping and peak extraction) or ``"samples"``
         (every sample above the threshold a source), :func:`rtvcore.glare.hourly_source_sums`.
-    graph : (m, 2) int, optional
+    graph : rtvcore.glare.SampleGraph, optional
         :func:`rtvcore.glare.sample_graph` of ``d`` (all n samples), to build it once per
         sample set; built here when needed and not given.
 
@@ -60,9 +60,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     if sources == "evalglare" and graph is None:
         graph = sample_graph(d)
     if graph is not None:
-        pos = np.cumsum(front) - 1
-        graph = np.asarray(graph).reshape(-1, 2)
-        graph = pos[graph[front[graph].all(axis=1)]]
+        graph = graph.subset(front)
     d, om, cos = d[front], omega[front], cos[front]
     L = np.asarray(lum, dtype=np.float64)[front]
     ev = (om * cos) @ L

@@ -265,42 +265,118 @@ def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int
     return _from_plane(mx, my, vd, vu)
 
 
-def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -> np.ndarray:
-    """The pairs of samples that are one source whenever both are source samples.
+@dataclass
+class SampleGraph:
+    """The fixed neighbourhoods of a sample set that evalglare's grouping needs.
 
-    Voronoi neighbours (the edges of the convex hull of the unit vectors: the
-    spherical Delaunay triangulation, so touching cells of any size join) and
-    samples within ``search_radius / 2`` [rad] of each other (evalglare's rule).
-    Fixed for a sample set, so it is built once and masked per hour.
+    Attributes
+    ----------
+    touch : (m1, 2) int64, Voronoi neighbours (edges of the spherical Delaunay triangulation):
+        touching source cells are one source whatever their size
+    near : (m2, 2) int64, samples within half the search radius of each other
+    """
+
+    touch: np.ndarray
+    near: np.ndarray
+
+    def subset(self, keep: np.ndarray) -> "SampleGraph":
+        """The graph of the samples ``keep`` (n,) bool, renumbered 0..keep.sum()-1."""
+        pos = np.cumsum(keep) - 1
+        return SampleGraph(*(pos[e[keep[e].all(axis=1)]] for e in (self.touch, self.near)))
+
+
+def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -> SampleGraph:
+    """:class:`SampleGraph` of a sample set (built once, masked per hour).
 
     Parameters
     ----------
     directions : (n, 3) float, unit vectors spread over the sphere (the whole view sphere,
         not a hemisphere: a hemisphere's hull has a flat face across its rim)
-
-    Returns
-    -------
-    (m, 2) int64, i < j, unique
+    search_radius : float, evalglare's ``-r`` [rad]
     """
     d = np.asarray(directions, dtype=np.float64)
     n = len(d)
+    empty = np.zeros((0, 2), dtype=np.int64)
     if n < 2:
-        return np.zeros((0, 2), dtype=np.int64)
+        return SampleGraph(empty, empty)
     near = cKDTree(d).query_pairs(_chord(search_radius / 2), output_type="ndarray").astype(np.int64)
-    parts = [near.reshape(-1, 2)]
+    touch = empty
     if n >= 4:
         try:
             tri = ConvexHull(d).simplices.astype(np.int64)
-            parts.append(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]))
+            touch = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]])
         except Exception:  # degenerate (coplanar) sets: the radius rule alone
             pass
-    pairs = np.sort(np.concatenate(parts), axis=1)
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    return np.unique(pairs, axis=0) if len(pairs) else pairs
+    if n < 4 or not len(touch):
+        touch = np.array([[0, 1]]) if n == 2 else empty
+    touch = np.unique(np.sort(touch, axis=1), axis=0)
+    return SampleGraph(touch, near.reshape(-1, 2))
+
+
+def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
+    """Connected source components of every hour at once.
+
+    Two stages, as evalglare's two scans: pieces of touching source samples (Voronoi
+    neighbours, masked per hour), then pieces joined by pairs within half the search radius.
+    Only boundary samples (a source sample with a non-source neighbour that hour) are tried
+    for the second stage: walking from a sample towards another along the Delaunay graph
+    never gets farther from it (greedy routing), so two pieces that come that close have
+    boundary samples that do.
+
+    Parameters
+    ----------
+    graph : SampleGraph of the n samples; mask : (n, a) bool
+    extra : (hours (k,) int, candidates: list of k int arrays), optional: k more nodes, each
+        joined to the candidate samples that are source samples in its hour
+
+    Returns
+    -------
+    node : (n, a) int64, node id per source sample and hour (-1: none), ids 0..N-1 hour-major,
+        extra nodes N..N+k-1; labels : (N + k,) int64 component labels
+    """
+    n, a = mask.shape
+    hh, ss = np.nonzero(mask.T)
+    nn = len(ss)
+    node = np.full((n, a), -1, dtype=np.int64)
+    node[ss, hh] = np.arange(nn)
+    t0, t1 = graph.touch[:, 0], graph.touch[:, 1]
+    edges = []
+    # stage 1: touching samples (ids of both ends where both are source samples)
+    both = mask[t0] & mask[t1]
+    pe, he = np.nonzero(both)
+    edges.append(np.column_stack([node[t0[pe], he], node[t1[pe], he]]))
+    # boundary samples: source samples with a non-source Voronoi neighbour
+    inactive = ~mask
+    bnd = np.zeros((n, a), dtype=bool)
+    np.logical_or.at(bnd, t0, inactive[t1])
+    np.logical_or.at(bnd, t1, inactive[t0])
+    bnd &= mask
+    ever = bnd.any(axis=1)
+    near = graph.near[ever[graph.near].all(axis=1)] if len(graph.near) else graph.near
+    if len(near):
+        step = max(1, int(2e7 // len(near)))       # bound the (pairs x hours) masks to ~20 MB
+        for h0 in range(0, a, step):
+            bb = bnd[near[:, 0], h0:h0 + step] & bnd[near[:, 1], h0:h0 + step]
+            pe, he = np.nonzero(bb)
+            he = he + h0
+            edges.append(np.column_stack([node[near[pe, 0], he], node[near[pe, 1], he]]))
+    k = 0
+    if extra is not None and len(extra[0]):
+        eh, cand = extra
+        k = len(eh)
+        lens = np.array([len(c) for c in cand], dtype=np.int64)
+        if lens.sum():
+            xs = np.concatenate([np.asarray(c, dtype=np.int64) for c in cand])
+            xi = np.repeat(np.arange(k), lens)
+            ok = mask[xs, eh[xi]]
+            edges.append(np.column_stack([nn + xi[ok], node[xs[ok], eh[xi[ok]]]]))
+    e = np.concatenate(edges) if edges else np.zeros((0, 2), dtype=np.int64)
+    _, labels = _components(nn + k, e)
+    return node, labels
 
 
 def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: np.ndarray, vd, vu,
-                       pairs: np.ndarray | None = None, sources: str = "evalglare",
+                       graph: SampleGraph | None = None, sources: str = "evalglare",
                        peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
                        search_radius: float = SEARCH_RADIUS, disc=None):
     """Sum of Ls^2 ws / P^2 and the number of glare sources per hour, for many hours at once.
@@ -309,11 +385,11 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     ----------
     d : (n, 3) float64 unit vectors, omega : (n,) float64 [sr] (the samples in front of the view)
     lum : (n, a) float64 [cd/m2], mask : (n, a) bool, the source samples of each hour
-    pairs : (m, 2) int, :func:`sample_graph` of ``d`` (built here when None)
-    sources : ``"evalglare"``: evalglare's sources (grouping and peak extraction as
-        :func:`source_labels`, vectorised over hours: one connected-components pass over the
-        (sample, hour) nodes joined by the masked edges of the fixed sample graph);
-        ``"samples"``: every source sample is a source at its own position.
+    graph : :func:`sample_graph` of ``d`` (built here when None)
+    sources : ``"evalglare"``: evalglare's sources, as :func:`source_labels` makes them
+        (grouping within half the search radius, touching cells joined, peak extraction),
+        vectorised over hours (:func:`_hourly_components`); ``"samples"``: every source
+        sample is a source at its own position.
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
         (a,) bool (the disc is a source sample), optional: one more sample per hour.
 
@@ -336,62 +412,58 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         return s, cnt
     if sources != "evalglare":
         raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
-    if pairs is None:
-        pairs = sample_graph(d, search_radius)
-    act = np.flatnonzero(mask.any(axis=1))
-    pos = np.full(n, -1, dtype=np.int64)
-    pos[act] = np.arange(len(act))
-    pr = pos[np.asarray(pairs, dtype=np.int64).reshape(-1, 2)]
-    pr = pr[(pr >= 0).all(axis=1)]
+    if graph is None:
+        graph = sample_graph(d, search_radius)
+    # the samples that are ever sources, and their graph
+    act = mask.any(axis=1)
+    g = graph.subset(act)
     m = mask[act]
-    na = len(act)
-    hh, ss = np.nonzero(m.T)                     # nodes (sample, hour), hour-major: keys sorted
-    keys = hh * na + ss
-    node_l = lum[act][ss, hh]
-    node_w = omega[act][ss]
-    px, py = _plane(d[act], vd, vu)
-    node_x, node_y = px[ss], py[ss]
-    node_h = hh
-    edges = []
-    step = max(1, int(2e7 // max(len(pr), 1)))   # bound the (pairs x hours) masks to ~20 MB
-    for h0 in range(0, a, step):
-        both = m[pr[:, 0], h0:h0 + step] & m[pr[:, 1], h0:h0 + step]
-        pe, he = np.nonzero(both)
-        he = he + h0
-        edges.append(np.column_stack([np.searchsorted(keys, he * na + pr[pe, 0]),
-                                      np.searchsorted(keys, he * na + pr[pe, 1])]))
-    nn = len(keys)
+    L = lum[act]
+    da, oa = d[act], omega[act]
+    extra = pextra = None
     if disc is not None and smask.any():
         dh = np.flatnonzero(smask)
-        tree = cKDTree(d[act]) if na else None
-        dn = nn + np.arange(len(dh))
-        if tree is not None:
+        cand = [np.zeros(0, dtype=np.int64)] * len(dh)
+        if len(da):
+            tree = cKDTree(da)
             near = tree.query_ball_point(sd[dh], _chord(search_radius / 2))
             _, nearest = tree.query(sd[dh])
-            rows = [(dn[i], j) for i, lst in enumerate(near) for j in set(lst) | {int(nearest[i])}
-                    if m[j, dh[i]]]
-            if rows:
-                r = np.asarray(rows, dtype=np.int64)
-                edges.append(np.column_stack([r[:, 0], np.searchsorted(keys, dh[r[:, 0] - nn] * na + r[:, 1])]))
+            cand = [np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)]
+        extra = (dh, cand)
+    node, lab = _hourly_components(g, m, extra)
+    ss, hh = np.nonzero(node >= 0)
+    order = node[ss, hh]
+    nn = len(order)
+    node_s = np.empty(nn, dtype=np.int64)
+    node_h = np.empty(nn, dtype=np.int64)
+    node_s[order], node_h[order] = ss, hh
+    px, py = _plane(da, vd, vu) if len(da) else (np.zeros(0), np.zeros(0))
+    node_l, node_w = L[node_s, node_h], oa[node_s]
+    node_x, node_y = px[node_s], py[node_s]
+    if extra is not None:
         dx, dy = _plane(sd[dh], vd, vu)
         node_l = np.concatenate([node_l, sl[dh]])
         node_w = np.concatenate([node_w, sw[dh]])
-        node_x = np.concatenate([node_x, dx])
-        node_y = np.concatenate([node_y, dy])
+        node_x, node_y = np.concatenate([node_x, dx]), np.concatenate([node_y, dy])
         node_h = np.concatenate([node_h, dh])
-        nn += len(dh)
-    e = np.concatenate(edges) if edges else np.zeros((0, 2), dtype=np.int64)
-    _, lab = _components(nn, e)
     if peaks:
-        pk = node_l >= peak_luminance
-        if pk.any():
-            pidx = np.full(nn, -1, dtype=np.int64)
-            pidx[pk] = np.arange(int(pk.sum()))
-            pe = pidx[e]
-            _, plab = _components(int(pk.sum()), pe[(pe >= 0).all(axis=1)])
-            lab = np.where(pk, lab.max() + 1 + plab[pidx.clip(0)], lab)
-    lab = np.unique(lab, return_inverse=True)[1] if nn else lab
-    k = int(lab.max()) + 1 if nn else 0
+        pm = m & (L >= peak_luminance)
+        pdisc = extra is not None and bool((sl[dh] >= peak_luminance).any())
+        if pm.any() or pdisc:
+            if pdisc:
+                keep = sl[dh] >= peak_luminance
+                pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_])
+            pnode, plab = _hourly_components(g, pm, pextra)
+            big = lab.max() + 1 if len(lab) else 0
+            sel = pnode >= 0
+            lab = lab.copy()
+            lab[node[sel]] = big + plab[pnode[sel]]
+            if pextra is not None:
+                lab[nn + np.flatnonzero(keep)] = big + plab[int(pm.sum()) + np.arange(int(keep.sum()))]
+    if not len(lab):
+        return np.zeros(a), np.zeros(a, dtype=np.int64)
+    lab = np.unique(lab, return_inverse=True)[1]
+    k = int(lab.max()) + 1
     lw = node_l * node_w
     w = np.bincount(lab, weights=node_w, minlength=k)
     slw = np.bincount(lab, weights=lw, minlength=k)
@@ -399,7 +471,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     my = np.bincount(lab, weights=lw * node_y, minlength=k) / np.where(slw > 0, slw, 1.0)
     hour = np.zeros(k, dtype=np.int64)
     hour[lab] = node_h
-    p = position_index(_from_plane(mx, my, vd, vu), vd, vu) if k else np.zeros(0)
+    p = position_index(_from_plane(mx, my, vd, vu), vd, vu)
     contrib = slw * slw / (np.where(w > 0, w, 1.0) * p * p)
     return (np.bincount(hour, weights=contrib, minlength=a),
             np.bincount(hour, minlength=a).astype(np.int64))

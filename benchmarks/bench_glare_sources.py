@@ -1,0 +1,164 @@
+"""The annual path's two glare-source definitions against evalglare on rendered fisheyes.
+
+For a few hours of the default study (sun in view, sun not in view, overcast, low light) and the
+window directions of two view points:
+
+- reference: ``rpict`` 180 deg angular fisheye (512 x 512, the scene's .rad, ``gendaylit`` sky
+  of the hour, the preset's bounces, as the trade-off study's Radiance reference) and
+  ``evalglare -d`` of it;
+- the same picture's pixels as samples: ``glare_metrics`` with evalglare's sources (grouping and
+  peak extraction) and with every pixel above 2000 cd/m2 a source ("samples");
+- the study's lightfields: ``hourly_view_metrics`` with ``sources="evalglare"`` and
+  ``sources="samples"`` (each hour's own sun disc, as ``run_view_glare``);
+- the cost of the annual evaluation of both definitions: all 3650 hours of one view direction.
+
+Needs the lightfields of a finished run (``snakemake ... --config "accuracy={'preset': 'quick'}"``)::
+
+    PYTHONPATH=. python benchmarks/bench_glare_sources.py results/office_default
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from rtvcore.annual_glare import annual_view_glare, hourly_view_metrics
+from rtvcore.engine.base import SUN_SOLID_ANGLE
+from rtvcore.glare import glare_from_picture, sample_graph
+from rtvcore.hdr import read_hdr
+from rtvcore.lightfield import read_lightfields
+from rtvcore.points import read_points
+from rtvcore.presets import resolve_accuracy
+from rtvcore.radfile import radiance_bin_env
+from rtvcore.scene import Scene
+from rtvcore.sky import AnnualSky
+from rtvcore.study import _view_spacing, hour_index, study_engine, view_suns
+from rtvcore.tradeoff.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
+from rtvcore.weather import read_weather
+
+#: (view, direction, month, day, hour ending): chosen for the sun in view, beside the window,
+#: behind the view, an overcast sky and a dim hour
+CASES = [("south_desk", "window", 12, 21, 12), ("south_desk", "window", 2, 10, 11),
+         ("south_desk", "window", 6, 21, 13), ("south_desk", "east", 12, 21, 12),
+         ("west_desk", "window", 6, 21, 18), ("west_desk", "window", 9, 21, 17),
+         ("west_desk", "north", 6, 21, 18), ("south_desk", "window", 1, 5, 9)]
+
+
+def _evalglare(path: Path, env) -> dict:
+    out = subprocess.run(["evalglare", "-d", str(path)], capture_output=True, text=True, env=env,
+                         check=True).stdout
+    names, values = [x for x in out.splitlines() if x.startswith("dgp,")][-1].split(":", 1)
+    return dict(zip(names.split(","), (float(v) for v in values.split())))
+
+
+def main(run_dir: str) -> None:
+    run = Path(run_dir)
+    cfg = json.loads((run / "study.json").read_text())
+    scene = Scene.read(run / "scene.h5")
+    sky = AnnualSky.read(run / "sky.h5")
+    sky.suns = view_suns(sky, _view_spacing(cfg))
+    _, views = read_points(run / "points.h5")
+    w = read_weather(cfg["weather"]["file"])
+    eng = study_engine(cfg, scene)
+    env = radiance_bin_env()
+    bounces = resolve_accuracy(cfg)["bounces"]
+    fields = {}
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for view, dname, month, day, hour in CASES:
+            i = views.names.index(view)
+            if view not in fields:
+                base = run / "work" / "lightfields" / view
+                lf = read_lightfields(base / "sky.h5", scene.scene_hash)[0]
+                for p in sorted(base.glob("suns_*.h5")):       # as run_view_glare merges them
+                    lf.suns.update(read_lightfields(p, scene.scene_hash)[0].suns)
+                fields[view] = lf
+            lf = fields[view]
+            j = [k for k in np.flatnonzero(views.direction_view == i) if views.direction_names[k] == dname][0]
+            vd, up, point = views.directions[j], views.up[i], views.positions[i]
+            h = hour_index(sky, month, day, hour)
+            # lightfield: the view-glare step's luminance for this hour
+            sun = int(sky.suns.hour_sun[h])
+            use_sun = sun >= 0 and sun in lf.suns
+            d, om, coef, sval = lf.view_sphere(sun if use_sun else None, direct=False)
+            lum = np.asarray(coef @ sky.patch_luminance[h].astype(np.float64), dtype=np.float64)
+            if use_sun:
+                lum = lum + sval * float(sky.direct_normal[h])
+            t, vis = eng.disc_view(point, sky.sun_direction[h][None])
+            disc = (sky.sun_direction[h][None], vis * SUN_SOLID_ANGLE,
+                    np.array([sky.direct_normal[h] * t[0] / SUN_SOLID_ANGLE]))
+            lfm = {s: hourly_view_metrics(d, om, lum[:, None], vd, up, disc=disc, sources=s)
+                   for s in ("evalglare", "samples")}
+            # Radiance picture
+            (tmp / "sky.rad").write_text(sky_description(sky.sun_direction[h], float(w.dni[h]),
+                                                         float(w.dhi[h]), cfg["site"]["ground_reflectance"], env))
+            with open(tmp / "s.oct", "wb") as f:
+                subprocess.run(["oconv", *cfg["scene"]["files"], str(tmp / "sky.rad")], stdout=f, env=env, check=True)
+            img = tmp / f"{view}_{dname}_{month:02d}{day:02d}_{hour:02d}.hdr"
+            with open(img, "wb") as f:
+                subprocess.run(["rpict", "-vta", "-vp", *map(str, point), "-vd", *map(str, vd), "-vu", *map(str, up),
+                                "-vh", "180", "-vv", "180", "-x", str(RPICT_RESOLUTION), "-y", str(RPICT_RESOLUTION),
+                                "-ps", "1", "-ab", str(bounces), *AMBIENT, str(tmp / "s.oct")],
+                               stdout=f, stderr=subprocess.DEVNULL, env=env, check=True)
+            ref = _evalglare(img, env)
+            pic = read_hdr(img)
+            pe, ps = glare_from_picture(pic), glare_from_picture_samples(pic)
+            rows.append({"case": f"{view} {dname} {month:02d}-{day:02d} {hour:02d}h",
+                         "max_lum_image": float(pic.luminance.max()),
+                         "dgp_evalglare": ref["dgp"], "ugr_evalglare": ref["ugr"],
+                         "dgp_img_evalglare_def": pe.dgp, "ugr_img_evalglare_def": pe.ugr,
+                         "dgp_img_samples_def": ps.dgp, "ugr_img_samples_def": ps.ugr,
+                         "dgp_lf_evalglare": float(lfm["evalglare"]["dgp"][0]),
+                         "ugr_lf_evalglare": float(lfm["evalglare"]["ugr"][0]),
+                         "dgp_lf_samples": float(lfm["samples"]["dgp"][0]),
+                         "ugr_lf_samples": float(lfm["samples"]["ugr"][0]),
+                         "n_src_lf_evalglare": int(lfm["evalglare"]["n_sources"][0]),
+                         "n_src_lf_samples": int(lfm["samples"]["n_sources"][0])})
+            print(rows[-1], flush=True)
+    table = pd.DataFrame(rows)
+    table.to_csv(run / "bench_glare_sources.csv", index=False)
+    with pd.option_context("display.width", 250, "display.max_columns", 30):
+        print(table.round(3).to_string(index=False))
+    for kind in ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_samples"):
+        dd = table[f"dgp_{kind}"] - table["dgp_evalglare"]
+        du = table[f"ugr_{kind}"] - table["ugr_evalglare"]
+        print(f"{kind:18s} DGP MAD {dd.abs().mean():.4f} max {dd.abs().max():.4f} | "
+              f"UGR MAD {du.abs().mean():.2f} max {du.abs().max():.2f}")
+    # cost: all analysis hours of one view direction, both definitions
+    view = "west_desk"
+    i = views.names.index(view)
+    dirs = views.directions[views.direction_view == i][:1]
+    disc = eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
+    for s in ("samples", "evalglare"):
+        t0 = time.perf_counter()
+        annual_view_glare(fields[view], sky, dirs, views.up[i], disc=disc, sources=s)
+        print(f"annual {view} 1 direction x {len(sky.analysis_hours)} h, sources={s}: "
+              f"{time.perf_counter() - t0:.1f} s")
+    d, *_ = fields[view].view_sphere(None)
+    t0 = time.perf_counter()
+    g = sample_graph(d)
+    print(f"sample graph of the sky view sphere ({len(d)} samples, {len(g)} pairs): "
+          f"{time.perf_counter() - t0:.2f} s")
+
+
+def glare_from_picture_samples(pic):
+    """The picture's pixels with every pixel above 2000 cd/m2 a source of its own."""
+    from rtvcore.glare import glare_metrics
+    from rtvcore.hdr import fisheye_directions
+
+    h, w = pic.rgb.shape[:2]
+    d, om = fisheye_directions(h, w, pic.view)
+    m = om > 0
+    return glare_metrics(d[m], om[m], pic.luminance[m], pic.view["vd"], pic.view["vu"], group=False)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "results/office_default")
