@@ -14,7 +14,11 @@ window directions of two view points:
 
 Needs the lightfields of a finished run (``snakemake ... --config "accuracy={'preset': 'quick'}"``)::
 
-    PYTHONPATH=. python benchmarks/bench_glare_sources.py results/office_default
+    PYTHONPATH=. python benchmarks/bench_glare_sources.py results/office_default [--reuse-radiance]
+
+(``--reuse-radiance``: take the Radiance and picture columns from the last run's CSV.)
+The annual ``evalglare`` definition keeps every peak alone (``peak_groups=False``); the column
+``lf_evalglare_grouped`` groups them as evalglare does.
 """
 
 from __future__ import annotations
@@ -43,12 +47,17 @@ from rtvcore.study import _view_spacing, hour_index, study_engine, view_suns
 from rtvcore.tradeoff.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
 from rtvcore.weather import read_weather
 
-#: (view, direction, month, day, hour ending): chosen for the sun in view, beside the window,
-#: behind the view, an overcast sky and a dim hour
+#: (view, direction, month, day, hour ending): the sun in view (DGP saturated and not), bright
+#: windows without the sun in view (DGP 0.33-0.7 in the study's annual table), a dim hour
 CASES = [("south_desk", "window", 12, 21, 12), ("south_desk", "window", 2, 10, 11),
          ("south_desk", "window", 6, 21, 13), ("south_desk", "east", 12, 21, 12),
          ("west_desk", "window", 6, 21, 18), ("west_desk", "window", 9, 21, 17),
-         ("west_desk", "north", 6, 21, 18), ("south_desk", "window", 1, 5, 9)]
+         ("west_desk", "north", 6, 21, 18), ("south_desk", "window", 1, 5, 9),
+         ("south_desk", "east", 5, 7, 12), ("south_desk", "window", 5, 18, 13),
+         ("west_desk", "north", 5, 10, 13), ("west_desk", "window", 4, 23, 12),
+         ("centre", "south", 1, 1, 9), ("centre", "south", 8, 16, 15), ("east_desk", "west", 5, 5, 12),
+         ("south_desk", "window", 1, 2, 17), ("west_desk", "north", 4, 6, 18),
+         ("centre", "south", 1, 2, 16), ("east_desk", "west", 1, 1, 17)]
 
 
 def _evalglare(path: Path, env) -> dict:
@@ -58,8 +67,9 @@ def _evalglare(path: Path, env) -> dict:
     return dict(zip(names.split(","), (float(v) for v in values.split())))
 
 
-def main(run_dir: str) -> None:
+def main(run_dir: str, reuse: bool = False) -> None:
     run = Path(run_dir)
+    old = pd.read_csv(run / "bench_glare_sources.csv") if reuse else None
     cfg = json.loads((run / "study.json").read_text())
     scene = Scene.read(run / "scene.h5")
     sky = AnnualSky.read(run / "sky.h5")
@@ -97,6 +107,17 @@ def main(run_dir: str) -> None:
                     np.array([sky.direct_normal[h] * t[0] / SUN_SOLID_ANGLE]))
             lfm = {s: hourly_view_metrics(d, om, lum[:, None], vd, up, disc=disc, sources=s)
                    for s in ("evalglare", "samples")}
+            lfm["evalglare_grouped"] = hourly_view_metrics(d, om, lum[:, None], vd, up, disc=disc,
+                                                           peak_groups=True)
+            case = f"{view} {dname} {month:02d}-{day:02d} {hour:02d}h"
+            lf_cols = {f"{q}_lf_{s}": float(m[q][0]) for s, m in lfm.items() for q in ("dgp", "ugr")}
+            lf_cols.update({f"n_src_lf_{s}": int(m["n_sources"][0]) for s, m in lfm.items()})
+            if old is not None:
+                keep = old[old["case"] == case].iloc[0]
+                rows.append({**{c: keep[c] for c in ("case", "max_lum_image", "dgp_evalglare", "ugr_evalglare",
+                                                     "dgp_img_evalglare_def", "ugr_img_evalglare_def",
+                                                     "dgp_img_samples_def", "ugr_img_samples_def")}, **lf_cols})
+                continue
             # Radiance picture
             (tmp / "sky.rad").write_text(sky_description(sky.sun_direction[h], float(w.dni[h]),
                                                          float(w.dhi[h]), cfg["site"]["ground_reflectance"], env))
@@ -111,33 +132,34 @@ def main(run_dir: str) -> None:
             ref = _evalglare(img, env)
             pic = read_hdr(img)
             pe, ps = glare_from_picture(pic), glare_from_picture_samples(pic)
-            rows.append({"case": f"{view} {dname} {month:02d}-{day:02d} {hour:02d}h",
-                         "max_lum_image": float(pic.luminance.max()),
+            rows.append({"case": case, "max_lum_image": float(pic.luminance.max()),
                          "dgp_evalglare": ref["dgp"], "ugr_evalglare": ref["ugr"],
                          "dgp_img_evalglare_def": pe.dgp, "ugr_img_evalglare_def": pe.ugr,
-                         "dgp_img_samples_def": ps.dgp, "ugr_img_samples_def": ps.ugr,
-                         "dgp_lf_evalglare": float(lfm["evalglare"]["dgp"][0]),
-                         "ugr_lf_evalglare": float(lfm["evalglare"]["ugr"][0]),
-                         "dgp_lf_samples": float(lfm["samples"]["dgp"][0]),
-                         "ugr_lf_samples": float(lfm["samples"]["ugr"][0]),
-                         "n_src_lf_evalglare": int(lfm["evalglare"]["n_sources"][0]),
-                         "n_src_lf_samples": int(lfm["samples"]["n_sources"][0])})
+                         "dgp_img_samples_def": ps.dgp, "ugr_img_samples_def": ps.ugr, **lf_cols})
             print(rows[-1], flush=True)
     table = pd.DataFrame(rows)
     table.to_csv(run / "bench_glare_sources.csv", index=False)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(table.round(3).to_string(index=False))
-    for kind in ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_samples"):
-        dd = table[f"dgp_{kind}"] - table["dgp_evalglare"]
-        du = table[f"ugr_{kind}"] - table["ugr_evalglare"]
-        print(f"{kind:18s} DGP MAD {dd.abs().mean():.4f} max {dd.abs().max():.4f} | "
-              f"UGR MAD {du.abs().mean():.2f} max {du.abs().max():.2f}")
+    # the lightfield sees a sun disc at the window's edge that the picture's pixels miss in one
+    # hour (the same for every definition: a disc-visibility difference, not a source definition)
+    lf_ok = (table["dgp_lf_samples"] - table["dgp_evalglare"]).abs() < 0.2
+    sun = table["max_lum_image"] > 1e6
+    for label, sel in (("all", np.ones(len(table), bool)), ("all but disc-visibility outliers", lf_ok),
+                       ("  sun in view", lf_ok & sun), ("  no sun in view", lf_ok & ~sun)):
+        x = table[sel]
+        for kind in ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_evalglare_grouped",
+                     "lf_samples"):
+            dd = (x[f"dgp_{kind}"] - x["dgp_evalglare"]).abs()
+            du = (x[f"ugr_{kind}"] - x["ugr_evalglare"]).abs()
+            print(f"{label:34s} {len(x):2d} {kind:21s} DGP MAD {dd.mean():.4f} max {dd.max():.4f} | "
+                  f"UGR MAD {du.mean():.2f} max {du.max():.2f}")
     # cost: all analysis hours of one view direction, both definitions
     view = "west_desk"
     i = views.names.index(view)
     dirs = views.directions[views.direction_view == i][:1]
     disc = eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
-    for s in ("samples", "evalglare"):
+    for s in ("samples", "evalglare", "samples", "evalglare"):   # twice: warm caches, then measure
         t0 = time.perf_counter()
         annual_view_glare(fields[view], sky, dirs, views.up[i], disc=disc, sources=s)
         print(f"annual {view} 1 direction x {len(sky.analysis_hours)} h, sources={s}: "
@@ -145,7 +167,7 @@ def main(run_dir: str) -> None:
     d, *_ = fields[view].view_sphere(None)
     t0 = time.perf_counter()
     g = sample_graph(d)
-    print(f"sample graph of the sky view sphere ({len(d)} samples, {len(g)} pairs): "
+    print(f"sample graph of the sky view sphere ({len(d)} samples, {len(g.touch)} + {len(g.near)} pairs): "
           f"{time.perf_counter() - t0:.2f} s")
 
 
@@ -161,4 +183,5 @@ def glare_from_picture_samples(pic):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "results/office_default")
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    main(args[0] if args else "results/office_default", "--reuse-radiance" in sys.argv)

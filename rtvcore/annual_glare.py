@@ -10,9 +10,10 @@ are processed per representative sun, as float32 matrix products into
 Glare sources: ``sources="evalglare"`` (default, ``outputs.glare_sources``)
 groups the samples above the threshold as evalglare groups pixels (within
 half its 0.2 rad search radius, Voronoi neighbours joined) and extracts the
-samples >= 50000 cd/m2 (the sun disc) as sources of their own, for all hours
-of a block at once (:func:`rtvcore.glare.hourly_source_sums`);
-``sources="samples"`` counts each sample above the threshold as its own source.
+samples >= 50000 cd/m2 (the sun disc) as sources of their own (each one
+alone: see ``peak_groups``), for all hours of a block at once
+(:func:`rtvcore.glare.hourly_source_sums`); ``sources="samples"`` counts each
+sample above the threshold as its own source.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from .sky import AnnualSky
 
 def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
                         task_angle: float | None = None, disc=None, sources: str = "evalglare",
-                        graph=None):
+                        graph=None, peak_groups: bool = False):
     """Glare metrics of one view direction for many hours at once.
 
     Parameters
@@ -48,6 +49,12 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     graph : rtvcore.glare.SampleGraph, optional
         :func:`rtvcore.glare.sample_graph` of ``d`` (all n samples), to build it once per
         sample set; built here when needed and not given.
+    peak_groups : bool
+        Group the extracted peaks as evalglare does.  Off by default: the sky samples next to
+        the sun carry patch-averaged luminance over cells 15-20x the disc's solid angle (a
+        1.45e-3 sr sample of 52700 cd/m2 0.9 deg from a 7.3e8 cd/m2 disc), so grouping dilutes
+        the disc far more than evalglare's pixels do (measured against evalglare on rendered
+        fisheyes, README "Annual glare sources": UGR MAD 1.22 ungrouped, 2.29 grouped).
 
     Returns
     -------
@@ -59,8 +66,6 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     front = (cos > 0) & (omega > 0)
     if sources == "evalglare" and graph is None:
         graph = sample_graph(d)
-    if graph is not None:
-        graph = graph.subset(front)
     d, om, cos = d[front], omega[front], cos[front]
     L = np.asarray(lum, dtype=np.float64)[front]
     ev = (om * cos) @ L
@@ -92,7 +97,8 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         edir = edir + np.where(smask, sw * sl * scos, 0.0)
         src_w = src_w + np.where(smask, sw, 0.0)
         src_lw = src_lw + np.where(smask, sw * sl, 0.0)
-    s, n_src = hourly_source_sums(d, om, L, mask, vd, vu, graph, sources, disc=hour_disc)
+    s, n_src = hourly_source_sums(d, om, L, mask, vd, vu, graph, sources, disc=hour_disc,
+                                  index=np.flatnonzero(front), peak_groups=peak_groups)
     dgp, dgps, ugr = glare_indices(ev, s, edir, n_src, low_light)
     with np.errstate(invalid="ignore", divide="ignore"):
         src_l = np.where(src_w > 0, src_lw / src_w, np.nan)

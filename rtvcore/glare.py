@@ -274,15 +274,18 @@ class SampleGraph:
     touch : (m1, 2) int64, Voronoi neighbours (edges of the spherical Delaunay triangulation):
         touching source cells are one source whatever their size
     near : (m2, 2) int64, samples within half the search radius of each other
+    n : int, number of samples
     """
 
     touch: np.ndarray
     near: np.ndarray
+    n: int
 
     def subset(self, keep: np.ndarray) -> "SampleGraph":
         """The graph of the samples ``keep`` (n,) bool, renumbered 0..keep.sum()-1."""
         pos = np.cumsum(keep) - 1
-        return SampleGraph(*(pos[e[keep[e].all(axis=1)]] for e in (self.touch, self.near)))
+        return SampleGraph(*(pos[e[keep[e].all(axis=1)]] for e in (self.touch, self.near)),
+                           int(keep.sum()))
 
 
 def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -> SampleGraph:
@@ -298,7 +301,7 @@ def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -
     n = len(d)
     empty = np.zeros((0, 2), dtype=np.int64)
     if n < 2:
-        return SampleGraph(empty, empty)
+        return SampleGraph(empty, empty, n)
     near = cKDTree(d).query_pairs(_chord(search_radius / 2), output_type="ndarray").astype(np.int64)
     touch = empty
     if n >= 4:
@@ -310,7 +313,7 @@ def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -
     if n < 4 or not len(touch):
         touch = np.array([[0, 1]]) if n == 2 else empty
     touch = np.unique(np.sort(touch, axis=1), axis=0)
-    return SampleGraph(touch, near.reshape(-1, 2))
+    return SampleGraph(touch, near.reshape(-1, 2), n)
 
 
 def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
@@ -378,20 +381,27 @@ def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
 def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: np.ndarray, vd, vu,
                        graph: SampleGraph | None = None, sources: str = "evalglare",
                        peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
-                       search_radius: float = SEARCH_RADIUS, disc=None):
+                       search_radius: float = SEARCH_RADIUS, disc=None, index=None,
+                       peak_groups: bool = True):
     """Sum of Ls^2 ws / P^2 and the number of glare sources per hour, for many hours at once.
 
     Parameters
     ----------
     d : (n, 3) float64 unit vectors, omega : (n,) float64 [sr] (the samples in front of the view)
     lum : (n, a) float64 [cd/m2], mask : (n, a) bool, the source samples of each hour
-    graph : :func:`sample_graph` of ``d`` (built here when None)
+    graph : :func:`sample_graph` of ``d`` (built here when None), or of a larger sample set
+        that holds ``d`` at the positions ``index`` (n,) int, increasing
     sources : ``"evalglare"``: evalglare's sources, as :func:`source_labels` makes them
         (grouping within half the search radius, touching cells joined, peak extraction),
         vectorised over hours (:func:`_hourly_components`); ``"samples"``: every source
         sample is a source at its own position.
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
         (a,) bool (the disc is a source sample), optional: one more sample per hour.
+    index : (n,) int, optional, see ``graph``
+    peak_groups : bool
+        Group the extracted peaks (evalglare); False: every sample (and disc) at or above
+        ``peak_luminance`` is a source of its own (the annual path's choice, see
+        :func:`rtvcore.annual_glare.hourly_view_metrics`).
 
     Returns
     -------
@@ -416,11 +426,16 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         graph = sample_graph(d, search_radius)
     # the samples that are ever sources, and their graph
     act = mask.any(axis=1)
-    g = graph.subset(act)
+    if index is None:
+        g = graph.subset(act)
+    else:
+        keep = np.zeros(graph.n, dtype=bool)
+        keep[np.asarray(index)[act]] = True
+        g = graph.subset(keep)
     m = mask[act]
     L = lum[act]
     da, oa = d[act], omega[act]
-    extra = pextra = None
+    extra = None
     if disc is not None and smask.any():
         dh = np.flatnonzero(smask)
         cand = [np.zeros(0, dtype=np.int64)] * len(dh)
@@ -448,18 +463,20 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         node_h = np.concatenate([node_h, dh])
     if peaks:
         pm = m & (L >= peak_luminance)
-        pdisc = extra is not None and bool((sl[dh] >= peak_luminance).any())
-        if pm.any() or pdisc:
-            if pdisc:
-                keep = sl[dh] >= peak_luminance
-                pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_])
-            pnode, plab = _hourly_components(g, pm, pextra)
-            big = lab.max() + 1 if len(lab) else 0
-            sel = pnode >= 0
+        keep = sl[dh] >= peak_luminance if extra is not None else np.zeros(0, dtype=bool)
+        if pm.any() or keep.any():
+            big = lab.max() + 1
             lab = lab.copy()
-            lab[node[sel]] = big + plab[pnode[sel]]
-            if pextra is not None:
-                lab[nn + np.flatnonzero(keep)] = big + plab[int(pm.sum()) + np.arange(int(keep.sum()))]
+            npk = int(pm.sum())
+            if peak_groups:
+                pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_]) if keep.any() else None
+                pnode, plab = _hourly_components(g, pm, pextra)
+                sel = pnode >= 0
+                lab[node[sel]] = big + plab[pnode[sel]]
+                lab[nn + np.flatnonzero(keep)] = big + plab[npk + np.arange(int(keep.sum()))]
+            else:                                   # every peak sample a source of its own
+                lab[node[pm]] = big + np.arange(npk)
+                lab[nn + np.flatnonzero(keep)] = big + npk + np.arange(int(keep.sum()))
     if not len(lab):
         return np.zeros(a), np.zeros(a, dtype=np.int64)
     lab = np.unique(lab, return_inverse=True)[1]

@@ -38,7 +38,7 @@ def hours_case():
 
 def test_vectorised_grouping_equals_the_picture_path(hours_case):
     d, om, lum, disc = hours_case
-    m = hourly_view_metrics(d, om, lum, VD, VU, disc=disc, graph=sample_graph(d))
+    m = hourly_view_metrics(d, om, lum, VD, VU, disc=disc, graph=sample_graph(d), peak_groups=True)
     counts = set()
     for h in range(lum.shape[1]):
         r = glare_metrics(np.vstack([d, disc[0][h]]), np.append(om, disc[1][h]),
@@ -111,3 +111,22 @@ def test_annual_ugr_zero_without_source_nan_at_night():
     lum[np.argmax(d @ direction(70, 40)), 0] = 2100.0
     m = hourly_view_metrics(d, om, lum, VD, VU)
     assert m["n_sources"][0] == 1 and m["ugr"][0] == 0.0
+
+
+def test_annual_peaks_each_alone_by_default():
+    """A coarse circumsolar sample (52700 cd/m2, 1.45e-3 sr, 0.9 deg from the sun) next to a
+    7.3e8 cd/m2 disc: evalglare's peak grouping averages the disc into it; the annual default
+    keeps every peak alone, as the disc would be in a picture (README, Annual glare sources)."""
+    d, om = sphere(6000)
+    sun = direction(0, 20)
+    near = np.argsort(-(d @ sun))[:2]
+    lum = np.full((len(d), 1), 1000.0)
+    lum[near] = 52700.0
+    disc = (sun[None], np.array([6.8e-5]), np.array([7.3e8]))
+    alone = hourly_view_metrics(d, om, lum, VD, VU, disc=disc)
+    grouped = hourly_view_metrics(d, om, lum, VD, VU, disc=disc, peak_groups=True)
+    samples = hourly_view_metrics(d, om, lum, VD, VU, disc=disc, sources="samples")
+    assert grouped["n_sources"][0] == 1 and alone["n_sources"][0] == 3
+    assert alone["ugr"][0] > grouped["ugr"][0] + 5
+    assert alone["ugr"][0] == pytest.approx(samples["ugr"][0], abs=0.01)   # all sources tiny here
+    assert alone["ev"][0] == grouped["ev"][0]

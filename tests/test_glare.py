@@ -57,7 +57,7 @@ def disc_cases(tmp_path_factory):
     return out
 
 
-# Measured on these 12 pictures (600 x 600): |dDGP| <= 0.0006, |dUGR| <= 0.07 with and without
+# Measured on these 12 pictures (600 x 600): |dDGP| <= 0.0010, |dUGR| <= 0.09 with and without
 # peak extraction, source counts equal.  Tolerances DGP 0.002, UGR 0.15 (as for the test image).
 @pytest.mark.parametrize("where", list(DISC_AT))
 @pytest.mark.parametrize("lum", [3e4, 2e5, 1e6, 5e6])
