@@ -157,17 +157,17 @@ def main(run_dir: str, reuse: bool = False) -> None:
     # cost: all analysis hours of one view direction, both definitions
     view = "west_desk"
     i = views.names.index(view)
-    dirs = views.directions[views.direction_view == i][:1]
+    dirs = views.directions[views.direction_view == i]
     disc = eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
     for s in ("samples", "evalglare", "samples", "evalglare"):   # twice: warm caches, then measure
         t0 = time.perf_counter()
         annual_view_glare(fields[view], sky, dirs, views.up[i], disc=disc, sources=s)
-        print(f"annual {view} 1 direction x {len(sky.analysis_hours)} h, sources={s}: "
+        print(f"annual {view} {len(dirs)} directions x {len(sky.analysis_hours)} h, sources={s}: "
               f"{time.perf_counter() - t0:.1f} s")
     d, *_ = fields[view].view_sphere(None)
     t0 = time.perf_counter()
     g = sample_graph(d)
-    print(f"sample graph of the sky view sphere ({len(d)} samples, {len(g.touch)} + {len(g.near)} pairs): "
+    print(f"sample graph of the sky view sphere ({len(d)} samples, {len(g.touch)} neighbour pairs): "
           f"{time.perf_counter() - t0:.2f} s")
 
 

@@ -267,60 +267,58 @@ def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int
 
 @dataclass
 class SampleGraph:
-    """The fixed neighbourhoods of a sample set that evalglare's grouping needs.
+    """The fixed neighbourhood of a sample set that evalglare's grouping needs.
 
     Attributes
     ----------
-    touch : (m1, 2) int64, Voronoi neighbours (edges of the spherical Delaunay triangulation):
-        touching source cells are one source whatever their size
-    near : (m2, 2) int64, samples within half the search radius of each other
+    touch : (m, 2) int64, i < j, Voronoi neighbours (edges of the spherical Delaunay
+        triangulation): touching source cells are one source whatever their size
     n : int, number of samples
+
+    The pairs within half the search radius are found per block of hours among the samples
+    that are ever on a source's boundary (:func:`_hourly_components`), far fewer than all.
     """
 
     touch: np.ndarray
-    near: np.ndarray
     n: int
 
     def subset(self, keep: np.ndarray) -> "SampleGraph":
         """The graph of the samples ``keep`` (n,) bool, renumbered 0..keep.sum()-1."""
         pos = np.cumsum(keep) - 1
-        return SampleGraph(*(pos[e[keep[e].all(axis=1)]] for e in (self.touch, self.near)),
-                           int(keep.sum()))
+        return SampleGraph(pos[self.touch[keep[self.touch].all(axis=1)]], int(keep.sum()))
 
 
-def sample_graph(directions: np.ndarray, search_radius: float = SEARCH_RADIUS) -> SampleGraph:
+def sample_graph(directions: np.ndarray) -> SampleGraph:
     """:class:`SampleGraph` of a sample set (built once, masked per hour).
 
     Parameters
     ----------
     directions : (n, 3) float, unit vectors spread over the sphere (the whole view sphere,
         not a hemisphere: a hemisphere's hull has a flat face across its rim)
-    search_radius : float, evalglare's ``-r`` [rad]
     """
     d = np.asarray(directions, dtype=np.float64)
     n = len(d)
-    empty = np.zeros((0, 2), dtype=np.int64)
-    if n < 2:
-        return SampleGraph(empty, empty, n)
-    near = cKDTree(d).query_pairs(_chord(search_radius / 2), output_type="ndarray").astype(np.int64)
-    touch = empty
+    touch = np.zeros((0, 2), dtype=np.int64)
     if n >= 4:
         try:
             tri = ConvexHull(d).simplices.astype(np.int64)
             touch = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]])
         except Exception:  # degenerate (coplanar) sets: the radius rule alone
             pass
-    if n < 4 or not len(touch):
-        touch = np.array([[0, 1]]) if n == 2 else empty
-    touch = np.unique(np.sort(touch, axis=1), axis=0)
-    return SampleGraph(touch, near.reshape(-1, 2), n)
+    elif n >= 2:
+        touch = np.array([[i, j] for i in range(n) for j in range(i + 1, n)], dtype=np.int64)
+    if len(touch):
+        lo, hi = touch.min(axis=1), touch.max(axis=1)
+        key = np.unique(lo * n + hi)
+        touch = np.column_stack([key // n, key % n])
+    return SampleGraph(touch, n)
 
 
-def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
+def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chord: float, extra=None):
     """Connected source components of every hour at once.
 
     Two stages, as evalglare's two scans: pieces of touching source samples (Voronoi
-    neighbours, masked per hour), then pieces joined by pairs within half the search radius.
+    neighbours, masked per hour), then pieces joined by pairs closer than ``chord``.
     Only boundary samples (a source sample with a non-source neighbour that hour) are tried
     for the second stage: walking from a sample towards another along the Delaunay graph
     never gets farther from it (greedy routing), so two pieces that come that close have
@@ -328,7 +326,8 @@ def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
 
     Parameters
     ----------
-    graph : SampleGraph of the n samples; mask : (n, a) bool
+    graph : SampleGraph of the n samples; d : (n, 3) their directions; mask : (n, a) bool
+    chord : float, chord length of half the search radius
     extra : (hours (k,) int, candidates: list of k int arrays), optional: k more nodes, each
         joined to the candidate samples that are source samples in its hour
 
@@ -345,8 +344,7 @@ def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
     t0, t1 = graph.touch[:, 0], graph.touch[:, 1]
     edges = []
     # stage 1: touching samples (ids of both ends where both are source samples)
-    both = mask[t0] & mask[t1]
-    pe, he = np.nonzero(both)
+    pe, he = np.nonzero(mask[t0] & mask[t1])
     edges.append(np.column_stack([node[t0[pe], he], node[t1[pe], he]]))
     # boundary samples: source samples with a non-source Voronoi neighbour
     inactive = ~mask
@@ -354,15 +352,15 @@ def _hourly_components(graph: SampleGraph, mask: np.ndarray, extra=None):
     np.logical_or.at(bnd, t0, inactive[t1])
     np.logical_or.at(bnd, t1, inactive[t0])
     bnd &= mask
-    ever = bnd.any(axis=1)
-    near = graph.near[ever[graph.near].all(axis=1)] if len(graph.near) else graph.near
-    if len(near):
-        step = max(1, int(2e7 // len(near)))       # bound the (pairs x hours) masks to ~20 MB
-        for h0 in range(0, a, step):
-            bb = bnd[near[:, 0], h0:h0 + step] & bnd[near[:, 1], h0:h0 + step]
-            pe, he = np.nonzero(bb)
-            he = he + h0
-            edges.append(np.column_stack([node[near[pe, 0], he], node[near[pe, 1], he]]))
+    ever = np.flatnonzero(bnd.any(axis=1))
+    if len(ever) > 1:
+        near = ever[cKDTree(d[ever]).query_pairs(chord, output_type="ndarray").reshape(-1, 2)]
+        if len(near):
+            step = max(1, int(2e7 // len(near)))       # bound the (pairs x hours) masks to ~20 MB
+            for h0 in range(0, a, step):
+                pe, he = np.nonzero(bnd[near[:, 0], h0:h0 + step] & bnd[near[:, 1], h0:h0 + step])
+                he = he + h0
+                edges.append(np.column_stack([node[near[pe, 0], he], node[near[pe, 1], he]]))
     k = 0
     if extra is not None and len(extra[0]):
         eh, cand = extra
@@ -423,7 +421,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     if sources != "evalglare":
         raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
     if graph is None:
-        graph = sample_graph(d, search_radius)
+        graph = sample_graph(d)
+    chord = _chord(search_radius / 2)
     # the samples that are ever sources, and their graph
     act = mask.any(axis=1)
     if index is None:
@@ -441,11 +440,11 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         cand = [np.zeros(0, dtype=np.int64)] * len(dh)
         if len(da):
             tree = cKDTree(da)
-            near = tree.query_ball_point(sd[dh], _chord(search_radius / 2))
+            near = tree.query_ball_point(sd[dh], chord)
             _, nearest = tree.query(sd[dh])
             cand = [np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)]
         extra = (dh, cand)
-    node, lab = _hourly_components(g, m, extra)
+    node, lab = _hourly_components(g, da, m, chord, extra)
     ss, hh = np.nonzero(node >= 0)
     order = node[ss, hh]
     nn = len(order)
@@ -470,7 +469,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             npk = int(pm.sum())
             if peak_groups:
                 pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_]) if keep.any() else None
-                pnode, plab = _hourly_components(g, pm, pextra)
+                pnode, plab = _hourly_components(g, da, pm, chord, pextra)
                 sel = pnode >= 0
                 lab[node[sel]] = big + plab[pnode[sel]]
                 lab[nn + np.flatnonzero(keep)] = big + plab[npk + np.arange(int(keep.sum()))]
