@@ -140,30 +140,6 @@ def _chord(angle: float) -> float:
     return float(2 * np.sin(angle / 2))
 
 
-def group_sources(directions: np.ndarray, omega: np.ndarray, mask: np.ndarray,
-                  link: float = 1.5) -> np.ndarray:
-    """Label touching source samples (closer than ``link`` x their spacing sqrt(omega)),
-    (n,) int (-1 for non-source samples)."""
-    labels = np.full(len(mask), -1, dtype=np.int64)
-    idx = np.flatnonzero(mask)
-    if len(idx) == 0:
-        return labels
-    if len(idx) == 1:
-        labels[idx] = 0
-        return labels
-    d = directions[idx]
-    spacing = np.sqrt(np.maximum(omega[idx], 1e-14))
-    tree = cKDTree(d)
-    pairs = tree.query_pairs(r=float(link * spacing.max()), output_type="ndarray")
-    if len(pairs):
-        dist = np.linalg.norm(d[pairs[:, 0]] - d[pairs[:, 1]], axis=1)
-        ok = dist <= link * np.maximum(spacing[pairs[:, 0]], spacing[pairs[:, 1]])
-        pairs = pairs[ok]
-    _, lab = _components(len(idx), pairs)
-    labels[idx] = lab
-    return labels
-
-
 def _components(n: int, pairs: np.ndarray):
     """Connected components of ``n`` nodes joined by ``pairs`` (m, 2): (count, (n,) labels)."""
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
@@ -171,70 +147,11 @@ def _components(n: int, pairs: np.ndarray):
     return connected_components(g.tocsr(), directed=False)
 
 
-def merge_sources(labels: np.ndarray, directions: np.ndarray, angle: float) -> np.ndarray:
-    """Merge source pieces whose nearest samples are at most ``angle`` [rad] apart.
-
-    Candidate pairs come from the pieces' bounding caps, then kd-tree nearest
-    distances decide.  With ``angle`` = half evalglare's search radius this
-    is evalglare's grouping (its second scan joins pieces with pixels that
-    close, until nothing changes).
-    """
-    sel = labels >= 0
-    if not sel.any():
-        return labels
-    k = labels.max() + 1
-    if k == 1:
-        return labels
-    chord = _chord(angle)
-    members = [np.flatnonzero(labels == i) for i in range(k)]
-    cen = np.stack([directions[m].mean(0) for m in members])
-    cen /= np.maximum(np.linalg.norm(cen, axis=1, keepdims=True), 1e-300)
-    reach = np.array([np.linalg.norm(directions[m] - c, axis=1).max() for m, c in zip(members, cen)])
-    trees = [cKDTree(directions[m]) for m in members]
-    rows, cols = [], []
-    for i in range(k):
-        for j in range(i + 1, k):
-            if np.linalg.norm(cen[i] - cen[j]) > reach[i] + reach[j] + chord:
-                continue
-            a, b = (i, j) if len(members[i]) <= len(members[j]) else (j, i)
-            dist, _ = trees[b].query(directions[members[a]], distance_upper_bound=chord)
-            if np.isfinite(dist).any():
-                rows.append(i)
-                cols.append(j)
-    if not rows:
-        return labels
-    _, merged = _components(k, np.column_stack([rows, cols]))
-    out = labels.copy()
-    out[sel] = merged[labels[sel]]
-    return out
-
-
 def _compact(labels: np.ndarray) -> np.ndarray:
     out = labels.copy()
     sel = out >= 0
     out[sel] = np.unique(out[sel], return_inverse=True)[1]
     return out
-
-
-def source_labels(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, mask: np.ndarray,
-                  search_radius: float = SEARCH_RADIUS, peaks: bool = True,
-                  peak_luminance: float = PEAK_LUMINANCE) -> np.ndarray:
-    """evalglare's glare sources of one view: (n,) int labels 0..k-1, -1 for no source.
-
-    Source samples (``mask``) that touch or come within ``search_radius / 2``
-    [rad] are one source; with ``peaks``, the source samples at or above
-    ``peak_luminance`` [cd/m2] are taken out of their sources and grouped by
-    the same rule into sources of their own (evalglare's peak extraction).
-    """
-    half = search_radius / 2
-    labels = _compact(merge_sources(group_sources(directions, omega, mask), directions, half))
-    if peaks:
-        pmask = mask & (luminance >= peak_luminance)
-        if pmask.any():
-            plab = _compact(merge_sources(group_sources(directions, omega, pmask), directions, half))
-            labels[pmask] = labels.max() + 1 + plab[pmask]
-            labels = _compact(labels)
-    return labels
 
 
 def _plane(d: np.ndarray, vd, vu):
@@ -274,6 +191,7 @@ class SampleGraph:
     touch : (m, 2) int64, i < j, Voronoi neighbours (edges of the spherical Delaunay
         triangulation): touching source cells are one source whatever their size
     n : int, number of samples
+    rim : (n,) bool, optional: samples with neighbours outside the graph (after ``subset``)
 
     The pairs within half the search radius are found per block of hours among the samples
     that are ever on a source's boundary (:func:`_hourly_components`), far fewer than all.
@@ -281,23 +199,39 @@ class SampleGraph:
 
     touch: np.ndarray
     n: int
+    rim: np.ndarray | None = None
 
     def subset(self, keep: np.ndarray) -> "SampleGraph":
-        """The graph of the samples ``keep`` (n,) bool, renumbered 0..keep.sum()-1."""
+        """The graph of the samples ``keep`` (n,) bool, renumbered 0..keep.sum()-1; ``rim``
+        marks the kept samples with a neighbour left out (a boundary whenever they are sources:
+        the samples left out are never sources)."""
         pos = np.cumsum(keep) - 1
-        return SampleGraph(pos[self.touch[keep[self.touch].all(axis=1)]], int(keep.sum()))
+        both = keep[self.touch]
+        inside = both.all(axis=1)
+        cut = self.touch[both.any(axis=1) & ~inside]
+        rim = np.zeros(len(keep), dtype=bool)
+        rim[cut[keep[cut]]] = True
+        if self.rim is not None:
+            rim |= self.rim
+        return SampleGraph(pos[self.touch[inside]], int(keep.sum()), rim[keep])
 
 
-def sample_graph(directions: np.ndarray) -> SampleGraph:
+def sample_graph(directions: np.ndarray, view_direction=None) -> SampleGraph:
     """:class:`SampleGraph` of a sample set (built once, masked per hour).
 
     Parameters
     ----------
-    directions : (n, 3) float, unit vectors spread over the sphere (the whole view sphere,
-        not a hemisphere: a hemisphere's hull has a flat face across its rim)
+    directions : (n, 3) float, unit vectors spread over the sphere (the whole view sphere)
+    view_direction : (3,), optional: for samples of the hemisphere around it, a point
+        opposite is added to the hull (whose flat face across the rim would otherwise join
+        samples on opposite sides of the rim) and its edges dropped
     """
     d = np.asarray(directions, dtype=np.float64)
     n = len(d)
+    if view_direction is not None and n >= 3:
+        f = np.asarray(view_direction, dtype=np.float64)
+        g = sample_graph(np.vstack([d, -f / np.linalg.norm(f)]))
+        return SampleGraph(g.touch[(g.touch < n).all(axis=1)], n)
     touch = np.zeros((0, 2), dtype=np.int64)
     if n >= 4:
         try:
@@ -351,6 +285,8 @@ def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chor
     bnd = np.zeros((n, a), dtype=bool)
     np.logical_or.at(bnd, t0, inactive[t1])
     np.logical_or.at(bnd, t1, inactive[t0])
+    if graph.rim is not None:
+        bnd |= graph.rim[:, None]
     bnd &= mask
     ever = np.flatnonzero(bnd.any(axis=1))
     if len(ever) > 1:
@@ -374,6 +310,66 @@ def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chor
     e = np.concatenate(edges) if edges else np.zeros((0, 2), dtype=np.int64)
     _, labels = _components(nn + k, e)
     return node, labels
+
+
+def source_labels(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, mask: np.ndarray,
+                  search_radius: float = SEARCH_RADIUS, peaks: bool = True,
+                  peak_luminance: float = PEAK_LUMINANCE, graph: SampleGraph | None = None,
+                  view_direction=None) -> np.ndarray:
+    """evalglare's glare sources of one view: (n,) int labels 0..k-1, -1 for no source.
+
+    Source samples (``mask``) that touch (``graph``) or come within ``search_radius / 2``
+    [rad] are one source; with ``peaks``, the source samples at or above
+    ``peak_luminance`` [cd/m2] are taken out of their sources and grouped by the same rule
+    into sources of their own (evalglare's peak extraction).  The same components as
+    :func:`hourly_source_sums` finds for many hours.
+
+    Parameters
+    ----------
+    directions : (n, 3), omega : (n,) [sr], luminance : (n,) [cd/m2], mask : (n,) bool
+    graph : SampleGraph of the n samples (e.g. :func:`pixel_graph`); built from their convex
+        hull when None (with a point opposite ``view_direction`` added, so that the samples of
+        a hemisphere get no edges across its rim)
+    """
+    d = np.asarray(directions, dtype=np.float64)
+    mask = np.asarray(mask, dtype=bool)
+    if graph is None:
+        graph = sample_graph(d, view_direction)
+    chord = _chord(search_radius / 2)
+    labels = np.full(len(d), -1, dtype=np.int64)
+    if not mask.any():
+        return labels
+    g, ds = graph.subset(mask), d[mask]                 # the source samples only
+    _, lab = _hourly_components(g, ds, np.ones((len(ds), 1), dtype=bool), chord)
+    if peaks:
+        pk = np.asarray(luminance)[mask] >= peak_luminance
+        if pk.any():
+            pnode, plab = _hourly_components(g, ds, pk[:, None], chord)
+            lab = np.where(pk, lab.max() + 1 + plab[pnode[:, 0].clip(0)], lab)
+    labels[mask] = lab
+    return _compact(labels)
+
+
+def pixel_graph(valid: np.ndarray) -> SampleGraph:
+    """:class:`SampleGraph` of a picture's pixels: 8-neighbours touch.
+
+    Parameters
+    ----------
+    valid : (h, w) bool, the pixels taken (numbered 0.. in row-major order, as
+        ``d[valid]`` orders them)
+    """
+    h, w = valid.shape
+    idx = np.full((h, w), -1, dtype=np.int64)
+    idx[valid] = np.arange(int(valid.sum()))
+    parts = []
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        x0, x1 = max(0, -dx), w - max(0, dx)            # columns x with x + dx inside
+        a = idx[:h - dy, x0:x1]
+        b = idx[dy:, x0 + dx:x1 + dx]
+        ok = (a >= 0) & (b >= 0)
+        parts.append(np.column_stack([a[ok], b[ok]]))
+    touch = np.sort(np.concatenate(parts), axis=1)
+    return SampleGraph(touch, int(valid.sum()))
 
 
 def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: np.ndarray, vd, vu,
@@ -496,7 +492,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
 def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, vd, vu,
                   threshold: float = 2000.0, low_light: bool = False, group: bool = True,
                   search_radius: float = SEARCH_RADIUS, task_angle: float | None = None,
-                  peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE) -> GlareResult:
+                  peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
+                  graph: SampleGraph | None = None) -> GlareResult:
     """Ev, DGP, DGPs, UGR and source statistics for one view.
 
     Parameters
@@ -516,6 +513,8 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
         evalglare's ``-r`` [rad]: source samples within half of it are one source.
     peaks, peak_luminance : bool, float
         evalglare's peak extraction (default on, ``-x`` off) and its limit [cd/m2] (``-Y``).
+    graph : SampleGraph of the n samples, optional (pictures: :func:`pixel_graph`); built from
+        the samples in front of the view when None
 
     Returns
     -------
@@ -541,7 +540,8 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
     src_l, src_w, s = np.zeros(0), np.zeros(0), 0.0
     if mask.any():
         if group:
-            labels = source_labels(d, om, lum, mask, search_radius, peaks, peak_luminance)
+            g = graph.subset(front) if graph is not None else None
+            labels = source_labels(d, om, lum, mask, search_radius, peaks, peak_luminance, g, fwd)
         else:
             labels = np.where(mask, np.cumsum(mask) - 1, -1)
         k = labels.max() + 1
@@ -570,4 +570,4 @@ def glare_from_picture(picture, threshold: float = 2000.0, low_light: bool = Fal
     m = om > 0
     return glare_metrics(d[m], om[m], picture.luminance[m], picture.view["vd"],
                          picture.view["vu"], threshold, low_light, search_radius=search_radius,
-                         peaks=peaks)
+                         peaks=peaks, graph=pixel_graph(m))

@@ -130,3 +130,20 @@ def test_annual_peaks_each_alone_by_default():
     assert alone["ugr"][0] > grouped["ugr"][0] + 5
     assert alone["ugr"][0] == pytest.approx(samples["ugr"][0], abs=0.01)   # all sources tiny here
     assert alone["ev"][0] == grouped["ev"][0]
+
+
+@pytest.mark.parametrize("gap, n", [(3.0, 1), (4.5, 1), (8.0, 2)])
+def test_sources_across_a_gap_join_within_half_the_search_radius(gap, n):
+    """Two 10 deg patches ``gap`` deg apart over never-bright samples in between (the samples
+    next to the gap are boundary samples only through neighbours that are never sources)."""
+    d, om = sphere(20000, seed=7)
+    az = np.degrees(np.arctan2(d[:, 0], d[:, 1]))
+    el = np.degrees(np.arcsin(d[:, 2]))
+    band = np.abs(el) < 5
+    lum = np.full((len(d), 2), 300.0)
+    lum[band & (az > -10 - gap / 2) & (az < -gap / 2)] = [4000.0, 3000.0]
+    lum[band & (az > gap / 2) & (az < 10 + gap / 2)] = [5000.0, 2500.0]
+    m = hourly_view_metrics(d, om, lum, VD, VU)
+    r = glare_metrics(d, om, lum[:, 0], VD, VU)
+    assert m["n_sources"].tolist() == [n, n] and r.n_sources == n
+    assert m["ugr"][0] == pytest.approx(r.ugr, abs=1e-9)
