@@ -54,7 +54,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         the sun carry patch-averaged luminance over cells 15-20x the disc's solid angle (a
         1.45e-3 sr sample of 52700 cd/m2 0.9 deg from a 7.3e8 cd/m2 disc), so grouping dilutes
         the disc far more than evalglare's pixels do (measured against evalglare on rendered
-        fisheyes, README "Annual glare sources": UGR MAD 1.22 ungrouped, 2.29 grouped).
+        fisheyes, README "Annual glare sources": UGR MAD 1.20 ungrouped, 2.27 grouped).
 
     Returns
     -------

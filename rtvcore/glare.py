@@ -416,6 +416,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         return s, cnt
     if sources != "evalglare":
         raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
+    if not mask.any() and (disc is None or not smask.any()):
+        return np.zeros(a), np.zeros(a, dtype=np.int64)
     if graph is None:
         graph = sample_graph(d)
     chord = _chord(search_radius / 2)
