@@ -47,8 +47,8 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     sources : ``"evalglare"`` (evalglare's grouping and peak extraction) or ``"samples"``
         (every sample above the threshold a source), :func:`rtvcore.glare.hourly_source_sums`.
     graph : rtvcore.glare.SampleGraph, optional
-        :func:`rtvcore.glare.sample_graph` of ``d`` (all n samples), to build it once per
-        sample set; built here when needed and not given.
+        :func:`rtvcore.glare.sample_graph` of ``d`` (all n samples, a whole view sphere), to
+        build it once per sample set; built here when needed and not given.
     peak_groups : bool
         Group the extracted peaks as evalglare does.  Off by default: the sky samples next to
         the sun carry patch-averaged luminance over cells 15-20x the disc's solid angle (a
@@ -65,7 +65,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     cos = d @ fwd
     front = (cos > 0) & (omega > 0)
     if sources == "evalglare" and graph is None:
-        graph = sample_graph(d)
+        graph = sample_graph(d, fwd)      # safe for samples of the front hemisphere only, too
     d, om, cos = d[front], omega[front], cos[front]
     L = np.asarray(lum, dtype=np.float64)[front]
     ev = (om * cos) @ L
