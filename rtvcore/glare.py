@@ -23,8 +23,13 @@ directions (n, 3), solid angles (n,) [sr] and luminances (n,) or (n, hours).
     weighted mean position in the view's angular fisheye plane (evalglare's
     pixel-position average), where its position index is evaluated.
 
-  ``glare_sources="samples"`` (annual path) instead counts every source
-  sample as a source of its own at its own position.
+  One algorithm for pictures (:func:`source_labels`, pixel graph) and the
+  annual path (:func:`hourly_source_sums`, all hours of a block at once):
+  touching pieces, then pieces joined through their boundary samples.  In the
+  annual path the extracted peaks stay each alone by default
+  (``peak_groups``, :func:`rtvcore.annual_glare.hourly_view_metrics`);
+  ``sources="samples"`` counts every source sample as a source of its own at
+  its own position.
 - DGP = 5.87e-5 Ev + 0.092 log10(1 + sum Ls^2 ws / (Ev^1.87 P^2)) + 0.159,
   clipped at 1; with the low-light correction (optional) below 1000 lx.
 - DGPs = 6.22e-5 Ev + 0.184.
