@@ -250,6 +250,13 @@ def sample_graph(directions: np.ndarray, view_direction=None) -> SampleGraph:
         lo, hi = touch.min(axis=1), touch.max(axis=1)
         key = np.unique(lo * n + hi)
         touch = np.column_stack([key // n, key % n])
+    # samples off the hull (duplicates, numerically inside): they touch their nearest sample
+    alone = np.flatnonzero(np.bincount(touch.ravel(), minlength=n) == 0)
+    if len(alone) and n >= 2:
+        _, nb = cKDTree(d).query(d[alone], k=2)
+        other = np.where(nb[:, 0] == alone, nb[:, 1], nb[:, 0])
+        extra = np.sort(np.column_stack([alone, other]), axis=1)
+        touch = np.unique(np.concatenate([touch, extra]), axis=0)
     return SampleGraph(touch, n)
 
 

@@ -147,3 +147,15 @@ def test_sources_across_a_gap_join_within_half_the_search_radius(gap, n):
     r = glare_metrics(d, om, lum[:, 0], VD, VU)
     assert m["n_sources"].tolist() == [n, n] and r.n_sources == n
     assert m["ugr"][0] == pytest.approx(r.ugr, abs=1e-9)
+
+
+def test_duplicate_samples_join_their_source():
+    """A sample repeated (off the convex hull, no Voronoi neighbours) still joins the source it
+    lies in."""
+    d, om = sphere(3000, seed=2)
+    i = int(np.argmax(d @ direction(0, 10)))
+    d2 = np.vstack([d, d[i]])
+    om2 = np.append(om * (1 - 1e-4), om[i] * 1e-4 * 3000)
+    cap = d2 @ direction(0, 10) > np.cos(np.radians(15))
+    lum = np.where(cap, 6000.0, 300.0)[:, None]
+    assert hourly_view_metrics(d2, om2, lum, VD, VU)["n_sources"][0] == 1
