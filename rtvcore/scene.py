@@ -42,8 +42,8 @@ from .errors import InputError
 from .h5store import atomic_h5, open_checked, sha256_file
 from .materials import (MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
                         MaterialTable, params_array)
-from .radfile import parse_file
-from .tessellate import SURFACE_TYPES, tessellate, triangle_areas
+from .radfile import parse_file, parse_text
+from .tessellate import SURFACE_TYPES, newell_normal, tessellate, triangle_areas
 
 SCHEMA = "rtv-scene"
 SCHEMA_VERSION = 1
@@ -218,6 +218,7 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
     default = spec.get("default")
     scale = float(spec.get("scale", 1.0))
     out = []
+    seen: list[str] = []
     for node in loaded.graph.nodes_geometry:
         transform, geom_name = loaded.graph[node]
         geom = loaded.geometry[geom_name]
@@ -225,6 +226,7 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
             continue
         mat_name = getattr(getattr(geom.visual, "material", None), "name", None)
         keys = [k for k in (mat_name, geom_name, node) if k]
+        seen.extend(k for k in keys if k not in seen)
         target = next((mapping[k] for k in keys if k in mapping), default)
         if target is None:
             raise InputError(f"no material assigned to mesh part {keys[0]!r} (names "
@@ -239,11 +241,108 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
         verts = (np.c_[verts, np.ones(len(verts))] @ np.asarray(transform).T)[:, :3] * scale
         out.append((f"{path.name}:{node}", target, mi, verts,
                     np.asarray(geom.faces, dtype=np.int64)))
+    unused = [k for k in mapping if k not in seen]
+    if unused:
+        raise InputError(f"'materials' names {', '.join(repr(k) for k in unused)}, which no part "
+                         f"of the mesh is called (its material, geometry or node names: "
+                         f"{', '.join(seen) or 'none'}); a misspelt name would leave its part "
+                         "with the default material", str(path))
     return out
 
 
+#: modifier of the invisible surfaces that stand for a window group's apertures
+APERTURE_PREFIX = "rtv_aperture."
+#: an aperture polygon's vertices may lie this far off its plane [m]
+APERTURE_PLANARITY = 1e-3
+
+
+def aperture_modifier(group: str) -> str:
+    """The modifier of window group ``group``'s aperture surfaces."""
+    return APERTURE_PREFIX + group
+
+
+def group_modifiers(group: dict) -> list[str]:
+    """Every modifier whose surfaces belong to a window group: its glazing and its apertures."""
+    mods = list(group.get("modifiers", []))
+    if group.get("apertures"):
+        mods.append(aperture_modifier(group["name"]))
+    return mods
+
+
+def aperture_text(groups: list[dict] | None) -> str:
+    """Radiance text of the window groups' aperture polygons.
+
+    Each group with ``apertures`` gets a material ``rtv_aperture.<group>``:
+    ``glass`` of transmissivity 1 and refractive index 1, which neither
+    reflects nor absorbs (an open opening: both engines pass light straight
+    through), and one polygon per aperture.  The engines tag these surfaces
+    with the group like its glazing, so the group's shade closes them and the
+    light through them is credited to the group.
+
+    Raises
+    ------
+    InputError
+        An aperture that is not a plane polygon of positive area, named by its
+        config key.
+    """
+    out = []
+    for i, g in enumerate(groups or []):
+        polys = g.get("apertures") or []
+        if not polys:
+            continue
+        mod = aperture_modifier(g["name"])
+        out.append(f"# window group '{g['name']}': apertures (open: no reflection, no absorption)\n"
+                   f"void glass {mod}\n0\n0\n4 1 1 1 1\n")
+        for k, poly in enumerate(polys):
+            key = f"config.window_groups[{i}].apertures[{k}]"
+            v = np.asarray(poly, dtype=np.float64)
+            if v.ndim != 2 or v.shape[1] != 3 or len(v) < 3 or not np.isfinite(v).all():
+                raise InputError(f"{key}: an aperture is a polygon of at least 3 [x, y, z] vertices")
+            normal = newell_normal(v)
+            area = 0.5 * np.linalg.norm(normal)
+            if area < 1e-6:
+                raise InputError(f"{key}: the aperture polygon has no area ({area:.3g} m2); give "
+                                 "its corners in order around the opening")
+            off = np.abs((v - v.mean(0)) @ (normal / (2 * area))).max()
+            if off > APERTURE_PLANARITY:
+                raise InputError(f"{key}: the aperture's vertices lie up to {off * 1000:.1f} mm off "
+                                 f"its plane; allowed: {APERTURE_PLANARITY * 1000:g} mm (split it "
+                                 "into plane polygons)")
+            coords = "  ".join(" ".join(f"{x:.9g}" for x in row) for row in v)
+            out.append(f"{mod} polygon {g['name']}.aperture.{k}\n0\n0\n{3 * len(v)} {coords}\n")
+    return "".join(out)
+
+
+def radiance_files(cfg: dict):
+    """The Radiance files of a study, with its window groups' apertures (for the radiance engine).
+
+    Returns
+    -------
+    files : list of str
+        ``config.scene.files``, then a temporary file of :func:`aperture_text` if
+        any group has apertures.
+    keep : callable
+        ``keep(obj)`` removes the temporary file once ``obj`` (the engine that
+        reads it) is gone.
+    """
+    text = aperture_text(cfg.get("window_groups"))
+    files = [str(f) for f in cfg["scene"]["files"]]
+    if not text:
+        return files, lambda obj: None
+    import shutil
+    import tempfile
+    import weakref
+    folder = Path(tempfile.mkdtemp(prefix="rtv-apertures-"))
+    (folder / "apertures.rad").write_text(text)
+
+    def keep(obj):
+        weakref.finalize(obj, shutil.rmtree, str(folder), True)
+    return files + [str(folder / "apertures.rad")], keep
+
+
 def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
-                  tolerance: float = 0.01, allow_commands: bool = False) -> Scene:
+                  tolerance: float = 0.01, allow_commands: bool = False,
+                  window_groups: list[dict] | None = None) -> Scene:
     """Compile Radiance files and meshes into a :class:`Scene`.
 
     Parameters
@@ -256,6 +355,9 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         Tessellation tolerance for curved surfaces [m].
     allow_commands : bool
         Run ``!command`` lines with the pyradiance tools.
+    window_groups : list of dict, optional
+        ``config.window_groups``: their ``apertures`` become surfaces (see
+        :func:`aperture_text`), read after the files and meshes.
 
     Raises
     ------
@@ -269,9 +371,17 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
     parts: list[tuple[str, str, int, np.ndarray, np.ndarray]] = []
     hasher = hashlib.sha256()
     sources = []
-    for path in rad_files:
-        prims = parse_file(path, allow_commands)
-        digest = sha256_file(path)
+    inputs = [(path, None) for path in rad_files]
+    apertures = aperture_text(window_groups)
+    if apertures:
+        inputs.append(("config.window_groups", apertures))
+    for path, text in inputs:
+        if text is None:
+            prims = parse_file(path, allow_commands)
+            digest = sha256_file(path)
+        else:
+            prims = parse_text(text, path)
+            digest = hashlib.sha256(text.encode()).hexdigest()
         hasher.update(digest.encode())
         sources.append({"file": str(path), "sha256": digest})
         for prim in prims:
@@ -332,6 +442,62 @@ def _assemble(parts, table: MaterialTable, scene_hash: str, sources: list[dict])
     return Scene(verts32, tris.astype(np.int32), normals, mat_index, surf_index,
                  [p[0] for p in parts], [p[1] for p in parts], list(table.materials),
                  origin, dropped, scene_hash, sources)
+
+
+def surface_modifier_materials(scene: Scene) -> dict[str, Material]:
+    """Each modifier that surfaces of the scene use (with triangles), and its material."""
+    used, first = np.unique(scene.surface_index, return_index=True)
+    mat_of = scene.material_index[first]
+    out: dict[str, Material] = {}
+    for s, mi in zip(used.tolist(), mat_of.tolist()):
+        out.setdefault(scene.surface_modifier[s], scene.materials[mi])
+    return out
+
+
+def glazing_modifiers(scene: Scene) -> list[str]:
+    """Modifiers of surfaces that transmit light (glass, trans, illum), sorted."""
+    return sorted(n for n, m in surface_modifier_materials(scene).items()
+                  if m.transmits and not n.startswith(APERTURE_PREFIX))
+
+
+def check_window_groups(scene: Scene, groups: list[dict]) -> None:
+    """Refuse window groups whose modifiers name no glazing surface of the scene.
+
+    A group's blinds act on the surfaces its modifiers name; a misspelt
+    modifier would leave that window unshaded all year without a word.
+
+    Parameters
+    ----------
+    scene : Scene
+    groups : list of dict
+        ``config.window_groups`` entries (``name``, ``modifiers``).
+
+    Raises
+    ------
+    InputError
+        Naming the group, the modifier, why it does not match, and the
+        glazing modifiers the scene has.
+    """
+    mods = surface_modifier_materials(scene)
+    glazing = ", ".join(glazing_modifiers(scene)) or "none"
+    defined = {m.name: m for m in scene.materials}
+    for i, g in enumerate(groups):
+        if g.get("apertures") and aperture_modifier(g["name"]) not in mods:
+            raise InputError(f"config.window_groups[{i}].apertures: window group '{g['name']}' has "
+                             "apertures, but the scene was compiled without them; compile it with "
+                             "'rtv scene compile --config' (the workflow's scene step does)")
+        for j, mod in enumerate(g.get("modifiers", [])):
+            key = f"config.window_groups[{i}].modifiers[{j}]: '{mod}' of window group '{g['name']}'"
+            if mod in mods and mods[mod].transmits:
+                continue
+            if mod in mods:
+                why = (f"is on surfaces of {mods[mod].mtype} material, which lets no light "
+                       "through; a window group names the glazing its blinds cover")
+            elif mod in defined:
+                why = "is a material of the scene, but no surface uses it"
+            else:
+                why = "matches no surface of the scene"
+            raise InputError(f"{key} {why}; glazing modifiers in the scene: {glazing}")
 
 
 def scene_info(scene: Scene) -> str:

@@ -82,7 +82,7 @@ class RadianceEngine:
         self.patches = sky_patches(self.settings.mf)
         self.rays_traced = 0
         self.group_modifiers: list[list[str]] = []
-        self.shade: tuple[float, float] | None = None
+        self._shade_values = None   # closed shades: transmittance, reflectance (one or per group)
 
     # ---- window groups (the LM-83 blinds rule) ----------------------------
     @property
@@ -94,11 +94,21 @@ class RadianceEngine:
         are not needed: Radiance knows surfaces by modifier)."""
         self.group_modifiers = [list(m) for m in (modifiers or [])]
 
-    def with_closed_shades(self, transmittance: float = 0.05, reflectance: float = 0.4) -> "RadianceEngine":
-        """A copy whose window-group glazing is a closed diffusing shade (``trans``)."""
+    def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "RadianceEngine":
+        """A copy whose window-group glazing is a closed diffusing shade (``trans``);
+        ``transmittance`` and ``reflectance`` one value for every group or one per group."""
         other = copy.copy(self)
-        other.shade = (transmittance, reflectance)
+        other._shade_values = (transmittance, reflectance)
         return other
+
+    @property
+    def shade(self) -> list[tuple[float, float]] | None:
+        """(transmittance, reflectance) of each window group's closed shade, None if open."""
+        if self._shade_values is None:
+            return None
+        n = self.n_groups
+        t, r = (np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)) for v in self._shade_values)
+        return [(float(a), float(b)) for a, b in zip(t, r)]
 
     def _variant(self, black: int | None) -> "RadianceEngine":
         """This engine with window group ``black``'s glazing opaque (none: all as they are),
@@ -106,14 +116,15 @@ class RadianceEngine:
         other = copy.copy(self)
         other.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-", dir=self.tmp))
         lines = []
+        shade = self.shade
         for g, mods in enumerate(self.group_modifiers):
             for m in mods:
                 if g == black:
                     # opaque, reflecting into the room as the glazing or shade would
-                    r = self.shade[1] if self.shade is not None else GLASS_REFLECTANCE
+                    r = shade[g][1] if shade is not None else GLASS_REFLECTANCE
                     lines.append(f"void plastic {m}\n0\n0\n5 {r:.6g} {r:.6g} {r:.6g} 0 0\n")
-                elif self.shade is not None:
-                    t, r = self.shade
+                elif shade is not None:
+                    t, r = shade[g]
                     # trans: diffuse reflectance r and diffuse transmittance t
                     a = r + t
                     lines.append(f"void trans {m}\n0\n0\n7 {a:.6g} {a:.6g} {a:.6g} 0 0 {t / a:.6g} 0\n")
@@ -225,6 +236,26 @@ class RadianceEngine:
         if split_view:
             return np.stack([view, rest], axis=1).astype(np.float32)
         return (view + rest).astype(np.float32)
+
+    def scattered_sun(self, origins, directions, suns, seed=None, samples: int | None = None,
+                      cell: float = 0.0) -> np.ndarray:
+        """The scattered part of :meth:`sun_coefficients` (``split_view``) per sun, (n, k)
+        float32 (one rtrace pair per sun; ``cell`` is the Embree engine's and unused here)."""
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        cols = [self.sun_coefficients(origins, directions, s, seed, reflected_only=True,
+                                      samples=samples, split_view=True)[:, 1] for s in suns]
+        return np.stack(cols, axis=1).astype(np.float32) if cols else \
+            np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
+
+    def view_sun(self, origins, directions, suns, seed=None, samples: int | None = None) -> np.ndarray:
+        """The ``view_only`` part of :meth:`sun_coefficients` (``split_view``,
+        ``reflected_only``) per sun, (n, k) float32 (one rtrace per sun)."""
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        cols = [self.sun_coefficients(origins, directions, s, seed, reflected_only=True,
+                                      samples=samples, split_view=True, view_only=True)[:, 0]
+                for s in suns]
+        return np.stack(cols, axis=1).astype(np.float32) if cols else \
+            np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
 
     def _disc_part(self, octree, rays, sun) -> np.ndarray:
         """Radiance of the directly seen sun disc along rays (0 for rays outside it)."""
