@@ -4,26 +4,48 @@ Works on any set of view samples (image pixels or lightfield samples):
 directions (n, 3), solid angles (n,) [sr] and luminances (n,) or (n, hours).
 
 - Ev: sum L omega cos(theta) over the hemisphere in front of the view.
-- Glare sources: samples above a threshold (default 2000 cd/m2; a value
-  <= 100 is a factor on the view's mean luminance), grouped into sources
-  by connectivity (samples closer than ``link`` times their own spacing are
-  one source) and pieces whose centres are within the search radius (0.2
-  rad, evalglare's default) merged, each source with its average luminance,
-  solid angle and (L omega)-weighted mean position in the view's angular
-  fisheye plane, as evalglare groups pixels.
+- Glare sources, as evalglare 3.06 defines them (measured against its
+  binary, ``tests/test_glare.py``):
+
+  * source samples: luminance above a threshold (default 2000 cd/m2; a
+    value <= 100 is a factor on the view's mean luminance, or on the task
+    area's);
+  * grouping: source samples closer than half the search radius (evalglare's
+    ``-r``, default 0.2 rad: it compares twice the angle with ``-r``, so
+    pieces up to 0.1 rad = 5.7 deg apart merge) are one source; samples
+    whose cells touch (pixel neighbours, Voronoi neighbours) are one source
+    whatever their spacing;
+  * peak extraction (evalglare's default, ``-x`` turns it off): the samples
+    at or above 50000 cd/m2 (a sun disc, a specular highlight) leave their
+    source and are grouped, by the same rule, into sources of their own;
+    the rest of the source keeps its pixels;
+  * each source with its average luminance, solid angle and (L omega)-
+    weighted mean position in the view's angular fisheye plane (evalglare's
+    pixel-position average), where its position index is evaluated.
+
+  One algorithm for pictures (:func:`source_labels`, pixel graph) and the
+  annual path (:func:`hourly_source_sums`, all hours of a block at once):
+  touching pieces, then pieces joined through their boundary samples.  In the
+  annual path the extracted peaks stay each alone by default
+  (``peak_groups``, :func:`rtvcore.annual_glare.hourly_view_metrics`);
+  ``sources="samples"`` counts every source sample as a source of its own at
+  its own position.
 - DGP = 5.87e-5 Ev + 0.092 log10(1 + sum Ls^2 ws / (Ev^1.87 P^2)) + 0.159,
   clipped at 1; with the low-light correction (optional) below 1000 lx.
 - DGPs = 6.22e-5 Ev + 0.184.
 - UGR = 8 log10(0.25 / Lb sum Ls^2 ws / P^2), Lb = (Ev - Edir) / pi with Edir
-  the illuminance of the sources; NaN (documented: undefined) without
-  sources or with Lb <= 0.
+  the illuminance of the sources.  0 without a glare source (as evalglare
+  prints), and never negative: a sum too small for a positive log is 0.
 - Guth position index above the line of sight, the Iwata form below,
   capped at 16.
 
-Undefined values are NaN: UGR without a glare source, every metric of a
-view with Ev = 0 except Ev itself (DGP of a black view is NaN, not 0.159).
-Sums of L^2 omega are accumulated in float64 so a 10^9 cd/m2 sun disc does
-not overflow.
+The formulas live in :func:`glare_indices` (both the picture path and the
+annual path call it).  NaN marks undefined values only: every metric but Ev
+of a view with Ev = 0 (a dark view: DGP's glare term divides by Ev, UGR's
+background is 0), UGR when all the light comes from the sources (Lb <= 0,
+evalglare prints -99), the source luminance without a source.  Sums of
+L^2 omega are accumulated in float64 so a 10^9 cd/m2 sun disc does not
+overflow.
 """
 
 from __future__ import annotations
@@ -33,9 +55,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, cKDTree
 
 from .hdr import view_basis
+
+#: evalglare's peak-extraction limit [cd/m2] (``-Y``): samples at or above it become sources of their own
+PEAK_LUMINANCE = 50000.0
+#: evalglare's search radius ``-r`` [rad]; source samples within half of it are one source
+SEARCH_RADIUS = 0.2
+#: the glare-source definitions of the annual path (``outputs.glare_sources``)
+GLARE_SOURCES = ("evalglare", "samples")
 
 
 @dataclass
@@ -51,6 +80,43 @@ class GlareResult:
     source_lum: np.ndarray
     source_omega: np.ndarray
     n_sources: np.ndarray
+
+
+def glare_indices(ev, s, edir, n_sources, low_light: bool = False):
+    """DGP, DGPs and UGR from a view's sums (the one home of the formulas).
+
+    Parameters
+    ----------
+    ev : float or (a,) float, vertical illuminance [lx]
+    s : float or (a,) float, sum over the glare sources of Ls^2 ws / P^2 [cd^2 m^-4 sr]
+    edir : float or (a,) float, illuminance of the glare sources [lx]
+    n_sources : int or (a,) int, number of glare sources
+    low_light : bool, the low-light correction below Ev = 1000 lx (off in evalglare 3.06)
+
+    Returns
+    -------
+    dgp, dgps, ugr : float64 arrays of the broadcast shape.  Ev <= 0: NaN (all three);
+    no source: UGR 0; Lb = (Ev - Edir) / pi <= 0 with sources: UGR NaN; UGR >= 0.
+    """
+    ev = np.asarray(ev, dtype=np.float64)
+    s = np.asarray(s, dtype=np.float64)
+    edir = np.asarray(edir, dtype=np.float64)
+    n = np.asarray(n_sources)
+    lit = ev > 0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        term = np.where(lit & (n > 0) & (s > 0),
+                        0.092 * np.log10(1 + s / np.power(np.where(lit, ev, 1.0), 1.87)), 0.0)
+        dgp = np.where(lit, np.minimum(5.87e-5 * ev + term + 0.159, 1.0), np.nan)
+        if low_light:
+            c = np.exp(np.minimum(0.024 * ev - 4, 50.0))
+            dgp = np.where(ev < 1000, dgp * c / (1 + c), dgp)
+        dgps = np.where(lit, np.minimum(6.22e-5 * ev + 0.184, 1.0), np.nan)
+        lb = (ev - edir) / np.pi
+        ugr = np.maximum(8 * np.log10(0.25 * s / np.where(lb > 0, lb, 1.0)), 0.0)
+        ugr = np.where(lb > 0, ugr, np.nan)
+        ugr = np.where((n > 0) & (s > 0), ugr, 0.0)
+        ugr = np.where(lit, ugr, np.nan)
+    return dgp, dgps, ugr
 
 
 def position_index(directions: np.ndarray, vd, vu) -> np.ndarray:
@@ -74,91 +140,374 @@ def position_index(directions: np.ndarray, vd, vu) -> np.ndarray:
     return np.minimum(p, 16.0)
 
 
-def group_sources(directions: np.ndarray, omega: np.ndarray, mask: np.ndarray,
-                  link: float = 1.5) -> np.ndarray:
-    """Label glare-source samples by connectivity, (n,) int (-1 for non-source samples)."""
-    labels = np.full(len(mask), -1, dtype=np.int64)
-    idx = np.flatnonzero(mask)
-    if len(idx) == 0:
-        return labels
-    if len(idx) == 1:
-        labels[idx] = 0
-        return labels
-    d = directions[idx]
-    spacing = np.sqrt(np.maximum(omega[idx], 1e-14))
-    tree = cKDTree(d)
-    pairs = tree.query_pairs(r=float(link * spacing.max()), output_type="ndarray")
-    if len(pairs):
-        dist = np.linalg.norm(d[pairs[:, 0]] - d[pairs[:, 1]], axis=1)
-        ok = dist <= link * np.maximum(spacing[pairs[:, 0]], spacing[pairs[:, 1]])
-        pairs = pairs[ok]
-    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])) if len(pairs) else
-                   (np.zeros(0), (np.zeros(0, int), np.zeros(0, int))), shape=(len(idx), len(idx)))
-    _, lab = connected_components(g, directed=False)
-    labels[idx] = lab
-    return labels
+def _chord(angle: float) -> float:
+    """Chord length between unit vectors ``angle`` [rad] apart."""
+    return float(2 * np.sin(angle / 2))
 
 
-def merge_sources(labels: np.ndarray, directions: np.ndarray, omega: np.ndarray,
-                  radius: float = 0.2) -> np.ndarray:
-    """Merge source pieces that come closer than ``radius`` [rad] to each other.
+def _components(n: int, pairs: np.ndarray):
+    """Connected components of ``n`` nodes joined by ``pairs`` (m, 2): (count, (n,) labels)."""
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    g = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(g.tocsr(), directed=False)
 
-    Like evalglare's search radius: a glare sample within the radius of a
-    source joins it, so pieces separated by less than the radius form one
-    source.  Candidate pairs are found from the pieces' bounding caps, then
-    checked with kd-tree nearest distances.
-    """
-    sel = labels >= 0
-    if not sel.any():
-        return labels
-    k = labels.max() + 1
-    if k == 1:
-        return labels
-    chord = 2 * np.sin(radius / 2)
-    members = [np.flatnonzero(labels == i) for i in range(k)]
-    cen = np.stack([directions[m].mean(0) for m in members])
-    cen /= np.maximum(np.linalg.norm(cen, axis=1, keepdims=True), 1e-300)
-    reach = np.array([np.linalg.norm(directions[m] - c, axis=1).max() for m, c in zip(members, cen)])
-    trees = [cKDTree(directions[m]) for m in members]
-    rows, cols = [], []
-    for i in range(k):
-        for j in range(i + 1, k):
-            if np.linalg.norm(cen[i] - cen[j]) > reach[i] + reach[j] + chord:
-                continue
-            a, b = (i, j) if len(members[i]) <= len(members[j]) else (j, i)
-            dist, _ = trees[b].query(directions[members[a]], distance_upper_bound=chord)
-            if np.isfinite(dist).any():
-                rows.append(i)
-                cols.append(j)
-    if not rows:
-        return labels
-    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(k, k))
-    _, merged = connected_components(g, directed=False)
+
+def _compact(labels: np.ndarray) -> np.ndarray:
     out = labels.copy()
-    out[sel] = merged[labels[sel]]
+    sel = out >= 0
+    out[sel] = np.unique(out[sel], return_inverse=True)[1]
     return out
 
 
-def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int, vd, vu) -> np.ndarray:
-    """Source directions: the (L omega)-weighted mean position in the view's angular fisheye
-    plane, mapped back to a direction (evalglare averages pixel positions this way)."""
+def _plane(d: np.ndarray, vd, vu):
+    """Angular fisheye plane coordinates (x, y) [rad] of directions (n, 3)."""
     right, up, fwd = view_basis(vd, vu)
     theta = np.arccos(np.clip(d @ fwd, -1, 1))
     x, y = d @ right, d @ up
     r = np.maximum(np.hypot(x, y), 1e-12)
-    px, py = theta * x / r, theta * y / r
-    wsum = np.bincount(labels, weights=weight, minlength=k)
-    mx = np.bincount(labels, weights=weight * px, minlength=k) / wsum
-    my = np.bincount(labels, weights=weight * py, minlength=k) / wsum
+    return theta * x / r, theta * y / r
+
+
+def _from_plane(mx: np.ndarray, my: np.ndarray, vd, vu) -> np.ndarray:
+    """Directions (k, 3) of angular fisheye plane positions [rad]."""
+    right, up, fwd = view_basis(vd, vu)
     t = np.hypot(mx, my)
     s = np.where(t > 0, np.sin(t) / np.maximum(t, 1e-12), 1.0)
     out = np.cos(t)[:, None] * fwd + (mx * s)[:, None] * right + (my * s)[:, None] * up
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
+def source_centres(d: np.ndarray, weight: np.ndarray, labels: np.ndarray, k: int, vd, vu) -> np.ndarray:
+    """Source directions: the (L omega)-weighted mean position in the view's angular fisheye
+    plane, mapped back to a direction (evalglare averages pixel positions this way)."""
+    px, py = _plane(d, vd, vu)
+    wsum = np.bincount(labels, weights=weight, minlength=k)
+    mx = np.bincount(labels, weights=weight * px, minlength=k) / wsum
+    my = np.bincount(labels, weights=weight * py, minlength=k) / wsum
+    return _from_plane(mx, my, vd, vu)
+
+
+@dataclass
+class SampleGraph:
+    """The fixed neighbourhood of a sample set that evalglare's grouping needs.
+
+    Attributes
+    ----------
+    touch : (m, 2) int64, i < j, Voronoi neighbours (edges of the spherical Delaunay
+        triangulation): touching source cells are one source whatever their size
+    n : int, number of samples
+    rim : (n,) bool, optional: samples with neighbours outside the graph (after ``subset``)
+
+    The pairs within half the search radius are found per block of hours among the samples
+    that are ever on a source's boundary (:func:`_hourly_components`), far fewer than all.
+    """
+
+    touch: np.ndarray
+    n: int
+    rim: np.ndarray | None = None
+
+    def subset(self, keep: np.ndarray) -> "SampleGraph":
+        """The graph of the samples ``keep`` (n,) bool, renumbered 0..keep.sum()-1; ``rim``
+        marks the kept samples with a neighbour left out (a boundary whenever they are sources:
+        the samples left out are never sources)."""
+        pos = np.cumsum(keep) - 1
+        both = keep[self.touch]
+        inside = both.all(axis=1)
+        cut = self.touch[both.any(axis=1) & ~inside]
+        rim = np.zeros(len(keep), dtype=bool)
+        rim[cut[keep[cut]]] = True
+        if self.rim is not None:
+            rim |= self.rim
+        return SampleGraph(pos[self.touch[inside]], int(keep.sum()), rim[keep])
+
+
+def sample_graph(directions: np.ndarray, view_direction=None) -> SampleGraph:
+    """:class:`SampleGraph` of a sample set (built once, masked per hour).
+
+    Parameters
+    ----------
+    directions : (n, 3) float, unit vectors spread over the sphere (the whole view sphere)
+    view_direction : (3,), optional: for samples of the hemisphere around it, a point
+        opposite is added to the hull (whose flat face across the rim would otherwise join
+        samples on opposite sides of the rim) and its edges dropped
+    """
+    d = np.asarray(directions, dtype=np.float64)
+    n = len(d)
+    if view_direction is not None and n >= 3:
+        f = np.asarray(view_direction, dtype=np.float64)
+        g = sample_graph(np.vstack([d, -f / np.linalg.norm(f)]))
+        return SampleGraph(g.touch[(g.touch < n).all(axis=1)], n)
+    touch = np.zeros((0, 2), dtype=np.int64)
+    if n >= 4:
+        try:
+            tri = ConvexHull(d).simplices.astype(np.int64)
+            touch = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]])
+        except Exception:  # degenerate (coplanar) sets: the radius rule alone
+            pass
+    elif n >= 2:
+        touch = np.array([[i, j] for i in range(n) for j in range(i + 1, n)], dtype=np.int64)
+    if len(touch):
+        lo, hi = touch.min(axis=1), touch.max(axis=1)
+        key = np.unique(lo * n + hi)
+        touch = np.column_stack([key // n, key % n])
+    # samples off the hull (duplicates, numerically inside): they touch their nearest sample
+    alone = np.flatnonzero(np.bincount(touch.ravel(), minlength=n) == 0)
+    if len(alone) and n >= 2:
+        _, nb = cKDTree(d).query(d[alone], k=2)
+        other = np.where(nb[:, 0] == alone, nb[:, 1], nb[:, 0])
+        extra = np.sort(np.column_stack([alone, other]), axis=1)
+        touch = np.unique(np.concatenate([touch, extra]), axis=0)
+    return SampleGraph(touch, n)
+
+
+def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chord: float, extra=None):
+    """Connected source components of every hour at once.
+
+    Two stages, as evalglare's two scans: pieces of touching source samples (Voronoi
+    neighbours, masked per hour), then pieces joined by pairs closer than ``chord``.
+    Only boundary samples (a source sample with a non-source neighbour that hour) are tried
+    for the second stage: walking from a sample towards another along the Delaunay graph
+    never gets farther from it (greedy routing), so two pieces that come that close have
+    boundary samples that do.
+
+    Parameters
+    ----------
+    graph : SampleGraph of the n samples; d : (n, 3) their directions; mask : (n, a) bool
+    chord : float, chord length of half the search radius
+    extra : (hours (k,) int, candidates: list of k int arrays), optional: k more nodes, each
+        joined to the candidate samples that are source samples in its hour
+
+    Returns
+    -------
+    node : (n, a) int64, node id per source sample and hour (-1: none), ids 0..N-1 hour-major,
+        extra nodes N..N+k-1; labels : (N + k,) int64 component labels
+    """
+    n, a = mask.shape
+    hh, ss = np.nonzero(mask.T)
+    nn = len(ss)
+    node = np.full((n, a), -1, dtype=np.int64)
+    node[ss, hh] = np.arange(nn)
+    t0, t1 = graph.touch[:, 0], graph.touch[:, 1]
+    edges = []
+    # stage 1: touching samples (ids of both ends where both are source samples)
+    pe, he = np.nonzero(mask[t0] & mask[t1])
+    edges.append(np.column_stack([node[t0[pe], he], node[t1[pe], he]]))
+    # boundary samples: source samples with a non-source Voronoi neighbour
+    inactive = ~mask
+    bnd = np.zeros((n, a), dtype=bool)
+    np.logical_or.at(bnd, t0, inactive[t1])
+    np.logical_or.at(bnd, t1, inactive[t0])
+    if graph.rim is not None:
+        bnd |= graph.rim[:, None]
+    bnd &= mask
+    ever = np.flatnonzero(bnd.any(axis=1))
+    if len(ever) > 1:
+        near = ever[cKDTree(d[ever]).query_pairs(chord, output_type="ndarray").reshape(-1, 2)]
+        if len(near):
+            step = max(1, int(2e7 // len(near)))       # bound the (pairs x hours) masks to ~20 MB
+            for h0 in range(0, a, step):
+                pe, he = np.nonzero(bnd[near[:, 0], h0:h0 + step] & bnd[near[:, 1], h0:h0 + step])
+                he = he + h0
+                edges.append(np.column_stack([node[near[pe, 0], he], node[near[pe, 1], he]]))
+    k = 0
+    if extra is not None and len(extra[0]):
+        eh, cand = extra
+        k = len(eh)
+        lens = np.array([len(c) for c in cand], dtype=np.int64)
+        if lens.sum():
+            xs = np.concatenate([np.asarray(c, dtype=np.int64) for c in cand])
+            xi = np.repeat(np.arange(k), lens)
+            ok = mask[xs, eh[xi]]
+            edges.append(np.column_stack([nn + xi[ok], node[xs[ok], eh[xi[ok]]]]))
+    e = np.concatenate(edges) if edges else np.zeros((0, 2), dtype=np.int64)
+    _, labels = _components(nn + k, e)
+    return node, labels
+
+
+def source_labels(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, mask: np.ndarray,
+                  search_radius: float = SEARCH_RADIUS, peaks: bool = True,
+                  peak_luminance: float = PEAK_LUMINANCE, graph: SampleGraph | None = None,
+                  view_direction=None) -> np.ndarray:
+    """evalglare's glare sources of one view: (n,) int labels 0..k-1, -1 for no source.
+
+    Source samples (``mask``) that touch (``graph``) or come within ``search_radius / 2``
+    [rad] are one source; with ``peaks``, the source samples at or above
+    ``peak_luminance`` [cd/m2] are taken out of their sources and grouped by the same rule
+    into sources of their own (evalglare's peak extraction).  The same components as
+    :func:`hourly_source_sums` finds for many hours.
+
+    Parameters
+    ----------
+    directions : (n, 3), omega : (n,) [sr], luminance : (n,) [cd/m2], mask : (n,) bool
+    graph : SampleGraph of the n samples (e.g. :func:`pixel_graph`); built from their convex
+        hull when None (with a point opposite ``view_direction`` added, so that the samples of
+        a hemisphere get no edges across its rim)
+    """
+    d = np.asarray(directions, dtype=np.float64)
+    mask = np.asarray(mask, dtype=bool)
+    if graph is None:
+        graph = sample_graph(d, view_direction)
+    chord = _chord(search_radius / 2)
+    labels = np.full(len(d), -1, dtype=np.int64)
+    if not mask.any():
+        return labels
+    g, ds = graph.subset(mask), d[mask]                 # the source samples only
+    _, lab = _hourly_components(g, ds, np.ones((len(ds), 1), dtype=bool), chord)
+    if peaks:
+        pk = np.asarray(luminance)[mask] >= peak_luminance
+        if pk.any():
+            pnode, plab = _hourly_components(g, ds, pk[:, None], chord)
+            lab = np.where(pk, lab.max() + 1 + plab[pnode[:, 0].clip(0)], lab)
+    labels[mask] = lab
+    return _compact(labels)
+
+
+def pixel_graph(valid: np.ndarray) -> SampleGraph:
+    """:class:`SampleGraph` of a picture's pixels: 8-neighbours touch.
+
+    Parameters
+    ----------
+    valid : (h, w) bool, the pixels taken (numbered 0.. in row-major order, as
+        ``d[valid]`` orders them)
+    """
+    h, w = valid.shape
+    idx = np.full((h, w), -1, dtype=np.int64)
+    idx[valid] = np.arange(int(valid.sum()))
+    parts = []
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        x0, x1 = max(0, -dx), w - max(0, dx)            # columns x with x + dx inside
+        a = idx[:h - dy, x0:x1]
+        b = idx[dy:, x0 + dx:x1 + dx]
+        ok = (a >= 0) & (b >= 0)
+        parts.append(np.column_stack([a[ok], b[ok]]))
+    touch = np.sort(np.concatenate(parts), axis=1)
+    return SampleGraph(touch, int(valid.sum()))
+
+
+def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: np.ndarray, vd, vu,
+                       graph: SampleGraph | None = None, sources: str = "evalglare",
+                       peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
+                       search_radius: float = SEARCH_RADIUS, disc=None, index=None,
+                       peak_groups: bool = True):
+    """Sum of Ls^2 ws / P^2 and the number of glare sources per hour, for many hours at once.
+
+    Parameters
+    ----------
+    d : (n, 3) float64 unit vectors, omega : (n,) float64 [sr] (the samples in front of the view)
+    lum : (n, a) float64 [cd/m2], mask : (n, a) bool, the source samples of each hour
+    graph : :func:`sample_graph` of ``d`` (built here when None), or of a larger sample set
+        that holds ``d`` at the positions ``index`` (n,) int, increasing
+    sources : ``"evalglare"``: evalglare's sources, as :func:`source_labels` makes them
+        (grouping within half the search radius, touching cells joined, peak extraction),
+        vectorised over hours (:func:`_hourly_components`); ``"samples"``: every source
+        sample is a source at its own position.
+    disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
+        (a,) bool (the disc is a source sample), optional: one more sample per hour.
+    index : (n,) int, optional, see ``graph``
+    peak_groups : bool
+        Group the extracted peaks (evalglare); False: every sample (and disc) at or above
+        ``peak_luminance`` is a source of its own (the annual path's choice, see
+        :func:`rtvcore.annual_glare.hourly_view_metrics`).
+
+    Returns
+    -------
+    s : (a,) float64, n_sources : (a,) int64
+    """
+    n, a = mask.shape
+    if disc is not None:
+        sd, sw, sl, smask = (np.asarray(x) for x in disc)
+    if sources == "samples":
+        p = position_index(d, vd, vu)
+        lm = np.where(mask, lum, 0.0)
+        s = (omega / (p * p)) @ (lm * lm)
+        cnt = mask.sum(axis=0).astype(np.int64)
+        if disc is not None:
+            sp = position_index(sd, vd, vu)
+            s = s + np.where(smask, sw * sl * sl / (sp * sp), 0.0)
+            cnt = cnt + smask
+        return s, cnt
+    if sources != "evalglare":
+        raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
+    if not mask.any() and (disc is None or not smask.any()):
+        return np.zeros(a), np.zeros(a, dtype=np.int64)
+    if graph is None:
+        graph = sample_graph(d)
+    chord = _chord(search_radius / 2)
+    # the samples that are ever sources, and their graph
+    act = mask.any(axis=1)
+    if index is None:
+        g = graph.subset(act)
+    else:
+        keep = np.zeros(graph.n, dtype=bool)
+        keep[np.asarray(index)[act]] = True
+        g = graph.subset(keep)
+    m = mask[act]
+    L = lum[act]
+    da, oa = d[act], omega[act]
+    extra = None
+    if disc is not None and smask.any():
+        dh = np.flatnonzero(smask)
+        cand = [np.zeros(0, dtype=np.int64)] * len(dh)
+        if len(da):
+            tree = cKDTree(da)
+            near = tree.query_ball_point(sd[dh], chord)
+            _, nearest = tree.query(sd[dh])
+            cand = [np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)]
+        extra = (dh, cand)
+    node, lab = _hourly_components(g, da, m, chord, extra)
+    ss, hh = np.nonzero(node >= 0)
+    order = node[ss, hh]
+    nn = len(order)
+    node_s = np.empty(nn, dtype=np.int64)
+    node_h = np.empty(nn, dtype=np.int64)
+    node_s[order], node_h[order] = ss, hh
+    px, py = _plane(da, vd, vu) if len(da) else (np.zeros(0), np.zeros(0))
+    node_l, node_w = L[node_s, node_h], oa[node_s]
+    node_x, node_y = px[node_s], py[node_s]
+    if extra is not None:
+        dx, dy = _plane(sd[dh], vd, vu)
+        node_l = np.concatenate([node_l, sl[dh]])
+        node_w = np.concatenate([node_w, sw[dh]])
+        node_x, node_y = np.concatenate([node_x, dx]), np.concatenate([node_y, dy])
+        node_h = np.concatenate([node_h, dh])
+    if peaks:
+        pm = m & (L >= peak_luminance)
+        keep = sl[dh] >= peak_luminance if extra is not None else np.zeros(0, dtype=bool)
+        if pm.any() or keep.any():
+            big = lab.max() + 1
+            lab = lab.copy()
+            npk = int(pm.sum())
+            if peak_groups:
+                pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_]) if keep.any() else None
+                pnode, plab = _hourly_components(g, da, pm, chord, pextra)
+                sel = pnode >= 0
+                lab[node[sel]] = big + plab[pnode[sel]]
+                lab[nn + np.flatnonzero(keep)] = big + plab[npk + np.arange(int(keep.sum()))]
+            else:                                   # every peak sample a source of its own
+                lab[node[pm]] = big + np.arange(npk)
+                lab[nn + np.flatnonzero(keep)] = big + npk + np.arange(int(keep.sum()))
+    if not len(lab):
+        return np.zeros(a), np.zeros(a, dtype=np.int64)
+    lab = np.unique(lab, return_inverse=True)[1]
+    k = int(lab.max()) + 1
+    lw = node_l * node_w
+    w = np.bincount(lab, weights=node_w, minlength=k)
+    slw = np.bincount(lab, weights=lw, minlength=k)
+    mx = np.bincount(lab, weights=lw * node_x, minlength=k) / np.where(slw > 0, slw, 1.0)
+    my = np.bincount(lab, weights=lw * node_y, minlength=k) / np.where(slw > 0, slw, 1.0)
+    hour = np.zeros(k, dtype=np.int64)
+    hour[lab] = node_h
+    p = position_index(_from_plane(mx, my, vd, vu), vd, vu)
+    contrib = slw * slw / (np.where(w > 0, w, 1.0) * p * p)
+    return (np.bincount(hour, weights=contrib, minlength=a),
+            np.bincount(hour, minlength=a).astype(np.int64))
+
+
 def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, vd, vu,
                   threshold: float = 2000.0, low_light: bool = False, group: bool = True,
-                  search_radius: float = 0.2, task_angle: float | None = None) -> GlareResult:
+                  search_radius: float = SEARCH_RADIUS, task_angle: float | None = None,
+                  peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
+                  graph: SampleGraph | None = None) -> GlareResult:
     """Ev, DGP, DGPs, UGR and source statistics for one view.
 
     Parameters
@@ -174,6 +523,16 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
         Apply the low-light correction below Ev = 1000 lx.
     group : bool
         Group source samples into sources (as evalglare); False: each sample is a source.
+    search_radius : float
+        evalglare's ``-r`` [rad]: source samples within half of it are one source.
+    peaks, peak_luminance : bool, float
+        evalglare's peak extraction (default on, ``-x`` off) and its limit [cd/m2] (``-Y``).
+    graph : SampleGraph of the n samples, optional (pictures: :func:`pixel_graph`); built from
+        the samples in front of the view when None
+
+    Returns
+    -------
+    GlareResult of scalars; ``n_sources`` counts the sources after peak extraction.
     """
     d = np.asarray(directions, dtype=np.float64)
     om = np.asarray(omega, dtype=np.float64)
@@ -192,11 +551,11 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
     else:
         thr = threshold * avg
     mask = lum > thr
-    src_d, src_l, src_w = np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+    src_l, src_w, s = np.zeros(0), np.zeros(0), 0.0
     if mask.any():
         if group:
-            labels = merge_sources(group_sources(d, om, mask), d, om, search_radius)
-            labels[labels >= 0] = np.unique(labels[labels >= 0], return_inverse=True)[1]
+            g = graph.subset(front) if graph is not None else None
+            labels = source_labels(d, om, lum, mask, search_radius, peaks, peak_luminance, g, fwd)
         else:
             labels = np.where(mask, np.cumsum(mask) - 1, -1)
         k = labels.max() + 1
@@ -205,31 +564,24 @@ def glare_metrics(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarr
         lw = np.bincount(labels[sel], weights=(lum * om)[sel], minlength=k)
         src_d = source_centres(d[sel], (lum * om)[sel], labels[sel], k, vd, vu)
         src_l, src_w = lw / w, w
-    p = position_index(src_d, vd, vu) if len(src_l) else np.zeros(0)
-    s = float(np.sum(src_l * src_l * src_w / (p * p))) if len(src_l) else 0.0
+        p = position_index(src_d, vd, vu)
+        s = float(np.sum(src_l * src_l * src_w / (p * p)))
     edir = float(np.sum((lum * om * cos)[mask]))  # illuminance of the source samples
-    if ev > 0:
-        dgp = 5.87e-5 * ev + 0.092 * np.log10(1 + s / (ev ** 1.87)) + 0.159
-        dgp = min(dgp, 1.0)
-        if low_light and ev < 1000:
-            c = np.exp(0.024 * ev - 4)
-            dgp *= c / (1 + c)
-        dgps = min(6.22e-5 * ev + 0.184, 1.0)
-    else:
-        dgp = dgps = np.nan
-    lb = (ev - edir) / np.pi
-    ugr = 8 * np.log10(0.25 / lb * s) if (len(src_l) and lb > 0 and s > 0) else np.nan
+    dgp, dgps, ugr = (float(x) for x in glare_indices(ev, s, edir, len(src_l), low_light))
     return GlareResult(ev, dgp, dgps, ugr, avg, float(lum.max()) if len(lum) else 0.0,
                        float(src_l @ src_w / src_w.sum()) if len(src_l) else np.nan,
                        float(src_w.sum()), len(src_l))
 
 
-def glare_from_picture(picture, threshold: float = 2000.0, low_light: bool = False) -> GlareResult:
-    """Metrics of an angular fisheye HDR picture (as ``evalglare`` computes them)."""
+def glare_from_picture(picture, threshold: float = 2000.0, low_light: bool = False,
+                       peaks: bool = True, search_radius: float = SEARCH_RADIUS) -> GlareResult:
+    """Metrics of an angular fisheye HDR picture (as ``evalglare`` computes them; ``peaks=False``
+    is evalglare's ``-x``)."""
     from .hdr import fisheye_directions
 
     h, w = picture.rgb.shape[:2]
     d, om = fisheye_directions(h, w, picture.view)
     m = om > 0
     return glare_metrics(d[m], om[m], picture.luminance[m], picture.view["vd"],
-                         picture.view["vu"], threshold, low_light)
+                         picture.view["vu"], threshold, low_light, search_radius=search_radius,
+                         peaks=peaks, graph=pixel_graph(m))

@@ -170,7 +170,8 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     for k, lf in enumerate(fields):
         disc = eng.disc_view(lf.position, sky.sun_direction[hours])
         r = annual_view_glare(lf, sky, dirs, up, threshold=out_cfg.get("glare_threshold", 2000.0),
-                              task_angle=out_cfg.get("task_angle"), disc=disc)
+                              task_angle=out_cfg.get("task_angle"), disc=disc,
+                              sources=out_cfg.get("glare_sources", "evalglare"))
         for m in METRICS:
             res[m][k] = r[m]
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,

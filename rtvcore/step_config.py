@@ -60,7 +60,7 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
                                                           "chunks.sun_jobs"),
     # rtv view-glare
     "view_glare": ENGINE_KEYS + ("accuracy.view_sun_spacing", "outputs.glare_threshold",
-                                 "outputs.task_angle"),
+                                 "outputs.task_angle", "outputs.glare_sources"),
     # rtv images (per view: that view's hours only)
     "images": ENGINE_KEYS + ("study", "accuracy.view_sun_spacing", "outputs.images"),
     # rtv glare-grid sky / suns / glare / report (per lightfield grid)
@@ -68,7 +68,8 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
     "glare_grid_suns": ENGINE_KEYS + LIGHTFIELD_KEYS + ("accuracy.view_sun_spacing",
                                                          "chunks.sun_jobs", "chunks.lightfield_points"),
     "glare_grid": ENGINE_KEYS + ("accuracy.view_sun_spacing", "outputs.glare_threshold",
-                                 "outputs.task_angle", "chunks.lightfield_points"),
+                                 "outputs.task_angle", "outputs.glare_sources",
+                                 "chunks.lightfield_points"),
     "glare_grid_report": ("study", "outputs.dgp_thresholds"),
     # rtv report (study.json, the whole config, goes into study.h5 as provenance)
     "report": ("study", "scene.files", "weather.file", "outputs.dgp_thresholds"),
