@@ -172,8 +172,17 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
         assert not f["blinds_closed"][()].any()     # blinds open all June: the same light
         e_grid = f["hourly_illuminance"][k]
     assert len(e_grid) == len(e_lf) == 240
-    assert np.mean(e_lf) == pytest.approx(np.mean(e_grid), rel=0.08)
-    assert np.median(np.abs(e_lf - e_grid) / e_grid) < 0.15
+    # the .test grid has 128 sensor samples: its own noise is several percent (measured -6 %
+    # against 4096 samples at this point); the lightfield is far less noisy
+    assert np.mean(e_lf) == pytest.approx(np.mean(e_grid), rel=0.2)
+    assert np.median(np.abs(e_lf - e_grid) / e_grid) < 0.25
+    # the tight check, sky only: the lightfield against a 4096-sample sensor of the same engine
+    sky.suns.hour_sun[:] = -1
+    e_sky = annual_view_glare(lf, sky, np.array([[0, 0, 1.0]]), np.array([0, 1.0, 0]))["ev"][0]
+    eng.settings.sensor_samples = 4096
+    c = eng.sensor_sky_coefficients(lf.position[None], np.array([[0, 0, 1.0]]))
+    e_sensor = (c @ sky.patch_luminance[hours].T)[0]
+    assert np.mean(e_sky) == pytest.approx(np.mean(e_sensor), rel=0.03)
 
 
 def test_a_report_only_change_reruns_only_the_report(finished):
@@ -188,8 +197,11 @@ def test_a_report_only_change_reruns_only_the_report(finished):
 def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "site={'ground_reflectance': 0.3}")
+    # the sky's lightfields do not depend on the sky; its suns and the hours do
     assert work_jobs(proc) == {"sky": 1, "grid_chunk": 2, "grid_report": 1, "sample_view_suns": 2,
-                               "view_glare": 1, "report": 1}
+                               "view_glare": 1, "report": 1, "glare_grid_suns": 4,
+                               "glare_grid_chunk": 2, "glare_grid_report": 1,
+                               "glare_grid_summary": 1}
 
 
 def test_a_shade_change_reruns_the_grid_only(finished):
