@@ -47,6 +47,7 @@ OUT = f"results/{STUDY}"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/config.smk"
 include: "workflow/rules/scene.smk"
 include: "workflow/rules/sky.smk"
 include: "workflow/rules/grid.smk"

@@ -1,11 +1,5 @@
-# The validated study config: whole (study.json, provenance for the report and the trade-off
-# study) and one slice per step (config/<step>.json: only the keys that step reads, defined in
-# rtvcore/step_config.py). A slice's params change only when one of its keys changes, so only
-# that slice is rewritten and only its consumers rerun.
-import json
-
-from rtvcore.h5store import write_text_atomic
-from rtvcore.step_config import ITEM_STEPS, STEP_KEYS, step_config_text
+# Names and helpers the rules share.
+from rtvcore.step_config import ITEM_STEPS, STEP_KEYS
 
 CFG = f"{OUT}/config"
 # the radiance engine reads the scene's Radiance files in every job that renders
@@ -18,28 +12,8 @@ wildcard_constraints:
     item=r"[A-Za-z0-9_][A-Za-z0-9_.-]*",
 
 
-rule study_config:
-    output:
-        f"{OUT}/study.json",
-    params:
-        text=json.dumps(STUDY_CONFIG, indent=2, sort_keys=True),
-    run:
-        write_text_atomic(output[0], params.text)
-
-
-rule step_config:
-    output:
-        f"{CFG}/{{step}}.json",
-    params:
-        text=lambda wc: step_config_text(STUDY_CONFIG, wc.step),
-    run:
-        write_text_atomic(output[0], params.text)
-
-
-rule item_config:
-    output:
-        f"{CFG}/{{item_step}}/{{item}}.json",
-    params:
-        text=lambda wc: step_config_text(STUDY_CONFIG, wc.item_step, wc.item),
-    run:
-        write_text_atomic(output[0], params.text)
+def view_lightfields(wc):
+    """A view's sky lightfield and its sun lightfields (chunks.sun_jobs files)."""
+    return ([f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
+            + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5"
+               for k in range(STUDY_CONFIG["chunks"]["sun_jobs"])])

@@ -25,7 +25,9 @@ rule report:
         ),
     log:
         f"{OUT}/logs/report.log",
+    params:
+        out_dir=lambda wc, output: os.path.dirname(output.summary),
     shell:
-        "rtv report --config {input.cfg} --study-json {input.study} --out-dir {OUT} "
+        "rtv report --config {input.cfg} --study-json {input.study} --out-dir {params.out_dir} "
         "--grid-summaries {input.summaries} --grid-h5 {input.h5} --grid-csv {input.csv} "
         "--glare {input.glare} > {log} 2>&1"

@@ -27,11 +27,13 @@ rule points:
         pts=[f"{OUT}/points/{g['name']}.pts" for g in STUDY_CONFIG["grids"]],
     log:
         f"{OUT}/logs/points.log",
+    params:
+        pts_dir=lambda wc, output: os.path.join(os.path.dirname(output.h5), "points"),
     resources:
         mem_mb=1000,
         runtime=10,
     shell:
-        "rtv points {input.cfg} --scene {input.scene} -o {output.h5} --pts-dir {OUT}/points > {log} 2>&1"
+        "rtv points {input.cfg} --scene {input.scene} -o {output.h5} --pts-dir {params.pts_dir} > {log} 2>&1"
 
 
 # one grid's points, the input of its chunks: another grid or a view changes nothing here
@@ -75,5 +77,7 @@ rule plan:
         report(f"{OUT}/plots/plan.png", category="Scene", caption="../report/plan.rst"),
     log:
         f"{OUT}/logs/plan.log",
+    params:
+        title=f"study {STUDY}",
     shell:
-        "rtv scene plan {input.scene} {input.points} -o {output} --title 'study {STUDY}' > {log} 2>&1"
+        "rtv scene plan {input.scene} {input.points} -o {output} --title {params.title:q} > {log} 2>&1"

@@ -104,5 +104,7 @@ rule tradeoff:
         plot=report(f"{TRADEOFF}/pareto.png", category="Speed / accuracy"),
     log:
         f"{OUT}/logs/tradeoff_report.log",
+    params:
+        folder=lambda wc, output: os.path.dirname(output.md),
     shell:
-        "rtv tradeoff report --config {input.cfg} --folder {TRADEOFF} --out-dir {TRADEOFF} > {log} 2>&1"
+        "rtv tradeoff report --config {input.cfg} --folder {params.folder} --out-dir {params.folder} > {log} 2>&1"

@@ -6,11 +6,6 @@ VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
 SUN_CHUNKS = STUDY_CONFIG["chunks"]["sun_jobs"]
 
 
-def view_lightfields(wc):
-    return ([f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
-            + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)])
-
-
 rule sample_view_sky:
     input:
         rad=RADIANCE_FILES,
@@ -82,6 +77,8 @@ rule images:
         f"{OUT}/images/{{view}}.done",
     log:
         f"{OUT}/logs/images_{{view}}.log",
+    params:
+        out_dir=lambda wc, output: os.path.dirname(output[0]),
     shell:
         "rtv images --config {input.cfg} --scene {input.scene} --sky {input.sky} "
-        "--points {input.points} --view {wildcards.view} --out-dir {OUT}/images {input.lfs} > {log} 2>&1"
+        "--points {input.points} --view {wildcards.view} --out-dir {params.out_dir} {input.lfs} > {log} 2>&1"
