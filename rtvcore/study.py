@@ -7,7 +7,6 @@ killed job leaves nothing a rerun would trust.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +19,8 @@ from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
-from .sampling import sample_sky, sample_sun, sun_reaches
-from .scene import Scene
+from .sampling import sample_sky, sample_suns, sun_reaches
+from .scene import Scene, check_window_groups, group_modifiers, radiance_files
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
 
@@ -36,13 +35,16 @@ def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
 
 
 def study_engine(cfg: dict, scene: Scene):
-    eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg),
-                      rad_files=cfg["scene"]["files"])
     groups = cfg.get("window_groups", [])
+    check_window_groups(scene, groups)
     if cfg.get("engine", "embree") == "radiance":
-        eng.set_window_groups(modifiers=[g["modifiers"] for g in groups])
+        files, keep = radiance_files(cfg)  # the scene files and the groups' apertures
+        eng = make_engine("radiance", scene, engine_settings(cfg), rad_files=files)
+        keep(eng)
+        eng.set_window_groups(modifiers=[group_modifiers(g) for g in groups])
     else:
-        eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in groups])
+        eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg))
+        eng.set_window_groups([scene.triangles_of_modifiers(group_modifiers(g)) for g in groups])
     return eng
 
 
@@ -139,17 +141,16 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
-    suns = view_suns(sky, _view_spacing(cfg))
+    suns = view_suns(sky, view_spacing(cfg))
     idx = np.array_split(np.arange(suns.n), n_chunks)[chunk]
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
     skipped = np.zeros(suns.n, dtype=bool)
-    from tqdm import tqdm
-    for j in tqdm(idx, desc=f"{view} suns chunk {chunk}", unit="sun", mininterval=5, file=sys.stderr):
-        if not sun_reaches(lf.sky, suns.directions[j], sky.mf):
-            skipped[j] = True
-            continue
-        lf.suns[int(j)] = sample_sun(eng, lf.position, suns.directions[j], lf.sky, ls)
+    reach = np.array([sun_reaches(lf.sky, suns.directions[j], sky.mf) for j in idx], dtype=bool)
+    skipped[idx[~reach]] = True
+    todo = idx[reach]
+    for j, sf in zip(todo, sample_suns(eng, lf.position, suns.directions[todo], lf.sky, ls)):
+        lf.suns[int(j)] = sf
     lf.skipped = skipped
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "chunk": chunk, "suns": json.dumps(idx.tolist()),
@@ -170,7 +171,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     for other in fields[1:]:
         lf.suns.update(other.suns)
         skipped += int(np.sum(other.skipped))
-    vs = view_suns(sky, _view_spacing(cfg))
+    vs = view_suns(sky, view_spacing(cfg))
     # map hours to the view suns: swap the sky's hour map for the coarser one
     sky.suns = vs
     dirs = views.directions[views.direction_view == i]
@@ -196,7 +197,8 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
 
 
-def _view_spacing(cfg: dict) -> float:
+def view_spacing(cfg: dict) -> float:
+    """Representative-sun spacing of lightfields [deg] (the preset's ``view_sun_spacing``)."""
     return float(resolve_accuracy(cfg).get("view_sun_spacing", VIEW_SUN_SPACING))
 
 
@@ -220,7 +222,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
-    sky.suns = view_suns(sky, _view_spacing(cfg))
+    sky.suns = view_suns(sky, view_spacing(cfg))
     _, views = read_points(points_path)
     i = views.names.index(view)
     fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]

@@ -213,6 +213,10 @@ properties:
           type: string
           enum: [illuminance, lightfield]
           default: illuminance
+        point_check:
+          description: points inside geometry or on a surface stop the run (error), are reported (warn), or are not looked for (off); a bare off reads as false in YAML and means off too
+          enum: [error, warn, "off", false]
+          default: error
   views:
     description: view points for annual glare (each with one or more view directions)
     type: array
@@ -228,6 +232,10 @@ properties:
         position:
           description: eye position [m]
           $ref: "#/$defs/vec3"
+        point_check:
+          description: a view point inside geometry or on a surface stops the run (error), is reported (warn), or is not looked for (off); a bare off reads as false in YAML and means off too
+          enum: [error, warn, "off", false]
+          default: error
         up:
           description: up direction of the views (default [0, 0, 1])
           $ref: "#/$defs/vec3"
@@ -255,7 +263,10 @@ properties:
     items:
       type: object
       additionalProperties: false
-      required: [name, modifiers]
+      required: [name]
+      anyOf:
+        - required: [modifiers]
+        - required: [apertures]
       properties:
         name:
           description: >
@@ -267,6 +278,16 @@ properties:
           type: array
           items: {type: string}
           minItems: 1
+        apertures:
+          description: >
+            openings without glass, each a plane polygon [[x, y, z], ...] [m] across the
+            opening: invisible while the blinds are open, the group's shade when they close
+          type: array
+          minItems: 1
+          items:
+            type: array
+            items: {$ref: "#/$defs/vec3"}
+            minItems: 3
         shade_transmittance:
           description: >
             diffuse transmittance of this group's closed shade (LM-83 default 5 %); each group's
