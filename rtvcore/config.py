@@ -266,15 +266,20 @@ def _resolve(schema: dict, root: dict) -> dict:
 def _coerce(value: Any, schema: dict, root: dict) -> Any:
     """``value`` with strings turned into the numbers / booleans the schema expects there."""
     schema = _resolve(schema, root)
-    if "oneOf" in schema or "anyOf" in schema:
-        for sub in schema.get("oneOf", []) + schema.get("anyOf", []):
-            out = _coerce(value, sub, root)
-            try:
-                jsonschema.Draft202012Validator(_with_defs(sub, root)).validate(out)
-                return out
-            except jsonschema.ValidationError:
-                continue
-        return value
+    value = _coerce_own(value, schema, root)
+    # alternatives (a direction is [x, y, z] or {name, direction}): the first that then fits
+    for sub in schema.get("oneOf", []) + schema.get("anyOf", []):
+        out = _coerce(value, sub, root)
+        try:
+            jsonschema.Draft202012Validator(_with_defs(sub, root)).validate(out)
+            return out
+        except jsonschema.ValidationError:
+            continue
+    return value
+
+
+def _coerce_own(value: Any, schema: dict, root: dict) -> Any:
+    """Coercion by the schema's own properties, items and type (not its alternatives)."""
     types = _types(schema, root)
     if isinstance(value, dict):
         props = schema.get("properties", {})

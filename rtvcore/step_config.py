@@ -6,8 +6,8 @@ The workflow gives every step only its slice of the validated study config
 only the slices that changed and only their consumers rerun: a change of
 ``outputs.dgp_thresholds`` reruns the report, not the lightfields.
 
-:data:`STEP_KEYS` lists the key paths each step reads (``section.key``, or
-a whole section).  ``accuracy.*`` values are taken *resolved* (the preset
+:data:`STEP_KEYS` lists the key paths each step reads (``section.key``, a
+whole section, or ``list[].key``: that key of every entry of a list).  ``accuracy.*`` values are taken *resolved* (the preset
 with the config's overrides applied) and written explicitly, with the
 preset's name, so a step sees the same numbers as from the full config.
 Some steps are per item (``grid_points`` per grid, ``view_point`` and
@@ -40,8 +40,10 @@ LIGHTFIELD_KEYS = ("accuracy.start_resolution", "accuracy.levels", "accuracy.thr
                    "accuracy.scatter_samples")
 
 STEP_KEYS: dict[str, tuple[str, ...]] = {
-    # rtv scene compile --config
-    "scene": ("scene.files", "scene.meshes", "scene.tessellation_tolerance", "scene.allow_commands"),
+    # rtv scene compile --config: the window groups' apertures become scene surfaces (and the
+    # groups are checked against the scene), their shades are not the scene's business
+    "scene": ("scene.files", "scene.meshes", "scene.tessellation_tolerance", "scene.allow_commands",
+              "window_groups[].name", "window_groups[].modifiers", "window_groups[].apertures"),
     # rtv points: all grids and views (points.h5 for the plan), one grid, one view
     "points": ("study", "grids", "views"),
     "grid_points": ("study", "grids"),
@@ -125,6 +127,14 @@ def step_config(cfg: dict, step: str, item: str | None = None) -> dict:
             out.setdefault("accuracy", {"preset": cfg.get("accuracy", {}).get("preset", "default")})
             if key in acc:
                 out["accuracy"][key] = acc[key]
+            continue
+        if "[]." in path:   # one key of every entry: entries stay in order, by index
+            section, key = path.split("[].", 1)
+            entries = cfg.get(section, [])
+            picked = out.setdefault(section, [{} for _ in entries])
+            for d, entry in zip(picked, entries):
+                if key in entry:
+                    d[key] = copy.deepcopy(entry[key])
             continue
         try:
             _put(out, path, _get(cfg, path))

@@ -153,3 +153,19 @@ def test_radiance_engine_sky_split_and_shade_on_an_aperture(rooms):
     assert abs(split[:, 1].sum()) < 1e-3 * total   # the rest: nothing reaches the sky another way
     closed = eng.with_closed_shades(0.05).sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
     assert 0.01 < closed.sum() / total < 0.15   # (the radiance engine's shade acts in the group split)
+
+
+def test_the_workflow_scene_step_compiles_apertures_from_its_slice(rooms, tmp_path):
+    """`rtv scene compile --config <scene slice>`: the slice carries the groups' apertures."""
+    import subprocess
+    import sys
+    from rtvcore.scene import Scene
+    from rtvcore.step_config import write_step_config
+    rad, _, scene = rooms
+    path = tmp_path / "scene.json"
+    write_step_config(_cfg(rad), "scene", path)
+    out = tmp_path / "scene.h5"
+    proc = subprocess.run([sys.executable, "-m", "rtvcore.cli", "scene", "compile", "--config",
+                           str(path), "-o", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert Scene.read(out).scene_hash == scene.scene_hash

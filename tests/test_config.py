@@ -115,6 +115,12 @@ def test_overrides_get_the_schema_types_and_merge_key_by_key(default_cfg):
     assert typed["views"][0]["directions"] == [[1, 0, 0], {"name": "n", "direction": [0, 1, 0]}]
     # a string where a number belongs stays a string: validation names it
     assert coerce_overrides({"sky": {"mf": "four"}}) == {"sky": {"mf": "four"}}
+    # entries of a list whose schema has alternatives besides its own keys (window groups:
+    # modifiers or apertures)
+    groups = coerce_overrides({"window_groups": [{"name": "s", "modifiers": ["g"], "shade_transmittance": "0.1"},
+                                                 {"name": "a", "apertures": [[["0", "0", "1"], ["1", "0", "1"], ["1", "0", "2"]]]}]})
+    assert groups["window_groups"][0]["shade_transmittance"] == 0.1
+    assert groups["window_groups"][1]["apertures"] == [[[0, 0, 1], [1, 0, 1], [1, 0, 2]]]
     merged = deep_merge(default_cfg, typed)
     assert merged["sky"] == {"mf": 2, "sun_spacing": default_cfg["sky"]["sun_spacing"]}
     assert merged["outputs"]["images"] == default_cfg["outputs"]["images"]   # siblings kept
@@ -140,7 +146,7 @@ def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
         item = cfg["views"][0]["name"] if ITEM_STEPS.get(step) == "views" else (
             cfg["grids"][0]["name"] if step in ITEM_STEPS else None)
         part = step_config(cfg, step, item)
-        top = {p.split(".")[0] for p in paths}
+        top = {p.split(".")[0].replace("[]", "") for p in paths}
         assert set(part) <= top | {"grids", "views", "outputs"}, step
         if "accuracy" in part:   # the resolved values the step reads, as from the whole config
             full, sliced = resolve_accuracy(cfg), resolve_accuracy(part)
@@ -148,6 +154,9 @@ def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
                 if p.startswith("accuracy."):
                     assert sliced[p.split(".")[1]] == full[p.split(".")[1]], (step, p)
     assert step_config(cfg, "sky", None)["sky"] == cfg["sky"]
+    # the scene compiles the groups' apertures, not their shades (a shade change keeps the scene)
+    assert step_config(cfg, "scene")["window_groups"] == [
+        {"name": g["name"], "modifiers": g["modifiers"]} for g in cfg["window_groups"]]
     assert "accuracy" not in step_config(cfg, "report") and "views" not in step_config(cfg, "grid_chunk")
     one = step_config(cfg, "view_point", "west_desk")
     assert [v["name"] for v in one["views"]] == ["west_desk"] and one["grids"] == []
@@ -191,33 +200,56 @@ def _accessor(name: str) -> str:
     return rf"""\[\s*["']{n}["']\s*\]|\.get\(\s*["']{n}["']"""
 
 
-#: besides a subscript, how code reaches a section: accuracy values come resolved, some
-#: sections (or their entries) are handed whole to the function that reads them
-SECTION_READERS = {"accuracy": r"resolve_accuracy\(", "schedule": r"def analysis_mask\(",
-                   "grids": r"def grids_from_config\(", "views": r"def make_views\(",
-                   "meshes": r"def _load_mesh\("}
-WINDOW = 30   # lines: a key is read where its section was reached just before (or on its line)
+#: functions that a section (or its entries) is handed to whole: their bodies read its keys
+SECTION_READERS = {"schedule": r"def analysis_mask\(", "grids": r"def grids_from_config\(",
+                   "views": r"def make_views\(", "meshes": r"def _load_mesh\(",
+                   "window_groups": r"def group_modifiers\(|def aperture_text\("}
+#: accuracy values are read resolved, from resolve_accuracy's result
+SECTION_ALSO = {"accuracy": r"resolve_accuracy\("}
+WINDOW = 30   # lines after a section is reached in which its keys are looked for
 
 
 def unread_keys(paths: list[str], sources: dict[str, list[str]]) -> list[str]:
-    """Key paths that no source reads: the key's subscript or get() on the line of, or within
-    WINDOW lines after, a read of its section (``cfg["chunks"]`` ... ``["points"]``)."""
+    """Key paths that no source reads.  A key is read where its section is reached and the key
+    taken from it: on the same line (``cfg["chunks"]["points"]``, ``[w["name"] for w in
+    cfg["window_groups"]]``), or from the variable the section was bound to (``out =
+    cfg.get("outputs", {})`` or ``for spec in cfg["grids"]``) within WINDOW lines, or in the
+    body of a function the section is handed to (SECTION_READERS)."""
     import re
     out = []
     for path in paths:
         parts = [k.rstrip("[]") for k in path.split(".")]
-        key = re.compile(_accessor(parts[-1]))
+        key = _accessor(parts[-1])
         if len(parts) == 1:
-            found = any(key.search(line) for lines in sources.values() for line in lines)
-        else:
-            sec = parts[-2]
-            section = re.compile(_accessor(sec) + (f"|{SECTION_READERS[sec]}" if sec in SECTION_READERS else ""))
-            found = False
-            for lines in sources.values():
-                hits = [i for i, line in enumerate(lines) if section.search(line)]
-                if any(key.search(line) for i in hits for line in lines[i:i + WINDOW + 1]):
+            found = any(re.search(key, line) for lines in sources.values() for line in lines)
+            if not found:
+                out.append(path)
+            continue
+        sec = parts[-2]
+        section = re.compile(_accessor(sec) + (f"|{SECTION_ALSO[sec]}" if sec in SECTION_ALSO else ""))
+        reader = re.compile(SECTION_READERS[sec]) if sec in SECTION_READERS else None
+        found = False
+        for lines in sources.values():
+            for i, line in enumerate(lines):
+                if reader is not None and reader.search(line):
+                    if any(re.search(key, x) for x in lines[i:i + WINDOW + 1]):
+                        found = True
+                        break
+                if not section.search(line):
+                    continue
+                if re.search(key, line):
                     found = True
                     break
+                bound = re.match(r"\s*(\w+)\s*=", line) or re.search(r"\bfor\s+(?:\w+\s*,\s*)*(\w+)\s+in\b", line)
+                if bound:
+                    var = re.escape(bound.group(1))
+                    name = re.escape(parts[-1])
+                    use = rf"""\b{var}(\[\s*["']{name}["']\s*\]|\.get\(\s*["']{name}["'])"""
+                    if any(re.search(use, x) for x in lines[i:i + WINDOW + 1]):
+                        found = True
+                        break
+            if found:
+                break
         if not found:
             out.append(path)
     return out
@@ -229,7 +261,7 @@ def test_every_schema_key_is_read_by_some_step_and_some_code():
     from rtvcore.config import is_leaf, schema_keys
     from rtvcore.step_config import STEP_KEYS
     sources = _sources()
-    listed = {p for paths in STEP_KEYS.values() for p in paths}
+    listed = {p.replace("[]", "") for paths in STEP_KEYS.values() for p in paths}
     listed.add("accuracy.preset")   # written with every slice's resolved accuracy values
     leaves = [p for p, prop in schema_keys() if is_leaf(prop)]
     # the step that reads a key gets it: the key or one of its sections is in a slice
