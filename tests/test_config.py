@@ -73,10 +73,16 @@ def test_cross_references(default_cfg):
         validate_config(cfg)
 
 
-def test_lightfield_grids_are_refused_clearly(default_cfg):
+def test_view_directions_belong_to_lightfield_grids(default_cfg):
     cfg = copy.deepcopy(default_cfg)
+    cfg["grids"][0]["view_directions"] = 8
+    with pytest.raises(ConfigError, match=r"config.grids\[0\].view_directions: view directions apply "
+                                          r"to lightfield grids only"):
+        validate_config(cfg)
     cfg["grids"][0]["mode"] = "lightfield"
-    with pytest.raises(ConfigError, match=r"config.grids\[0\].mode: 'lightfield' grids are not computed yet"):
+    assert validate_config(cfg)["grids"][0]["view_directions"] == 8
+    cfg["grids"][0]["view_directions"] = 0
+    with pytest.raises(ConfigError, match=r"config.grids\[0\].view_directions: value 0 is out of range"):
         validate_config(cfg)
 
 
@@ -161,7 +167,7 @@ def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
     one = step_config(cfg, "view_point", "west_desk")
     assert [v["name"] for v in one["views"]] == ["west_desk"] and one["grids"] == []
     assert [i["view"] for i in step_config(cfg, "images", "centre")["outputs"]["images"]] == ["centre"]
-    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: grid_chunk"):
+    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: glare_grid, "):
         step_config(cfg, "glare")
     with pytest.raises(ConfigError, match="config.views: no entry named 'nowhere'"):
         step_config(cfg, "view_point", "nowhere")
@@ -201,7 +207,8 @@ def _accessor(name: str) -> str:
 
 
 #: functions that a section (or its entries) is handed to whole: their bodies read its keys
-SECTION_READERS = {"schedule": r"def analysis_mask\(", "grids": r"def grids_from_config\(",
+SECTION_READERS = {"schedule": r"def analysis_mask\(",
+                   "grids": r"def grids_from_config\(|def grid_view_directions\(",
                    "views": r"def make_views\(", "meshes": r"def _load_mesh\(",
                    "window_groups": r"def group_modifiers\(|def aperture_text\("}
 #: accuracy values are read resolved, from resolve_accuracy's result
