@@ -136,20 +136,56 @@ def blinds_state(beam: np.ndarray, beam_group: np.ndarray, n_groups: int) -> np.
                      for g in range(n_groups)]) if n_groups else np.zeros((0, beam.shape[1]), bool)
 
 
-def grid_metrics(c: GridComponents) -> GridMetrics:
-    """Blinds rule, hourly illuminance and the LM-83 metrics for a whole grid."""
+def hourly_illuminance(c: GridComponents, closed: np.ndarray | None = None) -> np.ndarray:
+    """Hourly illuminance for a blinds state, (n, a) float64 [lx].
+
+    Parameters
+    ----------
+    c : GridComponents
+    closed : (g, a) bool, optional
+        Blinds of group g closed in hour a; None: every blind open.
+
+    Returns
+    -------
+    (n, a) float64: per group the open or closed part, plus light through no
+    group, plus the beam through open groups or no group.
+    """
     n_groups = c.open.shape[1] - 1
-    closed = blinds_state(c.beam, c.beam_group, n_groups)
+    if closed is None:
+        closed = np.zeros((n_groups, c.beam.shape[1]), dtype=bool)
     e = c.open[:, n_groups].astype(np.float64)
     for g in range(n_groups):
         e += np.where(closed[g][None, :], c.closed[:, g], c.open[:, g])
     open_beam = np.ones_like(c.beam, dtype=bool)
     for g in range(n_groups):
         open_beam &= ~((c.beam_group == g) & closed[g][None, :])
-    e += np.where(open_beam, c.beam, 0.0)
+    return e + np.where(open_beam, c.beam, 0.0)
+
+
+def spatial_daylight_autonomy(e: np.ndarray) -> tuple[np.ndarray, float]:
+    """DA300 per point and sDA300/50% of a grid.
+
+    Parameters
+    ----------
+    e : (n, a) float, hourly illuminance [lx] over the analysis hours
+
+    Returns
+    -------
+    da : (n,) float64, share of hours with E >= 300 lx
+    sda : float, share of points with DA300 >= 50 %
+    """
     da = (e >= SDA_LUX).mean(axis=1)
+    return da, float((da >= SDA_FRACTION).mean())
+
+
+def grid_metrics(c: GridComponents) -> GridMetrics:
+    """Blinds rule, hourly illuminance and the LM-83 metrics for a whole grid."""
+    n_groups = c.open.shape[1] - 1
+    closed = blinds_state(c.beam, c.beam_group, n_groups)
+    e = hourly_illuminance(c, closed)
+    da, sda = spatial_daylight_autonomy(e)
     udi = np.stack([(e < UDI_LOW).mean(1), ((e >= UDI_LOW) & (e <= UDI_HIGH)).mean(1),
                     (e > UDI_HIGH).mean(1)], axis=1)
     ase_hours = (c.beam >= ASE_LUX).sum(axis=1)
     return GridMetrics(e.astype(np.float32), closed, da, udi, ase_hours, e.mean(axis=1),
-                       float((da >= SDA_FRACTION).mean()), float((ase_hours > ASE_HOURS).mean()))
+                       sda, float((ase_hours > ASE_HOURS).mean()))

@@ -1,0 +1,231 @@
+"""Hand-off files: compliance.csv, hourly blinds schedules, a honeybee-radiance results folder.
+
+Every column is documented in ``docs/outputs.md``.  Conventions:
+
+- ``hour_of_year``: 0-based index of the hour in the 8760-hour year (EPW row
+  order, 29 February dropped): the row whose hour *ending* is ``hour``
+  (1..24, local standard time) on ``month``/``day`` has
+  ``hour_of_year = 24 (day_of_year - 1) + hour - 1``, the honeybee / ladybug
+  "hoy" of the hour's start; honeybee's ``sun-up-hours.txt`` holds the
+  mid-hour ``hour_of_year + 0.5``.
+- blinds: 1 = closed (the group's glazing behind a closed 5 % diffusing
+  shade), 0 = open.
+
+The honeybee folder (``results/<study>/honeybee/``) has the layout that
+honeybee-radiance-postprocess's ``Results`` / ``AnnualDaylight`` read::
+
+    grids_info.json           [{"name", "identifier", "full_id", "count", "light_path"}]
+    grid_states.json          {grid: {group: ["0_<group>", "1_<group>"]}}  (0 open, 1 closed)
+    sun-up-hours.txt          one mid-hour hoy per column of the matrices (the analysis hours)
+    study_info.json           {"timestep": 1, "study_hours": [0..8759]}
+    states_schedule.json      the LM-83 blinds rule as a DynamicSchedule (per group, 8760 states)
+    __static_apertures__/default/{total,direct}/<grid>.npy   light through no window group
+    <group>/<state>/{total,direct}/<grid>.npy                 light through the group, open / closed
+    <grid>.ill                text matrix of the blinds-operated total, rows = sensors,
+                              columns = the hours of sun-up-hours.txt (legacy honeybee layout)
+
+``total`` is illuminance [lx] (sky, reflected sun and beam); ``direct`` is the
+zero-bounce beam (ASE's "direct sunlight"), zero through a closed shade.  The
+sum over light paths with the states of ``states_schedule.json`` is the
+blinds-operated illuminance of ``grids/<grid>.h5``; with every group in state
+0 it is the blinds-open illuminance.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from .compliance import (EN17037_DAYLIGHT_HOURS, daylight_hours, en17037_level,
+                         leed_ase_justification, leed_option_one, leed_sda_points,
+                         LEED_SPACE_SDA)
+from .grid import GridComponents, grid_metrics, hourly_illuminance, spatial_daylight_autonomy
+from .h5store import atomic_path, write_csv_atomic, write_text_atomic
+
+STATIC = "__static_apertures__"
+
+
+def hour_table(month, day, hour) -> pd.DataFrame:
+    """month, day, hour (ending, 1..24) and 0-based hour_of_year of hours of the 8760-hour year."""
+    from .schedule import day_of_year
+    month = np.asarray(month, dtype=int)
+    day = np.asarray(day, dtype=int)
+    hour = np.asarray(hour, dtype=np.float64).round().astype(int)
+    hoy = 24 * (day_of_year(month, day) - 1) + hour - 1
+    return pd.DataFrame({"month": month, "day": day, "hour": hour, "hour_of_year": hoy})
+
+
+def blinds_schedules(hours: pd.DataFrame, closed: dict[str, np.ndarray],
+                     groups: list[str]) -> dict[str, pd.DataFrame]:
+    """One table per window group: the analysis hours and the blinds state per grid.
+
+    Parameters
+    ----------
+    hours : DataFrame of the analysis hours (:func:`hour_table`), a rows
+    closed : dict grid -> (g, a) bool, the LM-83 rule's state per group and hour
+    groups : list of g group names (config order)
+
+    Returns
+    -------
+    dict group -> DataFrame with ``month, day, hour, hour_of_year`` and one 0/1
+    column per grid (1 = closed)
+    """
+    out = {}
+    for k, name in enumerate(groups):
+        t = hours.copy()
+        for grid, c in closed.items():
+            t[grid] = c[k].astype(np.int8)
+        out[name] = t
+    return out
+
+
+def compliance_table(grids: list[dict], daylight_mask: np.ndarray) -> pd.DataFrame:
+    """compliance.csv: one row per grid.
+
+    Parameters
+    ----------
+    grids : list of dict
+        Per grid: ``name``, ``hours`` ((a,) int, hour_of_year of the
+        columns), ``operated`` and ``open`` ((n, a) illuminance [lx], blinds
+        by the LM-83 rule / always open), ``ase`` (share of points).
+    daylight_mask : (8760,) bool
+        EN 17037 daylight hours.
+
+    Returns
+    -------
+    DataFrame (columns in ``docs/outputs.md``; shares in percent)
+    """
+    sda_op = [spatial_daylight_autonomy(g["operated"])[1] for g in grids]
+    sda_open = [spatial_daylight_autonomy(g["open"])[1] for g in grids]
+    ase = [g["ase"] for g in grids]
+    weights = [g["operated"].shape[0] for g in grids]
+    leed = leed_option_one(sda_op, weights, ase)
+    n_day = int(daylight_mask.sum())
+    rows = []
+    for g, s_op, s_open, a, just in zip(grids, sda_op, sda_open, ase, leed["justification"]):
+        in_day = daylight_mask[g["hours"]]
+        evaluated = int(in_day.sum())
+        en = en17037_level(g["open"][:, in_day], n_daylight=n_day, n_missing=n_day - evaluated)
+        rows.append({
+            "grid": g["name"], "points": g["operated"].shape[0],
+            "sda_300_50": 100 * s_op, "sda_300_50_blinds_open": 100 * s_open,
+            "ase_1000_250": 100 * a,
+            "leed_space_points": leed_sda_points(s_op),
+            "leed_space_reaches_55": bool(s_op >= LEED_SPACE_SDA - 1e-9),
+            "leed_ase_justification": bool(just),
+            "leed_average_sda": 100 * leed["average_sda"], "leed_sda_points": leed["sda_points"],
+            "leed_every_space_55": leed["every_space_55"], "leed_points": leed["points"],
+            "leed_exemplary": leed["exemplary"],
+            "en17037_level": en["level"], "en17037_level_if_missing_pass": en["level_if_missing_pass"],
+            "en17037_daylight_hours": n_day, "en17037_hours_evaluated": evaluated,
+            **{f"en17037_{k}": v for k, v in en.items() if k.endswith(("_minimum", "_medium", "_high"))},
+        })
+    return pd.DataFrame(rows)
+
+
+def _save_npy(path: Path, array: np.ndarray) -> None:
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.save(f, array)
+
+
+def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, np.ndarray],
+                   hoys: np.ndarray, groups: list[str]) -> None:
+    """A honeybee-radiance-postprocess results folder (layout in the module docstring).
+
+    Parameters
+    ----------
+    folder : path
+    comps : dict grid -> GridComponents over the analysis hours
+    closed : dict grid -> (g, a) bool, blinds by the LM-83 rule
+    hoys : (a,) int, 0-based hour_of_year of the columns
+    groups : list of g window group names
+    """
+    folder = Path(folder)
+    info, states = [], {}
+    for grid, c in comps.items():
+        info.append({"name": grid, "identifier": grid, "full_id": grid, "count": int(len(c.beam)),
+                     "light_path": [[STATIC]] + [[gname] for gname in groups]})
+        states[grid] = {gname: [f"0_{gname}", f"1_{gname}"] for gname in groups}
+        n_groups = len(groups)
+        beam = c.beam.astype(np.float64)
+        static_beam = np.where(c.beam_group < 0, beam, 0.0)
+        _save_npy(folder / STATIC / "default" / "total" / f"{grid}.npy",
+                  (c.open[:, n_groups] + static_beam).astype(np.float32))
+        _save_npy(folder / STATIC / "default" / "direct" / f"{grid}.npy", static_beam.astype(np.float32))
+        for k, gname in enumerate(groups):
+            gb = np.where(c.beam_group == k, beam, 0.0)
+            base = folder / gname
+            _save_npy(base / f"0_{gname}" / "total" / f"{grid}.npy", (c.open[:, k] + gb).astype(np.float32))
+            _save_npy(base / f"0_{gname}" / "direct" / f"{grid}.npy", gb.astype(np.float32))
+            _save_npy(base / f"1_{gname}" / "total" / f"{grid}.npy", c.closed[:, k].astype(np.float32))
+            _save_npy(base / f"1_{gname}" / "direct" / f"{grid}.npy", np.zeros_like(gb, np.float32))
+        e = hourly_illuminance(c, closed[grid])
+        with atomic_path(folder / f"{grid}.ill") as tmp:
+            np.savetxt(tmp, e, fmt="%.2f", delimiter=" ")
+    schedule = {}
+    for k, gname in enumerate(groups):
+        s = np.zeros(8760, dtype=int)
+        for grid in comps:           # one schedule per group: closed if the rule closes it in any grid
+            s[hoys] |= closed[grid][k].astype(int)
+        schedule[gname] = {"identifier": gname, "schedule": s.tolist(), "is_static": False}
+    write_text_atomic(folder / "grids_info.json", json.dumps(info, indent=2))
+    write_text_atomic(folder / "grid_states.json", json.dumps(states, indent=2))
+    write_text_atomic(folder / "sun-up-hours.txt", "".join(f"{h + 0.5:.1f}\n" for h in hoys))
+    write_text_atomic(folder / "study_info.json",
+                      json.dumps({"timestep": 1, "study_hours": list(range(8760))}))
+    write_text_atomic(folder / "states_schedule.json", json.dumps(schedule))
+
+
+def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir) -> dict:
+    """compliance.csv, blinds/<group>.csv and honeybee/ of a study.
+
+    Parameters
+    ----------
+    cfg : dict, the validated study config
+    sky_path : path of sky.h5
+    grid_chunk_paths : dict grid -> the grid's chunk files (``work/grid/<grid>/chunk_*.h5``)
+    out_dir : path, results/<study>
+
+    Returns
+    -------
+    dict: the LEED points and EN 17037 levels (for the log)
+    """
+    from .study import read_grid_chunks
+    from .weather import read_weather
+
+    out_dir = Path(out_dir)
+    groups = [g["name"] for g in cfg.get("window_groups", [])]
+    with h5py.File(sky_path, "r") as f:
+        month, day, hour = f["hours/month"][()], f["hours/day"][()], f["hours/hour"][()]
+        analysis = f["schedule/analysis"][()]
+    table = hour_table(month, day, hour)
+    hours = np.flatnonzero(analysis)
+    hoys = table["hour_of_year"].to_numpy()[hours]
+    w = read_weather(cfg["weather"]["file"])
+    if len(w.dhi) != len(month):
+        raise ValueError(f"weather has {len(w.dhi)} hours, the sky {len(month)}")
+    day_mask = daylight_hours(w.dhi, EN17037_DAYLIGHT_HOURS)
+    comps, closed, rows = {}, {}, []
+    for grid, paths in grid_chunk_paths.items():
+        c, _ = read_grid_chunks(paths)
+        m = grid_metrics(c)
+        comps[grid], closed[grid] = c, m.blinds_closed
+        rows.append({"name": grid, "hours": hours, "operated": m.illuminance,
+                     "open": hourly_illuminance(c), "ase": m.ase})
+    comp = compliance_table(rows, day_mask) if rows else pd.DataFrame()
+    write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
+    for name, t in blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups).items():
+        write_csv_atomic(t, out_dir / "blinds" / f"{name}.csv")
+    write_honeybee(out_dir / "honeybee", comps, closed, hoys, groups)
+    return {"grids": comp.get("grid", pd.Series(dtype=str)).tolist(),
+            "leed_points": int(comp["leed_points"].iloc[0]) if len(comp) else None,
+            "en17037": comp.get("en17037_level", pd.Series(dtype=str)).tolist()}
+
+
+__all__ = ["blinds_schedules", "compliance_table", "hour_table", "run_handoff", "write_honeybee",
+           "leed_ase_justification"]
