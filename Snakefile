@@ -33,12 +33,16 @@ STUDY = STUDY_CONFIG["study"]
 OUT = f"results/{STUDY}"
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/scene.smk"
 include: "workflow/rules/sky.smk"
 include: "workflow/rules/grid.smk"
 include: "workflow/rules/views.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/handoff.smk"
 include: "workflow/rules/tradeoff.smk"
 
 
@@ -57,6 +61,9 @@ rule all:
         f"{OUT}/summary.csv",
         f"{OUT}/glare_summary.csv",
         f"{OUT}/study.h5",
+        f"{OUT}/compliance.csv",
+        f"{OUT}/report/compliance.html",
+        f"{OUT}/report/images",
         expand(f"{OUT}/images/{{view}}.done",
                view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),
     default_target: True

@@ -168,7 +168,7 @@ def _sample_view(args) -> None:
 def _view_glare(args) -> None:
     from .study import run_view_glare
     info = run_view_glare(_cfg(args.config), args.scene, args.sky, args.points, args.view,
-                          args.lightfields, args.output)
+                          args.lightfields, args.output, blinds_h5=args.blinds_grid)
     print(json.dumps(info))
 
 
@@ -184,8 +184,16 @@ def _report(args) -> None:
     cfg = _cfg(args.config)
     write_report(cfg, Path(args.out_dir), [Path(p) for p in args.grid_summaries],
                  [Path(p) for p in args.grid_h5], [Path(p) for p in args.glare],
-                 Path(args.config))
+                 Path(args.config), scene_path=args.scene, compliance_csv=args.compliance)
     print(f"report written to {args.out_dir}")
+
+
+def _handoff(args) -> None:
+    from .exports import run_handoff
+    chunks: dict = {}
+    for p in args.chunks:   # work/grid/<grid>/chunk_<k>.h5
+        chunks.setdefault(Path(p).parent.name, []).append(p)
+    print(json.dumps(run_handoff(_cfg(args.config), args.sky, chunks, args.out_dir)))
 
 
 def _glare(args) -> None:
@@ -309,6 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
     vg = sub.add_parser("view-glare", parents=[common], help="annual glare table of a view")
     vg.add_argument("--view", required=True)
     vg.add_argument("lightfields", nargs="+")
+    vg.add_argument("--blinds-grid", help="grids/<grid>.h5 whose blinds rule labels the hours")
     vg.set_defaults(func=_view_glare)
     im = sub.add_parser("images", parents=[common], help="fisheye HDR + false-colour PNG for configured hours")
     im.add_argument("--view", required=True)
@@ -321,7 +330,15 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--grid-summaries", nargs="*", default=[])
     rp.add_argument("--grid-h5", nargs="*", default=[])
     rp.add_argument("--glare", nargs="*", default=[])
+    rp.add_argument("--scene", help="scene.h5: outline walls and windows on the grid maps")
+    rp.add_argument("--compliance", help="compliance.csv: blinds-open sDA in the grid map titles")
     rp.set_defaults(func=_report)
+    ho = sub.add_parser("handoff", help="compliance.csv, blinds schedules, honeybee export")
+    ho.add_argument("--config", required=True)
+    ho.add_argument("--sky", required=True)
+    ho.add_argument("--out-dir", required=True)
+    ho.add_argument("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5")
+    ho.set_defaults(func=_handoff)
     gl = sub.add_parser("glare", help="glare metrics of an angular fisheye HDR (like evalglare)")
     gl.add_argument("image")
     gl.add_argument("--threshold", type=float, default=2000.0,

@@ -229,3 +229,55 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir)
 
 __all__ = ["blinds_schedules", "compliance_table", "hour_table", "run_handoff", "write_honeybee",
            "leed_ase_justification"]
+
+
+#: the blinds state annual glare is computed with (rtvcore.annual_glare: every group open)
+GLARE_BLINDS_STATE = "open"
+
+
+def view_grid(cfg: dict, view: str) -> str | None:
+    """The grid whose blinds rule labels a view's glare hours.
+
+    The first grid whose floor polygon holds the view point's (x, y) with the
+    floor below it; else the first grid; None without grids.
+    """
+    from matplotlib.path import Path as PolyPath
+
+    grids = cfg.get("grids", [])
+    v = next(x for x in cfg.get("views", []) if x["name"] == view)
+    for g in grids:
+        if "floor" in g and g.get("floor_z", 0.0) <= v["position"][2] \
+                and PolyPath(np.asarray(g["floor"], dtype=float)).contains_point(v["position"][:2]):
+            return g["name"]
+    return grids[0]["name"] if grids else None
+
+
+def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, np.ndarray | str]:
+    """Columns that label annual glare rows with the blinds state.
+
+    Parameters
+    ----------
+    cfg : dict, the study config (window group names)
+    blinds_h5 : path of grids/<grid>.h5 or None
+    hours : (a,) int, the glare table's hours (indices into the 8760-hour year)
+
+    Returns
+    -------
+    dict: ``blinds`` (the state the glare was computed with: ``open``), and
+    with a grid ``rule_grid`` and ``rule_closed_<group>`` ((a,) int8, 1 when
+    the grid's LM-83 rule closes the group in that hour)
+    """
+    cols: dict = {"blinds": GLARE_BLINDS_STATE}
+    if blinds_h5 is None:
+        return cols
+    with h5py.File(blinds_h5, "r") as f:
+        gh = f["hours"][()]
+        closed = f["blinds_closed"][()]
+    pos = {int(h): i for i, h in enumerate(gh)}
+    idx = np.array([pos.get(int(h), -1) for h in hours])
+    if (idx < 0).any():
+        raise ValueError(f"{blinds_h5}: {(idx < 0).sum()} glare hours are not among the grid's hours")
+    cols["rule_grid"] = Path(blinds_h5).stem
+    for k, g in enumerate(cfg.get("window_groups", [])):
+        cols[f"rule_closed_{g['name']}"] = closed[k][idx].astype(np.int8)
+    return cols

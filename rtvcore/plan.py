@@ -28,27 +28,9 @@ def plot_plan(scene: Scene, grids: list[Grid], views: Views, out: str | Path,
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.collections import PolyCollection
 
-    v = scene.vertices.astype(np.float64) + scene.origin
-    tri = v[scene.triangles]
-    zmin, zmax = tri[..., 2].min(1), tri[..., 2].max(1)
-    vertical = np.abs(scene.normals[:, 2]) < 0.2
-    cut = vertical & (zmin <= cut_height) & (zmax >= cut_height)
-    below = ~vertical & (zmax < cut_height) & (zmax > zmin.min() + 0.05)
-    mats = np.array([m.mtype for m in scene.materials])[scene.material_index]
     fig, ax = plt.subplots(figsize=(9, 6.5), dpi=110)
-    ax.add_collection(PolyCollection(tri[below][..., :2], facecolor="#d9d2c5",
-                                     edgecolor="none", label="furniture (below cut)"))
-    colours = np.where(np.isin(mats, ["glass", "trans"]), "#3a8fd9",
-                       np.where(mats == "metal", "#b03a2e", "#222222"))
-    ax.add_collection(PolyCollection(tri[cut][..., :2], facecolor="none",
-                                     edgecolors=colours[cut], linewidths=2.0))
-    above = ~vertical & (zmin > cut_height) & np.isin(mats, ["trans", "glass"])
-    if above.any():
-        ax.add_collection(PolyCollection(tri[above][..., :2], facecolor="#3a8fd930",
-                                         edgecolor="#3a8fd9", linestyle="--",
-                                         label="skylight (above)"))
+    draw_plan_outline(ax, scene, cut_height)
     for g in grids:
         ax.plot(g.positions[:, 0], g.positions[:, 1], ".", ms=3,
                 label=f"grid {g.name} ({len(g.positions)} points)")
@@ -59,17 +41,51 @@ def plot_plan(scene: Scene, grids: list[Grid], views: Views, out: str | Path,
             ax.annotate("", xy=(p[0] + 0.8 * d[0], p[1] + 0.8 * d[1]), xytext=(p[0], p[1]),
                         arrowprops=dict(arrowstyle="->", color="#e67e22", lw=1.5))
         ax.text(p[0] + 0.1, p[1] + 0.15, name, fontsize=7, color="#a04000")
-    ax.plot([], [], color="#3a8fd9", lw=2, label="glazing / trans")
-    ax.plot([], [], color="#b03a2e", lw=2, label="metal")
     ax.plot([], [], "o", color="#e67e22", label="views")
+    ax.set_title(title or f"plan, section at z = {cut_height} m")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+
+
+def draw_plan_outline(ax, scene: Scene, cut_height: float = 1.5, legend: bool = True,
+                      furniture: bool = True) -> None:
+    """Draw a scene's plan on matplotlib axes: walls and obstructions cut at ``cut_height``
+    (black; metal red), glazing (blue), skylights above (dashed), furniture below (beige);
+    ``legend`` adds their legend entries.
+
+    Sets equal aspect, limits to the scene's bounding box (plus 0.5 m) and axis labels in
+    metres (x east, y north).
+    """
+    from matplotlib.collections import PolyCollection
+
+    v = scene.vertices.astype(np.float64) + scene.origin
+    tri = v[scene.triangles]
+    zmin, zmax = tri[..., 2].min(1), tri[..., 2].max(1)
+    vertical = np.abs(scene.normals[:, 2]) < 0.2
+    cut = vertical & (zmin <= cut_height) & (zmax >= cut_height)
+    below = ~vertical & (zmax < cut_height) & (zmax > zmin.min() + 0.05)
+    mats = np.array([m.mtype for m in scene.materials])[scene.material_index]
+    if furniture:
+        ax.add_collection(PolyCollection(tri[below][..., :2], facecolor="#d9d2c5",
+                                         edgecolor="none", label="furniture (below cut)"))
+    colours = np.where(np.isin(mats, ["glass", "trans"]), "#3a8fd9",
+                       np.where(mats == "metal", "#b03a2e", "#222222"))
+    ax.add_collection(PolyCollection(tri[cut][..., :2], facecolor="none",
+                                     edgecolors=colours[cut], linewidths=2.0))
+    above = ~vertical & (zmin > cut_height) & np.isin(mats, ["trans", "glass"])
+    if above.any():
+        ax.add_collection(PolyCollection(tri[above][..., :2], facecolor="#3a8fd930",
+                                         edgecolor="#3a8fd9", linestyle="--",
+                                         label="skylight (above)"))
+    if legend:
+        ax.plot([], [], color="#3a8fd9", lw=2, label="glazing / trans")
+        ax.plot([], [], color="#b03a2e", lw=2, label="metal")
+        ax.plot([], [], color="#222222", lw=2, label="walls, obstructions")
     b = scene.bounds()
     ax.set_xlim(b[0][0] - 0.5, b[1][0] + 0.5)
     ax.set_ylim(b[0][1] - 0.5, b[1][1] + 0.5)
     ax.set_aspect("equal")
     ax.set_xlabel("x (east) [m]")
     ax.set_ylabel("y (north) [m]")
-    ax.set_title(title or f"plan, section at z = {cut_height} m")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out)
-    plt.close(fig)

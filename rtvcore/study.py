@@ -149,8 +149,10 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
                                   "skipped": int(skipped.sum())})
 
 
-def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out) -> dict:
-    """Annual glare table for every direction of a view."""
+def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out,
+                   blinds_h5=None) -> dict:
+    """Annual glare table for every direction of a view (blinds open; ``blinds_h5``, a
+    grids/<grid>.h5, adds its blinds rule's hourly state as columns)."""
     from .annual_glare import annual_view_glare
 
     scene = Scene.read(scene_path)
@@ -185,6 +187,9 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
                                   "source_luminance": res["source_lum"][j],
                                   "source_omega": res["source_omega"][j]}))
     table = pd.concat(rows, ignore_index=True)
+    from .exports import glare_blinds_columns
+    for col, val in glare_blinds_columns(cfg, blinds_h5, hours).items():
+        table[col] = val if isinstance(val, str) else np.tile(val, len(names))
     write_csv_atomic(table, out)
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
 

@@ -9,17 +9,19 @@ rule report:
         summaries=expand(f"{OUT}/grids/{{grid}}.json", grid=GRIDS),
         h5=expand(f"{OUT}/grids/{{grid}}.h5", grid=GRIDS),
         glare=expand(f"{OUT}/glare/{{view}}.csv", view=VIEWS),
+        scene=f"{OUT}/scene.h5",
+        compliance=f"{OUT}/compliance.csv",
     output:
         summary=f"{OUT}/summary.csv",
         glare=f"{OUT}/glare_summary.csv",
         study=f"{OUT}/study.h5",
-        plots=report(
-            expand(f"{OUT}/plots/grid_{{grid}}.png", grid=GRIDS)
-            + expand(f"{OUT}/plots/dgp_{{view}}.png", view=VIEWS),
-            category="Results",
-        ),
+        grid_plots=report(expand(f"{OUT}/plots/grid_{{grid}}.png", grid=GRIDS), category="Grids",
+                          caption="../report/grid_plot.rst"),
+        dgp_plots=report(expand(f"{OUT}/plots/dgp_{{view}}.png", view=VIEWS), category="Glare",
+                         caption="../report/dgp_plot.rst"),
     log:
         f"{OUT}/logs/report.log",
     shell:
         "rtv report --config {input.cfg} --out-dir {OUT} --grid-summaries {input.summaries} "
-        "--grid-h5 {input.h5} --glare {input.glare} > {log} 2>&1"
+        "--grid-h5 {input.h5} --glare {input.glare} --scene {input.scene} "
+        "--compliance {input.compliance} > {log} 2>&1"

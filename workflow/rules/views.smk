@@ -1,6 +1,7 @@
 # View lightfields: the sky per view point, suns per (view point, sun chunk); annual glare per view.
 import math
 
+from rtvcore.exports import view_grid
 from rtvcore.study import count_view_suns
 
 VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
@@ -53,6 +54,8 @@ rule view_glare:
         points=f"{OUT}/points.h5",
         lfs=lambda wc: [f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
         + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5" for k in range(SUN_CHUNKS)],
+        # the grid whose LM-83 blinds rule labels the glare hours (rtvcore.exports.view_grid)
+        blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [view_grid(STUDY_CONFIG, wc.view)] if g],
     output:
         f"{OUT}/glare/{{view}}.csv",
     log:
@@ -60,9 +63,12 @@ rule view_glare:
     resources:
         mem_mb=6000,
         runtime=60,
+    params:
+        blinds=lambda wc, input: f"--blinds-grid {input.blinds[0]}" if input.blinds else "",
     shell:
         "rtv view-glare --config {input.cfg} --scene {input.scene} --sky {input.sky} "
-        "--points {input.points} --view {wildcards.view} -o {output} {input.lfs} > {log} 2>&1"
+        "--points {input.points} --view {wildcards.view} -o {output} {input.lfs} "
+        "{params.blinds} > {log} 2>&1"
 
 
 rule images:

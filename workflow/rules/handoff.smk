@@ -1,0 +1,50 @@
+# Hand-off files (issue 18): compliance.csv, blinds/<group>.csv, the honeybee results folder,
+# and the report's HTML tables and image gallery (snakemake --report).
+from rtvcore.report import report_images, report_tables
+
+GROUPS = [g["name"] for g in STUDY_CONFIG.get("window_groups", [])]
+IMAGE_VIEWS = sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})
+
+
+rule handoff:
+    input:
+        cfg=f"{OUT}/study.json",
+        sky=f"{OUT}/sky.h5",
+        weather=STUDY_CONFIG["weather"]["file"],
+        chunks=[f"{OUT}/work/grid/{g}/chunk_{k}.h5" for g in GRID_CHUNKS for k in range(GRID_CHUNKS[g])],
+    output:
+        compliance=f"{OUT}/compliance.csv",
+        blinds=expand(f"{OUT}/blinds/{{group}}.csv", group=GROUPS),
+        honeybee=directory(f"{OUT}/honeybee"),
+    log:
+        f"{OUT}/logs/handoff.log",
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "rtv handoff --config {input.cfg} --sky {input.sky} --out-dir {OUT} {input.chunks} > {log} 2>&1"
+
+
+rule report_tables:
+    input:
+        summary=f"{OUT}/summary.csv",
+        compliance=f"{OUT}/compliance.csv",
+        glare=f"{OUT}/glare_summary.csv",
+    output:
+        summary=report(f"{OUT}/report/summary.html", category="Tables", caption="../report/summary.rst"),
+        compliance=report(f"{OUT}/report/compliance.html", category="Tables",
+                          caption="../report/compliance.rst"),
+        glare=report(f"{OUT}/report/glare_summary.html", category="Tables",
+                     caption="../report/glare_summary.rst"),
+    run:
+        report_tables(input, output)
+
+
+rule report_images:
+    input:
+        done=expand(f"{OUT}/images/{{view}}.done", view=IMAGE_VIEWS),
+    output:
+        report(directory(f"{OUT}/report/images"), patterns=["{name}.png"], category="Images",
+               caption="../report/images.rst"),
+    run:
+        report_images(input.done, output[0])
