@@ -1,0 +1,177 @@
+"""Hand-off files: hour convention, blinds schedules, compliance table, glare labels, honeybee folder."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+import pytest
+
+from rtvcore.exports import (STATIC, blinds_schedules, compliance_table, glare_blinds_columns,
+                             hour_table, view_grid, write_honeybee)
+from rtvcore.grid import GridComponents, grid_metrics, hourly_illuminance
+
+#: a Python with honeybee-radiance-postprocess installed (optional; the layout is tested anyway)
+HB_PYTHON = os.environ.get("RTV_HONEYBEE_PYTHON", "/tmp/hbenv/bin/python")
+
+
+def test_hour_of_year_is_the_0_based_hour_start():
+    t = hour_table([1, 1, 3, 12], [1, 1, 1, 31], [1.0, 24.0, 9.0, 24.0])
+    assert t["hour_of_year"].tolist() == [0, 23, 59 * 24 + 8, 8759]
+
+
+def synthetic(n=40, groups=2, seed=3):
+    """Components for the analysis hours 8-18 of a year, blinds closing on bright beam."""
+    rng = np.random.default_rng(seed)
+    month = np.repeat(np.arange(1, 13), 24 * np.array([31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]))
+    day = np.concatenate([np.repeat(np.arange(1, d + 1), 24) for d in
+                          (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)])
+    hour = np.tile(np.arange(1, 25), 365).astype(float)
+    analysis = (hour >= 9) & (hour <= 18)
+    a = int(analysis.sum())
+    open_ = rng.gamma(2.0, 120.0, (n, groups + 1, a)).astype(np.float32)
+    closed = (open_ * 0.1).astype(np.float32)
+    beam = np.where(rng.random((n, a)) < 0.15, rng.uniform(500, 20000, (n, a)), 0).astype(np.float32)
+    grp = rng.integers(-1, groups, (n, a)).astype(np.int8)
+    grp[beam == 0] = -1
+    return GridComponents(open_, closed, beam, grp), month, day, hour, analysis
+
+
+def test_blinds_schedule_rows_per_analysis_hour_and_columns_per_grid():
+    c, month, day, hour, analysis = synthetic()
+    m = grid_metrics(c)
+    t = hour_table(month, day, hour).iloc[np.flatnonzero(analysis)].reset_index(drop=True)
+    tabs = blinds_schedules(t, {"a": m.blinds_closed, "b": ~m.blinds_closed}, ["south", "west"])
+    assert list(tabs) == ["south", "west"]
+    s = tabs["west"]
+    assert list(s.columns) == ["month", "day", "hour", "hour_of_year", "a", "b"]
+    assert len(s) == 3650 and s["a"].sum() == m.blinds_closed[1].sum() > 0
+    assert set(s["a"].unique()) <= {0, 1} and (s["a"] + s["b"] == 1).all()
+
+
+def test_compliance_table_rows_and_en17037_hours():
+    c, month, day, hour, analysis = synthetic()
+    m = grid_metrics(c)
+    hours = np.flatnonzero(analysis)
+    day_mask = np.zeros(8760, bool)
+    day_mask[hours[:4000 - 800] if len(hours) > 3200 else hours] = True   # 3200 inside
+    day_mask[np.flatnonzero(~analysis)[:1180]] = True                     # 1180 outside
+    rows = [{"name": "g1", "hours": hours, "operated": m.illuminance, "open": hourly_illuminance(c),
+             "ase": m.ase},
+            {"name": "g2", "hours": hours, "operated": m.illuminance * 0, "open": hourly_illuminance(c),
+             "ase": 0.0}]
+    t = compliance_table(rows, day_mask)
+    assert t["grid"].tolist() == ["g1", "g2"]
+    assert t["sda_300_50"].iloc[0] == pytest.approx(100 * m.sda)
+    assert t["sda_300_50"].iloc[1] == 0 and t["leed_space_points"].iloc[1] == 0
+    assert t["sda_300_50_blinds_open"].iloc[0] >= t["sda_300_50"].iloc[0]
+    assert (t["en17037_daylight_hours"] == 4380).all() and (t["en17037_hours_evaluated"] == 3200).all()
+    # study-level LEED columns repeat on every row
+    assert t["leed_average_sda"].nunique() == 1
+    assert t["leed_average_sda"].iloc[0] == pytest.approx(50 * m.sda)
+
+
+def test_glare_rows_carry_the_blinds_state_and_the_rule(tmp_path):
+    closed = np.array([[0, 1, 1, 0], [1, 0, 0, 0]], bool)
+    with h5py.File(tmp_path / "open_office.h5", "w") as f:
+        f["hours"] = np.array([8, 9, 10, 11])
+        f["blinds_closed"] = closed
+    cfg = {"window_groups": [{"name": "south"}, {"name": "west"}]}
+    cols = glare_blinds_columns(cfg, tmp_path / "open_office.h5", np.array([9, 11]))
+    assert cols["blinds"] == "open" and cols["rule_grid"] == "open_office"
+    assert cols["rule_closed_south"].tolist() == [1, 0] and cols["rule_closed_west"].tolist() == [0, 0]
+    with pytest.raises(ValueError):
+        glare_blinds_columns(cfg, tmp_path / "open_office.h5", np.array([7]))
+    assert glare_blinds_columns(cfg, None, np.array([9])) == {"blinds": "open"}
+
+
+def test_view_grid_is_the_grid_under_the_view():
+    cfg = {"grids": [{"name": "a", "floor": [[0, 0], [1, 0], [1, 1], [0, 1]]},
+                     {"name": "b", "floor": [[5, 0], [9, 0], [9, 4], [5, 4]]}],
+           "views": [{"name": "v", "position": [6, 1, 1.2]}, {"name": "w", "position": [20, 1, 1.2]}]}
+    assert view_grid(cfg, "v") == "b" and view_grid(cfg, "w") == "a"
+    assert view_grid({"grids": [], "views": cfg["views"]}, "v") is None
+
+
+def _sum_light_paths(folder: Path, grid: str, groups, states: np.ndarray) -> np.ndarray:
+    """Illuminance from the folder's light paths with a (g, a) 0/1 state per group."""
+    e = np.load(folder / STATIC / "default" / "total" / f"{grid}.npy").astype(np.float64)
+    for k, g in enumerate(groups):
+        op = np.load(folder / g / f"0_{g}" / "total" / f"{grid}.npy")
+        cl = np.load(folder / g / f"1_{g}" / "total" / f"{grid}.npy")
+        e += np.where(states[k][None, :] == 1, cl, op)
+    return e
+
+
+def test_honeybee_folder_layout_and_sums(tmp_path):
+    c, month, day, hour, analysis = synthetic()
+    m = grid_metrics(c)
+    hoys = hour_table(month, day, hour)["hour_of_year"].to_numpy()[analysis]
+    groups = ["south", "west"]
+    write_honeybee(tmp_path, {"open_office": c}, {"open_office": m.blinds_closed}, hoys, groups)
+    info = json.loads((tmp_path / "grids_info.json").read_text())
+    assert info[0]["full_id"] == "open_office" and info[0]["count"] == 40
+    assert info[0]["light_path"] == [[STATIC], ["south"], ["west"]]
+    states = json.loads((tmp_path / "grid_states.json").read_text())
+    assert states["open_office"]["west"] == ["0_west", "1_west"]
+    suh = np.loadtxt(tmp_path / "sun-up-hours.txt")
+    assert len(suh) == 3650 and np.array_equal(suh.astype(int), hoys) and suh[0] == 8.5
+    # the light paths add up to the blinds-operated and the blinds-open illuminance
+    assert np.allclose(_sum_light_paths(tmp_path, "open_office", groups, m.blinds_closed.astype(int)),
+                       m.illuminance, rtol=1e-5, atol=1e-2)
+    assert np.allclose(_sum_light_paths(tmp_path, "open_office", groups, np.zeros((2, 3650), int)),
+                       hourly_illuminance(c), rtol=1e-5, atol=1e-2)
+    ill = np.loadtxt(tmp_path / "open_office.ill")
+    assert ill.shape == (40, 3650) and np.allclose(ill, m.illuminance, atol=0.006)
+    sched = json.loads((tmp_path / "states_schedule.json").read_text())
+    s = np.array(sched["south"]["schedule"])
+    assert len(s) == 8760 and s[hoys].sum() == m.blinds_closed[0].sum() and s[~np.isin(
+        np.arange(8760), hoys)].sum() == 0
+    # direct: the beam, split by the group it enters through, none through a closed shade
+    direct = sum(np.load(tmp_path / p / s_ / "direct" / "open_office.npy")
+                 for p, s_ in [(STATIC, "default"), ("south", "0_south"), ("west", "0_west")])
+    assert np.allclose(direct, c.beam)
+    assert not np.load(tmp_path / "west" / "1_west" / "direct" / "open_office.npy").any()
+
+
+HB_SCRIPT = """
+import json, sys
+import numpy as np
+from honeybee_radiance_postprocess.results.annual_daylight import AnnualDaylight
+from honeybee_radiance_postprocess.dynamic import DynamicSchedule
+folder, hoys = sys.argv[1], json.loads(sys.argv[2])
+sch = [0] * 8760
+for h in hoys:
+    sch[h] = 1
+r = AnnualDaylight(folder, schedule=sch)
+states = DynamicSchedule.from_json(folder + '/states_schedule.json')
+op, _ = r.spatial_daylight_autonomy(states=states)
+da, _ = r.daylight_autonomy(states=states)
+opn, _ = r.spatial_daylight_autonomy()
+ase, hrs, _ = r.annual_sunlight_exposure()
+print(json.dumps({"sda": float(op[0]), "sda_open": float(opn[0]), "da": list(map(float, da[0])),
+                  "ase_hours": list(map(int, hrs[0]))}))
+"""
+
+
+@pytest.mark.skipif(not Path(HB_PYTHON).is_file(), reason="no Python with honeybee-radiance-postprocess")
+def test_honeybee_radiance_postprocess_reads_our_folder_and_agrees(tmp_path):
+    c, month, day, hour, analysis = synthetic()
+    m = grid_metrics(c)
+    hoys = hour_table(month, day, hour)["hour_of_year"].to_numpy()[analysis]
+    write_honeybee(tmp_path, {"open_office": c}, {"open_office": m.blinds_closed}, hoys,
+                   ["south", "west"])
+    out = subprocess.run([HB_PYTHON, "-c", HB_SCRIPT, str(tmp_path), json.dumps(hoys.tolist())],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    r = json.loads(out.stdout.strip().splitlines()[-1])
+    assert np.allclose(r["da"], 100 * m.da300, atol=1e-9)
+    assert r["sda"] == pytest.approx(m.sda)
+    open_da = (hourly_illuminance(c) >= 300).mean(axis=1)
+    assert r["sda_open"] == pytest.approx(float((open_da >= 0.5).mean()))
+    # honeybee counts direct > 1000 lx (strict), rtvcore >= 1000 lx: equal off the boundary
+    assert np.array_equal(r["ase_hours"], m.ase_hours)
