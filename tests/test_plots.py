@@ -1,0 +1,47 @@
+"""Report plots: grid maps on the plan outline, banded DGP maps with the blinds state."""
+
+import numpy as np
+import pandas as pd
+from PIL import Image
+
+from rtvcore.report import glare_summary, grid_plot_title, plot_dgp_map, plot_grid
+
+
+def test_grid_map_on_the_plan_with_sda_and_ase_in_the_title(tmp_path, office_scene):
+    x, y = np.meshgrid(np.arange(0.3, 11.8, 0.61), np.arange(0.3, 7.8, 0.61))
+    n = x.size
+    t = pd.DataFrame({"x": x.ravel(), "y": y.ravel(), "z": 0.76, "da300": np.linspace(0, 100, n),
+                      "udi_under_100": 0, "udi_100_2000": 50, "udi_over_2000": 50,
+                      "ase_hours": np.linspace(0, 600, n), "mean_illuminance": 500})
+    t.to_csv(tmp_path / "g.csv", index=False)
+    title = grid_plot_title("s", "g", {"sda_300_50": 55.0, "ase_1000_250": 10.04},
+                            {"sda_300_50_blinds_open": 80.0})
+    assert "sDA300/50% 55.0 %" in title and "80.0 % blinds open" in title and "ASE1000,250 10.0 %" in title
+    plot_grid(tmp_path / "g.csv", tmp_path / "g.png", title, scene=office_scene)
+    im = np.asarray(Image.open(tmp_path / "g.png").convert("RGB"))
+    assert im.shape[1] > 1000
+    # the outline: glazing blue (#3a8fd9) appears on the map
+    blue = (np.abs(im.astype(int) - [0x3a, 0x8f, 0xd9]).sum(axis=2) < 30).sum()
+    assert blue > 200
+
+
+def test_dgp_map_banded_with_dark_hours_and_the_rule(tmp_path):
+    rows = []
+    for d in range(1, 29):
+        for h in range(9, 19):
+            dark = h == 18 and d < 10
+            rows.append({"month": 1, "day": d, "hour": h, "direction": "window",
+                         "ev": 0.0 if dark else 1000.0, "dgp": np.nan if dark else 0.3 + 0.01 * (h - 9),
+                         "blinds": "open", "rule_grid": "g", "rule_closed_south": int(h == 12)})
+    t = pd.DataFrame(rows)
+    t.to_csv(tmp_path / "v.csv", index=False)
+    plot_dgp_map(tmp_path / "v.csv", tmp_path / "v.png", "view v", [0.35, 0.40, 0.45])
+    im = np.asarray(Image.open(tmp_path / "v.png").convert("RGB")).astype(int)
+    # the dark-hour colour and two DGP bands are drawn
+    for colour in ([0x5b, 0x5b, 0x73], [0x4c, 0x9a, 0x2a], [0xf1, 0xc2, 0x32]):
+        assert (np.abs(im - colour).sum(axis=2) < 20).sum() > 20, colour
+    s = glare_summary([tmp_path / "v.csv"], [0.35, 0.40])
+    assert s["blinds"].iloc[0] == "open"
+    above = t["dgp"] > 0.35
+    assert s["hours_dgp_above_0.35"].iloc[0] == above.sum()
+    assert s["hours_dgp_above_0.35_rule_open"].iloc[0] == (above & (t["rule_closed_south"] == 0)).sum()
