@@ -76,9 +76,9 @@ def draw_plan_outline(ax, scene: Scene, cut_height: float = 1.5, legend: bool = 
                                      edgecolors=colours[cut], linewidths=2.0))
     above = ~vertical & (zmin > cut_height) & np.isin(mats, ["trans", "glass"])
     if above.any():
-        ax.add_collection(PolyCollection(tri[above][..., :2], facecolor="#3a8fd930",
-                                         edgecolor="#3a8fd9", linestyle="--",
-                                         label="skylight (above)"))
+        # filled without triangle edges (a triangulated square would show its diagonal)
+        ax.add_collection(PolyCollection(tri[above][..., :2], facecolor="#3a8fd940",
+                                         edgecolor="none", label="skylight (above)" if legend else None))
     if legend:
         ax.plot([], [], color="#3a8fd9", lw=2, label="glazing / trans")
         ax.plot([], [], color="#b03a2e", lw=2, label="metal")

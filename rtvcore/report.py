@@ -70,7 +70,7 @@ def plot_grid(csv: Path, out: Path, title: str, scene=None, cut_height: float = 
 
     t = pd.read_csv(csv)
     squares = _point_squares(t["x"].to_numpy(), t["y"].to_numpy())
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8), dpi=110)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4), dpi=110, layout="constrained")
     panels = ((axes[0], "da300", "DA300 [% of analysis hours]", "viridis", 100,
                t["da300"] >= 50, "DA300 >= 50 % (in sDA)"),
               (axes[1], "udi_100_2000", "UDI 100-2000 lx [% of analysis hours]", "viridis", 100,
@@ -94,7 +94,6 @@ def plot_grid(csv: Path, out: Path, title: str, scene=None, cut_height: float = 
         ax.set_title(label, fontsize=10)
         fig.colorbar(pc, ax=ax, shrink=0.75)
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
     fig.savefig(out)
     plt.close(fig)
 
@@ -152,7 +151,7 @@ def plot_dgp_map(csv: Path, out: Path, title: str, thresholds=(0.35, 0.40, 0.45)
             closed[r, c] = g[rule_cols].to_numpy().max(axis=1)
             ax.contourf(np.arange(365) + 0.5, np.arange(24) + 0.5, closed, levels=[0.5, 1.5],
                         colors="none", hatches=["////"])
-        ax.set_ylabel(f"{name}\nhour")
+        ax.set_ylabel(f"{name}\nhour of day (standard time)", fontsize=8)
         ax.set_ylim(hours_min, hours_max)
         ax.set_xticks(day_of_year(np.arange(1, 13), 1) - 1)
         ax.set_xticklabels(MONTHS, ha="left")
