@@ -58,6 +58,19 @@ def test_second_study_lands_in_its_own_folder(tmp_path):
     assert len(glare) == 8 * 30 and glare["ev"].gt(0).all()
     # next to a south window in June the view is bright: DGP well above the no-glare floor
     assert glare["dgp"].median() > 0.25
+    # hand-off (issue 18): glare labelled with the blinds state, compliance, schedules, honeybee
+    assert (glare["blinds"] == "open").all() and (glare["rule_grid"] == "desk_row").all()
+    assert set(glare["rule_closed_south"].unique()) <= {0, 1}
+    comp = pd.read_csv(out / "compliance.csv")
+    assert comp.loc[0, "grid"] == "desk_row"
+    assert comp.loc[0, "sda_300_50"] == summary.loc[0, "sda_300_50"]
+    assert comp.loc[0, "en17037_hours_evaluated"] <= 240 and comp.loc[0, "en17037_daylight_hours"] == 4380
+    for group in ("south", "west"):
+        b = pd.read_csv(out / "blinds" / f"{group}.csv")
+        assert list(b.columns) == ["month", "day", "hour", "hour_of_year", "desk_row"] and len(b) == 240
+    assert (out / "honeybee" / "grids_info.json").is_file()
+    assert (out / "honeybee" / "south" / "1_south" / "total" / "desk_row.npy").is_file()
+    assert (out / "report" / "compliance.html").is_file()
     import h5py
     with h5py.File(out / "study.h5", "r") as f:
         assert "config" in f.attrs and "versions" in f.attrs and "input_sha256" in f.attrs
