@@ -26,8 +26,11 @@ EN 17037 daylight provision (climate-based)
     met when at least 2190 of the 4380 daylight hours meet it (all
     comparisons inclusive).  (honeybee-radiance-postprocess evaluates time
     first: the share of points whose own hours reach 50 %; the two agree on
-    uniform planes and can differ on others.)  Movable shading is left
-    open, so this uses the blinds-open illuminance.
+    uniform planes and can differ on others; ClimateStudio's documentation
+    describes the plane-first evaluation, and ranks the hours by diffuse
+    horizontal *illuminance*, which orders them nearly the same.)  The level
+    is computed with every blind open (movable shading not applied: a choice
+    of this workflow, stated in compliance.csv's documentation).
 
     The grids hold only the analysis hours: daylight hours outside them have
     no illuminance.  :func:`en17037_level` therefore returns a conservative
