@@ -58,7 +58,7 @@ def draw_plan_outline(ax, scene: Scene, cut_height: float = 1.5, legend: bool = 
     Sets equal aspect, limits to the scene's bounding box (plus 0.5 m) and axis labels in
     metres (x east, y north).
     """
-    from matplotlib.collections import PolyCollection
+    from matplotlib.collections import LineCollection, PolyCollection
 
     v = scene.vertices.astype(np.float64) + scene.origin
     tri = v[scene.triangles]
@@ -79,6 +79,8 @@ def draw_plan_outline(ax, scene: Scene, cut_height: float = 1.5, legend: bool = 
         # filled without triangle edges (a triangulated square would show its diagonal)
         ax.add_collection(PolyCollection(tri[above][..., :2], facecolor="#3a8fd940",
                                          edgecolor="none", label="skylight (above)" if legend else None))
+        ax.add_collection(LineCollection(_outline_edges(v[scene.triangles[above]][..., :2]),
+                                         colors="#3a8fd9", linestyles="--", linewidths=1.0))
     if legend:
         ax.plot([], [], color="#3a8fd9", lw=2, label="glazing / trans")
         ax.plot([], [], color="#b03a2e", lw=2, label="metal")
@@ -89,3 +91,15 @@ def draw_plan_outline(ax, scene: Scene, cut_height: float = 1.5, legend: bool = 
     ax.set_aspect("equal")
     ax.set_xlabel("x (east) [m]")
     ax.set_ylabel("y (north) [m]")
+
+
+def _outline_edges(tri2d: np.ndarray) -> np.ndarray:
+    """(k, 2, 2) edges of a set of 2-D triangles that belong to one triangle only (the outline)."""
+    e = np.concatenate([tri2d[:, [0, 1]], tri2d[:, [1, 2]], tri2d[:, [2, 0]]])
+    ends = np.round(e, 6)
+    first = (ends[:, 0, 0] < ends[:, 1, 0]) | ((ends[:, 0, 0] == ends[:, 1, 0])
+                                              & (ends[:, 0, 1] <= ends[:, 1, 1]))
+    canon = np.where(first[:, None, None], ends, ends[:, ::-1])
+    _, inv, counts = np.unique(canon.reshape(len(e), 4), axis=0, return_inverse=True,
+                               return_counts=True)
+    return e[counts[inv.ravel()] == 1]

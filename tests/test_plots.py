@@ -45,3 +45,12 @@ def test_dgp_map_banded_with_dark_hours_and_the_rule(tmp_path):
     above = t["dgp"] > 0.35
     assert s["hours_dgp_above_0.35"].iloc[0] == above.sum()
     assert s["hours_dgp_above_0.35_rule_open"].iloc[0] == (above & (t["rule_closed_south"] == 0)).sum()
+
+
+def test_plan_outline_keeps_only_the_boundary_of_triangulated_faces():
+    from rtvcore.plan import _outline_edges
+    square = np.array([[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]]], float)
+    edges = _outline_edges(square)
+    assert len(edges) == 4
+    # the shared diagonal is gone
+    assert not any({tuple(a) for a in e} == {(0.0, 0.0), (1.0, 1.0)} for e in edges)
