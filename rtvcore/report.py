@@ -228,8 +228,13 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
                     g[col] = vals
 
 
-def _html_table(csv: Path, title: str) -> str:
+def _html_table(csv: Path, title: str, transpose: bool = False) -> str:
+    """A CSV as a styled HTML page; ``transpose``: one column per row of the CSV (wide tables)."""
     t = pd.read_csv(csv)
+    if transpose:
+        key = t.columns[0]
+        t = pd.DataFrame({key: list(t.columns[1:]),
+                          **{str(r[key]): [r[c] for c in t.columns[1:]] for _, r in t.iterrows()}})
     body = t.to_html(index=False, float_format=lambda v: f"{v:.2f}", na_rep="", border=0,
                      classes="rtv")
     style = ("<style>table.rtv{border-collapse:collapse;font:13px sans-serif}"
@@ -243,10 +248,12 @@ def report_tables(inputs, outputs) -> None:
     """HTML versions of summary.csv, compliance.csv and glare_summary.csv for snakemake --report
     (its viewer shows HTML inline; a CSV only downloads)."""
     from .h5store import write_text_atomic
-    for key, title in (("summary", "LM-83 summary per grid"),
-                       ("compliance", "Compliance per grid: LEED v4.1 EQ Daylight option 1, EN 17037"),
-                       ("glare", "Annual glare per view direction")):
-        write_text_atomic(getattr(outputs, key), _html_table(Path(getattr(inputs, key)), title))
+    for key, title, transpose in (
+            ("summary", "LM-83 summary per grid", False),
+            ("compliance", "Compliance per grid: LEED v4.1 EQ Daylight option 1, EN 17037", True),
+            ("glare", "Annual glare per view direction (blinds open)", False)):
+        write_text_atomic(getattr(outputs, key),
+                          _html_table(Path(getattr(inputs, key)), title, transpose))
 
 
 def report_images(done_files, out_dir) -> list[str]:

@@ -54,3 +54,18 @@ def test_plan_outline_keeps_only_the_boundary_of_triangulated_faces():
     assert len(edges) == 4
     # the shared diagonal is gone
     assert not any({tuple(a) for a in e} == {(0.0, 0.0), (1.0, 1.0)} for e in edges)
+
+
+def test_report_tables_are_html_with_the_compliance_table_one_column_per_grid(tmp_path):
+    from types import SimpleNamespace
+    from rtvcore.report import report_tables
+    pd.DataFrame({"grid": ["a", "b"], "points": [3, 4], "sda_300_50": [50.0, 60.0]}).to_csv(
+        tmp_path / "c.csv", index=False)
+    pd.DataFrame({"grid": ["a"], "points": [3]}).to_csv(tmp_path / "s.csv", index=False)
+    pd.DataFrame({"view": ["v"], "blinds": ["open"]}).to_csv(tmp_path / "g.csv", index=False)
+    i = SimpleNamespace(summary=tmp_path / "s.csv", compliance=tmp_path / "c.csv", glare=tmp_path / "g.csv")
+    o = SimpleNamespace(summary=tmp_path / "s.html", compliance=tmp_path / "c.html", glare=tmp_path / "g.html")
+    report_tables(i, o)
+    html = (tmp_path / "c.html").read_text()
+    assert "<th>a</th>" in html and "<th>b</th>" in html and "<td>sda_300_50</td>" in html
+    assert "blinds open" in (tmp_path / "g.html").read_text()
