@@ -193,7 +193,8 @@ def _handoff(args) -> None:
     chunks: dict = {}
     for p in args.chunks:   # work/grid/<grid>/chunk_<k>.h5
         chunks.setdefault(Path(p).parent.name, []).append(p)
-    print(json.dumps(run_handoff(_cfg(args.config), args.sky, chunks, args.out_dir)))
+    print(json.dumps(run_handoff(_cfg(args.config), args.sky, chunks, args.out_dir,
+                                 args.scene, args.points, args.glare)))
 
 
 def _glare(args) -> None:
@@ -337,6 +338,9 @@ def build_parser() -> argparse.ArgumentParser:
     ho.add_argument("--config", required=True)
     ho.add_argument("--sky", required=True)
     ho.add_argument("--out-dir", required=True)
+    ho.add_argument("--scene", help="scene.h5 (with --points and --glare: the glare rule)")
+    ho.add_argument("--points", help="points.h5")
+    ho.add_argument("--glare", nargs="*", default=[], help="glare/<view>.csv files")
     ho.add_argument("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5")
     ho.set_defaults(func=_handoff)
     gl = sub.add_parser("glare", help="glare metrics of an angular fisheye HDR (like evalglare)")

@@ -181,7 +181,8 @@ def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, n
     write_text_atomic(folder / "states_schedule.json", json.dumps(schedule))
 
 
-def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir) -> dict:
+def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
+                scene_path=None, points_path=None, glare_csvs=()) -> dict:
     """compliance.csv, blinds/<group>.csv and honeybee/ of a study.
 
     Parameters
@@ -190,6 +191,9 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir)
     sky_path : path of sky.h5
     grid_chunk_paths : dict grid -> the grid's chunk files (``work/grid/<grid>/chunk_*.h5``)
     out_dir : path, results/<study>
+    scene_path, points_path, glare_csvs : optional
+        scene.h5, points.h5 and glare/<view>.csv: add the glare rule's state
+        (column ``glare_rule``) to the blinds schedules.
 
     Returns
     -------
@@ -219,7 +223,20 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir)
                      "open": hourly_illuminance(c), "ase": m.ase})
     comp = compliance_table(rows, day_mask) if rows else pd.DataFrame()
     write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
-    for name, t in blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups).items():
+    tabs = blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups)
+    if glare_csvs and scene_path is not None and points_path is not None:
+        from .points import read_points
+        from .scene import Scene
+        scene = Scene.read(scene_path)
+        _, views = read_points(points_path)
+        mods = [g["modifiers"] for g in cfg.get("window_groups", [])]
+        sees = {(views.names[int(vi)], name): groups_in_view(scene, mods, views.positions[int(vi)], d)
+                for name, vi, d in zip(views.direction_names, views.direction_view, views.directions)}
+        rule = glare_rule_schedule({Path(p).stem: pd.read_csv(p) for p in glare_csvs}, sees, hoys,
+                                   len(groups))
+        for k, name in enumerate(groups):
+            tabs[name]["glare_rule"] = rule[k].astype(np.int8)
+    for name, t in tabs.items():
         write_csv_atomic(t, out_dir / "blinds" / f"{name}.csv")
     write_honeybee(out_dir / "honeybee", comps, closed, hoys, groups)
     return {"grids": comp.get("grid", pd.Series(dtype=str)).tolist(),
@@ -281,3 +298,90 @@ def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, n
     for k, g in enumerate(cfg.get("window_groups", [])):
         cols[f"rule_closed_{g['name']}"] = closed[k][idx].astype(np.int8)
     return cols
+
+
+#: glare rule: a window group closes in an hour when a view direction that sees it has DGP above
+#: this (strict; the threshold of "disturbing" glare, FACTS.md glare classes)
+GLARE_RULE_DGP = 0.40
+
+
+def _segments_blocked(origin: np.ndarray, targets: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """(p,) bool: the segment origin -> target crosses a triangle (Moeller-Trumbore), ends excluded."""
+    if len(tri) == 0:
+        return np.zeros(len(targets), dtype=bool)
+    a, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    d = targets - origin                                       # (p, 3), segment t in (0, 1)
+    pv = np.cross(d[:, None, :], e2[None])                     # (p, m, 3)
+    det = np.einsum("mk,pmk->pm", e1, pv)
+    ok = np.abs(det) > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = origin - a                                             # (m, 3)
+    u = np.einsum("mk,pmk->pm", s, pv) * inv
+    q = np.cross(s, e1)                                        # (m, 3)
+    v = np.einsum("pk,mk->pm", d, q) * inv
+    t = np.einsum("mk,mk->m", e2, q)[None] * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-6) & (t < 1 - 1e-6)
+    return hit.any(axis=1)
+
+
+def groups_in_view(scene, group_modifiers: list[list[str]], position, direction) -> np.ndarray:
+    """Which window groups a view direction sees (the glare rule's "through it").
+
+    A group is seen when a sample of its glazing (triangle centroids and
+    vertices pulled 10 % towards them) lies in the front half of the view and
+    the segment to it crosses no opaque triangle (glass and trans do not block).
+
+    Parameters
+    ----------
+    scene : Scene
+    group_modifiers : list of g lists of glazing modifier names
+    position : (3,) view point, direction : (3,) view direction (world coordinates)
+
+    Returns
+    -------
+    (g,) bool
+    """
+    v = scene.vertices.astype(np.float64) + scene.origin
+    tri = v[scene.triangles]
+    mtype = np.array([m.mtype for m in scene.materials])[scene.material_index]
+    opaque = tri[~np.isin(mtype, ["glass", "trans"])]
+    pos = np.asarray(position, dtype=np.float64)
+    fwd = np.asarray(direction, dtype=np.float64)
+    out = []
+    for mods in group_modifiers:
+        g = tri[scene.triangles_of_modifiers(mods)]
+        if len(g) == 0:
+            out.append(False)
+            continue
+        c = g.mean(axis=1)
+        pts = np.concatenate([c, (0.9 * g + 0.1 * c[:, None]).reshape(-1, 3)])
+        front = (pts - pos) @ fwd > 0
+        out.append(bool(front.any() and (~_segments_blocked(pos, pts[front], opaque)).any()))
+    return np.array(out, dtype=bool)
+
+
+def glare_rule_schedule(glare: dict[str, pd.DataFrame], sees: dict[tuple[str, str], np.ndarray],
+                        hoys: np.ndarray, n_groups: int) -> np.ndarray:
+    """(g, a) bool: group g closed in hour a when a view direction that sees it has DGP > 0.40.
+
+    Parameters
+    ----------
+    glare : dict view -> its glare table (glare/<view>.csv: month, day, hour, direction, dgp)
+    sees : dict (view, direction) -> (g,) bool from :func:`groups_in_view`
+    hoys : (a,) int, hour_of_year of the analysis hours
+    n_groups : int
+    """
+    col = {int(h): i for i, h in enumerate(hoys)}
+    closed = np.zeros((n_groups, len(hoys)), dtype=bool)
+    for view, t in glare.items():
+        h = hour_table(t["month"], t["day"], t["hour"])["hour_of_year"].to_numpy()
+        idx = np.array([col.get(int(x), -1) for x in h])
+        bright = (t["dgp"].to_numpy() > GLARE_RULE_DGP) & (idx >= 0)
+        for direction in t["direction"].unique():
+            s = sees.get((view, str(direction)))
+            if s is None:
+                continue
+            rows = bright & (t["direction"].to_numpy() == direction)
+            for g in np.flatnonzero(s):
+                closed[g, idx[rows]] = True
+    return closed

@@ -175,3 +175,37 @@ def test_honeybee_radiance_postprocess_reads_our_folder_and_agrees(tmp_path):
     assert r["sda_open"] == pytest.approx(float((open_da >= 0.5).mean()))
     # honeybee counts direct > 1000 lx (strict), rtvcore >= 1000 lx: equal off the boundary
     assert np.array_equal(r["ase_hours"], m.ase_hours)
+
+
+def test_groups_in_view_of_the_office(office_scene):
+    from rtvcore.exports import groups_in_view
+    mods = [["glass_south"], ["glass_west"]]
+    # south desk looking at the south window: the south group only
+    assert groups_in_view(office_scene, mods, [3.3, 1.2, 1.2], [0, -1, 0]).tolist() == [True, False]
+    # west desk looking at the west window: the west group (the south glazing is behind x = 1.2 too
+    # for x < 1.2 only, seen at a grazing angle)
+    assert groups_in_view(office_scene, mods, [1.2, 4.0, 1.2], [-1, 0, 0])[1]
+    # looking north from the middle of the room: the north half of the west window is at the edge
+    # of the 180-degree view, the south window behind
+    assert groups_in_view(office_scene, mods, [6.0, 4.0, 1.2], [0, 1, 0]).tolist() == [False, True]
+    # north of the room looking south: the windows are in front, behind the opaque north wall
+    assert groups_in_view(office_scene, mods, [6.0, 9.0, 1.2], [0, -1, 0]).tolist() == [False, False]
+    assert groups_in_view(office_scene, mods, [6.0, 7.5, 1.2], [0, -1, 0]).tolist() == [True, True]
+
+
+def test_segments_blocked_by_an_opaque_triangle():
+    from rtvcore.exports import _segments_blocked
+    wall = np.array([[[1, -1, -1], [1, 1, -1], [1, 0, 2]]], float)
+    blocked = _segments_blocked(np.zeros(3), np.array([[2, 0, 0], [0.5, 0, 0], [2, 5, 0]], float), wall)
+    assert blocked.tolist() == [True, False, False]
+
+
+def test_glare_rule_closes_the_groups_a_view_sees_above_dgp_040_strictly():
+    from rtvcore.exports import glare_rule_schedule
+    hoys = np.array([8, 9, 10, 11])
+    t = pd.DataFrame({"month": 1, "day": 1, "hour": [9, 10, 11, 12, 9, 10, 11, 12],
+                      "direction": ["a"] * 4 + ["b"] * 4,
+                      "dgp": [0.40, 0.4001, 0.2, np.nan, 0.5, 0.1, 0.1, 0.1]})
+    sees = {("v", "a"): np.array([True, False]), ("v", "b"): np.array([False, True])}
+    closed = glare_rule_schedule({"v": t}, sees, hoys, 2)
+    assert closed.tolist() == [[False, True, False, False], [True, False, False, False]]

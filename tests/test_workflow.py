@@ -67,7 +67,8 @@ def test_second_study_lands_in_its_own_folder(tmp_path):
     assert comp.loc[0, "en17037_hours_evaluated"] <= 240 and comp.loc[0, "en17037_daylight_hours"] == 4380
     for group in ("south", "west"):
         b = pd.read_csv(out / "blinds" / f"{group}.csv")
-        assert list(b.columns) == ["month", "day", "hour", "hour_of_year", "desk_row"] and len(b) == 240
+        assert list(b.columns) == ["month", "day", "hour", "hour_of_year", "desk_row", "glare_rule"]
+        assert len(b) == 240
     assert (out / "honeybee" / "grids_info.json").is_file()
     assert (out / "honeybee" / "south" / "1_south" / "total" / "desk_row.npy").is_file()
     assert (out / "report" / "compliance.html").is_file()

@@ -12,6 +12,9 @@ rule handoff:
         sky=f"{OUT}/sky.h5",
         weather=STUDY_CONFIG["weather"]["file"],
         chunks=[f"{OUT}/work/grid/{g}/chunk_{k}.h5" for g in GRID_CHUNKS for k in range(GRID_CHUNKS[g])],
+        scene=f"{OUT}/scene.h5",
+        points=f"{OUT}/points.h5",
+        glare=expand(f"{OUT}/glare/{{view}}.csv", view=VIEWS),
     output:
         compliance=f"{OUT}/compliance.csv",
         blinds=expand(f"{OUT}/blinds/{{group}}.csv", group=GROUPS),
@@ -22,7 +25,8 @@ rule handoff:
         mem_mb=4000,
         runtime=20,
     shell:
-        "rtv handoff --config {input.cfg} --sky {input.sky} --out-dir {OUT} {input.chunks} > {log} 2>&1"
+        "rtv handoff --config {input.cfg} --sky {input.sky} --out-dir {OUT} --scene {input.scene} "
+        "--points {input.points} --glare {input.glare} -- {input.chunks} > {log} 2>&1"
 
 
 rule report_tables:
