@@ -17,17 +17,23 @@ def _scene_compile(args) -> None:
     from .config import load_config
     from .scene import compile_scene
 
-    files, meshes = list(args.files), []
+    from .formats import check_extension
+    check_extension(args.output, "h5", "rtv scene compile")
+    files, meshes, groups = list(args.files), [], []
     tol, allow = args.tolerance, args.allow_commands
     if args.config:
         cfg = load_config(args.config)
         files = files or cfg["scene"]["files"]
         meshes = cfg["scene"].get("meshes", [])
+        groups = cfg.get("window_groups", [])
         tol = cfg["scene"]["tessellation_tolerance"] if tol is None else tol
         allow = allow or cfg["scene"]["allow_commands"]
     if not files:
         raise RtvError("rtv scene compile: give scene files or --config")
-    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow)
+    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow, groups)
+    if args.config:
+        from .scene import check_window_groups
+        check_window_groups(scene, groups)
     scene.write(args.output)
     print(f"{args.output}: {scene.n_triangles} triangles, {len(scene.materials)} materials, "
           f"{scene.degenerate_dropped} degenerate dropped")
@@ -52,6 +58,8 @@ def _points(args) -> None:
     from .config import check_files, load_config
     from .points import grids_from_config, make_views, write_points, write_pts
 
+    from .formats import check_extension
+    check_extension(args.output, "h5", "rtv points")
     cfg = load_config(args.config)
     check_files(cfg)
     grids = grids_from_config(cfg["grids"])
@@ -61,11 +69,10 @@ def _points(args) -> None:
         from .point_check import check_points
         from .scene import Scene
         eng = EmbreeEngine(Scene.read(args.scene))
-        for g in grids:
-            check_points(eng, g.positions, f"grid {g.name}")
-        if len(views.positions):
-            for name, p in zip(views.names, views.positions):
-                check_points(eng, p[None], f"view {name}")
+        for g, spec in zip(grids, cfg["grids"]):
+            check_points(eng, g.positions, f"grid {g.name}", mode=spec["point_check"])
+        for name, p, spec in zip(views.names, views.positions, cfg.get("views", [])):
+            check_points(eng, p[None], f"view {name}", mode=spec["point_check"])
     write_points(args.output, grids, views, {"study": cfg["study"]})
     if args.pts_dir:
         Path(args.pts_dir).mkdir(parents=True, exist_ok=True)
@@ -90,7 +97,12 @@ def _sky(args) -> None:
     from .config import load_config
     from .sky import build_sky, sky_from_config, sky_summary
     from .weather import read_weather
+    from .formats import output_format
 
+    fmt = output_format(args.output, args.format, command="rtv sky")
+    if fmt == "h5" and (args.with_sun or args.matrix_format):
+        raise RtvError(f"rtv sky: {args.output} is HDF5 (it holds the sun separately); "
+                       "--with-sun and --matrix-format apply to Radiance matrices (-o *.smx)")
     if args.config:
         sky = sky_from_config(load_config(args.config))
     else:
@@ -99,10 +111,10 @@ def _sky(args) -> None:
         sky = build_sky(read_weather(args.weather), args.mf, args.ground_reflectance,
                         args.north_rotation, {"kind": args.schedule}, args.sun_spacing,
                         args.chunk_hours, args.dew_point_hours)
-    if args.format == "h5":
+    if fmt == "h5":
         sky.write(args.output)
     else:
-        sky.write_smx(args.output, args.matrix_format, args.with_sun)
+        sky.write_smx(args.output, args.matrix_format or "float", args.with_sun)
     print(sky_summary(sky))
 
 
@@ -113,6 +125,8 @@ def _dc(args) -> None:
     from .radmatrix import write_matrix
     from .scene import Scene
 
+    from .formats import check_extension
+    check_extension(args.output, "smx", "rtv dc")
     scene = Scene.read(args.scene)
     pos, nrm = read_pts(args.points)
     st = EngineSettings(bounces=args.bounces, sensor_samples=args.samples, mf=args.mf,
@@ -160,9 +174,36 @@ def _sample_view(args) -> None:
     if args.sun_chunk is None:
         run_sample_view_sky(cfg, args.scene, args.points, args.view, args.output)
     else:
+        n_chunks = args.sun_chunks if args.sun_chunks is not None else cfg["chunks"]["sun_jobs"]
         run_sample_view_suns(cfg, args.scene, args.sky, args.points, args.sky_lightfield, args.view,
-                             args.sun_chunk, args.sun_chunks, args.output)
+                             args.sun_chunk, n_chunks, args.output)
     print(f"{args.output}: view {args.view}")
+
+
+def _glare_grid(args) -> None:
+    from . import glare_grid as gg
+    cfg = _cfg(args.config)
+    cmd = args.glare_grid_command
+    if cmd == "sky":
+        gg.run_sample_grid_sky(cfg, args.scene, args.points, args.grid, args.chunk, args.output)
+    elif cmd == "suns":
+        n_jobs = args.sun_jobs if args.sun_jobs is not None else cfg["chunks"]["sun_jobs"]
+        gg.run_sample_grid_suns(cfg, args.scene, args.sky, args.sky_lightfield, args.grid,
+                                args.chunk, args.sun_job, n_jobs, args.output)
+    elif cmd == "glare":
+        gg.run_grid_glare(cfg, args.scene, args.sky, args.points, args.grid, args.chunk,
+                          args.lightfields, args.output)
+    else:
+        summary = gg.run_glare_grid_report(cfg, args.points, args.grid, args.chunks, args.h5,
+                                           args.output)
+        from .h5store import write_text_atomic
+        write_text_atomic(args.summary, json.dumps(summary))
+        if args.plot:
+            gg.plot_glare_grid(Path(args.output), Path(args.plot),
+                               f"{cfg.get('study', '')}: glare autonomy, grid {args.grid}")
+        print(json.dumps(summary))
+        return
+    print(f"{args.output}: glare grid {args.grid} {cmd} chunk {args.chunk}")
 
 
 def _view_glare(args) -> None:
@@ -184,8 +225,15 @@ def _report(args) -> None:
     cfg = _cfg(args.config)
     write_report(cfg, Path(args.out_dir), [Path(p) for p in args.grid_summaries],
                  [Path(p) for p in args.grid_h5], [Path(p) for p in args.glare],
-                 Path(args.config), scene_path=args.scene, compliance_csv=args.compliance)
+                 Path(args.study_json or args.config),
+                 [Path(p) for p in args.grid_csv] if args.grid_csv else None,
+                 scene_path=args.scene, compliance_csv=args.compliance)
     print(f"report written to {args.out_dir}")
+
+
+def _summary(args) -> None:
+    from .report import run_summary_text
+    print(run_summary_text(args.folder))
 
 
 def _handoff(args) -> None:
@@ -271,8 +319,10 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--chunk-hours", type=int, default=8760)
     sk.add_argument("--dew-point-hours", type=int, default=3,
                     help="trailing mean of the dew point over N hours (gendaymtx: 3)")
-    sk.add_argument("--format", choices=["h5", "smx"], default="h5")
-    sk.add_argument("--matrix-format", choices=["float", "ascii", "double"], default="float")
+    sk.add_argument("--format", choices=["h5", "smx"], default=None,
+                    help="default: from the extension of -o (.h5 .hdf5: HDF5; .smx .mtx: matrix)")
+    sk.add_argument("--matrix-format", choices=["float", "ascii", "double"], default=None,
+                    help="number format of a Radiance matrix (default float)")
     sk.add_argument("--with-sun", action="store_true",
                     help="smx: add the sun to the patch that holds it")
     sk.set_defaults(func=_sky)
@@ -312,9 +362,33 @@ def build_parser() -> argparse.ArgumentParser:
     sv = sub.add_parser("sample", parents=[common], help="sample a view point's lightfields")
     sv.add_argument("--view", required=True)
     sv.add_argument("--sun-chunk", type=int, help="sample this chunk of the view suns (else the sky)")
-    sv.add_argument("--sun-chunks", type=int, default=1)
+    sv.add_argument("--sun-chunks", type=int, default=None,
+                    help="number of sun chunks (default: the config's chunks.sun_jobs)")
     sv.add_argument("--sky-lightfield", help="the view's sky lightfield (for --sun-chunk)")
     sv.set_defaults(func=_sample_view)
+    gg = sub.add_parser("glare-grid", help="lightfield grids: annual glare at every point").add_subparsers(
+        dest="glare_grid_command", required=True)
+    for name, text in (("sky", "sky lightfields of a point chunk"),
+                       ("suns", "sun lightfields of a point chunk for one sun job"),
+                       ("glare", "annual Ev, DGP, DGPs, UGR of a point chunk"),
+                       ("report", "the whole grid: HDF5, CSV, summary, plot")):
+        q = gg.add_parser(name, parents=[common], help=text)
+        q.add_argument("--grid", required=True)
+        if name != "report":
+            q.add_argument("--chunk", type=int, required=True, help="point chunk")
+        if name == "suns":
+            q.add_argument("--sun-job", type=int, required=True)
+            q.add_argument("--sun-jobs", type=int, default=None,
+                           help="number of sun jobs (default: the config's chunks.sun_jobs)")
+            q.add_argument("--sky-lightfield", required=True)
+        if name == "glare":
+            q.add_argument("lightfields", nargs="+", help="the chunk's sky file, then its sun files")
+        if name == "report":
+            q.add_argument("--h5", required=True)
+            q.add_argument("--summary", required=True)
+            q.add_argument("--plot")
+            q.add_argument("chunks", nargs="+")
+        q.set_defaults(func=_glare_grid)
     vg = sub.add_parser("view-glare", parents=[common], help="annual glare table of a view")
     vg.add_argument("--view", required=True)
     vg.add_argument("lightfields", nargs="+")
@@ -331,9 +405,15 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--grid-summaries", nargs="*", default=[])
     rp.add_argument("--grid-h5", nargs="*", default=[])
     rp.add_argument("--glare", nargs="*", default=[])
+    rp.add_argument("--grid-csv", nargs="*", default=[],
+                    help="grid tables for the plots (default: OUT_DIR/grids/<grid>.csv)")
+    rp.add_argument("--study-json", help="the whole validated config for study.h5 (default: --config)")
     rp.add_argument("--scene", help="scene.h5: outline walls and windows on the grid maps")
     rp.add_argument("--compliance", help="compliance.csv: blinds-open sDA in the grid map titles")
     rp.set_defaults(func=_report)
+    sm = sub.add_parser("summary", help="what a finished study found, and where its files are")
+    sm.add_argument("folder", help="results/<study>")
+    sm.set_defaults(func=_summary)
     ho = sub.add_parser("handoff", help="compliance.csv, blinds schedules, honeybee export")
     ho.add_argument("--config", required=True)
     ho.add_argument("--sky", required=True)

@@ -229,7 +229,8 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
         from .scene import Scene
         scene = Scene.read(scene_path)
         _, views = read_points(points_path)
-        mods = [g["modifiers"] for g in cfg.get("window_groups", [])]
+        from .scene import group_modifiers
+        mods = [group_modifiers(g) for g in cfg.get("window_groups", [])]
         sees = {(views.names[int(vi)], name): groups_in_view(scene, mods, views.positions[int(vi)], d)
                 for name, vi, d in zip(views.direction_names, views.direction_view, views.directions)}
         rule = glare_rule_schedule({Path(p).stem: pd.read_csv(p) for p in glare_csvs}, sees, hoys,
@@ -255,12 +256,13 @@ GLARE_BLINDS_STATE = "open"
 def view_grid(cfg: dict, view: str) -> str | None:
     """The grid whose blinds rule labels a view's glare hours.
 
-    The first grid whose floor polygon holds the view point's (x, y) with the
-    floor below it; else the first grid; None without grids.
+    Of the illuminance grids (LM-83, with a blinds rule), the first whose floor
+    polygon holds the view point's (x, y) with the floor below it; else the
+    first; None without.
     """
     from matplotlib.path import Path as PolyPath
 
-    grids = cfg.get("grids", [])
+    grids = [g for g in cfg.get("grids", []) if g.get("mode", "illuminance") == "illuminance"]
     v = next(x for x in cfg.get("views", []) if x["name"] == view)
     for g in grids:
         if "floor" in g and g.get("floor_z", 0.0) <= v["position"][2] \
@@ -274,8 +276,8 @@ def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, n
 
     Parameters
     ----------
-    cfg : dict, the study config (window group names)
-    blinds_h5 : path of grids/<grid>.h5 or None
+    cfg : dict, the study config or a slice (window group names if the grid file lacks them)
+    blinds_h5 : path of grids/<grid>.h5 or None (its ``window_groups`` attribute names the rows)
     hours : (a,) int, the glare table's hours (indices into the 8760-hour year)
 
     Returns
@@ -290,13 +292,17 @@ def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, n
     with h5py.File(blinds_h5, "r") as f:
         gh = f["hours"][()]
         closed = f["blinds_closed"][()]
+        names = json.loads(f.attrs["window_groups"]) if "window_groups" in f.attrs else \
+            [g["name"] for g in cfg.get("window_groups", [])]
+    if len(names) != len(closed):
+        raise ValueError(f"{blinds_h5}: {len(closed)} blinds rows, {len(names)} group names")
     pos = {int(h): i for i, h in enumerate(gh)}
     idx = np.array([pos.get(int(h), -1) for h in hours])
     if (idx < 0).any():
         raise ValueError(f"{blinds_h5}: {(idx < 0).sum()} glare hours are not among the grid's hours")
     cols["rule_grid"] = Path(blinds_h5).stem
-    for k, g in enumerate(cfg.get("window_groups", [])):
-        cols[f"rule_closed_{g['name']}"] = closed[k][idx].astype(np.int8)
+    for k, name in enumerate(names):
+        cols[f"rule_closed_{name}"] = closed[k][idx].astype(np.int8)
     return cols
 
 

@@ -173,12 +173,24 @@ def plot_dgp_map(csv: Path, out: Path, title: str, thresholds=(0.35, 0.40, 0.45)
 
 
 def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: list[Path],
-                 glare_csvs: list[Path], study_json: Path, scene_path: Path | None = None,
+                 glare_csvs: list[Path], study_json: Path,
+                 grid_csvs: list[Path] | None = None, scene_path: Path | None = None,
                  compliance_csv: Path | None = None) -> None:
     """summary.csv, glare_summary.csv, study.h5 and plots in ``out_dir``.
 
-    ``scene_path`` (scene.h5) outlines the plan on the grid maps; ``compliance_csv`` adds the
-    blinds-open sDA to their titles.
+    Parameters
+    ----------
+    cfg : dict
+        The study config or the report's slice (``study``, ``scene.files``,
+        ``weather.file``, ``outputs.dgp_thresholds``).
+    study_json : Path
+        The whole validated config, stored in study.h5.
+    grid_csvs : list of Path, optional
+        Per-point tables in the order of ``grid_h5s`` (default ``out_dir/grids/<grid>.csv``).
+    scene_path : Path, optional
+        scene.h5: the grid maps outline its plan.
+    compliance_csv : Path, optional
+        compliance.csv: the grid maps' titles add the blinds-open sDA.
     """
     scene = None
     if scene_path is not None:
@@ -194,9 +206,10 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
     write_csv_atomic(gs, out_dir / "glare_summary.csv")
     (out_dir / "plots").mkdir(parents=True, exist_ok=True)
     by_name = {s["grid"]: s for s in summaries}
-    for p in grid_h5s:
+    csvs = grid_csvs or [out_dir / "grids" / f"{Path(p).stem}.csv" for p in grid_h5s]
+    for p in csvs:
         name = Path(p).stem
-        plot_grid(out_dir / "grids" / f"{name}.csv", out_dir / "plots" / f"grid_{name}.png",
+        plot_grid(Path(p), out_dir / "plots" / f"grid_{name}.png",
                   grid_plot_title(cfg["study"], name, by_name[name], comp.get(name)), scene=scene)
     for p in glare_csvs:
         plot_dgp_map(p, out_dir / "plots" / f"dgp_{Path(p).stem}.png",
@@ -226,6 +239,47 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
                     g.create_dataset(col, data=vals.astype(str).astype(object), dtype=h5py.string_dtype())
                 else:
                     g[col] = vals
+
+
+def run_summary_text(folder: str | Path, worst: int = 3) -> str:
+    """What a finished study found and where its files are (printed at the end of a run).
+
+    Per grid sDA300/50%, ASE1000,250 and the hours with blinds closed
+    (``summary.csv``), the ``worst`` view directions by hours above the middle
+    DGP threshold (``glare_summary.csv``), and the result files.
+    """
+    folder = Path(folder)
+    lines = [f"study results in {folder}/"]
+    s = folder / "summary.csv"
+    if s.is_file():
+        for r in pd.read_csv(s).itertuples():
+            lines.append(f"  grid {r.grid} ({r.points} points): sDA300/50% {r.sda_300_50:.1f} %, "
+                         f"ASE1000,250 {r.ase_1000_250:.1f} %, blinds closed in "
+                         f"{r.blinds_closed_hours} hours")
+    g = folder / "glare_summary.csv"
+    if g.is_file():
+        t = pd.read_csv(g)
+        cols = [c for c in t.columns if c.startswith("hours_dgp_above_")
+                and not c.endswith("_rule_open")]
+        if len(t) and cols:
+            col = cols[len(cols) // 2]
+            thr = col.rsplit("_", 1)[-1]
+            pct = col.replace("hours_", "percent_")
+            top = t.sort_values([col, "max_dgp"], ascending=False).head(worst)
+            lines.append(f"  worst glare (hours with DGP > {thr}):")
+            for r in top.to_dict("records"):
+                lines.append(f"    {r['view']} / {r['direction']}: {r[col]} h ({r[pct]:.1f} % of "
+                             f"{r['hours']}), max DGP {r['max_dgp']:.2f}")
+    c = folder / "compliance.csv"
+    if c.is_file():
+        for r in pd.read_csv(c).to_dict("records"):
+            lines.append(f"  grid {r['grid']}: LEED v4.1 option 1 {r['leed_points']} points"
+                         + (", ASE > 10 %: glare justification needed" if r["leed_ase_justification"]
+                            else "") + f"; EN 17037 {r['en17037_level']}")
+    lines.append("  files: summary.csv, compliance.csv, glare_summary.csv, study.h5, "
+                 "grids/<grid>.csv|.h5, glare/<view>.csv, blinds/, honeybee/, plots/, images/, logs/"
+                 " (columns: docs/outputs.md)")
+    return "\n".join(lines)
 
 
 def _html_table(csv: Path, title: str, transpose: bool = False) -> str:

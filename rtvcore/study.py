@@ -7,7 +7,6 @@ killed job leaves nothing a rerun would trust.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,13 +14,13 @@ import pandas as pd
 
 from .engine import make_engine
 from .errors import InputError
-from .grid import GridComponents, grid_components, grid_metrics
+from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
 from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
-from .sampling import sample_sky, sample_sun, sun_reaches
-from .scene import Scene
+from .sampling import sample_sky, sample_suns, sun_reaches
+from .scene import Scene, check_window_groups, group_modifiers, radiance_files
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
 
@@ -36,13 +35,16 @@ def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
 
 
 def study_engine(cfg: dict, scene: Scene):
-    eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg),
-                      rad_files=cfg["scene"]["files"])
     groups = cfg.get("window_groups", [])
+    check_window_groups(scene, groups)
     if cfg.get("engine", "embree") == "radiance":
-        eng.set_window_groups(modifiers=[g["modifiers"] for g in groups])
+        files, keep = radiance_files(cfg)  # the scene files and the groups' apertures
+        eng = make_engine("radiance", scene, engine_settings(cfg), rad_files=files)
+        keep(eng)
+        eng.set_window_groups(modifiers=[group_modifiers(g) for g in groups])
     else:
-        eng.set_window_groups([scene.triangles_of_modifiers(g["modifiers"]) for g in groups])
+        eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg))
+        eng.set_window_groups([scene.triangles_of_modifiers(group_modifiers(g)) for g in groups])
     return eng
 
 
@@ -56,11 +58,15 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
         raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
     a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
     eng = study_engine(cfg, scene)
-    shade = min([w["shade_transmittance"] for w in cfg.get("window_groups", [])] or [0.05])
-    comp = grid_components(eng, eng.with_closed_shades(shade), g.positions[a:b], g.normals[a:b], sky,
-                           sun_samples=resolve_accuracy(cfg)["grid_sun_samples"])
+    # each group's closed shade with its own transmittance
+    shades = [w["shade_transmittance"] for w in cfg["window_groups"]]
+    spacing = float(cfg["sky"]["sun_spacing"])
+    comp = grid_components(eng, eng.with_closed_shades(shades), g.positions[a:b], g.normals[a:b], sky,
+                           sun_samples=resolve_accuracy(cfg)["grid_sun_samples"], sun_spacing=spacing)
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
-             "weather_sha256": sky.attrs.get("weather_sha256", "")}
+             "weather_sha256": sky.attrs.get("weather_sha256", ""), "sun_spacing": spacing,
+             "suns": grid_sun_count(sky, spacing), "shade_transmittance": json.dumps(shades),
+             "window_groups": json.dumps([w["name"] for w in cfg["window_groups"]])}
     with atomic_h5(out, GRID_SCHEMA, GRID_VERSION, attrs) as f:
         for name in ("open", "closed", "beam", "beam_group"):
             f.create_dataset(name, data=getattr(comp, name), compression="gzip", shuffle=True)
@@ -85,6 +91,8 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
     grids, _ = read_points(points_path)
     g = next(x for x in grids if x.name == grid)
     comp, _ = read_grid_chunks(chunk_paths)
+    with open_checked(chunk_paths[0], GRID_SCHEMA, GRID_VERSION) as f:
+        group_names = f.attrs.get("window_groups", "[]")   # rows of blinds_closed
     if len(comp.beam) != len(g.positions):
         raise InputError(f"grid '{grid}': chunks hold {len(comp.beam)} points, the grid has "
                          f"{len(g.positions)} (a chunk is missing or stale)")
@@ -98,7 +106,8 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
                "ase_1000_250": 100 * m.ase,
                "blinds_closed_hours": int(m.blinds_closed.any(axis=0).sum()) if len(m.blinds_closed) else 0}
     hours = sky.analysis_hours
-    with atomic_h5(h5_out, "rtv-grid", 1, {"summary": json.dumps(summary)}) as f:
+    with atomic_h5(h5_out, "rtv-grid", 1, {"summary": json.dumps(summary),
+                                           "window_groups": group_names}) as f:
         f["positions"] = g.positions
         f["hourly_illuminance"] = m.illuminance
         f["hours"] = hours
@@ -132,17 +141,16 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
-    suns = view_suns(sky, _view_spacing(cfg))
+    suns = view_suns(sky, view_spacing(cfg))
     idx = np.array_split(np.arange(suns.n), n_chunks)[chunk]
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
     skipped = np.zeros(suns.n, dtype=bool)
-    from tqdm import tqdm
-    for j in tqdm(idx, desc=f"{view} suns chunk {chunk}", unit="sun", mininterval=5, file=sys.stderr):
-        if not sun_reaches(lf.sky, suns.directions[j], sky.mf):
-            skipped[j] = True
-            continue
-        lf.suns[int(j)] = sample_sun(eng, lf.position, suns.directions[j], lf.sky, ls)
+    reach = np.array([sun_reaches(lf.sky, suns.directions[j], sky.mf) for j in idx], dtype=bool)
+    skipped[idx[~reach]] = True
+    todo = idx[reach]
+    for j, sf in zip(todo, sample_suns(eng, lf.position, suns.directions[todo], lf.sky, ls)):
+        lf.suns[int(j)] = sf
     lf.skipped = skipped
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "chunk": chunk, "suns": json.dumps(idx.tolist()),
@@ -165,7 +173,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     for other in fields[1:]:
         lf.suns.update(other.suns)
         skipped += int(np.sum(other.skipped))
-    vs = view_suns(sky, _view_spacing(cfg))
+    vs = view_suns(sky, view_spacing(cfg))
     # map hours to the view suns: swap the sky's hour map for the coarser one
     sky.suns = vs
     dirs = views.directions[views.direction_view == i]
@@ -194,22 +202,8 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
 
 
-def count_view_suns(cfg: dict) -> int:
-    """Number of view suns of a study (cheap: solar positions and the schedule only)."""
-    from .schedule import analysis_mask
-    from .solar import solar_position
-    from .weather import read_weather
-
-    w = read_weather(cfg["weather"]["file"])
-    pos = solar_position(w.month, w.day, w.hour, w.latitude, w.longitude, w.timezone, w.elevation,
-                         pressure=w.pressure, temperature=w.temperature)
-    mask = analysis_mask(w.month, w.day, w.hour, cfg["schedule"], pos.altitude)
-    has = mask & (w.dni > 0) & (pos.altitude > 0)
-    return representative_suns(pos.directions(cfg["site"]["north_rotation"]), has,
-                               _view_spacing(cfg)).n
-
-
-def _view_spacing(cfg: dict) -> float:
+def view_spacing(cfg: dict) -> float:
+    """Representative-sun spacing of lightfields [deg] (the preset's ``view_sun_spacing``)."""
     return float(resolve_accuracy(cfg).get("view_sun_spacing", VIEW_SUN_SPACING))
 
 
@@ -233,7 +227,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
-    sky.suns = view_suns(sky, _view_spacing(cfg))
+    sky.suns = view_suns(sky, view_spacing(cfg))
     _, views = read_points(points_path)
     i = views.names.index(view)
     fields = [read_lightfields(p, scene.scene_hash)[0] for p in lf_paths]

@@ -87,6 +87,13 @@ def test_glare_rows_carry_the_blinds_state_and_the_rule(tmp_path):
     with pytest.raises(ValueError):
         glare_blinds_columns(cfg, tmp_path / "open_office.h5", np.array([7]))
     assert glare_blinds_columns(cfg, None, np.array([9])) == {"blinds": "open"}
+    # the grid file's window_groups attribute names the rows (a view_glare slice has no groups)
+    with h5py.File(tmp_path / "named.h5", "w") as f:
+        f["hours"] = np.array([8, 9, 10, 11])
+        f["blinds_closed"] = closed
+        f.attrs["window_groups"] = json.dumps(["s", "w"])
+    cols = glare_blinds_columns({}, tmp_path / "named.h5", np.array([8]))
+    assert cols["rule_closed_s"].tolist() == [0] and cols["rule_closed_w"].tolist() == [1]
 
 
 def test_view_grid_is_the_grid_under_the_view():

@@ -8,7 +8,7 @@ IMAGE_VIEWS = sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})
 
 rule handoff:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/handoff.json",
         sky=f"{OUT}/sky.h5",
         weather=STUDY_CONFIG["weather"]["file"],
         chunks=[f"{OUT}/work/grid/{g}/chunk_{k}.h5" for g in GRID_CHUNKS for k in range(GRID_CHUNKS[g])],

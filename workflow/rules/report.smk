@@ -1,14 +1,19 @@
 # The hand-off: summary.csv, glare_summary.csv, study.h5, plots.
 
-GRIDS = [g["name"] for g in STUDY_CONFIG["grids"]]
+GRIDS = ILLUMINANCE_GRIDS
 
 
 rule report:
     input:
-        cfg=f"{OUT}/study.json",
+        cfg=f"{CFG}/report.json",
+        # the whole config, stored in study.h5 as provenance: any config change reruns the report
+        study=f"{OUT}/study.json",
         summaries=expand(f"{OUT}/grids/{{grid}}.json", grid=GRIDS),
         h5=expand(f"{OUT}/grids/{{grid}}.h5", grid=GRIDS),
+        csv=expand(f"{OUT}/grids/{{grid}}.csv", grid=GRIDS),
         glare=expand(f"{OUT}/glare/{{view}}.csv", view=VIEWS),
+        # hashed into study.h5
+        files=STUDY_CONFIG["scene"]["files"] + [STUDY_CONFIG["weather"]["file"]],
         scene=f"{OUT}/scene.h5",
         compliance=f"{OUT}/compliance.csv",
     output:
@@ -22,6 +27,6 @@ rule report:
     log:
         f"{OUT}/logs/report.log",
     shell:
-        "rtv report --config {input.cfg} --out-dir {OUT} --grid-summaries {input.summaries} "
-        "--grid-h5 {input.h5} --glare {input.glare} --scene {input.scene} "
-        "--compliance {input.compliance} > {log} 2>&1"
+        "rtv report --config {input.cfg} --study-json {input.study} --out-dir {OUT} "
+        "--grid-summaries {input.summaries} --grid-h5 {input.h5} --grid-csv {input.csv} "
+        "--glare {input.glare} --scene {input.scene} --compliance {input.compliance} > {log} 2>&1"
