@@ -158,8 +158,10 @@ def test_lightfield_grid_gives_the_views_glare_and_its_tables(finished):
 def test_a_report_only_change_reruns_only_the_report(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "outputs={'dgp_thresholds': [0.3, 0.5]}")
-    # report_tables: the HTML versions of the report's tables
-    assert work_jobs(proc) == {"report": 1, "report_tables": 1}
+    # report_tables: the HTML versions of the report's tables; the lightfield grid's report and
+    # summary count hours above the thresholds too
+    assert work_jobs(proc) == {"report": 1, "report_tables": 1, "glare_grid_report": 1,
+                               "glare_grid_summary": 1}
     assert scheduled(proc)["step_config"] == 1     # only the report's slice is rewritten
 
 
@@ -167,7 +169,9 @@ def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "site={'ground_reflectance': 0.3}")
     assert work_jobs(proc) == {"sky": 1, "grid_chunk": 2, "grid_report": 1, "sample_view_suns": 2,
-                               "view_glare": 1, "report": 1, "handoff": 1, "report_tables": 1}
+                               "view_glare": 1, "report": 1, "handoff": 1, "report_tables": 1,
+                               "glare_grid_suns": 4, "glare_grid_chunk": 2, "glare_grid_report": 1,
+                               "glare_grid_summary": 1}
 
 
 def test_a_shade_change_reruns_the_grid_only(finished):
