@@ -46,6 +46,9 @@ STUDY = STUDY_CONFIG["study"]
 OUT = f"results/{STUDY}"
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/config.smk"
 include: "workflow/rules/scene.smk"
@@ -54,6 +57,7 @@ include: "workflow/rules/grid.smk"
 include: "workflow/rules/views.smk"
 include: "workflow/rules/glare_grids.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/handoff.smk"
 include: "workflow/rules/tradeoff.smk"
 
 
@@ -71,6 +75,8 @@ localrules:
     item_config,
     plan,
     glare_grid_summary,
+    report_tables,
+    report_images,
 
 
 rule all:
@@ -82,6 +88,9 @@ rule all:
         f"{OUT}/summary.csv",
         f"{OUT}/glare_summary.csv",
         f"{OUT}/study.h5",
+        f"{OUT}/compliance.csv",
+        f"{OUT}/report/compliance.html",
+        f"{OUT}/report/images",
         [f"{OUT}/glare_grid_summary.csv"] if GLARE_GRIDS else [],
         expand(f"{OUT}/images/{{view}}.done",
                view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),

@@ -209,7 +209,7 @@ def _glare_grid(args) -> None:
 def _view_glare(args) -> None:
     from .study import run_view_glare
     info = run_view_glare(_cfg(args.config), args.scene, args.sky, args.points, args.view,
-                          args.lightfields, args.output)
+                          args.lightfields, args.output, blinds_h5=args.blinds_grid)
     print(json.dumps(info))
 
 
@@ -226,13 +226,23 @@ def _report(args) -> None:
     write_report(cfg, Path(args.out_dir), [Path(p) for p in args.grid_summaries],
                  [Path(p) for p in args.grid_h5], [Path(p) for p in args.glare],
                  Path(args.study_json or args.config),
-                 [Path(p) for p in args.grid_csv] if args.grid_csv else None)
+                 [Path(p) for p in args.grid_csv] if args.grid_csv else None,
+                 scene_path=args.scene, compliance_csv=args.compliance)
     print(f"report written to {args.out_dir}")
 
 
 def _summary(args) -> None:
     from .report import run_summary_text
     print(run_summary_text(args.folder))
+
+
+def _handoff(args) -> None:
+    from .exports import run_handoff
+    chunks: dict = {}
+    for p in args.chunks:   # work/grid/<grid>/chunk_<k>.h5
+        chunks.setdefault(Path(p).parent.name, []).append(p)
+    print(json.dumps(run_handoff(_cfg(args.config), args.sky, chunks, args.out_dir,
+                                 args.scene, args.points, args.glare)))
 
 
 def _glare(args) -> None:
@@ -383,6 +393,7 @@ def build_parser() -> argparse.ArgumentParser:
     vg = sub.add_parser("view-glare", parents=[common], help="annual glare table of a view")
     vg.add_argument("--view", required=True)
     vg.add_argument("lightfields", nargs="+")
+    vg.add_argument("--blinds-grid", help="grids/<grid>.h5 whose blinds rule labels the hours")
     vg.set_defaults(func=_view_glare)
     im = sub.add_parser("images", parents=[common], help="fisheye HDR + false-colour PNG for configured hours")
     im.add_argument("--view", required=True)
@@ -398,10 +409,21 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--grid-csv", nargs="*", default=[],
                     help="grid tables for the plots (default: OUT_DIR/grids/<grid>.csv)")
     rp.add_argument("--study-json", help="the whole validated config for study.h5 (default: --config)")
+    rp.add_argument("--scene", help="scene.h5: outline walls and windows on the grid maps")
+    rp.add_argument("--compliance", help="compliance.csv: blinds-open sDA in the grid map titles")
     rp.set_defaults(func=_report)
     sm = sub.add_parser("summary", help="what a finished study found, and where its files are")
     sm.add_argument("folder", help="results/<study>")
     sm.set_defaults(func=_summary)
+    ho = sub.add_parser("handoff", help="compliance.csv, blinds schedules, honeybee export")
+    ho.add_argument("--config", required=True)
+    ho.add_argument("--sky", required=True)
+    ho.add_argument("--out-dir", required=True)
+    ho.add_argument("--scene", help="scene.h5 (with --points and --glare: the glare rule)")
+    ho.add_argument("--points", help="points.h5")
+    ho.add_argument("--glare", nargs="*", default=[], help="glare/<view>.csv files")
+    ho.add_argument("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5")
+    ho.set_defaults(func=_handoff)
     gl = sub.add_parser("glare", help="glare metrics of an angular fisheye HDR (like evalglare)")
     gl.add_argument("image")
     gl.add_argument("--threshold", type=float, default=2000.0,

@@ -73,6 +73,9 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
                                  "outputs.task_angle", "outputs.glare_sources",
                                  "chunks.lightfield_points"),
     "glare_grid_report": ("study", "outputs.dgp_thresholds"),
+    # rtv handoff: compliance.csv (the weather's diffuse irradiance for EN 17037), blinds
+    # schedules and the honeybee folder per window group
+    "handoff": ("study", "weather.file", "window_groups"),
     # rtv report (study.json, the whole config, goes into study.h5 as provenance)
     "report": ("study", "scene.files", "weather.file", "outputs.dgp_thresholds"),
 }

@@ -87,6 +87,20 @@ def test_test_study_runs_and_says_what_it_found(finished):
     assert len(glare) == 8 * 30 and glare["ev"].gt(0).all()
     # next to a south window in June the view is bright: DGP well above the no-glare floor
     assert glare["dgp"].median() > 0.25
+    # hand-off (issue 18): glare labelled with the blinds state, compliance, schedules, honeybee
+    assert (glare["blinds"] == "open").all() and (glare["rule_grid"] == "desk_row").all()
+    assert set(glare["rule_closed_south"].unique()) <= {0, 1}
+    comp = pd.read_csv(out / "compliance.csv")
+    assert comp.loc[0, "grid"] == "desk_row"
+    assert comp.loc[0, "sda_300_50"] == summary.loc[0, "sda_300_50"]
+    assert comp.loc[0, "en17037_hours_evaluated"] <= 240 and comp.loc[0, "en17037_daylight_hours"] == 4380
+    for group in ("south", "west"):
+        b = pd.read_csv(out / "blinds" / f"{group}.csv")
+        assert list(b.columns) == ["month", "day", "hour", "hour_of_year", "desk_row", "glare_rule"]
+        assert len(b) == 240
+    assert (out / "honeybee" / "grids_info.json").is_file()
+    assert (out / "honeybee" / "south" / "1_south" / "total" / "desk_row.npy").is_file()
+    assert (out / "report" / "compliance.html").is_file()
     import h5py
     with h5py.File(out / "study.h5", "r") as f:
         assert "config" in f.attrs and "versions" in f.attrs and "input_sha256" in f.attrs
@@ -188,8 +202,10 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
 def test_a_report_only_change_reruns_only_the_report(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "outputs={'dgp_thresholds': [0.3, 0.5]}")
-    # the thresholds are columns of the report's tables and of the lightfield grid's table
-    assert work_jobs(proc) == {"report": 1, "glare_grid_report": 1, "glare_grid_summary": 1}
+    # report_tables: the HTML versions of the report's tables; the lightfield grid's report and
+    # summary count hours above the thresholds too
+    assert work_jobs(proc) == {"report": 1, "report_tables": 1, "glare_grid_report": 1,
+                               "glare_grid_summary": 1}
     assert scheduled(proc)["step_config"] == 1     # only the report's slice is rewritten
     assert scheduled(proc)["item_config"] == 1     # and the glare grid report's
 
@@ -199,8 +215,8 @@ def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
     proc = run(folder, "-n", "--quiet", "rules", "--config", "site={'ground_reflectance': 0.3}")
     # the sky's lightfields do not depend on the sky; its suns and the hours do
     assert work_jobs(proc) == {"sky": 1, "grid_chunk": 2, "grid_report": 1, "sample_view_suns": 2,
-                               "view_glare": 1, "report": 1, "glare_grid_suns": 4,
-                               "glare_grid_chunk": 2, "glare_grid_report": 1,
+                               "view_glare": 1, "report": 1, "handoff": 1, "report_tables": 1,
+                               "glare_grid_suns": 4, "glare_grid_chunk": 2, "glare_grid_report": 1,
                                "glare_grid_summary": 1}
 
 
@@ -209,7 +225,9 @@ def test_a_shade_change_reruns_the_grid_only(finished):
     groups = ("window_groups=[{'name': 'south', 'modifiers': ['glass_south'], 'shade_transmittance': 0.1},"
               " {'name': 'west', 'modifiers': ['glass_west']}]")
     proc = run(folder, "-n", "--quiet", "rules", "--config", groups)
-    assert work_jobs(proc) == {"grid_chunk": 2, "grid_report": 1, "report": 1}
+    # the grid, its hand-off (compliance, blinds schedules; view_glare reads the blinds rule)
+    assert work_jobs(proc) == {"grid_chunk": 2, "grid_report": 1, "view_glare": 1, "handoff": 1,
+                               "report": 1, "report_tables": 1}
 
 
 def test_a_new_view_adds_only_its_own_jobs(finished):
@@ -221,7 +239,8 @@ def test_a_new_view_adds_only_its_own_jobs(finished):
     # the new view's point, lightfields (1 sky + 2 sun jobs) and glare; points.h5 and the plan
     # show every view, the report every view's glare
     assert work_jobs(proc) == {"view_point": 1, "sample_view_sky": 1, "sample_view_suns": 2,
-                               "view_glare": 1, "points": 1, "plan": 1, "report": 1}
+                               "view_glare": 1, "points": 1, "plan": 1, "report": 1, "handoff": 1,
+                               "report_tables": 1}
     # the existing view's jobs are not among them
     dry = run(folder, "-n", "--config", views)
     text = dry.stdout + dry.stderr

@@ -14,15 +14,16 @@ rule report:
         glare=expand(f"{OUT}/glare/{{view}}.csv", view=VIEWS),
         # hashed into study.h5
         files=STUDY_CONFIG["scene"]["files"] + [STUDY_CONFIG["weather"]["file"]],
+        scene=f"{OUT}/scene.h5",
+        compliance=f"{OUT}/compliance.csv",
     output:
         summary=f"{OUT}/summary.csv",
         glare=f"{OUT}/glare_summary.csv",
         study=f"{OUT}/study.h5",
-        plots=report(
-            expand(f"{OUT}/plots/grid_{{grid}}.png", grid=GRIDS)
-            + expand(f"{OUT}/plots/dgp_{{view}}.png", view=VIEWS),
-            category="Results",
-        ),
+        grid_plots=report(expand(f"{OUT}/plots/grid_{{grid}}.png", grid=GRIDS), category="Grids",
+                          caption="../report/grid_plot.rst"),
+        dgp_plots=report(expand(f"{OUT}/plots/dgp_{{view}}.png", view=VIEWS), category="Glare",
+                         caption="../report/dgp_plot.rst"),
     log:
         f"{OUT}/logs/report.log",
     params:
@@ -30,4 +31,4 @@ rule report:
     shell:
         "rtv report --config {input.cfg} --study-json {input.study} --out-dir {params.out_dir} "
         "--grid-summaries {input.summaries} --grid-h5 {input.h5} --grid-csv {input.csv} "
-        "--glare {input.glare} > {log} 2>&1"
+        "--glare {input.glare} --scene {input.scene} --compliance {input.compliance} > {log} 2>&1"

@@ -1,6 +1,7 @@
 # View lightfields: the sky per view point, suns per (view point, sun job); annual glare per view.
 # The view suns are known only once the sky is built (weather, schedule, spacing), so they are
 # split evenly into a fixed number of jobs per view (chunks.sun_jobs): planning reads no weather.
+from rtvcore.exports import view_grid
 
 VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
 SUN_CHUNKS = STUDY_CONFIG["chunks"]["sun_jobs"]
@@ -53,6 +54,8 @@ rule view_glare:
         sky=f"{OUT}/sky.h5",
         points=f"{OUT}/work/points/view_{{view}}.h5",
         lfs=view_lightfields,
+        # the grid whose LM-83 blinds rule labels the glare hours (rtvcore.exports.view_grid)
+        blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [view_grid(STUDY_CONFIG, wc.view)] if g],
     output:
         f"{OUT}/glare/{{view}}.csv",
     log:
@@ -60,9 +63,12 @@ rule view_glare:
     resources:
         mem_mb=6000,
         runtime=60,
+    params:
+        blinds=lambda wc, input: f"--blinds-grid {input.blinds[0]}" if input.blinds else "",
     shell:
         "rtv view-glare --config {input.cfg} --scene {input.scene} --sky {input.sky} "
-        "--points {input.points} --view {wildcards.view} -o {output} {input.lfs} > {log} 2>&1"
+        "--points {input.points} --view {wildcards.view} -o {output} {input.lfs} "
+        "{params.blinds} > {log} 2>&1"
 
 
 rule images:
