@@ -165,8 +165,13 @@ print(json.dumps({"sda": float(op[0]), "sda_open": float(opn[0]), "da": list(map
 """
 
 
-@pytest.mark.skipif(not Path(HB_PYTHON).is_file(), reason="no Python with honeybee-radiance-postprocess")
+@pytest.mark.slow
 def test_honeybee_radiance_postprocess_reads_our_folder_and_agrees(tmp_path):
+    """Opt-in (-m slow): needs a Python with honeybee-radiance-postprocess (it pins numpy and
+    pulls cupy, so it stays out of the test venv), at $RTV_HONEYBEE_PYTHON."""
+    if not Path(HB_PYTHON).is_file():
+        pytest.fail(f"no Python with honeybee-radiance-postprocess at {HB_PYTHON}: make a venv "
+                    "with it and set RTV_HONEYBEE_PYTHON")
     c, month, day, hour, analysis = synthetic()
     m = grid_metrics(c)
     hoys = hour_table(month, day, hour)["hour_of_year"].to_numpy()[analysis]
