@@ -37,6 +37,16 @@ grids:
     height: 0.76
     margin: 0.3
     mode: illuminance
+  - name: open_office_glare        # annual glare at every point, 4 view directions
+    floor: [[0, 0], [12, 0], [12, 8], [0, 8]]
+    holes:
+      - [[10.2, 6.2], [10.8, 6.2], [10.8, 6.8], [10.2, 6.8]]
+    floor_z: 0.0
+    spacing: 1.2
+    height: 1.2                     # seated eye height
+    margin: 0.6
+    mode: lightfield
+    view_directions: 4
 
 views:
   - name: south_desk
