@@ -64,11 +64,10 @@ def worker(view: int, seed: int, out: str) -> None:
     suns = view_suns(sky, resolve_accuracy(cfg)["view_sun_spacing"])
     t = time.perf_counter()
     reach = [j for j in range(suns.n) if sampling.sun_reaches(s, suns.directions[j], sky.mf)]
-    if hasattr(sampling, "sample_suns"):
-        for a in range(0, len(reach), cfg["chunks"]["suns"]):
-            idx = reach[a:a + cfg["chunks"]["suns"]]
+    if hasattr(sampling, "sample_suns"):     # as the workflow's sun jobs split them
+        for idx in np.array_split(np.asarray(reach), cfg["chunks"]["sun_jobs"]):
             for j, sf in zip(idx, sampling.sample_suns(eng, p, suns.directions[idx], s, ls)):
-                lf.suns[j] = sf
+                lf.suns[int(j)] = sf
     else:
         for j in reach:
             lf.suns[j] = sampling.sample_sun(eng, p, suns.directions[j], s, ls)
@@ -126,9 +125,6 @@ def main() -> None:
         arc = subprocess.run(["git", "-C", str(REPO), "archive", args.reference], check=True,
                              capture_output=True).stdout
         subprocess.run(["tar", "-x", "-C", str(ref)], input=arc, check=True)
-        for sub in ("config",):   # the study's inputs come from this checkout
-            subprocess.run(["rm", "-rf", str(ref / sub)], check=True)
-            subprocess.run(["cp", "-r", str(REPO / sub), str(ref / sub)], check=True)
         (ref / "benchmarks" / "bench_lightfield_point.py").write_bytes(
             (REPO / "benchmarks" / "bench_lightfield_point.py").read_bytes())
         rows = []

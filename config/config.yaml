@@ -47,6 +47,7 @@ grids:
     margin: 0.6
     mode: lightfield
     view_directions: 4
+    glare_sources: samples          # every sample above 2000 cd/m2 a source: 5x cheaper here
 
 views:
   - name: south_desk

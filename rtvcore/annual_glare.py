@@ -23,7 +23,7 @@ import sys
 import numpy as np
 
 from .engine.base import SUN_SOLID_ANGLE
-from .glare import glare_indices, hourly_source_sums, sample_graph
+from .glare import glare_indices, hourly_source_sums, layered_graph, sample_graph
 from .hdr import view_basis
 from .lightfield import PointLightfield
 from .sky import AnnualSky
@@ -134,13 +134,16 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     # the sky part of every sample and hour in one product: (n_sky, hours)
     sky_lum = np.asarray(lf.sky.coefficients @ sky.patch_luminance[hours].T.astype(np.float32),
                          dtype=np.float32)
+    # the sky samples' Voronoi neighbours, once: each sun's pieces join them (layered_graph)
+    n_sky = len(lf.sky.directions)
+    sky_graph = sample_graph(lf.sky.directions.astype(np.float64)) if sources == "evalglare" else None
     from tqdm import tqdm
     for sun in tqdm(np.unique(rep), desc="integrating suns", unit="sun", mininterval=5,
                     disable=not progress, file=sys.stderr):
         cols = np.flatnonzero(rep == sun)
         use_sun = sun >= 0 and int(sun) in lf.suns
         d, om, si, sval = lf.sun_layer(int(sun) if use_sun else None, direct=disc is None)
-        graph = sample_graph(d) if sources == "evalglare" else None
+        graph = layered_graph(sky_graph, si[n_sky:]) if sources == "evalglare" else None
         for a in range(0, len(cols), chunk):
             c = cols[a:a + chunk]
             lum = sky_lum[np.ix_(si, c)].astype(np.float64)

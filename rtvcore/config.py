@@ -132,10 +132,11 @@ def _check_references(cfg: dict) -> None:
             seen.add(item["name"])
     for i, grid in enumerate(cfg["grids"]):
         if grid.get("mode", "illuminance") == "illuminance" and (
-                "directions" in grid or "view_directions" in grid):
-            key = "directions" if "directions" in grid else "view_directions"
-            raise ConfigError(f"config.grids[{i}].{key}: view directions apply to lightfield grids "
-                              "only (mode: lightfield); an illuminance grid has sensor normals")
+                "directions" in grid or "view_directions" in grid or "glare_sources" in grid):
+            key = next(k for k in ("directions", "view_directions", "glare_sources") if k in grid)
+            raise ConfigError(f"config.grids[{i}].{key}: view directions and glare apply to "
+                              "lightfield grids only (mode: lightfield); an illuminance grid has "
+                              "sensor normals")
     for i, view in enumerate(cfg.get("views", [])):
         names = [d["name"] for d in view["directions"] if isinstance(d, dict)]
         dup = sorted({n for n in names if names.count(n) > 1})

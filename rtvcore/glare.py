@@ -260,6 +260,29 @@ def sample_graph(directions: np.ndarray, view_direction=None) -> SampleGraph:
     return SampleGraph(touch, n)
 
 
+def layered_graph(sky: SampleGraph, sky_index: np.ndarray) -> SampleGraph:
+    """The graph of a view sphere made of the ``sky.n`` sky samples and pieces laid over them.
+
+    Piece ``k`` (node ``sky.n + k``) lies inside the cell of sky sample ``sky_index[k]``
+    (:meth:`rtvcore.lightfield.PointLightfield.sun_layer`): it touches that sample and the
+    pieces of the same cell (as a chain); pieces in neighbouring cells join through their
+    samples or, being boundary samples whenever their own sample is no source, through the
+    search radius.  So the sky's graph, built once per point, serves every sun instead of a
+    convex hull of each union.
+    """
+    n_sky = sky.n
+    si = np.asarray(sky_index, dtype=np.int64)
+    k = len(si)
+    if k == 0:
+        return sky
+    own = np.column_stack([si, n_sky + np.arange(k)])
+    by_cell = np.argsort(si, kind="stable")
+    same = si[by_cell[:-1]] == si[by_cell[1:]]
+    chain = np.column_stack([n_sky + by_cell[:-1][same], n_sky + by_cell[1:][same]])
+    touch = np.sort(np.concatenate([sky.touch, own, chain]), axis=1)
+    return SampleGraph(touch, n_sky + k)
+
+
 def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chord: float, extra=None):
     """Connected source components of every hour at once.
 

@@ -80,6 +80,11 @@ def grid_view_directions(spec: dict) -> tuple[list[str], np.ndarray]:
     return names, d
 
 
+def glare_sources(spec: dict, outputs: dict) -> str:
+    """The grid's glare-source definition: its own ``glare_sources``, else the study's."""
+    return spec.get("glare_sources") or outputs.get("glare_sources", "evalglare")
+
+
 def points_per_job(cfg: dict) -> int:
     """Points of a lightfield grid per job (``chunks.lightfield_points``)."""
     return int(cfg["chunks"]["lightfield_points"])
@@ -171,7 +176,7 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
         disc = eng.disc_view(lf.position, sky.sun_direction[hours])
         r = annual_view_glare(lf, sky, dirs, up, threshold=out_cfg.get("glare_threshold", 2000.0),
                               task_angle=out_cfg.get("task_angle"), disc=disc,
-                              sources=out_cfg.get("glare_sources", "evalglare"))
+                              sources=glare_sources(spec, out_cfg))
         for m in METRICS:
             res[m][k] = r[m]
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,

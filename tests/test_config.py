@@ -76,7 +76,7 @@ def test_cross_references(default_cfg):
 def test_view_directions_belong_to_lightfield_grids(default_cfg):
     cfg = copy.deepcopy(default_cfg)
     cfg["grids"][0]["view_directions"] = 8
-    with pytest.raises(ConfigError, match=r"config.grids\[0\].view_directions: view directions apply "
+    with pytest.raises(ConfigError, match=r"config.grids\[0\].view_directions: view directions and glare apply "
                                           r"to lightfield grids only"):
         validate_config(cfg)
     cfg["grids"][0]["mode"] = "lightfield"

@@ -238,6 +238,12 @@ properties:
                   direction:
                     description: view direction [dx, dy, dz]
                     $ref: "#/$defs/vec3"
+        glare_sources:
+          description: >
+            lightfield grids: the glare-source definition of this grid (evalglare or samples, see
+            outputs.glare_sources, the default); samples costs about a fifth of the integration
+          type: string
+          enum: [evalglare, samples]
         point_check:
           description: points inside geometry or on a surface stop the run (error), are reported (warn), or are not looked for (off); a bare off reads as false in YAML and means off too
           enum: [error, warn, "off", false]
