@@ -1,7 +1,7 @@
 """One annual lightfield point: this checkout against a reference revision, side by side.
 
 Usage: python benchmarks/bench_lightfield_point.py [--views 2 0] [--runs 3] [--reference REV]
-       [--noise]
+       [--noise] [--sources evalglare|samples]
 
 For each workstation view point of the default study (default preset), the
 whole annual lightfield point is computed by both implementations in
@@ -36,7 +36,7 @@ REFERENCE = "789608f"
 DIRECTIONS = [[0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 0]]
 
 
-def worker(view: int, seed: int, out: str) -> None:
+def worker(view: int, seed: int, out: str, sources: str) -> None:
     """Compute one annual point with the ``rtvcore`` on sys.path; print timings as JSON."""
     sys.path.insert(0, str(Path.cwd() / "benchmarks"))
     from default_study import DefaultStudy
@@ -75,8 +75,10 @@ def worker(view: int, seed: int, out: str) -> None:
     sky.suns = suns
     t = time.perf_counter()
     disc = eng.disc_view(p, sky.sun_direction[sky.analysis_hours])
+    import inspect
+    extra = {"sources": sources} if "sources" in inspect.signature(annual_view_glare).parameters else {}
     res = annual_view_glare(lf, sky, np.array(DIRECTIONS, dtype=float), np.array([0, 0, 1.0]),
-                            disc=disc)
+                            disc=disc, **extra)
     times["integrate"] = time.perf_counter() - t
     times["total"] = time.perf_counter() - t0
     times["cpu"] = time.process_time() - c0
@@ -88,10 +90,10 @@ def worker(view: int, seed: int, out: str) -> None:
     print(json.dumps(times))
 
 
-def run(root: Path, view: int, seed: int, out: Path) -> dict:
+def run(root: Path, view: int, seed: int, out: Path, sources: str = "evalglare") -> dict:
     env = dict(os.environ, PYTHONPATH=str(root), OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     cmd = [sys.executable, str(REPO / "benchmarks" / "bench_lightfield_point.py"), "--worker",
-           str(view), str(seed), str(out)]
+           str(view), str(seed), str(out), sources]
     r = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, check=True)
     return json.loads(r.stdout.strip().splitlines()[-1])
 
@@ -114,10 +116,12 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--reference", default=REFERENCE)
     ap.add_argument("--noise", action="store_true")
-    ap.add_argument("--worker", nargs=3)
+    ap.add_argument("--sources", default="evalglare", choices=["evalglare", "samples"],
+                    help="this checkout's glare-source definition (the reference's: samples)")
+    ap.add_argument("--worker", nargs=4)
     args = ap.parse_args()
     if args.worker:
-        worker(int(args.worker[0]), int(args.worker[1]), args.worker[2])
+        worker(int(args.worker[0]), int(args.worker[1]), args.worker[2], args.worker[3])
         return
     with tempfile.TemporaryDirectory() as tmp:
         ref = Path(tmp) / "reference"
@@ -132,7 +136,7 @@ def main() -> None:
             t_ref, t_our = [], []
             for k in range(args.runs):
                 t_ref.append(run(ref, view, 1, Path(tmp) / f"ref_{view}.npz"))
-                t_our.append(run(REPO, view, 1, Path(tmp) / f"our_{view}.npz"))
+                t_our.append(run(REPO, view, 1, Path(tmp) / f"our_{view}.npz", args.sources))
             ra = dict(np.load(Path(tmp) / f"ref_{view}.npz"))
             oa = dict(np.load(Path(tmp) / f"our_{view}.npz"))
             noise = ""
@@ -143,7 +147,7 @@ def main() -> None:
                    for name, ts in (("ref", t_ref), ("our", t_our))}
             rows.append((view, med, agreement(oa, ra), noise))
     print(f"annual lightfield point, default study, default preset, {len(DIRECTIONS)} directions x "
-          f"3650 h; medians of {args.runs} runs; reference {args.reference}")
+          f"3650 h; medians of {args.runs} runs; reference {args.reference}; our sources {args.sources}")
     print(f"{'view':>4} {'impl':>5} {'sky s':>6} {'suns s':>7} {'integr s':>8} {'total s':>8} "
           f"{'cpu s':>6} {'suns':>5} {'MB':>6}")
     for view, med, agree, noise in rows:

@@ -200,7 +200,8 @@ def _glare_grid(args) -> None:
         write_text_atomic(args.summary, json.dumps(summary))
         if args.plot:
             gg.plot_glare_grid(Path(args.output), Path(args.plot),
-                               f"{cfg.get('study', '')}: glare autonomy, grid {args.grid}")
+                               f"{cfg.get('study', '')}: glare autonomy, grid {args.grid}",
+                               args.scene)
         print(json.dumps(summary))
         return
     print(f"{args.output}: glare grid {args.grid} {cmd} chunk {args.chunk}")

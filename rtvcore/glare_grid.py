@@ -246,26 +246,38 @@ def run_glare_grid_report(cfg: dict, points_path, grid: str, chunk_paths, h5_out
             "blinds": "open"}
 
 
-def plot_glare_grid(csv: Path, out: Path, title: str) -> None:
-    """Glare autonomy on the plan, one panel per view direction."""
+def plot_glare_grid(csv: Path, out: Path, title: str, scene_path=None) -> None:
+    """Glare autonomy on the plan (walls, windows and furniture outlined when the scene is
+    given), one panel per view direction, the share of point-directions that pass in each."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     t = pd.read_csv(csv)
     names = list(dict.fromkeys(t["direction"]))
-    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.0), dpi=100, squeeze=False)
-    for ax, name in zip(axes[0], names):
+    cols = min(2, len(names))
+    rows = -(-len(names) // cols)
+    scene = Scene.read(scene_path) if scene_path else None
+    fig, axes = plt.subplots(rows, cols, figsize=(6.2 * cols, 4.4 * rows), dpi=110, squeeze=False)
+    for ax in axes.ravel()[len(names):]:
+        ax.set_axis_off()
+    sc = None
+    for ax, name in zip(axes.ravel(), names):
         s = t[t["direction"] == name]
-        sc = ax.scatter(s["x"], s["y"], c=s["ga_40"], cmap="RdYlGn", vmin=50, vmax=100, s=60,
-                        marker="s")
-        ax.quiver(s["x"], s["y"], s["dx"], s["dy"], scale=25, width=0.004, color="k", alpha=0.5)
+        if scene is not None:
+            from .plan import draw_plan_outline
+            draw_plan_outline(ax, scene, float(s["z"].mean()), legend=False)
+        sc = ax.scatter(s["x"], s["y"], c=s["ga_40"], cmap="RdYlGn", vmin=50, vmax=100, s=90,
+                        marker="s", edgecolors="k", linewidths=0.3, zorder=3)
+        ax.quiver(s["x"], s["y"], s["dx"], s["dy"], scale=30, width=0.004, color="k", zorder=4)
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"{name}: {100 * float((s['ga_40'] >= GA_PASS).mean()):.0f} % pass", fontsize=10)
-    fig.colorbar(sc, ax=axes[0].tolist(), shrink=0.8, label="glare autonomy: % of hours DGP < 0.40")
-    fig.suptitle(title + " (blinds open)", fontsize=10)
+        ax.set_title(f"looking {name}: {100 * float((s['ga_40'] >= GA_PASS).mean()):.0f} % of "
+                     f"points reach {GA_PASS:.0f} %", fontsize=10)
+    fig.colorbar(sc, ax=axes.ravel().tolist(), shrink=0.8,
+                 label="glare autonomy: % of analysis hours with DGP < 0.40")
+    fig.suptitle(title + " (blinds open)", fontsize=11)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out)
     plt.close(fig)

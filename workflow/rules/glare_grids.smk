@@ -78,6 +78,7 @@ rule glare_grid_chunk:
 rule glare_grid_report:
     input:
         cfg=f"{CFG}/glare_grid_report/{{grid}}.json",
+        scene=f"{OUT}/scene.h5",
         points=f"{OUT}/work/points/grid_{{grid}}.h5",
         chunks=lambda wc: [f"{GG}/{wc.grid}/glare_{k}.h5" for k in range(GLARE_GRID_CHUNKS[wc.grid])],
     output:
@@ -92,7 +93,8 @@ rule glare_grid_report:
         mem_mb=3000,
         runtime=20,
     shell:
-        "rtv glare-grid report --config {input.cfg} --points {input.points} --grid {wildcards.grid} "
+        "rtv glare-grid report --config {input.cfg} --scene {input.scene} --points {input.points} "
+        "--grid {wildcards.grid} "
         "--h5 {output.h5} -o {output.csv} --summary {output.summary} --plot {output.plot} "
         "{input.chunks} > {log} 2>&1"
 
