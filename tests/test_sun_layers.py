@@ -139,3 +139,34 @@ def test_sun_layers_store_and_integrate(room, tmp_path):
         assert np.array_equal(sf.view.index, fields[j].view.index[order])
         assert np.array_equal(sf.view.value, fields[j].view.value[order])
         assert np.allclose(sf.scatter, fields[j].scatter, rtol=2e-3, atol=1e-6)
+
+
+def test_layered_graph_groups_as_the_hull_of_the_union(room):
+    """Annual evalglare sources on a sun-layered sphere: the sky's graph with each piece joined
+    to its sky sample gives the glare of the union's own convex-hull graph."""
+    from rtvcore.annual_glare import hourly_view_metrics
+    from rtvcore.glare import layered_graph, sample_graph
+    eng = make_engine("embree", room, EngineSettings(mf=2, bounces=2))
+    ls = LightfieldSettings(sky=SamplerSettings(16, 4, 1.0, 1, 0.02), sun=SamplerSettings(16, 4, 1.0, 2),
+                            ray_samples=4, scatter_resolution=16, scatter_samples=8)
+    point = np.array([2.0, 4.5, 1.2])
+    sky = sample_sky(eng, point, ls)
+    lf = make_point_lightfield("p", point, sky)
+    lf.suns = dict(enumerate(sample_suns(eng, point, SUNS, sky, ls)))
+    rng = np.random.default_rng(3)
+    patch_lum = rng.uniform(500, 6000, (12, sky.coefficients.shape[1]))   # 12 hours
+    dni = rng.uniform(100, 800, 12)
+    sky_graph = sample_graph(sky.directions.astype(np.float64))
+    n_sky = len(sky.directions)
+    for j in range(len(SUNS)):
+        d, om, si, sv = lf.sun_layer(j, direct=False)
+        assert len(d) > n_sky           # the sun's view layer is seen from here
+        lum = (sky.coefficients @ patch_lum.T)[si] + sv[:, None] * dni[None, :]
+        for vd in ([0, -1.0, 0], [1.0, 0, 0]):
+            a = hourly_view_metrics(d, om, lum, np.array(vd), np.array([0, 0, 1.0]),
+                                    graph=sample_graph(d))
+            b = hourly_view_metrics(d, om, lum, np.array(vd), np.array([0, 0, 1.0]),
+                                    graph=layered_graph(sky_graph, si[n_sky:]))
+            assert np.allclose(a["ev"], b["ev"])
+            assert np.allclose(a["dgp"], b["dgp"], atol=0.003)   # measured max 0.0008
+            assert np.allclose(a["ugr"], b["ugr"], atol=0.5)     # measured max 0.23
