@@ -34,11 +34,11 @@ import pandas as pd
 
 from .errors import InputError
 from .h5store import atomic_h5, open_checked, write_csv_atomic
-from .lightfield import (make_point_lightfield, read_lightfields, read_sun_fields,
+from .lightfield import (make_point_lightfield, read_lightfields, read_merged_lightfields,
                          write_lightfields)
 from .points import read_points
 from .presets import lightfield_settings
-from .sampling import sample_sky, sample_suns, sun_reaches
+from .sampling import sample_sky
 from .scene import Scene
 from .sky import AnnualSky
 
@@ -127,7 +127,7 @@ def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: in
 def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str, chunk: int,
                          sun_chunk: int, n_sun_chunks: int, out) -> None:
     """Sun lightfields of one point chunk for one share of the view suns (suns only)."""
-    from .study import study_engine, view_suns, view_spacing
+    from .study import sample_sun_share, study_engine, view_suns, view_spacing
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
@@ -137,12 +137,7 @@ def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
     for lf in fields:
-        reach = np.array([sun_reaches(lf.sky, suns.directions[j], sky.mf) for j in idx], dtype=bool)
-        lf.skipped = np.zeros(suns.n, dtype=bool)
-        lf.skipped[idx[~reach]] = True
-        todo = idx[reach]
-        lf.suns = dict(zip(todo.tolist(), sample_suns(eng, lf.position, suns.directions[todo],
-                                                      lf.sky, ls)))
+        sample_sun_share(eng, lf, suns, idx, sky.mf, ls)
     write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "suns",
                                     "chunk": chunk, "sun_chunk": sun_chunk,
                                     "suns": json.dumps(idx.tolist())}, half=True, with_sky=False)
@@ -158,13 +153,10 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     sky = AnnualSky.read(sky_path)
     g, spec = _grid(cfg, points_path, grid)
     a, b = chunk_bounds(len(g.positions), points_per_job(cfg), chunk)
-    fields = read_lightfields(lf_paths[0], scene.scene_hash)
+    fields, _ = read_merged_lightfields(lf_paths, scene.scene_hash)
     if len(fields) != b - a:
         raise InputError(f"grid '{grid}' chunk {chunk}: the sky lightfields hold {len(fields)} "
                          f"points, the chunk has {b - a} (stale file)", str(lf_paths[0]))
-    for p in lf_paths[1:]:
-        for lf, (suns, _) in zip(fields, read_sun_fields(p, scene.scene_hash)):
-            lf.suns.update(suns)
     sky.suns = view_suns(sky, view_spacing(cfg))
     _, dirs = grid_view_directions(spec)
     up = np.array([0.0, 0.0, 1.0])

@@ -312,6 +312,25 @@ def read_sun_fields(path: str | Path, scene_hash: str | None = None) -> list[tup
                 for key in sorted(f["points"], key=int)]
 
 
+def read_merged_lightfields(paths, scene_hash: str | None = None) -> tuple[list[PointLightfield], np.ndarray]:
+    """The points of a sky file (``paths[0]``) with the suns of its sun files (``paths[1:]``).
+
+    Returns the lightfields and the number of suns each sun file skipped per point, (n,) int.
+    A sun file with another number of points is refused (stale).
+    """
+    fields = read_lightfields(paths[0], scene_hash)
+    skipped = np.zeros(len(fields), dtype=np.int64)
+    for p in paths[1:]:
+        parts = read_sun_fields(p, scene_hash)
+        if len(parts) != len(fields):
+            raise InputError(f"holds {len(parts)} points, the sky lightfields {len(fields)} "
+                             f"({paths[0]}): a stale file", str(p))
+        for k, (lf, (suns, skip)) in enumerate(zip(fields, parts)):
+            lf.suns.update(suns)
+            skipped[k] += int(np.sum(skip))
+    return fields, skipped
+
+
 def _check_scene(f, path, scene_hash) -> None:
     if scene_hash is not None and f.attrs.get("scene_hash") != scene_hash:
         raise InputError("lightfield was sampled in another scene (scene hash differs); "

@@ -16,7 +16,7 @@ from .engine import make_engine
 from .errors import InputError
 from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
 from .h5store import atomic_h5, open_checked, write_csv_atomic
-from .lightfield import make_point_lightfield, read_lightfields, read_sun_fields, write_lightfields
+from .lightfield import make_point_lightfield, read_lightfields, read_merged_lightfields, write_lightfields
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
 from .sampling import sample_sky, sample_suns, sun_reaches
@@ -146,27 +146,28 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     idx = np.array_split(np.arange(suns.n), n_chunks)[chunk]
     eng = study_engine(cfg, scene)
     ls = lightfield_settings(cfg)
-    skipped = np.zeros(suns.n, dtype=bool)
-    reach = np.array([sun_reaches(lf.sky, suns.directions[j], sky.mf) for j in idx], dtype=bool)
-    skipped[idx[~reach]] = True
-    todo = idx[reach]
-    for j, sf in zip(todo, sample_suns(eng, lf.position, suns.directions[todo], lf.sky, ls)):
-        lf.suns[int(j)] = sf
-    lf.skipped = skipped
+    sample_sun_share(eng, lf, suns, idx, sky.mf, ls)
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "chunk": chunk, "suns": json.dumps(idx.tolist()),
-                                  "skipped": int(skipped.sum())}, half=True, with_sky=False)
+                                  "skipped": int(lf.skipped.sum())}, half=True, with_sky=False)
+
+
+def sample_sun_share(engine, lf, suns: RepresentativeSuns, idx: np.ndarray, mf: int,
+                     settings) -> None:
+    """Sample the suns ``idx`` of ``suns`` that can reach the point into ``lf.suns`` (one
+    :func:`~rtvcore.sampling.sample_suns` call); ``lf.skipped`` (suns.n,) marks the others."""
+    reach = np.array([sun_reaches(lf.sky, suns.directions[j], mf) for j in idx], dtype=bool)
+    lf.skipped = np.zeros(suns.n, dtype=bool)
+    lf.skipped[idx[~reach]] = True
+    todo = idx[reach]
+    lf.suns = dict(zip(todo.tolist(), sample_suns(engine, lf.position, suns.directions[todo],
+                                                  lf.sky, settings)))
 
 
 def view_lightfield(lf_paths, scene_hash: str):
     """A view point's lightfield from its sky file and sun files: (PointLightfield, suns skipped)."""
-    lf = read_lightfields(lf_paths[0], scene_hash)[0]
-    skipped = 0
-    for p in lf_paths[1:]:
-        suns, skip = read_sun_fields(p, scene_hash)[0]
-        lf.suns.update(suns)
-        skipped += int(np.sum(skip))
-    return lf, skipped
+    fields, skipped = read_merged_lightfields(lf_paths, scene_hash)
+    return fields[0], int(skipped[0])
 
 
 def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out,

@@ -108,14 +108,20 @@ def test_view_paths_are_deterministic(room):
     assert np.allclose(many, a, rtol=1e-4, atol=1e-6)
 
 
-def test_sun_layers_store_and_integrate(room, tmp_path):
+@pytest.fixture(scope="module")
+def layered(room):
+    """A point's sky lightfield and its sun fields for SUNS, with what made them."""
     eng = make_engine("embree", room, EngineSettings(mf=2, bounces=2))
     ls = LightfieldSettings(sky=SamplerSettings(16, 4, 1.0, 1, 0.02), sun=SamplerSettings(16, 4, 1.0, 2),
                             ray_samples=4, scatter_resolution=16, scatter_samples=8)
     point = np.array([2.0, 4.5, 1.2])
     sky = sample_sky(eng, point, ls)
+    return eng, ls, point, sky, sample_suns(eng, point, SUNS, sky, ls)
+
+
+def test_sun_layers_store_and_integrate(room, layered, tmp_path):
+    eng, ls, point, sky, fields = layered
     lf = make_point_lightfield("p", point, sky)
-    fields = sample_suns(eng, point, SUNS, sky, ls)
     one = sample_sun(eng, point, SUNS[1], sky, ls)
     assert np.array_equal(one.view.value, fields[1].view.value)
     assert np.array_equal(one.scatter, fields[1].scatter)
@@ -141,18 +147,14 @@ def test_sun_layers_store_and_integrate(room, tmp_path):
         assert np.allclose(sf.scatter, fields[j].scatter, rtol=2e-3, atol=1e-6)
 
 
-def test_layered_graph_groups_as_the_hull_of_the_union(room):
+def test_layered_graph_groups_as_the_hull_of_the_union(layered):
     """Annual evalglare sources on a sun-layered sphere: the sky's graph with each piece joined
     to its sky sample gives the glare of the union's own convex-hull graph."""
     from rtvcore.annual_glare import hourly_view_metrics
     from rtvcore.glare import layered_graph, sample_graph
-    eng = make_engine("embree", room, EngineSettings(mf=2, bounces=2))
-    ls = LightfieldSettings(sky=SamplerSettings(16, 4, 1.0, 1, 0.02), sun=SamplerSettings(16, 4, 1.0, 2),
-                            ray_samples=4, scatter_resolution=16, scatter_samples=8)
-    point = np.array([2.0, 4.5, 1.2])
-    sky = sample_sky(eng, point, ls)
+    _, _, point, sky, fields = layered
     lf = make_point_lightfield("p", point, sky)
-    lf.suns = dict(enumerate(sample_suns(eng, point, SUNS, sky, ls)))
+    lf.suns = dict(enumerate(fields))
     rng = np.random.default_rng(3)
     patch_lum = rng.uniform(500, 6000, (12, sky.coefficients.shape[1]))   # 12 hours
     dni = rng.uniform(100, 800, 12)

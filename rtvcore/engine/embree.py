@@ -595,7 +595,6 @@ class EmbreeEngine:
         specular lobes, which depend on each vertex's incoming direction, are added per
         vertex with the shared shadow ray.
         """
-        n = len(v["nf"])
         s32 = suns.astype(np.float32)
         # the side of the triangle a vertex is on (nf is its normal flipped towards the ray)
         side = np.einsum("ij,ij->i", v["nf"], self.normals[v["tri"]]) > 0
