@@ -8,12 +8,15 @@ are processed per representative sun, as float32 matrix products into
 (samples x hours) blocks; sums are accumulated in float64.
 
 Glare sources: ``sources="evalglare"`` (default, ``outputs.glare_sources``)
-groups the samples above the threshold as evalglare groups pixels (within
-half its 0.2 rad search radius, Voronoi neighbours joined) and extracts the
-samples >= 50000 cd/m2 (the sun disc) as sources of their own (each one
-alone: see ``peak_groups``), for all hours of a block at once
-(:func:`rtvcore.glare.hourly_source_sums`); ``sources="samples"`` counts each
-sample above the threshold as its own source.
+groups the samples above the threshold as evalglare groups pixels and
+extracts the samples >= 50000 cd/m2 (the sun disc) as sources of their own
+(each one alone: see ``peak_groups``), for all hours of a block at once
+(:func:`rtvcore.glare.hourly_source_sums`): on a coarse angular fisheye of the
+view (0.067 rad pixels, touching source pixels one source,
+:class:`rtvcore.glare.SourceRaster`) by default, or on the exact sample graph
+(Voronoi neighbours and samples within half evalglare's 0.2 rad search radius
+joined); ``sources="samples"`` counts each sample above the threshold as its
+own source.
 """
 
 from __future__ import annotations
@@ -23,15 +26,18 @@ import sys
 import numpy as np
 
 from .engine.base import SUN_SOLID_ANGLE
-from .glare import glare_indices, hourly_source_sums, layered_graph, sample_graph
+from .glare import glare_indices, hourly_source_sums, layered_graph, sample_graph, source_raster
 from .hdr import view_basis
 from .lightfield import PointLightfield
 from .sky import AnnualSky
 
+#: how the annual path groups evalglare's sources (:func:`annual_view_glare`)
+GROUPINGS = ("raster", "graph")
+
 
 def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
                         task_angle: float | None = None, disc=None, sources: str = "evalglare",
-                        graph=None, peak_groups: bool = False):
+                        graph=None, peak_groups: bool = False, raster=None):
     """Glare metrics of one view direction for many hours at once.
 
     Parameters
@@ -64,7 +70,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     fwd = view_basis(vd, vu)[2]
     cos = d @ fwd
     front = (cos > 0) & (omega > 0)
-    if sources == "evalglare" and graph is None:
+    if sources == "evalglare" and graph is None and raster is None:
         graph = sample_graph(d, fwd)      # safe for samples of the front hemisphere only, too
     d, om, cos = d[front], omega[front], cos[front]
     L = np.asarray(lum, dtype=np.float64)[front]
@@ -98,7 +104,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         src_w = src_w + np.where(smask, sw, 0.0)
         src_lw = src_lw + np.where(smask, sw * sl, 0.0)
     s, n_src = hourly_source_sums(d, om, L, mask, vd, vu, graph, sources, disc=hour_disc,
-                                  index=np.flatnonzero(front), peak_groups=peak_groups)
+                                  index=np.flatnonzero(front), peak_groups=peak_groups, raster=raster)
     dgp, dgps, ugr = glare_indices(ev, s, edir, n_src, low_light)
     with np.errstate(invalid="ignore", divide="ignore"):
         src_l = np.where(src_w > 0, src_lw / src_w, np.nan)
@@ -114,7 +120,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                       low_light: bool = False, chunk: int = 512,
                       task_angle: float | None = None, progress: bool = False,
                       disc: tuple[np.ndarray, np.ndarray] | None = None,
-                      sources: str = "evalglare") -> dict:
+                      sources: str = "evalglare", grouping: str = "raster") -> dict:
     """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
 
     Hours whose representative sun was skipped or not sampled get the sky
@@ -124,6 +130,10 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     hour's exact disc instead of the representative sun's view cone: the
     representative sun then stands in for reflected and scattered sun only.
     ``sources``: the glare-source definition, see :func:`hourly_view_metrics`.
+    ``grouping`` (``sources="evalglare"``): ``"raster"`` groups the source samples on a coarse
+    angular fisheye of each direction (:class:`rtvcore.glare.SourceRaster`, 3-5x faster),
+    ``"graph"`` on the exact sample graph (:func:`rtvcore.glare.layered_graph`); they agree
+    within DGP 0.0002 and UGR 0.03 on average (README "Annual glare sources").
     """
     hours = sky.analysis_hours if hours is None else np.asarray(hours)
     k = len(directions)
@@ -134,16 +144,22 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     # the sky part of every sample and hour in one product: (n_sky, hours)
     sky_lum = np.asarray(lf.sky.coefficients @ sky.patch_luminance[hours].T.astype(np.float32),
                          dtype=np.float32)
-    # the sky samples' Voronoi neighbours, once: each sun's pieces join them (layered_graph)
+    # evalglare's grouping: on a coarse fisheye of each direction over the sky samples, made
+    # once; or on the sky samples' Voronoi graph, each sun's pieces joined (layered_graph)
+    if grouping not in GROUPINGS:
+        raise ValueError(f"grouping '{grouping}': one of {GROUPINGS}")
     n_sky = len(lf.sky.directions)
-    sky_graph = sample_graph(lf.sky.directions.astype(np.float64)) if sources == "evalglare" else None
+    evalglare = sources == "evalglare"
+    sky_graph = sample_graph(lf.sky.directions.astype(np.float64)) if evalglare and grouping == "graph" else None
+    rasters = ([source_raster(lf.sky_tree, directions[j], up) for j in range(k)]
+               if evalglare and grouping == "raster" else [None] * k)
     from tqdm import tqdm
     for sun in tqdm(np.unique(rep), desc="integrating suns", unit="sun", mininterval=5,
                     disable=not progress, file=sys.stderr):
         cols = np.flatnonzero(rep == sun)
         use_sun = sun >= 0 and int(sun) in lf.suns
         d, om, si, sval = lf.sun_layer(int(sun) if use_sun else None, direct=disc is None)
-        graph = layered_graph(sky_graph, si[n_sky:]) if sources == "evalglare" else None
+        graph = layered_graph(sky_graph, si[n_sky:]) if sky_graph is not None else None
         for a in range(0, len(cols), chunk):
             c = cols[a:a + chunk]
             lum = sky_lum[np.ix_(si, c)].astype(np.float64)
@@ -155,7 +171,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                              iv[c] * disc[0][c] / SUN_SOLID_ANGLE)
             for j in range(k):
                 m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light,
-                                        task_angle, hour_disc, sources, graph)
+                                        task_angle, hour_disc, sources, graph, raster=rasters[j])
                 for key in out:
                     out[key][j, c] = m[key]
     return out

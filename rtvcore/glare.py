@@ -311,10 +311,12 @@ def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chor
     node = np.full((n, a), -1, dtype=np.int64)
     node[ss, hh] = np.arange(nn)
     t0, t1 = graph.touch[:, 0], graph.touch[:, 1]
-    edges = []
-    # stage 1: touching samples (ids of both ends where both are source samples)
+    # stage 1: pieces of touching samples (ids of both ends where both are source samples)
     pe, he = np.nonzero(mask[t0] & mask[t1])
-    edges.append(np.column_stack([node[t0[pe], he], node[t1[pe], he]]))
+    _, piece = _components(nn, np.column_stack([node[t0[pe], he], node[t1[pe], he]]))
+    # stage 2 joins pieces, not samples: of the pairs within the chord only those between
+    # two pieces are edges (most close pairs lie along one piece's boundary)
+    edges = []
     # boundary samples: source samples with a non-source Voronoi neighbour
     inactive = ~mask
     bnd = np.zeros((n, a), dtype=bool)
@@ -331,7 +333,10 @@ def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chor
             for h0 in range(0, a, step):
                 pe, he = np.nonzero(bnd[near[:, 0], h0:h0 + step] & bnd[near[:, 1], h0:h0 + step])
                 he = he + h0
-                edges.append(np.column_stack([node[near[pe, 0], he], node[near[pe, 1], he]]))
+                pa, pb = piece[node[near[pe, 0], he]], piece[node[near[pe, 1], he]]
+                cut = pa != pb
+                edges.append(np.column_stack([pa[cut], pb[cut]]))
+    n_piece = int(piece.max()) + 1 if nn else 0
     k = 0
     if extra is not None and len(extra[0]):
         eh, cand = extra
@@ -341,10 +346,103 @@ def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chor
             xs = np.concatenate([np.asarray(c, dtype=np.int64) for c in cand])
             xi = np.repeat(np.arange(k), lens)
             ok = mask[xs, eh[xi]]
-            edges.append(np.column_stack([nn + xi[ok], node[xs[ok], eh[xi[ok]]]]))
+            edges.append(np.column_stack([n_piece + xi[ok], piece[node[xs[ok], eh[xi[ok]]]]]))
     e = np.concatenate(edges) if edges else np.zeros((0, 2), dtype=np.int64)
-    _, labels = _components(nn + k, e)
+    _, joined = _components(n_piece + k, e)
+    labels = np.concatenate([joined[piece], joined[n_piece:]])
     return node, labels
+
+
+#: pixel of the coarse angular fisheye the annual path groups source samples on [rad]: pieces
+#: in 8-neighbouring pixels join, so they merge up to 2 sqrt(2) pixels apart and from one
+#: pixel on in most cases, as evalglare's 0.1 rad does on average (measured against the
+#: sample graph's exact rule, README "Annual glare sources")
+GROUP_PIXEL = 0.067
+
+
+@dataclass
+class SourceRaster:
+    """A coarse angular fisheye of one view on which the annual path groups source samples.
+
+    Each pixel takes the source state of the sky sample nearest its centre, and of every
+    sample whose direction falls into it; source pixels that touch (8-neighbours) are one
+    source.  Touching cells are joined through the pixels they cover, cells closer than a
+    pixel or two through neighbouring pixels: evalglare's rule (touching pixels, pieces within
+    half the search radius) at the scale of :data:`GROUP_PIXEL`, with one image label per
+    block of hours instead of a graph of (sample, hour) pairs.
+
+    Attributes
+    ----------
+    owner : (p,) int64, the sky sample nearest each pixel centre (-1 behind the view)
+    width : int, pixels per side; pixel : float [rad]; vd, vu : the view
+    """
+
+    owner: np.ndarray
+    width: int
+    pixel: float
+    vd: np.ndarray
+    vu: np.ndarray
+
+    def pixels(self, d: np.ndarray) -> np.ndarray:
+        """Flat pixel index of directions (n, 3) in front of the view, (n,) int64."""
+        x, y = _plane(np.asarray(d, dtype=np.float64), self.vd, self.vu)
+        ix = np.clip(((x + np.pi / 2) / self.pixel).astype(np.int64), 0, self.width - 1)
+        iy = np.clip(((y + np.pi / 2) / self.pixel).astype(np.int64), 0, self.width - 1)
+        return iy * self.width + ix
+
+
+def source_raster(sky_tree: cKDTree, vd, vu, pixel: float = GROUP_PIXEL) -> SourceRaster:
+    """:class:`SourceRaster` of a view direction over a point's sky samples (their kd-tree)."""
+    w = int(np.ceil(np.pi / pixel))
+    c = (np.arange(w) + 0.5) * pixel - np.pi / 2
+    mx, my = np.meshgrid(c, c)
+    mx, my = mx.ravel(), my.ravel()
+    inside = np.hypot(mx, my) <= np.pi / 2 + pixel
+    owner = np.full(w * w, -1, dtype=np.int64)
+    owner[inside] = sky_tree.query(_from_plane(mx[inside], my[inside], vd, vu))[1]
+    return SourceRaster(owner, w, pixel, np.asarray(vd, dtype=np.float64), np.asarray(vu, dtype=np.float64))
+
+
+def _raster_components(raster: SourceRaster, d: np.ndarray, mask: np.ndarray, index: np.ndarray,
+                       extra=None):
+    """:func:`_hourly_components` on a :class:`SourceRaster`: the same (node, labels).
+
+    Parameters
+    ----------
+    d : (n, 3) the samples in front of the view, at positions ``index`` (n,) of the view
+        sphere (sky samples first, as :meth:`rtvcore.lightfield.PointLightfield.sun_layer`)
+    mask : (n, a) bool, source samples per hour
+    extra : (hours (k,) int, directions (k, 3)), optional: k more nodes (the hours' sun discs)
+    """
+    from scipy.ndimage import label
+    n, a = mask.shape
+    hh, ss = np.nonzero(mask.T)
+    nn = len(ss)
+    node = np.full((n, a), -1, dtype=np.int64)
+    node[ss, hh] = np.arange(nn)
+    p = raster.width * raster.width
+    pos = np.full(max(int(raster.owner.max()) + 1, int(index.max()) + 1 if n else 0), -1, dtype=np.int64)
+    pos[index] = np.arange(n)
+    own = np.where(raster.owner >= 0, pos[raster.owner.clip(0)], -1)
+    img = np.zeros((a, p), dtype=bool)
+    lit = np.flatnonzero(own >= 0)
+    img[:, lit] = mask[own[lit]].T
+    flat = hh * p + raster.pixels(d)[ss]
+    img.ravel()[flat] = True
+    k = 0
+    if extra is not None and len(extra[0]):
+        eh = np.asarray(extra[0], dtype=np.int64)
+        k = len(eh)
+        xflat = eh * p + raster.pixels(extra[1])
+        img.ravel()[xflat] = True
+    structure = np.zeros((3, 3, 3), dtype=bool)
+    structure[1] = True                      # 8-neighbours within an hour, none across hours
+    lab, _ = label(img.reshape(a, raster.width, raster.width), structure)
+    lab = lab.ravel()
+    labels = lab[flat]
+    if k:
+        labels = np.concatenate([labels, lab[xflat]])
+    return node, labels.astype(np.int64)
 
 
 def source_labels(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, mask: np.ndarray,
@@ -411,7 +509,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
                        graph: SampleGraph | None = None, sources: str = "evalglare",
                        peaks: bool = True, peak_luminance: float = PEAK_LUMINANCE,
                        search_radius: float = SEARCH_RADIUS, disc=None, index=None,
-                       peak_groups: bool = True):
+                       peak_groups: bool = True, raster: SourceRaster | None = None):
     """Sum of Ls^2 ws / P^2 and the number of glare sources per hour, for many hours at once.
 
     Parameters
@@ -431,6 +529,9 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         Group the extracted peaks (evalglare); False: every sample (and disc) at or above
         ``peak_luminance`` is a source of its own (the annual path's choice, see
         :func:`rtvcore.annual_glare.hourly_view_metrics`).
+    raster : :class:`SourceRaster` of the view, optional: group on it (``index`` then gives
+        the positions of ``d`` in the view sphere whose first samples are the raster's sky
+        samples) instead of the exact sample graph
 
     Returns
     -------
@@ -453,31 +554,35 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
     if not mask.any() and (disc is None or not smask.any()):
         return np.zeros(a), np.zeros(a, dtype=np.int64)
-    if graph is None:
-        graph = sample_graph(d)
     chord = _chord(search_radius / 2)
-    # the samples that are ever sources, and their graph
-    act = mask.any(axis=1)
-    if index is None:
-        g = graph.subset(act)
-    else:
-        keep = np.zeros(graph.n, dtype=bool)
-        keep[np.asarray(index)[act]] = True
-        g = graph.subset(keep)
+    act = mask.any(axis=1)                  # the samples that are ever sources
+    index = np.arange(n) if index is None else np.asarray(index)
     m = mask[act]
     L = lum[act]
     da, oa = d[act], omega[act]
-    extra = None
-    if disc is not None and smask.any():
-        dh = np.flatnonzero(smask)
-        cand = [np.zeros(0, dtype=np.int64)] * len(dh)
-        if len(da):
+    dh = np.flatnonzero(smask) if disc is not None else np.zeros(0, dtype=np.int64)
+    if raster is not None:
+        def components(mk, hours):
+            return _raster_components(raster, da, mk, index[act], (hours, sd[hours]) if len(hours) else None)
+    else:
+        if graph is None:
+            graph = sample_graph(d)
+        keep = np.zeros(graph.n, dtype=bool)
+        keep[index[act]] = True
+        g = graph.subset(keep)
+        cand = {}
+        if len(dh) and len(da):
             tree = cKDTree(da)
             near = tree.query_ball_point(sd[dh], chord)
             _, nearest = tree.query(sd[dh])
-            cand = [np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)]
-        extra = (dh, cand)
-    node, lab = _hourly_components(g, da, m, chord, extra)
+            cand = {h: np.append(np.asarray(c, dtype=np.int64), nearest[i])
+                    for i, (h, c) in enumerate(zip(dh, near))}
+
+        def components(mk, hours):
+            ex = (hours, [cand.get(h, np.zeros(0, dtype=np.int64)) for h in hours])
+            return _hourly_components(g, da, mk, chord, ex)
+    extra = dh if len(dh) else None
+    node, lab = components(m, dh)
     ss, hh = np.nonzero(node >= 0)
     order = node[ss, hh]
     nn = len(order)
@@ -501,8 +606,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             lab = lab.copy()
             npk = int(pm.sum())
             if peak_groups:
-                pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_]) if keep.any() else None
-                pnode, plab = _hourly_components(g, da, pm, chord, pextra)
+                pnode, plab = components(pm, dh[keep])
                 sel = pnode >= 0
                 lab[node[sel]] = big + plab[pnode[sel]]
                 lab[nn + np.flatnonzero(keep)] = big + plab[npk + np.arange(int(keep.sum()))]

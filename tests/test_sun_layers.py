@@ -172,3 +172,36 @@ def test_layered_graph_groups_as_the_hull_of_the_union(layered):
             assert np.allclose(a["ev"], b["ev"])
             assert np.allclose(a["dgp"], b["dgp"], atol=0.003)   # measured max 0.0008
             assert np.allclose(a["ugr"], b["ugr"], atol=0.5)     # measured max 0.23
+
+
+def test_raster_grouping_agrees_with_the_sample_graph(layered):
+    """The annual path's coarse-fisheye grouping (SourceRaster) against the exact sample graph
+    on a sun-layered sphere: the same Ev, glare within a small fraction of the sample-wise
+    definition's distance from it."""
+    from rtvcore.annual_glare import hourly_view_metrics
+    from rtvcore.glare import layered_graph, sample_graph, source_raster
+    _, _, point, sky, fields = layered
+    lf = make_point_lightfield("p", point, sky)
+    lf.suns = dict(enumerate(fields))
+    rng = np.random.default_rng(4)
+    patch_lum = rng.uniform(300, 5000, (24, sky.coefficients.shape[1]))
+    dni = rng.uniform(0, 800, 24)
+    sky_graph = sample_graph(sky.directions.astype(np.float64))
+    n_sky = len(sky.directions)
+    up = np.array([0, 0, 1.0])
+    diff = {"raster": [], "samples": []}
+    for j in range(len(SUNS)):
+        d, om, si, sv = lf.sun_layer(j, direct=False)
+        lum = (sky.coefficients @ patch_lum.T)[si] + sv[:, None] * dni[None, :]
+        for vd in ([0, -1.0, 0], [1.0, 0, 0], [0, 1.0, 0]):
+            vd = np.array(vd)
+            exact = hourly_view_metrics(d, om, lum, vd, up, graph=layered_graph(sky_graph, si[n_sky:]))
+            fast = hourly_view_metrics(d, om, lum, vd, up, raster=source_raster(lf.sky_tree, vd, up))
+            each = hourly_view_metrics(d, om, lum, vd, up, sources="samples")
+            assert np.allclose(fast["ev"], exact["ev"])
+            for key, m in (("raster", fast), ("samples", each)):
+                diff[key].append(np.abs(np.stack([m["dgp"] - exact["dgp"], m["ugr"] - exact["ugr"]])))
+    r, s = (np.concatenate(diff[k], axis=1) for k in ("raster", "samples"))
+    print("mean |dDGP|, |dUGR| raster", r.mean(axis=1), "samples", s.mean(axis=1))
+    assert r[1].mean() < 0.25 * s[1].mean()
+    assert r[0].mean() < 0.002 and r[1].mean() < 0.3
