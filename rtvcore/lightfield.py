@@ -130,12 +130,24 @@ class PointLightfield:
 
     def __post_init__(self):
         self._sky_tree = None
+        self._cell_grids: dict = {}
 
     @property
     def sky_tree(self) -> cKDTree:
         if self._sky_tree is None:
             self._sky_tree = cKDTree(self.sky.directions.astype(np.float64))
         return self._sky_tree
+
+    def cell_grid(self, base: int, top: int) -> tuple[np.ndarray, np.ndarray]:
+        """Every cell of a sun layer's finest level (:mod:`rtvcore.cellmap`): its centre's
+        direction (c, 3) float64 and the sky sample nearest to it (c,) int64, made once per
+        point (every sun of a point shares the grid)."""
+        key = (int(base), int(top))
+        if key not in self._cell_grids:
+            r = cellmap.resolution(base, top)
+            d = square_to_sphere(cellmap.cell_centres(np.arange(2 * r * r), base, top))
+            self._cell_grids[key] = (d, self.sky_tree.query(d)[1])
+        return self._cell_grids[key]
 
     def sky_luminance(self, directions: np.ndarray, sky_vector: np.ndarray) -> np.ndarray:
         """Luminance of the sky component along directions (nearest sample), (n,) float64."""
@@ -165,11 +177,11 @@ class PointLightfield:
             return sky_d, omega, np.arange(n_sky), np.zeros(n_sky)
         sf = self.suns[sun]
         cells, leaf = cellmap.finest_cells(sf.view, sf.base, sf.top)
-        cell_d = square_to_sphere(cellmap.cell_centres(cells, sf.base, sf.top))
+        grid_d, grid_near = self.cell_grid(sf.base, sf.top)
+        cell_d = grid_d[cells]
         parts_d, parts_om, parts_i, parts_v = [sky_d], [omega], [np.arange(n_sky)], [sf.scatter_at(sky_d)]
         if len(cells):
-            _, near = self.sky_tree.query(cell_d)
-            key = leaf * n_sky + near
+            key = leaf * n_sky + grid_near[cells]
             uniq, inv, count = np.unique(key, return_inverse=True, return_counts=True)
             inv = inv.ravel()
             pd = np.stack([np.bincount(inv, weights=cell_d[:, a]) for a in range(3)], axis=1)

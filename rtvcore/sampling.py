@@ -44,7 +44,7 @@ from .cellmap import Leaves
 from .engine.base import SUN_DIAMETER_DEG
 from .mapping import sphere_to_square, square_to_cone, square_to_sphere
 from .skypatches import sky_patches
-from .wavelet_sampler import SamplerSettings, level0_uv, wavelet_sample
+from .wavelet_sampler import SamplerSettings, level0_uv, sampler_steps, wavelet_sample, wavelet_sample_together
 
 #: ground weight of the guiding scalar (a ground of 0.2 x the sky's luminance)
 GUIDE_GROUND = 0.2
@@ -233,17 +233,11 @@ def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: Lightfiel
     half = max(1, int(np.ceil(1.5 * radius / np.pi * fine)))
     offs = np.stack(np.meshgrid(np.arange(-half, half + 1), np.arange(-half, half + 1),
                                 indexing="ij"), -1).reshape(-1, 2)
-    seen: set = set()
-    cells = []
-    for base in np.floor(uv * fine).astype(np.int64):
-        c = base[None] + offs
-        c = c[(c[:, 0] >= 0) & (c[:, 0] < 2 * fine) & (c[:, 1] >= 0) & (c[:, 1] < fine)]
-        new = [tuple(x) for x in c.tolist() if tuple(x) not in seen]
-        seen.update(new)
-        cells.extend(new)
-        if len(cells) >= settings.max_specular_search:
-            break
-    cells = np.array(cells[: settings.max_specular_search], dtype=np.float64).reshape(-1, 2)
+    # the cells around each marked sample in order, each cell once (at its first appearance)
+    c = (np.floor(uv * fine).astype(np.int64)[:, None, :] + offs[None]).reshape(-1, 2)
+    c = c[(c[:, 0] >= 0) & (c[:, 0] < 2 * fine) & (c[:, 1] >= 0) & (c[:, 1] < fine)]
+    _, first = np.unique(c[:, 0] * fine + c[:, 1], return_index=True)
+    cells = c[np.sort(first)[: settings.max_specular_search]].astype(np.float64)
     pts = (cells + 0.5) / fine
     pts[:, 0] = np.clip(pts[:, 0], 0, np.nextafter(2.0, 0))
     return pts
@@ -290,15 +284,15 @@ def sample_suns(engine, point: np.ndarray, suns: np.ndarray, sky: SkyField,
     uv0 = level0_uv(settings.sun)
     first = engine.view_sun(np.repeat(origin, len(uv0), 0), square_to_sphere(uv0), suns,
                             seed=settings.sun.seed, samples=settings.sun_ray_samples)
-    shared = (engine.rays_traced - before) // max(len(suns), 1)
+    views, own_rays = _sample_view_layers(engine, origin, suns, sky, settings, first)
+    shared = (engine.rays_traced - before - int(own_rays.sum())) // max(len(suns), 1)
     out = []
     for j, s in enumerate(suns):
         before = engine.rays_traced
-        view = _sample_view_layer(engine, origin, s, sky, settings, first[:, j])
         cone = _sample_cone(engine, point, s, settings) if settings.direct_cone else None
-        sf = SunField(view, scat[:, j].reshape(2 * r, r).astype(np.float32),
+        sf = SunField(views[j], scat[:, j].reshape(2 * r, r).astype(np.float32),
                       settings.sun.start_resolution, settings.sun.levels - 1,
-                      rays=engine.rays_traced - before + shared)
+                      rays=engine.rays_traced - before + shared + int(own_rays[j]))
         if cone is not None:
             sf.cone_directions, sf.cone_values, sf.cone_omega = cone
         out.append(sf)
@@ -312,26 +306,41 @@ def sample_sun(engine, point: np.ndarray, sun: np.ndarray, sky: SkyField,
                        settings)[0]
 
 
-def _sample_view_layer(engine, origin: np.ndarray, s: np.ndarray, sky: SkyField,
-                       settings: LightfieldSettings, first: np.ndarray) -> Leaves:
-    """The view layer of one sun: adaptive samples, painted into cells, encoded as leaves."""
+def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyField,
+                        settings: LightfieldSettings, first: np.ndarray):
+    """The view layers of many suns (k, 3): adaptive samples, painted into cells, encoded as
+    leaves; the suns' samplers run in lockstep, each level's rays of all suns traced as one
+    batch (:meth:`~rtvcore.engine.embree.EmbreeEngine.view_sun_rays`).
 
-    def evaluate(uv, level):
-        d = square_to_sphere(uv)
-        return engine.sun_coefficients(np.repeat(origin, len(d), 0), d, s,
-                                       samples=settings.sun_ray_samples,
-                                       seed=settings.sun.seed + 7919 * level, reflected_only=True,
-                                       split_view=True, view_only=True)[:, 0]
+    Returns
+    -------
+    list of k :class:`rtvcore.cellmap.Leaves`, (k,) int64 rays traced for each sun's own samples
+    """
+    rays = np.zeros(len(suns), dtype=np.int64)
 
-    extra = specular_search(sky, s, engine.settings.mf, settings)
+    def evaluate_all(which, asks):
+        sizes = [len(uv) for uv, _ in asks]
+        uv = np.concatenate([uv for uv, _ in asks])
+        ray_sun = np.repeat(np.asarray(which, dtype=np.int64), sizes)
+        values = engine.view_sun_rays(np.repeat(origin, len(uv), 0), square_to_sphere(uv), suns,
+                                      ray_sun, samples=settings.sun_ray_samples)
+        np.add.at(rays, ray_sun, settings.sun_ray_samples)
+        return np.split(values, np.cumsum(sizes)[:-1])
+
     # guided by the noise-free view part only: guiding on noisy scattered values refines
     # around samples that came out high by chance and shrinks their cells (measured:
     # reflected-sun illuminance 20-45 % low)
-    refl = wavelet_sample(evaluate, lambda v: v[:, 0], settings.sun, width=2, extra_uv=extra,
-                          estimate="cells", first=first)
+    samplers = [sampler_steps(lambda v: v[:, 0], settings.sun, width=2, estimate="cells",
+                              extra_uv=specular_search(sky, s, engine.settings.mf, settings),
+                              first=first[:, j])
+                for j, s in enumerate(suns)]
+    refl = wavelet_sample_together(samplers, evaluate_all)
     top = settings.sun.levels - 1
-    owner = cellmap.paint(refl.uv, refl.level, settings.sun.start_resolution, top)
-    return cellmap.encode(refl.values[:, 0][owner], settings.sun.start_resolution)
+    out = []
+    for r in refl:
+        owner = cellmap.paint(r.uv, r.level, settings.sun.start_resolution, top)
+        out.append(cellmap.encode(r.values[:, 0][owner], settings.sun.start_resolution))
+    return out, rays
 
 
 def _sample_cone(engine, point, s, settings: LightfieldSettings):

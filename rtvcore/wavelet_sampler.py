@@ -138,6 +138,42 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
         ``evaluate`` at the level-0 grid (:func:`level0_uv`, without ``extra_uv``), computed
         beforehand (e.g. for many suns on one set of paths).
     """
+    sampler = sampler_steps(guide, settings, width, extra_uv, estimate, first)
+    return wavelet_sample_together([sampler], lambda which, asks: [evaluate(uv, lev) for uv, lev in asks])[0]
+
+
+def wavelet_sample_together(samplers: list, evaluate_all: Callable[[list], list]) -> list[Samples]:
+    """Run many samplers (:func:`sampler_steps`) in lockstep, one evaluation per round.
+
+    ``evaluate_all(which, asks)`` gets the indices (into ``samplers``) of the samplers still
+    running and their (uv (m_i, 2), level) requests, and returns their values in the same
+    order, e.g. the rays of many suns' view layers traced as one batch; each sampler's result
+    is what :func:`wavelet_sample` gives for it alone.
+    """
+    out: list = [None] * len(samplers)
+    asks = {}
+    for i, g in enumerate(samplers):
+        try:
+            asks[i] = next(g)
+        except StopIteration as stop:
+            out[i] = stop.value
+    while asks:
+        keys = list(asks)
+        values = evaluate_all(keys, [asks[i] for i in keys])
+        asks = {}
+        for i, v in zip(keys, values):
+            try:
+                asks[i] = samplers[i].send(v)
+            except StopIteration as stop:
+                out[i] = stop.value
+    return out
+
+
+def sampler_steps(guide: Callable[[np.ndarray], np.ndarray], settings: SamplerSettings,
+                  width: int = 2, extra_uv: np.ndarray | None = None, estimate: str = "nearest",
+                  first: np.ndarray | None = None):
+    """The sampler of :func:`wavelet_sample` as a generator: it yields (uv (m, 2), level)
+    requests, is sent their values and returns the :class:`Samples`."""
     rng = np.random.default_rng(settings.seed)
     r0 = settings.start_resolution
     uv = _level0(settings, width, rng)
@@ -145,13 +181,13 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
     if extra_uv is not None and len(extra_uv):
         uv = np.concatenate([uv, np.asarray(extra_uv, dtype=np.float64)])
     if first is None:
-        values = _as_values(evaluate(uv, 0))
+        values = _as_values((yield uv, 0))
     else:
         values = _as_values(first)
         if len(values) != n0:
             raise ValueError(f"first: {len(values)} values for a level-0 grid of {n0} cells")
         if len(uv) > n0:
-            extra = _as_values(evaluate(uv[n0:], 0))
+            extra = _as_values((yield uv[n0:], 0))
             values = sparse.vstack([values, extra], format="csr") if sparse.issparse(values) \
                 else np.concatenate([values, extra])
     g = np.asarray(guide(values), dtype=np.float64).ravel()
@@ -185,7 +221,7 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
             break
         chosen = np.argwhere(pick)
         new_uv = (chosen + rng.random(chosen.shape)) / np.array([nu / width, nv])
-        new_v = _as_values(evaluate(new_uv, lev))
+        new_v = _as_values((yield new_uv, lev))
         all_uv.append(new_uv)
         all_v.append(new_v)
         all_g.append(np.asarray(guide(new_v), dtype=np.float64).ravel())

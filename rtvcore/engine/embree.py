@@ -62,6 +62,15 @@ def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.
     return rep, owner.ravel()
 
 
+def _diffuse_sun(cs: np.ndarray, rd: np.ndarray, td: np.ndarray) -> np.ndarray:
+    """The diffuse lobes towards a sun of cosine ``cs`` to the normal: reflected rd / pi on the
+    side the normal faces, transmitted td / pi behind (arrays broadcast together)."""
+    f = np.maximum(cs, 0) * (rd / np.float32(np.pi))
+    if (np.asarray(td) > 0).any():
+        f = f + np.maximum(-cs, 0) * (td / np.float32(np.pi))
+    return f
+
+
 def _take(arrays: tuple, idx: np.ndarray) -> tuple:
     """The rows ``idx`` of each array (a compaction, or a split when indices repeat)."""
     return tuple(a.take(idx, axis=0) for a in arrays)
@@ -450,15 +459,11 @@ class EmbreeEngine:
         """
         can = n_diff <= self.settings.bounces
         cs = nf @ sun
-        value = np.zeros(len(p))
-        front = can & (cs > 0)
-        value[front] = rd[front] / np.pi * cs[front]
-        rough = front & (alpha > 0) & (rs > 0)
+        value = np.where(can, _diffuse_sun(cs, rd, td), 0.0)
+        rough = can & (cs > 0) & (alpha > 0) & (rs > 0)
         if rough.any():
             sv = np.broadcast_to(sun, (int(rough.sum()), 3))
             value[rough] += rs[rough] * lobe_pdf(d[rough], sv, nf[rough], alpha[rough])
-        back = can & (cs < 0) & (td > 0)
-        value[back] = td[back] / np.pi * -cs[back]
         go = value > 0
         if not go.any():
             return
@@ -557,7 +562,18 @@ class EmbreeEngine:
         """
         return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True)
 
-    def _sun_layer(self, origins, directions, suns, seed, samples, cell, view: bool) -> np.ndarray:
+    def view_sun_rays(self, origins, directions, suns, ray_sun, seed: int | None = None,
+                      samples: int | None = None) -> np.ndarray:
+        """:meth:`view_sun` with each ray's own sun, (n,) float32.
+
+        ``ray_sun`` (n,) int indexes ``suns`` (k, 3): the rays of many suns' samplers traced
+        together, each vertex estimated for its ray's sun only.
+        """
+        return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True,
+                               own=np.asarray(ray_sun, dtype=np.int64))
+
+    def _sun_layer(self, origins, directions, suns, seed, samples, cell, view: bool,
+                   own: np.ndarray | None = None) -> np.ndarray:
         k = samples or self.settings.ray_samples
         o = self.scene.to_local(np.asarray(origins, dtype=np.float64).reshape(-1, 3))
         d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
@@ -565,7 +581,7 @@ class EmbreeEngine:
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
         suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
         rng = np.random.default_rng(self.settings.seed if seed is None else seed)
-        out = np.zeros((len(o), len(suns)))
+        out = np.zeros((len(o), len(suns) if own is None else 1))
         for a, b in self._batches(len(o), k):
             m = b - a
             rid = np.repeat(np.arange(m, dtype=np.int32), k)
@@ -578,14 +594,19 @@ class EmbreeEngine:
                         record_view=view, escapes=esc if view else None)
             if rec:
                 v = dict(zip(VERTEX_FIELDS, (np.concatenate(x) for x in zip(*rec))))
-                out[a:b] = self._sun_estimates(v, suns, m, cell)
+                out[a:b] = (self._sun_estimates(v, suns, m, cell) if own is None
+                             else self._own_sun_estimates(v, suns, own[a:b], m))
             if esc:
                 # the sun disc along a reflecting specular chain (a mirror image)
                 ed, ew, er = (np.concatenate(x) for x in zip(*esc))
-                hit = (ed.astype(np.float64) @ suns.T) >= COS_SUN
-                ri, sj = np.nonzero(hit)
+                if own is None:
+                    ri, sj = np.nonzero((ed.astype(np.float64) @ suns.T) >= COS_SUN)
+                else:
+                    ri = np.flatnonzero(np.einsum("ij,ij->i", ed.astype(np.float64),
+                                                  suns[own[a:b][er]]) >= COS_SUN)
+                    sj = np.zeros(len(ri), dtype=np.int64)
                 np.add.at(out[a:b], (er[ri], sj), ew[ri] / SUN_SOLID_ANGLE)
-        return out.astype(np.float32)
+        return (out if own is None else out[:, 0]).astype(np.float32)
 
     def _sun_estimates(self, v: dict, suns: np.ndarray, m: int, cell: float) -> np.ndarray:
         """Next-event estimates of recorded vertices for each sun, summed per ray, (m, k).
@@ -601,22 +622,15 @@ class EmbreeEngine:
         rep, owner = _cells(v["p"], v["tri"] * 2 + side, cell)
         nf = v["nf"][rep]
         cs = nf @ s32.T                                    # (g, k) cosines at the cells
-        f = np.maximum(cs, 0) * (v["rd"][rep] / np.float32(np.pi))[:, None]
-        if (v["td"] > 0).any():
-            f += np.maximum(-cs, 0) * (v["td"][rep] / np.float32(np.pi))[:, None]
-        w = np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float64)
+        f = _diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
+        w = self._vertex_weights(v)
         rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0) & (w > 0))
         need = f > 0
         if len(rough):
             need[owner[rough]] |= cs[owner[rough]] > 0
         ri, sj = np.nonzero(need)
         trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
-        step = max(1, self.settings.batch_paths)
-        for a in range(0, len(ri), step):
-            r_, s_ = ri[a:a + step], sj[a:a + step]
-            src = rep[r_]
-            off = np.where(cs[r_, s_] > 0, np.float32(self.eps), np.float32(-self.eps))
-            trans[r_, s_] = self._transmittance(v["p"][src] + off[:, None] * nf[r_], suns[s_])
+        trans[ri, sj] = self._shadow(v["p"][rep[ri]], nf[ri], cs[ri, sj], suns[sj])
         weights = sparse.csr_matrix((w, (v["rid"], owner)), shape=(m, len(rep)))
         out = weights @ (f * trans).astype(np.float64)
         if len(rough):
@@ -632,6 +646,39 @@ class EmbreeEngine:
             per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
                                         shape=(m, len(rough)))
             out += per_ray @ lobe
+        return out
+
+    def _own_sun_estimates(self, v: dict, suns: np.ndarray, own: np.ndarray, m: int) -> np.ndarray:
+        """Next-event estimates of recorded vertices, each for its ray's sun ``suns[own]``
+        (own: (m,) int), summed per ray, (m, 1): the lobes of :meth:`_sun_estimates`, one
+        shadow ray per vertex."""
+        w = self._vertex_weights(v)
+        s = suns[own[v["rid"]]]                            # (n, 3) each vertex's sun
+        cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), s)
+        f = _diffuse_sun(cs, v["rd"], v["td"])
+        rough = (v["alpha"] > 0) & (v["rs"] > 0) & (cs > 0)
+        idx = np.flatnonzero(((f > 0) | rough) & (w > 0))
+        trans = np.zeros(len(w))
+        trans[idx] = self._shadow(v["p"][idx], v["nf"][idx], cs[idx], s[idx])
+        val = f * trans
+        r = np.flatnonzero(rough & (trans > 0))
+        if len(r):
+            val[r] += v["rs"][r] * lobe_pdf(v["d"][r], s[r], v["nf"][r], v["alpha"][r]) * trans[r]
+        return np.bincount(v["rid"], weights=w * val, minlength=m)[:, None]
+
+    def _vertex_weights(self, v: dict) -> np.ndarray:
+        """Path weights of recorded vertices, 0 past the configured bounces, (n,) float64."""
+        return np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float64)
+
+    def _shadow(self, p, nf, cs, s) -> np.ndarray:
+        """Transmittance towards suns ``s`` (n, 3) from surface points ``p`` (n, 3) with normals
+        ``nf`` (n, 3), offset to the side ``cs`` (n,) (cosine to the sun) points to, in batches."""
+        out = np.zeros(len(p), dtype=np.float32)
+        step = max(1, self.settings.batch_paths)
+        for a in range(0, len(p), step):
+            sl = slice(a, a + step)
+            off = np.where(cs[sl] > 0, np.float32(self.eps), np.float32(-self.eps))
+            out[sl] = self._transmittance(p[sl] + off[:, None] * nf[sl], s[sl])
         return out
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
