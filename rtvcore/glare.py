@@ -615,8 +615,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
                 lab[nn + np.flatnonzero(keep)] = big + npk + np.arange(int(keep.sum()))
     if not len(lab):
         return np.zeros(a), np.zeros(a, dtype=np.int64)
-    lab = np.unique(lab, return_inverse=True)[1]
-    k = int(lab.max()) + 1
+    k = int(lab.max()) + 1                 # labels may have gaps: unused ones count nothing
+    used = np.bincount(lab, minlength=k) > 0
     lw = node_l * node_w
     w = np.bincount(lab, weights=node_w, minlength=k)
     slw = np.bincount(lab, weights=lw, minlength=k)
@@ -624,6 +624,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     my = np.bincount(lab, weights=lw * node_y, minlength=k) / np.where(slw > 0, slw, 1.0)
     hour = np.zeros(k, dtype=np.int64)
     hour[lab] = node_h
+    mx, my, w, slw, hour = mx[used], my[used], w[used], slw[used], hour[used]
     p = position_index(_from_plane(mx, my, vd, vu), vd, vu)
     contrib = slw * slw / (np.where(w > 0, w, 1.0) * p * p)
     return (np.bincount(hour, weights=contrib, minlength=a),

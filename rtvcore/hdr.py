@@ -153,12 +153,16 @@ def write_hdr(path: str | os.PathLike, rgb: np.ndarray, view: str = "", extra: s
 
 def view_basis(vd, vu):
     """Right, up, forward unit vectors of a view (Radiance: right = vd x vu)."""
-    f = np.asarray(vd, dtype=np.float64)
-    f = f / np.linalg.norm(f)
-    right = np.cross(f, np.asarray(vu, dtype=np.float64))
-    right /= np.linalg.norm(right)
-    up = np.cross(right, f)
-    return right, up, f
+    f = np.asarray(vd, dtype=np.float64).reshape(3)
+    f = f / np.sqrt(f @ f)
+    right = _cross3(f, np.asarray(vu, dtype=np.float64).reshape(3))
+    right /= np.sqrt(right @ right)
+    return right, _cross3(right, f), f
+
+
+def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross costs ~20x more for one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def fisheye_directions(h: int, w: int, view: dict):
