@@ -59,15 +59,23 @@ def paint(uv: np.ndarray, level: np.ndarray, base: int, at_level: int) -> np.nda
     base : int, level-0 resolution
     at_level : int
     """
+    return paint_many(uv, level, np.zeros(len(level), dtype=np.int64), 1, base, at_level)[0]
+
+
+def paint_many(uv: np.ndarray, level: np.ndarray, which: np.ndarray, count: int, base: int,
+               at_level: int) -> np.ndarray:
+    """:func:`paint` of ``count`` sample sets at once, (count, 2 r, r): sample i belongs to
+    raster ``which[i]`` and is numbered i (its index in ``uv``) there."""
     level = np.minimum(np.asarray(level, dtype=np.int64), at_level)
-    img = np.full((WIDTH * base, base), -1, dtype=np.int64)
+    which = np.asarray(which, dtype=np.int64)
+    img = np.full((count, WIDTH * base, base), -1, dtype=np.int64)
     for k in range(at_level + 1):
         if k:
-            img = np.repeat(np.repeat(img, 2, axis=0), 2, axis=1)
+            img = np.repeat(np.repeat(img, 2, axis=1), 2, axis=2)
         sel = np.flatnonzero(level == k)
         if len(sel):
             iu, iv = cells_at(uv[sel], base, k)
-            img[iu, iv] = sel
+            img[which[sel], iu, iv] = sel
     return img
 
 
@@ -93,28 +101,40 @@ class Leaves:
 
 def encode(values: np.ndarray, base: int) -> Leaves:
     """The non-zero leaves of a raster of values (2 r, r) at resolution ``r = base 2^L``."""
+    return encode_many(np.asarray(values)[None], base)[0]
+
+
+def encode_many(values: np.ndarray, base: int) -> list[Leaves]:
+    """:func:`encode` of a stack of rasters (k, 2 r, r), one :class:`Leaves` each."""
     val = np.asarray(values, dtype=np.float32)
-    top = int(round(np.log2(val.shape[1] / base)))
+    count = val.shape[0]
+    top = int(round(np.log2(val.shape[2] / base)))
     uni = np.ones(val.shape, dtype=bool)
-    levels, index, value = [], [], []
+    which, levels, index, value = [], [], [], []
     for lev in range(top, 0, -1):
-        nu, nv = val.shape
-        v4 = val.reshape(nu // 2, 2, nv // 2, 2).transpose(0, 2, 1, 3).reshape(nu // 2, nv // 2, 4)
-        u4 = uni.reshape(nu // 2, 2, nv // 2, 2).transpose(0, 2, 1, 3).reshape(nu // 2, nv // 2, 4)
+        _, nu, nv = val.shape
+        v4 = val.reshape(count, nu // 2, 2, nv // 2, 2).transpose(0, 1, 3, 2, 4).reshape(count, nu // 2, nv // 2, 4)
+        u4 = uni.reshape(count, nu // 2, 2, nv // 2, 2).transpose(0, 1, 3, 2, 4).reshape(count, nu // 2, nv // 2, 4)
         parent = u4.all(-1) & (v4 == v4[..., :1]).all(-1)
         emit = u4 & ~parent[..., None] & (v4 != 0)
-        a, b, k = np.nonzero(emit)
+        s, a, b, k = np.nonzero(emit)
         if len(a):
             iu, iv = 2 * a + k // 2, 2 * b + k % 2
+            which.append(s)
             levels.append(np.full(len(a), lev, np.int8))
             index.append((iu * nv + iv).astype(np.int32))
-            value.append(v4[a, b, k])
+            value.append(v4[s, a, b, k])
         val, uni = v4[..., 0], parent
-    iu, iv = np.nonzero(uni & (val != 0))
+    s, iu, iv = np.nonzero(uni & (val != 0))
+    which.append(s)
     levels.append(np.zeros(len(iu), np.int8))
-    index.append((iu * val.shape[1] + iv).astype(np.int32))
-    value.append(val[iu, iv])
-    return Leaves(np.concatenate(levels), np.concatenate(index), np.concatenate(value))
+    index.append((iu * val.shape[2] + iv).astype(np.int32))
+    value.append(val[s, iu, iv])
+    which = np.concatenate(which)
+    order = np.argsort(which, kind="stable")
+    cuts = np.cumsum(np.bincount(which, minlength=count))[:-1]
+    parts = [np.split(np.concatenate(x)[order], cuts) for x in (levels, index, value)]
+    return [Leaves(lv, ix, vl) for lv, ix, vl in zip(*parts)]
 
 
 def finest_cells(leaves: Leaves, base: int, top: int) -> tuple[np.ndarray, np.ndarray]:

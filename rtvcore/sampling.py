@@ -44,7 +44,7 @@ from .cellmap import Leaves
 from .engine.base import SUN_DIAMETER_DEG
 from .mapping import sphere_to_square, square_to_cone, square_to_sphere
 from .skypatches import sky_patches
-from .wavelet_sampler import SamplerSettings, level0_uv, sampler_steps, wavelet_sample, wavelet_sample_together
+from .wavelet_sampler import SamplerSettings, level0_uv, wavelet_sample, wavelet_sample_many
 
 #: ground weight of the guiding scalar (a ground of 0.2 x the sky's luminance)
 GUIDE_GROUND = 0.2
@@ -309,14 +309,17 @@ def sample_sun(engine, point: np.ndarray, sun: np.ndarray, sky: SkyField,
 def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyField,
                         settings: LightfieldSettings, first: np.ndarray):
     """The view layers of many suns (k, 3): adaptive samples, painted into cells, encoded as
-    leaves; the suns' samplers run in lockstep, each level's rays of all suns traced as one
-    batch (:meth:`~rtvcore.engine.embree.EmbreeEngine.view_sun_rays`).
+    leaves; the suns' samplers run together (:func:`rtvcore.wavelet_sampler.wavelet_sample_many`),
+    each level's rays of all suns traced as one batch
+    (:meth:`~rtvcore.engine.embree.EmbreeEngine.view_sun_rays`).
 
     Returns
     -------
     list of k :class:`rtvcore.cellmap.Leaves`, (k,) int64 rays traced for each sun's own samples
     """
     rays = np.zeros(len(suns), dtype=np.int64)
+    if not len(suns):
+        return [], rays
 
     def evaluate_all(which, asks):
         sizes = [len(uv) for uv, _ in asks]
@@ -330,17 +333,17 @@ def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyFi
     # guided by the noise-free view part only: guiding on noisy scattered values refines
     # around samples that came out high by chance and shrinks their cells (measured:
     # reflected-sun illuminance 20-45 % low)
-    samplers = [sampler_steps(lambda v: v[:, 0], settings.sun, width=2, estimate="cells",
-                              extra_uv=specular_search(sky, s, engine.settings.mf, settings),
-                              first=first[:, j])
-                for j, s in enumerate(suns)]
-    refl = wavelet_sample_together(samplers, evaluate_all)
+    extra = [specular_search(sky, s, engine.settings.mf, settings) for s in suns]
+    refl = wavelet_sample_many(evaluate_all, lambda v: v[:, 0], settings.sun, len(suns), width=2,
+                               extra_uv=extra, estimate="cells",
+                               first=[first[:, j] for j in range(len(suns))])
     top = settings.sun.levels - 1
-    out = []
-    for r in refl:
-        owner = cellmap.paint(r.uv, r.level, settings.sun.start_resolution, top)
-        out.append(cellmap.encode(r.values[:, 0][owner], settings.sun.start_resolution))
-    return out, rays
+    which = np.repeat(np.arange(len(suns)), [len(r.uv) for r in refl])
+    owner = cellmap.paint_many(np.concatenate([r.uv for r in refl]),
+                               np.concatenate([r.level for r in refl]), which, len(suns),
+                               settings.sun.start_resolution, top)
+    values = np.concatenate([r.values[:, 0] for r in refl])
+    return cellmap.encode_many(values[owner], settings.sun.start_resolution), rays
 
 
 def _sample_cone(engine, point, s, settings: LightfieldSettings):

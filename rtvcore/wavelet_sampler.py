@@ -24,7 +24,7 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
-from .cellmap import paint
+from .cellmap import paint_many
 
 
 @dataclass
@@ -83,16 +83,18 @@ def _grid_cells(nu: int, nv: int) -> np.ndarray:
 
 def _haar_detail(img: np.ndarray) -> np.ndarray:
     """Summed magnitude of the one-level Haar details (horizontal, vertical, diagonal) of
-    each 2 x 2 block, spread back to the block's cells (as ``pywt.dwt2(img, "haar")``)."""
-    nu, nv = img.shape
-    a, b = img[0:nu - 1:2, 0:nv - 1:2], img[0:nu - 1:2, 1::2]
-    c, d = img[1::2, 0:nv - 1:2], img[1::2, 1::2]
+    each 2 x 2 block, spread back to the block's cells (as ``pywt.dwt2(img, "haar")``), for
+    images (..., nu, nv)."""
+    nu, nv = img.shape[-2:]
+    a, b = img[..., 0:nu - 1:2, 0:nv - 1:2], img[..., 0:nu - 1:2, 1::2]
+    c, d = img[..., 1::2, 0:nv - 1:2], img[..., 1::2, 1::2]
     det = 0.5 * (np.abs(a + b - c - d) + np.abs(a - b + c - d) + np.abs(a - b - c + d))
-    return np.repeat(np.repeat(det, 2, axis=0), 2, axis=1)[:nu, :nv]
+    return np.repeat(np.repeat(det, 2, axis=-2), 2, axis=-1)[..., :nu, :nv]
 
 
 def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
-    """Probability of refining each cell of an estimate image (nu, nv).
+    """Probability of refining each cell of an estimate image (nu, nv), or of each of a stack
+    of images (k, nu, nv).
 
     The one-level Haar details (horizontal, vertical, diagonal) of the image
     measure the variation inside each 2 x 2 block; their summed magnitude is
@@ -101,11 +103,31 @@ def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
     blocks is seen as well as one inside a block.  Divided by ``threshold``
     times the image mean and clipped to [0, 1].
     """
-    det = _haar_detail(estimate)
-    shifted = _haar_detail(np.roll(estimate, (-1, -1), axis=(0, 1)))
-    det = np.maximum(det, np.roll(shifted, (1, 1), axis=(0, 1)))
-    scale = max(float(np.abs(estimate).mean()), 1e-30)
+    e = np.asarray(estimate, dtype=np.float64)
+    nu, nv = e.shape[-2:]
+    if nu % 2 or nv % 2:
+        det = _haar_detail(e)
+        shifted = _haar_detail(np.roll(e, (-1, -1), axis=(-2, -1)))
+        det = np.maximum(det, np.roll(shifted, (1, 1), axis=(-2, -1)))
+    else:                                   # the same at block resolution, no full-size copies
+        block = _block_detail(e)
+        shifted = _block_detail(np.roll(e, (-1, -1), axis=(-2, -1)))
+        # cell (2p + r, 2q + s) lies in block (p, q) and in shifted block (p - 1 + r, q - 1 + s)
+        det = np.empty(e.shape[:-2] + (nu // 2, 2, nv // 2, 2))
+        for r in (0, 1):
+            sr = shifted if r else np.roll(shifted, 1, axis=-2)
+            for c in (0, 1):
+                det[..., :, r, :, c] = np.maximum(block, sr if c else np.roll(sr, 1, axis=-1))
+        det = det.reshape(e.shape)
+    scale = np.maximum(np.abs(e).mean(axis=(-2, -1), keepdims=True), 1e-30)
     return np.clip(det / (threshold * scale), 0.0, 1.0)
+
+
+def _block_detail(img: np.ndarray) -> np.ndarray:
+    """:func:`_haar_detail` per 2 x 2 block of images (..., nu, nv) of even size, (..., nu/2, nv/2)."""
+    a, b = img[..., 0::2, 0::2], img[..., 0::2, 1::2]
+    c, d = img[..., 1::2, 0::2], img[..., 1::2, 1::2]
+    return 0.5 * (np.abs(a + b - c - d) + np.abs(a - b + c - d) + np.abs(a - b - c + d))
 
 
 def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
@@ -138,96 +160,118 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
         ``evaluate`` at the level-0 grid (:func:`level0_uv`, without ``extra_uv``), computed
         beforehand (e.g. for many suns on one set of paths).
     """
-    sampler = sampler_steps(guide, settings, width, extra_uv, estimate, first)
-    return wavelet_sample_together([sampler], lambda which, asks: [evaluate(uv, lev) for uv, lev in asks])[0]
+    return wavelet_sample_many(lambda which, asks: [evaluate(uv, lev) for uv, lev in asks], guide,
+                               settings, 1, width, [extra_uv], estimate,
+                               None if first is None else [first])[0]
 
 
-def wavelet_sample_together(samplers: list, evaluate_all: Callable[[list], list]) -> list[Samples]:
-    """Run many samplers (:func:`sampler_steps`) in lockstep, one evaluation per round.
+def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
+                        guide: Callable[[np.ndarray], np.ndarray], settings: SamplerSettings,
+                        count: int, width: int = 2, extra_uv: list | None = None,
+                        estimate: str = "nearest", first: list | None = None) -> list[Samples]:
+    """``count`` samplers of :func:`wavelet_sample` run together, level by level.
 
-    ``evaluate_all(which, asks)`` gets the indices (into ``samplers``) of the samplers still
-    running and their (uv (m_i, 2), level) requests, and returns their values in the same
-    order, e.g. the rays of many suns' view layers traced as one batch; each sampler's result
-    is what :func:`wavelet_sample` gives for it alone.
+    Each sampler draws its own random numbers (its result is what :func:`wavelet_sample`
+    gives for it alone); a level's estimate images and refinement probabilities are made as
+    one stack, and ``evaluate_all(which, asks)`` gets the indices of the samplers that
+    refine at a level and their (uv (m_i, 2), level) requests, returning their values in
+    the same order (e.g. the rays of many suns' view layers traced as one batch).
+    ``extra_uv`` and ``first``: one entry (or None) per sampler, as for :func:`wavelet_sample`.
     """
-    out: list = [None] * len(samplers)
-    asks = {}
-    for i, g in enumerate(samplers):
-        try:
-            asks[i] = next(g)
-        except StopIteration as stop:
-            out[i] = stop.value
-    while asks:
-        keys = list(asks)
-        values = evaluate_all(keys, [asks[i] for i in keys])
-        asks = {}
-        for i, v in zip(keys, values):
-            try:
-                asks[i] = samplers[i].send(v)
-            except StopIteration as stop:
-                out[i] = stop.value
+    rngs = [np.random.default_rng(settings.seed) for _ in range(count)]
+    uvs = [_level0(settings, width, rng) for rng in rngs]
+    n0 = len(uvs[0])
+    extra_uv = extra_uv or [None] * count
+    first = first or [None] * count
+    for j, e in enumerate(extra_uv):
+        if e is not None and len(e):
+            uvs[j] = np.concatenate([uvs[j], np.asarray(e, dtype=np.float64)])
+    # level 0: every sampler's grid (or only the extra positions, with ``first``)
+    ask = [j for j in range(count) if first[j] is None or len(uvs[j]) > n0]
+    got = dict(zip(ask, evaluate_all(ask, [(uvs[j] if first[j] is None else uvs[j][n0:], 0)
+                                          for j in ask]))) if ask else {}
+    all_uv, all_v, all_g, all_l = [], [], [], []
+    for j in range(count):
+        if first[j] is None:
+            values = _as_values(got[j])
+        else:
+            values = _as_values(first[j])
+            if len(values) != n0:
+                raise ValueError(f"first: {len(values)} values for a level-0 grid of {n0} cells")
+            if j in got:
+                extra = _as_values(got[j])
+                values = sparse.vstack([values, extra], format="csr") if sparse.issparse(values) \
+                    else np.concatenate([values, extra])
+        level = np.zeros(len(uvs[j]), dtype=np.int8)
+        level[n0:] = settings.levels - 1
+        all_uv.append([uvs[j]])
+        all_v.append([values])
+        all_g.append([np.asarray(guide(values), dtype=np.float64).ravel()])
+        all_l.append([level])
+    active = list(range(count))
+    for lev in range(1, settings.levels):
+        if not active:
+            break
+        res = settings.resolution(lev)
+        images = _estimates([np.concatenate(all_uv[j]) for j in active],
+                            [np.concatenate(all_g[j]) for j in active],
+                            [np.concatenate(all_l[j]) for j in active],
+                            settings.start_resolution, lev, width, estimate)
+        prob = detail_probability(images, settings.threshold)
+        asks, who = [], []
+        for i, j in enumerate(active):
+            new_uv = _draw(prob[i], rngs[j], settings, res)
+            if new_uv is not None:
+                asks.append((new_uv, lev))
+                who.append(j)
+        active = who
+        if who:
+            for j, (new_uv, _), new_v in zip(who, asks, evaluate_all(who, asks)):
+                new_v = _as_values(new_v)
+                all_uv[j].append(new_uv)
+                all_v[j].append(new_v)
+                all_g[j].append(np.asarray(guide(new_v), dtype=np.float64).ravel())
+                all_l[j].append(np.full(len(new_uv), lev, dtype=np.int8))
+    out = []
+    for j in range(count):
+        v = all_v[j]
+        vals = sparse.vstack(v, format="csr") if sparse.issparse(v[0]) else np.concatenate(v)
+        out.append(Samples(np.concatenate(all_uv[j]), vals, np.concatenate(all_g[j]),
+                           np.concatenate(all_l[j])))
     return out
 
 
-def sampler_steps(guide: Callable[[np.ndarray], np.ndarray], settings: SamplerSettings,
-                  width: int = 2, extra_uv: np.ndarray | None = None, estimate: str = "nearest",
-                  first: np.ndarray | None = None):
-    """The sampler of :func:`wavelet_sample` as a generator: it yields (uv (m, 2), level)
-    requests, is sent their values and returns the :class:`Samples`."""
-    rng = np.random.default_rng(settings.seed)
-    r0 = settings.start_resolution
-    uv = _level0(settings, width, rng)
-    n0 = len(uv)
-    if extra_uv is not None and len(extra_uv):
-        uv = np.concatenate([uv, np.asarray(extra_uv, dtype=np.float64)])
-    if first is None:
-        values = _as_values((yield uv, 0))
-    else:
-        values = _as_values(first)
-        if len(values) != n0:
-            raise ValueError(f"first: {len(values)} values for a level-0 grid of {n0} cells")
-        if len(uv) > n0:
-            extra = _as_values((yield uv[n0:], 0))
-            values = sparse.vstack([values, extra], format="csr") if sparse.issparse(values) \
-                else np.concatenate([values, extra])
-    g = np.asarray(guide(values), dtype=np.float64).ravel()
-    level = np.zeros(len(uv), dtype=np.int8)
-    level[n0:] = settings.levels - 1
-    all_uv, all_v, all_g, all_l = [uv], [values], [g], [level]
-    for lev in range(1, settings.levels):
-        res = settings.resolution(lev)
-        nu, nv = width * res, res
-        cur_uv = np.concatenate(all_uv)
-        cur_g = np.concatenate(all_g)
-        if estimate == "cells":
-            owner = paint(cur_uv, np.concatenate(all_l), r0, lev)
-            image = cur_g[owner]
-        else:
-            centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
-            _, nearest = cKDTree(cur_uv).query(centres)
-            image = cur_g[nearest].reshape(nu, nv)
-        prob = detail_probability(image, settings.threshold)
-        draw = rng.random(prob.shape)
-        pick = draw < prob
-        budget = int(settings.max_fraction * pick.size)
-        idx = np.flatnonzero(pick)
-        if len(idx) > budget:  # keep the most detailed cells
-            score = prob.ravel()[idx] - draw.ravel()[idx] * 1e-6
-            keep = idx[np.argpartition(score, -budget)[-budget:]]
-            pick = np.zeros(pick.size, dtype=bool)
-            pick[keep] = True
-            pick = pick.reshape(prob.shape)
-        if not pick.any():
-            break
-        chosen = np.argwhere(pick)
-        new_uv = (chosen + rng.random(chosen.shape)) / np.array([nu / width, nv])
-        new_v = _as_values((yield new_uv, lev))
-        all_uv.append(new_uv)
-        all_v.append(new_v)
-        all_g.append(np.asarray(guide(new_v), dtype=np.float64).ravel())
-        all_l.append(np.full(len(new_uv), lev, dtype=np.int8))
-    vals = sparse.vstack(all_v, format="csr") if sparse.issparse(all_v[0]) else np.concatenate(all_v)
-    return Samples(np.concatenate(all_uv), vals, np.concatenate(all_g), np.concatenate(all_l))
+def _estimates(uvs: list, guides: list, levels: list, r0: int, lev: int, width: int,
+               estimate: str) -> np.ndarray:
+    """The estimate images (k, width r, r) at level ``lev`` of k samplers' samples so far."""
+    res = r0 * 2 ** lev
+    if estimate == "cells":
+        which = np.repeat(np.arange(len(uvs)), [len(u) for u in uvs])
+        owner = paint_many(np.concatenate(uvs), np.concatenate(levels), which, len(uvs), r0, lev)
+        return np.concatenate(guides)[owner]
+    nu, nv = width * res, res
+    centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
+    return np.stack([g[cKDTree(u).query(centres)[1]].reshape(nu, nv) for u, g in zip(uvs, guides)])
+
+
+def _draw(prob: np.ndarray, rng: np.random.Generator, settings: SamplerSettings,
+          res: int) -> np.ndarray | None:
+    """New jittered sample positions in the cells drawn with probability ``prob`` (nu, nv),
+    at most ``max_fraction`` of them (the most detailed first); None when none is drawn."""
+    draw = rng.random(prob.shape)
+    pick = draw < prob
+    budget = int(settings.max_fraction * pick.size)
+    idx = np.flatnonzero(pick)
+    if len(idx) > budget:  # keep the most detailed cells
+        score = prob.ravel()[idx] - draw.ravel()[idx] * 1e-6
+        keep = idx[np.argpartition(score, -budget)[-budget:]]
+        pick = np.zeros(pick.size, dtype=bool)
+        pick[keep] = True
+        pick = pick.reshape(prob.shape)
+    if not pick.any():
+        return None
+    chosen = np.argwhere(pick)
+    return (chosen + rng.random(chosen.shape)) / np.array([res, res])
 
 
 def _level0(settings: SamplerSettings, width: int, rng: np.random.Generator) -> np.ndarray:
