@@ -105,31 +105,40 @@ def encode(values: np.ndarray, base: int) -> Leaves:
 
 
 def encode_many(values: np.ndarray, base: int) -> list[Leaves]:
-    """:func:`encode` of a stack of rasters (k, 2 r, r), one :class:`Leaves` each."""
+    """:func:`encode` of a stack of rasters (k, 2 r, r), one :class:`Leaves` each.
+
+    Works on the non-zero cells only: a parent is a uniform cell when its four children are
+    uniform, non-zero and equal; the children of any other parent are its leaves.  Leaves
+    are ordered from the finest level down, each level in the raster order of its parents
+    and then the child's position in the parent.
+    """
     val = np.asarray(values, dtype=np.float32)
-    count = val.shape[0]
-    top = int(round(np.log2(val.shape[2] / base)))
-    uni = np.ones(val.shape, dtype=bool)
+    count, nu, nv = val.shape
+    top = int(round(np.log2(nv / base)))
+    s, iu, iv = np.nonzero(val)
+    v = val[s, iu, iv]
     which, levels, index, value = [], [], [], []
     for lev in range(top, 0, -1):
-        _, nu, nv = val.shape
-        v4 = val.reshape(count, nu // 2, 2, nv // 2, 2).transpose(0, 1, 3, 2, 4).reshape(count, nu // 2, nv // 2, 4)
-        u4 = uni.reshape(count, nu // 2, 2, nv // 2, 2).transpose(0, 1, 3, 2, 4).reshape(count, nu // 2, nv // 2, 4)
-        parent = u4.all(-1) & (v4 == v4[..., :1]).all(-1)
-        emit = u4 & ~parent[..., None] & (v4 != 0)
-        s, a, b, k = np.nonzero(emit)
-        if len(a):
-            iu, iv = 2 * a + k // 2, 2 * b + k % 2
-            which.append(s)
-            levels.append(np.full(len(a), lev, np.int8))
-            index.append((iu * nv + iv).astype(np.int32))
-            value.append(v4[s, a, b, k])
-        val, uni = v4[..., 0], parent
-    s, iu, iv = np.nonzero(uni & (val != 0))
+        pnv = nv >> (top - lev + 1)                     # parent raster columns
+        parent = (s * (nu >> (top - lev + 1)) + iu // 2) * pnv + iv // 2
+        child = 2 * (iu % 2) + iv % 2
+        order = np.lexsort((child, parent))
+        s, iu, iv, v, parent = s[order], iu[order], iv[order], v[order], parent[order]
+        key, start, n = np.unique(parent, return_index=True, return_counts=True)
+        vmin = np.minimum.reduceat(v, start) if len(v) else v
+        vmax = np.maximum.reduceat(v, start) if len(v) else v
+        whole = (n == 4) & (vmin == vmax)
+        emit = ~np.repeat(whole, n)
+        which.append(s[emit])
+        levels.append(np.full(int(emit.sum()), lev, np.int8))
+        index.append((iu[emit] * (nv >> (top - lev)) + iv[emit]).astype(np.int32))
+        value.append(v[emit])
+        keep = start[whole]
+        s, iu, iv, v = s[keep], iu[keep] // 2, iv[keep] // 2, v[keep]
     which.append(s)
-    levels.append(np.zeros(len(iu), np.int8))
-    index.append((iu * val.shape[2] + iv).astype(np.int32))
-    value.append(val[s, iu, iv])
+    levels.append(np.zeros(len(s), np.int8))
+    index.append((iu * (nv >> top) + iv).astype(np.int32))
+    value.append(v)
     which = np.concatenate(which)
     order = np.argsort(which, kind="stable")
     cuts = np.cumsum(np.bincount(which, minlength=count))[:-1]
