@@ -25,6 +25,8 @@ from ..scene import Scene
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
 from ..mapping import jittered_grid, square_to_disk
+from .mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
+                      mirror_planes, reflect_about, virtual_transmittance)
 from .qmc import PathSequence
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
@@ -111,6 +113,10 @@ class EmbreeEngine:
         #: window group of each triangle (-1: none); see set_window_groups
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
+        #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
+        self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
+                                     self.material_index, scene.materials)
+        self._virtual_first = self.mirrors.plane_of >= 0
 
     def set_window_groups(self, masks: list[np.ndarray]) -> None:
         """Tag triangles with window groups: ``masks[g]`` (m,) bool for group g.
@@ -248,7 +254,7 @@ class EmbreeEngine:
         n_spec = np.zeros(len(o), dtype=np.int32)
         delta = np.full(len(o), view_rays, dtype=bool)
         seen = np.full(len(o), view_rays and split_view, dtype=bool)   # all events specular so far
-        reflected = np.zeros(len(o), dtype=bool)
+        reflected = np.zeros(len(o), dtype=np.int8)   # REFLECTED_* code of the path so far
         n_slots = self.n_groups + 1 if by_group else 1
         pgroup = np.full(len(o), n_slots - 1, dtype=np.int32)  # last slot: no window group
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
@@ -278,7 +284,7 @@ class EmbreeEngine:
                     state, sel[miss])
                 rm = rid_m.astype(np.int64) * n_slots + pg_m
                 if escapes is not None:
-                    mirror = delta_m & (ndiff_m == 0) & refl_m & seen_m
+                    mirror = delta_m & (ndiff_m == 0) & (refl_m == REFLECTED_OTHER) & seen_m
                     if mirror.any():
                         escapes.append((dm[mirror], wm[mirror], rid_m[mirror]))
                 if sky_coef or sky_vector is not None:
@@ -294,8 +300,8 @@ class EmbreeEngine:
                     # diffuse bounce it is a caustic (the sun in a mirror, seen on a wall) that
                     # only a lucky path would find: left out, as Radiance does
                     disc = delta_m & (ndiff_m == 0) & (dm @ sun >= COS_SUN)
-                    if reflected_only:
-                        disc &= refl_m
+                    if reflected_only:   # the disc in a mirror plane is its virtual sun's
+                        disc &= refl_m == REFLECTED_OTHER
                     if disc.any():
                         # the disc seen along a specular path (a mirror image) is "view"
                         to_view = disc & seen_m if split_view else np.zeros_like(disc)
@@ -400,7 +406,13 @@ class EmbreeEngine:
             seen &= passing | (ev == 3) | smooth
             if view_only:
                 alive &= seen
-            reflected |= e1
+            # a first-hit mirror reflection followed by transmissions only reaches the sun
+            # along that plane's virtual sun (counted exactly by the callers that ask for
+            # reflected_only); any other reflection is counted along the path
+            virt = e1 & smooth & (n_diff == 0) & (n_spec == 0) & (reflected == REFLECTED_NONE) \
+                & self._virtual_first.take(tri)
+            reflected = np.where(e1, np.where(virt, REFLECTED_VIRTUAL, REFLECTED_OTHER),
+                                 reflected).astype(np.int8)
             if by_group:
                 tg = self.tri_group.take(tri)
                 through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (pgroup == n_slots - 1)
@@ -439,23 +451,43 @@ class EmbreeEngine:
             coef.sum_duplicates()
         return coef, acc
 
+    def _sun_images(self, sun: np.ndarray) -> list[tuple[np.ndarray, int]]:
+        """The sun (plane -1) and its virtual sun in each mirror plane: (direction (3,), plane)."""
+        return [(sun, -1)] + [(reflect_about(sun, self.mirrors.normal[q]), q)
+                              for q in range(self.mirrors.n)]
+
+    def _shadow(self, start, sun, plane: int, groups: bool = False):
+        """Beam transmittance from local ``start`` points to the sun (plane -1) or along the
+        virtual sun of a mirror plane (reflectance included); see :meth:`_transmittance`."""
+        if plane < 0:
+            return self._transmittance(start, sun, groups=groups)
+        return virtual_transmittance(self, start, sun, plane, groups=groups)
+
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
                    slots=None, tri=None):
-        """Next-event estimation towards the sun from the non-delta lobes.
+        """Next-event estimation towards the sun and its mirror images from the non-delta lobes.
 
         ``slots`` (n_slots, path group (m,)): accumulate per (ray, window group) instead of
         per ray: the path's group, else the group of the vertex itself (sun through a
         group's shade), else the group the shadow ray crosses (sun on an interior surface
         through that window).
         """
+        for direction, plane in self._sun_images(sun):
+            self._source_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, direction,
+                               plane, acc_i, acc_w, slots, tri)
+
+    def _source_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, direction, plane,
+                      acc_i, acc_w, slots, tri):
+        """:meth:`_sun_event` for one source: the sun seen in ``direction`` (its own, or its
+        image in mirror ``plane``)."""
         can = n_diff <= self.settings.bounces
-        cs = nf @ sun
+        cs = nf @ direction
         value = np.zeros(len(p))
         front = can & (cs > 0)
         value[front] = rd[front] / np.pi * cs[front]
         rough = front & (alpha > 0) & (rs > 0)
         if rough.any():
-            sv = np.broadcast_to(sun, (int(rough.sum()), 3))
+            sv = np.broadcast_to(direction, (int(rough.sum()), 3))
             value[rough] += rs[rough] * lobe_pdf(d[rough], sv, nf[rough], alpha[rough])
         back = can & (cs < 0) & (td > 0)
         value[back] = td[back] / np.pi * -cs[back]
@@ -465,11 +497,11 @@ class EmbreeEngine:
         side = np.where(cs[go] > 0, 1.0, -1.0)
         start = p[go] + (self.eps * side)[:, None] * nf[go]
         if slots is None:
-            t = self._transmittance(start, sun)
+            t = self._shadow(start, sun, plane)
             acc_i.append(rid[go])
         else:
             n_slots, pgroup = slots
-            t, beam_group = self._transmittance(start, sun, groups=True)
+            t, beam_group = self._shadow(start, sun, plane, groups=True)
             g = pgroup[go]
             none = g == n_slots - 1
             own = self.tri_group[tri[go]]
@@ -595,12 +627,21 @@ class EmbreeEngine:
         specular lobes, which depend on each vertex's incoming direction, are added per
         vertex with the shared shadow ray.
         """
-        s32 = suns.astype(np.float32)
         # the side of the triangle a vertex is on (nf is its normal flipped towards the ray)
         side = np.einsum("ij,ij->i", v["nf"], self.normals[v["tri"]]) > 0
         rep, owner = _cells(v["p"], v["tri"] * 2 + side, cell)
+        out = self._source_estimates(v, rep, owner, suns, suns, m, -1)
+        for q in range(self.mirrors.n):     # the virtual sun of each mirror plane
+            out += self._source_estimates(v, rep, owner, reflect_about(suns, self.mirrors.normal[q]),
+                                          suns, m, q)
+        return out
+
+    def _source_estimates(self, v: dict, rep, owner, dirs: np.ndarray, suns: np.ndarray, m: int,
+                          plane: int) -> np.ndarray:
+        """:meth:`_sun_estimates` of one source per sun: the suns seen in ``dirs`` (k, 3), their
+        own directions (plane -1) or their images in mirror ``plane``, (m, k)."""
         nf = v["nf"][rep]
-        cs = nf @ s32.T                                    # (g, k) cosines at the cells
+        cs = nf @ dirs.astype(np.float32).T                # (g, k) cosines at the cells
         f = np.maximum(cs, 0) * (v["rd"][rep] / np.float32(np.pi))[:, None]
         if (v["td"] > 0).any():
             f += np.maximum(-cs, 0) * (v["td"][rep] / np.float32(np.pi))[:, None]
@@ -616,7 +657,7 @@ class EmbreeEngine:
             r_, s_ = ri[a:a + step], sj[a:a + step]
             src = rep[r_]
             off = np.where(cs[r_, s_] > 0, np.float32(self.eps), np.float32(-self.eps))
-            trans[r_, s_] = self._transmittance(v["p"][src] + off[:, None] * nf[r_], suns[s_])
+            trans[r_, s_] = self._shadow(v["p"][src] + off[:, None] * nf[r_], suns[s_], plane)
         weights = sparse.csr_matrix((w, (v["rid"], owner)), shape=(m, len(rep)))
         out = weights @ (f * trans).astype(np.float64)
         if len(rough):
@@ -627,7 +668,7 @@ class EmbreeEngine:
                 if len(front):
                     rows = rough[front]
                     lobe[front, j] = v["rs"][rows] * lobe_pdf(
-                        v["d"][rows], np.broadcast_to(suns[j], (len(rows), 3)), v["nf"][rows],
+                        v["d"][rows], np.broadcast_to(dirs[j], (len(rows), 3)), v["nf"][rows],
                         v["alpha"][rows]) * trans[oc[front], j]
             per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
                                         shape=(m, len(rough)))
@@ -758,9 +799,10 @@ class EmbreeEngine:
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
 
         E = T(path) max(0, n . s), T the product of the transmittances of the
-        glass, specular transmission and illum surfaces the beam crosses.
-        With ``with_groups`` also (n, k) int8: the window group the beam enters
-        through (-1: none or no beam).
+        glass, specular transmission and illum surfaces the beam crosses, plus the
+        beam of each mirror plane's virtual sun, R T max(0, n . s') (as Radiance's direct
+        component).  With ``with_groups`` also (n, k) int8: the window group the beam
+        enters through (-1: none or no beam).
         """
         pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))
         nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
@@ -777,4 +819,32 @@ class EmbreeEngine:
             t, g = self._transmittance(pos[p_], suns[s_], groups=True)
             out[p_, s_] = (t * cos[p_, s_]).astype(np.float32)
             grp[p_, s_] = g
+        for q in range(self.mirrors.n):
+            self._virtual_beam(pos, nrm, suns, q, out, grp)
         return (out, grp) if with_groups else out
+
+    def _virtual_beam(self, pos, nrm, suns, plane: int, out, grp) -> None:
+        """Add the beam of mirror ``plane``'s virtual suns to ``out`` (n, k) (and its window
+        group to ``grp`` where the direct beam has none), in place."""
+        cos = nrm @ reflect_about(suns, self.mirrors.normal[plane]).T
+        pi, si = np.nonzero((cos > 0) & (suns[:, 2] > 0)[None, :])
+        step = max(1, self.settings.batch_paths)
+        for a in range(0, len(pi), step):
+            p_, s_ = pi[a:a + step], si[a:a + step]
+            t, g = virtual_transmittance(self, pos[p_], suns[s_], plane, groups=True)
+            out[p_, s_] += (t * cos[p_, s_]).astype(np.float32)
+            grp[p_, s_] = np.where(grp[p_, s_] >= 0, grp[p_, s_], np.where(t > 0, g, -1))
+
+    def mirror_discs(self, origin, suns, rays: int = 64):
+        """The sun discs seen in the mirrors from one point, for many suns (zero-bounce, exact).
+
+        The counterpart of :meth:`disc_view` for the sun's images in the mirror planes
+        (:func:`rtvcore.engine.mirrors.image_discs`); the sun layers leave them out.
+
+        Returns
+        -------
+        directions : (k, q, 3) float64, transmittance : (k, q) float64 (reflectance x
+        beam transmittance, mean over the visible part), visible : (k, q) float64
+        """
+        return image_discs(self, self.scene.to_local(np.asarray(origin, dtype=np.float64)),
+                           suns, rays)

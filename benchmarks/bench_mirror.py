@@ -1,0 +1,109 @@
+"""A floor mirror in the side-lit box room: ours against Radiance's virtual sources.
+
+The box room of :mod:`bench_lightfield_point` (genbox-like, walls facing out, one south
+window of clear glass) with a 1 x 1 m ``mirror`` on the floor in the beam of a sun 30 deg
+high in the south; per unit direct-normal illuminance of that sun:
+
+- grid sensors: a ceiling sensor in the patch the mirror throws (facing down), work-plane
+  sensors under it and in front of the mirror (facing up), ``sensor_sun`` against
+  ``rtrace -I -ab 5`` (Radiance's mirror with its default ``-dr 2``);
+- view Ev from the layered sun lightfield of each preset (view layer, scattered layer,
+  ``disc_view`` and ``mirror_discs``) at two view points: one facing the ceiling patch,
+  one in the reflected beam looking into the mirror (the sun's image in view), against
+  ``rtrace -I -ab 5`` at the point with the view direction as normal.
+
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mirror.py [--presets
+default high] [--ad 8192] [--no-mirror]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "benchmarks"))
+
+from bench_lightfield_point import BOX_ROOM  # noqa: E402
+
+#: the mirror (facing up, 1 mm above the floor) in the beam of SUN through the window
+MIRROR = ("void mirror mir\n0\n0\n3 .9 .9 .9\n"
+          "mir polygon floor_mirror\n0\n0\n12 2 2 .001 3 2 .001 3 3 .001 2 3 .001\n")
+SUN = np.array([0.0, -np.cos(np.radians(30)), np.sin(np.radians(30))])
+#: sensors (position, normal): in the ceiling patch, under it, in front of the mirror
+SENSORS = (np.array([[2.5, 7.7, 2.95], [2.5, 7.7, 0.76], [2.5, 5.0, 0.76]]),
+           np.array([[0, 0, -1.0], [0, 0, 1.0], [0, 0, 1.0]]))
+#: view points (position, direction): facing the ceiling patch; in the reflected beam,
+#: looking south into the mirror
+VIEWS = (np.array([[2.5, 6.0, 1.2], [2.5, 4.6, 1.2]]), np.array([[0, 1.0, 0], [0, -1.0, 0]]))
+
+
+def box_scene(folder: Path, mirror: bool = True):
+    from rtvcore.scene import compile_scene
+    path = folder / "room.rad"
+    path.write_text(BOX_ROOM + (MIRROR if mirror else ""))
+    return compile_scene([str(path)]), path
+
+
+def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float, dict]:
+    """View Ev per unit DNI from the layered sun lightfield of a preset (no sky)."""
+    from rtvcore import sampling
+    from rtvcore.lightfield import make_point_lightfield
+    from rtvcore.presets import lightfield_settings
+    ls = lightfield_settings({"accuracy": {"preset": preset}, "sky": {"mf": mf}})
+    sky = sampling.sample_sky(eng, point, ls)
+    lf = make_point_lightfield("v", point, sky)
+    lf.suns[0] = sampling.sample_suns(eng, point, sun[None], sky, ls)[0]
+    d, om, _, val = lf.sun_layer(0, direct=False)
+    cos = d @ direction
+    parts = {"layers": float(np.sum(np.where(cos > 0, om * cos * val, 0.0)))}
+    t, vis = eng.disc_view(point, sun[None])
+    parts["disc"] = float(t[0] * vis[0] * max(sun @ direction, 0.0))
+    if hasattr(eng, "mirror_discs"):    # (a code before the virtual suns: in the layers)
+        idir, it, ivis = eng.mirror_discs(point, sun[None])
+        parts["images"] = float(np.sum(it[0] * ivis[0] * np.maximum(idir[0] @ direction, 0.0)))
+    return sum(parts.values()), parts
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--presets", nargs="+", default=["default", "high"])
+    ap.add_argument("--ad", type=int, default=8192, help="rtrace -ad of the references")
+    ap.add_argument("--no-mirror", action="store_true")
+    args = ap.parse_args()
+    from rtvcore.engine import EngineSettings, make_engine
+    from rtvcore.presets import engine_settings
+    with tempfile.TemporaryDirectory() as tmp:
+        scene, path = box_scene(Path(tmp), not args.no_mirror)
+        rad = make_engine("radiance", scene, EngineSettings(bounces=4, sensor_samples=args.ad),
+                          rad_files=[str(path)])
+        t0 = time.perf_counter()
+        ref_s = rad.sensor_sun(*SENSORS, SUN)
+        ref_v = rad.sensor_sun(*VIEWS, SUN)
+        print(f"references (rtrace -I -ab 5 -ad {args.ad}): {time.perf_counter() - t0:.1f} s")
+        for preset in args.presets:
+            cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
+            eng = make_engine("embree", scene, engine_settings(cfg))
+            t0 = time.perf_counter()
+            ours_s = eng.sensor_sun(*SENSORS, SUN)
+            t1 = time.perf_counter()
+            print(f"[{preset}] sensors ({t1 - t0:.1f} s)")
+            for k in range(len(ref_s)):
+                print(f"  sensor {SENSORS[0][k]} n {SENSORS[1][k]}: ours {ours_s[k]:.4f} "
+                      f"rtrace {ref_s[k]:.4f} ratio {ours_s[k] / ref_s[k]:.3f}")
+            for k in range(len(ref_v)):
+                t0 = time.perf_counter()
+                ev, parts = view_ev(eng, VIEWS[0][k], VIEWS[1][k], SUN, preset)
+                print(f"  view {VIEWS[0][k]} d {VIEWS[1][k]}: ours {ev:.4f} rtrace {ref_v[k]:.4f} "
+                      f"ratio {ev / ref_v[k]:.3f}  parts "
+                      + " ".join(f"{a} {b:.4f}" for a, b in parts.items())
+                      + f" ({time.perf_counter() - t0:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()
