@@ -12,8 +12,12 @@ high in the south; per unit direct-normal illuminance of that sun:
   one in the reflected beam looking into the mirror (the sun's image in view), against
   ``rtrace -I -ab 5`` at the point with the view direction as normal.
 
-Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mirror.py [--presets
-default high] [--ad 8192] [--no-mirror]``.
+The second scene (``--scene office``): the default office with a floor mirror in the
+beam of a low west sun (:data:`OFFICE_MIRROR`).
+
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mirror.py [--scene box|office]
+[--presets default high] [--ad 65536] [--ab 5 | --ab 0 (the preset's bounces + 1)]
+[--no-mirror]``.
 """
 
 from __future__ import annotations
@@ -43,10 +47,30 @@ SENSORS = (np.array([[2.5, 7.7, 2.95], [2.5, 7.7, 0.76], [2.5, 5.0, 0.76]]),
 VIEWS = (np.array([[2.5, 6.0, 1.2], [2.5, 4.6, 1.2]]), np.array([[0, 1.0, 0], [0, -1.0, 0]]))
 
 
+#: the default office (config/scene/office.rad) with a 1 x 1 m floor mirror in the beam of a
+#: west sun 25 deg high through the unshaded west window; sensors in the ceiling patch (x 9.4-10.4)
+#: and on the work plane under it; views: the east desk facing west (the patch in view), the
+#: middle workstation looking down into the mirror (the sun's image)
+OFFICE_MIRROR = ("void mirror mir\n0\n0\n3 .9 .9 .9\n"
+                 "mir polygon floor_mirror\n0\n0\n12 3 3.5 .001 4 3.5 .001 4 4.5 .001 3 4.5 .001\n")
+OFFICE_SUN = np.array([-np.cos(np.radians(25)), 0.0, np.sin(np.radians(25))])
+OFFICE_SENSORS = (np.array([[9.9, 4.0, 2.95], [9.9, 4.0, 0.76]]), np.array([[0, 0, -1.0], [0, 0, 1.0]]))
+OFFICE_VIEWS = (np.array([[11.0, 3.5, 1.2], [6.0, 4.0, 1.2]]),
+                np.array([[-1.0, 0, 0], [-np.cos(np.radians(25)), 0, -np.sin(np.radians(25))]]))
+
+
 def box_scene(folder: Path, mirror: bool = True):
     from rtvcore.scene import compile_scene
     path = folder / "room.rad"
     path.write_text(BOX_ROOM + (MIRROR if mirror else ""))
+    return compile_scene([str(path)]), path
+
+
+def office_scene(folder: Path, mirror: bool = True):
+    from rtvcore.scene import compile_scene
+    path = folder / "office.rad"
+    path.write_text((REPO / "config" / "scene" / "office.rad").read_text()
+                    + (OFFICE_MIRROR if mirror else ""))
     return compile_scene([str(path)]), path
 
 
@@ -73,33 +97,43 @@ def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--presets", nargs="+", default=["default", "high"])
-    ap.add_argument("--ad", type=int, default=8192, help="rtrace -ad of the references")
+    ap.add_argument("--ad", type=int, default=65536, help="rtrace -ad of the references")
     ap.add_argument("--no-mirror", action="store_true")
+    ap.add_argument("--scene", choices=["box", "office"], default="box")
+    ap.add_argument("--ab", type=int, nargs="+", default=[5],
+                    help="rtrace -ab of the references (5; or the preset's bounces + 1: 0)")
     args = ap.parse_args()
     from rtvcore.engine import EngineSettings, make_engine
-    from rtvcore.presets import engine_settings
+    from rtvcore.presets import PRESETS, engine_settings
+    make, sun, sensors, views = ((box_scene, SUN, SENSORS, VIEWS) if args.scene == "box" else
+                                 (office_scene, OFFICE_SUN, OFFICE_SENSORS, OFFICE_VIEWS))
     with tempfile.TemporaryDirectory() as tmp:
-        scene, path = box_scene(Path(tmp), not args.no_mirror)
-        rad = make_engine("radiance", scene, EngineSettings(bounces=4, sensor_samples=args.ad),
-                          rad_files=[str(path)])
-        t0 = time.perf_counter()
-        ref_s = rad.sensor_sun(*SENSORS, SUN)
-        ref_v = rad.sensor_sun(*VIEWS, SUN)
-        print(f"references (rtrace -I -ab 5 -ad {args.ad}): {time.perf_counter() - t0:.1f} s")
+        scene, path = make(Path(tmp), not args.no_mirror)
+        refs = {}
+        for ab in sorted({a if a > 0 else PRESETS[p]["bounces"] + 1
+                          for a in args.ab for p in args.presets}):
+            rad = make_engine("radiance", scene, EngineSettings(bounces=ab - 1, sensor_samples=args.ad),
+                              rad_files=[str(path)])
+            t0 = time.perf_counter()
+            refs[ab] = rad.sensor_sun(*sensors, sun), rad.sensor_sun(*views, sun)
+            print(f"references (rtrace -I -ab {ab} -ad {args.ad}): {time.perf_counter() - t0:.1f} s")
         for preset in args.presets:
             cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
             eng = make_engine("embree", scene, engine_settings(cfg))
+            ab = args.ab[0] if args.ab[0] > 0 else PRESETS[preset]["bounces"] + 1
+            ref_s, ref_v = refs[ab]
+            print(f"[{preset}] against rtrace -I -ab {ab}")
             t0 = time.perf_counter()
-            ours_s = eng.sensor_sun(*SENSORS, SUN)
+            ours_s = eng.sensor_sun(*sensors, sun)
             t1 = time.perf_counter()
             print(f"[{preset}] sensors ({t1 - t0:.1f} s)")
             for k in range(len(ref_s)):
-                print(f"  sensor {SENSORS[0][k]} n {SENSORS[1][k]}: ours {ours_s[k]:.4f} "
+                print(f"  sensor {sensors[0][k]} n {sensors[1][k]}: ours {ours_s[k]:.4f} "
                       f"rtrace {ref_s[k]:.4f} ratio {ours_s[k] / ref_s[k]:.3f}")
             for k in range(len(ref_v)):
                 t0 = time.perf_counter()
-                ev, parts = view_ev(eng, VIEWS[0][k], VIEWS[1][k], SUN, preset)
-                print(f"  view {VIEWS[0][k]} d {VIEWS[1][k]}: ours {ev:.4f} rtrace {ref_v[k]:.4f} "
+                ev, parts = view_ev(eng, views[0][k], views[1][k], sun, preset)
+                print(f"  view {views[0][k]} d {np.round(views[1][k], 3)}: ours {ev:.4f} rtrace {ref_v[k]:.4f} "
                       f"ratio {ev / ref_v[k]:.3f}  parts "
                       + " ".join(f"{a} {b:.4f}" for a, b in parts.items())
                       + f" ({time.perf_counter() - t0:.1f} s)")

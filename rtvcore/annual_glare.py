@@ -43,7 +43,8 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         view, or of the task area within ``task_angle`` [deg] of the view direction.
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2], optional
         Each hour's directly seen sun disc, one more sample per hour (its own
-        direction); the samples ``d`` then hold no direct view of the sun.
+        direction); the samples ``d`` then hold no direct view of the sun.  Several discs
+        per hour (the sun and its images in mirrors): (a, q, 3), (a, q), (a, q).
     sources : ``"evalglare"`` (evalglare's grouping and peak extraction) or ``"samples"``
         (every sample above the threshold a source), :func:`rtvcore.glare.hourly_source_sums`.
     graph : rtvcore.glare.SampleGraph, optional
@@ -71,13 +72,14 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     ev = (om * cos) @ L
     avg = om @ L / max(om.sum(), 1e-30)
     a = L.shape[1]
-    if disc is not None:
-        sd = np.asarray(disc[0], dtype=np.float64).reshape(a, 3)
+    if disc is not None:      # (a, q): q discs per hour
+        sd = np.asarray(disc[0], dtype=np.float64).reshape(a, -1, 3)
+        q = sd.shape[1]
         scos = sd @ fwd
-        sw = np.where(scos > 0, np.asarray(disc[1], dtype=np.float64), 0.0)
-        sl = np.asarray(disc[2], dtype=np.float64)
-        ev = ev + sw * sl * scos
-        avg = avg + sw * sl / max(om.sum(), 1e-30)
+        sw = np.where(scos > 0, np.asarray(disc[1], dtype=np.float64).reshape(a, q), 0.0)
+        sl = np.asarray(disc[2], dtype=np.float64).reshape(a, q)
+        ev = ev + (sw * sl * scos).sum(axis=1)
+        avg = avg + (sw * sl).sum(axis=1) / max(om.sum(), 1e-30)
     if threshold > 100:
         thr = np.full(a, threshold)
     elif task_angle is not None:
@@ -92,11 +94,11 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     src_lw = om @ lm
     hour_disc = None
     if disc is not None:
-        smask = (sw > 0) & (sl > thr)
+        smask = (sw > 0) & (sl > thr[:, None])
         hour_disc = (sd, sw, sl, smask)
-        edir = edir + np.where(smask, sw * sl * scos, 0.0)
-        src_w = src_w + np.where(smask, sw, 0.0)
-        src_lw = src_lw + np.where(smask, sw * sl, 0.0)
+        edir = edir + np.where(smask, sw * sl * scos, 0.0).sum(axis=1)
+        src_w = src_w + np.where(smask, sw, 0.0).sum(axis=1)
+        src_lw = src_lw + np.where(smask, sw * sl, 0.0).sum(axis=1)
     s, n_src = hourly_source_sums(d, om, L, mask, vd, vu, graph, sources, disc=hour_disc,
                                   index=np.flatnonzero(front), peak_groups=peak_groups)
     dgp, dgps, ugr = glare_indices(ev, s, edir, n_src, low_light)
@@ -104,9 +106,36 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         src_l = np.where(src_w > 0, src_lw / src_w, np.nan)
     max_lum = L.max(axis=0) if len(L) else np.zeros(a)
     if disc is not None:
-        max_lum = np.maximum(max_lum, np.where(sw > 0, sl, 0.0))
+        max_lum = np.maximum(max_lum, np.where(sw > 0, sl, 0.0).max(axis=1, initial=0.0))
     return {"ev": ev, "dgp": dgp, "dgps": dgps, "ugr": ugr, "avg_lum": avg,
             "max_lum": max_lum, "source_lum": src_l, "source_omega": src_w, "n_sources": n_src}
+
+
+def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
+    """The sun discs of a block of hours as ``hourly_view_metrics`` takes them, or None.
+
+    Parameters
+    ----------
+    suns : (a, 3) sun directions; dni : (a,) direct-normal illuminance [lx]
+    disc : (transmittance (a,), visible share (a,)) of the directly seen disc, optional
+    images : (directions (a, q, 3), transmittance (a, q), visible share (a, q)) of its
+        images in mirrors, optional
+
+    Returns
+    -------
+    (directions (a, m, 3), solid angles (a, m) [sr], luminances (a, m) [cd/m2]) or None
+    """
+    parts = []
+    if disc is not None:
+        parts.append((np.asarray(suns, dtype=np.float64)[:, None], np.asarray(disc[1])[:, None],
+                      np.asarray(disc[0])[:, None]))
+    if images is not None and np.shape(images[1])[-1] > 0:
+        parts.append((np.asarray(images[0], dtype=np.float64), np.asarray(images[2]),
+                      np.asarray(images[1])))
+    if not parts:
+        return None
+    d, vis, t = (np.concatenate(x, axis=1) for x in zip(*parts))
+    return d, vis * SUN_SOLID_ANGLE, np.asarray(dni, dtype=np.float64)[:, None] * t / SUN_SOLID_ANGLE
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
@@ -114,7 +143,8 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                       low_light: bool = False, chunk: int = 512,
                       task_angle: float | None = None, progress: bool = False,
                       disc: tuple[np.ndarray, np.ndarray] | None = None,
-                      sources: str = "evalglare") -> dict:
+                      sources: str = "evalglare",
+                      images: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> dict:
     """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
 
     Hours whose representative sun was skipped or not sampled get the sky
@@ -123,6 +153,9 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     (``EmbreeEngine.disc_view``, (a,) each), the directly seen sun is that
     hour's exact disc instead of the representative sun's view cone: the
     representative sun then stands in for reflected and scattered sun only.
+    ``images``: each hour's sun discs seen in the mirror planes, (directions (a, q, 3),
+    transmittance (a, q), visible share (a, q)) (``EmbreeEngine.mirror_discs``), discs of
+    their own as the direct one (the sun layers of that engine leave them out).
     ``sources``: the glare-source definition, see :func:`hourly_view_metrics`.
     """
     hours = sky.analysis_hours if hours is None else np.asarray(hours)
@@ -149,10 +182,9 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
             lum = sky_lum[np.ix_(si, c)].astype(np.float64)
             if use_sun:
                 lum += sval[:, None] * iv[c][None, :]
-            hour_disc = None
-            if disc is not None:
-                hour_disc = (sky.sun_direction[hours[c]], disc[1][c] * SUN_SOLID_ANGLE,
-                             iv[c] * disc[0][c] / SUN_SOLID_ANGLE)
+            hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],
+                                   None if disc is None else (disc[0][c], disc[1][c]),
+                                   None if images is None else tuple(x[c] for x in images))
             for j in range(k):
                 m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light,
                                         task_angle, hour_disc, sources, graph)

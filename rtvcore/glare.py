@@ -425,7 +425,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         vectorised over hours (:func:`_hourly_components`); ``"samples"``: every source
         sample is a source at its own position.
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
-        (a,) bool (the disc is a source sample), optional: one more sample per hour.
+        (a,) bool (the disc is a source sample), optional: one more sample per hour; or
+        (a, q, 3), (a, q), (a, q), (a, q): q more samples per hour (the sun's mirror images).
     index : (n,) int, optional, see ``graph``
     peak_groups : bool
         Group the extracted peaks (evalglare); False: every sample (and disc) at or above
@@ -437,8 +438,10 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     s : (a,) float64, n_sources : (a,) int64
     """
     n, a = mask.shape
-    if disc is not None:
-        sd, sw, sl, smask = (np.asarray(x) for x in disc)
+    if disc is not None:     # flattened: disc i belongs to hour disc_hour[i]
+        sd = np.asarray(disc[0], dtype=np.float64).reshape(-1, 3)
+        sw, sl, smask = (np.asarray(x).ravel() for x in disc[1:])
+        disc_hour = np.repeat(np.arange(a), len(sw) // max(a, 1))
     if sources == "samples":
         p = position_index(d, vd, vu)
         lm = np.where(mask, lum, 0.0)
@@ -446,8 +449,9 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         cnt = mask.sum(axis=0).astype(np.int64)
         if disc is not None:
             sp = position_index(sd, vd, vu)
-            s = s + np.where(smask, sw * sl * sl / (sp * sp), 0.0)
-            cnt = cnt + smask
+            s = s + np.bincount(disc_hour, weights=np.where(smask, sw * sl * sl / (sp * sp), 0.0),
+                                minlength=a)
+            cnt = cnt + np.bincount(disc_hour, weights=smask, minlength=a).astype(np.int64)
         return s, cnt
     if sources != "evalglare":
         raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
@@ -469,14 +473,14 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     da, oa = d[act], omega[act]
     extra = None
     if disc is not None and smask.any():
-        dh = np.flatnonzero(smask)
+        dh = np.flatnonzero(smask)          # the source discs; their hours disc_hour[dh]
         cand = [np.zeros(0, dtype=np.int64)] * len(dh)
         if len(da):
             tree = cKDTree(da)
             near = tree.query_ball_point(sd[dh], chord)
             _, nearest = tree.query(sd[dh])
             cand = [np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)]
-        extra = (dh, cand)
+        extra = (disc_hour[dh], cand)
     node, lab = _hourly_components(g, da, m, chord, extra)
     ss, hh = np.nonzero(node >= 0)
     order = node[ss, hh]
@@ -492,7 +496,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         node_l = np.concatenate([node_l, sl[dh]])
         node_w = np.concatenate([node_w, sw[dh]])
         node_x, node_y = np.concatenate([node_x, dx]), np.concatenate([node_y, dy])
-        node_h = np.concatenate([node_h, dh])
+        node_h = np.concatenate([node_h, disc_hour[dh]])
     if peaks:
         pm = m & (L >= peak_luminance)
         keep = sl[dh] >= peak_luminance if extra is not None else np.zeros(0, dtype=bool)
@@ -501,7 +505,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             lab = lab.copy()
             npk = int(pm.sum())
             if peak_groups:
-                pextra = (dh[keep], [c for c, k_ in zip(cand, keep) if k_]) if keep.any() else None
+                pextra = ((disc_hour[dh[keep]], [c for c, k_ in zip(cand, keep) if k_])
+                          if keep.any() else None)
                 pnode, plab = _hourly_components(g, da, pm, chord, pextra)
                 sel = pnode >= 0
                 lab[node[sel]] = big + plab[pnode[sel]]

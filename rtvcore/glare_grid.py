@@ -147,7 +147,7 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
                    lf_paths, out) -> None:
     """Annual Ev, DGP, DGPs, UGR of one point chunk in every view direction, (n, d, h)."""
     from .annual_glare import annual_view_glare
-    from .study import study_engine, view_suns, view_spacing
+    from .study import study_engine, sun_discs, view_suns, view_spacing
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
@@ -165,9 +165,9 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     out_cfg = cfg.get("outputs", {})
     res = {m: np.zeros((b - a, len(dirs), len(hours)), dtype=np.float32) for m in METRICS}
     for k, lf in enumerate(fields):
-        disc = eng.disc_view(lf.position, sky.sun_direction[hours])
         r = annual_view_glare(lf, sky, dirs, up, threshold=out_cfg.get("glare_threshold", 2000.0),
-                              task_angle=out_cfg.get("task_angle"), disc=disc,
+                              task_angle=out_cfg.get("task_angle"),
+                              **sun_discs(eng, lf.position, sky.sun_direction[hours]),
                               sources=glare_sources(spec, out_cfg))
         for m in METRICS:
             res[m][k] = r[m]

@@ -34,6 +34,21 @@ def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
     return [(a, min(n, a + size)) for a in range(0, n, size)]
 
 
+def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
+    """Each hour's sun discs seen from a point, as ``annual_view_glare`` takes them.
+
+    ``disc``: the directly seen disc (``disc_view``); ``images``: its images in the mirror
+    planes (``mirror_discs``, the Embree engine, whose sun layers leave them out; the
+    Radiance engine's layers hold them).
+    """
+    out = {}
+    if hasattr(eng, "disc_view"):
+        out["disc"] = eng.disc_view(position, suns)
+    if hasattr(eng, "mirror_discs"):
+        out["images"] = eng.mirror_discs(position, suns)
+    return out
+
+
 def study_engine(cfg: dict, scene: Scene):
     groups = cfg.get("window_groups", [])
     check_window_groups(scene, groups)
@@ -188,11 +203,10 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     names = [n for n, v in zip(views.direction_names, views.direction_view) if v == i]
     out_cfg = cfg.get("outputs", {})
     eng = study_engine(cfg, scene)
-    # each hour's own sun disc, seen directly (zero-bounce, exact); embree only
-    disc = (eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
-            if hasattr(eng, "disc_view") else None)
+    # each hour's own sun disc, seen directly and in mirrors (zero-bounce, exact); embree only
+    discs = sun_discs(eng, views.positions[i], sky.sun_direction[sky.analysis_hours])
     res = annual_view_glare(lf, sky, dirs, views.up[i], threshold=out_cfg.get("glare_threshold", 2000.0),
-                            task_angle=out_cfg.get("task_angle"), progress=True, disc=disc,
+                            task_angle=out_cfg.get("task_angle"), progress=True, **discs,
                             sources=out_cfg.get("glare_sources", "evalglare"))
     hours = sky.analysis_hours
     rows = []

@@ -131,9 +131,9 @@ def box_scene(tmp_path):
     return compile_scene([str(write(tmp_path / "box.rad", text))], allow_commands=True)
 
 
-def mirror_scene(tmp_path):
+def mirror_scene(tmp_path, material="mirror m\n0\n0\n3 .9 .9 .9"):
     text = ("void plastic grey\n0\n0\n5 .3 .3 .3 0 0\n"
-            "void mirror m\n0\n0\n3 .9 .9 .9\n"
+            f"void {material}\n"
             "grey polygon ground\n0\n0\n12 -30 -30 0 30 -30 0 30 30 0 -30 30 0\n"
             "m polygon mirror\n0\n0\n12 -1.5 1.5 0.01 1.5 1.5 0.01 1.5 4.5 0.01 -1.5 4.5 0.01\n")
     return compile_scene([str(write(tmp_path / "m.rad", text))])
@@ -149,7 +149,9 @@ def test_sun_skipped_where_it_cannot_reach(tmp_path):
 
 
 def test_mirror_reflection_of_the_sun_is_found(tmp_path):
-    scene = mirror_scene(tmp_path)
+    """The specular search finds the sun reflected in a perfectly specular surface that has
+    no virtual sun (a polished metal; a ``mirror``'s image is its virtual sun's, below)."""
+    scene = mirror_scene(tmp_path, "metal m\n0\n0\n5 .9 .9 .9 1 0")
     eng = make_engine("embree", scene, EngineSettings(mf=4, bounces=1))
     point = np.array([0.0, 0.0, 1.5])
     mirror_hit = np.array([0.0, 3.0, 0.01])
@@ -171,6 +173,13 @@ def test_mirror_reflection_of_the_sun_is_found(tmp_path):
     assert sun_visible(eng, point, sun)
     cone = sf.kind == KIND_DIRECT
     assert cone.sum() > 50
+    # a mirror: the image is no part of the layers, its virtual sun's disc is exact
+    eng = make_engine("embree", mirror_scene(tmp_path), EngineSettings(mf=4, bounces=1))
+    sf = sample_sun(eng, point, sun, sample_sky(eng, point, ls), ls)
+    assert sf.values[sf.kind != KIND_DIRECT].max() < 0.01 / SUN_SOLID_ANGLE
+    d, t, vis = eng.mirror_discs(point, sun[None])
+    assert d.shape == (1, 1, 3) and np.allclose(d[0, 0], to_mirror)
+    assert t[0, 0] == pytest.approx(0.9, rel=1e-6) and vis[0, 0] == 1.0
 
 
 def test_lightfield_store_round_trip(tmp_path):
