@@ -78,8 +78,9 @@ class Engine(Protocol):
 
     def view_sun(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
                  seed: int | None = None, samples: int | None = None) -> np.ndarray:
-        """Sun seen along specular view paths (sunlit surfaces, mirror images of the disc)
-        per unit direct-normal illuminance, for many suns (k, 3), (n, k) float32."""
+        """Sun seen along specular view paths (sunlit surfaces, reflections of the disc; the
+        Embree engine leaves the images in ``mirror`` planes to its ``mirror_discs``) per
+        unit direct-normal illuminance, for many suns (k, 3), (n, k) float32."""
 
     def direct_sun(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray) -> np.ndarray:
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""

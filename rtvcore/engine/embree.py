@@ -9,7 +9,11 @@ from every non-delta interaction (shadow rays pass through glass, specular
 transmission and ``illum`` surfaces with their transmittance) and by
 escaping rays that reached it through delta lobes only (mirror, glass) from
 the view ray or sensor; after a diffuse bounce such a path is a caustic that
-only chance would find, and it is left out, as in Radiance.
+only chance would find, and it is left out, as in Radiance.  Planar ``mirror``
+surfaces are Radiance's virtual sources (:mod:`rtvcore.engine.mirrors`): every
+next-event estimate and sensor beam also tries the sun's image in each mirror
+plane, so the patch a mirror throws on a ceiling is exact, and the image seen
+from a view is :meth:`EmbreeEngine.mirror_discs` (the sun layers leave it out).
 Russian roulette ends low-weight paths after ``rr_depth`` interactions.
 Coordinates in the public methods are world coordinates.
 """
@@ -234,7 +238,9 @@ class EmbreeEngine:
         points at it); sensor hemisphere samples are not (the sensor's own beam is
         :meth:`direct_sun`).  ``reflected_only``: the sun disc counts only for
         delta paths with at least one reflection (the direct view, also through
-        glass, is left to the view-cone sampler).  ``sequence``: a
+        glass, is left to the view-cone sampler), and not for a first-hit ``mirror``
+        reflection followed by transmissions only (that plane's virtual sun counts it
+        exactly: :mod:`rtvcore.engine.mirrors`).  ``sequence``: a
         :class:`~rtvcore.engine.qmc.PathSequence` for the diffuse bounce directions of
         each ray's or sensor's (``rid``) paths, which are its rows in order.
         ``record``: a list that receives, per step, the vertices where a sun would be
@@ -553,8 +559,10 @@ class EmbreeEngine:
                          split_view: bool = False, view_only: bool = False) -> np.ndarray:
         """Radiance per unit direct-normal illuminance of the sun, (n,) float32.
 
-        With ``reflected_only`` the sun disc seen directly (also through glass)
-        does not count; reflections of it and all scattered sun do.  With
+        With ``reflected_only`` the sun disc seen directly (also through glass) and
+        its images in ``mirror`` planes (their virtual suns: :meth:`mirror_discs`, the
+        sensor beam of :meth:`direct_sun`) do not count; other reflections of it and all
+        scattered sun do.  With
         ``split_view`` (n, 2): the sunlit surfaces seen along specular paths
         (noise-free) and the scattered rest; their sum is the radiance.  ``view_only``
         (with ``split_view``): the first part only, the rest left at 0.
@@ -584,7 +592,8 @@ class EmbreeEngine:
 
         The ``view_only`` part of :meth:`sun_coefficients` with ``split_view`` and
         ``reflected_only`` (sunlit surfaces seen directly, through glass or in mirrors,
-        and the sun's mirror images), per unit direct-normal illuminance, for each of
+        and the sun's reflections other than its images in ``mirror`` planes, which are
+        :meth:`mirror_discs`'), per unit direct-normal illuminance, for each of
         ``suns`` (k, 3).  Paths that reach the same point share its shadow ray.
         """
         return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True)
