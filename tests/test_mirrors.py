@@ -146,6 +146,9 @@ def test_two_discs_per_hour_in_the_glare_metrics():
     np.testing.assert_allclose(both["ev"], one["ev"] + e_img, rtol=1e-12)
     np.testing.assert_array_equal(both["n_sources"], one["n_sources"] + 1)
     assert np.all(both["dgp"] > one["dgp"])
+    grouped = [hourly_view_metrics(d, om, lum, vd, vu, disc=x, peak_groups=True)["n_sources"]
+               for x in ((suns, vis * SUN_SOLID_ANGLE, dni * t / SUN_SOLID_ANGLE), disc)]
+    np.testing.assert_array_equal(grouped[1], grouped[0] + 1)     # far apart: not one group
     samples = hourly_view_metrics(d, om, lum, vd, vu, disc=disc, sources="samples")
     for h in range(2):
         ref = hourly_view_metrics(np.vstack([d, disc[0][h]]), np.r_[om, disc[1][h]],
