@@ -89,9 +89,9 @@ def test_ceiling_patch_and_grid_sensors_match_rtrace(room):
         np.testing.assert_allclose(beam, refs[0][0], rtol=1e-4, atol=1e-7)
         e = beam + eng.sensor_sun(*SENSORS, SUN, beam=False)
         ref = refs[PRESETS[preset]["bounces"] + 1][0]
-        print(preset, e, ref)
         assert e[0] == pytest.approx(ref[0], rel=0.01)
-        assert e[1] == pytest.approx(ref[1], rel=0.03)
+        # default: -2.3 % here, its 2048 samples carry 1.8 % noise at this sensor (10 seeds)
+        assert e[1] == pytest.approx(ref[1], rel=0.03 if preset == "high" else 0.04)
 
 
 @pytest.mark.parametrize("preset", ["default", "high"])
@@ -179,3 +179,41 @@ def test_office_with_a_floor_mirror(tmp_path):
     assert parts["images"] == pytest.approx(
         rad.direct_sun(point[None], direction[None], OFFICE_SUN[None])[0, 0], rel=1e-4)
     assert ev == pytest.approx(rad.sensor_sun(point[None], direction[None], OFFICE_SUN)[0], rel=0.03)
+
+
+def test_annual_view_glare_counts_the_image_once(tmp_path, repo):
+    """The annual path with each hour's discs (``study.sun_discs``): at the view looking into
+    the mirror, the image adds DNI x Radiance's virtual-source beam (rcontrib -ab 0) to every
+    hour's Ev, and the sun layers hold none of it."""
+    from rtvcore import sampling
+    from rtvcore.annual_glare import annual_view_glare
+    from rtvcore.lightfield import make_point_lightfield
+    from rtvcore.presets import lightfield_settings
+    from rtvcore.sky import build_sky
+    from rtvcore.study import sun_discs, view_suns
+    from rtvcore.weather import read_epw
+    sky = build_sky(read_epw(repo / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"), 1)
+    scene, path = box_scene(tmp_path)
+    cfg = {"accuracy": {"preset": "default"}, "sky": {"mf": 1}}
+    eng = make_engine("embree", scene, engine_settings(cfg))
+    p, vd, up = VIEWS[0][1], VIEWS[1][1], np.array([0, 0, 1.0])
+    hours = sky.analysis_hours
+    _, _, vis = eng.mirror_discs(p, sky.sun_direction[hours])
+    sel = hours[np.flatnonzero((vis[:, 0] > 0) & (sky.direct_normal[hours] > 100))[::20]]
+    assert len(sel) >= 5
+    ls = lightfield_settings(cfg)
+    lf = make_point_lightfield("v", p, sampling.sample_sky(eng, p, ls))
+    sky.suns = view_suns(sky, 6.0)
+    need = np.unique(sky.suns.hour_sun[sel])
+    for j, sf in zip(need, sampling.sample_suns(eng, p, sky.suns.directions[need], lf.sky, ls)):
+        lf.suns[int(j)] = sf
+    discs = sun_discs(eng, p, sky.sun_direction[sel])
+    both = annual_view_glare(lf, sky, vd[None], up, hours=sel, **discs)["ev"][0]
+    direct = annual_view_glare(lf, sky, vd[None], up, hours=sel, disc=discs["disc"])["ev"][0]
+    rad = make_engine("radiance", scene, EngineSettings(mf=1), rad_files=[str(path)])
+    beam = rad.direct_sun(p[None], vd[None], sky.sun_direction[sel])[0]
+    np.testing.assert_allclose(both - direct, sky.direct_normal[sel] * beam, rtol=1e-4)
+    # the layers of every sun used hold no image (the disc there would be ~1e4 / sr)
+    img = discs["images"][0][:, 0]
+    for h, j in enumerate(sky.suns.hour_sun[sel]):
+        assert lf.suns[int(j)].radiance(img[h][None])[0] < 1.0
