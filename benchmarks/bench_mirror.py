@@ -17,7 +17,7 @@ beam of a low west sun (:data:`OFFICE_MIRROR`).
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mirror.py [--scene box|office]
 [--presets default high] [--ad 65536] [--ab 5 | --ab 0 (the preset's bounces + 1)]
-[--no-mirror]``.
+[--no-mirror]``; ``--cost``: CPU time against the same surface in polished metal.
 """
 
 from __future__ import annotations
@@ -94,15 +94,51 @@ def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float
     return sum(parts.values()), parts
 
 
+def cost(repeats: int = 3) -> None:
+    """CPU time of the virtual suns: the box room's mirror against the same surface as a
+    polished metal (perfectly specular, no virtual sun), default preset."""
+    from rtvcore import sampling
+    from rtvcore.engine import make_engine
+    from rtvcore.presets import engine_settings, lightfield_settings
+    from rtvcore.scene import compile_scene
+    az, al = np.meshgrid(np.radians(np.linspace(-60, 60, 5)), np.radians([15, 30, 45, 60]))
+    suns = np.stack([np.sin(az) * np.cos(al), -np.cos(az) * np.cos(al), np.sin(al)], -1).reshape(-1, 3)
+    grid = np.array([[x, y, 0.76] for x in np.linspace(0.5, 4.5, 6) for y in np.linspace(0.5, 9.5, 10)])
+    cfg = {"accuracy": {"preset": "default"}, "sky": {"mf": 4}}
+    for name, mat in (("mirror", "mirror mir\n0\n0\n3 .9 .9 .9"),
+                      ("polished metal", "metal mir\n0\n0\n5 .9 .9 .9 1 0")):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "room.rad"
+            path.write_text(BOX_ROOM + MIRROR.replace("mirror mir\n0\n0\n3 .9 .9 .9", mat))
+            eng = make_engine("embree", compile_scene([str(path)]), engine_settings(cfg))
+            ls = lightfield_settings(cfg)
+            sky = sampling.sample_sky(eng, VIEWS[0][0], ls)
+            t_suns, t_grid = [], []
+            for _ in range(repeats):
+                t = time.process_time()
+                sampling.sample_suns(eng, VIEWS[0][0], suns, sky, ls)
+                t_suns.append(time.process_time() - t)
+                t = time.process_time()
+                for s in suns[:5]:
+                    eng.sensor_sun(grid, np.tile([0, 0, 1.0], (len(grid), 1)), s, beam=False, samples=256)
+                t_grid.append(time.process_time() - t)
+            print(f"{name}: sample_suns of {len(suns)} suns {np.median(t_suns):.2f} s, {len(grid)} grid "
+                  f"sensors x 5 suns x 256 paths {np.median(t_grid):.2f} s (CPU, median of {repeats})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--presets", nargs="+", default=["default", "high"])
     ap.add_argument("--ad", type=int, default=65536, help="rtrace -ad of the references")
     ap.add_argument("--no-mirror", action="store_true")
     ap.add_argument("--scene", choices=["box", "office"], default="box")
+    ap.add_argument("--cost", action="store_true", help="time the virtual suns instead")
     ap.add_argument("--ab", type=int, nargs="+", default=[5],
                     help="rtrace -ab of the references (5; or the preset's bounces + 1: 0)")
     args = ap.parse_args()
+    if args.cost:
+        cost()
+        return
     from rtvcore.engine import EngineSettings, make_engine
     from rtvcore.presets import PRESETS, engine_settings
     make, sun, sensors, views = ((box_scene, SUN, SENSORS, VIEWS) if args.scene == "box" else
