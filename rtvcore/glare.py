@@ -523,7 +523,8 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         vectorised over hours (:func:`_hourly_components`); ``"samples"``: every source
         sample is a source at its own position.
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
-        (a,) bool (the disc is a source sample), optional: one more sample per hour.
+        (a,) bool (the disc is a source sample), optional: one more sample per hour; or
+        (a, q, 3), (a, q), (a, q), (a, q): q more samples per hour (the sun's mirror images).
     index : (n,) int, optional, see ``graph``
     peak_groups : bool
         Group the extracted peaks (evalglare); False: every sample (and disc) at or above
@@ -538,8 +539,10 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     s : (a,) float64, n_sources : (a,) int64
     """
     n, a = mask.shape
-    if disc is not None:
-        sd, sw, sl, smask = (np.asarray(x) for x in disc)
+    if disc is not None:     # flattened: disc i belongs to hour disc_hour[i]
+        sd = np.asarray(disc[0], dtype=np.float64).reshape(-1, 3)
+        sw, sl, smask = (np.asarray(x).ravel() for x in disc[1:])
+        disc_hour = np.repeat(np.arange(a), len(sw) // max(a, 1))
     if sources == "samples":
         p = position_index(d, vd, vu)
         lm = np.where(mask, lum, 0.0)
@@ -547,8 +550,9 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         cnt = mask.sum(axis=0).astype(np.int64)
         if disc is not None:
             sp = position_index(sd, vd, vu)
-            s = s + np.where(smask, sw * sl * sl / (sp * sp), 0.0)
-            cnt = cnt + smask
+            s = s + np.bincount(disc_hour, weights=np.where(smask, sw * sl * sl / (sp * sp), 0.0),
+                                minlength=a)
+            cnt = cnt + np.bincount(disc_hour, weights=smask, minlength=a).astype(np.int64)
         return s, cnt
     if sources != "evalglare":
         raise ValueError(f"glare sources '{sources}': one of {GLARE_SOURCES}")
@@ -560,10 +564,12 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     m = mask[act]
     L = lum[act]
     da, oa = d[act], omega[act]
+    # the source discs (indices into the flattened discs; their hours disc_hour[dh])
     dh = np.flatnonzero(smask) if disc is not None else np.zeros(0, dtype=np.int64)
     if raster is not None:
-        def components(mk, hours):
-            return _raster_components(raster, da, mk, index[act], (hours, sd[hours]) if len(hours) else None)
+        def components(mk, discs):
+            return _raster_components(raster, da, mk, index[act],
+                                      (disc_hour[discs], sd[discs]) if len(discs) else None)
     else:
         if graph is None:
             graph = sample_graph(d)
@@ -575,11 +581,12 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             tree = cKDTree(da)
             near = tree.query_ball_point(sd[dh], chord)
             _, nearest = tree.query(sd[dh])
-            cand = {h: np.append(np.asarray(c, dtype=np.int64), nearest[i])
-                    for i, (h, c) in enumerate(zip(dh, near))}
+            cand = {j: np.append(np.asarray(c, dtype=np.int64), nearest[i])
+                    for i, (j, c) in enumerate(zip(dh, near))}
 
-        def components(mk, hours):
-            ex = (hours, [cand.get(h, np.zeros(0, dtype=np.int64)) for h in hours])
+        def components(mk, discs):
+            ex = (disc_hour[discs] if len(discs) else discs,
+                  [cand.get(j, np.zeros(0, dtype=np.int64)) for j in discs])
             return _hourly_components(g, da, mk, chord, ex)
     extra = dh if len(dh) else None
     node, lab = components(m, dh)
@@ -597,7 +604,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         node_l = np.concatenate([node_l, sl[dh]])
         node_w = np.concatenate([node_w, sw[dh]])
         node_x, node_y = np.concatenate([node_x, dx]), np.concatenate([node_y, dy])
-        node_h = np.concatenate([node_h, dh])
+        node_h = np.concatenate([node_h, disc_hour[dh]])
     if peaks:
         pm = m & (L >= peak_luminance)
         keep = sl[dh] >= peak_luminance if extra is not None else np.zeros(0, dtype=bool)

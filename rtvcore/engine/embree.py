@@ -9,7 +9,11 @@ from every non-delta interaction (shadow rays pass through glass, specular
 transmission and ``illum`` surfaces with their transmittance) and by
 escaping rays that reached it through delta lobes only (mirror, glass) from
 the view ray or sensor; after a diffuse bounce such a path is a caustic that
-only chance would find, and it is left out, as in Radiance.
+only chance would find, and it is left out, as in Radiance.  Planar ``mirror``
+surfaces are Radiance's virtual sources (:mod:`rtvcore.engine.mirrors`): every
+next-event estimate and sensor beam also tries the sun's image in each mirror
+plane, so the patch a mirror throws on a ceiling is exact, and the image seen
+from a view is :meth:`EmbreeEngine.mirror_discs` (the sun layers leave it out).
 Russian roulette ends low-weight paths after ``rr_depth`` interactions.
 Coordinates in the public methods are world coordinates.
 """
@@ -25,6 +29,8 @@ from ..scene import Scene
 from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
 from ..mapping import jittered_grid, square_to_disk
+from .mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
+                      mirror_planes, reflect_about, virtual_transmittance)
 from .qmc import PathSequence
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
                        glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
@@ -120,6 +126,10 @@ class EmbreeEngine:
         #: window group of each triangle (-1: none); see set_window_groups
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
+        #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
+        self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
+                                     self.material_index, scene.materials)
+        self._virtual_first = self.mirrors.plane_of >= 0
 
     def set_window_groups(self, masks: list[np.ndarray]) -> None:
         """Tag triangles with window groups: ``masks[g]`` (m,) bool for group g.
@@ -237,7 +247,9 @@ class EmbreeEngine:
         points at it); sensor hemisphere samples are not (the sensor's own beam is
         :meth:`direct_sun`).  ``reflected_only``: the sun disc counts only for
         delta paths with at least one reflection (the direct view, also through
-        glass, is left to the view-cone sampler).  ``sequence``: a
+        glass, is left to the view-cone sampler), and not for a first-hit ``mirror``
+        reflection followed by transmissions only (that plane's virtual sun counts it
+        exactly: :mod:`rtvcore.engine.mirrors`).  ``sequence``: a
         :class:`~rtvcore.engine.qmc.PathSequence` for the diffuse bounce directions of
         each ray's or sensor's (``rid``) paths, which are its rows in order.
         ``record``: a list that receives, per step, the vertices where a sun would be
@@ -257,7 +269,7 @@ class EmbreeEngine:
         n_spec = np.zeros(len(o), dtype=np.int32)
         delta = np.full(len(o), view_rays, dtype=bool)
         seen = np.full(len(o), view_rays and split_view, dtype=bool)   # all events specular so far
-        reflected = np.zeros(len(o), dtype=bool)
+        reflected = np.zeros(len(o), dtype=np.int8)   # REFLECTED_* code of the path so far
         n_slots = self.n_groups + 1 if by_group else 1
         pgroup = np.full(len(o), n_slots - 1, dtype=np.int32)  # last slot: no window group
         sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
@@ -287,7 +299,7 @@ class EmbreeEngine:
                     state, sel[miss])
                 rm = rid_m.astype(np.int64) * n_slots + pg_m
                 if escapes is not None:
-                    mirror = delta_m & (ndiff_m == 0) & refl_m & seen_m
+                    mirror = delta_m & (ndiff_m == 0) & (refl_m == REFLECTED_OTHER) & seen_m
                     if mirror.any():
                         escapes.append((dm[mirror], wm[mirror], rid_m[mirror]))
                 if sky_coef or sky_vector is not None:
@@ -303,8 +315,8 @@ class EmbreeEngine:
                     # diffuse bounce it is a caustic (the sun in a mirror, seen on a wall) that
                     # only a lucky path would find: left out, as Radiance does
                     disc = delta_m & (ndiff_m == 0) & (dm @ sun >= COS_SUN)
-                    if reflected_only:
-                        disc &= refl_m
+                    if reflected_only:   # the disc in a mirror plane is its virtual sun's
+                        disc &= refl_m == REFLECTED_OTHER
                     if disc.any():
                         # the disc seen along a specular path (a mirror image) is "view"
                         to_view = disc & seen_m if split_view else np.zeros_like(disc)
@@ -409,7 +421,13 @@ class EmbreeEngine:
             seen &= passing | (ev == 3) | smooth
             if view_only:
                 alive &= seen
-            reflected |= e1
+            # a first-hit mirror reflection followed by transmissions only reaches the sun
+            # along that plane's virtual sun (counted exactly by the callers that ask for
+            # reflected_only); any other reflection is counted along the path
+            virt = e1 & smooth & (n_diff == 0) & (n_spec == 0) & (reflected == REFLECTED_NONE) \
+                & self._virtual_first.take(tri)
+            reflected = np.where(e1, np.where(virt, REFLECTED_VIRTUAL, REFLECTED_OTHER),
+                                 reflected).astype(np.int8)
             if by_group:
                 tg = self.tri_group.take(tri)
                 through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (pgroup == n_slots - 1)
@@ -448,21 +466,41 @@ class EmbreeEngine:
             coef.sum_duplicates()
         return coef, acc
 
+    def _sun_images(self, sun: np.ndarray) -> list[tuple[np.ndarray, int]]:
+        """The sun (plane -1) and its virtual sun in each mirror plane: (direction (3,), plane)."""
+        return [(sun, -1)] + [(reflect_about(sun, self.mirrors.normal[q]), q)
+                              for q in range(self.mirrors.n)]
+
+    def _source_transmittance(self, start, sun, plane: int, groups: bool = False):
+        """Beam transmittance from local ``start`` points to the sun (plane -1) or along the
+        virtual sun of a mirror plane (reflectance included); see :meth:`_transmittance`."""
+        if plane < 0:
+            return self._transmittance(start, sun, groups=groups)
+        return virtual_transmittance(self, start, sun, plane, groups=groups)
+
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
                    slots=None, tri=None):
-        """Next-event estimation towards the sun from the non-delta lobes.
+        """Next-event estimation towards the sun and its mirror images from the non-delta lobes.
 
         ``slots`` (n_slots, path group (m,)): accumulate per (ray, window group) instead of
         per ray: the path's group, else the group of the vertex itself (sun through a
         group's shade), else the group the shadow ray crosses (sun on an interior surface
         through that window).
         """
+        for direction, plane in self._sun_images(sun):
+            self._source_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, direction,
+                               plane, acc_i, acc_w, slots, tri)
+
+    def _source_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, direction, plane,
+                      acc_i, acc_w, slots, tri):
+        """:meth:`_sun_event` for one source: the sun seen in ``direction`` (its own, or its
+        image in mirror ``plane``)."""
         can = n_diff <= self.settings.bounces
-        cs = nf @ sun
+        cs = nf @ direction
         value = np.where(can, _diffuse_sun(cs, rd, td), 0.0)
         rough = can & (cs > 0) & (alpha > 0) & (rs > 0)
         if rough.any():
-            sv = np.broadcast_to(sun, (int(rough.sum()), 3))
+            sv = np.broadcast_to(direction, (int(rough.sum()), 3))
             value[rough] += rs[rough] * lobe_pdf(d[rough], sv, nf[rough], alpha[rough])
         go = value > 0
         if not go.any():
@@ -470,11 +508,11 @@ class EmbreeEngine:
         side = np.where(cs[go] > 0, 1.0, -1.0)
         start = p[go] + (self.eps * side)[:, None] * nf[go]
         if slots is None:
-            t = self._transmittance(start, sun)
+            t = self._source_transmittance(start, sun, plane)
             acc_i.append(rid[go])
         else:
             n_slots, pgroup = slots
-            t, beam_group = self._transmittance(start, sun, groups=True)
+            t, beam_group = self._source_transmittance(start, sun, plane, groups=True)
             g = pgroup[go]
             none = g == n_slots - 1
             own = self.tri_group[tri[go]]
@@ -526,8 +564,10 @@ class EmbreeEngine:
                          split_view: bool = False, view_only: bool = False) -> np.ndarray:
         """Radiance per unit direct-normal illuminance of the sun, (n,) float32.
 
-        With ``reflected_only`` the sun disc seen directly (also through glass)
-        does not count; reflections of it and all scattered sun do.  With
+        With ``reflected_only`` the sun disc seen directly (also through glass) and
+        its images in ``mirror`` planes (their virtual suns: :meth:`mirror_discs`, the
+        sensor beam of :meth:`direct_sun`) do not count; other reflections of it and all
+        scattered sun do.  With
         ``split_view`` (n, 2): the sunlit surfaces seen along specular paths
         (noise-free) and the scattered rest; their sum is the radiance.  ``view_only``
         (with ``split_view``): the first part only, the rest left at 0.
@@ -557,7 +597,8 @@ class EmbreeEngine:
 
         The ``view_only`` part of :meth:`sun_coefficients` with ``split_view`` and
         ``reflected_only`` (sunlit surfaces seen directly, through glass or in mirrors,
-        and the sun's mirror images), per unit direct-normal illuminance, for each of
+        and the sun's reflections other than its images in ``mirror`` planes, which are
+        :meth:`mirror_discs`'), per unit direct-normal illuminance, for each of
         ``suns`` (k, 3).  Paths that reach the same point share its shadow ray.
         """
         return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True)
@@ -616,12 +657,21 @@ class EmbreeEngine:
         specular lobes, which depend on each vertex's incoming direction, are added per
         vertex with the shared shadow ray.
         """
-        s32 = suns.astype(np.float32)
         # the side of the triangle a vertex is on (nf is its normal flipped towards the ray)
         side = np.einsum("ij,ij->i", v["nf"], self.normals[v["tri"]]) > 0
         rep, owner = _cells(v["p"], v["tri"] * 2 + side, cell)
+        out = self._source_estimates(v, rep, owner, suns, suns, m, -1)
+        for q in range(self.mirrors.n):     # the virtual sun of each mirror plane
+            out += self._source_estimates(v, rep, owner, reflect_about(suns, self.mirrors.normal[q]),
+                                          suns, m, q)
+        return out
+
+    def _source_estimates(self, v: dict, rep, owner, dirs: np.ndarray, suns: np.ndarray, m: int,
+                          plane: int) -> np.ndarray:
+        """:meth:`_sun_estimates` of one source per sun: the suns seen in ``dirs`` (k, 3), their
+        own directions (plane -1) or their images in mirror ``plane``, (m, k)."""
         nf = v["nf"][rep]
-        cs = nf @ s32.T                                    # (g, k) cosines at the cells
+        cs = nf @ dirs.astype(np.float32).T                # (g, k) cosines at the cells
         f = _diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
         w = self._vertex_weights(v)
         rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0) & (w > 0))
@@ -630,7 +680,7 @@ class EmbreeEngine:
             need[owner[rough]] |= cs[owner[rough]] > 0
         ri, sj = np.nonzero(need)
         trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
-        trans[ri, sj] = self._shadow(v["p"][rep[ri]], nf[ri], cs[ri, sj], suns[sj])
+        trans[ri, sj] = self._shadow(v["p"][rep[ri]], nf[ri], cs[ri, sj], suns[sj], plane)
         weights = sparse.csr_matrix((w, (v["rid"], owner)), shape=(m, len(rep)))
         out = weights @ (f * trans).astype(np.float64)
         if len(rough):
@@ -641,7 +691,7 @@ class EmbreeEngine:
                 if len(front):
                     rows = rough[front]
                     lobe[front, j] = v["rs"][rows] * lobe_pdf(
-                        v["d"][rows], np.broadcast_to(suns[j], (len(rows), 3)), v["nf"][rows],
+                        v["d"][rows], np.broadcast_to(dirs[j], (len(rows), 3)), v["nf"][rows],
                         v["alpha"][rows]) * trans[oc[front], j]
             per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
                                         shape=(m, len(rough)))
@@ -654,31 +704,41 @@ class EmbreeEngine:
         shadow ray per vertex."""
         w = self._vertex_weights(v)
         s = suns[own[v["rid"]]]                            # (n, 3) each vertex's sun
-        cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), s)
+        val = self._own_source_values(v, w, s, s, -1)
+        for q in range(self.mirrors.n):     # the virtual sun of each mirror plane
+            val += self._own_source_values(v, w, reflect_about(s, self.mirrors.normal[q]), s, q)
+        return np.bincount(v["rid"], weights=w * val, minlength=m)[:, None]
+
+    def _own_source_values(self, v: dict, w, dirs, s, plane: int) -> np.ndarray:
+        """:meth:`_own_sun_estimates` of one source per vertex: its sun ``s`` (n, 3) seen in
+        ``dirs`` (n, 3), its own direction (plane -1) or its image in mirror ``plane``; the
+        lobe values times transmittance, (n,)."""
+        cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), dirs)
         f = _diffuse_sun(cs, v["rd"], v["td"])
         rough = (v["alpha"] > 0) & (v["rs"] > 0) & (cs > 0)
         idx = np.flatnonzero(((f > 0) | rough) & (w > 0))
         trans = np.zeros(len(w))
-        trans[idx] = self._shadow(v["p"][idx], v["nf"][idx], cs[idx], s[idx])
+        trans[idx] = self._shadow(v["p"][idx], v["nf"][idx], cs[idx], s[idx], plane)
         val = f * trans
         r = np.flatnonzero(rough & (trans > 0))
         if len(r):
-            val[r] += v["rs"][r] * lobe_pdf(v["d"][r], s[r], v["nf"][r], v["alpha"][r]) * trans[r]
-        return np.bincount(v["rid"], weights=w * val, minlength=m)[:, None]
+            val[r] += v["rs"][r] * lobe_pdf(v["d"][r], dirs[r], v["nf"][r], v["alpha"][r]) * trans[r]
+        return val
 
     def _vertex_weights(self, v: dict) -> np.ndarray:
         """Path weights of recorded vertices, 0 past the configured bounces, (n,) float64."""
         return np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float64)
 
-    def _shadow(self, p, nf, cs, s) -> np.ndarray:
+    def _shadow(self, p, nf, cs, s, plane: int = -1) -> np.ndarray:
         """Transmittance towards suns ``s`` (n, 3) from surface points ``p`` (n, 3) with normals
-        ``nf`` (n, 3), offset to the side ``cs`` (n,) (cosine to the sun) points to, in batches."""
+        ``nf`` (n, 3), offset to the side ``cs`` (n,) (cosine to the sun, or to its image in
+        mirror ``plane``) points to, in batches (:meth:`_source_transmittance`)."""
         out = np.zeros(len(p), dtype=np.float32)
         step = max(1, self.settings.batch_paths)
         for a in range(0, len(p), step):
             sl = slice(a, a + step)
             off = np.where(cs[sl] > 0, np.float32(self.eps), np.float32(-self.eps))
-            out[sl] = self._transmittance(p[sl] + off[:, None] * nf[sl], s[sl])
+            out[sl] = self._source_transmittance(p[sl] + off[:, None] * nf[sl], s[sl], plane)
         return out
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
@@ -805,9 +865,10 @@ class EmbreeEngine:
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
 
         E = T(path) max(0, n . s), T the product of the transmittances of the
-        glass, specular transmission and illum surfaces the beam crosses.
-        With ``with_groups`` also (n, k) int8: the window group the beam enters
-        through (-1: none or no beam).
+        glass, specular transmission and illum surfaces the beam crosses, plus the
+        beam of each mirror plane's virtual sun, R T max(0, n . s') (as Radiance's direct
+        component).  With ``with_groups`` also (n, k) int8: the window group the beam
+        enters through (-1: none or no beam).
         """
         pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))
         nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
@@ -824,4 +885,32 @@ class EmbreeEngine:
             t, g = self._transmittance(pos[p_], suns[s_], groups=True)
             out[p_, s_] = (t * cos[p_, s_]).astype(np.float32)
             grp[p_, s_] = g
+        for q in range(self.mirrors.n):
+            self._virtual_beam(pos, nrm, suns, q, out, grp)
         return (out, grp) if with_groups else out
+
+    def _virtual_beam(self, pos, nrm, suns, plane: int, out, grp) -> None:
+        """Add the beam of mirror ``plane``'s virtual suns to ``out`` (n, k) (and its window
+        group to ``grp`` where the direct beam has none), in place."""
+        cos = nrm @ reflect_about(suns, self.mirrors.normal[plane]).T
+        pi, si = np.nonzero((cos > 0) & (suns[:, 2] > 0)[None, :])
+        step = max(1, self.settings.batch_paths)
+        for a in range(0, len(pi), step):
+            p_, s_ = pi[a:a + step], si[a:a + step]
+            t, g = virtual_transmittance(self, pos[p_], suns[s_], plane, groups=True)
+            out[p_, s_] += (t * cos[p_, s_]).astype(np.float32)
+            grp[p_, s_] = np.where(grp[p_, s_] >= 0, grp[p_, s_], np.where(t > 0, g, -1))
+
+    def mirror_discs(self, origin, suns, rays: int = 64):
+        """The sun discs seen in the mirrors from one point, for many suns (zero-bounce, exact).
+
+        The counterpart of :meth:`disc_view` for the sun's images in the mirror planes
+        (:func:`rtvcore.engine.mirrors.image_discs`); the sun layers leave them out.
+
+        Returns
+        -------
+        directions : (k, q, 3) float64, transmittance : (k, q) float64 (reflectance x
+        beam transmittance, mean over the visible part), visible : (k, q) float64
+        """
+        return image_discs(self, self.scene.to_local(np.asarray(origin, dtype=np.float64)),
+                           suns, rays)
