@@ -120,7 +120,8 @@ def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
                 det[..., :, r, :, c] = np.maximum(block, sr if c else np.roll(sr, 1, axis=-1))
         det = det.reshape(e.shape)
     scale = np.maximum(np.abs(e).mean(axis=(-2, -1), keepdims=True), 1e-30)
-    return np.clip(det / (threshold * scale), 0.0, 1.0)
+    det /= threshold * scale
+    return np.clip(det, 0.0, 1.0, out=det)
 
 
 def _block_detail(img: np.ndarray) -> np.ndarray:
