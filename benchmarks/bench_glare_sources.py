@@ -8,8 +8,10 @@ window directions of two view points:
   ``evalglare -d`` of it;
 - the same picture's pixels as samples: ``glare_metrics`` with evalglare's sources (grouping and
   peak extraction) and with every pixel above 2000 cd/m2 a source ("samples");
-- the study's lightfields: ``hourly_view_metrics`` with ``sources="evalglare"`` and
-  ``sources="samples"`` (each hour's own sun disc, as ``run_view_glare``);
+- the study's lightfields: ``hourly_view_metrics`` with ``sources="evalglare"`` (grouped on the
+  exact sample graph, ``lf_evalglare``, and on the coarse fisheye the annual path uses,
+  ``lf_evalglare_raster``) and ``sources="samples"`` (each hour's own sun disc, as
+  ``run_view_glare``);
 - the cost of the annual evaluation of both definitions: all 3650 hours of one view direction.
 
 Needs the lightfields of a finished run (``snakemake ... --config "accuracy={'preset': 'quick'}"``)::
@@ -35,7 +37,7 @@ import pandas as pd
 
 from rtvcore.annual_glare import annual_view_glare, hourly_view_metrics
 from rtvcore.engine.base import SUN_SOLID_ANGLE
-from rtvcore.glare import glare_from_picture, sample_graph
+from rtvcore.glare import glare_from_picture, sample_graph, source_raster
 from rtvcore.hdr import read_hdr
 from rtvcore.lightfield import read_lightfields
 from rtvcore.points import read_points
@@ -109,6 +111,9 @@ def main(run_dir: str, reuse: bool = False) -> None:
                    for s in ("evalglare", "samples")}
             lfm["evalglare_grouped"] = hourly_view_metrics(d, om, lum[:, None], vd, up, disc=disc,
                                                            peak_groups=True)
+            # the annual path's default grouping: on a coarse fisheye of the view (SourceRaster)
+            lfm["evalglare_raster"] = hourly_view_metrics(d, om, lum[:, None], vd, up, disc=disc,
+                                                          raster=source_raster(lf.sky_tree, vd, up))
             case = f"{view} {dname} {month:02d}-{day:02d} {hour:02d}h"
             lf_cols = {f"{q}_lf_{s}": float(m[q][0]) for s, m in lfm.items() for q in ("dgp", "ugr")}
             lf_cols.update({f"n_src_lf_{s}": int(m["n_sources"][0]) for s, m in lfm.items()})
@@ -148,8 +153,8 @@ def main(run_dir: str, reuse: bool = False) -> None:
     for label, sel in (("all", np.ones(len(table), bool)), ("all but disc-visibility outliers", lf_ok),
                        ("  sun in view", lf_ok & sun), ("  no sun in view", lf_ok & ~sun)):
         x = table[sel]
-        for kind in ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_evalglare_grouped",
-                     "lf_samples"):
+        for kind in ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_evalglare_raster",
+                     "lf_evalglare_grouped", "lf_samples"):
             dd = (x[f"dgp_{kind}"] - x["dgp_evalglare"]).abs()
             du = (x[f"ugr_{kind}"] - x["ugr_evalglare"]).abs()
             print(f"{label:34s} {len(x):2d} {kind:21s} DGP MAD {dd.mean():.4f} max {dd.max():.4f} | "
