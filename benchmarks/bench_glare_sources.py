@@ -39,13 +39,12 @@ from rtvcore.annual_glare import annual_view_glare, hourly_view_metrics
 from rtvcore.engine.base import SUN_SOLID_ANGLE
 from rtvcore.glare import glare_from_picture, sample_graph, source_raster
 from rtvcore.hdr import read_hdr
-from rtvcore.lightfield import read_lightfields
 from rtvcore.points import read_points
 from rtvcore.presets import resolve_accuracy
 from rtvcore.radfile import radiance_bin_env
 from rtvcore.scene import Scene
 from rtvcore.sky import AnnualSky
-from rtvcore.study import _view_spacing, hour_index, study_engine, view_suns
+from rtvcore.study import hour_index, study_engine, view_lightfield, view_spacing, view_suns
 from rtvcore.tradeoff.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
 from rtvcore.weather import read_weather
 
@@ -75,7 +74,7 @@ def main(run_dir: str, reuse: bool = False) -> None:
     cfg = json.loads((run / "study.json").read_text())
     scene = Scene.read(run / "scene.h5")
     sky = AnnualSky.read(run / "sky.h5")
-    sky.suns = view_suns(sky, _view_spacing(cfg))
+    sky.suns = view_suns(sky, view_spacing(cfg))
     _, views = read_points(run / "points.h5")
     w = read_weather(cfg["weather"]["file"])
     eng = study_engine(cfg, scene)
@@ -89,10 +88,8 @@ def main(run_dir: str, reuse: bool = False) -> None:
             i = views.names.index(view)
             if view not in fields:
                 base = run / "work" / "lightfields" / view
-                lf = read_lightfields(base / "sky.h5", scene.scene_hash)[0]
-                for p in sorted(base.glob("suns_*.h5")):       # as run_view_glare merges them
-                    lf.suns.update(read_lightfields(p, scene.scene_hash)[0].suns)
-                fields[view] = lf
+                fields[view] = view_lightfield([base / "sky.h5", *sorted(base.glob("suns_*.h5"))],
+                                               scene.scene_hash)[0]   # as run_view_glare merges them
             lf = fields[view]
             j = [k for k in np.flatnonzero(views.direction_view == i) if views.direction_names[k] == dname][0]
             vd, up, point = views.directions[j], views.up[i], views.positions[i]
