@@ -25,7 +25,10 @@ directions (n, 3), solid angles (n,) [sr] and luminances (n,) or (n, hours).
 
   One algorithm for pictures (:func:`source_labels`, pixel graph) and the
   annual path (:func:`hourly_source_sums`, all hours of a block at once):
-  touching pieces, then pieces joined through their boundary samples.  In the
+  touching pieces, then pieces joined through their boundary samples; the
+  annual path groups on a coarse fisheye of the view by default instead
+  (:class:`SourceRaster`: touching source pixels of 0.067 rad, the same
+  glare within DGP 0.0002 on average).  In the
   annual path the extracted peaks stay each alone by default
   (``peak_groups``, :func:`rtvcore.annual_glare.hourly_view_metrics`);
   ``sources="samples"`` counts every source sample as a source of its own at
