@@ -26,6 +26,9 @@ from scipy.spatial import cKDTree
 
 from .cellmap import paint_many
 
+#: samplers whose estimate images are stacked in one array (:func:`wavelet_sample_many`)
+STACK = 2
+
 
 @dataclass
 class SamplerSettings:
@@ -214,17 +217,19 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
         if not active:
             break
         res = settings.resolution(lev)
-        images = _estimates([np.concatenate(all_uv[j]) for j in active],
-                            [np.concatenate(all_g[j]) for j in active],
-                            [np.concatenate(all_l[j]) for j in active],
-                            settings.start_resolution, lev, width, estimate)
-        prob = detail_probability(images, settings.threshold)
         asks, who = [], []
-        for i, j in enumerate(active):
-            new_uv = _draw(prob[i], rngs[j], settings, res)
-            if new_uv is not None:
-                asks.append((new_uv, lev))
-                who.append(j)
+        for g0 in range(0, len(active), STACK):         # stacks small enough to stay in cache
+            group = active[g0:g0 + STACK]
+            images = _estimates([np.concatenate(all_uv[j]) for j in group],
+                                [np.concatenate(all_g[j]) for j in group],
+                                [np.concatenate(all_l[j]) for j in group],
+                                settings.start_resolution, lev, width, estimate)
+            prob = detail_probability(images, settings.threshold)
+            for i, j in enumerate(group):
+                new_uv = _draw(prob[i], rngs[j], settings, res)
+                if new_uv is not None:
+                    asks.append((new_uv, lev))
+                    who.append(j)
         active = who
         if who:
             for j, (new_uv, _), new_v in zip(who, asks, evaluate_all(who, asks)):
