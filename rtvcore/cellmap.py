@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .mapping import sphere_to_square
+
 WIDTH = 2  # the double square (full sphere)
 
 
@@ -43,6 +45,12 @@ def cells_at(uv: np.ndarray, base: int, level: int) -> tuple[np.ndarray, np.ndar
     iu = np.clip(np.floor(uv[:, 0] * r).astype(np.int64), 0, WIDTH * r - 1)
     iv = np.clip(np.floor(uv[:, 1] * r).astype(np.int64), 0, r - 1)
     return iu, iv
+
+
+def direction_cells(directions: np.ndarray, r: int) -> np.ndarray:
+    """Flat indices (n,) of the cells of a (2 r, r) grid holding directions (n, 3)."""
+    iu, iv = cells_at(sphere_to_square(np.asarray(directions, dtype=np.float64)), r, 0)
+    return iu * r + iv
 
 
 def paint(uv: np.ndarray, level: np.ndarray, base: int, at_level: int) -> np.ndarray:

@@ -179,7 +179,11 @@ class PointLightfield:
         cells, leaf = cellmap.finest_cells(sf.view, sf.base, sf.top)
         grid_d, grid_near = self.cell_grid(sf.base, sf.top)
         cell_d = grid_d[cells]
-        parts_d, parts_om, parts_i, parts_v = [sky_d], [omega], [np.arange(n_sky)], [sf.scatter_at(sky_d)]
+        r = sf.scatter.shape[1]
+        if r not in self._cell_grids:      # the sky samples' scattered-grid cells, once per point
+            self._cell_grids[r] = cellmap.direction_cells(sky_d, r)
+        sky_v = sf.scatter.ravel()[self._cell_grids[r]].astype(np.float64)
+        parts_d, parts_om, parts_i, parts_v = [sky_d], [omega], [np.arange(n_sky)], [sky_v]
         if len(cells):
             key = leaf * n_sky + grid_near[cells]
             uniq, inv, count = np.unique(key, return_inverse=True, return_counts=True)

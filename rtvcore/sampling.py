@@ -124,9 +124,7 @@ class SunField:
 
     def scatter_at(self, directions: np.ndarray) -> np.ndarray:
         """The scattered layer along directions (its grid cell), (n,) float64."""
-        r = self.scatter.shape[1]
-        iu, iv = cellmap.cells_at(sphere_to_square(np.asarray(directions, dtype=np.float64)), r, 0)
-        return self.scatter[iu, iv].astype(np.float64)
+        return self.scatter.ravel()[cellmap.direction_cells(directions, self.scatter.shape[1])].astype(np.float64)
 
     def radiance(self, directions: np.ndarray) -> np.ndarray:
         """View and scattered layers along directions (no direct disc), (n,) float64."""
