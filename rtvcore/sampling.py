@@ -11,7 +11,9 @@
   steps in the guide of the size of the sky's luminance, while the noise of
   interior reflections stays below the detail threshold; the second term
   keeps bright interior surfaces (a sunlit-like white wall under an
-  overcast sky) from being ignored.
+  overcast sky) from being ignored.  The stored coefficients are a second
+  rendering of the chosen directions with independent paths, so that the
+  noise that steered the sampler cannot bias the integral (:func:`render_again`).
 - :func:`sun_reaches`: whether a sun can reach the point at all, read off the
   sky lightfield: the sky patch that holds the sun and its neighbours must
   contribute through some path; otherwise the sun is skipped (and recorded).
@@ -37,6 +39,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import sparse
 from scipy.spatial import cKDTree
 
 from . import cellmap
@@ -54,6 +57,8 @@ GUIDE_DIFFUSE = 0.1
 SPECULAR_COEFFICIENT = 0.05
 #: radius of the sky region around the sun searched for specular views [deg]
 SEARCH_RADIUS_DEG = 6.0
+#: seed offset of the sky's second rendering (:func:`render_again`)
+RERENDER_SEED = 1_000_003
 #: half-angle of the direct-view cone, in sun radii
 CONE_RADII = 2.0
 KIND_REFLECTED, KIND_DIRECT = 0, 1
@@ -160,7 +165,12 @@ class LightfieldSettings:
 
 
 def sample_sky(engine, point: np.ndarray, settings: LightfieldSettings) -> SkyField:
-    """Adaptive sky-coefficient lightfield over the full sphere from ``point``."""
+    """Adaptive sky-coefficient lightfield over the full sphere from ``point``.
+
+    The directions are chosen by the wavelet sampler on a first rendering; the stored
+    coefficients are a second, independent rendering of those directions
+    (:func:`render_again`), so a sample's solid angle never depends on its own noise.
+    """
     p = engine.patches
     weights = np.ones(p.n)
     weights[0] = GUIDE_GROUND
@@ -177,8 +187,53 @@ def sample_sky(engine, point: np.ndarray, settings: LightfieldSettings) -> SkyFi
         return np.asarray(v.max(axis=1).todense()).ravel() + GUIDE_DIFFUSE * (v @ weights)
 
     s = wavelet_sample(evaluate, guide, settings.sky, width=2)
-    return SkyField(square_to_sphere(s.uv).astype(np.float32), s.values, s.level,
-                    engine.rays_traced - before)
+    d = square_to_sphere(s.uv)
+    return SkyField(d.astype(np.float32), render_again(engine, origin[0], d, s.level, settings),
+                    s.level, engine.rays_traced - before)
+
+
+def render_again(engine, point: np.ndarray, directions: np.ndarray, level: np.ndarray,
+                 settings: LightfieldSettings):
+    """Sky coefficients of the sampled directions from paths independent of the sampling.
+
+    Where the sampler refines depends on the values it saw: a sample whose noisy
+    interreflected value stands out from its neighbours (a lucky path that reached the
+    window) shows detail, its neighbourhood is refined and its Voronoi cell shrinks, while
+    a dark outlier keeps its cell.  Integrated with those values, regions seen only
+    through interreflections read low (the back of a 10 m deep room seen from 7 m, view
+    away from the window: Ev 24-36 % below the same engine's sensor; benchmarks/
+    bench_view_ev.py).  Rendered again with other random numbers, the values are
+    independent of the solid angles and the integral is unbiased.  Same paths per
+    direction as the first rendering (``ray_samples``, ``coarse_factor`` x at level 0);
+    each level's directions are traced in reverse order, so that an engine whose random
+    numbers follow the order of the rays (Radiance's) draws new ones as well.
+
+    Parameters
+    ----------
+    engine : Engine
+    point : (3,) float64, world [m]
+    directions : (n, 3) float64, unit sample directions
+    level : (n,) int, each sample's level
+    settings : LightfieldSettings
+
+    Returns
+    -------
+    (n, p) CSR float32, radiance per unit patch luminance (ground first)
+    """
+    origin = np.asarray(point, dtype=np.float64).reshape(1, 3)
+    parts, rows = [], []
+    for lev in np.unique(level).tolist():
+        idx = np.flatnonzero(level == lev)[::-1]
+        k = settings.ray_samples * (settings.coarse_factor if lev == 0 else 1)
+        parts.append(sparse.csr_matrix(engine.sky_coefficients(
+            np.repeat(origin, len(idx), 0), directions[idx], samples=k, as_sparse=True,
+            seed=settings.sky.seed + RERENDER_SEED + 7919 * lev)))
+        rows.append(idx)
+    order = np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(len(order))
+    out = sparse.vstack(parts, format="csr") if parts else sparse.csr_matrix((0, engine.patches.n))
+    return out[inverse].astype(np.float32)
 
 
 def sun_patch_neighbours(sun: np.ndarray, mf: int) -> np.ndarray:

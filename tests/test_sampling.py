@@ -219,7 +219,7 @@ def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
         lf = make_point_lightfield("v", point, s)
         got = ev(s.directions.astype(np.float64), lf.sky_omega.astype(np.float64), s.coefficients)
         errs.append(got / ref - 1)
-        assert s.rays <= 0.03 * ref_rays   # measured 2.7 %
+        assert s.rays <= 0.06 * ref_rays   # measured 5.5 %: two renderings (render_again)
     errs = np.array(errs)
     # measured over 6 seeds: the adaptive estimate reads +1.0 to +1.4 % above the dense one
     # on average (also before Sobol' paths: +1.0 %), single cases up to +4.1 %: the 16-path

@@ -103,3 +103,62 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
                 ev = 179.0 * float(rgb @ np.array([0.265, 0.670, 0.065]))
                 rows.append({"view": view, "direction": name, "hour": int(h), "ev": ev, **rec})
     return pd.DataFrame(rows), {"t_rpict": t_pict, "t_rtrace": t_ev}
+
+
+#: rtrace settings of the converged illuminance reference (:func:`rtrace_illuminance`): pure
+#: Monte Carlo (no ambient cache, no super-sampling: ``-as`` re-samples the strata of
+#: highest variance and with ``-aa 0`` and few ``-ad`` reads a small bright window seen at a
+#: grazing angle low, e.g. 0.00148 for 0.00251 at -ad 1024), Russian roulette below ``-lw``
+CONVERGED = ["-aa", "0", "-as", "0", "-lr", "-12", "-lw", "1e-8"]
+
+
+def overcast_sky_description(ground: float, folder: str | Path) -> str:
+    """CIE overcast sky of zenith luminance 1 with a sharp horizon and its ground, scene text.
+
+    L = (1 + 2 sin alt) / 3 above the horizon, ``ground x 7 / 9`` below (the ground reflects
+    the horizontal illuminance 7 pi / 9), as a ``brightfunc`` whose .cal file is written to
+    ``folder``; with the sky and ground glows of :func:`sky_description`.  Not ``gensky
+    -c``: its skybright.cal blends sky and ground with weights (Dz + 1.01)^+-10 over about
+    10 deg either side of the horizon, which a patch sky does not; views towards distant
+    windows read up to 3.4 % lower under the blend (the default office's centre and east
+    views, rtrace -I -ab 7), horizontal sensors 0.8 %.  ``gendaylit``'s perezlum.cal blends
+    the same way.
+    """
+    cal = Path(folder) / "cie_overcast.cal"
+    cal.write_text(f"overcast = if(Dz, (1 + 2 * Dz) / 3, {ground * 7 / 9:.9g});\n")
+    return (f"void brightfunc skyfunc\n2 overcast {cal.resolve()}\n0\n0\n"
+            "skyfunc glow sky_glow 0 0 4 1 1 1 0\nsky_glow source sky 0 0 4 0 0 1 180\n"
+            "skyfunc glow ground_glow 0 0 4 1 1 1 0\n"
+            "ground_glow source ground 0 0 4 0 0 -1 180\n")
+
+
+def rtrace_illuminance(octree: str | Path, positions, normals, ab: int, ad: int = 2048,
+                       repeats: int = 64, env=None) -> tuple[np.ndarray, np.ndarray]:
+    """Irradiance of sensors by ``rtrace -I -ab ab`` (:data:`CONVERGED`), mean of repeats.
+
+    Each sensor is traced ``repeats`` times (with ``-aa 0`` every trace draws new
+    random numbers), so the mean converges without an ambient cache.
+
+    Parameters
+    ----------
+    octree : path of the Radiance octree
+    positions, normals : (n, 3) float64, world [m]
+    ab : ambient bounces; the sensor's hemisphere is the first (``-ab`` = engine bounces + 1)
+    ad, repeats : hemisphere samples per trace, traces per sensor
+
+    Returns
+    -------
+    mean : (n,) float64, irradiance in the octree's radiance units (luminance of the
+        sky glow 1: illuminance per unit luminance)
+    standard_error : (n,) float64, of the mean
+    """
+    env = env or radiance_bin_env()
+    rays = np.hstack([np.asarray(positions, dtype=np.float64).reshape(-1, 3),
+                      np.asarray(normals, dtype=np.float64).reshape(-1, 3)])
+    text = "".join(" ".join(f"{x:.6f}" for x in r) + "\n" for r in rays) * repeats
+    out = subprocess.run(["rtrace", "-I+", "-h", "-w", "-ab", str(ab), "-ad", str(ad), *CONVERGED,
+                          str(octree)], input=text, capture_output=True, text=True, env=env,
+                         check=True).stdout
+    rgb = np.array(out.split(), dtype=np.float64).reshape(repeats, len(rays), 3)
+    e = rgb @ np.array([0.265, 0.670, 0.065])
+    return e.mean(axis=0), e.std(axis=0, ddof=1) / np.sqrt(repeats)

@@ -1,0 +1,116 @@
+"""View Ev under a CIE overcast sky: sky lightfield, the same engine's sensor, rtrace -I.
+
+Usage: python benchmarks/bench_view_ev.py [--bounces 3] [--seeds 1 2 3 4] [--ab 4 5]
+       [--repeats 64] [--scenes box office]
+
+For view points of the side-lit box room (:data:`bench_lightfield_point.BOX_ROOM`) and of
+the default office, per view direction: Ev of the sky lightfield (``sample_sky`` with the
+default preset's sampler, Voronoi solid angles, cosine about the view direction; one
+lightfield per seed), Ev of the same engine's dense sensor (4 x 16384 paths) at the same
+bounces, and the converged Radiance reference ``rtrace -I -ab N -aa 0 -as 0`` (mean of
+``--repeats`` traces at -ad 2048) for each ``--ab``.  The sky is the CIE overcast formula with a
+sharp horizon (``overcast_sky_description``: zenith 1, ground 0.2 x 7 / 9); ours the same
+at the Reinhart patch centres (MF 4).
+Printed: each value and the lightfield's deviation from the sensor per seed, and the
+sensor's from each Radiance reference.  An engine's ``bounces`` are ``-ab bounces + 1``
+for a sensor (its hemisphere is Radiance's first ambient level).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_engine import overcast_vector  # noqa: E402
+from bench_lightfield_point import BOX_ROOM  # noqa: E402
+from default_study import REPO, DefaultStudy  # noqa: E402
+
+from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
+from rtvcore.lightfield import voronoi_solid_angles  # noqa: E402
+from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.radfile import radiance_bin_env  # noqa: E402
+from rtvcore.sampling import sample_sky  # noqa: E402
+from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.tradeoff.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
+
+#: view points and directions: the box room's back (7 m from the window) and front (2 m),
+#: the default study's workstation views
+VIEWS = {
+    "box": [((2.5, 7, 1.2), (0, 1, 0)), ((2.5, 7, 1.2), (0, -1, 0)), ((2.5, 2, 1.2), (1, 0, 0)),
+            ((2.5, 2, 1.2), (0, -1, 0))],
+    "office": [((3.3, 1.2, 1.2), (1, 0, 0)), ((3.3, 1.2, 1.2), (0, -1, 0)), ((1.2, 4, 1.2), (0, 1, 0)),
+               ((6, 4, 1.2), (0, -1, 0)), ((11, 3.5, 1.2), (-1, 0, 0))],
+}
+
+
+def lightfield_ev(engine, point, direction, settings, sky_vector) -> float:
+    """Ev of one sky lightfield under ``sky_vector`` (p,), per unit zenith luminance."""
+    sky = sample_sky(engine, point, settings)
+    d = sky.directions.astype(np.float64)
+    cos = d @ direction
+    om = voronoi_solid_angles(d)
+    return float(np.sum(np.where(cos > 0, om * cos * (sky.coefficients @ sky_vector), 0.0)))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bounces", type=int, default=3)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4])
+    ap.add_argument("--ab", type=int, nargs="+", default=[4, 5])
+    ap.add_argument("--repeats", type=int, default=64)
+    ap.add_argument("--scenes", nargs="+", default=["box", "office"], choices=list(VIEWS))
+    args = ap.parse_args()
+    st = DefaultStudy()
+    cfg = st.cfg
+    sky_vector = overcast_vector(4)
+    env = radiance_bin_env()
+    devs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "sky.rad").write_text(overcast_sky_description(0.2, tmp))
+        for name in args.scenes:
+            files = [str(REPO / f) for f in cfg["scene"]["files"]] if name == "office" else [str(tmp / "box.rad")]
+            if name == "box":
+                (tmp / "box.rad").write_text(BOX_ROOM)
+            octree = tmp / f"{name}.oct"
+            with open(octree, "wb") as f:
+                import subprocess
+                subprocess.run(["oconv", *files, str(tmp / "sky.rad")], stdout=f, env=env, check=True)
+            scene = compile_scene(files)
+            dense = make_engine("embree", scene, EngineSettings(mf=4, bounces=args.bounces,
+                                                                sensor_samples=16384))
+            es = dataclasses.replace(engine_settings(cfg), bounces=args.bounces)
+            print(f"{name}: bounces {args.bounces}")
+            for pt, vd in VIEWS[name]:
+                pt, vd = np.array(pt, dtype=float), np.array(vd, dtype=float)
+                sens = dense.sensor_sky_coefficients(np.repeat(pt[None], 4, 0),
+                                                     np.repeat(vd[None], 4, 0)).astype(np.float64) @ sky_vector
+                ref = sens.mean()
+                evs, t = [], time.perf_counter()
+                for seed in args.seeds:
+                    ls = lightfield_settings(cfg)
+                    ls.sky.seed = seed
+                    evs.append(lightfield_ev(make_engine("embree", scene, es), pt, vd, ls, sky_vector))
+                t = (time.perf_counter() - t) / len(args.seeds)
+                dev = np.array(evs) / ref - 1
+                devs.append(dev)
+                line = (f"  {tuple(pt)} -> {tuple(vd)}: sensor {ref:.5g} (+-{sens.std(ddof=1) / 2 / ref:.1%}), "
+                        f"lightfield - sensor {' '.join(f'{x:+.1%}' for x in dev)} (mean {dev.mean():+.1%}, "
+                        f"{t:.2f} s each)")
+                for ab in args.ab:
+                    m, se = rtrace_illuminance(octree, pt[None], vd[None], ab, repeats=args.repeats, env=env)
+                    line += f"; rtrace -ab {ab} {m[0]:.5g} (+-{se[0] / m[0]:.1%}): sensor {ref / m[0] - 1:+.1%}"
+                print(line, flush=True)
+    a = np.concatenate(devs)
+    print(f"all views and seeds: lightfield - sensor mean {a.mean():+.2%}, mean |.| {np.abs(a).mean():.2%}")
+
+
+if __name__ == "__main__":
+    main()
