@@ -5,8 +5,8 @@ preset     bounces  sensor   sky sampler (paths/ray,  sun sampler: view part /  
                     samples  budget per level)        scattered grid (paths)
 =========  =======  =======  =======================  ============================  =========
 quick      2        512      16 x 2^4 (8, 1.6 %)      32 x 2^2 (1) / 64 x 32 (16)   10 deg
-default    3        2048     32 x 2^4 (6, 0.4 %)      32 x 2^3 (1) / 64 x 32 (16)   6 deg
-high       4        8192     32 x 2^4 (16, 3.2 %)     32 x 2^3 (1) / 128 x 64 (16)  6 deg
+default    8        2048     32 x 2^4 (6, 0.4 %)      32 x 2^3 (1) / 64 x 32 (16)   6 deg
+high       12       8192     32 x 2^4 (16, 3.2 %)     32 x 2^3 (1) / 128 x 64 (16)  6 deg
 =========  =======  =======  =======================  ============================  =========
 
 (``a x 2^b``: start resolution and levels above it; threshold 1.0 throughout.)
@@ -16,7 +16,18 @@ view glare each hour's exact sun disc.  Chosen from the speed/accuracy study
 (``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the cheapest
 measured setting that meets every target of the study (under 1 % of the
 dense reference's rays per hour), ``high`` the measured ``budget_0.032``
-setting with 4 bounces and the grid's samples raised.
+setting with the grid's samples raised.
+
+Bounces: Russian roulette ends paths after 5 interactions (``EngineSettings.rr_depth``),
+so a bounce cap above that costs little, and the cap is the only bias (the light of the
+bounces beyond it).  Measured under a CIE overcast sky against converged ``rtrace -I -aa 0
+-as 0 -ab 12`` (``benchmarks/bench_bounces.py``): the mean of 27 office grid points reads
+-4.0 / -1.6 / -0.7 / -0.0 / +0.2 % at 3 / 4 / 5 / 6 / 8 bounces; 7 and 9 m from the window
+of a 10 m deep ``genbox`` room (reflectance 0.5) -16 / -20 % at 3, -3 / -4 % at 8 (Radiance
+itself -0.3 / -2.5 % at -ab 9, -4 / -2 % at -ab 7), -1 / -0 % at 12.  CPU time against 3
+bounces: a grid job +17 / +20 / +21 %, a view's sun lightfields +13 / +19 / +26 % at 6 / 8 /
+12.  So ``default`` has 8 (was 3: the back of deep rooms read dark) and ``high`` 12;
+``quick`` keeps 2 (-9 % on the office grid, 4 bounces would cost +37 %), a draft setting.
 """
 
 from __future__ import annotations
@@ -30,11 +41,11 @@ PRESETS = {
               "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 3, "sun_ray_samples": 1,
               "view_sun_spacing": 10.0, "sky_budget": 0.016,
               "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 128},
-    "default": {"bounces": 3, "sensor_samples": 2048, "ray_samples": 6, "start_resolution": 32,
+    "default": {"bounces": 8, "sensor_samples": 2048, "ray_samples": 6, "start_resolution": 32,
                 "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 4, "sun_ray_samples": 1,
                 "view_sun_spacing": 6.0, "sky_budget": 0.004,
                 "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 256},
-    "high": {"bounces": 4, "sensor_samples": 8192, "ray_samples": 16, "start_resolution": 32,
+    "high": {"bounces": 12, "sensor_samples": 8192, "ray_samples": 16, "start_resolution": 32,
              "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 4, "sun_ray_samples": 1,
              "view_sun_spacing": 6.0, "sky_budget": 0.032,
              "scatter_resolution": 64, "scatter_samples": 16, "grid_sun_samples": 1024},

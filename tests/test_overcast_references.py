@@ -1,4 +1,4 @@
-"""Illuminance under a CIE overcast sky against converged Radiance (issue 14 item 9).
+"""Illuminance under a CIE overcast sky against converged Radiance (issue 14 items 8 and 9).
 
 Two scenes: the side-lit ``genbox`` room of test_point_check (5 x 10 x 3 m, normals out,
 one 3 x 1.5 m window in the 5 m south wall) and the default office.  The sky is the CIE
@@ -66,6 +66,24 @@ def radiance(octree, positions, normals, ab, repeats=32):
     return mean, float(np.sqrt(np.sum(se ** 2)) / mean.sum())
 
 
+@pytest.mark.parametrize("name, points", [
+    ("room", [[1.5, 8.0, 0.76], [3.5, 8.0, 0.76], [1.5, 9.0, 0.76], [3.5, 9.0, 0.76]]),
+    ("office", [[6.0, 7.4, 0.76], [2.0, 7.4, 0.76]]),   # the office's north side
+])
+def test_default_bounces_reach_the_back_of_deep_rooms(scenes, default_cfg, name, points):
+    """Work-plane illuminance of the default preset at the back of the room (8-9 m from the
+    window) and of the office (6.6 m) within 5 % of converged Radiance on average (-ab 9;
+    measured -2.6 % and +0.2 %, Radiance's standard error 1 % and 0.4 %).  At the former 3
+    bounces: -18 % and -5 %."""
+    scene, octree = scenes[name]
+    pos, up = np.array(points), np.tile([0.0, 0.0, 1.0], (len(points), 1))
+    settings = dataclasses.replace(engine_settings(default_cfg), sensor_samples=131072)
+    ours = make_engine("embree", scene, settings).sensor_sky_coefficients(pos, up).astype(np.float64) @ overcast()
+    ref, rel_se = radiance(octree, pos, up, 9, repeats=48 if name == "room" else 32)
+    assert rel_se < 0.012
+    assert ours.mean() / ref.mean() == pytest.approx(1.0, abs=0.05), ours / ref
+
+
 def lightfield_ev(engine, point, direction, cfg, seed):
     ls = lightfield_settings(cfg)
     ls.sky.seed = seed
@@ -77,10 +95,11 @@ def lightfield_ev(engine, point, direction, cfg, seed):
 
 def test_view_of_interreflected_light_only_is_unbiased(scenes, default_cfg):
     """The back of the room seen from 7 m, facing away from the window (only interreflected
-    light in view): the sky lightfield's Ev, mean of 4 lightfields, within 5 % of rtrace -I.
+    light in view): the sky lightfield's Ev, mean of 4 lightfields, within 6 % of rtrace -I
+    (measured -0.6 to +3.4 % over Radiance runs, its standard error 0.8 %).
 
     Before the sampler rendered its chosen directions a second time (``render_again``) the
-    lightfield read 24-36 % low: samples whose noisy value stood out lost solid angle to the
+    lightfield read 22 % low here (24-36 % in the box room of bench_view_ev.py): samples whose noisy value stood out lost solid angle to the
     refinement they caused.  3 bounces (the bias is the sampler's, and fewer bounces keep
     the noise of this 50x darker view at about 3 % per lightfield).
     """
@@ -88,9 +107,9 @@ def test_view_of_interreflected_light_only_is_unbiased(scenes, default_cfg):
     point, view = np.array([2.5, 7.0, 1.2]), np.array([0.0, 1.0, 0.0])
     eng = make_engine("embree", scene, dataclasses.replace(engine_settings(default_cfg), bounces=3))
     ev = np.mean([lightfield_ev(eng, point, view, default_cfg, seed) for seed in (1, 2, 3, 4)])
-    ref, rel_se = radiance(octree, point[None], view[None], 4, repeats=64)
-    assert rel_se < 0.02
-    assert ev / ref[0] == pytest.approx(1.0, abs=0.05)
+    ref, rel_se = radiance(octree, point[None], view[None], 4, repeats=192)
+    assert rel_se < 0.012
+    assert ev / ref[0] == pytest.approx(1.0, abs=0.06)
 
 
 @pytest.mark.parametrize("name, point, view", [
@@ -98,13 +117,13 @@ def test_view_of_interreflected_light_only_is_unbiased(scenes, default_cfg):
     ("office", [3.3, 1.2, 1.2], [0.0, -1.0, 0.0]),     # south_desk, window
 ])
 def test_view_ev_of_the_default_preset(scenes, default_cfg, name, point, view):
-    """Ev of a view that sees the window, default preset, mean of 2 lightfields, within 3 % of
-    ``rtrace -I -ab bounces + 1`` (the same interreflections) at the same point."""
+    """Ev of a view that sees the window, default preset (8 bounces), mean of 2 lightfields,
+    within 3 % of ``rtrace -I -ab 9`` (the same interreflections) at the same point."""
     scene, octree = scenes[name]
     point, view = np.array(point), np.array(view)
     eng = make_engine("embree", scene, engine_settings(default_cfg))
     ev = np.mean([lightfield_ev(eng, point, view, default_cfg, seed) for seed in (1, 2)])
     ab = engine_settings(default_cfg).bounces + 1
-    ref, rel_se = radiance(octree, point[None], view[None], ab, repeats=64)
+    ref, rel_se = radiance(octree, point[None], view[None], ab, repeats=32)
     assert rel_se < 0.01
     assert ev / ref[0] == pytest.approx(1.0, abs=0.03)

@@ -9,8 +9,10 @@ from ..presets import PRESETS, resolve_accuracy
 
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
 #: the one-parameter variations are taken around ``BASE`` (the default preset before the study:
-#: 16 paths per sky sample, sky budget 1.6 % per level, a 128 x 64 scattered-sun grid)
-BASE = {"preset": "default", "scatter_resolution": 64, "ray_samples": 16, "sky_budget": 0.016}
+#: 16 paths per sky sample, sky budget 1.6 % per level, a 128 x 64 scattered-sun grid, and the
+#: 3 bounces they were measured with; the default has 8 since issue 14 item 8)
+BASE = {"preset": "default", "bounces": 3, "scatter_resolution": 64, "ray_samples": 16,
+        "sky_budget": 0.016}
 #: the first round's pick, the second round's base
 BASE32 = {**BASE, "scatter_resolution": 32}
 
@@ -31,6 +33,8 @@ TRADEOFF_SETTINGS: dict[str, dict] = {
     "mf_2": {**BASE, "mf": 2},
     "bounces_2": {**BASE, "bounces": 2},
     "bounces_4": {**BASE, "bounces": 4},
+    "bounces_8": {**BASE, "bounces": 8},
+    "bounces_12": {**BASE, "bounces": 12},
     # a second round around the first round's pick (scatter_32): fewer paths per sky sample
     # and a smaller sky budget; today's default is 6 paths with budget 0.004
     "scatter_32": dict(BASE32),
@@ -39,8 +43,8 @@ TRADEOFF_SETTINGS: dict[str, dict] = {
     "paths_8_budget_0.004": {**BASE32, "ray_samples": 8, "sky_budget": 0.004},
     "paths_4": {**BASE32, "ray_samples": 4},
     # after the engine's Sobol' paths and later Russian roulette (less noise per path, 26 %
-    # more rays per path): the default with fewer paths per sky sample
-    "default_paths_4": {"preset": "default", "ray_samples": 4},
+    # more rays per path): the default with fewer paths per sky sample (measured at 3 bounces)
+    "default_paths_4": {"preset": "default", "bounces": 3, "ray_samples": 4},
 }
 
 #: settings whose annual integration is timed (the others scale the default's time by their
