@@ -1,7 +1,7 @@
 """View Ev under a CIE overcast sky: sky lightfield, the same engine's sensor, rtrace -I.
 
 Usage: python benchmarks/bench_view_ev.py [--bounces 3] [--seeds 1 2 3 4] [--ab 4 5]
-       [--repeats 64] [--scenes box office]
+       [--repeats 64] [--scenes box office] [--gensky]
 
 For view points of the side-lit box room (:data:`bench_lightfield_point.BOX_ROOM`) and of
 the default office, per view direction: Ev of the sky lightfield (``sample_sky`` with the
@@ -12,7 +12,9 @@ bounces, and the converged Radiance reference ``rtrace -I -ab N -aa 0 -as 0`` (m
 sharp horizon (``overcast_sky_description``: zenith 1, ground 0.2 x 7 / 9); ours the same
 at the Reinhart patch centres (MF 4).
 Printed: each value and the lightfield's deviation from the sensor per seed, and the
-sensor's from each Radiance reference.  An engine's ``bounces`` are ``-ab bounces + 1``
+sensor's from each Radiance reference.  ``--gensky``: also the deepest ``--ab`` under
+``gensky -c`` (skybright.cal blends sky and ground over about 10 deg either side of the
+horizon) against the sharp horizon.  An engine's ``bounces`` are ``-ab bounces + 1``
 for a sensor (its hemisphere is Radiance's first ambient level).
 """
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import subprocess
 import sys
 import tempfile
 import time
@@ -66,6 +69,7 @@ def main() -> None:
     ap.add_argument("--ab", type=int, nargs="+", default=[4, 5])
     ap.add_argument("--repeats", type=int, default=64)
     ap.add_argument("--scenes", nargs="+", default=["box", "office"], choices=list(VIEWS))
+    ap.add_argument("--gensky", action="store_true")
     args = ap.parse_args()
     st = DefaultStudy()
     cfg = st.cfg
@@ -81,8 +85,14 @@ def main() -> None:
                 (tmp / "box.rad").write_text(BOX_ROOM)
             octree = tmp / f"{name}.oct"
             with open(octree, "wb") as f:
-                import subprocess
                 subprocess.run(["oconv", *files, str(tmp / "sky.rad")], stdout=f, env=env, check=True)
+            if args.gensky:
+                gensky = subprocess.run(["gensky", "3", "21", "12", "-c", "-B", f"{7 * np.pi / 9:.9f}", "-g", "0.2"],
+                                        capture_output=True, text=True, env=env, check=True).stdout
+                (tmp / "gensky.rad").write_text(gensky + "\n".join(
+                    (tmp / "sky.rad").read_text().splitlines()[4:]) + "\n")
+                with open(tmp / f"{name}_gensky.oct", "wb") as f:
+                    subprocess.run(["oconv", *files, str(tmp / "gensky.rad")], stdout=f, env=env, check=True)
             scene = compile_scene(files)
             dense = make_engine("embree", scene, EngineSettings(mf=4, bounces=args.bounces,
                                                                 sensor_samples=16384))
@@ -107,6 +117,10 @@ def main() -> None:
                 for ab in args.ab:
                     m, se = rtrace_illuminance(octree, pt[None], vd[None], ab, repeats=args.repeats, env=env)
                     line += f"; rtrace -ab {ab} {m[0]:.5g} (+-{se[0] / m[0]:.1%}): sensor {ref / m[0] - 1:+.1%}"
+                if args.gensky:
+                    g, gse = rtrace_illuminance(tmp / f"{name}_gensky.oct", pt[None], vd[None], max(args.ab),
+                                                repeats=args.repeats, env=env)
+                    line += f"; gensky -c {g[0]:.5g} (+-{gse[0] / g[0]:.1%}): {g[0] / m[0] - 1:+.1%} of the sharp horizon"
                 print(line, flush=True)
     a = np.concatenate(devs)
     print(f"all views and seeds: lightfield - sensor mean {a.mean():+.2%}, mean |.| {np.abs(a).mean():.2%}")

@@ -27,7 +27,8 @@ of a 10 m deep ``genbox`` room (reflectance 0.5) -16 / -20 % at 3, -3 / -4 % at 
 itself -0.3 / -2.5 % at -ab 9, -4 / -2 % at -ab 7), -1 / -0 % at 12.  CPU time against 3
 bounces: a grid job +17 / +20 / +21 %, a view's sun lightfields +13 / +19 / +26 % at 6 / 8 /
 12.  So ``default`` has 8 (was 3: the back of deep rooms read dark) and ``high`` 12;
-``quick`` keeps 2 (-9 % on the office grid, 4 bounces would cost +37 %), a draft setting.
+``quick`` keeps 2, a draft setting: -9 % on the office grid, -23 / -32 % at 7 / 9 m in the
+deep room (4 bounces would cost +28 % per grid job, +36 % per view's sun lightfields).
 """
 
 from __future__ import annotations

@@ -120,9 +120,9 @@ def overcast_sky_description(ground: float, folder: str | Path) -> str:
     ``folder``; with the sky and ground glows of :func:`sky_description`.  Not ``gensky
     -c``: its skybright.cal blends sky and ground with weights (Dz + 1.01)^+-10 over about
     10 deg either side of the horizon, which a patch sky does not; views towards distant
-    windows read up to 3.4 % lower under the blend (the default office's centre and east
-    views, rtrace -I -ab 7), horizontal sensors 0.8 %.  ``gendaylit``'s perezlum.cal blends
-    the same way.
+    windows read 2-4 % lower under the blend (the default office's centre and east views,
+    rtrace -I -ab 9; benchmarks/bench_view_ev.py --gensky), under 1.1 % the others.
+    ``gendaylit``'s perezlum.cal blends the same way.
     """
     cal = Path(folder) / "cie_overcast.cal"
     cal.write_text(f"overcast = if(Dz, (1 + 2 * Dz) / 3, {ground * 7 / 9:.9g});\n")
