@@ -15,8 +15,9 @@ Grids use each hour's exact sun for the beam and ``grid_sun_samples`` (128 /
 view glare each hour's exact sun disc.  Chosen from the speed/accuracy study
 (``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the cheapest
 measured setting that meets every target of the study (under 1 % of the
-dense reference's rays per hour), ``high`` the measured ``budget_0.032``
-setting with the grid's samples raised.
+dense reference's rays per hour; measured at 3 bounces with one sky rendering:
+with 8 bounces and :func:`~rtvcore.sampling.render_again` about 1.3 %, not rerun),
+``high`` the measured ``budget_0.032`` setting with the grid's samples raised.
 
 Bounces: Russian roulette ends paths after 5 interactions (``EngineSettings.rr_depth``),
 so a bounce cap above that costs little, and the cap is the only bias (the light of the
