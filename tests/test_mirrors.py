@@ -30,6 +30,9 @@ from bench_mirror import (OFFICE_SENSORS, OFFICE_SUN, OFFICE_VIEWS, SENSORS, SUN
 
 pytest.importorskip("pyradiance")
 
+#: the reference's bounces (rtrace -ab 9)
+REF_BOUNCES = 8
+
 OPEN_MIRROR = ("void mirror m\n0\n0\n3 .9 .9 .9\n"
                "m polygon a\n0\n0\n12 -5 -5 0 5 -5 0 5 5 0 -5 5 0\n")
 
@@ -41,10 +44,11 @@ def room(tmp_path_factory):
     rad = make_engine("radiance", scene, EngineSettings(), rad_files=[str(path)])
     # rcontrib -ab 0: the beam of the sun and of its virtual source
     refs = {0: (rad.direct_sun(*SENSORS, SUN[None])[:, 0], rad.direct_sun(*VIEWS, SUN[None])[:, 0])}
-    for ab in (4, 5):   # -ab 4 and 5: the default's 3 and the high preset's 4 bounces
-        rad = make_engine("radiance", scene, EngineSettings(bounces=ab - 1, sensor_samples=65536),
-                          rad_files=[str(path)])
-        refs[ab] = (rad.sensor_sun(*SENSORS, SUN), rad.sensor_sun(*VIEWS, SUN))
+    # -ab 9: converged for the presets' 8 and 12 bounces (Russian roulette after 5 interactions;
+    # -ab 9 and 13 differ by 0.3 % in a 10 m deep room, README "Bounces and overcast view Ev")
+    rad = make_engine("radiance", scene, EngineSettings(bounces=REF_BOUNCES, sensor_samples=65536),
+                      rad_files=[str(path)])
+    refs["converged"] = (rad.sensor_sun(*SENSORS, SUN), rad.sensor_sun(*VIEWS, SUN))
     return scene, refs
 
 
@@ -88,7 +92,8 @@ def test_ceiling_patch_and_grid_sensors_match_rtrace(room):
         beam = eng.direct_sun(*SENSORS, SUN[None])[:, 0]
         np.testing.assert_allclose(beam, refs[0][0], rtol=1e-4, atol=1e-7)
         e = beam + eng.sensor_sun(*SENSORS, SUN, beam=False)
-        ref = refs[PRESETS[preset]["bounces"] + 1][0]
+        assert PRESETS[preset]["bounces"] >= REF_BOUNCES
+        ref = refs["converged"][0]
         assert e[0] == pytest.approx(ref[0], rel=0.01)
         # default: -2.3 % here, its 2048 samples carry 1.8 % noise at this sensor (10 seeds)
         assert e[1] == pytest.approx(ref[1], rel=0.03 if preset == "high" else 0.04)
@@ -100,16 +105,17 @@ def test_view_ev_near_a_floor_mirror_matches_rtrace(room, preset):
     beam looking into the mirror (the sun's image in view), against rtrace -I with the
     preset's bounces; the image disc is exact and the same under both presets.
 
-    Facing the patch, ``high`` is within 1 %; ``default`` reads 3.2 % low (measured): its
-    scattered layer (32 x 64 directions x 16 paths) carries 4.3 % noise per point here
+    Facing the patch, against rtrace -ab 9: ``default`` (8 bounces) +0.3 %, ``high`` (12)
+    +2.2 % (measured; at 3 / 4 bounces they read 3.5 % low / 0.8 % high against -ab 4 / 5).
+    The scattered layer (32 x 64 directions x 16 paths) carries about 4 % noise per point here
     (unbiased over 8 seeds), and the view layer's adaptive sampling reads the sharp-edged
     patch 1.9 % low under both presets (against 2e5 uniform view paths)."""
     scene, refs = room
-    bounces = PRESETS[preset]["bounces"]
-    ref = refs[bounces + 1][1]
+    assert PRESETS[preset]["bounces"] >= REF_BOUNCES
+    ref = refs["converged"][1]
     eng = make_engine("embree", scene, engine_settings({"accuracy": {"preset": preset},
                                                         "sky": {"mf": 4}}))
-    for k, tol in enumerate((0.03 if preset == "high" else 0.04, 0.03)):
+    for k, tol in enumerate((0.03, 0.03)):       # measured +0.3 / +2.2 % and 0.0 / 0.0 %
         ev, parts = view_ev(eng, VIEWS[0][k], VIEWS[1][k], SUN, preset)
         assert ev == pytest.approx(ref[k], rel=tol), (k, parts)
     # the image's share: R T cos(30 deg), Radiance's virtual source at -ab 0 exactly
@@ -160,11 +166,11 @@ def test_two_discs_per_hour_in_the_glare_metrics():
 def test_office_with_a_floor_mirror(tmp_path):
     """The second scene: the default office with a floor mirror in a low west sun.  The ceiling
     patch's beam is Radiance's virtual source exactly; the work plane under it and the view
-    looking into the mirror (the sun's image) agree with rtrace -I -ab 4 within 3 % (default
+    looking into the mirror (the sun's image) agree with rtrace -I -ab 9 within 3 % (default
     preset).  (The east desk facing the patch reads 4-5 % low with or without the mirror: the
     view layer under-reads the far sunlit floor, benchmarks/bench_mirror.py --scene office.)"""
     scene, path = office_scene(tmp_path)
-    rad = make_engine("radiance", scene, EngineSettings(bounces=3, sensor_samples=32768),
+    rad = make_engine("radiance", scene, EngineSettings(bounces=REF_BOUNCES, sensor_samples=32768),
                       rad_files=[str(path)])
     eng = make_engine("embree", scene, engine_settings({"accuracy": {"preset": "default"},
                                                         "sky": {"mf": 4}}))
