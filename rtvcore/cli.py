@@ -217,7 +217,7 @@ def _view_glare(args) -> None:
 def _images(args) -> None:
     from .study import run_images
     names = run_images(_cfg(args.config), args.scene, args.sky, args.points, args.view,
-                       args.lightfields, args.out_dir)
+                       args.out_dir)
     print("\n".join(names))
 
 
@@ -396,10 +396,9 @@ def build_parser() -> argparse.ArgumentParser:
     vg.add_argument("lightfields", nargs="+")
     vg.add_argument("--blinds-grid", help="grids/<grid>.h5 whose blinds rule labels the hours")
     vg.set_defaults(func=_view_glare)
-    im = sub.add_parser("images", parents=[common], help="fisheye HDR + false-colour PNG for configured hours")
+    im = sub.add_parser("images", parents=[common], help="fisheye HDR + false-colour PNG for configured hours (traced per pixel)")
     im.add_argument("--view", required=True)
     im.add_argument("--out-dir", required=True)
-    im.add_argument("lightfields", nargs="+")
     im.set_defaults(func=_images)
     rp = sub.add_parser("report", help="summary tables, study.h5, plots")
     rp.add_argument("--config", required=True)

@@ -164,6 +164,10 @@ def _check_references(cfg: dict) -> None:
             raise ConfigError(f"config.outputs.images[{i}].hour: {img['hour']} is not an hour of "
                               "the weather year; allowed: whole hours 1 to 24 (hour ending, local "
                               "standard time: 12 is 11:00-12:00)")
+    rng = cfg.get("outputs", {}).get("image_range", [10, 100000])
+    if rng[0] >= rng[1]:
+        raise ConfigError(f"config.outputs.image_range: {rng} must be [low, high] with low below "
+                          "high (luminance [cd/m2] of the false-colour scale)")
     sched = cfg.get("schedule", {})
     if sched.get("start_hour", 8) >= sched.get("end_hour", 18):
         raise ConfigError(f"config.schedule.start_hour: {sched['start_hour']} must be before "

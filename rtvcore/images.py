@@ -1,96 +1,82 @@
-"""Pictures reconstructed from lightfields: angular fisheye HDR and false-colour PNG."""
+"""Picture files of a rendered fisheye: Radiance HDR, its glare metrics, false-colour PNG.
+
+The PNGs of a study share one logarithmic false-colour scale
+(``outputs.image_range`` [cd/m2]); luminance above it, such as the sun disc,
+is drawn in the scale's "over" colour and the disc is ringed and labelled with
+its luminance, so it never disappears in an auto-range.  Each PNG carries the
+Ev, DGP and UGR of its picture (:func:`picture_metrics`, the glare code of
+:mod:`rtvcore.glare` on the picture's pixels).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from .hdr import fisheye_directions, parse_view, write_hdr
-from .lightfield import PointLightfield
-from .sky import AnnualSky
+from .glare import GlareResult, glare_metrics, pixel_graph
+from .hdr import fisheye_directions, write_hdr
+from .radsky import RADIANCE_EFFICACY
 
-
-def view_string(vd, vu, angle: float = 180.0) -> str:
-    vd = np.asarray(vd, dtype=float)
-    vu = np.asarray(vu, dtype=float)
-    return (f"-vta -vv {angle:g} -vh {angle:g} -vd {vd[0]:.6g} {vd[1]:.6g} {vd[2]:.6g} "
-            f"-vu {vu[0]:.6g} {vu[1]:.6g} {vu[2]:.6g}")
+#: colour of luminance above the scale (the sun, its mirror images), below it, outside the circle
+OVER_COLOUR, UNDER_COLOUR, OUTSIDE_COLOUR = "white", "black", "#d0d0d0"
 
 
-def fisheye_luminance(lf: PointLightfield, sky: AnnualSky, hour: int, vd, vu, size: int = 600,
-                      angle: float = 180.0, sun_index: int | None = None, disc=None):
-    """Luminance image (size, size) [cd/m2] of one hour seen from the lightfield's point.
-
-    Each pixel takes the nearest sky sample (its coefficients x the hour's patch
-    luminances) plus the hour's sun layers at the pixel (view layer cell and scattered
-    grid, :meth:`~rtvcore.sampling.SunField.radiance`).  With
-    ``disc`` = (transmittance, visible share) of the hour's own sun disc
-    (``disc_view``), the representative sun stands in for reflected sun only
-    and the disc goes into the pixel that holds the hour's sun, its energy
-    kept (luminance x visible solid angle / pixel solid angle).
-    Returns (luminance, view dict); pixels outside the image circle are 0.
-    """
-    view = parse_view(view_string(vd, vu, angle))
-    d, om = fisheye_directions(size, size, view)
-    sun = sun_index if sun_index is not None else int(sky.suns.hour_sun[hour])
-    use_sun = sun >= 0 and sun in lf.suns
-    inside = om > 0
-    pix = d[inside]
-    lum = np.zeros((size, size))
-    val = lf.sky_luminance(pix, sky.patch_luminance[hour])
-    if use_sun:
-        sf = lf.suns[sun]
-        sval = lf.sun_radiance(sun, pix)
-        if disc is None and len(sf.cone_values):       # the cone's own samples near the sun
-            axis = sf.cone_directions.astype(np.float64).mean(0)
-            axis /= np.linalg.norm(axis)
-            cone_cos = float((sf.cone_directions @ axis).min())
-            near = pix @ axis >= cone_cos
-            if near.any():
-                _, ci = cKDTree(sf.cone_directions.astype(np.float64)).query(pix[near])
-                sval[near] += sf.cone_values[ci]
-        val = val + sval * float(sky.direct_normal[hour])
-    lum[inside] = val
-    if disc is not None and disc[1] > 0 and sky.direct_normal[hour] > 0:
-        s = sky.sun_direction[hour].astype(np.float64)
-        flat = d.reshape(-1, 3) @ s
-        flat[~inside.ravel()] = -2.0
-        px = int(np.argmax(flat))
-        if flat[px] > np.cos(np.radians(1.0)):          # the sun is in the picture
-            e = float(sky.direct_normal[hour]) * disc[0] * disc[1]     # disc's share [lx . sr / sr]
-            lum.flat[px] += e / om.flat[px]
-    return lum, view
+def write_fisheye(path, lum: np.ndarray, view: str) -> None:
+    """Write a luminance picture (h, w) [cd/m2] as a grey Radiance HDR with ``VIEW= view``."""
+    rgb = np.repeat((np.asarray(lum, dtype=np.float64) / RADIANCE_EFFICACY)[..., None], 3, axis=2)
+    write_hdr(path, rgb, view)
 
 
-def write_fisheye(path, lum: np.ndarray, vd, vu, angle: float = 180.0) -> None:
-    """Write a luminance image as a grey Radiance HDR with its VIEW= line."""
-    rgb = np.repeat((lum / 179.0)[..., None], 3, axis=2)
-    write_hdr(path, rgb, view_string(vd, vu, angle))
+def picture_metrics(lum: np.ndarray, view: dict, threshold: float = 2000.0,
+                    task_angle: float | None = None) -> GlareResult:
+    """Ev, DGP, DGPs, UGR of a fisheye luminance picture (h, w) [cd/m2] of ``view``
+    (:func:`rtvcore.hdr.parse_view`), as ``rtv view-glare`` takes the threshold and task
+    angle; a 360 deg picture is judged on its front half."""
+    h, w = lum.shape
+    d, om = fisheye_directions(h, w, view)
+    m = om > 0
+    return glare_metrics(d[m], om[m], lum[m], view["vd"], view["vu"], threshold,
+                         task_angle=task_angle, graph=pixel_graph(m))
 
 
-def false_colour(path, lum: np.ndarray, title: str = "", decades: int = 4) -> None:
-    """False-colour PNG on a log scale of ``decades`` decades.
+def false_colour(path, lum: np.ndarray, view: dict, title: str, scale: tuple[float, float],
+                 metrics: GlareResult | None = None, sun_pixel: tuple[int, int] | None = None,
+                 sun_luminance: float = 0.0) -> None:
+    """False-colour PNG of a fisheye luminance picture (h, w) [cd/m2] of ``view`` on a log
+    ``scale`` (low, high) [cd/m2].
 
-    The top of the scale is the 99.5th percentile of the lit pixels, so a sun
-    disc of 10^9 cd/m2 saturates instead of turning the rest of the view black.
+    ``sun_pixel`` (row, column) rings the sun disc and labels it with ``sun_luminance``
+    [cd/m2]; ``metrics`` are printed under the picture.
     """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
-    lit = lum[lum > 0]
-    top = max(float(np.percentile(lit, 99.5)) if len(lit) else 1.0, 1.0)
-    low = top / 10 ** decades
-    norm = LogNorm(vmin=low, vmax=top)
-    fig, ax = plt.subplots(figsize=(6.4, 5.4), dpi=100)
-    im = ax.imshow(np.clip(lum, low, top), cmap="inferno", norm=norm)
+    low, high = (float(x) for x in scale)
+    cmap = plt.get_cmap("inferno").with_extremes(over=OVER_COLOUR, under=UNDER_COLOUR,
+                                                 bad=OUTSIDE_COLOUR)
+    h, w = lum.shape
+    inside = fisheye_directions(h, w, view)[1] > 0
+    shown = np.where(inside, np.maximum(lum, low * 0.999), np.nan)   # NaN: outside the circle
+    fig, ax = plt.subplots(figsize=(6.4, 5.8), dpi=100)
+    im = ax.imshow(shown, cmap=cmap, norm=LogNorm(vmin=low, vmax=high), interpolation="nearest")
+    if sun_pixel is not None:
+        r, c = sun_pixel
+        ax.add_patch(plt.Circle((c, r), max(h, w) / 40, fill=False, color="cyan", lw=1.2))
+        ax.annotate(f"sun {sun_luminance:.2g} cd/m2", (c, r), xytext=(0, max(h, w) / 28),
+                    textcoords="offset pixels", color="cyan", fontsize=8, ha="center")
     ax.set_axis_off()
     ax.set_title(title, fontsize=9)
-    fig.colorbar(im, ax=ax, label="luminance [cd/m2]", shrink=0.85)
+    if metrics is not None:
+        dgp = "n/a" if not np.isfinite(metrics.dgp) else f"{metrics.dgp:.2f}"
+        ugr = "n/a" if not np.isfinite(metrics.ugr) else f"{metrics.ugr:.1f}"
+        ax.text(0.5, -0.04, f"Ev {metrics.ev:.0f} lx    DGP {dgp}    UGR {ugr}",
+                transform=ax.transAxes, ha="center", va="top", fontsize=10)
+    fig.colorbar(im, ax=ax, label="luminance [cd/m2]", shrink=0.8, extend="both")
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     plt.close(fig)
+

@@ -64,7 +64,9 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
     "view_glare": ENGINE_KEYS + ("accuracy.view_sun_spacing", "outputs.glare_threshold",
                                  "outputs.task_angle", "outputs.glare_sources"),
     # rtv images (per view: that view's hours only)
-    "images": ENGINE_KEYS + ("study", "accuracy.view_sun_spacing", "outputs.images"),
+    "images": ENGINE_KEYS + ("study", "outputs.images", "outputs.image_size",
+                             "outputs.image_samples", "outputs.image_range",
+                             "outputs.glare_threshold", "outputs.task_angle"),
     # rtv glare-grid sky / suns / glare / report (per lightfield grid)
     "glare_grid_sky": ENGINE_KEYS + LIGHTFIELD_KEYS + ("chunks.lightfield_points",),
     "glare_grid_suns": ENGINE_KEYS + LIGHTFIELD_KEYS + ("accuracy.view_sun_spacing",

@@ -230,36 +230,58 @@ def hour_index(sky: AnnualSky, month: int, day: int, hour: float) -> int:
     return int(m[0])
 
 
-def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, lf_paths, out_dir) -> list[str]:
-    """HDR and false-colour fisheye pictures of the configured hours for one view point."""
-    from .images import false_colour, fisheye_luminance, write_fisheye
+def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, out_dir) -> list[str]:
+    """Fisheye pictures of the configured hours for one view point, traced pixel by pixel.
+
+    Per picture ``images/<view>_<direction>_<MMDD>_<HH>[_360]``: a Radiance HDR (``VIEW=``
+    with the eye position) and a false-colour PNG on the study's scale with its Ev, DGP and
+    UGR; per hour ``images/<view>_<MMDD>_<HH>_sky.rad/.cal``, the hour's sky and sun as
+    Radiance reads them (:mod:`rtvcore.radsky`).
+    """
+    from .hdr import fisheye_pixels, parse_view
+    from .images import false_colour, picture_metrics, write_fisheye
+    from .radsky import write_hour_sky
+    from .render import render_fisheye, view_string
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
-    sky.suns = view_suns(sky, view_spacing(cfg))
     _, views = read_points(points_path)
     i = views.names.index(view)
-    lf, _ = view_lightfield(lf_paths, scene.scene_hash)
     eng = study_engine(cfg, scene)
+    out = cfg["outputs"]
+    size, samples = int(out["image_size"]), int(out["image_samples"])
+    scale = tuple(out["image_range"])
+    seed = int(resolve_accuracy(cfg)["seed"])
     written = []
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    for spec in cfg["outputs"]["images"]:
+    pos = views.positions[i]
+    for spec in out["images"]:
         if spec["view"] != view:
             continue
         h = hour_index(sky, spec["month"], spec["day"], spec["hour"])
-        disc = None
-        if hasattr(eng, "disc_view"):
-            t, vis = eng.disc_view(views.positions[i], sky.sun_direction[h][None])
-            disc = (float(t[0]), float(vis[0]))
+        when = f"{spec['month']:02d}{spec['day']:02d}_{int(spec['hour']):02d}"
+        sun, dni = sky.sun_direction[h].astype(np.float64), float(sky.direct_normal[h])
+        write_hour_sky(out_dir, f"{view}_{when}_sky", sky.patch_luminance[h], sky.mf, sun, dni)
+        angle = float(spec.get("angle", 180))
         for j in np.flatnonzero(views.direction_view == i):
-            angle = float(spec.get("angle", 180))
-            name = (f"{view}_{views.direction_names[j]}_{spec['month']:02d}{spec['day']:02d}_"
-                    f"{int(spec['hour']):02d}" + ("_360" if angle == 360 else ""))
-            lum, _ = fisheye_luminance(lf, sky, h, views.directions[j], views.up[i], angle=angle,
-                                       disc=disc)
-            write_fisheye(out_dir / f"{name}.hdr", lum, views.directions[j], views.up[i], angle)
-            false_colour(out_dir / f"{name}.png", lum, f"{cfg['study']} {name}")
+            name = f"{view}_{views.direction_names[j]}_{when}" + ("_360" if angle == 360 else "")
+            text = view_string(views.directions[j], views.up[i], angle, vp=pos)
+            lum = render_fisheye(eng, pos, views.directions[j], views.up[i], sky.patch_luminance[h],
+                                 sun, dni, size=size, angle=angle, samples=samples, seed=seed + j)
+            write_fisheye(out_dir / f"{name}.hdr", lum, text)
+            pv = parse_view(text)
+            metrics = picture_metrics(lum, pv, out.get("glare_threshold", 2000.0),
+                                      out.get("task_angle"))
+            sun_px, sun_lum = None, 0.0
+            if dni > 0 and sun[2] > 0:
+                row, col, seen = fisheye_pixels(sun[None], size, size, pv)
+                if seen[0] and lum[row[0], col[0]] > scale[1]:
+                    sun_px, sun_lum = (int(row[0]), int(col[0])), float(lum[row[0], col[0]])
+            title = (f"{cfg['study']}  {view} {views.direction_names[j]}  "
+                     f"{spec['day']}/{spec['month']} {int(spec['hour']):02d}:00"
+                     + ("  (360 deg)" if angle == 360 else ""))
+            false_colour(out_dir / f"{name}.png", lum, pv, title, scale, metrics, sun_px, sun_lum)
             written.append(name)
     (out_dir / f"{view}.done").write_text("\n".join(written) + "\n")
     return written

@@ -1,104 +1,191 @@
-"""Pictures reconstructed from lightfields agree with the lightfield's own metrics."""
+"""Fisheyes traced pixel by pixel agree with Radiance's rpict of the same view, hour and sky.
+
+Two scenes: the default office (a south workstation, the winter noon the default study
+pictures) and a genbox room with one glazed opening (walls facing out).  rpict renders
+the hour's sky as the study writes it (``rtvcore.radsky``), with ``-dv-`` so that its
+sun lights the scene but is not seen (a pixel ray of rpict hits the 0.533 deg disc or
+not, which at 64 px is noise); the disc our pictures draw is checked on its own
+against the beam rtrace computes through the same glazing.
+"""
 
 import subprocess
 
 import numpy as np
 import pytest
 
-from rtvcore.annual_glare import hourly_view_metrics
+from rtvcore.config import load_config, validate_config
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.glare import glare_from_picture, glare_metrics
-from rtvcore.hdr import read_hdr
-from rtvcore.images import false_colour, fisheye_luminance, write_fisheye
-from rtvcore.lightfield import make_point_lightfield
-from rtvcore.sampling import LightfieldSettings, sample_sky, sample_sun
+from rtvcore.errors import ConfigError
+from rtvcore.hdr import fisheye_directions, parse_view, read_hdr
+from rtvcore.images import false_colour, picture_metrics, write_fisheye
+from rtvcore.points import make_views
+from rtvcore.radsky import write_hour_sky
+from rtvcore.render import disc_picture, render_fisheye, view_string
 from rtvcore.scene import compile_scene
+from rtvcore.skypatches import sky_patches
 from rtvcore.sky import build_sky
-from rtvcore.wavelet_sampler import SamplerSettings
 from rtvcore.weather import read_epw
 
-from conftest import EPW_TMY3, write
+from conftest import EPW_TMY3, REPO, write
+
+SIZE, SAMPLES = 64, 64
+#: rpict's ambient settings for 64 px pictures (2-3 s per picture of the office)
+AMBIENT_64 = ["-ad", "256", "-as", "128", "-aa", "0.25", "-ar", "32", "-lw", "1e-3"]
 
 
 @pytest.fixture(scope="module")
-def room_lightfield(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("room")
-    text = ("void plastic white\n0\n0\n5 .6 .6 .6 0 0\nvoid glass clear\n0\n0\n3 .96 .96 .96\n"
-            "white polygon floor\n0\n0\n12 -20 -20 0 20 -20 0 20 20 0 -20 20 0\n"
-            "white polygon wall\n0\n0\n12 -3 2 0 3 2 0 3 2 2.5 -3 2 2.5\n")
-    scene = compile_scene([str(write(tmp / "room.rad", text))])
-    eng = make_engine("embree", scene, EngineSettings(mf=2, bounces=1))
-    sky = build_sky(read_epw(EPW_TMY3), 2, schedule={"kind": "all"})
-    hour = int(np.argmax(sky.direct_normal * (sky.month == 3) * (sky.sun_azimuth > 150)))
-    ls = LightfieldSettings(sky=SamplerSettings(16, 5, 1.0, 1), sun=SamplerSettings(8, 5, 1.0, 2),
-                            ray_samples=8, sun_ray_samples=4)
-    point = np.array([0.0, -1.0, 1.2])
-    s = sample_sky(eng, point, ls)
-    lf = make_point_lightfield("p", point, s)
-    sun = int(sky.suns.hour_sun[hour])
-    lf.suns[sun] = sample_sun(eng, point, sky.suns.directions[sun], s, ls)
-    return lf, sky, hour, sun
+def sky():
+    return build_sky(read_epw(EPW_TMY3), 4, schedule={"kind": "all"})
 
 
-def test_picture_metrics_match_the_lightfield(room_lightfield, tmp_path):
-    lf, sky, hour, sun = room_lightfield
-    vd, vu = np.array([0, 1.0, 0]), np.array([0, 0, 1.0])  # looking at the sunlit wall
-    d, om, coef, sval = lf.view_sphere(sun)
-    lum = coef @ sky.patch_luminance[hour].astype(np.float64) + sval * sky.direct_normal[hour]
-    direct = hourly_view_metrics(d, om, lum[:, None], vd, vu)
-    img, _ = fisheye_luminance(lf, sky, hour, vd, vu, size=800, sun_index=sun)
-    write_fisheye(tmp_path / "v.hdr", img, vd, vu)
-    false_colour(tmp_path / "v.png", img, "test")
-    pic = read_hdr(tmp_path / "v.hdr")
-    assert pic.view["type"] == "a" and np.allclose(pic.view["vd"], vd)
-    from rtvcore.hdr import fisheye_directions
-    pd_, pom = fisheye_directions(800, 800, pic.view)
-    m = pom > 0
-    per_pixel = glare_metrics(pd_[m], pom[m], pic.luminance[m], vd, vu, group=False)
-    # the image resamples the same lightfield: Ev within 2 %, DGP within 0.02
-    assert per_pixel.ev == pytest.approx(direct["ev"][0], rel=0.02)
-    assert per_pixel.dgp == pytest.approx(direct["dgp"][0], abs=0.02)
-    grouped = glare_from_picture(pic)
-    assert grouped.ev == pytest.approx(per_pixel.ev, rel=1e-9)
-    assert (tmp_path / "v.png").stat().st_size > 1000
+def _winter_noon(sky):
+    """The clear December noon of the default study's picture (Dec 21, hour ending 12)."""
+    h = int(np.flatnonzero((sky.month == 12) & (sky.day == 21) & (sky.hour == 12))[0])
+    assert sky.direct_normal[h] > 10000
+    return h
 
 
-def test_evalglare_reads_the_reconstructed_picture(room_lightfield, tmp_path):
+def _office():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    views = make_views(cfg["views"])
+    i = views.names.index("south_desk")
+    files = [str(REPO / f) for f in cfg["scene"]["files"]]
+    dirs = dict(zip(views.direction_names, views.directions))
+    return files, views.positions[i], {"east": dirs["east"], "window": dirs["window"]}
+
+
+def _box(tmp_path):
+    from test_point_check import genbox_room
+    path = write(tmp_path / "box.rad", genbox_room(outward=True, glass=True))
+    return [str(path)], np.array([2.5, 2.0, 1.2]), {"south": np.array([0, -1.0, 0]),
+                                                      "east": np.array([1.0, 0, 0])}
+
+
+def _evalglare(path):
+    from rtvcore.picture_check import picture_glare
+    return picture_glare(path)
+
+
+@pytest.mark.parametrize("scene_name", ["office", "box"])
+def test_traced_fisheye_matches_rpict(scene_name, sky, tmp_path):
+    """Mean luminance within 5 % and evalglare DGP within 0.02 of rpict (-dv-) for both
+    view directions; the drawn sun disc's illuminance within 2 % of rtrace's beam."""
+    pytest.importorskip("pyradiance")
+    from rtvcore.engine.radiance import RadianceEngine
+    from rtvcore.picture_check import mean_luminance, rpict_fisheye
+    files, pos, dirs = _office() if scene_name == "office" else _box(tmp_path)
+    scene = compile_scene(files, allow_commands=True)
+    eng = make_engine("embree", scene, EngineSettings(mf=4, bounces=3))
+    h = _winter_noon(sky)
+    sun, dni = sky.sun_direction[h].astype(np.float64), float(sky.direct_normal[h])
+    rad = write_hour_sky(tmp_path, "sky", sky.patch_luminance[h], 4, sun, dni)
+    up = np.array([0, 0, 1.0])
+    for name, vd in dirs.items():
+        text = view_string(vd, up, 180, vp=pos)
+        lum = render_fisheye(eng, pos, vd, up, sky.patch_luminance[h], sun, dni, size=SIZE,
+                             samples=SAMPLES, direct_disc=False)
+        write_fisheye(tmp_path / f"{name}.hdr", lum, text)
+        ref = rpict_fisheye(files, rad, text, SIZE, 3, tmp_path / f"{name}_rpict.hdr",
+                            sun_visible=False, ambient=AMBIENT_64)
+        ratio = mean_luminance(tmp_path / f"{name}.hdr") / mean_luminance(ref)
+        ours, theirs = _evalglare(tmp_path / f"{name}.hdr"), _evalglare(ref)
+        assert ratio == pytest.approx(1.0, abs=0.05), (scene_name, name, ratio)
+        assert ours["dgp"] == pytest.approx(theirs["dgp"], abs=0.02), (scene_name, name)
+    # the sun disc, seen through the glazing from the eye: its illuminance on the eye
+    vd = np.array([sun[0], sun[1], 0.0]) / np.hypot(sun[0], sun[1])
+    view = parse_view(view_string(vd, up, 180))
+    disc = disc_picture(eng, pos, view, 256, sun, dni)
+    d, om = fisheye_directions(256, 256, view)
+    e_ours = float((disc * om * (d @ vd)).sum())
+    t, vis = RadianceEngine(files).disc_view(pos, sun[None])
+    e_ref = dni * float(t[0] * vis[0]) * float(sun @ vd)
+    assert e_ref > 1000, "the sun is seen from the eye"
+    assert e_ours == pytest.approx(e_ref, rel=0.02)
+
+
+def test_sun_disc_at_its_luminance(tmp_path):
+    """Pixels smaller than the disc: the disc is drawn at DNI x T / disc solid angle (here a
+    bare sky, T = 1), and the PNG shows it above the scale (the "over" colour, not lost)."""
+    from rtvcore.engine.base import SUN_SOLID_ANGLE
+    scene = compile_scene([str(write(tmp_path / "g.rad", "void plastic g\n0\n0\n5 .2 .2 .2 0 0\n"
+                                     "g polygon floor\n0\n0\n12 -50 -50 -1 50 -50 -1 50 50 -1 "
+                                     "-50 50 -1\n"))])
+    eng = make_engine("embree", scene, EngineSettings(mf=1, bounces=1))
+    sun = np.array([0.3, -0.8, 0.5])
+    sun /= np.linalg.norm(sun)
+    view = parse_view(view_string(sun, [0, 0, 1.0], 180))
+    size = 1600                                   # 0.11 deg pixels: the disc covers ~19
+    disc = disc_picture(eng, [0, 0, 0], view, size, sun, 80000.0)
+    d, om = fisheye_directions(size, size, view)
+    # pixels wholly inside the disc (centre within 0.18 deg of the sun's, radius 0.27 deg)
+    within = d @ sun > np.cos(np.radians(0.18))
+    assert within.sum() >= 8
+    assert disc[within].mean() == pytest.approx(80000.0 / SUN_SOLID_ANGLE, rel=0.01)
+    assert disc.max() == pytest.approx(80000.0 / SUN_SOLID_ANGLE, rel=0.05)
+    assert float((disc * om * (d @ sun)).sum()) == pytest.approx(80000.0, rel=1e-3)
+    # a smaller picture on a study scale far below the sun, with the metrics printed
+    view_png = parse_view(view_string(sun, [0, 0, 1.0], 180))
+    disc = disc_picture(eng, [0, 0, 0], view_png, 200, sun, 80000.0)
+    om = fisheye_directions(200, 200, view_png)[1]
+    lum = disc + 500.0 * (om > 0)
+    g = picture_metrics(lum, view_png)
+    assert g.ev == pytest.approx(80000.0 + 500.0 * np.pi, rel=0.01) and g.dgp > 0.9
+    import matplotlib.image as mpimg
+    white = []
+    for k, picture in enumerate((lum, 500.0 * (om > 0))):
+        false_colour(tmp_path / f"s{k}.png", picture, view_png, "sun", (10, 1e5), g,
+                     (100, 100), float(disc.max()))
+        png = mpimg.imread(tmp_path / f"s{k}.png")
+        white.append(int((png[..., :3] > 0.99).all(axis=2).sum()))
+    assert white[0] > white[1]                 # the disc is drawn in the over colour
+
+
+def test_360_picture_of_a_uniform_sky_has_no_rings(tmp_path):
+    """A whole-sphere picture of a uniform sky over a black ground: every sky pixel has the
+    sky's luminance (no rings) and the sky pixels' solid angles sum to 2 pi."""
+    scene = compile_scene([str(write(tmp_path / "g.rad", "void plastic k\n0\n0\n5 0 0 0 0 0\n"
+                                     "k polygon floor\n0\n0\n12 -1e3 -1e3 -1 1e3 -1e3 -1 "
+                                     "1e3 1e3 -1 -1e3 1e3 -1\n"))])
+    eng = make_engine("embree", scene, EngineSettings(mf=1, bounces=1))
+    vec = np.full(sky_patches(1).n, 1000.0)
+    vec[0] = 0.0
+    lum = render_fisheye(eng, [0, 0, 0], [1.0, 0, 0], [0, 0, 1.0], vec, size=200, angle=360,
+                         samples=1)
+    view = parse_view(view_string([1.0, 0, 0], [0, 0, 1.0], 360))
+    d, om = fisheye_directions(200, 200, view)
+    up = (om > 0) & (d[..., 2] > 0.02)
+    assert np.allclose(lum[up], 1000.0, rtol=1e-5)
+    lit = lum > 0
+    assert float(om[lit].sum()) == pytest.approx(2 * np.pi, rel=0.01)
+
+
+def test_hour_sky_bins_directions_as_radiance(tmp_path):
+    """The written .cal finds the patch of a direction as Radiance's reinhartb.cal (rbin + 1)
+    and rtvcore.skypatches do, and returns that patch's radiance (luminance / 179)."""
     pytest.importorskip("pyradiance")
     from rtvcore.radfile import radiance_bin_env
-    lf, sky, hour, sun = room_lightfield
-    vd, vu = np.array([0, 1.0, 0]), np.array([0, 0, 1.0])
-    img, _ = fisheye_luminance(lf, sky, hour, vd, vu, size=600, sun_index=sun)
-    write_fisheye(tmp_path / "v.hdr", img, vd, vu)
-    out = subprocess.run(["evalglare", "-b", "2000", str(tmp_path / "v.hdr")], capture_output=True,
-                         text=True, env=radiance_bin_env(), timeout=120)
-    assert out.returncode == 0, out.stderr
-    vals = out.stdout.split(":")[-1].split()
-    dgp_ref = float(vals[0])
-    ours = glare_from_picture(read_hdr(tmp_path / "v.hdr"), 2000)
-    assert ours.dgp == pytest.approx(dgp_ref, abs=0.01)
+    env = radiance_bin_env()
+    rng = np.random.default_rng(3)
+    d = rng.normal(size=(4000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    text = "\n".join(" ".join(f"{x:.9f}" for x in r) for r in d)
+    for mf in (1, 4):
+        pt = sky_patches(mf)
+        write_hour_sky(tmp_path, f"s{mf}", np.arange(pt.n) * 179.0, mf)
+        ours = subprocess.run(["rcalc", "-f", str(tmp_path / f"s{mf}.cal"), "-e",
+                               "Dx=$1;Dy=$2;Dz=$3;$1=rtv_patch;$2=rtv_sky"], input=text,
+                              capture_output=True, text=True, env=env, check=True).stdout
+        theirs = subprocess.run(["rcalc", "-f", "reinhartb.cal", "-e", f"MF:{mf}", "-e",
+                                 "Dx=$1;Dy=$2;Dz=$3;$1=rbin"], input=text,
+                                capture_output=True, text=True, env=env, check=True).stdout
+        o = np.array(ours.split(), float).reshape(-1, 2)
+        idx = pt.index(d)
+        assert np.array_equal(np.array(theirs.split(), float) + 1, idx)
+        assert np.array_equal(o[:, 0], idx) and np.allclose(o[:, 1], idx)
 
 
-def test_picture_with_the_hours_own_sun_disc(room_lightfield, tmp_path):
-    """Looking at the sun: the picture with the hour's own disc keeps the disc's illuminance
-    (Ev within 2 % of the lightfield's metrics with the same disc) and its glare."""
-    lf, sky, hour, sun = room_lightfield
-    s = sky.sun_direction[hour].astype(np.float64)
-    vd = s * np.array([1, 1, 0])
-    vd /= np.linalg.norm(vd)
-    vu = np.array([0, 0, 1.0])
-    t, vis = 0.9, 0.5            # a half-visible disc behind 90 % transmission
-    d, om, coef, sval = lf.view_sphere(sun, direct=False)
-    lum = coef @ sky.patch_luminance[hour].astype(np.float64) + sval * sky.direct_normal[hour]
-    from rtvcore.engine.base import SUN_SOLID_ANGLE
-    disc = (s[None], np.array([vis * SUN_SOLID_ANGLE]),
-            np.array([sky.direct_normal[hour] * t / SUN_SOLID_ANGLE]))
-    ref = hourly_view_metrics(d, om, lum[:, None], vd, vu, disc=disc)
-    img, _ = fisheye_luminance(lf, sky, hour, vd, vu, size=800, sun_index=sun, disc=(t, vis))
-    write_fisheye(tmp_path / "s.hdr", img, vd, vu)
-    pic = read_hdr(tmp_path / "s.hdr")
-    ours = glare_from_picture(pic, 2000)
-    assert ours.ev == pytest.approx(ref["ev"][0], rel=0.02)
-    e_disc = sky.direct_normal[hour] * t * vis * float(s @ vd)
-    assert e_disc > 0.3 * ref["ev"][0]          # the disc matters in this view
-    assert ours.dgp == pytest.approx(ref["dgp"][0], abs=0.03)
+def test_image_range_must_rise():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    cfg["outputs"]["image_range"] = [1e5, 10]
+    with pytest.raises(ConfigError, match=r"config.outputs.image_range: .* low below high"):
+        validate_config(cfg)

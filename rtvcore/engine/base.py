@@ -85,8 +85,14 @@ class Engine(Protocol):
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""
 
     def radiance(self, origins: np.ndarray, directions: np.ndarray, sky_vector: np.ndarray,
-                 sun: np.ndarray | None = None, dni: float = 0.0) -> np.ndarray:
-        """Luminance [cd/m2] under one sky (patch luminances) and sun, (n,) float32."""
+                 sun: np.ndarray | None = None, dni: float = 0.0, seed: int | None = None,
+                 samples: int | None = None, direct_disc: bool = True) -> np.ndarray:
+        """Luminance [cd/m2] under one sky (patch luminances) and sun, (n,) float32
+        (``direct_disc`` False: the directly seen sun disc left out)."""
+
+    def sun_disc_radiance(self, origin: np.ndarray, directions: np.ndarray,
+                          sun: np.ndarray) -> np.ndarray:
+        """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,)."""
 
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -635,14 +635,23 @@ class EmbreeEngine:
         return out
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
-                 seed: int | None = None) -> np.ndarray:
-        """Luminance [cd/m2] under patch luminances ``sky_vector`` (p,) and a sun."""
+                 seed: int | None = None, samples: int | None = None,
+                 direct_disc: bool = True) -> np.ndarray:
+        """Luminance [cd/m2] under patch luminances ``sky_vector`` (p,) and a sun, (n,) float32.
+
+        ``samples`` paths per ray (default ``ray_samples``), sky and sun on the same paths.
+        Without ``direct_disc`` the sun disc seen directly (also through glass) does not
+        count (a picture draws it from :meth:`sun_disc_radiance`); its mirror images do.
+        """
         sky = np.asarray(sky_vector, dtype=np.float64)
-        _, sums = self._rays(origins, directions, self.settings.ray_samples, seed, sky_vector=sky)
-        out = np.concatenate(sums)
-        if sun is not None and dni > 0:
-            out += dni * self.sun_coefficients(origins, directions, sun, seed)
-        return out.astype(np.float32)
+        k = samples or self.settings.ray_samples
+        if sun is None or dni <= 0:
+            _, sums = self._rays(origins, directions, k, seed, sky_vector=sky)
+            return np.concatenate(sums).astype(np.float32)
+        # one trace: the sky in units of the direct-normal illuminance, then scaled back
+        _, sums = self._rays(origins, directions, k, seed, sky_vector=sky / dni, sun=sun,
+                             reflected_only=not direct_disc)
+        return (dni * np.concatenate(sums)).astype(np.float32)
 
     def _sensor_paths(self, positions, normals, k, seed):
         pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))

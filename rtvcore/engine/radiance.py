@@ -360,11 +360,15 @@ class RadianceEngine:
         out[:, up] = res[:, inverse.ravel()]
         return out
 
-    def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0, seed=None):
-        coef = self.sky_coefficients(origins, directions, seed).astype(np.float64)
+    def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0, seed=None,
+                 samples: int | None = None, direct_disc: bool = True):
+        """Luminance [cd/m2], (n,) float32, as the Embree engine's (``direct_disc`` False:
+        the directly seen disc left out)."""
+        coef = self.sky_coefficients(origins, directions, seed, samples=samples).astype(np.float64)
         out = coef @ np.asarray(sky_vector, dtype=np.float64)
         if sun is not None and dni > 0:
-            out += dni * self.sun_coefficients(origins, directions, sun, seed)
+            out += dni * self.sun_coefficients(origins, directions, sun, seed,
+                                               reflected_only=not direct_disc, samples=samples)
         return out.astype(np.float32)
 
 

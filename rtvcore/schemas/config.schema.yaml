@@ -479,6 +479,31 @@ properties:
               type: number
               enum: [180, 360]
               default: 180
+      image_size:
+        description: >
+          pixels per side of the fisheye images; each pixel's own ray is traced (about 4 s per
+          400 x 400 image of the default office with the default image_samples on one core)
+        type: integer
+        minimum: 16
+        maximum: 4096
+        default: 400
+      image_samples:
+        description: >
+          paths per pixel of the fisheye images (noise of the diffuse light falls as one over
+          the square root)
+        type: integer
+        minimum: 1
+        maximum: 4096
+        default: 16
+      image_range:
+        description: >
+          [low, high] luminance [cd/m2] of the false-colour log scale shared by every PNG of
+          the study; brighter pixels (the sun) are drawn white, darker ones black
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [10, 100000]
       glare_threshold:
         description: >
           glare source threshold: a luminance [cd/m2] above 100, or a factor (<= 100) on the

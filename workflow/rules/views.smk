@@ -78,7 +78,6 @@ rule images:
         scene=f"{OUT}/scene.h5",
         sky=f"{OUT}/sky.h5",
         points=f"{OUT}/work/points/view_{{view}}.h5",
-        lfs=view_lightfields,
     output:
         f"{OUT}/images/{{view}}.done",
     log:
@@ -87,4 +86,4 @@ rule images:
         out_dir=lambda wc, output: os.path.dirname(output[0]),
     shell:
         "rtv images --config {input.cfg} --scene {input.scene} --sky {input.sky} "
-        "--points {input.points} --view {wildcards.view} --out-dir {params.out_dir} {input.lfs} > {log} 2>&1"
+        "--points {input.points} --view {wildcards.view} --out-dir {params.out_dir} > {log} 2>&1"
