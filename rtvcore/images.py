@@ -47,7 +47,8 @@ def false_colour(path, lum: np.ndarray, view: dict, title: str, scale: tuple[flo
     ``scale`` (low, high) [cd/m2].
 
     ``sun_pixel`` (row, column) rings the sun disc and labels it with ``sun_luminance``
-    [cd/m2]; ``metrics`` are printed under the picture.
+    [cd/m2] (the disc's own luminance: a pixel larger than the disc holds less); ``metrics``
+    are printed under the picture.
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -65,8 +66,9 @@ def false_colour(path, lum: np.ndarray, view: dict, title: str, scale: tuple[flo
     if sun_pixel is not None:
         r, c = sun_pixel
         ax.add_patch(plt.Circle((c, r), max(h, w) / 40, fill=False, color="cyan", lw=1.2))
-        ax.annotate(f"sun {sun_luminance:.2g} cd/m2", (c, r), xytext=(0, max(h, w) / 28),
-                    textcoords="offset pixels", color="cyan", fontsize=8, ha="center")
+        ax.annotate(f"sun {sun_luminance:.2g} cd/m2", (c, r), xytext=(0, 18),
+                    textcoords="offset points", color="cyan", fontsize=8, ha="center",
+                    bbox={"boxstyle": "round,pad=0.2", "fc": "black", "ec": "none", "alpha": 0.6})
     ax.set_axis_off()
     ax.set_title(title, fontsize=9)
     if metrics is not None:

@@ -31,12 +31,14 @@ SUN_MARGIN = 2.0
 
 
 def rpict_fisheye(rad_files, sky_rad, view: str, size: int, bounces: int, out,
-                  sun_visible: bool = True, ambient=AMBIENT) -> Path:
+                  sun_visible: bool = True, ambient=AMBIENT, ambient_file=None) -> Path:
     """Render ``view`` (Radiance view options, with ``-vp``) with rpict into ``out``.
 
     Runs in the folder of ``sky_rad`` (its ``.cal`` is found there).  Without
     ``sun_visible`` (``-dv-``) the sun lights the scene but is not seen.  ``ambient``:
-    rpict's ambient options (default those of the trade-off study's reference).
+    rpict's ambient options (default those of the trade-off study's reference);
+    ``ambient_file``: an ambient cache to share between pictures of the same scene and sky
+    (by default a fresh one beside ``out``).
     """
     env = radiance_bin_env()
     sky_rad = Path(sky_rad).resolve()
@@ -46,12 +48,13 @@ def rpict_fisheye(rad_files, sky_rad, view: str, size: int, bounces: int, out,
     with open(octree, "wb") as f:
         subprocess.run(["oconv", *files, sky_rad.name], stdout=f, cwd=sky_rad.parent, env=env,
                        check=True)
-    amb = out.with_suffix(".amb")
-    amb.unlink(missing_ok=True)             # a cache of another sky would be read back
+    amb = Path(ambient_file) if ambient_file else out.with_suffix(".amb")
+    if not ambient_file:
+        amb.unlink(missing_ok=True)         # a cache of another sky would be read back
     with open(out, "wb") as f:
         subprocess.run(["rpict", *view.split(), "-x", str(size), "-y", str(size), "-ps", "1",
-                        "-pj", "1", "-dv+" if sun_visible else "-dv-", "-ab", str(bounces), *ambient,
-                        "-af", str(amb), str(octree)],
+                        "-pj", "1", "-dv+" if sun_visible else "-dv-", "-ab", str(bounces),
+                        *ambient, "-af", str(amb), str(octree)],
                        stdout=f, stderr=subprocess.DEVNULL, cwd=sky_rad.parent, env=env, check=True)
     return out
 
@@ -77,23 +80,3 @@ def picture_glare(path, threshold: float = 2000.0) -> dict:
         return {"ev": g.ev, "dgp": g.dgp, "ugr": g.ugr}
     rec = _evalglare(Path(path), radiance_bin_env())
     return {"ev": rec["ev_image"], "dgp": rec["dgp"], "ugr": rec["ugr"]}
-
-
-def compare_with_rpict(ours, rad_files, sky_rad, bounces: int, sun=None, workdir=None) -> dict:
-    """Mean luminance and glare of our picture ``ours`` (HDR with ``VIEW=``) and of rpict's.
-
-    Returns
-    -------
-    dict: ``ours`` and ``rpict`` dicts (mean_luminance [cd/m2], ev [lx], dgp, ugr), ``ratio``
-    (ours / rpict mean luminance), ``ddgp`` (ours - rpict DGP)
-    """
-    ours = Path(ours)
-    header = ours.read_bytes()[:4096].split(b"\n\n")[0].decode(errors="replace")
-    view = next(x.split("=", 1)[1] for x in header.splitlines() if x.startswith("VIEW="))
-    size = read_hdr(ours).luminance.shape[0]
-    ref = rpict_fisheye(rad_files, sky_rad, view, size, bounces,
-                        Path(workdir or ours.parent) / f"{ours.stem}_rpict.hdr")
-    a = {"mean_luminance": mean_luminance(ours, sun), **picture_glare(ours)}
-    b = {"mean_luminance": mean_luminance(ref, sun), **picture_glare(ref)}
-    return {"ours": a, "rpict": b, "ratio": a["mean_luminance"] / b["mean_luminance"],
-            "ddgp": a["dgp"] - b["dgp"], "reference": str(ref)}

@@ -18,6 +18,8 @@ import numpy as np
 from .engine.base import SUN_SOLID_ANGLE, disc_directions
 from .hdr import fisheye_directions, fisheye_pixels, parse_view
 
+#: neighbours [pixels] over which the scattered light of matte surfaces is averaged
+SMOOTH_RADIUS = 4
 #: directions over the sun disc drawn into a picture (a 64 x 64 stratified grid: a pixel
 #: fully inside the disc gets its luminance within about 1 %)
 DISC_RAYS = 4096
@@ -37,7 +39,7 @@ def view_string(vd, vu, angle: float = 180.0, vp=None) -> str:
 
 def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, dni: float = 0.0,
                    size: int = 256, angle: float = 180.0, samples: int = 16, seed: int = 1,
-                   direct_disc: bool = True) -> np.ndarray:
+                   direct_disc: bool = True, denoise: bool = True) -> np.ndarray:
     """Luminance picture of one hour seen from ``position``.
 
     Parameters
@@ -53,6 +55,8 @@ def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, d
     samples : int, paths per pixel
     seed : int, the pixel jitter's and the paths' seed
     direct_disc : bool, draw the directly seen sun disc (:func:`disc_picture`)
+    denoise : bool, smooth the scattered light over matte surfaces (:func:`smooth_on_surfaces`;
+        engines with ``first_surface`` only)
 
     Returns
     -------
@@ -65,10 +69,23 @@ def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, d
     pos = np.asarray(position, dtype=np.float64).reshape(1, 3)
     rays = d[inside]
     has_sun = sun is not None and dni > 0 and float(np.asarray(sun)[2]) > 0
+    origins = np.repeat(pos, len(rays), 0)
+    kw = dict(sun=sun if has_sun else None, dni=float(dni) if has_sun else 0.0, seed=seed,
+              samples=samples, direct_disc=False)
     lum = np.zeros((size, size))
-    lum[inside] = engine.radiance(np.repeat(pos, len(rays), 0), rays, sky_vector,
-                                  sun=sun if has_sun else None, dni=float(dni) if has_sun else 0.0,
-                                  seed=seed, samples=samples, direct_disc=False)
+    if denoise and hasattr(engine, "first_surface"):
+        parts = engine.radiance(origins, rays, sky_vector, split=True, **kw).astype(np.float64)
+        dist, normal, matte = engine.first_surface(origins, rays)
+        seen, rest = np.zeros((size, size)), np.zeros((size, size))
+        seen[inside], rest[inside] = parts[:, 0], parts[:, 1]
+        geo = np.zeros((size, size, 4))
+        geo[inside, :3] = normal
+        geo[inside, 3] = (rays * normal).sum(1) * np.where(np.isfinite(dist), dist, 0.0)
+        m = np.zeros((size, size), dtype=bool)
+        m[inside] = matte
+        lum = seen + smooth_on_surfaces(rest, geo, m, np.where(inside, 1.0, 0.0))
+    else:
+        lum[inside] = engine.radiance(origins, rays, sky_vector, **kw)
     if has_sun and direct_disc:
         lum += disc_picture(engine, position, view, size, sun, dni)
     return lum
@@ -96,3 +113,47 @@ def disc_picture(engine, position, view: dict, size: int, sun, dni: float,
         e = float(dni) * t / len(dd)                        # each direction's share [lx]
         np.add.at(out, (row[seen], col[seen]), e / om[row[seen], col[seen]])
     return out
+
+
+def smooth_on_surfaces(rest: np.ndarray, geo: np.ndarray, matte: np.ndarray, weight: np.ndarray,
+                       radius: int = SMOOTH_RADIUS) -> np.ndarray:
+    """Average the scattered light of matte pixels over their neighbours on the same surface.
+
+    The light a matte surface scatters varies slowly over it, while its Monte Carlo noise
+    varies from pixel to pixel; what a pixel sees along specular events (sky, sunlit
+    surfaces, sharp shadows) is not in ``rest`` and stays sharp.  A neighbour within
+    ``radius`` pixels counts (Gaussian weight of its distance in pixels, sigma radius / 2)
+    when it is matte too, faces the same way (normals within 18 deg) and lies in the same
+    plane (plane offsets within 2 % of the offset + 1 cm).
+
+    Parameters
+    ----------
+    rest : (h, w) float, the scattered part [cd/m2]
+    geo : (h, w, 4) float, first hit's normal (turned towards the eye) and plane offset
+        n . (hit - eye) [m] (negative)
+    matte : (h, w) bool
+    weight : (h, w) float, 1 inside the image circle, 0 outside
+
+    Returns
+    -------
+    (h, w) float64, ``rest`` with matte pixels averaged (others unchanged)
+    """
+    h, w = rest.shape
+    r = int(radius)
+    pad = lambda a: np.pad(a, [(r, r), (r, r)] + [(0, 0)] * (a.ndim - 2))   # noqa: E731
+    R, G, M, W = pad(rest), pad(geo), pad(matte & (weight > 0)), pad(weight)
+    num = np.zeros((h, w))
+    den = np.zeros((h, w))
+    n, off = geo[..., :3], geo[..., 3]
+    tol = 0.02 * np.abs(off) + 0.01
+    sigma2 = max(r / 2.0, 0.5) ** 2
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            g = G[r + dy:r + dy + h, r + dx:r + dx + w]
+            same = M[r + dy:r + dy + h, r + dx:r + dx + w] & matte \
+                & ((g[..., :3] * n).sum(-1) > 0.95) & (np.abs(g[..., 3] - off) < tol)
+            k = np.exp(-(dx * dx + dy * dy) / (2 * sigma2)) * same \
+                * W[r + dy:r + dy + h, r + dx:r + dx + w]
+            num += k * R[r + dy:r + dy + h, r + dx:r + dx + w]
+            den += k
+    return np.where(matte & (den > 0), num / np.where(den > 0, den, 1.0), rest)

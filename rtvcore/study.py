@@ -277,7 +277,9 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, out_dir)
             if dni > 0 and sun[2] > 0:
                 row, col, seen = fisheye_pixels(sun[None], size, size, pv)
                 if seen[0] and lum[row[0], col[0]] > scale[1]:
-                    sun_px, sun_lum = (int(row[0]), int(col[0])), float(lum[row[0], col[0]])
+                    disc = dni * float(eng.sun_disc_radiance(pos, sun[None], sun)[0])
+                    sun_px = (int(row[0]), int(col[0]))
+                    sun_lum = max(disc, float(lum[sun_px]))
             title = (f"{cfg['study']}  {view} {views.direction_names[j]}  "
                      f"{spec['day']}/{spec['month']} {int(spec['hour']):02d}:00"
                      + ("  (360 deg)" if angle == 360 else ""))

@@ -103,6 +103,32 @@ def test_traced_fisheye_matches_rpict(scene_name, sky, tmp_path):
     assert e_ours == pytest.approx(e_ref, rel=0.02)
 
 
+def _neighbour_ratio_p90(lum, mask):
+    """90th percentile of the ratio of horizontally neighbouring pixels, both in ``mask``."""
+    m = mask[:, :-1] & mask[:, 1:] & (lum[:, :-1] > 0) & (lum[:, 1:] > 0)
+    r = np.abs(np.log10(lum[:, :-1][m] / lum[:, 1:][m]))
+    return float(10 ** np.percentile(r, 90))
+
+
+def test_plain_walls_are_smooth(sky, tmp_path):
+    """The box room looking east at the winter noon (side wall, floor, ceiling: matte; the
+    sun patch on the floor): neighbouring pixels differ by under 20 % for 90 % of them with
+    the scattered light smoothed (measured 13 %), over 3 times as much without (520 %)."""
+    files, pos, dirs = _box(tmp_path)
+    eng = make_engine("embree", compile_scene(files), EngineSettings(mf=4, bounces=3))
+    h = _winter_noon(sky)
+    args = (eng, pos, dirs["east"], [0, 0, 1.0], sky.patch_luminance[h], sky.sun_direction[h],
+            float(sky.direct_normal[h]))
+    smooth = render_fisheye(*args, size=128, samples=8)
+    raw = render_fisheye(*args, size=128, samples=8, denoise=False)
+    view = parse_view(view_string(dirs["east"], [0, 0, 1.0], 180))
+    inside = fisheye_directions(128, 128, view)[1] > 0
+    p_smooth, p_raw = _neighbour_ratio_p90(smooth, inside), _neighbour_ratio_p90(raw, inside)
+    assert p_smooth < 1.2 and p_raw - 1 > 3 * (p_smooth - 1), (p_smooth, p_raw)
+    # smoothing moves light within surfaces, it does not make or lose any
+    assert smooth.mean() == pytest.approx(raw.mean(), rel=0.01)
+
+
 def test_sun_disc_at_its_luminance(tmp_path):
     """Pixels smaller than the disc: the disc is drawn at DNI x T / disc solid angle (here a
     bare sky, T = 1), and the PNG shows it above the scale (the "over" colour, not lost)."""

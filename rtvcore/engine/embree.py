@@ -26,8 +26,9 @@ from ..skypatches import sky_patches
 from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
 from ..mapping import jittered_grid, square_to_disk
 from .qmc import PathSequence
-from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_PASS, SurfaceTable, cosine_sample,
-                       glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis, reflect)
+from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
+                       cosine_sample, glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis,
+                       reflect)
 
 COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 MAX_LAYERS = 16
@@ -287,8 +288,12 @@ class EmbreeEngine:
                         bins.append(rm * npatch + patch)  # row: ray x group slot
                         bin_w.append(wm)
                     if sky_vector is not None:
-                        acc_i.append(rid_m)
-                        acc_w.append(wm * sky_vector[patch])
+                        # split_view: the sky seen along a specular chain is "view" too
+                        to_view = seen_m if split_view else np.zeros(len(rid_m), dtype=bool)
+                        for part, li, lw in ((~to_view, acc_i, acc_w), (to_view, view_i, view_w)):
+                            if part.any():
+                                li.append(rid_m[part])
+                                lw.append(wm[part] * sky_vector[patch[part]])
                 if sun is not None:
                     # the disc along a specular chain from the view ray or sensor; after a
                     # diffuse bounce it is a caustic (the sun in a mirror, seen on a wall) that
@@ -636,22 +641,50 @@ class EmbreeEngine:
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
                  seed: int | None = None, samples: int | None = None,
-                 direct_disc: bool = True) -> np.ndarray:
+                 direct_disc: bool = True, split: bool = False) -> np.ndarray:
         """Luminance [cd/m2] under patch luminances ``sky_vector`` (p,) and a sun, (n,) float32.
 
         ``samples`` paths per ray (default ``ray_samples``), sky and sun on the same paths.
         Without ``direct_disc`` the sun disc seen directly (also through glass) does not
         count (a picture draws it from :meth:`sun_disc_radiance`); its mirror images do.
+        With ``split`` (n, 2): what the ray sees along specular events only (sky, sunlit
+        surfaces by their next-event estimate: no scattering noise) and the rest (light
+        scattered on the way, the Monte Carlo part); their sum is the luminance.
         """
         sky = np.asarray(sky_vector, dtype=np.float64)
         k = samples or self.settings.ray_samples
-        if sun is None or dni <= 0:
-            _, sums = self._rays(origins, directions, k, seed, sky_vector=sky)
-            return np.concatenate(sums).astype(np.float32)
-        # one trace: the sky in units of the direct-normal illuminance, then scaled back
-        _, sums = self._rays(origins, directions, k, seed, sky_vector=sky / dni, sun=sun,
-                             reflected_only=not direct_disc)
-        return (dni * np.concatenate(sums)).astype(np.float32)
+        lit = sun is not None and dni > 0
+        # one trace: with a sun the sky in units of the direct-normal illuminance, scaled back
+        scale = float(dni) if lit else 1.0
+        _, sums = self._rays(origins, directions, k, seed, sky_vector=sky / scale,
+                             sun=sun if lit else None, reflected_only=not direct_disc,
+                             split_view=split)
+        out = scale * np.concatenate(sums)
+        return out.astype(np.float32)
+
+    def first_surface(self, origins, directions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What rays hit first: distance, normal and whether the surface is matte.
+
+        Returns
+        -------
+        distance : (n,) float64 [m], inf for a miss
+        normal : (n, 3) float32, the triangle's normal turned towards the ray (0 for a miss)
+        matte : (n,) bool, an opaque surface without a smooth specular lobe (plastic,
+            rough metal, diffusers that transmit nothing specular)
+        """
+        o = self.scene.to_local(np.asarray(origins, dtype=np.float64).reshape(-1, 3))
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        dist, tri = self.intersect(o, d, local=True)
+        hit = tri >= 0
+        t = np.where(hit, tri, 0)
+        n = self.normals[t].copy()
+        n[(np.einsum("ij,ij->i", n, d.astype(np.float32)) > 0)] *= -1
+        n[~hit] = 0
+        lb = self._lobes
+        matte = hit & (lb["kind"][t] == KIND_OPAQUE) & (lb["ts"][t] == 0) \
+            & ~((lb["rs"][t] > 0) & (lb["alpha"][t] <= 0)) & (lb["rd"][t] + lb["td"][t] > 0)
+        return dist.astype(np.float64), n, matte
 
     def _sensor_paths(self, positions, normals, k, seed):
         pos = self.scene.to_local(np.asarray(positions, dtype=np.float64).reshape(-1, 3))

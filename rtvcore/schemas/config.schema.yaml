@@ -481,20 +481,20 @@ properties:
               default: 180
       image_size:
         description: >
-          pixels per side of the fisheye images; each pixel's own ray is traced (about 4 s per
-          400 x 400 image of the default office with the default image_samples on one core)
+          pixels per side of the fisheye images; each pixel's own ray is traced (about 3 s per
+          400 x 400 picture of the default office with the default image_samples on one core)
         type: integer
         minimum: 16
         maximum: 4096
         default: 400
       image_samples:
         description: >
-          paths per pixel of the fisheye images (noise of the diffuse light falls as one over
-          the square root)
+          paths per pixel of the fisheye images (the light matte surfaces scatter is also
+          averaged over neighbouring pixels of the same surface)
         type: integer
         minimum: 1
         maximum: 4096
-        default: 16
+        default: 8
       image_range:
         description: >
           [low, high] luminance [cd/m2] of the false-colour log scale shared by every PNG of

@@ -1,0 +1,135 @@
+"""Fisheyes traced per pixel against rpict of the same view, hour and sky, on two scenes.
+
+Scenes: the default study's configured pictures (``outputs.images`` of
+``config/config.yaml``, at its ``image_size`` / ``image_samples``) and the
+side-lit box room (:data:`bench_lightfield_point.BOX_ROOM`, walls facing out,
+one glazed opening) at a winter noon and a March morning (360 deg).  Per
+picture, rpict renders the hour's sky as the study writes it
+(:mod:`rtvcore.radsky`) with the tradeoff reference's ambient settings, the same
+resolution and bounces, one jittered sample per pixel:
+
+- ``L ratio``: our / rpict mean luminance (the sun's 2 deg left out); ``dDGP``
+  ours - evalglare's DGP of rpict's picture, both with the sun seen (rpict's disc
+  is whichever pixel rays hit it) and without it (ours without the disc, rpict
+  ``-dv-``: the rest of the picture);
+- ``disc``: the illuminance of the drawn disc at the eye against the beam rtrace
+  computes along the disc (``RadianceEngine.disc_view``).
+
+Run single-process: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_fisheye.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_lightfield_point import BOX_ROOM  # noqa: E402
+from default_study import REPO, DefaultStudy  # noqa: E402
+
+from rtvcore.engine import make_engine  # noqa: E402
+from rtvcore.engine.radiance import RadianceEngine  # noqa: E402
+from rtvcore.hdr import fisheye_directions, parse_view  # noqa: E402
+from rtvcore.images import write_fisheye  # noqa: E402
+from rtvcore.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
+from rtvcore.presets import engine_settings  # noqa: E402
+from rtvcore.radsky import write_hour_sky  # noqa: E402
+from rtvcore.render import disc_picture, render_fisheye, view_string  # noqa: E402
+from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.study import hour_index, study_engine  # noqa: E402
+
+BOX_PICTURES = [  # position, direction name, direction, month, day, hour, angle
+    ([2.5, 2.0, 1.2], "south", [0, -1, 0], 12, 21, 12, 180),
+    ([2.5, 2.0, 1.2], "east", [1, 0, 0], 12, 21, 12, 180),
+    ([2.5, 7.0, 1.2], "south", [0, -1, 0], 3, 21, 10, 360),
+]
+
+
+def pictures(study: DefaultStudy):
+    """(scene label, position, direction name, direction, month, day, hour, angle) rows."""
+    v = study.views
+    for spec in study.cfg["outputs"]["images"]:
+        i = v.names.index(spec["view"])
+        for j in np.flatnonzero(v.direction_view == i):
+            yield ("office", spec["view"], v.positions[i], v.direction_names[j], v.directions[j],
+                   spec["month"], spec["day"], int(spec["hour"]), float(spec.get("angle", 180)))
+    for pos, name, d, m, day, hour, angle in BOX_PICTURES:
+        yield "box", "box", np.array(pos, float), name, np.array(d, float), m, day, hour, angle
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, help="pixels (default: the study's image_size)")
+    ap.add_argument("--samples", type=int, help="paths per pixel (default: image_samples)")
+    ap.add_argument("--scenes", nargs="+", default=["office", "box"])
+    args = ap.parse_args()
+    study = DefaultStudy()
+    cfg, sky = study.cfg, study.sky
+    size = args.size or cfg["outputs"]["image_size"]
+    samples = args.samples or cfg["outputs"]["image_samples"]
+    bounces = engine_settings(cfg).bounces
+    tmp = Path(tempfile.mkdtemp(prefix="bench-fisheye-"))
+    (tmp / "box.rad").write_text(BOX_ROOM)
+    files = {"office": [str(REPO / f) for f in cfg["scene"]["files"]], "box": [str(tmp / "box.rad")]}
+    engines = {"office": study_engine(cfg, study.scene),
+               "box": make_engine("embree", compile_scene(files["box"]), engine_settings(cfg))}
+    print(f"size {size}, samples {samples}, bounces {bounces}, mf {cfg['sky']['mf']}")
+    head = ("| scene | picture | ours [s] | rpict [s] | L ratio | DGP ours | DGP rpict | dDGP | "
+            "L ratio (no disc) | dDGP (no disc) | disc Ev ours / rtrace |")
+    print(head)
+    print("|" + "---|" * (head.count("|") - 1))
+    worst = {"ratio": 0.0, "ddgp": 0.0, "disc": 0.0}
+    for k, (label, view, pos, dname, d, m, day, hour, angle) in enumerate(pictures(study)):
+        if label not in args.scenes:
+            continue
+        eng = engines[label]
+        h = hour_index(sky, m, day, hour)
+        sun, dni = sky.sun_direction[h].astype(np.float64), float(sky.direct_normal[h])
+        rad = write_hour_sky(tmp, f"sky{k}", sky.patch_luminance[h], sky.mf, sun, dni)
+        up = np.array([0, 0, 1.0])
+        text = view_string(d, up, angle, vp=pos)
+        pv = parse_view(text)
+        t = time.perf_counter()
+        rest = render_fisheye(eng, pos, d, up, sky.patch_luminance[h], sun, dni, size=size,
+                              angle=angle, samples=samples, seed=1 + k, direct_disc=False)
+        disc = disc_picture(eng, pos, pv, size, sun, dni) if dni > 0 else np.zeros_like(rest)
+        t_ours = time.perf_counter() - t
+        write_fisheye(tmp / f"o{k}.hdr", rest + disc, text)
+        write_fisheye(tmp / f"n{k}.hdr", rest, text)
+        t = time.perf_counter()
+        amb = tmp / f"a{k}.amb"
+        ref_n = rpict_fisheye(files[label], rad, text, size, bounces, tmp / f"rn{k}.hdr",
+                              sun_visible=False, ambient_file=amb)
+        ref = rpict_fisheye(files[label], rad, text, size, bounces, tmp / f"r{k}.hdr",
+                            ambient_file=amb)
+        t_ref = time.perf_counter() - t
+        ratio = mean_luminance(tmp / f"o{k}.hdr", sun) / mean_luminance(ref, sun)
+        ratio_n = mean_luminance(tmp / f"n{k}.hdr") / mean_luminance(ref_n)
+        g, gr = picture_glare(tmp / f"o{k}.hdr"), picture_glare(ref)
+        gn, grn = picture_glare(tmp / f"n{k}.hdr"), picture_glare(ref_n)
+        dirs, om = fisheye_directions(size, size, pv)
+        fwd = pv["vd"] / np.linalg.norm(pv["vd"])
+        e_disc = float((disc * om * np.maximum(dirs @ fwd, 0)).sum())
+        disc_txt = "-"
+        if e_disc > 0:
+            tr, vis = RadianceEngine(files[label]).disc_view(pos, sun[None])
+            e_ref = dni * float(tr[0] * vis[0]) * max(float(sun @ fwd), 0.0)
+            disc_txt = f"{e_disc:.0f} / {e_ref:.0f}"
+            worst["disc"] = max(worst["disc"], abs(e_disc / e_ref - 1))
+        name = f"{view} {dname} {m:02d}{day:02d}_{hour:02d}" + (" 360" if angle == 360 else "")
+        print(f"| {label} | {name} | {t_ours:.1f} | {t_ref:.1f} | {ratio:.3f} | {g['dgp']:.3f} | "
+              f"{gr['dgp']:.3f} | {g['dgp'] - gr['dgp']:+.3f} | {ratio_n:.3f} | "
+              f"{gn['dgp'] - grn['dgp']:+.3f} | {disc_txt} |", flush=True)
+        worst["ratio"] = max(worst["ratio"], abs(ratio - 1), abs(ratio_n - 1))
+        worst["ddgp"] = max(worst["ddgp"], abs(gn["dgp"] - grn["dgp"]))
+    print(f"worst: |L ratio - 1| {worst['ratio']:.3f}, |dDGP| without the disc {worst['ddgp']:.3f}, "
+          f"disc Ev {100 * worst['disc']:.1f} %")
+
+
+if __name__ == "__main__":
+    main()
