@@ -67,6 +67,9 @@ def main() -> None:
     ap.add_argument("--size", type=int, help="pixels (default: the study's image_size)")
     ap.add_argument("--samples", type=int, help="paths per pixel (default: image_samples)")
     ap.add_argument("--scenes", nargs="+", default=["office", "box"])
+    ap.add_argument("--only", nargs="+", help="pictures whose name contains one of these")
+    ap.add_argument("--oversample", type=int, default=1,
+                    help="rpict at N x the size, averaged down (the disc by area)")
     args = ap.parse_args()
     study = DefaultStudy()
     cfg, sky = study.cfg, study.sky
@@ -78,14 +81,16 @@ def main() -> None:
     files = {"office": [str(REPO / f) for f in cfg["scene"]["files"]], "box": [str(tmp / "box.rad")]}
     engines = {"office": study_engine(cfg, study.scene),
                "box": make_engine("embree", compile_scene(files["box"]), engine_settings(cfg))}
-    print(f"size {size}, samples {samples}, bounces {bounces}, mf {cfg['sky']['mf']}")
+    print(f"size {size}, samples {samples}, bounces {bounces}, mf {cfg['sky']['mf']}, "
+          f"rpict with the sun seen at {args.oversample} x the size, averaged down")
     head = ("| scene | picture | ours [s] | rpict [s] | L ratio | DGP ours | DGP rpict | dDGP | "
             "L ratio (no disc) | dDGP (no disc) | disc Ev ours / rtrace |")
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     worst = {"ratio": 0.0, "ddgp": 0.0, "disc": 0.0}
     for k, (label, view, pos, dname, d, m, day, hour, angle) in enumerate(pictures(study)):
-        if label not in args.scenes:
+        name = f"{view} {dname} {m:02d}{day:02d}_{hour:02d}" + (" 360" if angle == 360 else "")
+        if label not in args.scenes or (args.only and not any(o in name for o in args.only)):
             continue
         eng = engines[label]
         h = hour_index(sky, m, day, hour)
@@ -106,7 +111,7 @@ def main() -> None:
         ref_n = rpict_fisheye(files[label], rad, text, size, bounces, tmp / f"rn{k}.hdr",
                               sun_visible=False, ambient_file=amb)
         ref = rpict_fisheye(files[label], rad, text, size, bounces, tmp / f"r{k}.hdr",
-                            ambient_file=amb)
+                            ambient_file=amb, oversample=args.oversample)
         t_ref = time.perf_counter() - t
         ratio = mean_luminance(tmp / f"o{k}.hdr", sun) / mean_luminance(ref, sun)
         ratio_n = mean_luminance(tmp / f"n{k}.hdr") / mean_luminance(ref_n)
@@ -121,7 +126,6 @@ def main() -> None:
             e_ref = dni * float(tr[0] * vis[0]) * max(float(sun @ fwd), 0.0)
             disc_txt = f"{e_disc:.0f} / {e_ref:.0f}"
             worst["disc"] = max(worst["disc"], abs(e_disc / e_ref - 1))
-        name = f"{view} {dname} {m:02d}{day:02d}_{hour:02d}" + (" 360" if angle == 360 else "")
         print(f"| {label} | {name} | {t_ours:.1f} | {t_ref:.1f} | {ratio:.3f} | {g['dgp']:.3f} | "
               f"{gr['dgp']:.3f} | {g['dgp'] - gr['dgp']:+.3f} | {ratio_n:.3f} | "
               f"{gn['dgp'] - grn['dgp']:+.3f} | {disc_txt} |", flush=True)

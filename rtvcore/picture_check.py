@@ -31,14 +31,17 @@ SUN_MARGIN = 2.0
 
 
 def rpict_fisheye(rad_files, sky_rad, view: str, size: int, bounces: int, out,
-                  sun_visible: bool = True, ambient=AMBIENT, ambient_file=None) -> Path:
+                  sun_visible: bool = True, ambient=AMBIENT, ambient_file=None,
+                  oversample: int = 1) -> Path:
     """Render ``view`` (Radiance view options, with ``-vp``) with rpict into ``out``.
 
     Runs in the folder of ``sky_rad`` (its ``.cal`` is found there).  Without
     ``sun_visible`` (``-dv-``) the sun lights the scene but is not seen.  ``ambient``:
     rpict's ambient options (default those of the trade-off study's reference);
     ``ambient_file``: an ambient cache to share between pictures of the same scene and sky
-    (by default a fresh one beside ``out``).
+    (by default a fresh one beside ``out``); ``oversample`` N renders N x ``size`` pixels
+    and averages them down (``pfilt``), so that the sun disc covers pixels by area rather than
+    by whether one pixel ray hits it.
     """
     env = radiance_bin_env()
     sky_rad = Path(sky_rad).resolve()
@@ -51,11 +54,17 @@ def rpict_fisheye(rad_files, sky_rad, view: str, size: int, bounces: int, out,
     amb = Path(ambient_file) if ambient_file else out.with_suffix(".amb")
     if not ambient_file:
         amb.unlink(missing_ok=True)         # a cache of another sky would be read back
-    with open(out, "wb") as f:
-        subprocess.run(["rpict", *view.split(), "-x", str(size), "-y", str(size), "-ps", "1",
+    big = out.with_name(out.stem + "_big.hdr") if oversample > 1 else out
+    n = size * max(1, int(oversample))
+    with open(big, "wb") as f:
+        subprocess.run(["rpict", *view.split(), "-x", str(n), "-y", str(n), "-ps", "1",
                         "-pj", "1", "-dv+" if sun_visible else "-dv-", "-ab", str(bounces),
                         *ambient, "-af", str(amb), str(octree)],
                        stdout=f, stderr=subprocess.DEVNULL, cwd=sky_rad.parent, env=env, check=True)
+    if oversample > 1:
+        with open(out, "wb") as f:
+            subprocess.run(["pfilt", "-1", "-x", str(size), "-y", str(size), str(big)], stdout=f,
+                           env=env, check=True)
     return out
 
 

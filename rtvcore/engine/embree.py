@@ -215,7 +215,8 @@ class EmbreeEngine:
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, weight, rng, sky_coef=False, sky_vector=None, sun=None,
                view_rays=True, reflected_only=False, by_group=False, split_view=False,
-               view_only=False, sequence=None, record=None, record_view=False, escapes=None):
+               view_only=False, sequence=None, record=None, record_view=False, escapes=None,
+               split_glass=False):
         """Follow paths of start ``weight`` each; returns (sky coefficients (n_out, p) or None,
         scalar sums (n_out,)).
 
@@ -223,7 +224,10 @@ class EmbreeEngine:
         reaches through specular events only (sunlit surfaces seen directly, through glass
         or in mirrors: next-event estimates without Monte Carlo scattering noise), and the
         rest (light scattered on the way).  ``view_only``: paths end at their first
-        non-specular event (only the first part is wanted; much cheaper).
+        non-specular event (only the first part is wanted; much cheaper).  ``split_glass``:
+        paths that were specular so far go on along both lobes of glass (transmission and
+        reflection, up to ``VIEW_SPLIT_DEPTH`` events) instead of choosing one at random, so
+        what a pixel sees through a window is not a k-of-n share of its paths.
 
         ``view_rays``: the first segment is a view ray (it sees the sun disc if it
         points at it); sensor hemisphere samples are not (the sensor's own beam is
@@ -319,6 +323,9 @@ class EmbreeEngine:
             split = splittable.take(tri) & (n_diff_sel < st.bounces)
             if view_only:   # state[5]: specular events so far
                 split |= smooth_both.take(tri) & (state[5].take(sel) < VIEW_SPLIT_DEPTH)
+            elif split_glass:   # state[7]: all events specular so far
+                split |= smooth_both.take(tri) & (state[5].take(sel) < VIEW_SPLIT_DEPTH) \
+                    & state[7].take(sel)
             cl = np.flatnonzero(split)
             if len(cl):
                 sel = np.concatenate([sel, sel.take(cl)])
@@ -648,8 +655,9 @@ class EmbreeEngine:
         Without ``direct_disc`` the sun disc seen directly (also through glass) does not
         count (a picture draws it from :meth:`sun_disc_radiance`); its mirror images do.
         With ``split`` (n, 2): what the ray sees along specular events only (sky, sunlit
-        surfaces by their next-event estimate: no scattering noise) and the rest (light
-        scattered on the way, the Monte Carlo part); their sum is the luminance.
+        surfaces by their next-event estimate, glass followed along both lobes: no scattering
+        noise) and the rest (light scattered on the way, the Monte Carlo part); their sum is
+        the luminance.
         """
         sky = np.asarray(sky_vector, dtype=np.float64)
         k = samples or self.settings.ray_samples
@@ -658,7 +666,7 @@ class EmbreeEngine:
         scale = float(dni) if lit else 1.0
         _, sums = self._rays(origins, directions, k, seed, sky_vector=sky / scale,
                              sun=sun if lit else None, reflected_only=not direct_disc,
-                             split_view=split)
+                             split_view=split, split_glass=split)
         out = scale * np.concatenate(sums)
         return out.astype(np.float32)
 
