@@ -78,7 +78,8 @@ def main() -> None:
     bounces = engine_settings(cfg).bounces
     tmp = Path(tempfile.mkdtemp(prefix="bench-fisheye-"))
     (tmp / "box.rad").write_text(BOX_ROOM)
-    files = {"office": [str(REPO / f) for f in cfg["scene"]["files"]], "box": [str(tmp / "box.rad")]}
+    files = {"office": [str(REPO / f) for f in cfg["scene"]["files"]],
+             "box": [str(tmp / "box.rad")]}
     engines = {"office": study_engine(cfg, study.scene),
                "box": make_engine("embree", compile_scene(files["box"]), engine_settings(cfg))}
     print(f"size {size}, samples {samples}, bounces {bounces}, mf {cfg['sky']['mf']}, "
@@ -131,8 +132,8 @@ def main() -> None:
               f"{gn['dgp'] - grn['dgp']:+.3f} | {disc_txt} |", flush=True)
         worst["ratio"] = max(worst["ratio"], abs(ratio - 1), abs(ratio_n - 1))
         worst["ddgp"] = max(worst["ddgp"], abs(gn["dgp"] - grn["dgp"]))
-    print(f"worst: |L ratio - 1| {worst['ratio']:.3f}, |dDGP| without the disc {worst['ddgp']:.3f}, "
-          f"disc Ev {100 * worst['disc']:.1f} %")
+    print(f"worst: |L ratio - 1| {worst['ratio']:.3f}, "
+          f"|dDGP| without the disc {worst['ddgp']:.3f}, disc Ev {100 * worst['disc']:.1f} %")
 
 
 if __name__ == "__main__":

@@ -35,7 +35,10 @@ def _numbers(values) -> str:
 
 
 def sky_cal_text(patch_luminance: np.ndarray, mf: int) -> str:
-    """The ``.cal`` text of one hour's patch sky (``patch_luminance`` (p,) [cd/m2], ground first)."""
+    """The ``.cal`` text of one hour's patch sky.
+
+    ``patch_luminance`` (p,) [cd/m2], ground first, ``p`` the patches of Reinhart ``mf``.
+    """
     pt = sky_patches(mf)
     lum = np.asarray(patch_luminance, dtype=np.float64).ravel()
     if len(lum) != pt.n:

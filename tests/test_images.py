@@ -16,7 +16,7 @@ import pytest
 from rtvcore.config import load_config, validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError
-from rtvcore.hdr import fisheye_directions, parse_view, read_hdr
+from rtvcore.hdr import fisheye_directions, parse_view
 from rtvcore.images import false_colour, picture_metrics, write_fisheye
 from rtvcore.points import make_views
 from rtvcore.radsky import write_hour_sky
