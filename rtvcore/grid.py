@@ -10,7 +10,9 @@ Per point chunk (:func:`grid_components`), for the analysis hours:
 - sun, reflected and scattered: per representative sun (``sun_spacing``, the config's
   ``sky.sun_spacing``, 6 deg by default),
   the sensor's sun illuminance without its own beam, by next-event estimation
-  to the sun at every path vertex (``sun_samples`` paths per point), split by
+  to the sun at every path vertex (``sun_samples`` paths per point, one set of
+  paths for all suns: ``sensor_suns``, vertices within ``GRID_SUN_CELL`` on one
+  surface sharing each sun's shadow ray), split by
   the window group the sun comes through; each hour takes its representative
   sun's value times its direct-normal illuminance.  (Distributing the sun over
   the coefficient of the patch that holds it, the two-phase way, is unusable
@@ -69,6 +71,9 @@ class GridComponents:
 #: representative-sun spacing [deg] and paths per point of the grid's reflected sun
 GRID_SUN_SPACING = 6.0
 GRID_SUN_SAMPLES = 256
+#: cell size [m] within which the grid's path vertices on one triangle side share the shadow
+#: ray of each sun (across all points of a chunk)
+GRID_SUN_CELL = 0.1
 
 
 def grid_suns(sky: AnnualSky, sun_spacing: float = GRID_SUN_SPACING):
@@ -92,11 +97,14 @@ def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: 
     iv = sky.direct_normal[hours].astype(np.float64)
     suns = grid_suns(sky, sun_spacing)
     rep = suns.hour_sun[hours]
-    for j in np.unique(rep[rep >= 0]):
-        cols = np.flatnonzero(rep == j)
-        s = engine.sensor_sun(pos, nrm, suns.directions[j], beam=False, samples=sun_samples,
-                              seed=engine.settings.seed + 1000 + int(j), **kw).astype(np.float64)
-        e[..., cols] += s[..., None] * iv[cols]
+    used = np.unique(rep[rep >= 0])
+    if len(used) == 0:
+        return e
+    # one set of paths per point for all representative suns (sensor_suns)
+    s = engine.sensor_suns(pos, nrm, suns.directions[used], samples=sun_samples,
+                           seed=engine.settings.seed + 1000, cell=GRID_SUN_CELL, **kw)
+    cols = np.flatnonzero(rep >= 0)
+    e[..., cols] += s[..., np.searchsorted(used, rep[cols])].astype(np.float64) * iv[cols]
     return e
 
 

@@ -82,6 +82,13 @@ class Engine(Protocol):
         Embree engine leaves the images in ``mirror`` planes to its ``mirror_discs``) per
         unit direct-normal illuminance, for many suns (k, 3), (n, k) float32."""
 
+    def sensor_suns(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray,
+                    seed: int | None = None, by_group: bool = False, samples: int | None = None,
+                    cell: float = 0.0) -> np.ndarray:
+        """Sensor illuminance from the sun without its zero-bounce beam (reflected and
+        scattered) per unit direct-normal illuminance, for many suns (k, 3) at once, (n, k)
+        float32 or with ``by_group`` (n, g + 1, k)."""
+
     def direct_sun(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray) -> np.ndarray:
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""
 

@@ -42,7 +42,7 @@ MAX_LAYERS = 16
 #: (deeper, the transmission alone goes on: the reflections dropped there carry ~R^2)
 VIEW_SPLIT_DEPTH = 2
 #: what :meth:`EmbreeEngine._trace` records per vertex for later sun estimates
-VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tri")
+VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tri", "pg")
 
 
 def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -260,9 +260,10 @@ class EmbreeEngine:
         ``record``: a list that receives, per step, the vertices where a sun would be
         estimated (with ``split_view`` those off the specular view paths, or with
         ``record_view`` those on them) as :data:`VERTEX_FIELDS` arrays, for
-        :meth:`scattered_sun` / :meth:`view_sun` to estimate many suns on one set of
-        paths; ``escapes`` receives (direction, weight, ray) of escaping rays that could
-        see the sun disc along a reflecting specular view path.
+        :meth:`scattered_sun` / :meth:`view_sun` / :meth:`sensor_suns` to estimate many suns
+        on one set of paths; ``escapes`` receives (direction, weight, ray, window-group slot)
+        of escaping rays that could see the sun disc along a reflecting specular path (with
+        ``split_view`` a view path).
         """
         st = self.settings
         lobes = self._lobes
@@ -304,9 +305,11 @@ class EmbreeEngine:
                     state, sel[miss])
                 rm = rid_m.astype(np.int64) * n_slots + pg_m
                 if escapes is not None:
-                    mirror = delta_m & (ndiff_m == 0) & (refl_m == REFLECTED_OTHER) & seen_m
+                    mirror = delta_m & (ndiff_m == 0) & (refl_m == REFLECTED_OTHER)
+                    if split_view:   # (sensor paths: every reflecting specular chain)
+                        mirror &= seen_m
                     if mirror.any():
-                        escapes.append((dm[mirror], wm[mirror], rid_m[mirror]))
+                        escapes.append((dm[mirror], wm[mirror], rid_m[mirror], pg_m[mirror]))
                 if sky_coef or sky_vector is not None:
                     patch = self.patches.index(dm)
                     if sky_coef:
@@ -373,7 +376,7 @@ class EmbreeEngine:
             if record is not None:
                 rows = np.flatnonzero(seen[v] if record_view else ~seen[v]) if split_view \
                     else np.arange(n_orig)
-                record.append(_take((p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tri), rows))
+                record.append(_take((p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tri, pgroup), rows))
             if sun is not None:
                 if split_view and seen[v].any():
                     dl = np.flatnonzero(seen[v])
@@ -651,7 +654,7 @@ class EmbreeEngine:
                              else self._own_sun_estimates(v, suns, own[a:b], m))
             if esc:
                 # the sun disc along a reflecting specular chain (a mirror image)
-                ed, ew, er = (np.concatenate(x) for x in zip(*esc))
+                ed, ew, er, _ = (np.concatenate(x) for x in zip(*esc))
                 if own is None:
                     ri, sj = np.nonzero((ed.astype(np.float64) @ suns.T) >= COS_SUN)
                 else:
@@ -741,17 +744,23 @@ class EmbreeEngine:
         """Path weights of recorded vertices, 0 past the configured bounces, (n,) float64."""
         return np.where(v["n_diff"] > self.settings.bounces, 0, v["w"]).astype(np.float64)
 
-    def _shadow(self, p, nf, cs, s, plane: int = -1) -> np.ndarray:
+    def _shadow(self, p, nf, cs, s, plane: int = -1, groups: bool = False):
         """Transmittance towards suns ``s`` (n, 3) from surface points ``p`` (n, 3) with normals
         ``nf`` (n, 3), offset to the side ``cs`` (n,) (cosine to the sun, or to its image in
-        mirror ``plane``) points to, in batches (:meth:`_source_transmittance`)."""
+        mirror ``plane``) points to, in batches (:meth:`_source_transmittance`).  With
+        ``groups`` also the window group the shadow ray crosses first, (n,) int64 (-1 none)."""
         out = np.zeros(len(p), dtype=np.float32)
+        grp = np.full(len(p), -1, dtype=np.int64)
         step = max(1, self.settings.batch_paths)
         for a in range(0, len(p), step):
             sl = slice(a, a + step)
             off = np.where(cs[sl] > 0, np.float32(self.eps), np.float32(-self.eps))
-            out[sl] = self._source_transmittance(p[sl] + off[:, None] * nf[sl], s[sl], plane)
-        return out
+            t = self._source_transmittance(p[sl] + off[:, None] * nf[sl], s[sl], plane,
+                                           groups=groups)
+            if groups:
+                t, grp[sl] = t
+            out[sl] = t
+        return (out, grp) if groups else out
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
                  seed: int | None = None, samples: int | None = None,
@@ -875,6 +884,15 @@ class EmbreeEngine:
             else:
                 res = res + e[:, 0]
         return res.astype(np.float32)
+
+    def sensor_suns(self, positions, normals, suns, seed: int | None = None,
+                    by_group: bool = False, samples: int | None = None,
+                    cell: float = 0.0) -> np.ndarray:
+        """:meth:`sensor_sun` without the beam for many suns (k, 3) on one set of paths,
+        (n, k) float32 or with ``by_group`` (n, g + 1, k); vertices within ``cell`` [m] on one
+        triangle side share a shadow ray per sun (:mod:`rtvcore.engine.sensor_suns`)."""
+        from .sensor_suns import sensor_suns
+        return sensor_suns(self, positions, normals, suns, seed, by_group, samples, cell)
 
     def sun_disc_radiance(self, origin, directions, sun) -> np.ndarray:
         """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,) float32.

@@ -306,6 +306,14 @@ class RadianceEngine:
 
         return (self._by_group(compute) if by_group else compute(self)).astype(np.float32)
 
+    def sensor_suns(self, positions, normals, suns, seed=None, by_group: bool = False,
+                    samples: int | None = None, cell: float = 0.0) -> np.ndarray:
+        """:meth:`sensor_sun` without the beam per sun (k, 3), (n, k) or with ``by_group``
+        (n, g + 1, k) float32: one rtrace run per sun (``cell`` is the Embree engine's)."""
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        return np.stack([self.sensor_sun(positions, normals, s, seed, by_group, False, samples)
+                         for s in suns], axis=-1)
+
     def direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam per unit direct-normal illuminance, (n, k): one ``rcontrib -ab 0``
         with every distinct sun above the horizon as its own light source.  With
