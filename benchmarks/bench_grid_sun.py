@@ -72,11 +72,12 @@ def main() -> None:
     eng = make_engine("embree", scene, settings)
     eng.set_window_groups([scene.triangles_of_modifiers(m) for m in groups])
     sun_samples = resolve_accuracy(cfg)["grid_sun_samples"]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     comp = grid_components(eng, eng.with_closed_shades(0.05), pos, nrm, sky, sun_samples=sun_samples)
     m = grid_metrics(comp)
     res = {"code": str(Path(rtvcore.__file__).parent), "scene": args.scene, "points": len(pos),
-           "grid_step_s": time.perf_counter() - t0, "sda": 100 * m.sda, "ase": 100 * m.ase,
+           "grid_step_s": time.perf_counter() - t0, "grid_step_cpu_s": time.process_time() - c0,
+           "sda": 100 * m.sda, "ase": 100 * m.ase,
            "blinds_closed_hours": [int(x) for x in m.blinds_closed.sum(axis=1)],
            "mean_illuminance": float(m.illuminance.mean())}
     print(json.dumps(res))

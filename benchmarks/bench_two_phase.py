@@ -12,11 +12,14 @@ two-phase run has no blinds): daylight coefficients, the exact hourly sun
 beam, and the reflected sun by next-event estimation per 6 deg representative
 sun (``--sun-samples`` paths per point); same bounces and sky samples.
 Prints wall time of each, the ratio, and sDA / ASE / mean illuminance of both.
+``--scene box``: the genbox-style side-lit room of ``bench_lightfield_point.BOX_ROOM``
+(5 x 10 x 3 m, one south window) instead of the office, a floor grid 0.3 m from its walls.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -99,18 +102,28 @@ def main() -> None:
     ap.add_argument("--bounces", type=int, default=3)
     ap.add_argument("--sun-samples", type=int, default=256,
                     help="paths per point and representative sun for the reflected sun")
+    ap.add_argument("--scene", choices=("office", "box"), default="office")
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     cfg = study.cfg
-    pos = floor_grid(cfg["grids"][0]["floor"], args.spacing, 0.76, 0.0, 0.3, cfg["grids"][0].get("holes"))
+    floor, holes = cfg["grids"][0]["floor"], cfg["grids"][0].get("holes")
+    if args.scene == "box":
+        from bench_lightfield_point import BOX_ROOM
+        box = Path(tempfile.mkdtemp()) / "box.rad"   # removed at the end
+        box.write_text(BOX_ROOM)
+        cfg["scene"]["files"] = [str(box)]
+        floor, holes = [[0, 0], [5, 0], [5, 10], [0, 10]], None
+    pos = floor_grid(floor, args.spacing, 0.76, 0.0, 0.3, holes)
     nrm = np.tile([0, 0, 1.0], (len(pos), 1))
     sky = study.sky
     st = EngineSettings(mf=1, sensor_samples=args.samples, bounces=args.bounces)
     with tempfile.TemporaryDirectory() as d:
         t_rad, tot_r, beam_r = radiance_two_phase(cfg, pos, nrm, sky, st, Path(d))
     t_our, tot_o, beam_o = ours(cfg, pos, nrm, sky, st, args.sun_samples)
+    if args.scene == "box":
+        shutil.rmtree(box.parent)
     m_r, m_o = metrics(tot_r, beam_r), metrics(tot_o, beam_o)
-    print(f"{len(pos)} points, MF 1, {args.samples} samples, {args.bounces} bounces, "
+    print(f"{args.scene}: {len(pos)} points, MF 1, {args.samples} samples, {args.bounces} bounces, "
           f"{len(sky.analysis_hours)} hours, blinds open")
     print(f"{'':>24} {'time [s]':>9} {'sDA [%]':>8} {'ASE [%]':>8} {'mean E [lx]':>12}")
     print(f"{'Radiance two-phase':>24} {t_rad:>9.1f} {m_r[0]:>8.1f} {m_r[1]:>8.1f} {m_r[2]:>12.0f}")
