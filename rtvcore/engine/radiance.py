@@ -311,6 +311,9 @@ class RadianceEngine:
         """:meth:`sensor_sun` without the beam per sun (k, 3), (n, k) or with ``by_group``
         (n, g + 1, k) float32: one rtrace run per sun (``cell`` is the Embree engine's)."""
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        if len(suns) == 0:
+            n = len(np.asarray(positions).reshape(-1, 3))
+            return np.zeros((n, self.n_groups + 1, 0) if by_group else (n, 0), dtype=np.float32)
         return np.stack([self.sensor_sun(positions, normals, s, seed, by_group, False, samples)
                          for s in suns], axis=-1)
 
