@@ -62,6 +62,19 @@ def test_one_set_of_paths_equals_one_sun_at_a_time(room):
     assert many[:, 2].sum() == 0                        # nothing comes in through no group
 
 
+def test_vertices_estimated_in_parts_give_the_same(room, monkeypatch):
+    """Few vertices held at once (several batches of sensors, each estimated on its own) and
+    small chunks of suns: the same numbers."""
+    from rtvcore.engine import sensor_suns
+    eng, pos, nrm = room
+    monkeypatch.setattr(eng.settings, "batch_paths", 256)     # 4 sensors per batch
+    whole = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=64, by_group=True)
+    monkeypatch.setattr(sensor_suns, "MAX_VERTICES", 500)
+    monkeypatch.setattr(sensor_suns, "CHUNK_VALUES", 100)
+    parts = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=64, by_group=True)
+    np.testing.assert_allclose(parts, whole, rtol=1e-5, atol=1e-7)
+
+
 def test_shared_shadow_rays_keep_the_mean(room):
     """Shadow rays shared on 10 cm cells across all points: the mean over the points moves by
     less than the seed-to-seed noise of it (measured: 0.2-0.6 % against 1-4 %)."""
