@@ -77,14 +77,15 @@ def test_vertices_estimated_in_parts_give_the_same(room, monkeypatch):
 
 def test_shared_shadow_rays_keep_the_mean(room):
     """Shadow rays shared on 10 cm cells across all points: the mean over the points moves by
-    less than the seed-to-seed noise of it (measured: 0.2-0.6 % against 1-4 %)."""
+    less than the seed-to-seed noise of it (measured, summed over the window groups: 0.1-0.6 %
+    against 3-9 %)."""
     eng, pos, nrm = room
     exact = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=256, by_group=True)
     other = eng.sensor_suns(pos, nrm, SUNS, seed=8, samples=256, by_group=True)
     shared = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=256, by_group=True, cell=GRID_SUN_CELL)
     noise = np.abs(other.sum(0) - exact.sum(0)).sum(0) / exact.sum(axis=(0, 1))
     moved = np.abs(shared.sum(0) - exact.sum(0)).sum(0) / exact.sum(axis=(0, 1))
-    assert (moved < np.maximum(noise, 0.01)).all(), (moved, noise)
+    assert (moved < 0.3 * noise).all() and (moved < 0.01).all(), (moved, noise)
 
 
 def _against_rtrace(scene, files, pos, nrm, suns, tol_mean, tol_point):
