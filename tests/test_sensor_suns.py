@@ -105,8 +105,8 @@ def _against_rtrace(scene, files, pos, nrm, suns, tol_mean, tol_point):
 
 def test_box_room_against_rtrace(tmp_path):
     """Genbox-style side-lit room, points in the sun patch, beside it and deep in the room
-    (measured: mean +0.2 %, mean absolute 4.6 %, the deep point's 0.07-0.3 % of the DNI
-    within -6 / +14 %: rtrace's noise at -ad 32768 is a few %)."""
+    (measured in one run: mean +0.7 %, mean absolute 3.9 %, the deep point's 0.07-0.3 % of the
+    DNI -6 / -5 / +14 %; rtrace's own run-to-run spread at -ad 32768 is a few %)."""
     pytest.importorskip("pyradiance")
     path = write(tmp_path / "box.rad", BOX_ROOM)
     pos = np.array([[2.5, 1.5, 0.76], [1.0, 3.0, 0.76], [4.0, 5.0, 0.76], [2.5, 8.5, 0.76]])
