@@ -82,6 +82,12 @@ class Engine(Protocol):
         Embree engine leaves the images in ``mirror`` planes to its ``mirror_discs``) per
         unit direct-normal illuminance, for many suns (k, 3), (n, k) float32."""
 
+    def view_sun_rays(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
+                      ray_sun: np.ndarray, seed: int | None = None,
+                      samples: int | None = None) -> np.ndarray:
+        """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]`` (ray_sun (n,) int), (n,)
+        float32: the rays of many suns' view-layer samplers traced as one batch."""
+
     def sensor_suns(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray,
                     seed: int | None = None, by_group: bool = False, samples: int | None = None,
                     cell: float = 0.0) -> np.ndarray:

@@ -257,6 +257,20 @@ class RadianceEngine:
         return np.stack(cols, axis=1).astype(np.float32) if cols else \
             np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
 
+    def view_sun_rays(self, origins, directions, suns, ray_sun, seed=None,
+                      samples: int | None = None) -> np.ndarray:
+        """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]``, (n,) float32 (one rtrace
+        per sun over that sun's rays)."""
+        o = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        ray_sun = np.asarray(ray_sun, dtype=np.int64)
+        suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
+        out = np.zeros(len(o), dtype=np.float32)
+        for j in np.unique(ray_sun):
+            rows = np.flatnonzero(ray_sun == j)
+            out[rows] = self.view_sun(o[rows], d[rows], suns[j][None], seed, samples)[:, 0]
+        return out
+
     def _disc_part(self, octree, rays, sun) -> np.ndarray:
         """Radiance of the directly seen sun disc along rays (0 for rays outside it)."""
         s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
