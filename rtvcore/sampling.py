@@ -19,14 +19,17 @@
   contribute through some path; otherwise the sun is skipped (and recorded).
 - :func:`sample_suns`: the sun lightfields of one point for many suns, in two
   layers.  The *view layer* is the sun seen along specular view paths (sunlit
-  surfaces seen directly, through glass or in mirrors, and the sun's mirror
-  images): view paths follow every smooth lobe without a random choice, so it
+  surfaces seen directly, through glass or in mirrors, and the sun's reflections
+  in polished, non-``mirror`` surfaces; the images in ``mirror`` planes are exact
+  discs of their own, ``EmbreeEngine.mirror_discs``): view paths follow every
+  smooth lobe without a random choice, so it
   has no Monte Carlo noise and one path per direction is exact; it is wavelet
   guided, seeded by the specular search of Figure 3c (sky samples that see the
   sun's patch through a purely specular path are resampled at the finest
   level), and stored as the non-zero leaves of its cell partition
   (:mod:`rtvcore.cellmap`).  Its level-0 grid is the same for every sun and is
-  traced once for all suns of a job.  The *scattered layer* (after a diffuse or
+  traced once for all suns of a job; the suns' samplers then run together, each
+  level's rays of all suns traced as one batch.  The *scattered layer* (after a diffuse or
   rough bounce) is smooth and noisy: a uniform grid of directions whose paths do
   not depend on the sun, traced once per point with a next-event estimate per
   sun at every vertex (shadow rays shared by vertices within ``scatter_cell``).

@@ -6,6 +6,9 @@ shadow rays shared on 10 cm cells (the same mean within the noise), and against
 default office.
 """
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -16,23 +19,9 @@ from rtvcore.scene import compile_scene
 from conftest import write
 from test_sun_layers import ROOM, SUNS
 
-#: a 5 x 10 x 3 m room, one 4 x 1.6 m south window (clear glass), walls facing out as genbox
-#: makes them (benchmarks/bench_lightfield_point.py BOX_ROOM)
-BOX_ROOM = """void plastic floor\n0\n0\n5 .2 .2 .2 0 0
-void plastic wall\n0\n0\n5 .5 .5 .5 0 0
-void plastic ceiling\n0\n0\n5 .7 .7 .7 0 0
-void glass pane\n0\n0\n3 .96 .96 .96
-floor polygon f\n0\n0\n12 0 0 0 0 10 0 5 10 0 5 0 0
-ceiling polygon c\n0\n0\n12 0 0 3 5 0 3 5 10 3 0 10 3
-wall polygon n\n0\n0\n12 0 10 0 0 10 3 5 10 3 5 10 0
-wall polygon e\n0\n0\n12 5 0 0 5 10 0 5 10 3 5 0 3
-wall polygon w\n0\n0\n12 0 0 0 0 0 3 0 10 3 0 10 0
-wall polygon s_sill\n0\n0\n12 0 0 0 5 0 0 5 0 .8 0 0 .8
-wall polygon s_head\n0\n0\n12 0 0 2.4 0 0 3 5 0 3 5 0 2.4
-wall polygon s_left\n0\n0\n12 0 0 .8 0 0 2.4 .5 0 2.4 .5 0 .8
-wall polygon s_right\n0\n0\n12 4.5 0 .8 4.5 0 2.4 5 0 2.4 5 0 .8
-pane polygon window\n0\n0\n12 .5 0 .8 4.5 0 .8 4.5 0 2.4 .5 0 2.4
-"""
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from bench_lightfield_point import BOX_ROOM  # noqa: E402  (a genbox-style side-lit room)
+
 BOX_SUNS = np.array([[0.3, -0.75, 0.6], [-0.45, -0.8, 0.4], [0.0, -0.5, 0.87]])
 
 
