@@ -127,6 +127,7 @@ class EmbreeEngine:
         #: window group of each triangle (-1: none); see set_window_groups
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
+        self._blocker_scene = None
         #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
                                      self.material_index, scene.materials)
@@ -160,6 +161,7 @@ class EmbreeEngine:
         other._lobes["kind"][g] = 0
         other._lobes["rd"][g], other._lobes["td"][g] = r[self.tri_group[g]], t[self.tri_group[g]]
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
+        other._blocker_scene = None             # the closed shades stop the beam
         return other
 
     # ---- low level --------------------------------------------------------
@@ -185,6 +187,20 @@ class EmbreeEngine:
         dist[miss] = np.inf
         return dist, prim
 
+    def _blockers(self):
+        """An Embree scene of the triangles a beam cannot pass (factor 0 in :meth:`_transmittance`:
+        opaque without specular transmission, black), made on first use per shading; None
+        when there are none."""
+        if self._blocker_scene is None:
+            kind, ts = self._lobes["kind"], self._lobes["ts"]
+            stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == 0) & (ts > 0)))
+            scene = None
+            if stop.any():
+                scene = rtcore_scene.EmbreeScene()
+                TriangleMesh(scene, self.scene.vertices[self.scene.triangles[stop]].astype(np.float32))
+            self._blocker_scene = (scene,)
+        return self._blocker_scene[0]
+
     def _transmittance(self, p: np.ndarray, s: np.ndarray, groups: bool = False):
         """Beam transmittance from local points ``p`` along directions ``s`` to the sky.
 
@@ -194,10 +210,19 @@ class EmbreeEngine:
         n = len(p)
         trans = np.ones(n)
         first_group = np.full(n, -1, dtype=np.int64)
-        idx = np.arange(n)
-        o = p.copy()
         d = np.broadcast_to(s, (n, 3)) if s.ndim == 1 else s
         d = np.ascontiguousarray(d, dtype=np.float32)
+        # one occlusion query against what stops a beam (opaque, black) settles most shadow rays;
+        # the rest are followed through glass and pass-through surfaces layer by layer
+        pf = np.asarray(p, dtype=np.float32)
+        blockers = self._blockers()
+        blocked = np.zeros(n, dtype=bool)
+        if blockers is not None and n:
+            blocked = blockers.run(pf + np.float32(self.eps) * d, d, query="OCCLUDED") == 0
+            self.rays_traced += n
+        trans[blocked] = 0.0
+        idx = np.flatnonzero(~blocked)
+        o = pf[idx]
         for _ in range(MAX_LAYERS):
             if len(idx) == 0:
                 break
