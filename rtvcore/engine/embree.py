@@ -437,7 +437,7 @@ class EmbreeEngine:
             specular = (ev == 1) | (ev == 3)
             alive = ((total > 0) | passing) & ~(diffuse & (n_diff >= st.bounces)) \
                 & ~(specular & (n_spec >= st.max_specular))
-            e0, e1, e2 = ev == 0, ev == 1, ev == 2
+            e1, e2 = ev == 1, ev == 2
             smooth = e1 & (alpha <= 0)
             i_diff = np.flatnonzero(diffuse & alive)
             if len(i_diff):  # cosine-weighted about the front (reflection) or back normal
