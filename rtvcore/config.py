@@ -96,6 +96,13 @@ def _fill_defaults(instance: Any, schema: dict, root: dict) -> None:
             _fill_defaults(item, schema["items"], root)
 
 
+def _first_error(schema: dict, instance) -> "jsonschema.ValidationError | None":
+    """The schema error to report first (the shallowest key, then by path), or None."""
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(instance),
+                    key=lambda e: (len(list(e.absolute_path)), str(e.absolute_path)))
+    return errors[0] if errors else None
+
+
 def validate_config(config: dict) -> dict:
     """Validate a study config and return a copy with defaults filled in.
 
@@ -108,10 +115,9 @@ def validate_config(config: dict) -> dict:
         raise ConfigError(f"config: expected a mapping of keys, got {type(config).__name__}")
     schema = load_schema()
     cfg = copy.deepcopy(config)
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(cfg), key=lambda e: (len(list(e.absolute_path)), str(e.absolute_path)))
-    if errors:
-        raise ConfigError(format_error(errors[0]))
+    error = _first_error(schema, cfg)
+    if error is not None:
+        raise ConfigError(format_error(error))
     _fill_defaults(cfg, schema, schema)
     _check_references(cfg)
     return cfg
@@ -247,10 +253,9 @@ def validate_slice(cfg: Any, where: str = "config slice") -> dict:
         raise ConfigError(f"{where}: expected a mapping of keys, got {type(cfg).__name__}")
     schema = load_schema()
     schema.pop("required", None)
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(cfg),
-                    key=lambda e: (len(list(e.absolute_path)), str(e.absolute_path)))
-    if errors:
-        raise ConfigError(f"{where}: {format_error(errors[0])}")
+    error = _first_error(schema, cfg)
+    if error is not None:
+        raise ConfigError(f"{where}: {format_error(error)}")
     return copy.deepcopy(cfg)
 
 

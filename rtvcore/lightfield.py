@@ -130,7 +130,8 @@ class PointLightfield:
 
     def __post_init__(self):
         self._sky_tree = None
-        self._cell_grids: dict = {}
+        self._cell_grids: dict = {}       # (base, top) -> finest cells' directions, sky samples
+        self._scatter_cells: dict = {}    # r -> the sky samples' cells in a (2 r, r) scattered grid
 
     @property
     def sky_tree(self) -> cKDTree:
@@ -148,11 +149,6 @@ class PointLightfield:
             d = square_to_sphere(cellmap.cell_centres(np.arange(2 * r * r), base, top))
             self._cell_grids[key] = (d, self.sky_tree.query(d)[1])
         return self._cell_grids[key]
-
-    def sky_luminance(self, directions: np.ndarray, sky_vector: np.ndarray) -> np.ndarray:
-        """Luminance of the sky component along directions (nearest sample), (n,) float64."""
-        _, i = self.sky_tree.query(np.asarray(directions, dtype=np.float64))
-        return self.sky.coefficients[i] @ np.asarray(sky_vector, dtype=np.float64)
 
     def sun_layer(self, sun: int | None = None, direct: bool = True):
         """The sky samples and one sun's view layer laid over each other as one view sphere.
@@ -180,9 +176,9 @@ class PointLightfield:
         grid_d, grid_near = self.cell_grid(sf.base, sf.top)
         cell_d = grid_d[cells]
         r = sf.scatter.shape[1]
-        if r not in self._cell_grids:      # the sky samples' scattered-grid cells, once per point
-            self._cell_grids[r] = cellmap.direction_cells(sky_d, r)
-        sky_v = sf.scatter.ravel()[self._cell_grids[r]].astype(np.float64)
+        if r not in self._scatter_cells:
+            self._scatter_cells[r] = cellmap.direction_cells(sky_d, r)
+        sky_v = sf.scatter.ravel()[self._scatter_cells[r]].astype(np.float64)
         parts_d, parts_om, parts_i, parts_v = [sky_d], [omega], [np.arange(n_sky)], [sky_v]
         if len(cells):
             key = leaf * n_sky + grid_near[cells]
@@ -221,10 +217,6 @@ class PointLightfield:
         """
         d, omega, idx, values = self.sun_layer(sun, direct)
         return d, omega, self.sky.coefficients[idx], values
-
-    def sun_radiance(self, sun: int, directions: np.ndarray) -> np.ndarray:
-        """One sun's view and scattered layers along directions (no direct disc), (n,) float64."""
-        return self.suns[sun].radiance(directions)
 
 
 def write_lightfields(path: str | Path, fields: list[PointLightfield], attrs: dict,
