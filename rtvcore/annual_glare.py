@@ -62,59 +62,125 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
         1.45e-3 sr sample of 52700 cd/m2 0.9 deg from a 7.3e8 cd/m2 disc), so grouping dilutes
         the disc far more than evalglare's pixels do (measured against evalglare on rendered
         fisheyes, README "Annual glare sources": UGR MAD 1.20 ungrouped, 2.27 grouped).
+    raster : :class:`rtvcore.glare.SourceRaster` of the view, optional: group on it
 
     Returns
     -------
     dict of (a,) float64 arrays: ev, dgp, dgps, ugr (0 without source, NaN when Ev = 0 or
     Lb <= 0), avg_lum, max_lum, source_lum (NaN without source), source_omega [sr], n_sources
     """
-    fwd = view_basis(vd, vu)[2]
-    cos = d @ fwd
-    front = (cos > 0) & (omega > 0)
-    if sources == "evalglare" and graph is None and raster is None:
-        graph = sample_graph(d, fwd)      # safe for samples of the front hemisphere only, too
-    d, om, cos = d[front], omega[front], cos[front]
-    L = np.asarray(lum, dtype=np.float64)[front]
-    ev = (om * cos) @ L
-    avg = om @ L / max(om.sum(), 1e-30)
+    out = views_metrics(d, omega, lum, np.reshape(vd, (1, 3)), vu, threshold, low_light,
+                        task_angle, disc, sources, graph, peak_groups,
+                        None if raster is None else [raster])
+    return {key: v[0] for key, v in out.items()}
+
+
+def views_metrics(d, omega, lum, directions, vu, threshold=2000.0, low_light=False,
+                  task_angle: float | None = None, disc=None, sources: str = "evalglare",
+                  graph=None, peak_groups: bool = False, rasters=None) -> dict:
+    """:func:`hourly_view_metrics` of k view directions (k, 3) of one view sphere at once.
+
+    What does not depend on the direction is done once: the products of all directions'
+    weights with the luminances are one matrix product each, and with a fixed threshold
+    (> 100 cd/m2) the source mask is shared; the grouping runs per direction on the
+    samples in front that are ever sources.  ``rasters``: one
+    :class:`rtvcore.glare.SourceRaster` per direction, or None.
+
+    Returns
+    -------
+    dict of (k, a) arrays, the keys of :func:`hourly_view_metrics`
+    """
+    d = np.asarray(d, dtype=np.float64)
+    omega = np.asarray(omega, dtype=np.float64)
+    fwd = np.array([view_basis(vd, vu)[2] for vd in np.asarray(directions, dtype=np.float64)])
+    k = len(fwd)
+    cos = d @ fwd.T                                         # (n, k)
+    front = (cos > 0) & (omega > 0)[:, None]
+    w0 = np.where(front, omega[:, None], 0.0)               # solid angles in front (n, k)
+    w1 = w0 * cos                                           # ... times the cosine
+    L = np.asarray(lum, dtype=np.float64)
     a = L.shape[1]
+    wsum = np.maximum(w0.sum(axis=0), 1e-30)[:, None]       # (k, 1)
+    ev = w1.T @ L                                           # (k, a)
+    avg = w0.T @ L / wsum
     if disc is not None:      # (a, q): q discs per hour
         sd = np.asarray(disc[0], dtype=np.float64).reshape(a, -1, 3)
         q = sd.shape[1]
-        scos = sd @ fwd
-        sw = np.where(scos > 0, np.asarray(disc[1], dtype=np.float64).reshape(a, q), 0.0)
-        sl = np.asarray(disc[2], dtype=np.float64).reshape(a, q)
-        ev = ev + (sw * sl * scos).sum(axis=1)
-        avg = avg + (sw * sl).sum(axis=1) / max(om.sum(), 1e-30)
+        scos = np.moveaxis(sd @ fwd.T, 2, 0)                # (k, a, q)
+        sw = np.where(scos > 0, np.asarray(disc[1], dtype=np.float64).reshape(1, a, q), 0.0)
+        sl = np.asarray(disc[2], dtype=np.float64).reshape(1, a, q)
+        ev = ev + (sw * sl * scos).sum(axis=2)
+        avg = avg + (sw * sl).sum(axis=2) / wsum
     if threshold > 100:
-        thr = np.full(a, threshold)
+        thr = np.full((k, a), float(threshold))
     elif task_angle is not None:
-        task = cos >= np.cos(np.radians(task_angle))
-        thr = threshold * (om[task] @ L[task]) / max(om[task].sum(), 1e-30)
+        wt = np.where(cos >= np.cos(np.radians(task_angle)), w0, 0.0)
+        thr = threshold * (wt.T @ L) / np.maximum(wt.sum(axis=0), 1e-30)[:, None]
     else:
         thr = threshold * avg
-    mask = L > thr[None, :]
-    lm = np.where(mask, L, 0.0)
-    edir = (om * cos) @ lm
-    src_w = om @ mask
-    src_lw = om @ lm
-    hour_disc = None
-    if disc is not None:
-        smask = (sw > 0) & (sl > thr[:, None])
-        hour_disc = (sd, sw, sl, smask)
-        edir = edir + np.where(smask, sw * sl * scos, 0.0).sum(axis=1)
-        src_w = src_w + np.where(smask, sw, 0.0).sum(axis=1)
-        src_lw = src_lw + np.where(smask, sw * sl, 0.0).sum(axis=1)
-    s, n_src = hourly_source_sums(d, om, L, mask, vd, vu, graph, sources, disc=hour_disc,
-                                  index=np.flatnonzero(front), peak_groups=peak_groups, raster=raster)
+    shared = threshold > 100
+    if shared:                      # one mask for every direction
+        mask = L > threshold
+        lm = np.where(mask, L, 0.0)
+        edir, src_w, src_lw = w1.T @ lm, w0.T @ mask, w0.T @ lm
+        ever = mask.any(axis=1)
+    else:
+        edir, src_w, src_lw = np.zeros((k, a)), np.zeros((k, a)), np.zeros((k, a))
+    s, n_src = np.zeros((k, a)), np.zeros((k, a), dtype=np.int64)
+    max_lum = _front_maxima(L, front)
+    for j in range(k):
+        fj = front[:, j]
+        if not shared:
+            mask = L > thr[j][None, :]
+            lm = np.where(mask, L, 0.0)
+            edir[j], src_w[j], src_lw[j] = w1[:, j] @ lm, w0[:, j] @ mask, w0[:, j] @ lm
+            ever = mask.any(axis=1)
+        hour_disc = None
+        if disc is not None:
+            smask = (sw[j] > 0) & (sl[0] > thr[j][:, None])
+            hour_disc = (sd, sw[j], sl[0], smask)
+            edir[j] += np.where(smask, sw[j] * sl[0] * scos[j], 0.0).sum(axis=1)
+            src_w[j] += np.where(smask, sw[j], 0.0).sum(axis=1)
+            src_lw[j] += np.where(smask, sw[j] * sl[0], 0.0).sum(axis=1)
+            max_lum[j] = np.maximum(max_lum[j], np.where(sw[j] > 0, sl[0], 0.0).max(axis=1, initial=0.0))
+        rows = np.flatnonzero(fj & ever)                    # in front, ever a source
+        g = graph
+        if sources == "evalglare" and g is None and rasters is None:
+            g = sample_graph(d, fwd[j])    # safe for samples of the front hemisphere only, too
+        s[j], n_src[j] = hourly_source_sums(
+            d[rows], omega[rows], L[rows], mask[rows], directions[j], vu, g, sources,
+            disc=hour_disc, index=rows, peak_groups=peak_groups,
+            raster=None if rasters is None else rasters[j])
     dgp, dgps, ugr = glare_indices(ev, s, edir, n_src, low_light)
     with np.errstate(invalid="ignore", divide="ignore"):
         src_l = np.where(src_w > 0, src_lw / src_w, np.nan)
-    max_lum = L.max(axis=0) if len(L) else np.zeros(a)
-    if disc is not None:
-        max_lum = np.maximum(max_lum, np.where(sw > 0, sl, 0.0).max(axis=1, initial=0.0))
     return {"ev": ev, "dgp": dgp, "dgps": dgps, "ugr": ugr, "avg_lum": avg,
             "max_lum": max_lum, "source_lum": src_l, "source_omega": src_w, "n_sources": n_src}
+
+
+def _front_maxima(L: np.ndarray, front: np.ndarray) -> np.ndarray:
+    """The largest luminance in front of each direction per hour, (k, a) (0 with none in front).
+
+    The samples are grouped by the set of directions they are in front of (at most 2^k
+    sets): one maximum per group and hour, then per direction over its groups.
+
+    Parameters
+    ----------
+    L : (n, a) luminances; front : (n, k) bool
+    """
+    k, a = front.shape[1], L.shape[1]
+    out = np.zeros((k, a))
+    code = front.astype(np.int64) @ (1 << np.arange(k))
+    order = np.argsort(code, kind="stable")
+    groups, start = np.unique(code[order], return_index=True)
+    if not len(L):
+        return out
+    top = np.maximum.reduceat(L[order], start, axis=0)          # (groups, a)
+    for j in range(k):
+        sel = (groups >> j) & 1 == 1
+        if sel.any():
+            out[j] = top[sel].max(axis=0)
+    return out
 
 
 def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
@@ -185,7 +251,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     evalglare = sources == "evalglare"
     sky_graph = sample_graph(lf.sky.directions.astype(np.float64)) if evalglare and grouping == "graph" else None
     rasters = ([source_raster(lf.sky_tree, directions[j], up) for j in range(k)]
-               if evalglare and grouping == "raster" else [None] * k)
+               if evalglare and grouping == "raster" else None)
     from tqdm import tqdm
     for sun in tqdm(np.unique(rep), desc="integrating suns", unit="sun", mininterval=5,
                     disable=not progress, file=sys.stderr):
@@ -201,9 +267,8 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
             hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],
                                    None if disc is None else (disc[0][c], disc[1][c]),
                                    None if images is None else tuple(x[c] for x in images))
-            for j in range(k):
-                m = hourly_view_metrics(d, om, lum, directions[j], up, threshold, low_light,
-                                        task_angle, hour_disc, sources, graph, raster=rasters[j])
-                for key in out:
-                    out[key][j, c] = m[key]
+            m = views_metrics(d, om, lum, directions, up, threshold, low_light, task_angle,
+                              hour_disc, sources, graph, rasters=rasters)
+            for key in out:
+                out[key][:, c] = m[key]
     return out

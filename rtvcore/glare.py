@@ -126,14 +126,26 @@ def position_index(directions: np.ndarray, vd, vu) -> np.ndarray:
     """Guth position index (Iwata below the line of sight), capped at 16, (n,) float64."""
     right, up, fwd = view_basis(vd, vu)
     d = np.asarray(directions, dtype=np.float64)
-    cos_s = np.clip(d @ fwd, -1.0, 1.0)
-    sigma = np.degrees(np.arccos(cos_s))
+    sigma = np.arccos(np.clip(d @ fwd, -1.0, 1.0))
     x, y = d @ right, d @ up
-    tau = np.degrees(np.arccos(np.clip(y / np.maximum(np.hypot(x, y), 1e-12), -1.0, 1.0)))
+    return _position_index(sigma, y / np.maximum(np.hypot(x, y), 1e-12))
+
+
+def plane_position_index(mx: np.ndarray, my: np.ndarray) -> np.ndarray:
+    """:func:`position_index` of angular fisheye plane positions (``_plane``) [rad], (n,)."""
+    t = np.hypot(mx, my)
+    return _position_index(t, my / np.maximum(t, 1e-12))
+
+
+def _position_index(sigma: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Guth / Iwata position index from the angle to the view direction ``sigma`` [rad] and
+    the cosine of the angle from the view's up direction in the image plane ``up``, (n,)."""
+    sigma = np.degrees(sigma)
+    tau = np.degrees(np.arccos(np.clip(up, -1.0, 1.0)))
     ln_p = ((35.2 - 0.31889 * tau - 1.22 * np.exp(-2 * tau / 9)) * 1e-3 * sigma
             + (21 + 0.26667 * tau - 0.002963 * tau * tau) * 1e-5 * sigma * sigma)
     p = np.exp(ln_p)
-    below = y < 0
+    below = up < 0
     if below.any():
         ct = np.cos(np.radians(tau[below]))
         with np.errstate(invalid="ignore"):
@@ -388,7 +400,10 @@ class SourceRaster:
 
     def pixels(self, d: np.ndarray) -> np.ndarray:
         """Flat pixel index of directions (n, 3) in front of the view, (n,) int64."""
-        x, y = _plane(np.asarray(d, dtype=np.float64), self.vd, self.vu)
+        return self.plane_pixels(*_plane(np.asarray(d, dtype=np.float64), self.vd, self.vu))
+
+    def plane_pixels(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Flat pixel index of angular fisheye plane positions (n,) [rad], (n,) int64."""
         ix = np.clip(((x + np.pi / 2) / self.pixel).astype(np.int64), 0, self.width - 1)
         iy = np.clip(((y + np.pi / 2) / self.pixel).astype(np.int64), 0, self.width - 1)
         return iy * self.width + ix
@@ -406,23 +421,26 @@ def source_raster(sky_tree: cKDTree, vd, vu, pixel: float = GROUP_PIXEL) -> Sour
     return SourceRaster(owner, w, pixel, np.asarray(vd, dtype=np.float64), np.asarray(vu, dtype=np.float64))
 
 
-def _raster_components(raster: SourceRaster, d: np.ndarray, mask: np.ndarray, index: np.ndarray,
-                       extra=None):
-    """:func:`_hourly_components` on a :class:`SourceRaster`: the same (node, labels).
+def _raster_components(raster: SourceRaster, pixels: np.ndarray, mask: np.ndarray,
+                       index: np.ndarray, extra=None) -> np.ndarray:
+    """:func:`_hourly_components`' labels on a :class:`SourceRaster`.
 
     Parameters
     ----------
-    d : (n, 3) the samples in front of the view, at positions ``index`` (n,) of the view
-        sphere (sky samples first, as :meth:`rtvcore.lightfield.PointLightfield.sun_layer`)
+    pixels : (n,) int, the raster pixel of each sample in front of the view (at positions
+        ``index`` (n,) of the view sphere, sky samples first, as
+        :meth:`rtvcore.lightfield.PointLightfield.sun_layer`)
     mask : (n, a) bool, source samples per hour
-    extra : (hours (k,) int, directions (k, 3)), optional: k more nodes (the hours' sun discs)
+    extra : (hours (k,) int, pixels (k,) int), optional: k more nodes (the hours' sun discs)
+
+    Returns
+    -------
+    labels : (N + k,) int64, the component of each source sample and hour (nodes numbered
+        hour-major, as ``np.nonzero(mask.T)``), then of the extra nodes
     """
     from scipy.ndimage import label
     n, a = mask.shape
     hh, ss = np.nonzero(mask.T)
-    nn = len(ss)
-    node = np.full((n, a), -1, dtype=np.int64)
-    node[ss, hh] = np.arange(nn)
     p = raster.width * raster.width
     pos = np.full(max(int(raster.owner.max()) + 1, int(index.max()) + 1 if n else 0), -1, dtype=np.int64)
     pos[index] = np.arange(n)
@@ -430,22 +448,16 @@ def _raster_components(raster: SourceRaster, d: np.ndarray, mask: np.ndarray, in
     img = np.zeros((a, p), dtype=bool)
     lit = np.flatnonzero(own >= 0)
     img[:, lit] = mask[own[lit]].T
-    flat = hh * p + raster.pixels(d)[ss]
+    flat = hh * p + pixels[ss]
     img.ravel()[flat] = True
-    k = 0
     if extra is not None and len(extra[0]):
-        eh = np.asarray(extra[0], dtype=np.int64)
-        k = len(eh)
-        xflat = eh * p + raster.pixels(extra[1])
+        xflat = np.asarray(extra[0], dtype=np.int64) * p + extra[1]
         img.ravel()[xflat] = True
+        flat = np.concatenate([flat, xflat])
     structure = np.zeros((3, 3, 3), dtype=bool)
     structure[1] = True                      # 8-neighbours within an hour, none across hours
     lab, _ = label(img.reshape(a, raster.width, raster.width), structure)
-    lab = lab.ravel()
-    labels = lab[flat]
-    if k:
-        labels = np.concatenate([labels, lab[xflat]])
-    return node, labels.astype(np.int64)
+    return lab.ravel()[flat].astype(np.int64)
 
 
 def source_labels(directions: np.ndarray, omega: np.ndarray, luminance: np.ndarray, mask: np.ndarray,
@@ -542,6 +554,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     s : (a,) float64, n_sources : (a,) int64
     """
     n, a = mask.shape
+    disc_hour = np.zeros(0, dtype=np.int64)
     if disc is not None:     # flattened: disc i belongs to hour disc_hour[i]
         sd = np.asarray(disc[0], dtype=np.float64).reshape(-1, 3)
         sw, sl, smask = (np.asarray(x).ravel() for x in disc[1:])
@@ -567,12 +580,16 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     m = mask[act]
     L = lum[act]
     da, oa = d[act], omega[act]
+    px, py = _plane(da, vd, vu) if len(da) else (np.zeros(0), np.zeros(0))
     # the source discs (indices into the flattened discs; their hours disc_hour[dh])
     dh = np.flatnonzero(smask) if disc is not None else np.zeros(0, dtype=np.int64)
+    dx, dy = _plane(sd[dh], vd, vu) if len(dh) else (np.zeros(0), np.zeros(0))
     if raster is not None:
+        pix, dpix = raster.plane_pixels(px, py), raster.plane_pixels(dx, dy)
+
         def components(mk, discs):
-            return _raster_components(raster, da, mk, index[act],
-                                      (disc_hour[discs], sd[discs]) if len(discs) else None)
+            return _raster_components(raster, pix, mk, index[act],
+                                      (disc_hour[dh[discs]], dpix[discs]) if len(discs) else None)
     else:
         if graph is None:
             graph = sample_graph(d)
@@ -584,45 +601,34 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             tree = cKDTree(da)
             near = tree.query_ball_point(sd[dh], chord)
             _, nearest = tree.query(sd[dh])
-            cand = {j: np.append(np.asarray(c, dtype=np.int64), nearest[i])
-                    for i, (j, c) in enumerate(zip(dh, near))}
+            cand = {i: np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)}
 
         def components(mk, discs):
-            ex = (disc_hour[discs] if len(discs) else discs,
-                  [cand.get(j, np.zeros(0, dtype=np.int64)) for j in discs])
-            return _hourly_components(g, da, mk, chord, ex)
-    extra = dh if len(dh) else None
-    node, lab = components(m, dh)
-    ss, hh = np.nonzero(node >= 0)
-    order = node[ss, hh]
-    nn = len(order)
-    node_s = np.empty(nn, dtype=np.int64)
-    node_h = np.empty(nn, dtype=np.int64)
-    node_s[order], node_h[order] = ss, hh
-    px, py = _plane(da, vd, vu) if len(da) else (np.zeros(0), np.zeros(0))
+            ex = (disc_hour[dh[discs]], [cand.get(i, np.zeros(0, dtype=np.int64)) for i in discs])
+            return _hourly_components(g, da, mk, chord, ex)[1]
+    # nodes: the source samples of every hour, hour-major (as the components number them),
+    # then the source discs
+    node_h, node_s = np.nonzero(m.T)
+    nn = len(node_s)
+    lab = components(m, np.arange(len(dh)))
     node_l, node_w = L[node_s, node_h], oa[node_s]
     node_x, node_y = px[node_s], py[node_s]
-    if extra is not None:
-        dx, dy = _plane(sd[dh], vd, vu)
+    if len(dh):
         node_l = np.concatenate([node_l, sl[dh]])
         node_w = np.concatenate([node_w, sw[dh]])
         node_x, node_y = np.concatenate([node_x, dx]), np.concatenate([node_y, dy])
         node_h = np.concatenate([node_h, disc_hour[dh]])
     if peaks:
-        pm = m & (L >= peak_luminance)
-        keep = sl[dh] >= peak_luminance if extra is not None else np.zeros(0, dtype=bool)
-        if pm.any() or keep.any():
+        pk = np.flatnonzero(node_l >= peak_luminance)      # sample nodes, then discs
+        if len(pk):
             big = lab.max() + 1
             lab = lab.copy()
-            npk = int(pm.sum())
             if peak_groups:
-                pnode, plab = components(pm, dh[keep])
-                sel = pnode >= 0
-                lab[node[sel]] = big + plab[pnode[sel]]
-                lab[nn + np.flatnonzero(keep)] = big + plab[npk + np.arange(int(keep.sum()))]
+                pm = m & (L >= peak_luminance)
+                plab = components(pm, pk[pk >= nn] - nn)
+                lab[pk] = big + plab
             else:                                   # every peak sample a source of its own
-                lab[node[pm]] = big + np.arange(npk)
-                lab[nn + np.flatnonzero(keep)] = big + npk + np.arange(int(keep.sum()))
+                lab[pk] = big + np.arange(len(pk))
     if not len(lab):
         return np.zeros(a), np.zeros(a, dtype=np.int64)
     k = int(lab.max()) + 1                 # labels may have gaps: unused ones count nothing
@@ -635,7 +641,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     hour = np.zeros(k, dtype=np.int64)
     hour[lab] = node_h
     mx, my, w, slw, hour = mx[used], my[used], w[used], slw[used], hour[used]
-    p = position_index(_from_plane(mx, my, vd, vu), vd, vu)
+    p = plane_position_index(mx, my)
     contrib = slw * slw / (np.where(w > 0, w, 1.0) * p * p)
     return (np.bincount(hour, weights=contrib, minlength=a),
             np.bincount(hour, minlength=a).astype(np.int64))
