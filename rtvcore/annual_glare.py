@@ -240,9 +240,12 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     out = {key: np.full((k, len(hours)), np.nan) for key in keys}
     rep = sky.suns.hour_sun[hours]
     iv = sky.direct_normal[hours].astype(np.float64)
-    # the sky part of every sample and hour in one product: (n_sky, hours)
-    sky_lum = np.asarray(lf.sky.coefficients @ sky.patch_luminance[hours].T.astype(np.float32),
-                         dtype=np.float32)
+    # the sky part of every sample and hour in one product, (n_sky, hours), the hours ordered
+    # by their representative sun (each sun's hours one contiguous block)
+    order = np.argsort(rep, kind="stable")
+    suns, first = np.unique(rep[order], return_index=True)
+    sky_lum = np.asarray(lf.sky.coefficients
+                         @ sky.patch_luminance[hours[order]].T.astype(np.float32), dtype=np.float32)
     # evalglare's grouping: on a coarse fisheye of each direction over the sky samples, made
     # once; or on the sky samples' Voronoi graph, each sun's pieces joined (layered_graph)
     if grouping not in GROUPINGS:
@@ -253,15 +256,15 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     rasters = ([source_raster(lf.sky_tree, directions[j], up) for j in range(k)]
                if evalglare and grouping == "raster" else None)
     from tqdm import tqdm
-    for sun in tqdm(np.unique(rep), desc="integrating suns", unit="sun", mininterval=5,
-                    disable=not progress, file=sys.stderr):
-        cols = np.flatnonzero(rep == sun)
+    ends = np.append(first[1:], len(order))
+    for sun, b0, b1 in tqdm(zip(suns, first, ends), total=len(suns), desc="integrating suns",
+                            unit="sun", mininterval=5, disable=not progress, file=sys.stderr):
         use_sun = sun >= 0 and int(sun) in lf.suns
         d, om, si, sval = lf.sun_layer(int(sun) if use_sun else None, direct=disc is None)
         graph = layered_graph(sky_graph, si[n_sky:]) if sky_graph is not None else None
-        for a in range(0, len(cols), chunk):
-            c = cols[a:a + chunk]
-            lum = sky_lum[np.ix_(si, c)].astype(np.float64)
+        for a in range(b0, b1, chunk):
+            c = order[a:min(a + chunk, b1)]
+            lum = sky_lum[si, a:min(a + chunk, b1)].astype(np.float64)
             if use_sun:
                 lum += sval[:, None] * iv[c][None, :]
             hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],
