@@ -64,6 +64,8 @@ SEARCH_RADIUS_DEG = 6.0
 RERENDER_SEED = 1_000_003
 #: half-angle of the direct-view cone, in sun radii
 CONE_RADII = 2.0
+#: view layers encoded as leaves together (rasters of 131072 cells each at the default preset)
+ENCODE_STACK = 16
 KIND_REFLECTED, KIND_DIRECT = 0, 1
 
 
@@ -394,16 +396,15 @@ def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyFi
     # around samples that came out high by chance and shrinks their cells (measured:
     # reflected-sun illuminance 20-45 % low)
     extra = [specular_search(sky, s, engine.settings.mf, settings) for s in suns]
-    refl = wavelet_sample_many(evaluate_all, lambda v: v[:, 0], settings.sun, len(suns), width=2,
-                               extra_uv=extra, estimate="cells",
-                               first=[first[:, j] for j in range(len(suns))])
-    top = settings.sun.levels - 1
-    which = np.repeat(np.arange(len(suns)), [len(r.uv) for r in refl])
-    owner = cellmap.paint_many(np.concatenate([r.uv for r in refl]),
-                               np.concatenate([r.level for r in refl]), which, len(suns),
-                               settings.sun.start_resolution, top)
-    values = np.concatenate([r.values[:, 0] for r in refl])
-    return cellmap.encode_many(values[owner], settings.sun.start_resolution), rays
+    refl, owners = wavelet_sample_many(evaluate_all, lambda v: v[:, 0], settings.sun, len(suns),
+                                       width=2, extra_uv=extra, estimate="cells",
+                                       first=[first[:, j] for j in range(len(suns))], owners=True)
+    leaves = []
+    for a in range(0, len(suns), ENCODE_STACK):
+        leaves += cellmap.encode_many(np.stack([refl[j].values[owners[j], 0]
+                                                for j in range(a, min(a + ENCODE_STACK, len(suns)))]),
+                                      settings.sun.start_resolution)
+    return leaves, rays
 
 
 def _sample_cone(engine, point, s, settings: LightfieldSettings):

@@ -24,6 +24,7 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
+from . import cellmap
 from .cellmap import paint_many
 
 #: samplers whose estimate images are stacked in one array (:func:`wavelet_sample_many`)
@@ -172,7 +173,8 @@ def wavelet_sample(evaluate: Callable[[np.ndarray], np.ndarray],
 def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
                         guide: Callable[[np.ndarray], np.ndarray], settings: SamplerSettings,
                         count: int, width: int = 2, extra_uv: list | None = None,
-                        estimate: str = "nearest", first: list | None = None) -> list[Samples]:
+                        estimate: str = "nearest", first: list | None = None,
+                        owners: bool = False):
     """``count`` samplers of :func:`wavelet_sample` run together, level by level.
 
     Each sampler draws its own random numbers (its result is what :func:`wavelet_sample`
@@ -181,6 +183,10 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
     refine at a level and their (uv (m_i, 2), level) requests, returning their values in
     the same order (e.g. the rays of many suns' view layers traced as one batch).
     ``extra_uv`` and ``first``: one entry (or None) per sampler, as for :func:`wavelet_sample`.
+    With ``estimate="cells"`` each sampler's painted cells are carried from level to level
+    (:class:`_Painter`); ``owners`` then also returns them at the finest level: a list of
+    ``count`` (2 r, r) int32 rasters of the sample owning each cell
+    (:func:`rtvcore.cellmap.paint` of the result).
     """
     rngs = [np.random.default_rng(settings.seed) for _ in range(count)]
     uvs = [_level0(settings, width, rng) for rng in rngs]
@@ -213,6 +219,8 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
         all_g.append([np.asarray(guide(values), dtype=np.float64).ravel()])
         all_l.append([level])
     active = list(range(count))
+    top = settings.levels - 1
+    painter = _Painter(uvs, n0, settings.start_resolution, top) if estimate == "cells" else None
     for lev in range(1, settings.levels):
         if not active:
             break
@@ -220,10 +228,14 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
         asks, who = [], []
         for g0 in range(0, len(active), STACK):         # stacks small enough to stay in cache
             group = active[g0:g0 + STACK]
-            images = _estimates([np.concatenate(all_uv[j]) for j in group],
-                                [np.concatenate(all_g[j]) for j in group],
-                                [np.concatenate(all_l[j]) for j in group],
-                                settings.start_resolution, lev, width, estimate)
+            if painter is not None:
+                images = np.stack([np.concatenate(all_g[j])[painter.estimate(j, lev)]
+                                   for j in group])
+            else:
+                images = _estimates([np.concatenate(all_uv[j]) for j in group],
+                                    [np.concatenate(all_g[j]) for j in group],
+                                    [np.concatenate(all_l[j]) for j in group],
+                                    settings.start_resolution, lev, width, estimate)
             prob = detail_probability(images, settings.threshold)
             for i, j in enumerate(group):
                 new_uv = _draw(prob[i], rngs[j], settings, res)
@@ -234,6 +246,8 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
         if who:
             for j, (new_uv, _), new_v in zip(who, asks, evaluate_all(who, asks)):
                 new_v = _as_values(new_v)
+                if painter is not None:
+                    painter.add(j, lev, new_uv, sum(len(u) for u in all_uv[j]))
                 all_uv[j].append(new_uv)
                 all_v[j].append(new_v)
                 all_g[j].append(np.asarray(guide(new_v), dtype=np.float64).ravel())
@@ -244,7 +258,61 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
         vals = sparse.vstack(v, format="csr") if sparse.issparse(v[0]) else np.concatenate(v)
         out.append(Samples(np.concatenate(all_uv[j]), vals, np.concatenate(all_g[j]),
                            np.concatenate(all_l[j])))
+    if owners:
+        if painter is None:
+            raise ValueError("owners: with estimate='cells' only")
+        return out, [painter.final(j) for j in range(count)]
     return out
+
+
+class _Painter:
+    """Each sampler's cell partition (:func:`rtvcore.cellmap.paint`), carried from level to
+    level: the regular samples painted at the last level that drew any (int32 rasters), the
+    extra positions (finest-level cells, sample indices n0.., painted over the regular ones
+    below the finest level) laid over when a level's estimate is asked for.  Gives the
+    rasters :func:`rtvcore.cellmap.paint` gives, without repainting every level."""
+
+    def __init__(self, uvs: list, n0: int, base: int, top: int):
+        self.base, self.top, self.n0 = base, top, n0
+        first = cellmap.paint(uvs[0][:n0], np.zeros(n0, dtype=np.int8), base, 0).astype(np.int32)
+        same = all(np.array_equal(u[:n0], uvs[0][:n0]) for u in uvs)
+        self.images = [first if same else
+                       cellmap.paint(u[:n0], np.zeros(n0, dtype=np.int8), base, 0).astype(np.int32)
+                       for u in uvs]
+        self.levels = [0] * len(uvs)
+        self.extra = [u[n0:] for u in uvs]
+
+    def _up(self, j: int, lev: int) -> np.ndarray:
+        img, f = self.images[j], 1 << (lev - self.levels[j])
+        return np.repeat(np.repeat(img, f, axis=0), f, axis=1) if f > 1 else img
+
+    def _lay_extra(self, j: int, img: np.ndarray, lev: int) -> np.ndarray:
+        if len(self.extra[j]):
+            img = img.copy()
+            iu, iv = cellmap.cells_at(self.extra[j], self.base, lev)
+            img[iu, iv] = self.n0 + np.arange(len(iu), dtype=np.int32)
+        return img
+
+    def estimate(self, j: int, lev: int) -> np.ndarray:
+        """The owners at level ``lev`` of sampler ``j``'s samples so far, (2 r, r) int32."""
+        return self._lay_extra(j, self._up(j, lev), lev)
+
+    def add(self, j: int, lev: int, uv: np.ndarray, start: int) -> None:
+        """Paint samples drawn at level ``lev``, numbered from ``start``."""
+        img = self._up(j, lev)
+        if lev == self.top:                 # at the finest level the extras lie below them
+            img = self._lay_extra(j, img, lev)
+        elif img is self.images[j]:
+            img = img.copy()
+        iu, iv = cellmap.cells_at(uv, self.base, lev)
+        img[iu, iv] = start + np.arange(len(iu), dtype=np.int32)
+        self.images[j], self.levels[j] = img, lev
+
+    def final(self, j: int) -> np.ndarray:
+        """The owners at the finest level, (2 r, r) int32."""
+        if self.levels[j] == self.top:
+            return self.images[j]
+        return self.estimate(j, self.top)
 
 
 def _estimates(uvs: list, guides: list, levels: list, r0: int, lev: int, width: int,
