@@ -107,7 +107,8 @@ def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
     blocks is seen as well as one inside a block.  Divided by ``threshold``
     times the image mean and clipped to [0, 1].
     """
-    e = np.asarray(estimate, dtype=np.float64)
+    e = np.asarray(estimate)
+    e = e if e.dtype == np.float32 else e.astype(np.float64)      # float32 images stay float32
     nu, nv = e.shape[-2:]
     if nu % 2 or nv % 2:
         det = _haar_detail(e)
@@ -117,7 +118,7 @@ def detail_probability(estimate: np.ndarray, threshold: float) -> np.ndarray:
         block = _block_detail(e)
         shifted = _block_detail(np.roll(e, (-1, -1), axis=(-2, -1)))
         # cell (2p + r, 2q + s) lies in block (p, q) and in shifted block (p - 1 + r, q - 1 + s)
-        det = np.empty(e.shape[:-2] + (nu // 2, 2, nv // 2, 2))
+        det = np.empty(e.shape[:-2] + (nu // 2, 2, nv // 2, 2), dtype=e.dtype)
         for r in (0, 1):
             sr = shifted if r else np.roll(shifted, 1, axis=-2)
             for c in (0, 1):
@@ -229,7 +230,7 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
         for g0 in range(0, len(active), STACK):         # stacks small enough to stay in cache
             group = active[g0:g0 + STACK]
             if painter is not None:
-                images = np.stack([np.concatenate(all_g[j])[painter.estimate(j, lev)]
+                images = np.stack([np.concatenate(all_g[j]).astype(np.float32)[painter.estimate(j, lev)]
                                    for j in group])
             else:
                 images = _estimates([np.concatenate(all_uv[j]) for j in group],
