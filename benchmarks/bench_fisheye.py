@@ -34,7 +34,7 @@ from default_study import REPO, DefaultStudy  # noqa: E402
 
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.engine.radiance import RadianceEngine  # noqa: E402
-from rtvcore.hdr import fisheye_directions, parse_view  # noqa: E402
+from rtvcore.view_geometry import fisheye_directions, parse_view  # noqa: E402
 from rtvcore.images import write_fisheye  # noqa: E402
 from rtvcore.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
 from rtvcore.presets import engine_settings  # noqa: E402

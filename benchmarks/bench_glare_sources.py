@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from rtvcore.annual_glare import annual_view_glare, hourly_view_metrics
-from rtvcore.engine.base import SUN_SOLID_ANGLE
+from rtvcore.solar import SUN_SOLID_ANGLE
 from rtvcore.glare import glare_from_picture, sample_graph, source_raster
 from rtvcore.hdr import read_hdr
 from rtvcore.points import read_points
@@ -176,7 +176,7 @@ def main(run_dir: str, reuse: bool = False) -> None:
 def glare_from_picture_samples(pic):
     """The picture's pixels with every pixel above 2000 cd/m2 a source of its own."""
     from rtvcore.glare import glare_metrics
-    from rtvcore.hdr import fisheye_directions
+    from rtvcore.view_geometry import fisheye_directions
 
     h, w = pic.rgb.shape[:2]
     d, om = fisheye_directions(h, w, pic.view)

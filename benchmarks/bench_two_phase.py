@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.engine.base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
+from rtvcore.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
 from rtvcore.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, open_illuminance  # noqa: E402
 from rtvcore.points import floor_grid  # noqa: E402
 from rtvcore.radfile import radiance_bin_env  # noqa: E402

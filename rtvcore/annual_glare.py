@@ -25,11 +25,11 @@ import sys
 
 import numpy as np
 
-from .engine.base import SUN_SOLID_ANGLE
 from .glare import glare_indices, hourly_source_sums, layered_graph, sample_graph, source_raster
-from .hdr import view_basis
 from .lightfield import PointLightfield
 from .sky import AnnualSky
+from .solar import SUN_SOLID_ANGLE
+from .view_geometry import view_basis
 
 #: how the annual path groups evalglare's sources (:func:`annual_view_glare`)
 GROUPINGS = ("raster", "graph")

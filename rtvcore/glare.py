@@ -60,7 +60,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, cKDTree
 
-from .hdr import view_basis
+from .view_geometry import view_basis
 
 #: evalglare's peak-extraction limit [cd/m2] (``-Y``): samples at or above it become sources of their own
 PEAK_LUMINANCE = 50000.0
@@ -721,7 +721,7 @@ def glare_from_picture(picture, threshold: float = 2000.0, low_light: bool = Fal
                        peaks: bool = True, search_radius: float = SEARCH_RADIUS) -> GlareResult:
     """Metrics of an angular fisheye HDR picture (as ``evalglare`` computes them; ``peaks=False``
     is evalglare's ``-x``)."""
-    from .hdr import fisheye_directions
+    from .view_geometry import fisheye_directions
 
     h, w = picture.rgb.shape[:2]
     d, om = fisheye_directions(h, w, picture.view)

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .glare import GlareResult, glare_metrics, pixel_graph
-from .hdr import fisheye_directions, write_hdr
+from .hdr import write_hdr
+from .view_geometry import fisheye_directions
 from .radsky import RADIANCE_EFFICACY
 
 #: colour of luminance above the scale (the sun, its mirror images), below it, outside the circle
@@ -31,7 +32,7 @@ def write_fisheye(path, lum: np.ndarray, view: str) -> None:
 def picture_metrics(lum: np.ndarray, view: dict, threshold: float = 2000.0,
                     task_angle: float | None = None) -> GlareResult:
     """Ev, DGP, DGPs, UGR of a fisheye luminance picture (h, w) [cd/m2] of ``view``
-    (:func:`rtvcore.hdr.parse_view`), as ``rtv view-glare`` takes the threshold and task
+    (:func:`rtvcore.view_geometry.parse_view`), as ``rtv view-glare`` takes the threshold and task
     angle; a 360 deg picture is judged on its front half."""
     h, w = lum.shape
     d, om = fisheye_directions(h, w, view)

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .frames import axis_frame
+
 
 def square_to_disk(uv: np.ndarray) -> np.ndarray:
     """Unit square (n, 2) in [0, 1]^2 to the unit disk (n, 2), concentric map."""
@@ -55,28 +57,18 @@ def disk_to_square(xy: np.ndarray) -> np.ndarray:
     return np.stack([(a + 1) / 2, (b + 1) / 2], axis=1)
 
 
-def _frame(axis):
-    axis = np.asarray(axis, dtype=np.float64)
-    axis = axis / np.linalg.norm(axis)
-    helper = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
-    u = np.cross(axis, helper)
-    u /= np.linalg.norm(u)
-    v = np.cross(axis, u)
-    return u, v, axis
-
-
 def square_to_hemisphere(uv: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
     """Unit square to the hemisphere about ``axis`` (equal area), (n, 3) unit vectors."""
     xy = square_to_disk(uv)
     r2 = np.minimum((xy * xy).sum(1), 1.0)
     s = np.sqrt(np.maximum(0.0, 2.0 - r2))
-    u, v, w = _frame(axis)
+    u, v, w = axis_frame(axis)
     return (xy[:, 0] * s)[:, None] * u + (xy[:, 1] * s)[:, None] * v + (1.0 - r2)[:, None] * w
 
 
 def hemisphere_to_square(d: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
     """Inverse of :func:`square_to_hemisphere` for directions with d . axis >= 0."""
-    u, v, w = _frame(axis)
+    u, v, w = axis_frame(axis)
     d = np.asarray(d, dtype=np.float64)
     z = np.clip(d @ w, 0.0, 1.0)
     r2 = 1.0 - z
@@ -90,7 +82,7 @@ def square_to_cosine_hemisphere(uv: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
     """Unit square to cosine-weighted directions about ``axis`` (Malley's method)."""
     xy = square_to_disk(uv)
     r2 = np.minimum((xy * xy).sum(1), 1.0)
-    u, v, w = _frame(axis)
+    u, v, w = axis_frame(axis)
     return xy[:, 0][:, None] * u + xy[:, 1][:, None] * v + np.sqrt(1.0 - r2)[:, None] * w
 
 
@@ -107,7 +99,7 @@ def square_to_sphere(uv: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
     local = uv.copy()
     local[lower, 0] = 2.0 - uv[lower, 0]
     d = square_to_hemisphere(np.clip(local, 0.0, 1.0), axis)
-    w = _frame(axis)[2]
+    w = axis_frame(axis)[2]
     d[lower] -= 2.0 * (d[lower] @ w)[:, None] * w
     return d
 
@@ -115,7 +107,7 @@ def square_to_sphere(uv: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
 def sphere_to_square(d: np.ndarray, axis=(0, 0, 1)) -> np.ndarray:
     """Inverse of :func:`square_to_sphere`, (n, 2) with u in [0, 2)."""
     d = np.asarray(d, dtype=np.float64)
-    w = _frame(axis)[2]
+    w = axis_frame(axis)[2]
     lower = d @ w < 0
     m = d.copy()
     m[lower] -= 2.0 * (m[lower] @ w)[:, None] * w
@@ -148,6 +140,6 @@ def square_to_cone(uv: np.ndarray, axis, half_angle: float) -> np.ndarray:
     cos_t = 1.0 - r2 * (1.0 - np.cos(half_angle))
     sin_t = np.sqrt(np.maximum(0.0, 1.0 - cos_t * cos_t))
     r = np.sqrt(np.maximum(r2, 1e-300))
-    u, v, w = _frame(axis)
+    u, v, w = axis_frame(axis)
     return ((xy[:, 0] / r * sin_t)[:, None] * u + (xy[:, 1] / r * sin_t)[:, None] * v
             + cos_t[:, None] * w)

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .hdr import fisheye_directions, read_hdr
+from .hdr import read_hdr
+from .view_geometry import fisheye_directions
 from .images import picture_metrics
 from .radfile import radiance_bin_env
 from .tradeoff.radiance_reference import AMBIENT, _evalglare

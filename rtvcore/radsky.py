@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .engine.base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
 from .h5store import atomic_path
 from .skypatches import sky_patches
+from .solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
 
 #: Radiance's luminous efficacy of its radiance unit [lm/W]
 RADIANCE_EFFICACY = 179.0

@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .engine.base import SUN_SOLID_ANGLE, disc_directions
-from .hdr import fisheye_directions, fisheye_pixels, parse_view
+from .engine.base import disc_directions
+from .solar import SUN_SOLID_ANGLE
+from .view_geometry import fisheye_directions, fisheye_pixels, parse_view
 
 #: neighbours [pixels] over which the scattered light of matte surfaces is averaged
 SMOOTH_RADIUS = 4

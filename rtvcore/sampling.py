@@ -47,7 +47,7 @@ from scipy.spatial import cKDTree
 
 from . import cellmap
 from .cellmap import Leaves
-from .engine.base import SUN_DIAMETER_DEG
+from .solar import SUN_DIAMETER_DEG
 from .mapping import sphere_to_square, square_to_cone, square_to_sphere
 from .skypatches import sky_patches
 from .wavelet_sampler import SamplerSettings, level0_uv, wavelet_sample, wavelet_sample_many

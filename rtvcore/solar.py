@@ -1,4 +1,5 @@
-"""Solar position with NREL SPA (pvlib) at the middle of each hour, local standard time."""
+"""Solar position with NREL SPA (pvlib) at the middle of each hour, local standard time;
+the sun disc's size."""
 
 from __future__ import annotations
 
@@ -6,6 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+
+#: angular diameter of the sun disc [deg], its solid angle [sr] and the cosine of its
+#: angular radius (a direction d is on the disc of sun s when d . s >= COS_SUN)
+SUN_DIAMETER_DEG = 0.533
+SUN_SOLID_ANGLE = 2 * np.pi * (1 - np.cos(np.radians(SUN_DIAMETER_DEG / 2)))
+COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 
 
 @dataclass

@@ -252,7 +252,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, out_dir)
     UGR; per hour ``images/<view>_<MMDD>_<HH>_sky.rad/.cal``, the hour's sky and sun as
     Radiance reads them (:mod:`rtvcore.radsky`).
     """
-    from .hdr import fisheye_pixels, parse_view
+    from .view_geometry import fisheye_pixels, parse_view
     from .images import false_colour, picture_metrics, write_fisheye
     from .radsky import write_hour_sky
     from .render import render_fisheye, view_string

@@ -16,6 +16,7 @@ import mapbox_earcut
 import numpy as np
 
 from .errors import InputError
+from .frames import axis_frame
 from .radfile import Primitive
 
 SURFACE_TYPES = ("polygon", "sphere", "bubble", "cone", "cup", "cylinder", "tube", "ring")
@@ -38,11 +39,10 @@ def newell_normal(verts: np.ndarray) -> np.ndarray:
 
 
 def _plane_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    w = normal / np.linalg.norm(normal)
-    helper = np.array([1.0, 0, 0]) if abs(w[0]) < 0.9 else np.array([0, 1.0, 0])
-    u = np.cross(helper, w)
-    u /= np.linalg.norm(u)
-    v = np.cross(w, u)
+    """In-plane unit vectors (u, v) (3,) of a plane with ``normal``: :func:`rtvcore.frames.axis_frame`
+    with ``helper_first`` (this module's convention, u = helper x normal, kept so that the
+    meshes and the scene hash stay the same)."""
+    u, v, _ = axis_frame(normal, helper_first=True)
     return u, v
 
 
@@ -118,10 +118,6 @@ def circle_segments(radius: float, tolerance: float, minimum: int = 6,
     return int(min(maximum, max(minimum, math.ceil(math.pi / half))))
 
 
-def _frame(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return _plane_basis(axis)
-
-
 def _sphere(center, radius, tolerance, inward):
     # a cell's triangles span the cell diagonal: their sagitta is about twice a
     # chord's, so the chords are made for half the tolerance
@@ -150,7 +146,7 @@ def _cone(p0, p1, r0, r1, tolerance, inward):
     length = np.linalg.norm(axis)
     if length == 0:
         return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
-    u, v = _frame(axis / length)
+    u, v = _plane_basis(axis / length)
     n = circle_segments(max(r0, r1), tolerance)
     phi = np.linspace(0, 2 * np.pi, n, endpoint=False)
     ring = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v
@@ -174,7 +170,7 @@ def _ring(center, normal, r0, r1, tolerance):
     if nl == 0:
         raise InputError("ring normal has zero length")
     w = normal / nl
-    u, v = _frame(w)
+    u, v = _plane_basis(w)
     n = circle_segments(r1, tolerance)
     phi = np.linspace(0, 2 * np.pi, n, endpoint=False)
     ring = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.engine.base import SUN_SOLID_ANGLE
+from rtvcore.solar import SUN_SOLID_ANGLE
 from rtvcore.engine.surfaces import glass_fresnel
 from rtvcore.scene import compile_scene
 from rtvcore.skypatches import sky_patches

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rtvcore.glare import glare_from_picture, glare_indices, glare_metrics, position_index
-from rtvcore.hdr import Picture, fisheye_directions, parse_view, read_hdr, write_hdr
+from rtvcore.hdr import Picture, read_hdr, write_hdr
+from rtvcore.view_geometry import fisheye_directions, parse_view
 
 from helpers_glare import evalglare_picture, fisheye_scene, run_evalglare
 
@@ -199,7 +200,7 @@ def test_task_area_threshold():
     # a bright task area raises a relative threshold: a 3000 cd/m2 patch outside it is no source
     pic, centre = disc_picture(0, "side", size=600, ls=20000.0, lb=500.0, radius_deg=10.0)
     view_thr = glare_from_picture(pic, 5)            # 5 x view mean (~ 5 x 600): the disc is a source
-    from rtvcore.hdr import fisheye_directions as fd
+    from rtvcore.view_geometry import fisheye_directions as fd
     d, om = fd(600, 600, pic.view)
     m = om > 0
     task = glare_metrics(d[m], om[m], pic.luminance[m], [0, 1, 0], [0, 0, 1], threshold=5,

@@ -16,7 +16,7 @@ import pytest
 from rtvcore.config import load_config, validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError
-from rtvcore.hdr import fisheye_directions, parse_view
+from rtvcore.view_geometry import fisheye_directions, parse_view
 from rtvcore.images import false_colour, picture_metrics, write_fisheye
 from rtvcore.points import make_views
 from rtvcore.radsky import write_hour_sky
@@ -132,7 +132,7 @@ def test_plain_walls_are_smooth(sky, tmp_path):
 def test_sun_disc_at_its_luminance(tmp_path):
     """Pixels smaller than the disc: the disc is drawn at DNI x T / disc solid angle (here a
     bare sky, T = 1), and the PNG shows it above the scale (the "over" colour, not lost)."""
-    from rtvcore.engine.base import SUN_SOLID_ANGLE
+    from rtvcore.solar import SUN_SOLID_ANGLE
     scene = compile_scene([str(write(tmp_path / "g.rad", "void plastic g\n0\n0\n5 .2 .2 .2 0 0\n"
                                      "g polygon floor\n0\n0\n12 -50 -50 -1 50 -50 -1 50 50 -1 "
                                      "-50 50 -1\n"))])

@@ -15,7 +15,7 @@ import pytest
 
 from rtvcore.annual_glare import hour_discs, hourly_view_metrics
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.engine.base import SUN_SOLID_ANGLE
+from rtvcore.solar import SUN_SOLID_ANGLE
 from rtvcore.engine.mirrors import mirror_planes
 from rtvcore.engine.surfaces import glass_fresnel
 from rtvcore.lightfield import voronoi_solid_angles

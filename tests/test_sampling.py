@@ -3,7 +3,7 @@ import pytest
 from scipy import stats
 
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.engine.base import SUN_SOLID_ANGLE
+from rtvcore.solar import SUN_SOLID_ANGLE
 from rtvcore.errors import InputError
 from rtvcore.lightfield import (make_point_lightfield, read_lightfields, voronoi_solid_angles,
                                 write_lightfields)

@@ -10,7 +10,7 @@ from scipy.spatial import SphericalVoronoi
 
 from rtvcore.annual_glare import hourly_view_metrics
 from rtvcore.engine import make_engine
-from rtvcore.engine.base import SUN_SOLID_ANGLE
+from rtvcore.solar import SUN_SOLID_ANGLE
 from rtvcore.errors import InputError
 from rtvcore.lightfield import _hull_voronoi_areas, voronoi_solid_angles
 from rtvcore.scene import compile_scene

@@ -7,9 +7,7 @@ from typing import Protocol
 
 import numpy as np
 
-#: angular diameter of the sun disc [deg] and its solid angle [sr]
-SUN_DIAMETER_DEG = 0.533
-SUN_SOLID_ANGLE = 2 * np.pi * (1 - np.cos(np.radians(SUN_DIAMETER_DEG / 2)))
+from ..solar import SUN_DIAMETER_DEG
 
 
 @dataclass
@@ -119,7 +117,7 @@ def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.nd
     directions : (u, m, 3) directions over their discs (m about ``rays``)
     """
     from ..mapping import square_to_cone
-    from .surfaces import orthonormal_basis
+    from ..frames import orthonormal_basis
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
     side = max(1, int(round(np.sqrt(rays))))

@@ -27,16 +27,16 @@ from embreex.mesh_construction import TriangleMesh
 
 from ..scene import Scene
 from ..skypatches import sky_patches
-from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
+from ..frames import orthonormal_basis
 from ..mapping import jittered_grid, square_to_disk
+from ..solar import COS_SUN, SUN_SOLID_ANGLE
+from .base import EngineSettings, disc_directions, disc_summary
 from .mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
                       mirror_planes, reflect_about, virtual_transmittance)
 from .qmc import PathSequence
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
-                       cosine_sample, glass_fresnel, lobe_pdf, lobe_sample, orthonormal_basis,
-                       reflect)
+                       cosine_sample, glass_fresnel, lobe_pdf, lobe_sample, reflect)
 
-COS_SUN = np.cos(np.radians(SUN_DIAMETER_DEG / 2))
 MAX_LAYERS = 16
 #: view_only paths split at surfaces with two smooth lobes up to this many specular events
 #: (deeper, the transmission alone goes on: the reflections dropped there carry ~R^2)

@@ -29,7 +29,8 @@ from ..radfile import radiance_bin_env
 from ..radfile import parse_file
 from ..radmatrix import rgb_to_luminance
 from ..skypatches import sky_patches
-from .base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE, EngineSettings, disc_directions, disc_summary
+from ..solar import COS_SUN, SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
+from .base import EngineSettings, disc_directions, disc_summary
 
 SKY_RAD = """void glow groundglow
 0
@@ -275,7 +276,7 @@ class RadianceEngine:
         """Radiance of the directly seen sun disc along rays (0 for rays outside it)."""
         s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
         d = rays[:, 3:] / np.linalg.norm(rays[:, 3:], axis=1, keepdims=True)
-        inside = d @ s >= np.cos(np.radians(SUN_DIAMETER_DEG / 2))
+        inside = d @ s >= COS_SUN
         out = np.zeros(len(rays))
         if inside.any():
             r = rays[inside]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-from .base import SUN_SOLID_ANGLE
+from ..solar import COS_SUN, SUN_SOLID_ANGLE
 from .mirrors import reflect_about
 from .surfaces import lobe_pdf
 
@@ -51,7 +51,7 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
     each sun's column equals ``sensor_sun(..., beam=False)`` in expectation (with
     ``cell`` 0 and the same seed, the same paths and numbers).
     """
-    from .embree import COS_SUN, VERTEX_FIELDS, _cells
+    from .embree import VERTEX_FIELDS, _cells
 
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..frames import orthonormal_basis
 from ..materials import Material
 
 KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS = 0, 1, 2, 3
@@ -117,21 +118,6 @@ def glass_fresnel(cos_i: np.ndarray, tn: np.ndarray, ior: np.ndarray) -> tuple[n
         big_t += 0.5 * tr * (1 - r) ** 2 / den
         big_r += 0.5 * (r + (1 - r) ** 2 * r * tr * tr / den)
     return big_r, big_t
-
-
-def orthonormal_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors (m, 3) perpendicular to unit vectors ``n`` and to each other.
-
-    Branchless construction of Duff et al. (2017), "Building an orthonormal
-    basis, revisited", JCGT 6(1).
-    """
-    x, y, z = n[:, 0], n[:, 1], n[:, 2]
-    sign = np.where(z >= 0, 1.0, -1.0).astype(n.dtype)
-    a = -1.0 / (sign + z)
-    b = x * y * a
-    u = np.stack([1.0 + sign * x * x * a, sign * b, -sign * x], axis=1)
-    v = np.stack([b, sign + y * y * a, -y], axis=1)
-    return u, v
 
 
 def cosine_sample(n: np.ndarray, rng: np.random.Generator, u: np.ndarray | None = None) -> np.ndarray:

@@ -17,11 +17,11 @@ import numpy as np
 import pandas as pd
 
 from ..annual_glare import annual_view_glare, hourly_view_metrics
-from ..engine.base import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
 from ..lightfield import make_point_lightfield, write_lightfields
 from ..mapping import jittered_grid, square_to_cone, square_to_sphere
 from ..sampling import CONE_RADII, LightfieldSettings, sample_sky, sample_sun, sun_reaches
 from ..sky import AnnualSky
+from ..solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
 from ..study import view_suns
 
 #: resolution (cells along v of the double square) of the dense reference: every cell of the
