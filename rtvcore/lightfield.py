@@ -36,8 +36,8 @@ from .errors import InputError
 from .h5store import atomic_h5, open_checked
 from . import cellmap
 from .cellmap import Leaves
+from .fields import SkyField, SunField
 from .mapping import square_to_sphere
-from .sampling import SkyField, SunField
 
 SCHEMA = "rtv-lightfield"
 SCHEMA_VERSION = 2

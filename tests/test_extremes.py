@@ -19,7 +19,7 @@ from rtvcore.errors import ConfigError, InputError
 from rtvcore.lightfield import make_point_lightfield, read_lightfields, voronoi_solid_angles, write_lightfields
 from rtvcore.perez import patch_luminance, sky_conditions
 from rtvcore.radfile import parse_text
-from rtvcore.sampling import SkyField
+from rtvcore.fields import SkyField
 from rtvcore.scene import compile_scene
 from rtvcore.skypatches import sky_patches
 from rtvcore.weather import read_epw

@@ -5,12 +5,12 @@ from scipy import stats
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.solar import SUN_SOLID_ANGLE
 from rtvcore.errors import InputError
+from rtvcore.fields import KIND_DIRECT
 from rtvcore.lightfield import (make_point_lightfield, read_lightfields, voronoi_solid_angles,
                                 write_lightfields)
 from rtvcore.mapping import (disk_to_square, hemisphere_to_square, jittered_grid, sphere_to_square,
                              square_to_cone, square_to_disk, square_to_hemisphere, square_to_sphere)
-from rtvcore.sampling import (KIND_DIRECT, LightfieldSettings, sample_sky, sample_sun, sun_reaches,
-                              sun_visible)
+from rtvcore.sampling import LightfieldSettings, sample_sky, sample_sun, sun_reaches, sun_visible
 from rtvcore.scene import compile_scene
 from rtvcore.skypatches import sky_patches
 from rtvcore.wavelet_sampler import SamplerSettings, wavelet_sample

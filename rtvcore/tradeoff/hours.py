@@ -24,10 +24,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..fields import KIND_REFLECTED
 from ..lightfield import make_point_lightfield
 from ..points import Views
 from ..presets import lightfield_settings
-from ..sampling import KIND_REFLECTED, sample_sky, sample_sun
+from ..sampling import sample_sky, sample_sun
 from ..sky import AnnualSky
 
 #: direct-normal illuminance [lx] of a weak beam (about 100 - 400 W/m2 at ~100 lm/W)
