@@ -25,8 +25,9 @@ import sys
 
 import numpy as np
 
-from .glare import glare_indices, hourly_source_sums, layered_graph, sample_graph, source_raster
+from .glare import hourly_source_sums, layered_graph, sample_graph, source_raster
 from .lightfield import PointLightfield
+from .metrics import SOURCE_THRESHOLD, glare_indices
 from .sky import AnnualSky
 from .solar import SUN_SOLID_ANGLE
 from .view_geometry import view_basis
@@ -35,7 +36,7 @@ from .view_geometry import view_basis
 GROUPINGS = ("raster", "graph")
 
 
-def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False,
+def hourly_view_metrics(d, omega, lum, vd, vu, threshold=SOURCE_THRESHOLD, low_light=False,
                         task_angle: float | None = None, disc=None, sources: str = "evalglare",
                         graph=None, peak_groups: bool = False, raster=None):
     """Glare metrics of one view direction for many hours at once.
@@ -75,7 +76,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=2000.0, low_light=False
     return {key: v[0] for key, v in out.items()}
 
 
-def views_metrics(d, omega, lum, directions, vu, threshold=2000.0, low_light=False,
+def views_metrics(d, omega, lum, directions, vu, threshold=SOURCE_THRESHOLD, low_light=False,
                   task_angle: float | None = None, disc=None, sources: str = "evalglare",
                   graph=None, peak_groups: bool = False, rasters=None) -> dict:
     """:func:`hourly_view_metrics` of k view directions (k, 3) of one view sphere at once.
@@ -211,7 +212,7 @@ def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
-                      hours: np.ndarray | None = None, threshold: float = 2000.0,
+                      hours: np.ndarray | None = None, threshold: float = SOURCE_THRESHOLD,
                       low_light: bool = False, chunk: int = 512,
                       task_angle: float | None = None, progress: bool = False,
                       disc: tuple[np.ndarray, np.ndarray] | None = None,

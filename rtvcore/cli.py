@@ -11,6 +11,7 @@ import numpy as np
 
 from . import __version__
 from .errors import RtvError
+from .metrics import SOURCE_THRESHOLD
 
 
 def _scene_compile(args) -> None:
@@ -426,7 +427,7 @@ def build_parser() -> argparse.ArgumentParser:
     ho.set_defaults(func=_handoff)
     gl = sub.add_parser("glare", help="glare metrics of an angular fisheye HDR (like evalglare)")
     gl.add_argument("image")
-    gl.add_argument("--threshold", type=float, default=2000.0,
+    gl.add_argument("--threshold", type=float, default=SOURCE_THRESHOLD,
                     help="source threshold [cd/m2], or a factor on the mean luminance if <= 100")
     gl.add_argument("--low-light", action="store_true", help="low-light correction below 1000 lx")
     gl.add_argument("--no-peaks", action="store_true",

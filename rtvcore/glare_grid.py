@@ -36,6 +36,7 @@ from .errors import InputError
 from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import (make_point_lightfield, read_lightfields, read_merged_lightfields,
                          write_lightfields)
+from .metrics import SOURCE_THRESHOLD
 from .points import read_points
 from .presets import lightfield_settings
 from .sampling import sample_sky
@@ -165,7 +166,8 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     out_cfg = cfg.get("outputs", {})
     res = {m: np.zeros((b - a, len(dirs), len(hours)), dtype=np.float32) for m in METRICS}
     for k, lf in enumerate(fields):
-        r = annual_view_glare(lf, sky, dirs, up, threshold=out_cfg.get("glare_threshold", 2000.0),
+        r = annual_view_glare(lf, sky, dirs, up,
+                              threshold=out_cfg.get("glare_threshold", SOURCE_THRESHOLD),
                               task_angle=out_cfg.get("task_angle"),
                               **sun_discs(eng, lf.position, sky.sun_direction[hours]),
                               sources=glare_sources(spec, out_cfg))

@@ -16,8 +16,9 @@ import numpy as np
 
 from .glare import GlareResult, glare_metrics, pixel_graph
 from .hdr import write_hdr
-from .view_geometry import fisheye_directions
+from .metrics import SOURCE_THRESHOLD
 from .radsky import RADIANCE_EFFICACY
+from .view_geometry import fisheye_directions
 
 #: colour of luminance above the scale (the sun, its mirror images), below it, outside the circle
 OVER_COLOUR, UNDER_COLOUR, OUTSIDE_COLOUR = "white", "black", "#d0d0d0"
@@ -29,7 +30,7 @@ def write_fisheye(path, lum: np.ndarray, view: str) -> None:
     write_hdr(path, rgb, view)
 
 
-def picture_metrics(lum: np.ndarray, view: dict, threshold: float = 2000.0,
+def picture_metrics(lum: np.ndarray, view: dict, threshold: float = SOURCE_THRESHOLD,
                     task_angle: float | None = None) -> GlareResult:
     """Ev, DGP, DGPs, UGR of a fisheye luminance picture (h, w) [cd/m2] of ``view``
     (:func:`rtvcore.view_geometry.parse_view`), as ``rtv view-glare`` takes the threshold and task

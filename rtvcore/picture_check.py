@@ -22,10 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from .hdr import read_hdr
-from .view_geometry import fisheye_directions
 from .images import picture_metrics
+from .metrics import SOURCE_THRESHOLD
 from .radfile import radiance_bin_env
 from .tradeoff.radiance_reference import AMBIENT, _evalglare
+from .view_geometry import fisheye_directions
 
 #: left out of the mean luminance around the sun [deg]
 SUN_MARGIN = 2.0
@@ -82,7 +83,7 @@ def mean_luminance(path, sun=None) -> float:
     return float((pic.luminance * om)[keep].sum() / om[keep].sum())
 
 
-def picture_glare(path, threshold: float = 2000.0) -> dict:
+def picture_glare(path, threshold: float = SOURCE_THRESHOLD) -> dict:
     """Ev [lx], DGP, UGR of a fisheye HDR: evalglare for 180 deg, ours for 360 deg."""
     pic = read_hdr(path)
     if pic.view["vv"] > 180:

@@ -17,6 +17,7 @@ from .errors import InputError
 from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
 from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, read_merged_lightfields, write_lightfields
+from .metrics import SOURCE_THRESHOLD
 from .points import read_points
 from .presets import engine_settings, lightfield_settings, resolve_accuracy
 from .sampling import sample_sky, sample_suns, sun_reaches
@@ -205,7 +206,8 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     eng = study_engine(cfg, scene)
     # each hour's own sun disc, seen directly and in mirrors (zero-bounce, exact); embree only
     discs = sun_discs(eng, views.positions[i], sky.sun_direction[sky.analysis_hours])
-    res = annual_view_glare(lf, sky, dirs, views.up[i], threshold=out_cfg.get("glare_threshold", 2000.0),
+    res = annual_view_glare(lf, sky, dirs, views.up[i],
+                            threshold=out_cfg.get("glare_threshold", SOURCE_THRESHOLD),
                             task_angle=out_cfg.get("task_angle"), progress=True, **discs,
                             sources=out_cfg.get("glare_sources", "evalglare"))
     hours = sky.analysis_hours
@@ -285,7 +287,7 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, out_dir)
                                  sun, dni, size=size, angle=angle, samples=samples, seed=seed + j)
             write_fisheye(out_dir / f"{name}.hdr", lum, text)
             pv = parse_view(text)
-            metrics = picture_metrics(lum, pv, out.get("glare_threshold", 2000.0),
+            metrics = picture_metrics(lum, pv, out.get("glare_threshold", SOURCE_THRESHOLD),
                                       out.get("task_angle"))
             sun_px, sun_lum = None, 0.0
             if dni > 0 and sun[2] > 0:

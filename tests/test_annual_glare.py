@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from rtvcore.annual_glare import hourly_view_metrics
-from rtvcore.glare import glare_metrics, hourly_source_sums, position_index, sample_graph
+from rtvcore.glare import glare_metrics, hourly_source_sums, sample_graph
 from rtvcore.lightfield import voronoi_solid_angles
+from rtvcore.metrics import position_index
 
 from helpers_glare import direction
 

@@ -3,7 +3,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtvcore.glare import glare_from_picture, glare_indices, glare_metrics, position_index
+from rtvcore.glare import glare_from_picture, glare_metrics
+from rtvcore.metrics import glare_indices, position_index
 from rtvcore.hdr import Picture, read_hdr, write_hdr
 from rtvcore.view_geometry import fisheye_directions, parse_view
 

@@ -3,7 +3,8 @@
 Every method returns rows (one per view direction and test hour) and a dict
 of costs: rays traced (paths), samples, wall times [s] and bytes stored.
 All of them evaluate the metrics with the same function
-(:func:`rtvcore.annual_glare.hourly_view_metrics`, 2000 cd/m2 sources), so
+(:func:`rtvcore.annual_glare.hourly_view_metrics`, sources above
+:data:`rtvcore.metrics.SOURCE_THRESHOLD`), so
 that the differences are the sampling (and, for ``ill``, the metric).
 """
 
@@ -19,6 +20,7 @@ import pandas as pd
 from ..annual_glare import annual_view_glare, hourly_view_metrics
 from ..lightfield import make_point_lightfield, write_lightfields
 from ..mapping import jittered_grid, square_to_cone, square_to_sphere
+from ..metrics import SOURCE_THRESHOLD, simplified_dgp
 from ..sampling import CONE_RADII, LightfieldSettings, sample_sky, sample_sun, sun_reaches
 from ..sky import AnnualSky
 from ..solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
@@ -29,7 +31,6 @@ from ..study import view_suns
 DENSE_RESOLUTION = 512
 #: cells along each side of the dense grid inside the direct-sun cone (2 sun radii)
 DENSE_CONE = 48
-THRESHOLD = 2000.0
 
 
 def _rows(view: str, names, hours, metrics: list[dict]) -> pd.DataFrame:
@@ -48,7 +49,8 @@ def _metrics(d, omega, lum, dirs, up, disc=None) -> dict:
     hour's directly seen sun disc as one (direction (3,), omega, luminance) sample)."""
     if disc is not None:
         disc = (np.reshape(disc[0], (1, 3)), np.atleast_1d(disc[1]), np.atleast_1d(disc[2]))
-    per = [hourly_view_metrics(d, omega, lum[:, None], vd, up, THRESHOLD, disc=disc) for vd in dirs]
+    per = [hourly_view_metrics(d, omega, lum[:, None], vd, up, SOURCE_THRESHOLD, disc=disc)
+           for vd in dirs]
     return {key: np.array([p[key][0] for p in per]) for key in ("ev", "dgp", "ugr")}
 
 
@@ -158,7 +160,7 @@ def adaptive_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hou
     annual_sky = AnnualSky(**{**sky.__dict__, "suns": suns})
     t = time.perf_counter()
     annual_disc = engine.disc_view(point, sky.sun_direction[sky.analysis_hours])
-    annual_view_glare(lf, annual_sky, dirs, up, threshold=THRESHOLD, disc=annual_disc)
+    annual_view_glare(lf, annual_sky, dirs, up, threshold=SOURCE_THRESHOLD, disc=annual_disc)
     cost["t_integrate_annual"] = time.perf_counter() - t
     return _rows(view, names, hours, metrics), cost
 
@@ -207,6 +209,6 @@ def ill_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hours):
             t = time.perf_counter()
             ev = ev + sky.direct_normal[h] * engine.sensor_sun(pos, dirs, sky.sun_direction[h])
             cost["t_sun"].append(time.perf_counter() - t)
-        metrics.append({"ev": ev, "dgp": np.minimum(6.22e-5 * ev + 0.184, 1.0),
+        metrics.append({"ev": ev, "dgp": simplified_dgp(ev),
                         "ugr": np.full(len(ev), np.nan)})
     return _rows(view, names, hours, metrics), cost
