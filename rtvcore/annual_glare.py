@@ -26,7 +26,7 @@ import sys
 import numpy as np
 
 from .glare import hourly_source_sums, layered_graph, sample_graph, source_raster
-from .lightfield import PointLightfield
+from .lightfield import PointLightfield, add_sun
 from .metrics import SOURCE_THRESHOLD, glare_indices
 from .sky import AnnualSky
 from .solar import SUN_SOLID_ANGLE
@@ -245,8 +245,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     # by their representative sun (each sun's hours one contiguous block)
     order = np.argsort(rep, kind="stable")
     suns, first = np.unique(rep[order], return_index=True)
-    sky_lum = np.asarray(lf.sky.coefficients
-                         @ sky.patch_luminance[hours[order]].T.astype(np.float32), dtype=np.float32)
+    sky_lum = lf.sky_luminance(sky, hours[order], np.float32)
     # evalglare's grouping: on a coarse fisheye of each direction over the sky samples, made
     # once; or on the sky samples' Voronoi graph, each sun's pieces joined (layered_graph)
     if grouping not in GROUPINGS:
@@ -267,7 +266,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
             c = order[a:min(a + chunk, b1)]
             lum = sky_lum[si, a:min(a + chunk, b1)].astype(np.float64)
             if use_sun:
-                lum += sval[:, None] * iv[c][None, :]
+                add_sun(lum, sval, iv[c])
             hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],
                                    None if disc is None else (disc[0][c], disc[1][c]),
                                    None if images is None else tuple(x[c] for x in images))

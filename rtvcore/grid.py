@@ -79,7 +79,7 @@ GRID_SUN_CELL = 0.1
 def grid_suns(sky: AnnualSky, sun_spacing: float = GRID_SUN_SPACING):
     """Representative suns of the grid's reflected sun: analysis hours with sun, on cells of
     ``sun_spacing`` degrees (the config's ``sky.sun_spacing``)."""
-    has = sky.analysis & (sky.direct_normal > 0) & (sky.sun_altitude > 0)
+    has = sky.analysis & sky.sun_hours()
     return representative_suns(sky.sun_direction, has, sun_spacing)
 
 
@@ -93,7 +93,7 @@ def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: 
     """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a)."""
     kw = {"by_group": True} if by_group else {}
     c = engine.sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
-    e = c @ sky.patch_luminance[hours].astype(np.float64).T        # (n, [g+1,] a)
+    e = sky.sky_product(c, hours)                                  # (n, [g+1,] a)
     iv = sky.direct_normal[hours].astype(np.float64)
     suns = grid_suns(sky, sun_spacing)
     rep = suns.hour_sun[hours]

@@ -218,6 +218,39 @@ class PointLightfield:
         d, omega, idx, values = self.sun_layer(sun, direct)
         return d, omega, self.sky.coefficients[idx], values
 
+    def sky_luminance(self, sky, hours, dtype=np.float64) -> np.ndarray:
+        """Luminance of the sky samples at the hours, (n_sky, a) ``dtype`` [cd/m2] (``sky``:
+        :class:`rtvcore.sky.AnnualSky`, :meth:`~rtvcore.sky.AnnualSky.sky_product`)."""
+        return np.asarray(sky.sky_product(self.sky.coefficients, hours, dtype), dtype=dtype)
+
+    def evaluate(self, sky, hours, sun: int | None = None, direct: bool = True):
+        """The view sphere of one sun (:meth:`sun_layer`) and its luminance at the hours:
+        the sky part plus, with a sampled ``sun``, its radiance times the hours' DNI.
+
+        Parameters
+        ----------
+        sky : :class:`rtvcore.sky.AnnualSky`
+        hours : (a,) int, rows of the sky
+        sun, direct : as :meth:`sun_layer`
+
+        Returns
+        -------
+        directions : (n, 3) float64
+        omega : (n,) float64 [sr]
+        luminance : (n, a) float64 [cd/m2]
+        """
+        d, omega, idx, values = self.sun_layer(sun, direct)
+        lum = self.sky_luminance(sky, hours)[idx]
+        if sun is not None and sun in self.suns:
+            add_sun(lum, values, sky.direct_normal[hours])
+        return d, omega, lum
+
+
+def add_sun(lum: np.ndarray, sun_values: np.ndarray, dni: np.ndarray) -> None:
+    """Add a sun's radiance per unit DNI (n,) [1/sr] times the hours' DNI (a,) [lx] to the
+    luminance (n, a) [cd/m2], in place."""
+    lum += sun_values[:, None] * dni[None, :]
+
 
 def write_lightfields(path: str | Path, fields: list[PointLightfield], attrs: dict,
                       half: bool = False, with_sky: bool = True) -> None:

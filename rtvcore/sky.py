@@ -84,6 +84,28 @@ class AnnualSky:
     def analysis_hours(self) -> np.ndarray:
         return np.flatnonzero(self.analysis).astype(np.int32)
 
+    def sun_hours(self, hours: np.ndarray | None = None) -> np.ndarray:
+        """Whether each hour has direct sun (DNI > 0, sun above the horizon), (h,) bool, or
+        (len(hours),) for the hours given (the one test of "hours with sun")."""
+        has = (self.direct_normal > 0) & (self.sun_altitude > 0)
+        return has if hours is None else has[hours]
+
+    def sky_product(self, coefficients, hours, dtype=np.float64) -> np.ndarray:
+        """Coefficients times the hours' patch luminances: the one home of the sky product.
+
+        Parameters
+        ----------
+        coefficients : (..., p) array or (n, p) sparse matrix, per unit patch luminance
+        hours : int or (a,) int, rows of the sky
+        dtype : the patch luminances' dtype in the product (float32 keeps it float32)
+
+        Returns
+        -------
+        (..., a) for an array of hours, (...,) for one hour [cd/m2, or lx for illuminance
+        coefficients]
+        """
+        return coefficients @ self.patch_luminance[hours].astype(dtype).T
+
     def sky_vectors(self, hours: np.ndarray | None = None) -> np.ndarray:
         """Patch luminances for hours, (len(hours), p) float32 [cd/m2]."""
         return self.patch_luminance if hours is None else self.patch_luminance[hours]
@@ -160,7 +182,7 @@ class AnnualSky:
         rad = self.patch_luminance.astype(np.float64) / 179.0
         if with_sun:
             patches = sky_patches(self.mf)
-            has = self.direct_normal > 0
+            has = self.sun_hours()
             idx = patches.index(self.sun_direction[has])
             rows = np.flatnonzero(has)
             np.add.at(rad, (rows, idx), self.direct_normal[has] / (179.0 * patches.solid_angle[idx]))

@@ -137,7 +137,7 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
 def view_suns(sky: AnnualSky, spacing: float = VIEW_SUN_SPACING) -> RepresentativeSuns:
     """Representative suns for view lightfields: analysis hours with sun only, coarser spacing
     (the accuracy preset's ``view_sun_spacing``)."""
-    has = sky.analysis & (sky.direct_normal > 0)
+    has = sky.analysis & sky.sun_hours()
     return representative_suns(sky.sun_direction, has, spacing)
 
 

@@ -160,3 +160,40 @@ def test_duplicate_samples_join_their_source():
     cap = d2 @ direction(0, 10) > np.cos(np.radians(15))
     lum = np.where(cap, 6000.0, 300.0)[:, None]
     assert hourly_view_metrics(d2, om2, lum, VD, VU)["n_sources"][0] == 1
+
+
+def test_point_lightfield_evaluate_is_the_view_sphere_product():
+    """PointLightfield.evaluate: the view sphere's sky coefficients times the hours' patch
+    luminances plus the sun's radiance times their DNI (sky only without a sampled sun)."""
+    from scipy import sparse
+
+    from rtvcore.cellmap import Leaves
+    from rtvcore.fields import SkyField, SunField
+    from rtvcore.lightfield import make_point_lightfield
+    from rtvcore.mapping import jittered_grid, square_to_sphere
+    from rtvcore.sky import build_sky
+    from rtvcore.weather import read_epw
+
+    from conftest import EPW_TMY3
+
+    sky = build_sky(read_epw(EPW_TMY3), 1)
+    p = sky.patch_luminance.shape[1]
+    rng = np.random.default_rng(7)
+    d = square_to_sphere(jittered_grid(16, 8, rng, width=2)).astype(np.float32)
+    coef = sparse.random(len(d), p, density=0.1, random_state=3, format="csr", dtype=np.float32)
+    lf = make_point_lightfield("p", np.zeros(3), SkyField(d, coef, np.zeros(len(d), np.int8)))
+    view = Leaves(np.array([0, 1], np.int8), np.array([3, 40], np.int32), np.array([5.0, 2.0], np.float32))
+    lf.suns[2] = SunField(view, rng.random((8, 4)).astype(np.float32), 4, 2)
+    hours = np.flatnonzero(sky.sun_hours())[:40]
+    dd, om, lum = lf.evaluate(sky, hours, 2)
+    d2, om2, c2, v2 = lf.view_sphere(2)
+    assert len(dd) > len(d) and lum.shape == (len(dd), len(hours)) and lum.dtype == np.float64
+    np.testing.assert_array_equal(dd, d2)
+    np.testing.assert_array_equal(om, om2)
+    want = c2.toarray().astype(np.float64) @ sky.patch_luminance[hours].T.astype(np.float64) \
+        + v2[:, None] * sky.direct_normal[hours].astype(np.float64)[None, :]
+    np.testing.assert_allclose(lum, want, rtol=1e-10)
+    assert np.all(v2[len(d):] > 0)        # the pieces carry the view leaves' radiance
+    _, _, sky_only = lf.evaluate(sky, hours, 5)   # not sampled: the sky samples alone
+    np.testing.assert_allclose(sky_only, lf.sky_luminance(sky, hours), rtol=1e-12)
+    assert sky_only.shape == (len(d), len(hours))

@@ -207,3 +207,14 @@ def test_task_area_threshold():
     task = glare_metrics(d[m], om[m], pic.luminance[m], [0, 1, 0], [0, 0, 1], threshold=5,
                          task_angle=5.0)              # 5 x the disc's own luminance: nothing above
     assert view_thr.n_sources == 1 and task.n_sources == 0 and task.ugr == 0.0
+
+
+def test_simplified_dgp_is_the_one_dgps():
+    """DGPs = 6.22e-5 Ev + 0.184 (Wienold 2009), clipped at 1: the ILL method's and
+    glare_indices' values are one formula (NaN only where glare_indices marks Ev <= 0)."""
+    from rtvcore.metrics import simplified_dgp
+    ev = np.array([0.0, 1000.0, 3000.0, 20000.0])
+    assert simplified_dgp(ev) == pytest.approx([0.184, 0.2462, 0.3706, 1.0])
+    _, dgps, _ = glare_indices(ev, np.zeros(4), np.zeros(4), np.zeros(4, int))
+    assert np.isnan(dgps[0])
+    np.testing.assert_array_equal(dgps[1:], simplified_dgp(ev[1:]))

@@ -268,3 +268,22 @@ def test_not_an_epw(tmp_path):
         read_epw(write_epw(tmp_path / "x.epw", ["hello", "world"]))
     with pytest.raises(InputError, match="weather file not found"):
         read_epw(tmp_path / "none.epw")
+
+
+def test_sun_hours_and_sky_product(tmy3):
+    """One test of "hours with sun" (the representative suns map exactly those hours), and the
+    sky product against a loop over hours."""
+    sky = build_sky(tmy3, 1, sun_spacing=5.0)
+    has = sky.sun_hours()
+    assert has.dtype == bool and has.shape == (sky.n_hours,)
+    assert np.array_equal(has, sky.suns.hour_sun >= 0)
+    assert not np.any(has & (sky.sun_altitude <= 0)) and np.all(sky.direct_normal[has] > 0)
+    hrs = sky.analysis_hours
+    assert np.array_equal(sky.sun_hours(hrs), has[hrs])
+    rng = np.random.default_rng(4)
+    c = rng.random((5, sky.patch_luminance.shape[1]))
+    e = sky.sky_product(c, hrs[:50])
+    assert e.shape == (5, 50) and e.dtype == np.float64
+    for i, h in enumerate(hrs[:50]):
+        np.testing.assert_allclose(e[:, i], sky.sky_product(c, h), rtol=1e-12)
+        np.testing.assert_allclose(e[:, i], (c * sky.patch_luminance[h]).sum(axis=1), rtol=1e-9)

@@ -54,7 +54,7 @@ def select_test_hours(engine, sky: AnnualSky, views: Views, cfg: dict) -> pd.Dat
     """
     hrs = sky.analysis_hours
     dni = sky.direct_normal
-    sunny = hrs[(dni[hrs] > 0) & (sky.sun_altitude[hrs] > 0)]
+    sunny = hrs[sky.sun_hours(hrs)]
     suns = sky.sun_direction[sunny].astype(np.float64)
     eye_t = _beam_transmittance(engine, views.positions, suns)           # (v, k)
     front = np.full((len(views.names), len(sunny)), -1.0)

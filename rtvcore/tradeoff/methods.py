@@ -73,10 +73,11 @@ def dense_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hours,
     half = np.radians(SUN_DIAMETER_DEG / 2) * CONE_RADII
     cone_uv = jittered_grid(DENSE_CONE, DENSE_CONE, rng, width=1)
     metrics = []
+    sunny = sky.sun_hours()
     for h in hours:
-        lum = coef @ sky.patch_luminance[h].astype(np.float64)
+        lum = sky.sky_product(coef, h)
         dd, om = d, omega
-        if sky.direct_normal[h] > 0 and sky.sun_altitude[h] > 0:
+        if sunny[h]:
             s = sky.sun_direction[h].astype(np.float64)
             r0, t = engine.rays_traced, time.perf_counter()
             lum = lum + sky.direct_normal[h] * engine.sun_coefficients(
@@ -144,8 +145,7 @@ def adaptive_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hou
     for i, h in enumerate(hours):
         j = int(suns.hour_sun[h])
         key = j if j in lf.suns else None
-        dd, om, coef, sval = lf.view_sphere(key, direct=False)
-        lum = coef @ sky.patch_luminance[h].astype(np.float64) + sval * sky.direct_normal[h]
+        dd, om, lum = lf.evaluate(sky, [h], key, direct=False)
         disc = (sky.sun_direction[h], vis[i] * SUN_SOLID_ANGLE,
                 sky.direct_normal[h] * trans[i] / SUN_SOLID_ANGLE)
         metrics.append(_metrics(dd, om, np.asarray(lum).ravel(), dirs, up, disc))
@@ -182,9 +182,10 @@ def low_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hours,
     cost = {"t_sky": time.perf_counter() - t, "rays_sky": engine.rays_traced - r0,
             "samples_sky": len(d), "t_sun": [], "rays_sun": []}
     metrics = []
+    sunny = sky.sun_hours()
     for h in hours:
-        lum = coef @ sky.patch_luminance[h].astype(np.float64)
-        if sky.direct_normal[h] > 0 and sky.sun_altitude[h] > 0:
+        lum = sky.sky_product(coef, h)
+        if sunny[h]:
             r0, t = engine.rays_traced, time.perf_counter()
             lum = lum + sky.direct_normal[h] * engine.sun_coefficients(
                 _point_rays(point, len(d)), d, sky.sun_direction[h], samples=ls.sun_ray_samples,
@@ -203,9 +204,10 @@ def ill_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hours):
     coef = engine.sensor_sky_coefficients(pos, dirs).astype(np.float64)       # (k, p)
     cost = {"t_sky": time.perf_counter() - t, "t_sun": [], "rays_sky": engine.rays_traced - r0}
     metrics = []
+    sunny = sky.sun_hours()
     for h in hours:
-        ev = coef @ sky.patch_luminance[h].astype(np.float64)
-        if sky.direct_normal[h] > 0 and sky.sun_altitude[h] > 0:
+        ev = sky.sky_product(coef, h)
+        if sunny[h]:
             t = time.perf_counter()
             ev = ev + sky.direct_normal[h] * engine.sensor_sun(pos, dirs, sky.sun_direction[h])
             cost["t_sun"].append(time.perf_counter() - t)

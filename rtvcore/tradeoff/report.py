@@ -157,7 +157,7 @@ def write_report(cfg: dict, folder, out_dir) -> str:
     hours = pd.read_csv(folder / "hours.csv")
     sky = sky_from_config(cfg)
     ah = sky.analysis_hours
-    sun_hours = int(((sky.direct_normal[ah] > 0) & (sky.sun_altitude[ah] > 0)).sum())
+    sun_hours = int(sky.sun_hours(ah).sum())
     dense, dense_cost = {}, {}
     for key in render_keys(cfg):
         rows, costs = _load(folder / "methods", f"dense_{key}")
