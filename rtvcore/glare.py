@@ -36,7 +36,8 @@ directions (n, 3), solid angles (n,) [sr] and luminances (n,) or (n, hours).
 - DGP, DGPs, UGR and the position index: :mod:`rtvcore.metrics` (the one home of
   the formulas and of the 2000 cd/m2 source threshold; both the picture path and the
   annual path call :func:`rtvcore.metrics.glare_indices`).  Sums of L^2 omega are
-  accumulated in float64 so a 10^9 cd/m2 sun disc does not overflow.
+  accumulated in float64 so a 10^9 cd/m2 sun disc does not overflow.  Besides the
+  indices' NaN (:mod:`rtvcore.metrics`), the source luminance is NaN without a source.
 """
 
 from __future__ import annotations

@@ -82,7 +82,7 @@ def position_index(directions: np.ndarray, vd, vu) -> np.ndarray:
 
 
 def plane_position_index(mx: np.ndarray, my: np.ndarray) -> np.ndarray:
-    """:func:`position_index` of angular fisheye plane positions (``_plane``) [rad], (n,)."""
+    """:func:`position_index` of angular fisheye plane positions (``rtvcore.glare._plane``) [rad], (n,)."""
     t = np.hypot(mx, my)
     return _position_index(t, my / np.maximum(t, 1e-12))
 
