@@ -240,12 +240,12 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     out = {key: np.full((k, len(hours)), np.nan) for key in keys}
     rep = sky.suns.hour_sun[hours]
     iv = sky.direct_normal[hours].astype(np.float64)
-    # the sky part of every sample and hour in one product, (n_sky, hours), the hours ordered
-    # by their representative sun (each sun's hours one contiguous block)
+    # the hours ordered by their representative sun (each sun's hours one contiguous block);
+    # the sky part of a block's samples is one small product per block (the sparse
+    # coefficients times the block's patch luminances: no (n_sky, hours) matrix)
     order = np.argsort(rep, kind="stable")
     suns, first = np.unique(rep[order], return_index=True)
-    sky_lum = np.asarray(lf.sky.coefficients
-                         @ sky.patch_luminance[hours[order]].T.astype(np.float32), dtype=np.float32)
+    patches = np.asarray(sky.patch_luminance[hours[order]], dtype=np.float32)     # (hours, p)
     # evalglare's grouping: on a coarse fisheye of each direction over the sky samples, made
     # once; or on the sky samples' Voronoi graph, each sun's pieces joined (layered_graph)
     if grouping not in GROUPINGS:
@@ -264,7 +264,8 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
         graph = layered_graph(sky_graph, si[n_sky:]) if sky_graph is not None else None
         for a in range(b0, b1, chunk):
             c = order[a:min(a + chunk, b1)]
-            lum = sky_lum[si, a:min(a + chunk, b1)].astype(np.float64)
+            lum = np.asarray(lf.sky.coefficients @ patches[a:min(a + chunk, b1)].T,
+                             dtype=np.float32)[si].astype(np.float64)
             if use_sun:
                 lum += sval[:, None] * iv[c][None, :]
             hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],

@@ -56,6 +56,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import label
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, cKDTree
@@ -438,7 +439,6 @@ def _raster_components(raster: SourceRaster, pixels: np.ndarray, mask: np.ndarra
     labels : (N + k,) int64, the component of each source sample and hour (nodes numbered
         hour-major, as ``np.nonzero(mask.T)``), then of the extra nodes
     """
-    from scipy.ndimage import label
     n, a = mask.shape
     hh, ss = np.nonzero(mask.T)
     p = raster.width * raster.width
