@@ -123,30 +123,25 @@ def encode_many(values: np.ndarray, base: int) -> list[Leaves]:
     val = np.asarray(values, dtype=np.float32)
     count, nu, nv = val.shape
     top = int(round(np.log2(nv / base)))
-    s, iu, iv = np.nonzero(val)
-    v = val[s, iu, iv]
     which, levels, index, value = [], [], [], []
     for lev in range(top, 0, -1):
-        pnv = nv >> (top - lev + 1)                     # parent raster columns
-        parent = (s * (nu >> (top - lev + 1)) + iu // 2) * pnv + iv // 2
-        child = 2 * (iu % 2) + iv % 2
-        order = np.lexsort((child, parent))
-        s, iu, iv, v, parent = s[order], iu[order], iv[order], v[order], parent[order]
-        key, start, n = np.unique(parent, return_index=True, return_counts=True)
-        vmin = np.minimum.reduceat(v, start) if len(v) else v
-        vmax = np.maximum.reduceat(v, start) if len(v) else v
-        whole = (n == 4) & (vmin == vmax)
-        emit = ~np.repeat(whole, n)
-        which.append(s[emit])
-        levels.append(np.full(int(emit.sum()), lev, np.int8))
-        index.append((iu[emit] * (nv >> (top - lev)) + iv[emit]).astype(np.int32))
-        value.append(v[emit])
-        keep = start[whole]
-        s, iu, iv, v = s[keep], iu[keep] // 2, iv[keep] // 2, v[keep]
+        pu, pv = val.shape[1] // 2, val.shape[2] // 2
+        # (raster, parent row, parent column, child row, child column): np.nonzero walks it
+        # in the leaves' order (parents in raster order, then the child's position)
+        blocks = val.reshape(count, pu, 2, pv, 2).transpose(0, 1, 3, 2, 4)
+        corner = blocks[..., :1, :1]
+        whole = (corner[..., 0, 0] != 0) & (blocks == corner).all(axis=(-2, -1))
+        s, iu, iv, cu, cv = np.nonzero(np.where(whole[..., None, None], 0, blocks))
+        which.append(s)
+        levels.append(np.full(len(s), lev, np.int8))
+        index.append(((2 * iu + cu) * (2 * pv) + 2 * iv + cv).astype(np.int32))
+        value.append(blocks[s, iu, iv, cu, cv])
+        val = np.where(whole, corner[..., 0, 0], np.float32(0))
+    s, iu, iv = np.nonzero(val)
     which.append(s)
     levels.append(np.zeros(len(s), np.int8))
-    index.append((iu * (nv >> top) + iv).astype(np.int32))
-    value.append(v)
+    index.append((iu * val.shape[2] + iv).astype(np.int32))
+    value.append(val[s, iu, iv])
     which = np.concatenate(which)
     order = np.argsort(which, kind="stable")
     cuts = np.cumsum(np.bincount(which, minlength=count))[:-1]
