@@ -258,7 +258,8 @@ def sun_reaches(sky: SkyField, sun: np.ndarray, mf: int, floor: float = 1e-7) ->
     return bool((sky.coefficients[:, cols] > floor).nnz > 0)
 
 
-def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: LightfieldSettings) -> np.ndarray:
+def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: LightfieldSettings,
+                    lookup: tuple[np.ndarray, sparse.csc_matrix] | None = None) -> np.ndarray:
     """Square positions to sample at the finest level where the sun's sky region is seen specularly.
 
     The region is the sky within :data:`SEARCH_RADIUS_DEG` of the sun (the
@@ -270,8 +271,10 @@ def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: Lightfiel
     at the region directly are each expanded to
     the finest-level cells around them, as far as the region's size, the
     samples that see the sun's own patch first, up to ``max_specular_search``
-    positions.
+    positions.  ``lookup``: the sky samples' square positions (n, 2) and their coefficients
+    as CSC, to make once for many suns (:func:`_search_lookup`).
     """
+    uv_all, coef = lookup if lookup is not None else _search_lookup(sky)
     p = sky_patches(mf)
     s = np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
     # at least the spacing of the level-0 sky samples, so one of them lands in any mirror
@@ -280,16 +283,16 @@ def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: Lightfiel
     radius = max(np.radians(SEARCH_RADIUS_DEG), spacing)
     cols = np.flatnonzero(p.directions()[1:] @ s >= np.cos(radius)) + 1
     cols = np.union1d(cols, p.index(s.reshape(1, 3)))
-    region = np.asarray(sky.coefficients[:, cols].sum(axis=1)).ravel()
+    region = np.asarray(coef[:, cols].sum(axis=1)).ravel()
     # direct views of the region (and of the patches straddling its edge) are not searched
     marked = (region >= SPECULAR_COEFFICIENT) & (sky.directions @ s < np.cos(radius + 2 * p.alpha))
     if not marked.any():
         return np.zeros((0, 2))
     fine = settings.sun.max_resolution()
     # most promising first: samples that see the sun's own patch, then the region's strongest
-    own = np.asarray(sky.coefficients[:, p.index(s.reshape(1, 3))].todense()).ravel()
+    own = np.asarray(coef[:, p.index(s.reshape(1, 3))].todense()).ravel()
     order = np.flatnonzero(marked)[np.lexsort((-region[marked], -own[marked]))]
-    uv = sphere_to_square(sky.directions[order].astype(np.float64))
+    uv = uv_all[order]
     # a flat mirror shows the region at its own angular size: cover that much around each
     # marked sample (the square spans about pi radians across a hemisphere)
     half = max(1, int(np.ceil(1.5 * radius / np.pi * fine)))
@@ -303,6 +306,12 @@ def specular_search(sky: SkyField, sun: np.ndarray, mf: int, settings: Lightfiel
     pts = (cells + 0.5) / fine
     pts[:, 0] = np.clip(pts[:, 0], 0, np.nextafter(2.0, 0))
     return pts
+
+
+def _search_lookup(sky: SkyField) -> tuple[np.ndarray, sparse.csc_matrix]:
+    """What :func:`specular_search` reads of a sky lightfield, made once for many suns."""
+    return (sphere_to_square(sky.directions.astype(np.float64)),
+            sparse.csc_matrix(sky.coefficients))
 
 
 def sun_visible(engine, point: np.ndarray, sun: np.ndarray, rays: int = 25) -> bool:
@@ -395,7 +404,8 @@ def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyFi
     # guided by the noise-free view part only: guiding on noisy scattered values refines
     # around samples that came out high by chance and shrinks their cells (measured:
     # reflected-sun illuminance 20-45 % low)
-    extra = [specular_search(sky, s, engine.settings.mf, settings) for s in suns]
+    lookup = _search_lookup(sky)
+    extra = [specular_search(sky, s, engine.settings.mf, settings, lookup) for s in suns]
     refl, owners = wavelet_sample_many(evaluate_all, lambda v: v[:, 0], settings.sun, len(suns),
                                        width=2, extra_uv=extra, estimate="cells",
                                        first=[first[:, j] for j in range(len(suns))], owners=True)
