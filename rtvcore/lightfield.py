@@ -1,6 +1,6 @@
 """The lightfield store: sampled sky and sun lightfields per point, in HDF5.
 
-One file per sampling job (schema ``rtv-lightfield`` version 1)::
+One file per sampling job (schema ``rtv-lightfield`` version 3)::
 
     /points/<k>/                      attrs: position (3,) world [m], name
         sky/direction    (n, 3) float32   unit sample directions
@@ -10,10 +10,14 @@ One file per sampling job (schema ``rtv-lightfield`` version 1)::
         sky/level        (n,) int8        sampling level
         suns/index       (s,) int32       representative-sun ids of the point's sun fields
         suns/view_{level,index,value}  (L,) int8, int32, float16/32: every sun's view-layer
-                         leaves, sun k's at view_ptr[k]:view_ptr[k + 1] (radiance per unit
-                         direct-normal illuminance [1/sr]); attrs base, top (the view layer's
+                         leaves, sun k's at view_ptr[k]:view_ptr[k + 1], ordered by level and
+                         index, the index stored as the step from the previous leaf of the same
+                         sun and level (the first of each such run as it is); radiance per unit
+                         direct-normal illuminance [1/sr]; attrs base, top (the view layer's
                          level-0 resolution and finest level)
-        suns/scatter     (s, 2 r, r) float16  each sun's scattered layer on its uniform grid
+        suns/scatter     (s, 2 r, r) float16  each sun's scattered layer on its uniform grid,
+                         rounded to 6 significant bits (steps of at most 1.6 %, unbiased; the
+                         layer's own noise per direction is about 100 %, bench_scatter_cell.py)
         suns/cone_{direction,value,omega}  the direct-view cones (if sampled), at cone_ptr
         suns/rays        (s,) int64       rays traced per sun
         sun_skipped      (s,) bool        suns that cannot reach the point (not sampled)
@@ -40,7 +44,9 @@ from .mapping import square_to_sphere
 from .sampling import SkyField, SunField
 
 SCHEMA = "rtv-lightfield"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
+#: mantissa bits kept of the scattered layers' float16 values (of 10)
+SCATTER_MANTISSA_BITS = 5
 
 
 def voronoi_solid_angles(directions: np.ndarray) -> np.ndarray:
@@ -270,13 +276,19 @@ def _write_suns(pg, lf: PointLightfield, half: bool) -> None:
     gz = {"compression": "gzip", "shuffle": True}
     ug.create_dataset("index", data=np.asarray(ids, dtype=np.int32))
     ug.create_dataset("view_ptr", data=ptr, **gz)
-    ug.create_dataset("view_level", data=cat(lambda sf, o: sf.view.level[o], np.int8), **gz)
-    ug.create_dataset("view_index", data=cat(lambda sf, o: sf.view.index[o], np.int32), **gz)
+    level = cat(lambda sf, o: sf.view.level[o], np.int8)
+    index = cat(lambda sf, o: sf.view.index[o], np.int32)
+    ug.create_dataset("view_level", data=level, **gz)
+    starts = _run_starts(ptr, level)
+    step = index.copy()
+    step[1:] -= index[:-1]
+    step[starts] = index[starts]
+    ug.create_dataset("view_index", data=step, **gz)
     ug.create_dataset("view_value", data=cat(lambda sf, o: sf.view.value[o],
                                              np.float16 if half else np.float32), **gz)
     r = fields[0].scatter.shape[1] if fields else 0
     scatter = np.stack([sf.scatter for sf in fields]) if fields else np.zeros((0, 2 * r, r))
-    ug.create_dataset("scatter", data=scatter.astype(np.float16), **gz)
+    ug.create_dataset("scatter", data=_round_float16(scatter, SCATTER_MANTISSA_BITS), **gz)
     ug.create_dataset("rays", data=np.asarray([sf.rays for sf in fields], dtype=np.int64))
     ug.create_dataset("cone_ptr", data=cptr)
     ug.create_dataset("cone_direction", data=cat(lambda sf, o: sf.cone_directions, np.float32, 3))
@@ -287,6 +299,40 @@ def _write_suns(pg, lf: PointLightfield, half: bool) -> None:
     if any((sf.base, sf.top) != (fields[0].base, fields[0].top) for sf in fields):
         raise ValueError("the suns of a point were sampled with different view-layer grids")
     pg["sun_skipped"] = np.asarray(lf.skipped, dtype=bool)
+
+
+def _run_starts(ptr: np.ndarray, level: np.ndarray) -> np.ndarray:
+    """Positions (r,) where a run of leaves of one sun and one level begins."""
+    start = np.zeros(len(level), dtype=bool)
+    start[ptr[:-1][ptr[:-1] < len(level)]] = True
+    if len(level):
+        start[0] = True
+        start[1:] |= level[1:] != level[:-1]
+    return np.flatnonzero(start)
+
+
+def _undo_steps(step: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """The indices from their steps within runs beginning at ``starts`` (r,), (L,) int32."""
+    total = np.cumsum(step, dtype=np.int64)
+    before = total[starts] - step[starts]          # the running sum just before each run
+    first = np.zeros(len(step), dtype=bool)
+    first[starts] = True
+    run = np.cumsum(first) - 1
+    return (total - before[run]).astype(np.int32)
+
+
+def _round_float16(x: np.ndarray, keep: int) -> np.ndarray:
+    """``x`` as float16 rounded to nearest with ``keep`` of the 10 mantissa bits, (same shape)."""
+    h = np.asarray(x, dtype=np.float16)
+    drop = 10 - keep
+    if drop <= 0:
+        return h
+    bits = h.view(np.uint16)
+    sign, mag = bits & np.uint16(0x8000), bits & np.uint16(0x7FFF)
+    finite = mag < np.uint16(0x7C00)
+    up = ((mag.astype(np.uint32) + (1 << (drop - 1))) >> drop) << drop
+    up = np.where(finite & (up < 0x7C00), up, mag).astype(np.uint16)
+    return (sign | up).view(np.float16)
 
 
 def read_lightfields(path: str | Path, scene_hash: str | None = None) -> list[PointLightfield]:
@@ -352,6 +398,8 @@ def _read_suns(pg, key, path) -> dict:
         return {}
     ptr, cptr = ug["view_ptr"][()], ug["cone_ptr"][()]
     level, index = ug["view_level"][()], ug["view_index"][()]
+    if index.shape == level.shape and len(ptr) and ptr[-1] == len(level):
+        index = _undo_steps(index, _run_starts(ptr, level))
     value = ug["view_value"][()].astype(np.float32)
     scatter = ug["scatter"][()].astype(np.float32)
     rays = ug["rays"][()]

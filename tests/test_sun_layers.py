@@ -144,7 +144,11 @@ def test_sun_layers_store_and_integrate(room, layered, tmp_path):
         order = np.lexsort((fields[j].view.index, fields[j].view.level))
         assert np.array_equal(sf.view.index, fields[j].view.index[order])
         assert np.array_equal(sf.view.value, fields[j].view.value[order])
-        assert np.allclose(sf.scatter, fields[j].scatter, rtol=2e-3, atol=1e-6)
+        # stored to 6 significant bits: steps of at most 1/64, rounded to nearest
+        assert np.allclose(sf.scatter, fields[j].scatter, rtol=2 ** -6, atol=1e-6)
+    stored = np.concatenate([sf.scatter.ravel() for sf in back.suns.values()])
+    exact = np.concatenate([fields[j].scatter.ravel() for j in back.suns])
+    assert stored.sum() == pytest.approx(exact.sum(), rel=2e-3)      # no bias from the rounding
 
 
 def test_layered_graph_groups_as_the_hull_of_the_union(layered):
