@@ -45,7 +45,7 @@ def cost(st: DefaultStudy, bounces: int, preset: str = "default") -> dict:
     """CPU seconds and rays of one grid chunk and one view point at ``bounces``."""
     from rtvcore import sampling
     from rtvcore.grid import grid_components
-    from rtvcore.presets import engine_settings, lightfield_settings, resolve_accuracy
+    from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings
     from rtvcore.study import view_suns
     cfg = st.cfg
     cfg["accuracy"] = {**cfg.get("accuracy", {}), "preset": preset, "bounces": bounces}
@@ -53,14 +53,14 @@ def cost(st: DefaultStudy, bounces: int, preset: str = "default") -> dict:
     g = st.grid
     t = time.process_time()
     grid_components(eng, eng.with_closed_shades(0.05), g.positions[:64], g.normals[:64], st.sky,
-                    sun_samples=resolve_accuracy(cfg)["grid_sun_samples"])
+                    sun_samples=accuracy_settings(cfg).grid_sun_samples)
     out = {"grid_cpu": time.process_time() - t, "grid_rays": eng.rays_traced}
     eng.rays_traced = 0
     ls, p = lightfield_settings(cfg), st.views.positions[2]
     t = time.process_time()
     s = sampling.sample_sky(eng, p, ls)
     out["sky_cpu"] = time.process_time() - t
-    suns = view_suns(st.sky, resolve_accuracy(cfg)["view_sun_spacing"])
+    suns = view_suns(st.sky, accuracy_settings(cfg).view_sun_spacing)
     reach = np.array([j for j in range(suns.n) if sampling.sun_reaches(s, suns.directions[j], st.sky.mf)])
     t = time.process_time()
     for idx in np.array_split(reach, cfg["chunks"]["sun_jobs"]):

@@ -40,11 +40,11 @@ from rtvcore.engine.base import SUN_SOLID_ANGLE
 from rtvcore.glare import glare_from_picture, sample_graph, source_raster
 from rtvcore.hdr import read_hdr
 from rtvcore.points import read_points
-from rtvcore.presets import resolve_accuracy
+from rtvcore.presets import accuracy_settings
 from rtvcore.radfile import radiance_bin_env
 from rtvcore.scene import Scene
 from rtvcore.sky import AnnualSky
-from rtvcore.study import hour_index, study_engine, view_lightfield, view_spacing, view_suns
+from rtvcore.study import hour_index, study_engine, view_lightfield, view_suns
 from rtvcore.tradeoff.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
 from rtvcore.weather import read_weather
 
@@ -74,12 +74,12 @@ def main(run_dir: str, reuse: bool = False) -> None:
     cfg = json.loads((run / "study.json").read_text())
     scene = Scene.read(run / "scene.h5")
     sky = AnnualSky.read(run / "sky.h5")
-    sky.suns = view_suns(sky, view_spacing(cfg))
+    sky.suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
     _, views = read_points(run / "points.h5")
     w = read_weather(cfg["weather"]["file"])
     eng = study_engine(cfg, scene)
     env = radiance_bin_env()
-    bounces = resolve_accuracy(cfg)["bounces"]
+    bounces = accuracy_settings(cfg).bounces
     fields = {}
     rows = []
     with tempfile.TemporaryDirectory() as tmp:

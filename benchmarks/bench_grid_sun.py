@@ -51,7 +51,7 @@ def main() -> None:
     from rtvcore.engine import make_engine
     from rtvcore.grid import grid_components, grid_metrics, grid_suns
     from rtvcore.points import floor_grid
-    from rtvcore.presets import engine_settings, resolve_accuracy
+    from rtvcore.presets import accuracy_settings, engine_settings
     from rtvcore.scene import compile_scene
 
     study = DefaultStudy()
@@ -71,7 +71,7 @@ def main() -> None:
             nrm = np.tile([0, 0, 1.0], (len(pos), 1))
     eng = make_engine("embree", scene, settings)
     eng.set_window_groups([scene.triangles_of_modifiers(m) for m in groups])
-    sun_samples = resolve_accuracy(cfg)["grid_sun_samples"]
+    sun_samples = accuracy_settings(cfg).grid_sun_samples
     t0, c0 = time.perf_counter(), time.process_time()
     comp = grid_components(eng, eng.with_closed_shades(0.05), pos, nrm, sky, sun_samples=sun_samples)
     m = grid_metrics(comp)

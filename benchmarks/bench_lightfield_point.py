@@ -21,6 +21,7 @@ lightfield work).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import statistics
@@ -64,7 +65,7 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     from rtvcore.annual_glare import annual_view_glare
     from rtvcore.engine import make_engine
     from rtvcore.lightfield import make_point_lightfield, write_lightfields
-    from rtvcore.presets import engine_settings, lightfield_settings, resolve_accuracy
+    from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings
     from rtvcore.study import view_suns
 
     st = DefaultStudy()
@@ -77,15 +78,15 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
         scene, p = st.scene, st.views.positions[view]
     eng = make_engine("embree", scene, engine_settings(cfg))
     ls = lightfield_settings(cfg)
-    ls.sky.seed += seed - 1
-    ls.sun.seed += seed - 1
+    ls = dataclasses.replace(ls, sky=dataclasses.replace(ls.sky, seed=ls.sky.seed + seed - 1),
+                             sun=dataclasses.replace(ls.sun, seed=ls.sun.seed + seed - 1))
     sky = st.sky
     times = {}
     c0, t0 = time.process_time(), time.perf_counter()
     s = sampling.sample_sky(eng, p, ls)
     times["sky"] = time.perf_counter() - t0
     lf = make_point_lightfield("v", p, s)
-    suns = view_suns(sky, resolve_accuracy(cfg)["view_sun_spacing"])
+    suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
     t = time.perf_counter()
     reach = [j for j in range(suns.n) if sampling.sun_reaches(s, suns.directions[j], sky.mf)]
     if hasattr(sampling, "sample_suns"):     # as the workflow's sun jobs split them

@@ -146,7 +146,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         scene, path = make(Path(tmp), not args.no_mirror)
         refs = {}
-        for ab in sorted({a if a > 0 else PRESETS[p]["bounces"] + 1
+        for ab in sorted({a if a > 0 else PRESETS[p].bounces + 1
                           for a in args.ab for p in args.presets}):
             rad = make_engine("radiance", scene, EngineSettings(bounces=ab - 1, sensor_samples=args.ad),
                               rad_files=[str(path)])
@@ -156,7 +156,7 @@ def main() -> None:
         for preset in args.presets:
             cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
             eng = make_engine("embree", scene, engine_settings(cfg))
-            ab = args.ab[0] if args.ab[0] > 0 else PRESETS[preset]["bounces"] + 1
+            ab = args.ab[0] if args.ab[0] > 0 else PRESETS[preset].bounces + 1
             ref_s, ref_v = refs[ab]
             print(f"[{preset}] against rtrace -I -ab {ab}")
             t0 = time.perf_counter()

@@ -14,6 +14,7 @@ A biased sampler shows a mean away from 1 that more seeds do not fix.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -30,7 +31,6 @@ from rtvcore.mapping import jittered_grid, square_to_sphere  # noqa: E402
 from rtvcore.presets import lightfield_settings  # noqa: E402
 from rtvcore.sampling import sample_sky, sample_sun  # noqa: E402
 from rtvcore.study import study_engine  # noqa: E402
-from rtvcore.wavelet_sampler import SamplerSettings  # noqa: E402
 
 HOURS = (1812, 3345)       # 17 March 13:00 and 20 May 10:00, clear (the trade-off study's test hours)
 
@@ -56,8 +56,7 @@ def main() -> None:
         ref = float(dense @ cos) * 4 * np.pi / len(d)
         ratios, times = [], []
         for seed in range(args.seeds):
-            ls.sun = SamplerSettings(ls.sun.start_resolution, ls.sun.levels, ls.sun.threshold, 10 + seed,
-                                     ls.sun.max_fraction)
+            ls = dataclasses.replace(ls, sun=dataclasses.replace(ls.sun, seed=10 + seed))
             t = time.perf_counter()
             lf.suns = {0: sample_sun(eng, p, s, lf.sky, ls)}
             times.append(time.perf_counter() - t)

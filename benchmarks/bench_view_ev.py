@@ -106,7 +106,7 @@ def main() -> None:
                 evs, t = [], time.perf_counter()
                 for seed in args.seeds:
                     ls = lightfield_settings(cfg)
-                    ls.sky.seed = seed
+                    ls = dataclasses.replace(ls, sky=dataclasses.replace(ls.sky, seed=seed))
                     evs.append(lightfield_ev(make_engine("embree", scene, es), pt, vd, ls, sky_vector))
                 t = (time.perf_counter() - t) / len(args.seeds)
                 dev = np.array(evs) / ref - 1

@@ -11,6 +11,7 @@ import numpy as np
 
 from . import __version__
 from .errors import RtvError
+from .presets import PRESETS
 
 
 def _scene_compile(args) -> None:
@@ -334,10 +335,13 @@ def build_parser() -> argparse.ArgumentParser:
     dc.add_argument("points", help="Radiance .pts file (x y z dx dy dz)")
     dc.add_argument("-o", "--output", required=True)
     dc.add_argument("--engine", choices=["embree", "radiance"], default="embree")
+    preset = PRESETS["default"]
     dc.add_argument("--mf", type=int, default=4, choices=[1, 2, 4, 6])
-    dc.add_argument("--bounces", type=int, default=3, help="diffuse bounces (like -ab)")
-    dc.add_argument("--samples", type=int, default=2048, help="hemisphere samples per point")
-    dc.add_argument("--seed", type=int, default=1)
+    dc.add_argument("--bounces", type=int, default=preset.bounces,
+                    help="diffuse bounces (like -ab; default: the default preset's)")
+    dc.add_argument("--samples", type=int, default=preset.sensor_samples,
+                    help="hemisphere samples per point")
+    dc.add_argument("--seed", type=int, default=preset.seed)
     dc.add_argument("--format", choices=["float", "ascii", "double"], default="float")
     dc.add_argument("--direct-sun", action="store_true",
                     help="zero-bounce beam coefficients for the representative suns of --sky")

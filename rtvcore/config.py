@@ -446,7 +446,7 @@ def _allowed(prop: dict, root: dict) -> str:
 def config_docs() -> str:
     """config/README.md: every key of the schema with type, default, allowed values and
     description (``python scripts/make_config_docs.py`` writes it; a test keeps it current)."""
-    from .presets import PRESETS
+    from .presets import OVERRIDABLE, PRESETS
 
     root = load_schema()
     required = set(root.get("required", []))
@@ -468,8 +468,9 @@ def config_docs() -> str:
         default = json.dumps(prop["default"]) if "default" in prop else (
             json.dumps(p["default"]) if "default" in p else "")
         key = path.split(".", 1)[-1]
-        if path.startswith("accuracy.") and key in PRESETS["default"]:
-            default = "preset: " + " / ".join(f"{PRESETS[k][key]:g}" for k in ("quick", "default", "high"))
+        if path.startswith("accuracy.") and key in OVERRIDABLE:
+            default = "preset: " + " / ".join(f"{getattr(PRESETS[k], key):g}"
+                                              for k in ("quick", "default", "high"))
         if not is_leaf(prop, root):
             kind = "list of mappings" if p.get("type") == "array" else "section"
             lines.append(f"| **`{path}`** | {kind} | | | {desc} |")

@@ -37,8 +37,8 @@ from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import (make_point_lightfield, read_lightfields, read_merged_lightfields,
                          write_lightfields)
 from .points import read_points
-from .presets import lightfield_settings
-from .sampling import sample_sky
+from .presets import accuracy_settings
+from .sampling import LightfieldSettings, sample_sky
 from .scene import Scene
 from .sky import AnnualSky
 
@@ -116,8 +116,9 @@ def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: in
     scene = Scene.read(scene_path)
     g, _ = _grid(cfg, points_path, grid)
     a, b = chunk_bounds(len(g.positions), points_per_job(cfg), chunk)
-    eng = study_engine(cfg, scene)
-    ls = lightfield_settings(cfg)
+    acc = accuracy_settings(cfg)
+    eng = study_engine(cfg, scene, acc)
+    ls = LightfieldSettings.from_accuracy(acc)
     fields = [make_point_lightfield(f"{grid}:{k}", g.positions[k], sample_sky(eng, g.positions[k], ls))
               for k in range(a, b)]
     write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "sky",
@@ -127,15 +128,16 @@ def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: in
 def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str, chunk: int,
                          sun_chunk: int, n_sun_chunks: int, out) -> None:
     """Sun lightfields of one point chunk for one share of the view suns (suns only)."""
-    from .study import sample_sun_share, study_engine, view_suns, view_spacing
+    from .study import sample_sun_share, study_engine, view_suns
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     fields = read_lightfields(sky_lf_path, scene.scene_hash)
-    suns = view_suns(sky, view_spacing(cfg))
+    acc = accuracy_settings(cfg)
+    suns = view_suns(sky, acc.view_sun_spacing)
     idx = np.array_split(np.arange(suns.n), n_sun_chunks)[sun_chunk]
-    eng = study_engine(cfg, scene)
-    ls = lightfield_settings(cfg)
+    eng = study_engine(cfg, scene, acc, sky)
+    ls = LightfieldSettings.from_accuracy(acc)
     for lf in fields:
         sample_sun_share(eng, lf, suns, idx, sky.mf, ls)
     write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "suns",
@@ -147,7 +149,7 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
                    lf_paths, out) -> None:
     """Annual Ev, DGP, DGPs, UGR of one point chunk in every view direction, (n, d, h)."""
     from .annual_glare import annual_view_glare
-    from .study import study_engine, sun_discs, view_suns, view_spacing
+    from .study import study_engine, sun_discs, view_suns
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
@@ -157,11 +159,12 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     if len(fields) != b - a:
         raise InputError(f"grid '{grid}' chunk {chunk}: the sky lightfields hold {len(fields)} "
                          f"points, the chunk has {b - a} (stale file)", str(lf_paths[0]))
-    sky.suns = view_suns(sky, view_spacing(cfg))
+    acc = accuracy_settings(cfg)
+    sky.suns = view_suns(sky, acc.view_sun_spacing)
     _, dirs = grid_view_directions(spec)
     up = np.array([0.0, 0.0, 1.0])
     hours = sky.analysis_hours
-    eng = study_engine(cfg, scene)
+    eng = study_engine(cfg, scene, acc, sky)
     out_cfg = cfg.get("outputs", {})
     res = {m: np.zeros((b - a, len(dirs), len(hours)), dtype=np.float32) for m in METRICS}
     for k, lf in enumerate(fields):

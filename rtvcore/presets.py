@@ -34,55 +34,102 @@ deep room (4 bounces would cost +28 % per grid job, +36 % per view's sun lightfi
 
 from __future__ import annotations
 
-from .engine import EngineSettings
-from .sampling import LightfieldSettings
-from .wavelet_sampler import SamplerSettings
+from dataclasses import dataclass, fields, replace
 
-PRESETS = {
-    "quick": {"bounces": 2, "sensor_samples": 512, "ray_samples": 8, "start_resolution": 16,
-              "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 3, "sun_ray_samples": 1,
-              "view_sun_spacing": 10.0, "sky_budget": 0.016,
-              "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 128},
-    "default": {"bounces": 8, "sensor_samples": 2048, "ray_samples": 6, "start_resolution": 32,
-                "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 4, "sun_ray_samples": 1,
-                "view_sun_spacing": 6.0, "sky_budget": 0.004,
-                "scatter_resolution": 32, "scatter_samples": 16, "grid_sun_samples": 256},
-    "high": {"bounces": 12, "sensor_samples": 8192, "ray_samples": 16, "start_resolution": 32,
-             "levels": 5, "threshold": 1.0, "sun_start": 32, "sun_levels": 4, "sun_ray_samples": 1,
-             "view_sun_spacing": 6.0, "sky_budget": 0.032,
-             "scatter_resolution": 64, "scatter_samples": 16, "grid_sun_samples": 1024},
+from .errors import ConfigError
+
+
+@dataclass(frozen=True)
+class AccuracySettings:
+    """The resolved ``accuracy`` section: a preset with the config's overrides, built once per step.
+
+    The defaults are the ``default`` preset (the one home of its values); the engine's and the
+    samplers' settings are derived from this (:meth:`rtvcore.engine.EngineSettings.from_accuracy`,
+    :meth:`rtvcore.sampling.LightfieldSettings.from_accuracy`).
+
+    Attributes
+    ----------
+    bounces : int
+        Diffuse bounces of a path (Radiance ``-ab``).
+    sensor_samples : int
+        Paths per grid point for the sky coefficients.
+    ray_samples : int
+        Paths per sky lightfield direction.
+    start_resolution, levels : int
+        Sky sampler: cells across the square's height at level 0, levels above it.
+    threshold : float
+        Wavelet refinement threshold of the sky and sun samplers.
+    sun_start, sun_levels : int
+        Sun sampler (the specular view part): start resolution and levels.
+    sun_ray_samples : int
+        Paths per sun lightfield direction.
+    view_sun_spacing : float
+        Cell size [deg] of the view lightfields' representative suns.
+    sky_budget : float
+        Largest share of a level's cells the sky sampler refines.
+    scatter_resolution, scatter_samples : int
+        Scattered-sun grid height (width twice that) and paths per direction.
+    grid_sun_samples : int
+        Paths per grid point for the reflected and scattered sun, per representative sun.
+    seed : int
+        Random seed of every sampler (not part of a preset).
+    """
+
+    bounces: int = 8
+    sensor_samples: int = 2048
+    ray_samples: int = 6
+    start_resolution: int = 32
+    levels: int = 5
+    threshold: float = 1.0
+    sun_start: int = 32
+    sun_levels: int = 4
+    sun_ray_samples: int = 1
+    view_sun_spacing: float = 6.0
+    sky_budget: float = 0.004
+    scatter_resolution: int = 32
+    scatter_samples: int = 16
+    grid_sun_samples: int = 256
+    seed: int = 1
+
+
+PRESETS: dict[str, AccuracySettings] = {
+    "quick": AccuracySettings(bounces=2, sensor_samples=512, ray_samples=8, start_resolution=16,
+                              sun_levels=3, view_sun_spacing=10.0, sky_budget=0.016,
+                              grid_sun_samples=128),
+    "default": AccuracySettings(),
+    "high": AccuracySettings(bounces=12, sensor_samples=8192, ray_samples=16, sky_budget=0.032,
+                             scatter_resolution=64, grid_sun_samples=1024),
 }
 
-
-#: keys of a preset that a config's ``accuracy`` section may override
-OVERRIDABLE = ("bounces", "sensor_samples", "ray_samples", "start_resolution", "levels", "threshold",
-               "sun_start", "sun_levels", "sun_ray_samples", "view_sun_spacing", "sky_budget",
-               "scatter_resolution", "scatter_samples", "grid_sun_samples")
+#: keys of a preset that a config's ``accuracy`` section may override (``seed`` is set apart)
+OVERRIDABLE = tuple(f.name for f in fields(AccuracySettings) if f.name != "seed")
 
 
-def resolve_accuracy(cfg: dict) -> dict:
-    """Preset values with the config's overrides (``accuracy.*``) applied."""
+def accuracy_settings(cfg: dict) -> AccuracySettings:
+    """The config's accuracy: its preset (``accuracy.preset``, default ``default``) with the
+    overrides of ``accuracy.*`` and ``accuracy.seed`` (default 1) applied.
+
+    Raises
+    ------
+    ConfigError
+        An unknown preset (the schema's enum catches it first in a validated config).
+    """
     acc = cfg.get("accuracy", {})
-    out = dict(PRESETS[acc.get("preset", "default")])
-    for key in OVERRIDABLE:
-        if key in acc:
-            out[key] = acc[key]
-    out["seed"] = acc.get("seed", 1)
-    return out
+    name = acc.get("preset", "default")
+    if name not in PRESETS:
+        raise ConfigError(f"config.accuracy.preset: value '{name}' is not allowed; allowed "
+                          f"values: {', '.join(PRESETS)}")
+    over = {k: acc[k] for k in OVERRIDABLE if k in acc}
+    return replace(PRESETS[name], **over, seed=acc.get("seed", 1))
 
 
-def engine_settings(cfg: dict) -> EngineSettings:
-    a = resolve_accuracy(cfg)
-    return EngineSettings(bounces=a["bounces"], sensor_samples=a["sensor_samples"],
-                          ray_samples=a["ray_samples"], mf=cfg["sky"]["mf"], seed=a["seed"])
+def engine_settings(cfg: dict):
+    """:class:`~rtvcore.engine.EngineSettings` of a config (its accuracy and ``sky.mf``)."""
+    from .engine import EngineSettings
+    return EngineSettings.from_accuracy(accuracy_settings(cfg), cfg["sky"]["mf"])
 
 
-def lightfield_settings(cfg: dict) -> LightfieldSettings:
-    a = resolve_accuracy(cfg)
-    return LightfieldSettings(
-        sky=SamplerSettings(a["start_resolution"], a["levels"], a["threshold"], a["seed"],
-                            a["sky_budget"]),
-        sun=SamplerSettings(a["sun_start"], a["sun_levels"], a["threshold"], a["seed"] + 1),
-        cone=SamplerSettings(8, 4, 0.05, a["seed"] + 2, 1.0),
-        ray_samples=a["ray_samples"], sun_ray_samples=a["sun_ray_samples"],
-        scatter_resolution=a["scatter_resolution"], scatter_samples=a["scatter_samples"])
+def lightfield_settings(cfg: dict):
+    """:class:`~rtvcore.sampling.LightfieldSettings` of a config's accuracy."""
+    from .sampling import LightfieldSettings
+    return LightfieldSettings.from_accuracy(accuracy_settings(cfg))

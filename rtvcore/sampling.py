@@ -49,6 +49,7 @@ from . import cellmap
 from .cellmap import Leaves
 from .engine.base import SUN_DIAMETER_DEG
 from .mapping import sphere_to_square, square_to_cone, square_to_sphere
+from .presets import PRESETS, AccuracySettings
 from .skypatches import sky_patches
 from .wavelet_sampler import SamplerSettings, level0_uv, wavelet_sample, wavelet_sample_many
 
@@ -142,19 +143,35 @@ class SunField:
         return cellmap.lookup(self.view, self.base, self.top, uv) + self.scatter_at(directions)
 
 
-@dataclass
-class LightfieldSettings:
-    """Settings of the sky and sun samplers (the accuracy presets set these)."""
+_DEFAULT = PRESETS["default"]
 
-    sky: SamplerSettings = field(default_factory=lambda: SamplerSettings(32, 5, 1.0, 1, 0.016))
-    sun: SamplerSettings = field(default_factory=lambda: SamplerSettings(16, 6, 0.5, 2))
-    cone: SamplerSettings = field(default_factory=lambda: SamplerSettings(8, 4, 0.05, 3, 1.0))
+#: the cone sampler about the sun (``direct_cone``): start resolution, levels, threshold,
+#: seed offset from the accuracy's seed, budget (no preset sets it)
+CONE_SAMPLER = (8, 4, 0.05, 2, 1.0)
+
+
+def sampler_settings(acc: AccuracySettings) -> tuple[SamplerSettings, SamplerSettings, SamplerSettings]:
+    """The sky, sun and cone samplers of a resolved accuracy (seeds ``seed``, +1, +2)."""
+    start, levels, threshold, offset, budget = CONE_SAMPLER
+    return (SamplerSettings(acc.start_resolution, acc.levels, acc.threshold, acc.seed, acc.sky_budget),
+            SamplerSettings(acc.sun_start, acc.sun_levels, acc.threshold, acc.seed + 1),
+            SamplerSettings(start, levels, threshold, acc.seed + offset, budget))
+
+
+@dataclass(frozen=True)
+class LightfieldSettings:
+    """Settings of the sky and sun samplers (frozen: derive others with
+    ``dataclasses.replace``).  Without arguments: the ``default`` accuracy preset."""
+
+    sky: SamplerSettings = field(default_factory=lambda: sampler_settings(_DEFAULT)[0])
+    sun: SamplerSettings = field(default_factory=lambda: sampler_settings(_DEFAULT)[1])
+    cone: SamplerSettings = field(default_factory=lambda: sampler_settings(_DEFAULT)[2])
     max_specular_search: int = 4000
-    ray_samples: int = 16
+    ray_samples: int = _DEFAULT.ray_samples
     coarse_factor: int = 2
-    sun_ray_samples: int = 1
-    scatter_resolution: int = 32
-    scatter_samples: int = 16
+    sun_ray_samples: int = _DEFAULT.sun_ray_samples
+    scatter_resolution: int = _DEFAULT.scatter_resolution
+    scatter_samples: int = _DEFAULT.scatter_samples
     scatter_cell: float = 0.2
     direct_cone: bool = False
 
@@ -169,6 +186,14 @@ class LightfieldSettings:
     3.5 / 4.0 %; ``benchmarks/bench_scatter_cell.py``).
     ``direct_cone``: also sample the directly seen disc in a cone about the sun (the workflow
     takes each hour's own disc from the engine's ``disc_view`` instead)."""
+
+    @classmethod
+    def from_accuracy(cls, acc: AccuracySettings) -> "LightfieldSettings":
+        """The sampler settings of a resolved accuracy."""
+        sky, sun, cone = sampler_settings(acc)
+        return cls(sky=sky, sun=sun, cone=cone, ray_samples=acc.ray_samples,
+                   sun_ray_samples=acc.sun_ray_samples, scatter_resolution=acc.scatter_resolution,
+                   scatter_samples=acc.scatter_samples)
 
 
 def sample_sky(engine, point: np.ndarray, settings: LightfieldSettings) -> SkyField:

@@ -22,18 +22,19 @@ well as a slice.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 from pathlib import Path
 
 from .config import STEP_CONFIG_MARK
 from .errors import ConfigError
-from .presets import resolve_accuracy
+from .presets import accuracy_settings
 
-#: what the engine settings and the engine are made of (rtvcore.presets.engine_settings,
+#: what the engine settings and the engine are made of (rtvcore.engine.EngineSettings.from_accuracy,
 #: rtvcore.study.study_engine)
 ENGINE_KEYS = ("engine", "scene.files", "sky.mf", "accuracy.bounces", "accuracy.sensor_samples",
                "accuracy.ray_samples", "accuracy.seed")
-#: what rtvcore.presets.lightfield_settings reads
+#: what rtvcore.sampling.LightfieldSettings.from_accuracy reads
 LIGHTFIELD_KEYS = ("accuracy.start_resolution", "accuracy.levels", "accuracy.threshold",
                    "accuracy.sky_budget", "accuracy.sun_start", "accuracy.sun_levels",
                    "accuracy.sun_ray_samples", "accuracy.scatter_resolution",
@@ -134,7 +135,7 @@ def step_config(cfg: dict, step: str, item: str | None = None) -> dict:
     if (item is None) != (step not in ITEM_STEPS):
         raise ConfigError(f"step '{step}': " + (f"give the {ITEM_STEPS[step][:-1]} name"
                                                 if item is None else "takes no item"))
-    acc = resolve_accuracy(cfg)
+    acc = dataclasses.asdict(accuracy_settings(cfg))
     out: dict = {}
     for path in STEP_KEYS[step]:
         if path.startswith("accuracy."):

@@ -12,21 +12,19 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .engine import make_engine
+from .engine import EngineSettings, make_engine
 from .errors import InputError
 from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
 from .h5store import atomic_h5, open_checked, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, read_merged_lightfields, write_lightfields
 from .points import read_points
-from .presets import engine_settings, lightfield_settings, resolve_accuracy
-from .sampling import sample_sky, sample_suns, sun_reaches
+from .presets import PRESETS, AccuracySettings, accuracy_settings
+from .sampling import LightfieldSettings, sample_sky, sample_suns, sun_reaches
 from .scene import Scene, check_window_groups, group_modifiers, radiance_files
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
 
 GRID_SCHEMA, GRID_VERSION = "rtv-grid-chunk", 1
-#: representative-sun spacing for view lightfields [deg] (glare needs fewer suns than ASE)
-VIEW_SUN_SPACING = 6.0
 
 
 def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
@@ -49,16 +47,29 @@ def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
     return out
 
 
-def study_engine(cfg: dict, scene: Scene):
+def study_engine(cfg: dict, scene: Scene, acc: AccuracySettings | None = None,
+                 sky: AnnualSky | None = None):
+    """The study's engine with its window groups.
+
+    ``acc``: the step's resolved accuracy (resolved from ``cfg`` if not given); ``sky``: the
+    annual sky the step combines with the engine's coefficients, whose subdivision must be
+    ``config.sky.mf``, the engine's (else :class:`~rtvcore.errors.InputError` naming both).
+    """
+    mf = cfg["sky"]["mf"]
+    if sky is not None and sky.mf != mf:
+        raise InputError(f"the sky file has MF {sky.mf} (sky.mf when rtv sky ran) but config.sky.mf "
+                         f"is {mf}, the engine's: rebuild the sky with sky.mf {mf} or set sky.mf to "
+                         f"{sky.mf}")
+    settings = EngineSettings.from_accuracy(acc or accuracy_settings(cfg), mf)
     groups = cfg.get("window_groups", [])
     check_window_groups(scene, groups)
     if cfg.get("engine", "embree") == "radiance":
         files, keep = radiance_files(cfg)  # the scene files and the groups' apertures
-        eng = make_engine("radiance", scene, engine_settings(cfg), rad_files=files)
+        eng = make_engine("radiance", scene, settings, rad_files=files)
         keep(eng)
         eng.set_window_groups(modifiers=[group_modifiers(g) for g in groups])
     else:
-        eng = make_engine(cfg.get("engine", "embree"), scene, engine_settings(cfg))
+        eng = make_engine(cfg.get("engine", "embree"), scene, settings)
         eng.set_window_groups([scene.triangles_of_modifiers(group_modifiers(g)) for g in groups])
     return eng
 
@@ -72,12 +83,13 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     if g is None:
         raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
     a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
-    eng = study_engine(cfg, scene)
+    acc = accuracy_settings(cfg)
+    eng = study_engine(cfg, scene, acc, sky)
     # each group's closed shade with its own transmittance
     shades = [w["shade_transmittance"] for w in cfg["window_groups"]]
     spacing = float(cfg["sky"]["sun_spacing"])
     comp = grid_components(eng, eng.with_closed_shades(shades), g.positions[a:b], g.normals[a:b], sky,
-                           sun_samples=resolve_accuracy(cfg)["grid_sun_samples"], sun_spacing=spacing)
+                           sun_samples=acc.grid_sun_samples, sun_spacing=spacing)
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
              "weather_sha256": sky.attrs.get("weather_sha256", ""), "sun_spacing": spacing,
              "suns": grid_sun_count(sky, spacing), "shade_transmittance": json.dumps(shades),
@@ -133,7 +145,8 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
     return summary
 
 
-def view_suns(sky: AnnualSky, spacing: float = VIEW_SUN_SPACING) -> RepresentativeSuns:
+def view_suns(sky: AnnualSky,
+              spacing: float = PRESETS["default"].view_sun_spacing) -> RepresentativeSuns:
     """Representative suns for view lightfields: analysis hours with sun only, coarser spacing
     (the accuracy preset's ``view_sun_spacing``)."""
     has = sky.analysis & (sky.direct_normal > 0)
@@ -144,8 +157,9 @@ def run_sample_view_sky(cfg: dict, scene_path, points_path, view: str, out) -> N
     scene = Scene.read(scene_path)
     _, views = read_points(points_path)
     i = views.names.index(view)
-    eng = study_engine(cfg, scene)
-    s = sample_sky(eng, views.positions[i], lightfield_settings(cfg))
+    acc = accuracy_settings(cfg)
+    eng = study_engine(cfg, scene, acc)
+    s = sample_sky(eng, views.positions[i], LightfieldSettings.from_accuracy(acc))
     lf = make_point_lightfield(view, views.positions[i], s)
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky"},
                       half=True)
@@ -157,11 +171,11 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
-    suns = view_suns(sky, view_spacing(cfg))
+    acc = accuracy_settings(cfg)
+    suns = view_suns(sky, acc.view_sun_spacing)
     idx = np.array_split(np.arange(suns.n), n_chunks)[chunk]
-    eng = study_engine(cfg, scene)
-    ls = lightfield_settings(cfg)
-    sample_sun_share(eng, lf, suns, idx, sky.mf, ls)
+    eng = study_engine(cfg, scene, acc, sky)
+    sample_sun_share(eng, lf, suns, idx, sky.mf, LightfieldSettings.from_accuracy(acc))
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "chunk": chunk, "suns": json.dumps(idx.tolist()),
                                   "skipped": int(lf.skipped.sum())}, half=True, with_sky=False)
@@ -196,13 +210,14 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     _, views = read_points(points_path)
     i = views.names.index(view)
     lf, skipped = view_lightfield(lf_paths, scene.scene_hash)
-    vs = view_suns(sky, view_spacing(cfg))
+    acc = accuracy_settings(cfg)
+    vs = view_suns(sky, acc.view_sun_spacing)
     # map hours to the view suns: swap the sky's hour map for the coarser one
     sky.suns = vs
     dirs = views.directions[views.direction_view == i]
     names = [n for n, v in zip(views.direction_names, views.direction_view) if v == i]
     out_cfg = cfg.get("outputs", {})
-    eng = study_engine(cfg, scene)
+    eng = study_engine(cfg, scene, acc, sky)
     # each hour's own sun disc, seen directly and in mirrors (zero-bounce, exact); embree only
     discs = sun_discs(eng, views.positions[i], sky.sun_direction[sky.analysis_hours])
     res = annual_view_glare(lf, sky, dirs, views.up[i], threshold=out_cfg.get("glare_threshold", 2000.0),
@@ -223,11 +238,6 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
         table[col] = val if isinstance(val, str) else np.tile(val, len(names))
     write_csv_atomic(table, out)
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
-
-
-def view_spacing(cfg: dict) -> float:
-    """Representative-sun spacing of lightfields [deg] (the preset's ``view_sun_spacing``)."""
-    return float(resolve_accuracy(cfg).get("view_sun_spacing", VIEW_SUN_SPACING))
 
 
 def grid_sizes(cfg: dict) -> dict[str, int]:
@@ -261,11 +271,12 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, out_dir)
     sky = AnnualSky.read(sky_path)
     _, views = read_points(points_path)
     i = views.names.index(view)
-    eng = study_engine(cfg, scene)
+    acc = accuracy_settings(cfg)
+    eng = study_engine(cfg, scene, acc, sky)
     out = cfg["outputs"]
     size, samples = int(out["image_size"]), int(out["image_samples"])
     scale = tuple(out["image_range"])
-    seed = int(resolve_accuracy(cfg)["seed"])
+    seed = acc.seed
     written = []
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

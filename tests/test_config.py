@@ -141,7 +141,7 @@ def test_overrides_get_the_schema_types_and_merge_key_by_key(default_cfg):
 
 def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
     from rtvcore.config import schema_keys
-    from rtvcore.presets import resolve_accuracy
+    from rtvcore.presets import accuracy_settings
     from rtvcore.step_config import ITEM_STEPS, STEP_KEYS, step_config, write_step_config
     cfg = copy.deepcopy(default_cfg)
     cfg["accuracy"] = {"preset": "high", "levels": 3}
@@ -155,10 +155,11 @@ def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
         top = {p.split(".")[0].replace("[]", "") for p in paths}
         assert set(part) <= top | {"grids", "views", "outputs"}, step
         if "accuracy" in part:   # the resolved values the step reads, as from the whole config
-            full, sliced = resolve_accuracy(cfg), resolve_accuracy(part)
+            full, sliced = accuracy_settings(cfg), accuracy_settings(part)
             for p in paths:
                 if p.startswith("accuracy."):
-                    assert sliced[p.split(".")[1]] == full[p.split(".")[1]], (step, p)
+                    key = p.split(".")[1]
+                    assert getattr(sliced, key) == getattr(full, key), (step, p)
     assert step_config(cfg, "sky", None)["sky"] == cfg["sky"]
     # the scene compiles the groups' apertures, not their shades (a shade change keeps the scene)
     assert step_config(cfg, "scene")["window_groups"] == [
@@ -210,9 +211,11 @@ def _accessor(name: str) -> str:
 SECTION_READERS = {"schedule": r"def analysis_mask\(",
                    "grids": r"def grids_from_config\(|def grid_view_directions\(",
                    "views": r"def make_views\(", "meshes": r"def _load_mesh\(",
-                   "window_groups": r"def group_modifiers\(|def aperture_text\("}
-#: accuracy values are read resolved, from resolve_accuracy's result
-SECTION_ALSO = {"accuracy": r"resolve_accuracy\("}
+                   "window_groups": r"def group_modifiers\(|def aperture_text\(",
+                   "accuracy": r"def from_accuracy\(|def sampler_settings\("}
+#: accuracy values are read resolved, as attributes of accuracy_settings' result (``acc.key``)
+SECTION_ALSO = {"accuracy": r"accuracy_settings\("}
+ATTRIBUTE = {"accuracy"}
 WINDOW = 30   # lines after a section is reached in which its keys are looked for
 
 
@@ -227,6 +230,8 @@ def unread_keys(paths: list[str], sources: dict[str, list[str]]) -> list[str]:
     for path in paths:
         parts = [k.rstrip("[]") for k in path.split(".")]
         key = _accessor(parts[-1])
+        if len(parts) > 1 and parts[-2] in ATTRIBUTE:
+            key += rf"|(\bacc|\))\.{re.escape(parts[-1])}\b"
         if len(parts) == 1:
             found = any(re.search(key, line) for lines in sources.values() for line in lines)
             if not found:
@@ -251,7 +256,8 @@ def unread_keys(paths: list[str], sources: dict[str, list[str]]) -> list[str]:
                 if bound:
                     var = re.escape(bound.group(1))
                     name = re.escape(parts[-1])
-                    use = rf"""\b{var}(\[\s*["']{name}["']\s*\]|\.get\(\s*["']{name}["'])"""
+                    attr = rf"|\.{name}\b" if sec in ATTRIBUTE else ""
+                    use = rf"""\b{var}(\[\s*["']{name}["']\s*\]|\.get\(\s*["']{name}["']{attr})"""
                     if any(re.search(use, x) for x in lines[i:i + WINDOW + 1]):
                         found = True
                         break
@@ -279,5 +285,5 @@ def test_every_schema_key_is_read_by_some_step_and_some_code():
     unread = unread_keys(leaves, sources)
     assert not unread, f"keys read by no code: {unread}"
     # the check is precise about the path: keys dropped or never wired are caught
-    assert unread_keys(["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade"],
-                       sources) == ["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade"]
+    dropped = ["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade", "accuracy.sun_budget"]
+    assert unread_keys(dropped, sources) == dropped

@@ -130,7 +130,7 @@ def test_sun_disc_seen_directly_and_in_a_mirror(tmp_path):
 
 def test_same_seed_same_result(open_field):
     scene, _ = open_field
-    eng = make_engine("embree", scene, EngineSettings(sensor_samples=256, mf=1))
+    eng = make_engine("embree", scene, EngineSettings(sensor_samples=256, mf=1, bounces=3))
     pos, nrm = np.zeros((3, 3)), np.array([[1, 0, 0.0], [0, 1, 0], [0.5, 0.5, 0.7]])
     a = eng.sensor_sky_coefficients(pos, nrm)
     b = eng.sensor_sky_coefficients(pos, nrm)

@@ -92,7 +92,7 @@ def test_ceiling_patch_and_grid_sensors_match_rtrace(room):
         beam = eng.direct_sun(*SENSORS, SUN[None])[:, 0]
         np.testing.assert_allclose(beam, refs[0][0], rtol=1e-4, atol=1e-7)
         e = beam + eng.sensor_sun(*SENSORS, SUN, beam=False)
-        assert PRESETS[preset]["bounces"] >= REF_BOUNCES
+        assert PRESETS[preset].bounces >= REF_BOUNCES
         ref = refs["converged"][0]
         assert e[0] == pytest.approx(ref[0], rel=0.01)
         # default: -2.3 % here, its 2048 samples carry 1.8 % noise at this sensor (10 seeds)
@@ -111,7 +111,7 @@ def test_view_ev_near_a_floor_mirror_matches_rtrace(room, preset):
     (unbiased over 8 seeds), and the view layer's adaptive sampling reads the sharp-edged
     patch 1.9 % low under both presets (against 2e5 uniform view paths)."""
     scene, refs = room
-    assert PRESETS[preset]["bounces"] >= REF_BOUNCES
+    assert PRESETS[preset].bounces >= REF_BOUNCES
     ref = refs["converged"][1]
     eng = make_engine("embree", scene, engine_settings({"accuracy": {"preset": preset},
                                                         "sky": {"mf": 4}}))

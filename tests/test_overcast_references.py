@@ -86,7 +86,7 @@ def test_default_bounces_reach_the_back_of_deep_rooms(scenes, default_cfg, name,
 
 def lightfield_ev(engine, point, direction, cfg, seed):
     ls = lightfield_settings(cfg)
-    ls.sky.seed = seed
+    ls = dataclasses.replace(ls, sky=dataclasses.replace(ls.sky, seed=seed))
     sky = sample_sky(engine, point, ls)
     d = sky.directions.astype(np.float64)
     cos = d @ direction

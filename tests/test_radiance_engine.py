@@ -64,10 +64,10 @@ def test_group_split_coefficients_agree(engines):
     difference of two estimates, and the engines' splits differ by light that crosses two
     groups' glazing."""
     import copy
+    import dataclasses
     emb, rad = (copy.copy(e) for e in engines)
     for e in (emb, rad):
-        e.settings = copy.copy(e.settings)
-        e.settings.sensor_samples = 16384
+        e.settings = dataclasses.replace(e.settings, sensor_samples=16384)
     pos = np.array([[2.0, 1.5, 0.76], [1.5, 4.0, 0.76], [6.0, 4.0, 0.76]])
     nrm = np.tile([0, 0, 1.0], (3, 1))
     for closed in (False, True):

@@ -152,12 +152,13 @@ def test_mirror_reflection_of_the_sun_is_found(tmp_path):
     """The specular search finds the sun reflected in a perfectly specular surface that has
     no virtual sun (a polished metal; a ``mirror``'s image is its virtual sun's, below)."""
     scene = mirror_scene(tmp_path, "metal m\n0\n0\n5 .9 .9 .9 1 0")
-    eng = make_engine("embree", scene, EngineSettings(mf=4, bounces=1))
+    eng = make_engine("embree", scene, EngineSettings(mf=4, bounces=1, ray_samples=64))
     point = np.array([0.0, 0.0, 1.5])
     mirror_hit = np.array([0.0, 3.0, 0.01])
     to_mirror = (mirror_hit - point) / np.linalg.norm(mirror_hit - point)
     sun = to_mirror * np.array([1, 1, -1])  # the mirror sends the sun towards the point
-    ls = LightfieldSettings(direct_cone=True)
+    ls = LightfieldSettings(sky=SamplerSettings(32, 5, 1.0, 1, 0.016), sun=SamplerSettings(16, 6, 0.5, 2),
+                            ray_samples=16, direct_cone=True)
     sky = sample_sky(eng, point, ls)
     assert sun_reaches(sky, sun, 4)
     sf = sample_sun(eng, point, sun, sky, ls)
@@ -223,7 +224,8 @@ def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
     errs = []
     for seed in (1, 2, 3):
         eng.rays_traced = 0
-        ls = LightfieldSettings(sky=SamplerSettings(32, 5, 1.0, seed, 0.016), coarse_factor=2)
+        ls = LightfieldSettings(sky=SamplerSettings(32, 5, 1.0, seed, 0.016), ray_samples=16,
+                                coarse_factor=2)
         s = sample_sky(eng, point, ls)
         lf = make_point_lightfield("v", point, s)
         got = ev(s.directions.astype(np.float64), lf.sky_omega.astype(np.float64), s.coefficients)

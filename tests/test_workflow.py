@@ -4,6 +4,7 @@ One finished run (module fixture) serves the output checks, the rerun checks (wh
 config change schedules, by real dry runs against it) and the resume test's reference.
 """
 
+import dataclasses
 import json
 import os
 import subprocess
@@ -165,7 +166,8 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
     from rtvcore.presets import engine_settings
     from rtvcore.scene import Scene
     from rtvcore.sky import AnnualSky
-    from rtvcore.study import view_spacing, view_suns
+    from rtvcore.presets import accuracy_settings
+    from rtvcore.study import view_suns
     folder, _ = finished
     out = folder / "results" / "test"
     work = out / "work" / "glare_grid" / "desk_glare"
@@ -174,7 +176,7 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
         lf.suns.update(read_sun_fields(p)[0][0])
     cfg = json.loads((out / "study.json").read_text())
     sky = AnnualSky.read(out / "sky.h5")
-    sky.suns = view_suns(sky, view_spacing(cfg))
+    sky.suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
     eng = make_engine("embree", Scene.read(out / "scene.h5"), engine_settings(cfg))
     hours = sky.analysis_hours
     disc = eng.disc_view(lf.position, sky.sun_direction[hours])
@@ -193,7 +195,7 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
     # the tight check, sky only: the lightfield against a 4096-sample sensor of the same engine
     sky.suns.hour_sun[:] = -1
     e_sky = annual_view_glare(lf, sky, np.array([[0, 0, 1.0]]), np.array([0, 1.0, 0]))["ev"][0]
-    eng.settings.sensor_samples = 4096
+    eng.settings = dataclasses.replace(eng.settings, sensor_samples=4096)
     c = eng.sensor_sky_coefficients(lf.position[None], np.array([[0, 0, 1.0]]))
     e_sensor = (c @ sky.patch_luminance[hours].T)[0]
     assert np.mean(e_sky) == pytest.approx(np.mean(e_sensor), rel=0.03)

@@ -7,14 +7,20 @@ from typing import Protocol
 
 import numpy as np
 
+from ..presets import PRESETS, AccuracySettings
+
+_DEFAULT = PRESETS["default"]
+
 #: angular diameter of the sun disc [deg] and its solid angle [sr]
 SUN_DIAMETER_DEG = 0.533
 SUN_SOLID_ANGLE = 2 * np.pi * (1 - np.cos(np.radians(SUN_DIAMETER_DEG / 2)))
 
 
-@dataclass
+@dataclass(frozen=True)
 class EngineSettings:
-    """Rendering settings shared by the engines.
+    """Rendering settings shared by the engines (frozen: derive others with
+    ``dataclasses.replace``).  Without arguments: the ``default`` accuracy preset and the
+    schema's ``sky.mf`` default.
 
     Attributes
     ----------
@@ -44,15 +50,21 @@ class EngineSettings:
         jittered grid of sensor directions.
     """
 
-    bounces: int = 3
-    ray_samples: int = 64
-    sensor_samples: int = 2048
+    bounces: int = _DEFAULT.bounces
+    ray_samples: int = _DEFAULT.ray_samples
+    sensor_samples: int = _DEFAULT.sensor_samples
     mf: int = 4
-    seed: int = 1
+    seed: int = _DEFAULT.seed
     rr_depth: int = 5
     max_specular: int = 8
     batch_paths: int = 1 << 18
     qmc: bool = True
+
+    @classmethod
+    def from_accuracy(cls, acc: AccuracySettings, mf: int) -> "EngineSettings":
+        """The engine settings of a resolved accuracy for a sky of subdivision ``mf``."""
+        return cls(bounces=acc.bounces, sensor_samples=acc.sensor_samples,
+                   ray_samples=acc.ray_samples, mf=mf, seed=acc.seed)
 
 
 class Engine(Protocol):

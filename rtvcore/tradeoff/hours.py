@@ -26,8 +26,8 @@ import pandas as pd
 
 from ..lightfield import make_point_lightfield
 from ..points import Views
-from ..presets import lightfield_settings
-from ..sampling import KIND_REFLECTED, sample_sky, sample_sun
+from ..presets import accuracy_settings
+from ..sampling import KIND_REFLECTED, LightfieldSettings, sample_sky, sample_sun
 from ..sky import AnnualSky
 
 #: direct-normal illuminance [lx] of a weak beam (about 100 - 400 W/m2 at ~100 lm/W)
@@ -115,7 +115,7 @@ def _take_specular(engine, sky, views, cfg, sunny, chosen) -> None:
         return
     cand = clear[np.linspace(0, len(clear) - 1, min(SPECULAR_CANDIDATES, len(clear))).astype(int)]
     quick = dict(cfg, accuracy={"preset": "quick", "seed": 11})
-    ls = lightfield_settings(quick)
+    ls = LightfieldSettings.from_accuracy(accuracy_settings(quick))
     best = (0.0, -1, -1)
     for v, p in enumerate(views.positions):
         lf = make_point_lightfield("probe", p, sample_sky(engine, p, ls))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import copy
 
 from ..errors import InputError
-from ..presets import PRESETS, resolve_accuracy
+from ..presets import PRESETS, accuracy_settings
 
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
 #: the one-parameter variations are taken around ``BASE`` (the default preset before the study:
@@ -73,7 +73,7 @@ def setting_config(cfg: dict, name: str) -> dict:
 
 def render_key(cfg: dict) -> str:
     """Which dense reference a setting is compared with: same bounces and sky subdivision."""
-    return f"b{resolve_accuracy(cfg)['bounces']}_mf{cfg['sky']['mf']}"
+    return f"b{accuracy_settings(cfg).bounces}_mf{cfg['sky']['mf']}"
 
 
 def render_config(cfg: dict, key: str) -> dict:
@@ -104,8 +104,8 @@ def describe(name: str) -> str:
     base = TRADEOFF_SETTINGS[name]["preset"]
     if not over:
         p = PRESETS[base]
-        return (f"preset {base}: {p['bounces']} bounces, sky {p['start_resolution']}x2^{p['levels'] - 1} "
-                f"thr {p['threshold']:g} budget {p['sky_budget']:g}, scattered sun "
-                f"{2 * p['scatter_resolution']}x{p['scatter_resolution']} x {p['scatter_samples']} paths, "
-                f"suns {p['view_sun_spacing']:g} deg")
+        return (f"preset {base}: {p.bounces} bounces, sky {p.start_resolution}x2^{p.levels - 1} "
+                f"thr {p.threshold:g} budget {p.sky_budget:g}, scattered sun "
+                f"{2 * p.scatter_resolution}x{p.scatter_resolution} x {p.scatter_samples} paths, "
+                f"suns {p.view_sun_spacing:g} deg")
     return f"{base} with " + ", ".join(f"{k} {v:g}" for k, v in over.items())

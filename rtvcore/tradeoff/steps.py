@@ -13,12 +13,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..engine import make_engine
+from ..engine import EngineSettings, make_engine
 from ..errors import InputError
 from ..grid import open_illuminance
 from ..h5store import atomic_h5, open_checked, write_csv_atomic, write_text_atomic
 from ..points import read_points
-from ..presets import engine_settings, lightfield_settings, resolve_accuracy
+from ..presets import accuracy_settings
+from ..sampling import LightfieldSettings
 from ..scene import Scene
 from ..sky import AnnualSky, sky_from_config
 from ..study import study_engine
@@ -90,8 +91,9 @@ def run_method(cfg: dict, method: str, scene_path, points_path, hours_path, view
     sky = sky_from_config(run_cfg)
     hours = read_hours(hours_path)["hour"].to_numpy()
     point, up, dirs, names = _view(points_path, view)
-    eng = study_engine(run_cfg, scene)
-    ls = lightfield_settings(run_cfg)
+    acc = accuracy_settings(run_cfg)
+    eng = study_engine(run_cfg, scene, acc, sky)
+    ls = LightfieldSettings.from_accuracy(acc)
     args = (eng, view, point, up, dirs, names, sky, hours)
     if method.startswith("dense_"):
         rows, cost = methods.dense_view(*args, ls)
@@ -101,7 +103,7 @@ def run_method(cfg: dict, method: str, scene_path, points_path, hours_path, view
     elif method == "ill":
         rows, cost = methods.ill_view(*args)
     else:
-        rows, cost = methods.adaptive_view(*args, ls, resolve_accuracy(run_cfg)["view_sun_spacing"],
+        rows, cost = methods.adaptive_view(*args, ls, acc.view_sun_spacing,
                                            time_annual=method in TIMED_SETTINGS)
     _write(rows, cost, method, out_csv, out_json)
 
@@ -121,14 +123,14 @@ def run_radiance(cfg: dict, points_path, hours_path, view: str, out_csv, out_jso
     point, up, dirs, names = _view(points_path, view)
     sky_rows = [(sky.sun_direction[h], float(w.dni[h]), float(w.dhi[h])) for h in hours]
     rows, cost = radiance_view(cfg["scene"]["files"], view, point, up, dirs, names, hours, sky_rows,
-                               resolve_accuracy(cfg)["bounces"], cfg["site"]["ground_reflectance"])
+                               accuracy_settings(cfg).bounces, cfg["site"]["ground_reflectance"])
     _write(rows, cost, "radiance", out_csv, out_json)
 
 
 def _grid_key(c: dict) -> tuple:
     """What a grid computation depends on."""
-    a = resolve_accuracy(c)
-    return a["bounces"], a["sensor_samples"], a["grid_sun_samples"], c["sky"]["mf"]
+    acc = accuracy_settings(c)
+    return acc.bounces, acc.sensor_samples, acc.grid_sun_samples, c["sky"]["mf"]
 
 
 def grid_runs(cfg: dict) -> dict[str, dict]:
@@ -142,8 +144,7 @@ def grid_runs(cfg: dict) -> dict[str, dict]:
             seen[key] = name
             runs[name] = c
     for name, c in list(runs.items()):
-        a = resolve_accuracy(c)
-        ref = f"reference_b{a['bounces']}_mf{c['sky']['mf']}"
+        ref = f"reference_b{accuracy_settings(c).bounces}_mf{c['sky']['mf']}"
         if ref not in runs:
             rc = render_config(cfg, ref[len("reference_"):])
             rc["accuracy"]["sensor_samples"] = GRID_REFERENCE_SAMPLES
@@ -177,10 +178,10 @@ def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:
     g = grids[0]
     sky = sky_from_config(rc)
     t = time.perf_counter()
-    eng = make_engine(rc.get("engine", "embree"), scene, engine_settings(rc),
+    acc = accuracy_settings(rc)
+    eng = make_engine(rc.get("engine", "embree"), scene, EngineSettings.from_accuracy(acc, sky.mf),
                       rad_files=rc["scene"]["files"])
-    total, beam = open_illuminance(eng, g.positions, g.normals, sky,
-                                   sun_samples=resolve_accuracy(rc)["grid_sun_samples"])
+    total, beam = open_illuminance(eng, g.positions, g.normals, sky, sun_samples=acc.grid_sun_samples)
     elapsed = time.perf_counter() - t
     with atomic_h5(out, GRID_SCHEMA, 1, {"run": run, "grid": g.name, "seconds": elapsed,
                                          "config": json.dumps(rc.get("accuracy", {})),
