@@ -54,9 +54,10 @@ def test_one_set_of_paths_equals_one_sun_at_a_time(room):
 def test_vertices_estimated_in_parts_give_the_same(room, monkeypatch):
     """Few vertices held at once (several batches of sensors, each estimated on its own) and
     small chunks of suns: the same numbers."""
+    import dataclasses
     from rtvcore.engine import sensor_suns
     eng, pos, nrm = room
-    monkeypatch.setattr(eng.settings, "batch_paths", 256)     # 4 sensors per batch
+    monkeypatch.setattr(eng, "settings", dataclasses.replace(eng.settings, batch_paths=256))  # 4 sensors per batch
     whole = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=64, by_group=True)
     monkeypatch.setattr(sensor_suns, "MAX_VERTICES", 500)
     monkeypatch.setattr(sensor_suns, "CHUNK_VALUES", 100)

@@ -177,8 +177,8 @@ def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:
     grids, _ = read_points(points_path)
     g = grids[0]
     sky = sky_from_config(rc)
-    t = time.perf_counter()
     acc = accuracy_settings(rc)
+    t = time.perf_counter()
     eng = make_engine(rc.get("engine", "embree"), scene, EngineSettings.from_accuracy(acc, sky.mf),
                       rad_files=rc["scene"]["files"])
     total, beam = open_illuminance(eng, g.positions, g.normals, sky, sun_samples=acc.grid_sun_samples)
