@@ -33,7 +33,7 @@ from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore import sampling  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.presets import engine_settings, lightfield_settings, resolve_accuracy  # noqa: E402
+from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.scene import compile_scene  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 
@@ -46,7 +46,7 @@ def main() -> None:
     st = DefaultStudy()
     cfg = st.cfg
     ls = lightfield_settings(cfg)
-    suns = view_suns(st.sky, resolve_accuracy(cfg)["view_sun_spacing"])
+    suns = view_suns(st.sky, accuracy_settings(cfg).view_sun_spacing)
     dirs = sampling.scatter_directions(ls)
     print(f"scattered sun layer, {len(dirs)} directions x {ls.scatter_samples} paths; reference: "
           f"cell 0, 2 x 64 paths")
