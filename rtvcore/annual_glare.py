@@ -170,6 +170,10 @@ def _front_maxima(L: np.ndarray, front: np.ndarray) -> np.ndarray:
     """
     k, a = front.shape[1], L.shape[1]
     out = np.zeros((k, a))
+    if k > 16:                  # too many sets: one masked maximum per direction
+        for j in np.flatnonzero(front.any(axis=0)):
+            out[j] = np.max(L, axis=0, where=front[:, j, None], initial=-np.inf)
+        return out
     code = front.astype(np.int64) @ (1 << np.arange(k))
     order = np.argsort(code, kind="stable")
     groups, start = np.unique(code[order], return_index=True)

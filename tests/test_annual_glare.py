@@ -159,3 +159,28 @@ def test_duplicate_samples_join_their_source():
     cap = d2 @ direction(0, 10) > np.cos(np.radians(15))
     lum = np.where(cap, 6000.0, 300.0)[:, None]
     assert hourly_view_metrics(d2, om2, lum, VD, VU)["n_sources"][0] == 1
+
+
+@pytest.mark.parametrize("threshold", [2000.0, 5.0])
+def test_directions_together_equal_one_by_one(hours_case, threshold):
+    """``views_metrics`` shares the products and the source mask between directions: the same
+    metrics as each direction alone, with the shared and the per-direction threshold."""
+    from rtvcore.annual_glare import views_metrics
+    d, om, lum, disc = hours_case
+    dirs = np.array([direction(az, el) for az, el in ((0, 0), (90, 0), (180, 0), (270, 0), (30, 20))])
+    together = views_metrics(d, om, lum, dirs, VU, threshold, disc=disc, graph=sample_graph(d))
+    for j, vd in enumerate(dirs):
+        alone = hourly_view_metrics(d, om, lum, vd, VU, threshold, disc=disc, graph=sample_graph(d))
+        for key in ("ev", "dgp", "ugr", "max_lum", "source_omega", "n_sources"):
+            np.testing.assert_allclose(together[key][j], alone[key], rtol=1e-12, atol=1e-12)
+
+
+def test_front_maxima_for_few_and_many_directions():
+    from rtvcore.annual_glare import _front_maxima
+    rng = np.random.default_rng(4)
+    lum = rng.random((300, 5))
+    for k in (3, 20):                       # grouped by direction sets / one per direction
+        front = rng.random((300, k)) < 0.3
+        front[:, 0] = False                 # nothing in front: 0
+        ref = np.array([lum[f].max(axis=0) if f.any() else np.zeros(5) for f in front.T])
+        assert np.array_equal(_front_maxima(lum, front), ref)
