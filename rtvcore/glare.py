@@ -423,7 +423,7 @@ def source_raster(sky_tree: cKDTree, vd, vu, pixel: float = GROUP_PIXEL) -> Sour
 
 
 def _raster_components(raster: SourceRaster, pixels: np.ndarray, mask: np.ndarray,
-                       index: np.ndarray, extra=None) -> np.ndarray:
+                       index: np.ndarray, extra=None, nodes=None) -> np.ndarray:
     """:func:`_hourly_components`' labels on a :class:`SourceRaster`.
 
     Parameters
@@ -433,6 +433,7 @@ def _raster_components(raster: SourceRaster, pixels: np.ndarray, mask: np.ndarra
         :meth:`rtvcore.lightfield.PointLightfield.sun_layer`)
     mask : (n, a) bool, source samples per hour
     extra : (hours (k,) int, pixels (k,) int), optional: k more nodes (the hours' sun discs)
+    nodes : ``np.nonzero(mask.T)`` (hours, samples) if already at hand
 
     Returns
     -------
@@ -440,7 +441,7 @@ def _raster_components(raster: SourceRaster, pixels: np.ndarray, mask: np.ndarra
         hour-major, as ``np.nonzero(mask.T)``), then of the extra nodes
     """
     n, a = mask.shape
-    hh, ss = np.nonzero(mask.T)
+    hh, ss = np.nonzero(mask.T) if nodes is None else nodes
     p = raster.width * raster.width
     pos = np.full(max(int(raster.owner.max()) + 1, int(index.max()) + 1 if n else 0), -1, dtype=np.int64)
     pos[index] = np.arange(n)
@@ -587,9 +588,10 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     if raster is not None:
         pix, dpix = raster.plane_pixels(px, py), raster.plane_pixels(dx, dy)
 
-        def components(mk, discs):
+        def components(mk, discs, nodes=None):
             return _raster_components(raster, pix, mk, index[act],
-                                      (disc_hour[dh[discs]], dpix[discs]) if len(discs) else None)
+                                      (disc_hour[dh[discs]], dpix[discs]) if len(discs) else None,
+                                      nodes)
     else:
         if graph is None:
             graph = sample_graph(d)
@@ -603,14 +605,14 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             _, nearest = tree.query(sd[dh])
             cand = {i: np.append(np.asarray(c, dtype=np.int64), nearest[i]) for i, c in enumerate(near)}
 
-        def components(mk, discs):
+        def components(mk, discs, nodes=None):
             ex = (disc_hour[dh[discs]], [cand.get(i, np.zeros(0, dtype=np.int64)) for i in discs])
             return _hourly_components(g, da, mk, chord, ex)[1]
     # nodes: the source samples of every hour, hour-major (as the components number them),
     # then the source discs
     node_h, node_s = np.nonzero(m.T)
     nn = len(node_s)
-    lab = components(m, np.arange(len(dh)))
+    lab = components(m, np.arange(len(dh)), (node_h, node_s))
     node_l, node_w = L[node_s, node_h], oa[node_s]
     node_x, node_y = px[node_s], py[node_s]
     if len(dh):
