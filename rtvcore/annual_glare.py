@@ -171,6 +171,10 @@ def _front_maxima(L: np.ndarray, front: np.ndarray) -> np.ndarray:
     """
     k, a = front.shape[1], L.shape[1]
     out = np.zeros((k, a))
+    if k > 16:                  # too many sets: one masked maximum per direction
+        for j in np.flatnonzero(front.any(axis=0)):
+            out[j] = np.max(L, axis=0, where=front[:, j, None], initial=-np.inf)
+        return out
     code = front.astype(np.int64) @ (1 << np.arange(k))
     order = np.argsort(code, kind="stable")
     groups, start = np.unique(code[order], return_index=True)
@@ -241,11 +245,11 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     out = {key: np.full((k, len(hours)), np.nan) for key in keys}
     rep = sky.suns.hour_sun[hours]
     iv = sky.direct_normal[hours].astype(np.float64)
-    # the sky part of every sample and hour in one product, (n_sky, hours), the hours ordered
-    # by their representative sun (each sun's hours one contiguous block)
+    # the hours ordered by their representative sun (each sun's hours one contiguous block);
+    # the sky part of a block's samples is one small product per block (the sparse
+    # coefficients times the block's patch luminances: no (n_sky, hours) matrix)
     order = np.argsort(rep, kind="stable")
     suns, first = np.unique(rep[order], return_index=True)
-    sky_lum = lf.sky_luminance(sky, hours[order], np.float32)
     # evalglare's grouping: on a coarse fisheye of each direction over the sky samples, made
     # once; or on the sky samples' Voronoi graph, each sun's pieces joined (layered_graph)
     if grouping not in GROUPINGS:
@@ -264,7 +268,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
         graph = layered_graph(sky_graph, si[n_sky:]) if sky_graph is not None else None
         for a in range(b0, b1, chunk):
             c = order[a:min(a + chunk, b1)]
-            lum = sky_lum[si, a:min(a + chunk, b1)].astype(np.float64)
+            lum = lf.sky_luminance(sky, hours[c], np.float32)[si].astype(np.float64)
             if use_sun:
                 add_sun(lum, sval, iv[c])
             hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],
