@@ -64,12 +64,17 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     from rtvcore import sampling
     from rtvcore.annual_glare import annual_view_glare
     from rtvcore.engine import make_engine
+    from rtvcore import presets
     from rtvcore.lightfield import make_point_lightfield, write_lightfields
-    from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings
+    from rtvcore.presets import engine_settings, lightfield_settings
     from rtvcore.study import view_suns
 
     st = DefaultStudy()
     cfg = st.cfg
+    if hasattr(presets, "accuracy_settings"):       # this checkout (typed settings)
+        spacing = presets.accuracy_settings(cfg).view_sun_spacing
+    else:                                           # the reference revision (a dict)
+        spacing = presets.resolve_accuracy(cfg)["view_sun_spacing"]
     if view < 0:   # the side-lit box room: the default study's sky and weather, another scene
         from rtvcore.scene import compile_scene
         room = Path(os.environ["BENCH_ROOM"])
@@ -78,15 +83,19 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
         scene, p = st.scene, st.views.positions[view]
     eng = make_engine("embree", scene, engine_settings(cfg))
     ls = lightfield_settings(cfg)
-    ls = dataclasses.replace(ls, sky=dataclasses.replace(ls.sky, seed=ls.sky.seed + seed - 1),
-                             sun=dataclasses.replace(ls.sun, seed=ls.sun.seed + seed - 1))
+    sky_s = dataclasses.replace(ls.sky, seed=ls.sky.seed + seed - 1)
+    sun_s = dataclasses.replace(ls.sun, seed=ls.sun.seed + seed - 1)
+    if dataclasses.is_dataclass(ls) and getattr(type(ls), "__dataclass_params__").frozen:
+        ls = dataclasses.replace(ls, sky=sky_s, sun=sun_s)
+    else:
+        ls.sky, ls.sun = sky_s, sun_s
     sky = st.sky
     times = {}
     c0, t0 = time.process_time(), time.perf_counter()
     s = sampling.sample_sky(eng, p, ls)
     times["sky"] = time.perf_counter() - t0
     lf = make_point_lightfield("v", p, s)
-    suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
+    suns = view_suns(sky, spacing)
     t = time.perf_counter()
     reach = [j for j in range(suns.n) if sampling.sun_reaches(s, suns.directions[j], sky.mf)]
     if hasattr(sampling, "sample_suns"):     # as the workflow's sun jobs split them
