@@ -88,12 +88,24 @@ def grid_sun_count(sky: AnnualSky, sun_spacing: float = GRID_SUN_SPACING) -> int
     return grid_suns(sky, sun_spacing).n
 
 
+def hour_luminance(sky: AnnualSky, hours: np.ndarray) -> np.ndarray:
+    """(p, a) float64 patch luminances of the hours, the right operand of the sky product."""
+    return sky.patch_luminance[hours].astype(np.float64).T
+
+
 def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool,
-                 sun_samples: int = GRID_SUN_SAMPLES, sun_spacing: float = GRID_SUN_SPACING):
-    """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a)."""
+                 sun_samples: int = GRID_SUN_SAMPLES, sun_spacing: float = GRID_SUN_SPACING,
+                 lum: np.ndarray | None = None):
+    """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a).
+
+    ``lum``: :func:`hour_luminance` of ``hours``, when the caller has it already.
+    """
     kw = {"by_group": True} if by_group else {}
     c = engine.sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
-    e = c @ sky.patch_luminance[hours].astype(np.float64).T        # (n, [g+1,] a)
+    if lum is None:
+        lum = hour_luminance(sky, hours)
+    # one (n [(g+1)], p) @ (p, a) product: a 3-D operand would be n products of g + 1 rows
+    e = (c.reshape(-1, c.shape[-1]) @ lum).reshape(*c.shape[:-1], lum.shape[1])
     iv = sky.direct_normal[hours].astype(np.float64)
     suns = grid_suns(sky, sun_spacing)
     rep = suns.hour_sun[hours]
@@ -113,9 +125,11 @@ def grid_components(engine, closed_engine, positions, normals, sky: AnnualSky,
                     sun_spacing: float = GRID_SUN_SPACING) -> GridComponents:
     """Hourly illuminance parts for sensor points (world coordinates)."""
     hours = sky.analysis_hours
-    e_open = _sky_and_sun(engine, positions, normals, sky, hours, True, sun_samples, sun_spacing)
+    lum = hour_luminance(sky, hours)
+    e_open = _sky_and_sun(engine, positions, normals, sky, hours, True, sun_samples, sun_spacing,
+                          lum)
     e_closed = _sky_and_sun(closed_engine, positions, normals, sky, hours, True, sun_samples,
-                            sun_spacing)
+                            sun_spacing, lum)
     beam, grp = engine.direct_sun(positions, normals, sky.sun_direction[hours], with_groups=True)
     beam = beam * sky.direct_normal[hours][None, :]
     return GridComponents(e_open.astype(np.float32), e_closed.astype(np.float32),

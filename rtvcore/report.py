@@ -15,6 +15,8 @@ from .h5store import atomic_h5, sha256_file, write_csv_atomic
 
 
 def glare_summary(glare_csvs: list[Path], thresholds: list[float]) -> pd.DataFrame:
+    """glare_summary.csv: one row per view direction (columns in docs/outputs.md); a study
+    without views gets the header alone (a table every reader can read)."""
     rows = []
     for p in glare_csvs:
         t = pd.read_csv(p)
@@ -30,6 +32,10 @@ def glare_summary(glare_csvs: list[Path], thresholds: list[float]) -> pd.DataFra
                 if rule_open is not None:
                     row[f"hours_dgp_above_{thr:.2f}_rule_open"] = int(((g["dgp"] > thr) & rule_open).sum())
             rows.append(row)
+    if not rows:
+        return pd.DataFrame(columns=["view", "direction", "blinds", "hours", "mean_ev", "max_dgp"]
+                            + [f"{k}_dgp_above_{thr:.2f}" for thr in thresholds
+                               for k in ("hours", "percent")])
     return pd.DataFrame(rows)
 
 

@@ -69,3 +69,21 @@ def test_report_tables_are_html_with_the_compliance_table_one_column_per_grid(tm
     html = (tmp_path / "c.html").read_text()
     assert "<th>a</th>" in html and "<th>b</th>" in html and "<td>sda_300_50</td>" in html
     assert "blinds open" in (tmp_path / "g.html").read_text()
+
+
+def test_a_study_without_views_has_a_readable_glare_summary_and_its_html_table(tmp_path):
+    from types import SimpleNamespace
+    from rtvcore.h5store import write_csv_atomic
+    from rtvcore.report import report_tables, run_summary_text
+    write_csv_atomic(glare_summary([], [0.35, 0.40]), tmp_path / "glare_summary.csv")
+    g = pd.read_csv(tmp_path / "glare_summary.csv")      # an empty file would raise here
+    assert len(g) == 0 and "hours_dgp_above_0.40" in g.columns and "max_dgp" in g.columns
+    pd.DataFrame({"grid": ["a"], "points": [3]}).to_csv(tmp_path / "s.csv", index=False)
+    pd.DataFrame({"grid": ["a"], "points": [3]}).to_csv(tmp_path / "c.csv", index=False)
+    i = SimpleNamespace(summary=tmp_path / "s.csv", compliance=tmp_path / "c.csv",
+                        glare=tmp_path / "glare_summary.csv")
+    o = SimpleNamespace(summary=tmp_path / "s.html", compliance=tmp_path / "c.html",
+                        glare=tmp_path / "g.html")
+    report_tables(i, o)
+    assert "<th>view</th>" in (tmp_path / "g.html").read_text()
+    assert "worst glare" not in run_summary_text(tmp_path)
