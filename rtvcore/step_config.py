@@ -54,7 +54,7 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
             "site.north_rotation", "schedule"),
     # rtv grid-chunk: the engine with window groups and closed shades, the grid's suns
     "grid_chunk": ENGINE_KEYS + ("sky.sun_spacing", "window_groups", "chunks.points",
-                                 "accuracy.grid_sun_samples"),
+                                 "chunks.grid_jobs", "accuracy.grid_sun_samples"),
     # rtv grid-report reads no config key (blinds groups come from the chunks)
     "grid_report": ("study",),
     # rtv sample (sky, then sun chunks)

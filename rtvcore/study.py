@@ -32,6 +32,25 @@ def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
     return [(a, min(n, a + size)) for a in range(0, n, size)]
 
 
+def grid_chunk_size(n: int, chunks: dict) -> int:
+    """Points per job of an illuminance grid of ``n`` points: ``chunks.points``, or more so
+    that the grid has at most ``chunks.grid_jobs`` jobs.
+
+    Parameters
+    ----------
+    n : int, points of the grid
+    chunks : dict, the config's ``chunks`` section (``points``, ``grid_jobs``)
+    """
+    per_job = int(chunks["points"])
+    jobs = int(chunks["grid_jobs"])
+    return max(per_job, -(-n // jobs))
+
+
+def grid_chunks(n: int, chunks: dict) -> list[tuple[int, int]]:
+    """[start, stop) of the jobs of an illuminance grid of ``n`` points (:func:`grid_chunk_size`)."""
+    return point_chunks(n, grid_chunk_size(n, chunks))
+
+
 def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
     """Each hour's sun discs seen from a point, as ``annual_view_glare`` takes them.
 
@@ -82,7 +101,7 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     g = next((x for x in grids if x.name == grid), None)
     if g is None:
         raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
-    a, b = point_chunks(len(g.positions), cfg["chunks"]["points"])[chunk]
+    a, b = grid_chunks(len(g.positions), cfg["chunks"])[chunk]
     acc = accuracy_settings(cfg)
     eng = study_engine(cfg, scene, acc, sky)
     # each group's closed shade with its own transmittance

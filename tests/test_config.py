@@ -212,7 +212,8 @@ SECTION_READERS = {"schedule": r"def analysis_mask\(",
                    "grids": r"def grids_from_config\(|def grid_view_directions\(",
                    "views": r"def make_views\(", "meshes": r"def _load_mesh\(",
                    "window_groups": r"def group_modifiers\(|def aperture_text\(",
-                   "accuracy": r"def from_accuracy\(|def sampler_settings\("}
+                   "accuracy": r"def from_accuracy\(|def sampler_settings\(",
+                   "chunks": r"def grid_chunk_size\("}
 #: accuracy values are read resolved, as attributes of accuracy_settings' result (``acc.key``)
 SECTION_ALSO = {"accuracy": r"accuracy_settings\("}
 ATTRIBUTE = {"accuracy"}
@@ -287,3 +288,17 @@ def test_every_schema_key_is_read_by_some_step_and_some_code():
     # the check is precise about the path: keys dropped or never wired are caught
     dropped = ["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade", "accuracy.sun_budget"]
     assert unread_keys(dropped, sources) == dropped
+
+
+def test_grid_jobs_cap_the_jobs_of_a_large_grid_and_leave_a_small_one_alone():
+    from rtvcore.config import load_config
+    from rtvcore.study import grid_chunks, grid_sizes
+    cfg = load_config(REPO / "config" / "config.yaml")
+    n = grid_sizes(cfg)["open_office"]
+    assert grid_chunks(n, cfg["chunks"]) == [(0, 64), (64, 128), (128, 192), (192, n)]
+    for n, jobs in ((20_000, 16), (1024, 16), (1025, 16), (1023, 16), (64 * 16 + 1, 16), (5, 1)):
+        parts = grid_chunks(n, {"points": 64, "grid_jobs": jobs})
+        assert len(parts) <= jobs and parts[0][0] == 0 and parts[-1][1] == n
+        assert all(a[1] == b[0] for a, b in zip(parts, parts[1:]))       # every point once
+    assert len(grid_chunks(20_000, {"points": 64, "grid_jobs": 16})) == 16
+    assert len(grid_chunks(20_000, {"points": 64, "grid_jobs": 1000})) == 313

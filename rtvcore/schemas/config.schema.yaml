@@ -423,10 +423,20 @@ properties:
     default: {}
     properties:
       points:
-        description: grid points per grid job
+        description: >
+          grid points per grid job, at least (a grid of more than points x grid_jobs points
+          gets grid_jobs jobs of more points each)
         type: integer
         minimum: 1
         default: 64
+      grid_jobs:
+        description: >
+          most jobs per illuminance grid: a large grid's jobs take more points rather than
+          multiply (each job has a fixed start-up cost, about 2-3 s of one core, and more points
+          per job share more shadow rays); raise it for a cluster
+        type: integer
+        minimum: 1
+        default: 16
       sun_jobs:
         description: >
           sun-lightfield jobs per view point; the view suns (known once the sky is built) are

@@ -1,12 +1,11 @@
 # LM-83 grids: hourly illuminance parts per point chunk, then whole-grid metrics.
-import math
 
-from rtvcore.study import grid_sizes
+from rtvcore.study import grid_chunks, grid_sizes
 
 # points per grid from the config alone (geometry, no weather): the chunk count
 GRID_SIZES = grid_sizes(STUDY_CONFIG)
 ILLUMINANCE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode", "illuminance") == "illuminance"]
-GRID_CHUNKS = {g: math.ceil(GRID_SIZES[g] / STUDY_CONFIG["chunks"]["points"]) for g in ILLUMINANCE_GRIDS}
+GRID_CHUNKS = {g: len(grid_chunks(GRID_SIZES[g], STUDY_CONFIG["chunks"])) for g in ILLUMINANCE_GRIDS}
 
 
 rule grid_chunk:
