@@ -171,7 +171,27 @@ def en17037_hours_meeting(e, threshold: float, plane_fraction: float) -> np.ndar
     (h,) bool
     """
     e = np.asarray(e)
-    return (e >= threshold).mean(axis=0) >= plane_fraction - _TOL
+    return _plane_share_met((e >= threshold).sum(axis=0), len(e), plane_fraction)
+
+
+def _plane_share_met(count: np.ndarray, n: int, plane_fraction: float) -> np.ndarray:
+    """(h,) bool: ``count`` of ``n`` points is at least the plane fraction (inclusive)."""
+    return count.astype(np.float64) / n >= plane_fraction - _TOL
+
+
+def en17037_thresholds() -> np.ndarray:
+    """(2 k,) float: the illuminances [lx] the levels test, target then minimum per level."""
+    return np.array([x for _, target, minimum in EN17037_LEVELS for x in (target, minimum)])
+
+
+def en17037_counts(e) -> np.ndarray:
+    """(2 k, h) int64: per :func:`en17037_thresholds` and hour, the points with E >= it.
+
+    Summed over parts of a plane (its points in chunks) they are the whole plane's counts
+    (:func:`en17037_level_from_counts`).
+    """
+    e = np.asarray(e)
+    return np.stack([(e >= t).sum(axis=0) for t in en17037_thresholds()])
 
 
 def en17037_level(e, n_daylight: int = EN17037_DAYLIGHT_HOURS, n_missing: int = 0) -> dict:
@@ -197,15 +217,22 @@ def en17037_level(e, n_daylight: int = EN17037_DAYLIGHT_HOURS, n_missing: int = 
         the computed daylight hours meeting the target / minimum criterion.
     """
     e = np.asarray(e)
-    if e.shape[1] + n_missing > n_daylight:
-        raise ValueError(f"{e.shape[1]} computed + {n_missing} missing hours exceed "
+    return en17037_level_from_counts(en17037_counts(e), len(e), n_daylight, n_missing)
+
+
+def en17037_level_from_counts(counts: np.ndarray, n: int,
+                              n_daylight: int = EN17037_DAYLIGHT_HOURS, n_missing: int = 0) -> dict:
+    """:func:`en17037_level` from :func:`en17037_counts` of a plane of ``n`` points."""
+    counts = np.asarray(counts)
+    if counts.shape[1] + n_missing > n_daylight:
+        raise ValueError(f"{counts.shape[1]} computed + {n_missing} missing hours exceed "
                          f"{n_daylight} daylight hours")
     need = EN17037_TIME * n_daylight
     out: dict = {}
     level = upper = 0
     for k, (name, target, minimum) in enumerate(EN17037_LEVELS):
-        t = int(en17037_hours_meeting(e, target, EN17037_TARGET_PLANE).sum())
-        m = int(en17037_hours_meeting(e, minimum, EN17037_MINIMUM_PLANE).sum())
+        t = int(_plane_share_met(counts[2 * k], n, EN17037_TARGET_PLANE).sum())
+        m = int(_plane_share_met(counts[2 * k + 1], n, EN17037_MINIMUM_PLANE).sum())
         out[f"target_hours_{name}"], out[f"minimum_hours_{name}"] = t, m
         rank = len(EN17037_LEVELS) - k
         if t >= need and m >= need:

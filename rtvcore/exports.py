@@ -40,10 +40,11 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from .compliance import (EN17037_DAYLIGHT_HOURS, daylight_hours, en17037_level,
-                         leed_ase_justification, leed_option_one, leed_sda_points,
-                         LEED_SPACE_SDA)
-from .grid import GridComponents, grid_metrics, hourly_illuminance, spatial_daylight_autonomy
+from .compliance import (EN17037_DAYLIGHT_HOURS, daylight_hours, en17037_counts,
+                         en17037_level_from_counts, leed_ase_justification, leed_option_one,
+                         leed_sda_points, LEED_SPACE_SDA)
+from .grid import (ASE_HOURS, ASE_LUX, GridComponents, hourly_illuminance, sda_share,
+                   spatial_daylight_autonomy)
 from .h5store import atomic_path, write_csv_atomic, write_text_atomic
 
 STATIC = "__static_apertures__"
@@ -83,6 +84,43 @@ def blinds_schedules(hours: pd.DataFrame, closed: dict[str, np.ndarray],
     return out
 
 
+class GridCompliance:
+    """What compliance.csv needs of one grid, added chunk by chunk of its points.
+
+    Parameters
+    ----------
+    name : grid name
+    hours : (a,) int, hour_of_year of the illuminance columns
+    daylight_mask : (8760,) bool, EN 17037 daylight hours
+    """
+
+    def __init__(self, name: str, hours: np.ndarray, daylight_mask: np.ndarray):
+        self.name, self.hours = name, np.asarray(hours)
+        self.in_day = daylight_mask[self.hours]
+        self.n = 0
+        self.da_operated: list[np.ndarray] = []
+        self.da_open: list[np.ndarray] = []
+        self.ase_hours: list[np.ndarray] = []
+        self.en_counts = 0
+
+    def add(self, operated: np.ndarray, open_: np.ndarray, beam: np.ndarray) -> None:
+        """Some points' (m, a) illuminance [lx] with the LM-83 blinds and always open, and
+        their zero-bounce beam [lx] (blinds open)."""
+        self.da_operated.append(spatial_daylight_autonomy(operated)[0])
+        self.da_open.append(spatial_daylight_autonomy(open_)[0])
+        self.ase_hours.append((beam >= ASE_LUX).sum(axis=1))
+        self.en_counts = self.en_counts + en17037_counts(open_[:, self.in_day])
+        self.n += len(operated)
+
+    def sda(self) -> tuple[float, float]:
+        """sDA300/50% (shares) with the blinds rule and always open."""
+        return sda_share(np.concatenate(self.da_operated)), sda_share(np.concatenate(self.da_open))
+
+    def ase(self) -> float:
+        """ASE1000,250 (share of points)."""
+        return float((np.concatenate(self.ase_hours) > ASE_HOURS).mean())
+
+
 def compliance_table(grids: list[dict], daylight_mask: np.ndarray) -> pd.DataFrame:
     """compliance.csv: one row per grid.
 
@@ -99,19 +137,27 @@ def compliance_table(grids: list[dict], daylight_mask: np.ndarray) -> pd.DataFra
     -------
     DataFrame (columns in ``docs/outputs.md``; shares in percent)
     """
-    sda_op = [spatial_daylight_autonomy(g["operated"])[1] for g in grids]
-    sda_open = [spatial_daylight_autonomy(g["open"])[1] for g in grids]
-    ase = [g["ase"] for g in grids]
-    weights = [g["operated"].shape[0] for g in grids]
-    leed = leed_option_one(sda_op, weights, ase)
+    parts = []
+    for g in grids:
+        c = GridCompliance(g["name"], g["hours"], daylight_mask)
+        c.add(g["operated"], g["open"], np.zeros((len(g["operated"]), 0)))
+        parts.append((c, g["ase"]))
+    return compliance_rows(parts, daylight_mask)
+
+
+def compliance_rows(grids: list[tuple[GridCompliance, float]], daylight_mask: np.ndarray) -> pd.DataFrame:
+    """compliance.csv from each grid's :class:`GridCompliance` and ASE1000,250 (share)."""
+    sdas = [c.sda() for c, _ in grids]
+    ase = [a for _, a in grids]
+    leed = leed_option_one([s[0] for s in sdas], [c.n for c, _ in grids], ase)
     n_day = int(daylight_mask.sum())
     rows = []
-    for g, s_op, s_open, a, just in zip(grids, sda_op, sda_open, ase, leed["justification"]):
-        in_day = daylight_mask[g["hours"]]
-        evaluated = int(in_day.sum())
-        en = en17037_level(g["open"][:, in_day], n_daylight=n_day, n_missing=n_day - evaluated)
+    for (g, a), (s_op, s_open), just in zip(grids, sdas, leed["justification"]):
+        evaluated = int(g.in_day.sum())
+        en = en17037_level_from_counts(g.en_counts, g.n, n_daylight=n_day,
+                                       n_missing=n_day - evaluated)
         rows.append({
-            "grid": g["name"], "points": g["operated"].shape[0],
+            "grid": g.name, "points": g.n,
             "sda_300_50": 100 * s_op, "sda_300_50_blinds_open": 100 * s_open,
             "ase_1000_250": 100 * a,
             "leed_space_points": leed_sda_points(s_op),
@@ -127,15 +173,100 @@ def compliance_table(grids: list[dict], daylight_mask: np.ndarray) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
-def _save_npy(path: Path, array: np.ndarray) -> None:
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as f:
-            np.save(f, array)
+class HoneybeeFolder:
+    """A honeybee-radiance-postprocess results folder (layout in the module docstring),
+    written grid by grid and, within a grid, chunk by chunk of its points.
+
+    Parameters
+    ----------
+    folder : path
+    hoys : (a,) int, 0-based hour_of_year of the columns
+    groups : list of g window group names
+    """
+
+    def __init__(self, folder, hoys: np.ndarray, groups: list[str]):
+        self.folder, self.hoys, self.groups = Path(folder), np.asarray(hoys), list(groups)
+        self.info: list[dict] = []
+        self.states: dict = {}
+        self.closed: dict[str, np.ndarray] = {}
+
+    def _arrays(self, grid: str) -> list[tuple[Path, str]]:
+        """(file, part) of a grid's matrices; part names what :meth:`_rows` puts in it."""
+        out = [(self.folder / STATIC / "default" / "total" / f"{grid}.npy", "static_total"),
+               (self.folder / STATIC / "default" / "direct" / f"{grid}.npy", "static_direct")]
+        for k, g in enumerate(self.groups):
+            base = self.folder / g
+            out += [(base / f"0_{g}" / "total" / f"{grid}.npy", f"open_total {k}"),
+                    (base / f"0_{g}" / "direct" / f"{grid}.npy", f"open_direct {k}"),
+                    (base / f"1_{g}" / "total" / f"{grid}.npy", f"closed_total {k}"),
+                    (base / f"1_{g}" / "direct" / f"{grid}.npy", f"closed_direct {k}")]
+        return out
+
+    def _rows(self, c: GridComponents, part: str) -> np.ndarray:
+        """One matrix's rows for the points of ``c``, (m, a) float32 [lx]."""
+        n_groups = len(self.groups)
+        beam = c.beam.astype(np.float64)
+        kind, _, k = part.partition(" ")
+        if kind.startswith("static"):
+            static_beam = np.where(c.beam_group < 0, beam, 0.0)
+            return ((c.open[:, n_groups] + static_beam) if kind == "static_total"
+                    else static_beam).astype(np.float32)
+        k = int(k)
+        gb = np.where(c.beam_group == k, beam, 0.0)
+        if kind == "open_total":
+            return (c.open[:, k] + gb).astype(np.float32)
+        if kind == "open_direct":
+            return gb.astype(np.float32)
+        if kind == "closed_total":
+            return c.closed[:, k].astype(np.float32)
+        return np.zeros_like(gb, np.float32)
+
+    def write_grid(self, grid: str, chunks, n: int, closed: np.ndarray) -> None:
+        """A grid's matrices and ``<grid>.ill`` from ``chunks``, an iterable of (start, stop,
+        GridComponents) in point order covering ``n`` points; ``closed``: (g, a) bool, its
+        LM-83 blinds state."""
+        import contextlib
+        self.info.append({"name": grid, "identifier": grid, "full_id": grid, "count": int(n),
+                          "light_path": [[STATIC]] + [[g] for g in self.groups]})
+        self.states[grid] = {g: [f"0_{g}", f"1_{g}"] for g in self.groups}
+        self.closed[grid] = closed
+        shape = (int(n), len(self.hoys))
+        with contextlib.ExitStack() as stack:
+            mats = [(np.lib.format.open_memmap(stack.enter_context(atomic_path(path)), mode="w+",
+                                               dtype=np.float32, shape=shape), part)
+                    for path, part in self._arrays(grid)]
+            ill = stack.enter_context(open(stack.enter_context(atomic_path(
+                self.folder / f"{grid}.ill")), "w"))
+            for start, stop, c in chunks:
+                for m, part in mats:
+                    m[start:stop] = self._rows(c, part)
+                np.savetxt(ill, hourly_illuminance(c, closed), fmt="%.2f", delimiter=" ")
+            for m, _ in mats:
+                m.flush()
+            ill.close()
+            del mats
+
+    def finish(self) -> None:
+        """The folder's JSON files and hours, after every grid."""
+        schedule = {}
+        for k, gname in enumerate(self.groups):
+            s = np.zeros(8760, dtype=int)
+            for c in self.closed.values():   # one schedule per group: closed if any grid closes it
+                s[self.hoys] |= c[k].astype(int)
+            schedule[gname] = {"identifier": gname, "schedule": s.tolist(), "is_static": False}
+        f = self.folder
+        write_text_atomic(f / "grids_info.json", json.dumps(self.info, indent=2))
+        write_text_atomic(f / "grid_states.json", json.dumps(self.states, indent=2))
+        write_text_atomic(f / "sun-up-hours.txt", "".join(f"{h + 0.5:.1f}\n" for h in self.hoys))
+        write_text_atomic(f / "study_info.json",
+                          json.dumps({"timestep": 1, "study_hours": list(range(8760))}))
+        write_text_atomic(f / "states_schedule.json", json.dumps(schedule))
 
 
 def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, np.ndarray],
                    hoys: np.ndarray, groups: list[str]) -> None:
-    """A honeybee-radiance-postprocess results folder (layout in the module docstring).
+    """A honeybee-radiance-postprocess results folder (layout in the module docstring) from
+    whole grids in memory (:class:`HoneybeeFolder` writes them chunk by chunk).
 
     Parameters
     ----------
@@ -145,45 +276,17 @@ def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, n
     hoys : (a,) int, 0-based hour_of_year of the columns
     groups : list of g window group names
     """
-    folder = Path(folder)
-    info, states = [], {}
+    hb = HoneybeeFolder(folder, hoys, groups)
     for grid, c in comps.items():
-        info.append({"name": grid, "identifier": grid, "full_id": grid, "count": int(len(c.beam)),
-                     "light_path": [[STATIC]] + [[gname] for gname in groups]})
-        states[grid] = {gname: [f"0_{gname}", f"1_{gname}"] for gname in groups}
-        n_groups = len(groups)
-        beam = c.beam.astype(np.float64)
-        static_beam = np.where(c.beam_group < 0, beam, 0.0)
-        _save_npy(folder / STATIC / "default" / "total" / f"{grid}.npy",
-                  (c.open[:, n_groups] + static_beam).astype(np.float32))
-        _save_npy(folder / STATIC / "default" / "direct" / f"{grid}.npy", static_beam.astype(np.float32))
-        for k, gname in enumerate(groups):
-            gb = np.where(c.beam_group == k, beam, 0.0)
-            base = folder / gname
-            _save_npy(base / f"0_{gname}" / "total" / f"{grid}.npy", (c.open[:, k] + gb).astype(np.float32))
-            _save_npy(base / f"0_{gname}" / "direct" / f"{grid}.npy", gb.astype(np.float32))
-            _save_npy(base / f"1_{gname}" / "total" / f"{grid}.npy", c.closed[:, k].astype(np.float32))
-            _save_npy(base / f"1_{gname}" / "direct" / f"{grid}.npy", np.zeros_like(gb, np.float32))
-        e = hourly_illuminance(c, closed[grid])
-        with atomic_path(folder / f"{grid}.ill") as tmp:
-            np.savetxt(tmp, e, fmt="%.2f", delimiter=" ")
-    schedule = {}
-    for k, gname in enumerate(groups):
-        s = np.zeros(8760, dtype=int)
-        for grid in comps:           # one schedule per group: closed if the rule closes it in any grid
-            s[hoys] |= closed[grid][k].astype(int)
-        schedule[gname] = {"identifier": gname, "schedule": s.tolist(), "is_static": False}
-    write_text_atomic(folder / "grids_info.json", json.dumps(info, indent=2))
-    write_text_atomic(folder / "grid_states.json", json.dumps(states, indent=2))
-    write_text_atomic(folder / "sun-up-hours.txt", "".join(f"{h + 0.5:.1f}\n" for h in hoys))
-    write_text_atomic(folder / "study_info.json",
-                      json.dumps({"timestep": 1, "study_hours": list(range(8760))}))
-    write_text_atomic(folder / "states_schedule.json", json.dumps(schedule))
+        hb.write_grid(grid, [(0, len(c.beam), c)], len(c.beam), closed[grid])
+    hb.finish()
 
 
 def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
                 scene_path=None, points_path=None, glare_csvs=()) -> dict:
     """compliance.csv, blinds/<group>.csv and honeybee/ of a study.
+
+    Each grid's chunks are read one at a time (:class:`~rtvcore.grid_chunks.GridChunks`).
 
     Parameters
     ----------
@@ -199,7 +302,7 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
     -------
     dict: the LEED points and EN 17037 levels (for the log)
     """
-    from .study import read_grid_chunks
+    from .grid_chunks import GridChunks
     from .weather import read_weather
 
     out_dir = Path(out_dir)
@@ -214,14 +317,22 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
     if len(w.dhi) != len(month):
         raise ValueError(f"weather has {len(w.dhi)} hours, the sky {len(month)}")
     day_mask = daylight_hours(w.dhi, EN17037_DAYLIGHT_HOURS)
-    comps, closed, rows = {}, {}, []
+    closed, parts = {}, []
+    hb = HoneybeeFolder(out_dir / "honeybee", hoys, groups)
+
     for grid, paths in grid_chunk_paths.items():
-        c, _ = read_grid_chunks(paths)
-        m = grid_metrics(c)
-        comps[grid], closed[grid] = c, m.blinds_closed
-        rows.append({"name": grid, "hours": hours, "operated": m.illuminance,
-                     "open": hourly_illuminance(c), "ase": m.ase})
-    comp = compliance_table(rows, day_mask) if rows else pd.DataFrame()
+        chunks = GridChunks(paths)
+        closed[grid] = chunks.blinds_closed()
+        comp = GridCompliance(grid, hours, day_mask)
+
+        def each(chunks=chunks, comp=comp, state=closed[grid]):
+            for start, stop, c in chunks:
+                comp.add(hourly_illuminance(c, state), hourly_illuminance(c), c.beam)
+                yield start, stop, c
+
+        hb.write_grid(grid, each(), chunks.n, closed[grid])
+        parts.append((comp, comp.ase()))
+    comp = compliance_rows(parts, day_mask) if parts else pd.DataFrame()
     write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
     tabs = blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups)
     if glare_csvs and scene_path is not None and points_path is not None:
@@ -239,13 +350,14 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
             tabs[name]["glare_rule"] = rule[k].astype(np.int8)
     for name, t in tabs.items():
         write_csv_atomic(t, out_dir / "blinds" / f"{name}.csv")
-    write_honeybee(out_dir / "honeybee", comps, closed, hoys, groups)
+    hb.finish()
     return {"grids": comp.get("grid", pd.Series(dtype=str)).tolist(),
             "leed_points": int(comp["leed_points"].iloc[0]) if len(comp) else None,
             "en17037": comp.get("en17037_level", pd.Series(dtype=str)).tolist()}
 
 
-__all__ = ["blinds_schedules", "compliance_table", "hour_table", "run_handoff", "write_honeybee",
+__all__ = ["GridCompliance", "HoneybeeFolder", "blinds_schedules", "compliance_rows",
+           "compliance_table", "hour_table", "run_handoff", "write_honeybee",
            "leed_ase_justification"]
 
 

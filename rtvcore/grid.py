@@ -20,7 +20,9 @@ Per point chunk (:func:`grid_components`), for the analysis hours:
 - sun, beam: the zero-bounce beam for the hour's exact sun direction with the
   glazing transmittance, and the group it enters through.
 
-Aggregation (:func:`grid_metrics`) over all points of a grid:
+Aggregation (:func:`grid_metrics`) over all points of a grid (or chunk by chunk, the same
+numbers: :func:`sunlit_counts` summed for the blinds rule, then :func:`point_metrics`
+per chunk and :func:`grid_shares`; :mod:`rtvcore.grid_chunks`):
 
 - blinds of group g are closed in an hour when more than 2 % of the points
   get beam sunlight of at least 1000 lx through g (LM-83);
@@ -163,11 +165,27 @@ class GridMetrics:
     ase: float                   # share of points
 
 
+def sunlit_counts(beam: np.ndarray, beam_group: np.ndarray, n_groups: int) -> np.ndarray:
+    """(g, a) int64: points that get >= 1000 lx of beam through group g in hour a.
+
+    Parameters
+    ----------
+    beam : (n, a) float, zero-bounce beam [lx]; beam_group : (n, a) int, its group (-1 none)
+    """
+    sunlit = beam >= ASE_LUX
+    return np.stack([(sunlit & (beam_group == g)).sum(axis=0) for g in range(n_groups)]) \
+        if n_groups else np.zeros((0, beam.shape[1]), np.int64)
+
+
+def blinds_from_counts(counts: np.ndarray, n: int) -> np.ndarray:
+    """(g, a) bool: the LM-83 rule from :func:`sunlit_counts` summed over a grid's ``n`` points:
+    closed when more than 2 % of the points are sunlit through the group."""
+    return counts.astype(np.float64) / n > BLINDS_FRACTION
+
+
 def blinds_state(beam: np.ndarray, beam_group: np.ndarray, n_groups: int) -> np.ndarray:
     """(g, a) bool: group g closed when more than 2 % of points get >= 1000 lx beam through it."""
-    sunlit = beam >= ASE_LUX
-    return np.stack([(sunlit & (beam_group == g)).mean(axis=0) > BLINDS_FRACTION
-                     for g in range(n_groups)]) if n_groups else np.zeros((0, beam.shape[1]), bool)
+    return blinds_from_counts(sunlit_counts(beam, beam_group, n_groups), len(beam))
 
 
 def hourly_illuminance(c: GridComponents, closed: np.ndarray | None = None) -> np.ndarray:
@@ -209,7 +227,42 @@ def spatial_daylight_autonomy(e: np.ndarray) -> tuple[np.ndarray, float]:
     sda : float, share of points with DA300 >= 50 %
     """
     da = (e >= SDA_LUX).mean(axis=1)
-    return da, float((da >= SDA_FRACTION).mean())
+    return da, sda_share(da)
+
+
+def sda_share(da300: np.ndarray) -> float:
+    """sDA300/50%: share of points with DA300 >= 50 %, from all points' DA300 (n,)."""
+    return float((da300 >= SDA_FRACTION).mean())
+
+
+@dataclass
+class PointMetrics:
+    """Per-point LM-83 results of some points (rows of :class:`GridMetrics`)."""
+
+    da300: np.ndarray            # (n,) share of hours with E >= 300 lx
+    udi: np.ndarray              # (n, 3) under, 100-2000, over
+    ase_hours: np.ndarray        # (n,) int, hours with beam >= 1000 lx
+    mean_illuminance: np.ndarray  # (n,) [lx]
+
+
+def point_metrics(e: np.ndarray, beam: np.ndarray) -> PointMetrics:
+    """DA300, UDI, direct-sun hours and mean illuminance per point (each row on its own, so
+    points may come in any grouping).
+
+    Parameters
+    ----------
+    e : (n, a) float, hourly illuminance [lx] (blinds operated)
+    beam : (n, a) float, zero-bounce beam [lx] (blinds open)
+    """
+    da, _ = spatial_daylight_autonomy(e)
+    udi = np.stack([(e < UDI_LOW).mean(1), ((e >= UDI_LOW) & (e <= UDI_HIGH)).mean(1),
+                    (e > UDI_HIGH).mean(1)], axis=1)
+    return PointMetrics(da, udi, (beam >= ASE_LUX).sum(axis=1), e.mean(axis=1))
+
+
+def grid_shares(da300: np.ndarray, ase_hours: np.ndarray) -> tuple[float, float]:
+    """sDA300/50% and ASE1000,250 (shares of points) from all points' DA300 and direct-sun hours."""
+    return sda_share(da300), float((ase_hours > ASE_HOURS).mean())
 
 
 def grid_metrics(c: GridComponents) -> GridMetrics:
@@ -217,9 +270,7 @@ def grid_metrics(c: GridComponents) -> GridMetrics:
     n_groups = c.open.shape[1] - 1
     closed = blinds_state(c.beam, c.beam_group, n_groups)
     e = hourly_illuminance(c, closed)
-    da, sda = spatial_daylight_autonomy(e)
-    udi = np.stack([(e < UDI_LOW).mean(1), ((e >= UDI_LOW) & (e <= UDI_HIGH)).mean(1),
-                    (e > UDI_HIGH).mean(1)], axis=1)
-    ase_hours = (c.beam >= ASE_LUX).sum(axis=1)
-    return GridMetrics(e.astype(np.float32), closed, da, udi, ase_hours, e.mean(axis=1),
-                       sda, float((ase_hours > ASE_HOURS).mean()))
+    pm = point_metrics(e, c.beam)
+    sda, ase = grid_shares(pm.da300, pm.ase_hours)
+    return GridMetrics(e.astype(np.float32), closed, pm.da300, pm.udi, pm.ase_hours,
+                       pm.mean_illuminance, sda, ase)

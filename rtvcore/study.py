@@ -14,8 +14,10 @@ import pandas as pd
 
 from .engine import EngineSettings, make_engine
 from .errors import InputError
-from .grid import GridComponents, grid_components, grid_metrics, grid_sun_count
-from .h5store import atomic_h5, open_checked, write_csv_atomic
+from .grid import (grid_components, grid_shares, grid_sun_count, hourly_illuminance,
+                   point_metrics)
+from .grid_chunks import GRID_SCHEMA, GRID_VERSION, GridChunks
+from .h5store import atomic_h5, write_csv_atomic
 from .lightfield import make_point_lightfield, read_lightfields, read_merged_lightfields, write_lightfields
 from .points import read_points
 from .presets import PRESETS, AccuracySettings, accuracy_settings
@@ -24,7 +26,6 @@ from .scene import Scene, check_window_groups, group_modifiers, radiance_files
 from .sky import AnnualSky
 from .suns import RepresentativeSuns, representative_suns
 
-GRID_SCHEMA, GRID_VERSION = "rtv-grid-chunk", 1
 
 
 def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
@@ -118,49 +119,51 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
             f.create_dataset(name, data=getattr(comp, name), compression="gzip", shuffle=True)
 
 
-def read_grid_chunks(paths) -> tuple[GridComponents, list[int]]:
-    parts, starts = [], []
-    for p in paths:
-        with open_checked(p, GRID_SCHEMA, GRID_VERSION) as f:
-            parts.append(GridComponents(f["open"][()], f["closed"][()], f["beam"][()],
-                                        f["beam_group"][()]))
-            starts.append(int(f.attrs["start"]))
-    order = np.argsort(starts)
-    parts = [parts[i] for i in order]
-    return GridComponents(*(np.concatenate([getattr(p, k) for p in parts])
-                            for k in ("open", "closed", "beam", "beam_group"))), sorted(starts)
-
-
 def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, csv_out, h5_out) -> dict:
-    """Whole-grid LM-83 metrics: CSV per point and an HDF5 with hourly illuminance."""
+    """Whole-grid LM-83 metrics: CSV per point and an HDF5 with hourly illuminance.
+
+    The chunks are read one at a time (:class:`~rtvcore.grid_chunks.GridChunks`): the blinds
+    rule from every chunk's beam first, then each chunk's hourly illuminance, written into
+    the HDF5 rows of its points, and its per-point metrics.
+    """
     sky = AnnualSky.read(sky_path)
     grids, _ = read_points(points_path)
     g = next(x for x in grids if x.name == grid)
-    comp, _ = read_grid_chunks(chunk_paths)
-    with open_checked(chunk_paths[0], GRID_SCHEMA, GRID_VERSION) as f:
-        group_names = f.attrs.get("window_groups", "[]")   # rows of blinds_closed
-    if len(comp.beam) != len(g.positions):
-        raise InputError(f"grid '{grid}': chunks hold {len(comp.beam)} points, the grid has "
+    chunks = GridChunks(chunk_paths)
+    if chunks.n != len(g.positions):
+        raise InputError(f"grid '{grid}': chunks hold {chunks.n} points, the grid has "
                          f"{len(g.positions)} (a chunk is missing or stale)")
-    m = grid_metrics(comp)
-    table = pd.DataFrame({"x": g.positions[:, 0], "y": g.positions[:, 1], "z": g.positions[:, 2],
-                          "da300": 100 * m.da300, "udi_under_100": 100 * m.udi[:, 0],
-                          "udi_100_2000": 100 * m.udi[:, 1], "udi_over_2000": 100 * m.udi[:, 2],
-                          "ase_hours": m.ase_hours, "mean_illuminance": m.mean_illuminance})
-    write_csv_atomic(table, csv_out, "%.3f")
-    summary = {"grid": grid, "points": len(g.positions), "sda_300_50": 100 * m.sda,
-               "ase_1000_250": 100 * m.ase,
-               "blinds_closed_hours": int(m.blinds_closed.any(axis=0).sum()) if len(m.blinds_closed) else 0}
+    closed = chunks.blinds_closed()
     hours = sky.analysis_hours
-    with atomic_h5(h5_out, "rtv-grid", 1, {"summary": json.dumps(summary),
-                                           "window_groups": group_names}) as f:
+    n, a = chunks.n, chunks.n_hours
+    parts = []
+    with atomic_h5(h5_out, "rtv-grid", 1, {"window_groups": chunks.window_groups}) as f:
         f["positions"] = g.positions
-        f["hourly_illuminance"] = m.illuminance
+        ill = f.create_dataset("hourly_illuminance", (n, a), dtype=np.float32)
         f["hours"] = hours
-        f["blinds_closed"] = m.blinds_closed
-        f["beam"] = comp.beam
+        f["blinds_closed"] = closed
+        beam = f.create_dataset("beam", (n, a), dtype=np.float32)
+        for start, stop, c in chunks:
+            e = hourly_illuminance(c, closed)
+            ill[start:stop] = e.astype(np.float32)
+            beam[start:stop] = c.beam
+            parts.append(point_metrics(e, c.beam))
+        da = np.concatenate([m.da300 for m in parts])
+        udi = np.concatenate([m.udi for m in parts])
+        ase_hours = np.concatenate([m.ase_hours for m in parts])
+        sda, ase = grid_shares(da, ase_hours)
+        table = pd.DataFrame({"x": g.positions[:, 0], "y": g.positions[:, 1], "z": g.positions[:, 2],
+                              "da300": 100 * da, "udi_under_100": 100 * udi[:, 0],
+                              "udi_100_2000": 100 * udi[:, 1], "udi_over_2000": 100 * udi[:, 2],
+                              "ase_hours": ase_hours,
+                              "mean_illuminance": np.concatenate([m.mean_illuminance for m in parts])})
+        summary = {"grid": grid, "points": len(g.positions), "sda_300_50": 100 * sda,
+                   "ase_1000_250": 100 * ase,
+                   "blinds_closed_hours": int(closed.any(axis=0).sum()) if len(closed) else 0}
+        f.attrs["summary"] = json.dumps(summary)
         for col in table.columns:
             f[f"table/{col}"] = table[col].to_numpy()
+    write_csv_atomic(table, csv_out, "%.3f")
     return summary
 
 
