@@ -231,20 +231,30 @@ class HoneybeeFolder:
         self.states[grid] = {g: [f"0_{g}", f"1_{g}"] for g in self.groups}
         self.closed[grid] = closed
         shape = (int(n), len(self.hoys))
+        header = {"descr": np.lib.format.dtype_to_descr(np.dtype(np.float32)),
+                  "fortran_order": False, "shape": shape}
         with contextlib.ExitStack() as stack:
-            mats = [(np.lib.format.open_memmap(stack.enter_context(atomic_path(path)), mode="w+",
-                                               dtype=np.float32, shape=shape), part)
-                    for path, part in self._arrays(grid)]
+            # .npy files as np.save writes them, the rows appended chunk by chunk (point order)
+            mats = []
+            for path, part in self._arrays(grid):
+                fh = stack.enter_context(open(stack.enter_context(atomic_path(path)), "wb"))
+                np.lib.format.write_array_header_1_0(fh, header)
+                mats.append((fh, part))
             ill = stack.enter_context(open(stack.enter_context(atomic_path(
                 self.folder / f"{grid}.ill")), "w"))
+            done = 0
             for start, stop, c in chunks:
-                for m, part in mats:
-                    m[start:stop] = self._rows(c, part)
+                if start != done:
+                    raise ValueError(f"grid {grid}: chunk starts at point {start}, expected {done}")
+                for fh, part in mats:
+                    fh.write(np.ascontiguousarray(self._rows(c, part)).tobytes())
                 np.savetxt(ill, hourly_illuminance(c, closed), fmt="%.2f", delimiter=" ")
-            for m, _ in mats:
-                m.flush()
+                done = stop
+            if done != shape[0]:
+                raise ValueError(f"grid {grid}: chunks hold {done} points, expected {shape[0]}")
+            for fh, _ in mats:
+                fh.close()
             ill.close()
-            del mats
 
     def finish(self) -> None:
         """The folder's JSON files and hours, after every grid."""

@@ -24,14 +24,15 @@ def test_hour_of_year_is_the_0_based_hour_start():
     assert t["hour_of_year"].tolist() == [0, 23, 59 * 24 + 8, 8759]
 
 
-def synthetic(n=40, groups=2, seed=3):
-    """Components for the analysis hours 8-18 of a year, blinds closing on bright beam."""
+def synthetic(n=40, groups=2, seed=3, last_hour=18):
+    """Components for the analysis hours 8-18 (to ``last_hour``) of a year, blinds closing on
+    bright beam."""
     rng = np.random.default_rng(seed)
     month = np.repeat(np.arange(1, 13), 24 * np.array([31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]))
     day = np.concatenate([np.repeat(np.arange(1, d + 1), 24) for d in
                           (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)])
     hour = np.tile(np.arange(1, 25), 365).astype(float)
-    analysis = (hour >= 9) & (hour <= 18)
+    analysis = (hour >= 9) & (hour <= last_hour)
     a = int(analysis.sum())
     open_ = rng.gamma(2.0, 120.0, (n, groups + 1, a)).astype(np.float32)
     closed = (open_ * 0.1).astype(np.float32)
@@ -221,3 +222,66 @@ def test_glare_rule_closes_the_groups_a_view_sees_above_dgp_040_strictly():
     sees = {("v", "a"): np.array([True, False]), ("v", "b"): np.array([False, True])}
     closed = glare_rule_schedule({"v": t}, sees, hoys, 2)
     assert closed.tolist() == [[False, True, False, False], [True, False, False, False]]
+
+
+def _write_chunks(folder: Path, c: GridComponents, size: int, groups) -> list[Path]:
+    """``c`` as chunk files of ``size`` points, as rtv grid-chunk writes them (uncompressed)."""
+    from rtvcore.grid_chunks import GRID_SCHEMA, GRID_VERSION
+    from rtvcore.h5store import atomic_h5
+    paths = []
+    for k, a in enumerate(range(0, len(c.beam), size)):
+        b = min(len(c.beam), a + size)
+        p = folder / f"chunk_{k}.h5"
+        with atomic_h5(p, GRID_SCHEMA, GRID_VERSION, {"start": a, "stop": b, "chunk": k,
+                                                      "window_groups": json.dumps(groups)}) as f:
+            for name in ("open", "closed", "beam", "beam_group"):
+                f[name] = getattr(c, name)[a:b]
+        paths.append(p)
+    return paths[::-1]          # any order: they are put in point order
+
+
+def test_a_grid_read_chunk_by_chunk_gives_the_whole_grid_files_and_stays_out_of_core(tmp_path):
+    """The hand-off of a many-point grid holds one chunk at a time (Python's traced allocations,
+    numpy's included, peak far below the grid's components) and writes the same bytes as from
+    the whole grid in memory; the blinds rule and compliance numbers are the whole grid's."""
+    import tracemalloc
+    from rtvcore.exports import GridCompliance, HoneybeeFolder, compliance_rows
+    from rtvcore.grid import blinds_state
+    from rtvcore.grid_chunks import GridChunks
+    groups = ["south", "west"]
+    c, month, day, hour, analysis = synthetic(n=2400, last_hour=10)
+    hoys = hour_table(month, day, hour)["hour_of_year"].to_numpy()[analysis]
+    whole = sum(getattr(c, k).nbytes for k in ("open", "closed", "beam", "beam_group"))
+    chunks = GridChunks(_write_chunks(tmp_path / "chunks", c, 200, groups))
+    assert chunks.n == 2400 and chunks.bounds[0].tolist() == [0, 200] and len(chunks.paths) == 12
+    m = grid_metrics(c)
+    day_mask = np.zeros(8760, dtype=bool)
+    day_mask[hoys[::2]] = True
+    tracemalloc.start()
+    closed = chunks.blinds_closed()
+    comp = GridCompliance("g", hoys, day_mask)
+
+    def each():
+        for a, b, part in chunks:
+            comp.add(hourly_illuminance(part, closed), hourly_illuminance(part), part.beam)
+            yield a, b, part
+
+    hb = HoneybeeFolder(tmp_path / "hb_chunks", hoys, groups)
+    hb.write_grid("g", each(), chunks.n, closed)
+    hb.finish()
+    rows = compliance_rows([(comp, comp.ase())], day_mask)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 0.4 * whole, (peak, whole)    # the whole grid at once: more than 1.0
+    assert np.array_equal(closed, blinds_state(c.beam, c.beam_group, 2))
+    assert np.array_equal(closed, m.blinds_closed)
+    write_honeybee(tmp_path / "hb_whole", {"g": c}, {"g": m.blinds_closed}, hoys, groups)
+    files = sorted(p.relative_to(tmp_path / "hb_whole") for p in (tmp_path / "hb_whole").rglob("*")
+                   if p.is_file())
+    assert len(files) == 16
+    for f in files:
+        assert (tmp_path / "hb_chunks" / f).read_bytes() == (tmp_path / "hb_whole" / f).read_bytes(), f
+    ref = compliance_table([{"name": "g", "hours": hoys, "operated": m.illuminance,
+                             "open": hourly_illuminance(c), "ase": m.ase}], day_mask)
+    pd.testing.assert_frame_equal(rows, ref)
+    assert comp.ase() == m.ase
