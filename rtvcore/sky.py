@@ -104,7 +104,12 @@ class AnnualSky:
         (..., a) for an array of hours, (...,) for one hour [cd/m2, or lx for illuminance
         coefficients]
         """
-        return coefficients @ self.patch_luminance[hours].astype(dtype).T
+        lum = self.patch_luminance[hours].astype(dtype).T
+        if isinstance(coefficients, np.ndarray) and coefficients.ndim > 2 and np.ndim(hours):
+            # one (n ..., p) @ (p, a) product: a 3-D operand would be one product per leading row
+            c = coefficients
+            return (c.reshape(-1, c.shape[-1]) @ lum).reshape(*c.shape[:-1], lum.shape[1])
+        return coefficients @ lum
 
     def sky_vectors(self, hours: np.ndarray | None = None) -> np.ndarray:
         """Patch luminances for hours, (len(hours), p) float32 [cd/m2]."""
