@@ -32,6 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from git_tree import extract
 
 REPO = Path(__file__).resolve().parent.parent
 REFERENCE = "789608f"
@@ -158,11 +159,7 @@ def main() -> None:
         worker(int(args.worker[0]), int(args.worker[1]), args.worker[2], args.worker[3])
         return
     with tempfile.TemporaryDirectory() as tmp:
-        ref = Path(tmp) / "reference"
-        ref.mkdir()
-        arc = subprocess.run(["git", "-C", str(REPO), "archive", args.reference], check=True,
-                             capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(ref)], input=arc, check=True)
+        ref = extract(args.reference, Path(tmp) / "reference")
         room = Path(tmp) / "box_room.rad"
         room.write_text(BOX_ROOM)
         os.environ["BENCH_ROOM"] = str(room)

@@ -21,6 +21,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from git_tree import extract
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -97,11 +98,7 @@ def main() -> None:
         run(args.run, Path(args.tree))
         return
     with tempfile.TemporaryDirectory() as d:
-        ref = Path(d) / "ref"
-        ref.mkdir()
-        arc = subprocess.run(["git", "-C", str(REPO), "archive", args.reference], check=True,
-                             capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(ref)], input=arc, check=True)
+        ref = extract(args.reference, Path(d) / "ref")
         outs = {}
         for label, tree in (("reference", ref), ("this tree", REPO)):
             outs[label] = Path(d) / f"{label.replace(' ', '_')}.npz"

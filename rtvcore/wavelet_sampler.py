@@ -25,7 +25,6 @@ from scipy import sparse
 from scipy.spatial import cKDTree
 
 from . import cellmap
-from .cellmap import paint_many
 
 #: samplers whose estimate images are stacked in one array (:func:`wavelet_sample_many`)
 STACK = 2
@@ -233,10 +232,9 @@ def wavelet_sample_many(evaluate_all: Callable[[list, list], list],
                 images = np.stack([np.concatenate(all_g[j]).astype(np.float32)[painter.estimate(j, lev)]
                                    for j in group])
             else:
-                images = _estimates([np.concatenate(all_uv[j]) for j in group],
-                                    [np.concatenate(all_g[j]) for j in group],
-                                    [np.concatenate(all_l[j]) for j in group],
-                                    settings.start_resolution, lev, width, estimate)
+                images = _nearest_estimates([np.concatenate(all_uv[j]) for j in group],
+                                            [np.concatenate(all_g[j]) for j in group],
+                                            settings.start_resolution, lev, width)
             prob = detail_probability(images, settings.threshold)
             for i, j in enumerate(group):
                 new_uv = _draw(prob[i], rngs[j], settings, res)
@@ -316,14 +314,11 @@ class _Painter:
         return self.estimate(j, self.top)
 
 
-def _estimates(uvs: list, guides: list, levels: list, r0: int, lev: int, width: int,
-               estimate: str) -> np.ndarray:
-    """The estimate images (k, width r, r) at level ``lev`` of k samplers' samples so far."""
+def _nearest_estimates(uvs: list, guides: list, r0: int, lev: int, width: int) -> np.ndarray:
+    """The estimate images (k, width r, r) at level ``lev`` of k samplers' samples so far: the
+    guide of the nearest sample to each cell centre (``estimate="nearest"``; the cell partition
+    of ``"cells"`` is :class:`_Painter`'s)."""
     res = r0 * 2 ** lev
-    if estimate == "cells":
-        which = np.repeat(np.arange(len(uvs)), [len(u) for u in uvs])
-        owner = paint_many(np.concatenate(uvs), np.concatenate(levels), which, len(uvs), r0, lev)
-        return np.concatenate(guides)[owner]
     nu, nv = width * res, res
     centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
     return np.stack([g[cKDTree(u).query(centres)[1]].reshape(nu, nv) for u, g in zip(uvs, guides)])
