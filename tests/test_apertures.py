@@ -141,14 +141,14 @@ def test_rtv_scene_compile_adds_the_apertures(rooms, tmp_path):
 def test_radiance_engine_sky_split_and_shade_on_an_aperture(rooms):
     rad, hole, scene = rooms
     cfg = _cfg(rad, "radiance")
-    cfg["accuracy"].update(bounces=1, sensor_samples=256)
+    cfg["accuracy"].update(bounces=1, sensor_samples=1024)
     eng = study_engine(cfg, scene)
     split = eng.sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
     total = split.sum()
     ref = make_engine("radiance", hole, eng.settings, rad_files=[rad]).sensor_sky_coefficients(
         POINTS, NORMALS).sum()
     # glass of index 1 is an open opening for Radiance too (measured: +3.5 % at 256 samples, Monte
-    # Carlo noise of the two runs; +0.8 % at 1024)
+    # Carlo noise of the two runs, up to -11 % in some runs; +0.8 % at 1024)
     assert total == pytest.approx(ref, rel=0.08)
     assert abs(split[:, 1].sum()) < 1e-3 * total   # the rest: nothing reaches the sky another way
     closed = eng.with_closed_shades(0.05).sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
