@@ -170,11 +170,13 @@ def test_office_embree_against_radiance(office_scene, repo):
     st2 = EngineSettings(mf=2, sensor_samples=16384, bounces=2, seed=6)
     e2 = make_engine("embree", office_scene, st2).sensor_sky_coefficients(pos, nrm) @ skies
     files = [str(repo / "config" / "scene" / "office.rad")]
-    r = make_engine("radiance", office_scene, st, rad_files=files).sensor_sky_coefficients(pos, nrm) @ skies
+    # rcontrib -u+ seeds from the clock: 4x the samples keep its noise out of the bias check
+    st_ref = EngineSettings(mf=2, sensor_samples=65536, bounces=2)
+    r = make_engine("radiance", office_scene, st_ref, rad_files=files).sensor_sky_coefficients(pos, nrm) @ skies
     rel = e / r - 1
     noise = np.mean(np.abs(e / e2 - 1))  # the Embree engine's own run-to-run difference
-    # measured: mean |embree / radiance - 1| 1.9 %, embree seed-to-seed 1.6 % (rcontrib's noise
-    # is larger: plain Monte Carlo), bias +0.8 %
+    # measured (4 Radiance runs): mean |embree / radiance - 1| 1.3-1.4 %, embree seed-to-seed
+    # 1.6 %, bias +0.8 to +0.95 % (at 16384 Radiance samples the bias ranged 0.76-1.5 %)
     assert np.mean(np.abs(rel)) < 0.03, np.mean(np.abs(rel))
     assert np.mean(np.abs(rel)) < 1.3 * noise + 0.005
     assert abs(np.mean(rel)) < 0.015, np.mean(rel)
