@@ -34,6 +34,7 @@ from .base import EngineSettings, disc_directions, disc_summary
 from .mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
                       mirror_planes, reflect_about, virtual_transmittance)
 from .qmc import PathSequence
+from .shadow_regions import convex_pieces
 from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
                        cosine_sample, glass_fresnel, lobe_pdf, lobe_sample, reflect)
 
@@ -191,6 +192,11 @@ class EmbreeEngine:
         """An Embree scene of the triangles a beam cannot pass (factor 0 in :meth:`_transmittance`:
         opaque without specular transmission, black), made on first use per shading; None
         when there are none."""
+        return self._blocker_parts()[0]
+
+    def _blocker_parts(self):
+        """The blockers' Embree scene (or None) and, per primitive of it, the scene triangle
+        (k,) int64 and its convex piece (:func:`~rtvcore.engine.shadow_regions.convex_pieces`)."""
         if self._blocker_scene is None:
             kind, ts = self._lobes["kind"], self._lobes["ts"]
             stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == 0) & (ts > 0)))
@@ -198,8 +204,9 @@ class EmbreeEngine:
             if stop.any():
                 scene = rtcore_scene.EmbreeScene()
                 TriangleMesh(scene, self.scene.vertices[self.scene.triangles[stop]].astype(np.float32))
-            self._blocker_scene = (scene,)
-        return self._blocker_scene[0]
+            tri = np.flatnonzero(stop)
+            self._blocker_scene = (scene, tri, convex_pieces(self.scene, tri))
+        return self._blocker_scene
 
     def _transmittance(self, p: np.ndarray, s: np.ndarray, groups: bool = False):
         """Beam transmittance from local points ``p`` along directions ``s`` to the sky.

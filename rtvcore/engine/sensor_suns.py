@@ -21,6 +21,7 @@ import numpy as np
 from scipy import sparse
 
 from ..solar import COS_SUN, SUN_SOLID_ANGLE
+from . import shadow_regions
 from .mirrors import reflect_about
 from .surfaces import lobe_pdf
 
@@ -95,7 +96,8 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
     (n, n_slots, k), in chunks of suns."""
     n = out.shape[0]
     side = np.einsum("ij,ij->i", v["nf"], engine.normals[v["tri"]]) > 0
-    rep, owner = cells(v["p"], v["tri"] * 2 + side, cell)
+    key = v["tri"].astype(np.int64) * 2 + side
+    rep, owner = cells(v["p"], key, cell)
     w = engine._vertex_weights(v)
     # the slot a vertex's light goes to when it does not depend on the sun: the path's
     # window group, else the vertex's own; -1: the group the shadow ray crosses
@@ -110,54 +112,74 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
     free = np.flatnonzero(~fixed & (w > 0))
     w_free = sparse.csr_matrix((w[free], (v["rid"][free], owner[free])), shape=(n, len(rep)))
     rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0) & (w > 0))
+    cell_v = {f: v[f][rep] for f in ("p", "nf", "rd", "td")}
+    # cells in nested regions whose shadow rays towards one sun four corner rays settle
+    regions = shadow_regions.cell_regions(cell_v["p"], key[rep], cell_v["nf"], cells,
+                                          engine.eps)
+    sc = regions.side_cell
+    sides = {"nf": cell_v["nf"][sc], "rd": cell_v["rd"][sc][:, None],
+             "td": cell_v["td"][sc][:, None],
+             "rough": np.bincount(regions.side[owner[rough]],
+                                  minlength=len(sc))[:, None] > 0}
+    by_cell = np.argsort(owner[rough], kind="stable")
+    count = np.bincount(owner[rough], minlength=len(rep))
+    rough_cells = (rough[by_cell], np.cumsum(count) - count, count)
+    ctx = (engine, v, cell_v, sides, regions, w, rough_cells, slot, row, w_fixed, w_free, n_slots)
     flat = out.reshape(n * n_slots, -1)
-    step = max(1, CHUNK_VALUES // max(len(rep), len(rough), 1))
+    step = max(1, CHUNK_VALUES // max(len(rep), 1))
     for a in range(0, len(suns), step):
         s = suns[a:a + step]
         part = np.zeros((n * n_slots, len(s)))
         sources = [(s, -1)] + [(reflect_about(s, engine.mirrors.normal[q]), q)
                                for q in range(engine.mirrors.n)]
         for dirs, plane in sources:
-            _add_source(engine, v, rep, owner, w, rough, slot, row, w_fixed, w_free, dirs, s,
-                        plane, n_slots, part)
+            _add_source(ctx, dirs, s, plane, part)
         flat[:, a:a + step] += part
 
 
-def _add_source(engine, v, rep, owner, w, rough, slot, row, w_fixed, w_free, dirs, s, plane,
-                n_slots, part) -> None:
+def _add_source(ctx, dirs, s, plane, part) -> None:
     """One source per sun of a chunk: the suns ``s`` (c, 3) seen in ``dirs`` (their own
     directions, plane -1, or their images in mirror ``plane``); adds to ``part``
-    (n * n_slots, c)."""
+    (n * n_slots, c).  The sun's own shadow rays are first settled region by region
+    (:mod:`rtvcore.engine.shadow_regions`); every array here is per (cell, sun) pair left."""
     from .embree import _diffuse_sun
 
-    nf = v["nf"][rep]
-    cs = nf @ dirs.astype(np.float32).T                    # (cells, c) cosines
-    f = _diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
-    need = f > 0
-    if len(rough):
-        need[owner[rough]] |= cs[owner[rough]] > 0
-    ci, sj = np.nonzero(need)
-    trans = np.zeros(cs.shape, dtype=np.float32)
-    bgroup = np.full(cs.shape, -1, dtype=np.int64)
-    trans[ci, sj], bgroup[ci, sj] = engine._shadow(v["p"][rep[ci]], nf[ci], cs[ci, sj], s[sj],
-                                                   plane, groups=True)
-    val = (f * trans).astype(np.float64)
-    part += w_fixed @ val
+    engine, v, cv, sides, regions, w, (rough, r_start, r_count), slot, row, w_fixed, w_free, \
+        n_slots = ctx
+    d32 = dirs.astype(np.float32)
+    cs = sides["nf"] @ d32.T                                 # (sides, c) cosines
+    want = (_diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough"] & (cs > 0))
+    blockers, _, pieces = engine._blocker_parts() if plane < 0 else (None, None, None)
+    ci, sj, rays = shadow_regions.candidate_pairs(regions, want, s, blockers, engine.eps, pieces)
+    engine.rays_traced += rays
+    cs = np.einsum("ij,ij->i", cv["nf"][ci], d32[sj])
+    trans, bgroup = engine._shadow(cv["p"][ci], cv["nf"][ci], cs, s[sj], plane, groups=True)
+    lit = np.flatnonzero(trans > 0)
+    ci, sj, cs, trans, bgroup = ci[lit], sj[lit], cs[lit], trans[lit], bgroup[lit]
+    val = (_diffuse_sun(cs, cv["rd"][ci], cv["td"][ci]) * trans).astype(np.float64)
+    shape = (w_fixed.shape[1], len(s))
+    part += (w_fixed @ sparse.csr_matrix((val, (ci, sj)), shape=shape)).toarray()
     bslot = np.where(bgroup >= 0, bgroup, n_slots - 1)
     if w_free.nnz:
         for g in range(n_slots):
-            part[g::n_slots] += w_free @ np.where(bslot == g, val, 0.0)
-    if not len(rough):
+            q = bslot == g
+            if q.any():
+                vg = sparse.csr_matrix((val[q], (ci[q], sj[q])), shape=shape)
+                part[g::n_slots] += (w_free @ vg).toarray()
+    # rough lobes per vertex, with its cell's shadow ray
+    q = np.flatnonzero((cs > 0) & (r_count[ci] > 0))
+    if not len(q):
         return
-    oc = owner[rough]
-    ri, sj = np.nonzero((cs[oc] > 0) & (trans[oc] > 0))
+    cnt = r_count[ci[q]]
+    pair = np.repeat(q, cnt)
+    first = np.repeat(r_start[ci[q]] - (np.cumsum(cnt) - cnt), cnt)
+    verts = rough[first + np.arange(len(pair))]
     batch = max(1, engine.settings.batch_paths)
     c = len(s)
-    for b in range(0, len(ri), batch):
-        r, j = ri[b:b + batch], sj[b:b + batch]
-        x = rough[r]
-        lobe = v["rs"][x] * lobe_pdf(v["d"][x], dirs[j], v["nf"][x], v["alpha"][x]) \
-            * trans[oc[r], j]
-        target = np.where(slot[x] >= 0, row[x], v["rid"][x] * n_slots + bslot[oc[r], j])
+    for b in range(0, len(pair), batch):
+        x, pr = verts[b:b + batch], pair[b:b + batch]
+        j = sj[pr]
+        lobe = v["rs"][x] * lobe_pdf(v["d"][x], dirs[j], v["nf"][x], v["alpha"][x]) * trans[pr]
+        target = np.where(slot[x] >= 0, row[x], v["rid"][x] * n_slots + bslot[pr])
         part += np.bincount(target * c + j, weights=w[x] * lobe,
                             minlength=part.size).reshape(part.shape)
