@@ -1,7 +1,7 @@
 """CPU per point of one grid chunk, by part, on a slice of the 20,000-point grids (issue 17).
 
 Usage: python benchmarks/bench_grid_chunk.py [--scene office|box] [--points 300] [--start S]
-       [--accuracy REF.npz] [--reference-samples 4096] [--out FILE.json]
+       [--accuracy REF.npz] [--reference-samples 4096] [--out FILE.json] [--save CHUNK.npz]
 
 The scenes and grids of ``bench_large_grid.py`` (the office's floor at 0.064 m; the genbox-style
 122 x 61 m box room with a south and a north ribbon window at 0.6096 m), ``--points`` points
@@ -16,7 +16,8 @@ chunk, the reflected sun from ``sensor_suns`` with ``--reference-samples`` paths
 cells; the reference is computed once and kept in REF.npz (plain arrays) for later runs.
 Prints the relative mean absolute deviation of the hourly illuminance over the sunny analysis
 hours (sum |E - E_ref| / sum E_ref), of the reflected sun alone, the bias of the reflected
-sun, and sDA300/50% and ASE1000,250 of the slice from both.
+sun, and sDA300/50% and ASE1000,250 of the slice from both.  ``--save``: the chunk's arrays,
+to compare two checkouts (run each checkout's copy of this script with its own PYTHONPATH).
 """
 
 from __future__ import annotations
@@ -82,7 +83,8 @@ def main() -> None:
     ap.add_argument("--start", type=int)
     ap.add_argument("--accuracy", help="dense reference file (.npz), made if missing")
     ap.add_argument("--reference-samples", type=int, default=4096)
-    ap.add_argument("--out")
+    ap.add_argument("--out", help="write the numbers to this JSON file")
+    ap.add_argument("--save", help="write the chunk's arrays (open, closed, beam) to this .npz")
     args = ap.parse_args()
     cfg, scene, sky, pos, nrm, a, total = setup(args.scene, args.points, args.start)
     acc = accuracy_settings(cfg)
@@ -103,6 +105,8 @@ def main() -> None:
            "chunk_cpu_ms_per_point": 1e3 * cpu / n, "chunk_wall_s": wall,
            **{f"{k}_ms_per_point": 1e3 * v / n for k, v in clock.parts.items()}}
     print(json.dumps(res, indent=1))
+    if args.save:
+        np.savez_compressed(args.save, open=comp.open, closed=comp.closed, beam=comp.beam)
     if args.accuracy:
         res.update(accuracy(args, cfg, scene, sky, pos, nrm, comp))
     if args.out:

@@ -66,8 +66,17 @@ def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.
     key = np.zeros(n, dtype=np.int64)
     for c, b in zip(cols, bits):
         key = (key << b) | c
-    _, rep, owner = np.unique(key, return_index=True, return_inverse=True)
-    return rep, owner.ravel()
+    # np.unique(key, return_index=True, return_inverse=True) without its stable sort: the
+    # groups in key order, each represented by its first point
+    order = np.argsort(key)
+    ks = key[order]
+    first = np.empty(n, dtype=bool)
+    first[0] = True
+    np.not_equal(ks[1:], ks[:-1], out=first[1:])
+    start = np.flatnonzero(first)
+    owner = np.empty(n, dtype=np.int64)
+    owner[order] = np.cumsum(first) - 1
+    return np.minimum.reduceat(order, start), owner
 
 
 def _diffuse_sun(cs: np.ndarray, rd: np.ndarray, td: np.ndarray) -> np.ndarray:
