@@ -187,10 +187,16 @@ class EmbreeEngine:
             o = np.asarray(origins, dtype=np.float32)
         else:
             o = self.scene.to_local(origins).astype(np.float32)
-        d = np.asarray(directions, dtype=np.float32)
-        hit = self._embree.run(o + np.float32(self.eps) * d, d, output=1)
+        return self._first_hits(self._embree, None, o, np.asarray(directions, dtype=np.float32))
+
+    def _first_hits(self, embree, tri: np.ndarray | None, o: np.ndarray, d: np.ndarray):
+        """:meth:`intersect` of local float32 rays ``o``, ``d`` (n, 3) in an Embree scene whose
+        primitive i is scene triangle ``tri[i]`` (None: the whole scene's)."""
+        hit = embree.run(o + np.float32(self.eps) * d, d, output=1)
         self.rays_traced += len(o)
         prim = hit["primID"].astype(np.int64)
+        if tri is not None:
+            prim = tri[prim]
         miss = hit["geomID"] < 0
         prim[miss] = -1
         dist = hit["tfar"] + np.float32(self.eps)
@@ -205,16 +211,19 @@ class EmbreeEngine:
 
     def _blocker_parts(self):
         """The blockers' Embree scene (or None) and, per primitive of it, the scene triangle
-        (k,) int64 and its convex piece (:func:`~rtvcore.engine.shadow_regions.convex_pieces`)."""
+        (k,) int64 and its convex piece (:func:`~rtvcore.engine.shadow_regions.convex_pieces`);
+        then the same Embree scene and triangles of the rest, what a beam passes."""
         if self._blocker_scene is None:
             kind, ts = self._lobes["kind"], self._lobes["ts"]
             stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == 0) & (ts > 0)))
-            scene = None
-            if stop.any():
-                scene = rtcore_scene.EmbreeScene()
-                TriangleMesh(scene, self.scene.vertices[self.scene.triangles[stop]].astype(np.float32))
-            tri = np.flatnonzero(stop)
-            self._blocker_scene = (scene, tri, convex_pieces(self.scene, tri))
+            parts = []
+            for mask in (stop, ~stop):
+                scene = None
+                if mask.any():
+                    scene = rtcore_scene.EmbreeScene()
+                    TriangleMesh(scene, self.scene.vertices[self.scene.triangles[mask]].astype(np.float32))
+                parts += [scene, np.flatnonzero(mask)]
+            self._blocker_scene = (*parts[:2], convex_pieces(self.scene, parts[1]), *parts[2:])
         return self._blocker_scene
 
     def _transmittance(self, p: np.ndarray, s: np.ndarray, groups: bool = False):
@@ -230,19 +239,22 @@ class EmbreeEngine:
         d = np.ascontiguousarray(d, dtype=np.float32)
         # one occlusion query against what stops a beam (opaque, black) settles most shadow rays;
         # the rest are followed through glass and pass-through surfaces layer by layer
+        # (the rays not stopped are followed among what a beam passes, where every hit is a layer)
         pf = np.asarray(p, dtype=np.float32)
-        blockers = self._blockers()
+        blockers, _, _, passers, pass_tri = self._blocker_parts()
         blocked = np.zeros(n, dtype=bool)
         if blockers is not None and n:
             blocked = blockers.run(pf + np.float32(self.eps) * d, d, query="OCCLUDED") == 0
             self.rays_traced += n
         trans[blocked] = 0.0
         idx = np.flatnonzero(~blocked)
+        if passers is None:
+            idx = idx[:0]      # nothing a beam passes: the rays not stopped reach the sky
         o = pf[idx]
         for _ in range(MAX_LAYERS):
             if len(idx) == 0:
                 break
-            dist, tri = self.intersect(o, d[idx], local=True)
+            dist, tri = self._first_hits(passers, pass_tri, o, d[idx])
             hit = tri >= 0
             if not hit.any():
                 break

@@ -149,7 +149,7 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
     d32 = dirs.astype(np.float32)
     cs = sides["nf"] @ d32.T                                 # (sides, c) cosines
     want = (_diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough"] & (cs > 0))
-    blockers, _, pieces = engine._blocker_parts() if plane < 0 else (None, None, None)
+    blockers, _, pieces = engine._blocker_parts()[:3] if plane < 0 else (None, None, None)
     ci, sj, rays = shadow_regions.candidate_pairs(regions, want, s, blockers, engine.eps, pieces)
     engine.rays_traced += rays
     cs = np.einsum("ij,ij->i", cv["nf"][ci], d32[sj])
