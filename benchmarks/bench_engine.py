@@ -1,9 +1,12 @@
 """Sky daylight coefficients for the default grid: Embree engine against rcontrib at equal noise.
 
 Usage: python benchmarks/bench_engine.py [--runs 3] [--samples 1024] [--bounces 3] [--mf 4]
+       [--scene office|box]
 
 Both engines compute illuminance coefficients (MF sky + ground) for the 212
-points of the default study.  Noise is the mean absolute relative difference
+points of the default study (``--scene box``: the genbox-style 5 x 10 x 3 m side-lit room of
+``bench_lightfield_point.BOX_ROOM``, its 0.61 m floor grid 0.3 m from the walls, 105 points;
+the issue's references use ``--bounces 5`` there).  Noise is the mean absolute relative difference
 of the illuminance under a CIE overcast sky from the same engine's own
 reference with 16x the samples (so a small bias between the two renderers does
 not count as noise).  rcontrib runs at ``--samples``; the Embree engine at a
@@ -19,6 +22,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -57,10 +61,24 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=1024)
     ap.add_argument("--bounces", type=int, default=3)
     ap.add_argument("--mf", type=int, default=4)
+    ap.add_argument("--scene", choices=("office", "box"), default="office")
     args = ap.parse_args()
     study = DefaultStudy()
-    cfg, scene, grid = study.cfg, study.scene, study.grid
-    pos, nrm = grid.positions, grid.normals
+    cfg = study.cfg
+    if args.scene == "box":
+        from bench_lightfield_point import BOX_ROOM
+        from rtvcore.points import floor_grid
+        from rtvcore.scene import compile_scene
+        tmp = tempfile.TemporaryDirectory()
+        path = Path(tmp.name) / "box.rad"
+        path.write_text(BOX_ROOM)
+        cfg["scene"]["files"] = [str(path)]
+        scene = compile_scene([str(path)])
+        pos = floor_grid([[0, 0], [5, 0], [5, 10], [0, 10]], 0.61, 0.76, 0.0, 0.3)
+        nrm = np.tile([0, 0, 1.0], (len(pos), 1))
+    else:
+        scene, grid = study.scene, study.grid
+        pos, nrm = grid.positions, grid.normals
     sky = overcast_vector(args.mf)
 
     def settings(samples, seed=1):
