@@ -99,7 +99,7 @@ rule all:
 
 onsuccess:
     # what the run found and where it is (only once the study's report exists)
-    from rtvcore.report import run_summary_text
+    from rtvcore.outputs.report import run_summary_text
 
     if os.path.exists(f"{OUT}/summary.csv"):
         print(run_summary_text(OUT), file=sys.stderr)

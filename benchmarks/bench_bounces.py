@@ -34,17 +34,17 @@ from default_study import REPO, DefaultStudy  # noqa: E402
 from test_point_check import genbox_room  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.tradeoff.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
+from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
+from rtvcore.validation.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
 
 BOX_POINTS = np.array([[2.5, y, 0.76] for y in (1.0, 3.0, 5.0, 7.0, 9.0)])
 
 
 def cost(st: DefaultStudy, bounces: int, preset: str = "default") -> dict:
     """CPU seconds and rays of one grid chunk and one view point at ``bounces``."""
-    from rtvcore import sampling
-    from rtvcore.grid import grid_components
+    from rtvcore.sampling import samplers as sampling
+    from rtvcore.metrics.grid import grid_components
     from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings
     from rtvcore.study import view_suns
     cfg = st.cfg

@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.skypatches import sky_patches  # noqa: E402
+from rtvcore.sky.skypatches import sky_patches  # noqa: E402
 
 
 def overcast_vector(mf: int) -> np.ndarray:

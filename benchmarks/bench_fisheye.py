@@ -5,7 +5,7 @@ Scenes: the default study's configured pictures (``outputs.images`` of
 side-lit box room (:data:`bench_lightfield_point.BOX_ROOM`, walls facing out,
 one glazed opening) at a winter noon and a March morning (360 deg).  Per
 picture, rpict renders the hour's sky as the study writes it
-(:mod:`rtvcore.radsky`) with the tradeoff reference's ambient settings, the same
+(:mod:`rtvcore.sky.radsky`) with the tradeoff reference's ambient settings, the same
 resolution and bounces, one jittered sample per pixel:
 
 - ``L ratio``: our / rpict mean luminance (the sun's 2 deg left out); ``dDGP``
@@ -34,13 +34,13 @@ from default_study import REPO, DefaultStudy  # noqa: E402
 
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.engine.radiance import RadianceEngine  # noqa: E402
-from rtvcore.view_geometry import fisheye_directions, parse_view  # noqa: E402
-from rtvcore.images import write_fisheye  # noqa: E402
-from rtvcore.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
+from rtvcore.geometry.view_geometry import fisheye_directions, parse_view  # noqa: E402
+from rtvcore.outputs.images import write_fisheye  # noqa: E402
+from rtvcore.validation.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
 from rtvcore.presets import engine_settings  # noqa: E402
-from rtvcore.radsky import write_hour_sky  # noqa: E402
-from rtvcore.render import disc_picture, render_fisheye, view_string  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.sky.radsky import write_hour_sky  # noqa: E402
+from rtvcore.outputs.render import disc_picture, render_fisheye, view_string  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
 from rtvcore.study import hour_index, study_engine  # noqa: E402
 
 BOX_PICTURES = [  # position, direction name, direction, month, day, hour, angle

@@ -35,18 +35,18 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from rtvcore.annual_glare import annual_view_glare, hourly_view_metrics
-from rtvcore.solar import SUN_SOLID_ANGLE
-from rtvcore.glare import glare_from_picture, sample_graph, source_raster
-from rtvcore.hdr import read_hdr
-from rtvcore.points import read_points
+from rtvcore.metrics.annual_glare import annual_view_glare, hourly_view_metrics
+from rtvcore.sky.solar import SUN_SOLID_ANGLE
+from rtvcore.metrics.glare import glare_from_picture, sample_graph, source_raster
+from rtvcore.outputs.hdr import read_hdr
+from rtvcore.scene.points import read_points
 from rtvcore.presets import accuracy_settings
-from rtvcore.radfile import radiance_bin_env
-from rtvcore.scene import Scene
-from rtvcore.sky import AnnualSky
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.scene.model import Scene
+from rtvcore.sky.annual import AnnualSky
 from rtvcore.study import hour_index, study_engine, view_lightfield, view_suns
 from rtvcore.tradeoff.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
-from rtvcore.weather import read_weather
+from rtvcore.sky.weather import read_weather
 
 #: (view, direction, month, day, hour ending): the sun in view (DGP saturated and not), bright
 #: windows without the sun in view (DGP 0.33-0.7 in the study's annual table), a dim hour
@@ -175,8 +175,8 @@ def main(run_dir: str, reuse: bool = False) -> None:
 
 def glare_from_picture_samples(pic):
     """The picture's pixels with every pixel above 2000 cd/m2 a source of its own."""
-    from rtvcore.glare import glare_metrics
-    from rtvcore.view_geometry import fisheye_directions
+    from rtvcore.metrics.glare import glare_metrics
+    from rtvcore.geometry.view_geometry import fisheye_directions
 
     h, w = pic.rgb.shape[:2]
     d, om = fisheye_directions(h, w, pic.view)

@@ -49,10 +49,10 @@ def main() -> None:
 
     import rtvcore
     from rtvcore.engine import make_engine
-    from rtvcore.grid import grid_components, grid_metrics, grid_suns
-    from rtvcore.points import floor_grid
+    from rtvcore.metrics.grid import grid_components, grid_metrics, grid_suns
+    from rtvcore.scene.points import floor_grid
     from rtvcore.presets import accuracy_settings, engine_settings
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
 
     study = DefaultStudy()
     cfg, sky = study.cfg, study.sky
@@ -90,7 +90,7 @@ def main() -> None:
 
 def accuracy(eng, pos, nrm, sky, sun_samples, suns) -> dict:
     """Times and hourly errors of the reflected sun (blinds open), see the module docstring."""
-    from rtvcore.grid import GRID_SUN_CELL
+    from rtvcore.metrics.grid import GRID_SUN_CELL
     hours = sky.analysis_hours
     rep = suns.hour_sun[hours]
     lit = rep >= 0

@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from git_tree import extract
+from git_tree import extract, rtv_module  # this checkout's, before a tree's benchmarks join sys.path
 
 REPO = Path(__file__).resolve().parent.parent
 REFERENCE = "789608f"
@@ -62,11 +62,12 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     sys.path.insert(0, str(Path.cwd() / "benchmarks"))
     from default_study import DefaultStudy
 
-    from rtvcore import sampling
-    from rtvcore.annual_glare import annual_view_glare
+    sampling = rtv_module("rtvcore.sampling.samplers")
+    annual_view_glare = rtv_module("rtvcore.metrics.annual_glare").annual_view_glare
     from rtvcore.engine import make_engine
     from rtvcore import presets
-    from rtvcore.lightfield import make_point_lightfield, write_lightfields
+    lightfield = rtv_module("rtvcore.sampling.lightfield")
+    make_point_lightfield, write_lightfields = lightfield.make_point_lightfield, lightfield.write_lightfields
     from rtvcore.presets import engine_settings, lightfield_settings
     from rtvcore.study import view_suns
 
@@ -77,7 +78,7 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     else:                                           # the reference revision (a dict)
         spacing = presets.resolve_accuracy(cfg)["view_sun_spacing"]
     if view < 0:   # the side-lit box room: the default study's sky and weather, another scene
-        from rtvcore.scene import compile_scene
+        compile_scene = rtv_module("rtvcore.scene.model").compile_scene
         room = Path(os.environ["BENCH_ROOM"])
         scene, p = compile_scene([str(room)]), np.array(BOX_POINTS[-view - 1])
     else:

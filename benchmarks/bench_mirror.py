@@ -60,14 +60,14 @@ OFFICE_VIEWS = (np.array([[11.0, 3.5, 1.2], [6.0, 4.0, 1.2]]),
 
 
 def box_scene(folder: Path, mirror: bool = True):
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
     path = folder / "room.rad"
     path.write_text(BOX_ROOM + (MIRROR if mirror else ""))
     return compile_scene([str(path)]), path
 
 
 def office_scene(folder: Path, mirror: bool = True):
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
     path = folder / "office.rad"
     path.write_text((REPO / "config" / "scene" / "office.rad").read_text()
                     + (OFFICE_MIRROR if mirror else ""))
@@ -76,8 +76,8 @@ def office_scene(folder: Path, mirror: bool = True):
 
 def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float, dict]:
     """View Ev per unit DNI from the layered sun lightfield of a preset (no sky)."""
-    from rtvcore import sampling
-    from rtvcore.lightfield import make_point_lightfield
+    from rtvcore.sampling import samplers as sampling
+    from rtvcore.sampling.lightfield import make_point_lightfield
     from rtvcore.presets import lightfield_settings
     ls = lightfield_settings({"accuracy": {"preset": preset}, "sky": {"mf": mf}})
     sky = sampling.sample_sky(eng, point, ls)
@@ -97,10 +97,10 @@ def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float
 def cost(repeats: int = 3) -> None:
     """CPU time of the virtual suns: the box room's mirror against the same surface as a
     polished metal (perfectly specular, no virtual sun), default preset."""
-    from rtvcore import sampling
+    from rtvcore.sampling import samplers as sampling
     from rtvcore.engine import make_engine
     from rtvcore.presets import engine_settings, lightfield_settings
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
     az, al = np.meshgrid(np.radians(np.linspace(-60, 60, 5)), np.radians([15, 30, 45, 60]))
     suns = np.stack([np.sin(az) * np.cos(al), -np.cos(az) * np.cos(al), np.sin(al)], -1).reshape(-1, 3)
     grid = np.array([[x, y, 0.76] for x in np.linspace(0.5, 4.5, 6) for y in np.linspace(0.5, 9.5, 10)])

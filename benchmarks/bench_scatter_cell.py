@@ -31,10 +31,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 import bench_lightfield_point as lfp  # noqa: E402
 from default_study import DefaultStudy  # noqa: E402
 
-from rtvcore import sampling  # noqa: E402
+from rtvcore.sampling import samplers as sampling  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 
 

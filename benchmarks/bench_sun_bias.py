@@ -26,10 +26,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from default_study import DefaultStudy  # noqa: E402
 
-from rtvcore.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.mapping import jittered_grid, square_to_sphere  # noqa: E402
+from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
+from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
 from rtvcore.presets import lightfield_settings  # noqa: E402
-from rtvcore.sampling import sample_sky, sample_sun  # noqa: E402
+from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
 from rtvcore.study import study_engine  # noqa: E402
 
 HOURS = (1812, 3345)       # 17 March 13:00 and 20 May 10:00, clear (the trade-off study's test hours)

@@ -34,12 +34,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
-from rtvcore.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, open_illuminance  # noqa: E402
-from rtvcore.points import floor_grid  # noqa: E402
-from rtvcore.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.radmatrix import read_matrix, rgb_to_luminance, write_matrix  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.sky.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
+from rtvcore.metrics.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, open_illuminance  # noqa: E402
+from rtvcore.scene.points import floor_grid  # noqa: E402
+from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
+from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance, write_matrix  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 

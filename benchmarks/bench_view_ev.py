@@ -36,12 +36,12 @@ from bench_lightfield_point import BOX_ROOM  # noqa: E402
 from default_study import REPO, DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.lightfield import voronoi_solid_angles  # noqa: E402
+from rtvcore.sampling.lightfield import voronoi_solid_angles  # noqa: E402
 from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.sampling import sample_sky  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.tradeoff.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
+from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
+from rtvcore.sampling.samplers import sample_sky  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
+from rtvcore.validation.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
 
 #: view points and directions: the box room's back (7 m from the window) and front (2 m),
 #: the default study's workstation views

@@ -21,7 +21,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from git_tree import extract
+from git_tree import extract, rtv_module  # this checkout's, before a tree's benchmarks join sys.path
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -33,14 +33,15 @@ def run(out: str, tree: Path) -> None:
     from default_study import DefaultStudy
 
     import rtvcore
-    from rtvcore import grid as grid_mod
-    from rtvcore.annual_glare import annual_view_glare
+    grid_mod = rtv_module("rtvcore.metrics.grid")
+    annual_view_glare = rtv_module("rtvcore.metrics.annual_glare").annual_view_glare
     from rtvcore.engine import make_engine
-    from rtvcore.lightfield import make_point_lightfield
+    make_point_lightfield = rtv_module("rtvcore.sampling.lightfield").make_point_lightfield
     from rtvcore.presets import engine_settings, lightfield_settings
-    from rtvcore.sampling import sample_sky, sample_suns
-    from rtvcore.scene import compile_scene
-    from rtvcore.sky import AnnualSky
+    samplers = rtv_module("rtvcore.sampling.samplers")
+    sample_sky, sample_suns = samplers.sample_sky, samplers.sample_suns
+    compile_scene = rtv_module("rtvcore.scene.model").compile_scene
+    AnnualSky = rtv_module("rtvcore.sky.annual").AnnualSky
     from rtvcore.study import view_suns
     from rtvcore.tradeoff import methods
 

@@ -11,9 +11,9 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from rtvcore.config import load_config  # noqa: E402
-from rtvcore.points import grids_from_config, make_views  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
-from rtvcore.sky import sky_from_config  # noqa: E402
+from rtvcore.scene.points import grids_from_config, make_views  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
+from rtvcore.sky.annual import sky_from_config  # noqa: E402
 
 
 class DefaultStudy:

@@ -15,3 +15,20 @@ def extract(revision: str, dest: Path) -> Path:
                          capture_output=True).stdout
     subprocess.run(["tar", "-x", "-C", str(dest)], input=arc, check=True)
     return dest
+
+
+# modules that moved when rtvcore's flat modules became pipeline subpackages
+# (scene/, sky/, geometry/, sampling/, metrics/, outputs/): their flat names in older trees
+FLAT_NAMES = {"rtvcore.metrics.grid": "rtvcore.grid", "rtvcore.metrics.annual_glare": "rtvcore.annual_glare",
+              "rtvcore.sampling.lightfield": "rtvcore.lightfield", "rtvcore.sampling.samplers": "rtvcore.sampling",
+              "rtvcore.scene.model": "rtvcore.scene", "rtvcore.sky.annual": "rtvcore.sky"}
+
+
+def rtv_module(name: str):
+    """The module ``name`` of the rtvcore on sys.path, also in trees before the subpackages."""
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError:
+        return importlib.import_module(FLAT_NAMES[name])

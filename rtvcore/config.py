@@ -21,7 +21,7 @@ from typing import Any
 import jsonschema
 import yaml
 
-from .errors import ConfigError
+from rtvcore.errors import ConfigError
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
@@ -446,7 +446,7 @@ def _allowed(prop: dict, root: dict) -> str:
 def config_docs() -> str:
     """config/README.md: every key of the schema with type, default, allowed values and
     description (``python scripts/make_config_docs.py`` writes it; a test keeps it current)."""
-    from .presets import OVERRIDABLE, PRESETS
+    from rtvcore.presets import OVERRIDABLE, PRESETS
 
     root = load_schema()
     required = set(root.get("required", []))

@@ -32,16 +32,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .errors import InputError
-from .h5store import atomic_h5, open_checked, write_csv_atomic
-from .lightfield import (make_point_lightfield, read_lightfields, read_merged_lightfields,
+from rtvcore.errors import InputError
+from rtvcore.h5store import atomic_h5, open_checked, write_csv_atomic
+from rtvcore.sampling.lightfield import (make_point_lightfield, read_lightfields, read_merged_lightfields,
                          write_lightfields)
-from .metrics import SOURCE_THRESHOLD
-from .points import read_points
-from .presets import accuracy_settings
-from .sampling import LightfieldSettings, sample_sky
-from .scene import Scene
-from .sky import AnnualSky
+from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD
+from rtvcore.scene.points import read_points
+from rtvcore.presets import accuracy_settings
+from rtvcore.sampling.samplers import LightfieldSettings, sample_sky
+from rtvcore.scene.model import Scene
+from rtvcore.sky.annual import AnnualSky
 
 CHUNK_SCHEMA, CHUNK_VERSION = "rtv-glare-grid-chunk", 1
 GRID_SCHEMA, GRID_VERSION = "rtv-glare-grid", 1
@@ -112,7 +112,7 @@ def chunk_bounds(n: int, size: int, chunk: int) -> tuple[int, int]:
 
 def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: int, out) -> None:
     """Sky lightfields of the points of one chunk of a lightfield grid."""
-    from .study import study_engine
+    from rtvcore.study import study_engine
 
     scene = Scene.read(scene_path)
     g, _ = _grid(cfg, points_path, grid)
@@ -129,7 +129,7 @@ def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: in
 def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str, chunk: int,
                          sun_chunk: int, n_sun_chunks: int, out) -> None:
     """Sun lightfields of one point chunk for one share of the view suns (suns only)."""
-    from .study import sample_sun_share, study_engine, view_suns
+    from rtvcore.study import sample_sun_share, study_engine, view_suns
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
@@ -149,8 +149,8 @@ def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str
 def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chunk: int,
                    lf_paths, out) -> None:
     """Annual Ev, DGP, DGPs, UGR of one point chunk in every view direction, (n, d, h)."""
-    from .annual_glare import annual_view_glare
-    from .study import study_engine, sun_discs, view_suns
+    from rtvcore.metrics.annual_glare import annual_view_glare
+    from rtvcore.study import study_engine, sun_discs, view_suns
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
@@ -262,7 +262,7 @@ def plot_glare_grid(csv: Path, out: Path, title: str, scene_path=None) -> None:
     for ax, name in zip(axes.ravel(), names):
         s = t[t["direction"] == name]
         if scene is not None:
-            from .plan import draw_plan_outline
+            from rtvcore.outputs.plan import draw_plan_outline
             draw_plan_outline(ax, scene, float(s["z"].mean()), legend=False)
         sc = ax.scatter(s["x"], s["y"], c=s["ga_40"], cmap="RdYlGn", vmin=50, vmax=100, s=90,
                         marker="s", edgecolors="k", linewidths=0.3, zorder=3)

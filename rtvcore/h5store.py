@@ -18,8 +18,8 @@ from typing import Iterator
 
 import h5py
 
-from . import __version__
-from .errors import InputError
+from rtvcore import __version__
+from rtvcore.errors import InputError
 
 
 def sha256_file(path: str | os.PathLike, chunk: int = 1 << 20) -> str:

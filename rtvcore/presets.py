@@ -16,7 +16,7 @@ view glare each hour's exact sun disc.  Chosen from the speed/accuracy study
 (``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the cheapest
 measured setting that meets every target of the study (under 1 % of the
 dense reference's rays per hour; measured at 3 bounces with one sky rendering:
-with 8 bounces and :func:`~rtvcore.sampling.render_again` about 1.3 %, not rerun),
+with 8 bounces and :func:`~rtvcore.sampling.samplers.render_again` about 1.3 %, not rerun),
 ``high`` the measured ``budget_0.032`` setting with the grid's samples raised.
 
 Bounces: Russian roulette ends paths after 5 interactions (``EngineSettings.rr_depth``),
@@ -36,7 +36,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 
-from .errors import ConfigError
+from rtvcore.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class AccuracySettings:
 
     The defaults are the ``default`` preset (the one home of its values); the engine's and the
     samplers' settings are derived from this (:meth:`rtvcore.engine.EngineSettings.from_accuracy`,
-    :meth:`rtvcore.sampling.LightfieldSettings.from_accuracy`).
+    :meth:`rtvcore.sampling.samplers.LightfieldSettings.from_accuracy`).
 
     Attributes
     ----------
@@ -125,11 +125,11 @@ def accuracy_settings(cfg: dict) -> AccuracySettings:
 
 def engine_settings(cfg: dict):
     """:class:`~rtvcore.engine.EngineSettings` of a config (its accuracy and ``sky.mf``)."""
-    from .engine import EngineSettings
+    from rtvcore.engine import EngineSettings
     return EngineSettings.from_accuracy(accuracy_settings(cfg), cfg["sky"]["mf"])
 
 
 def lightfield_settings(cfg: dict):
-    """:class:`~rtvcore.sampling.LightfieldSettings` of a config's accuracy."""
-    from .sampling import LightfieldSettings
+    """:class:`~rtvcore.sampling.samplers.LightfieldSettings` of a config's accuracy."""
+    from rtvcore.sampling.samplers import LightfieldSettings
     return LightfieldSettings.from_accuracy(accuracy_settings(cfg))

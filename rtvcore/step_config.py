@@ -26,15 +26,15 @@ import dataclasses
 import json
 from pathlib import Path
 
-from .config import STEP_CONFIG_MARK
-from .errors import ConfigError
-from .presets import accuracy_settings
+from rtvcore.config import STEP_CONFIG_MARK
+from rtvcore.errors import ConfigError
+from rtvcore.presets import accuracy_settings
 
 #: what the engine settings and the engine are made of (rtvcore.engine.EngineSettings.from_accuracy,
 #: rtvcore.study.study_engine)
 ENGINE_KEYS = ("engine", "scene.files", "sky.mf", "accuracy.bounces", "accuracy.sensor_samples",
                "accuracy.ray_samples", "accuracy.seed")
-#: what rtvcore.sampling.LightfieldSettings.from_accuracy reads
+#: what rtvcore.sampling.samplers.LightfieldSettings.from_accuracy reads
 LIGHTFIELD_KEYS = ("accuracy.start_resolution", "accuracy.levels", "accuracy.threshold",
                    "accuracy.sky_budget", "accuracy.sun_start", "accuracy.sun_levels",
                    "accuracy.sun_ray_samples", "accuracy.scatter_resolution",
@@ -180,5 +180,5 @@ def step_config_text(cfg: dict, step: str, item: str | None = None) -> str:
 
 def write_step_config(cfg: dict, step: str, path: str | Path, item: str | None = None) -> None:
     """Write a step's slice file atomically (what the workflow's config rules do)."""
-    from .h5store import write_text_atomic
+    from rtvcore.h5store import write_text_atomic
     write_text_atomic(path, step_config_text(cfg, step, item))

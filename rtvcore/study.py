@@ -12,20 +12,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .engine import EngineSettings, make_engine
-from .errors import InputError
-from .grid import (grid_components, grid_shares, grid_sun_count, hourly_illuminance,
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.errors import InputError
+from rtvcore.metrics.grid import (grid_components, grid_shares, grid_sun_count, hourly_illuminance,
                    point_metrics)
-from .grid_chunks import GRID_SCHEMA, GRID_VERSION, GridChunks
-from .h5store import atomic_h5, write_csv_atomic
-from .lightfield import make_point_lightfield, read_lightfields, read_merged_lightfields, write_lightfields
-from .metrics import SOURCE_THRESHOLD
-from .points import read_points
-from .presets import PRESETS, AccuracySettings, accuracy_settings
-from .sampling import LightfieldSettings, sample_sky, sample_suns, sun_reaches
-from .scene import Scene, check_window_groups, group_modifiers, radiance_files
-from .sky import AnnualSky
-from .suns import RepresentativeSuns, representative_suns
+from rtvcore.outputs.grid_chunks import GRID_SCHEMA, GRID_VERSION, GridChunks
+from rtvcore.h5store import atomic_h5, write_csv_atomic
+from rtvcore.sampling.lightfield import make_point_lightfield, read_lightfields, read_merged_lightfields, write_lightfields
+from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD
+from rtvcore.scene.points import read_points
+from rtvcore.presets import PRESETS, AccuracySettings, accuracy_settings
+from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_suns, sun_reaches
+from rtvcore.scene.model import Scene, check_window_groups, group_modifiers, radiance_files
+from rtvcore.sky.annual import AnnualSky
+from rtvcore.sky.suns import RepresentativeSuns, representative_suns
 
 
 
@@ -123,7 +123,7 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
 def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, csv_out, h5_out) -> dict:
     """Whole-grid LM-83 metrics: CSV per point and an HDF5 with hourly illuminance.
 
-    The chunks are read one at a time (:class:`~rtvcore.grid_chunks.GridChunks`): the blinds
+    The chunks are read one at a time (:class:`~rtvcore.outputs.grid_chunks.GridChunks`): the blinds
     rule from every chunk's beam first, then each chunk's hourly illuminance, written into
     the HDF5 rows of its points, and its per-point metrics.
     """
@@ -207,7 +207,7 @@ def run_sample_view_suns(cfg: dict, scene_path, sky_path, points_path, sky_lf_pa
 def sample_sun_share(engine, lf, suns: RepresentativeSuns, idx: np.ndarray, mf: int,
                      settings) -> None:
     """Sample the suns ``idx`` of ``suns`` that can reach the point into ``lf.suns`` (one
-    :func:`~rtvcore.sampling.sample_suns` call); ``lf.skipped`` (suns.n,) marks the others."""
+    :func:`~rtvcore.sampling.samplers.sample_suns` call); ``lf.skipped`` (suns.n,) marks the others."""
     reach = np.array([sun_reaches(lf.sky, suns.directions[j], mf) for j in idx], dtype=bool)
     lf.skipped = np.zeros(suns.n, dtype=bool)
     lf.skipped[idx[~reach]] = True
@@ -226,7 +226,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
                    blinds_h5=None) -> dict:
     """Annual glare table for every direction of a view (blinds open; ``blinds_h5``, a
     grids/<grid>.h5, adds its blinds rule's hourly state as columns)."""
-    from .annual_glare import annual_view_glare
+    from rtvcore.metrics.annual_glare import annual_view_glare
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
@@ -257,7 +257,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
                                   "source_luminance": res["source_lum"][j],
                                   "source_omega": res["source_omega"][j]}))
     table = pd.concat(rows, ignore_index=True)
-    from .exports import glare_blinds_columns
+    from rtvcore.outputs.exports import glare_blinds_columns
     for col, val in glare_blinds_columns(cfg, blinds_h5, hours).items():
         table[col] = val if isinstance(val, str) else np.tile(val, len(names))
     write_csv_atomic(table, out)
@@ -266,7 +266,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
 
 def grid_sizes(cfg: dict) -> dict[str, int]:
     """Points per grid, computed from the config as the points step does."""
-    from .points import grids_from_config
+    from rtvcore.scene.points import grids_from_config
     return {g.name: len(g.positions) for g in grids_from_config(cfg["grids"])}
 
 
@@ -284,12 +284,12 @@ def run_images(cfg: dict, scene_path, sky_path, points_path, view: str, out_dir)
     Per picture ``images/<view>_<direction>_<MMDD>_<HH>[_360]``: a Radiance HDR (``VIEW=``
     with the eye position) and a false-colour PNG on the study's scale with its Ev, DGP and
     UGR; per hour ``images/<view>_<MMDD>_<HH>_sky.rad/.cal``, the hour's sky and sun as
-    Radiance reads them (:mod:`rtvcore.radsky`).
+    Radiance reads them (:mod:`rtvcore.sky.radsky`).
     """
-    from .view_geometry import fisheye_pixels, parse_view
-    from .images import false_colour, picture_metrics, write_fisheye
-    from .radsky import write_hour_sky
-    from .render import render_fisheye, view_string
+    from rtvcore.geometry.view_geometry import fisheye_pixels, parse_view
+    from rtvcore.outputs.images import false_colour, picture_metrics, write_fisheye
+    from rtvcore.sky.radsky import write_hour_sky
+    from rtvcore.outputs.render import render_fisheye, view_string
 
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)

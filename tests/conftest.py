@@ -15,7 +15,7 @@ def repo() -> Path:
 
 @pytest.fixture(scope="session")
 def office_scene():
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
 
     return compile_scene([str(REPO / "config" / "scene" / "office.rad")])
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rtvcore.hdr import Picture, write_hdr
-from rtvcore.view_geometry import fisheye_directions, parse_view
-from rtvcore.radfile import radiance_bin_env
+from rtvcore.outputs.hdr import Picture, write_hdr
+from rtvcore.geometry.view_geometry import fisheye_directions, parse_view
+from rtvcore.scene.radfile import radiance_bin_env
 
 VIEW = "-vta -vv 180 -vh 180 -vd 0 1 0 -vu 0 0 1"
 

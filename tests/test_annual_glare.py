@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from rtvcore.annual_glare import hourly_view_metrics
-from rtvcore.glare import glare_metrics, hourly_source_sums, sample_graph
-from rtvcore.lightfield import voronoi_solid_angles
-from rtvcore.metrics import position_index
+from rtvcore.metrics.annual_glare import hourly_view_metrics
+from rtvcore.metrics.glare import glare_metrics, hourly_source_sums, sample_graph
+from rtvcore.sampling.lightfield import voronoi_solid_angles
+from rtvcore.metrics.glare_indices import position_index
 
 from helpers_glare import direction
 
@@ -166,7 +166,7 @@ def test_duplicate_samples_join_their_source():
 def test_directions_together_equal_one_by_one(hours_case, threshold):
     """``views_metrics`` shares the products and the source mask between directions: the same
     metrics as each direction alone, with the shared and the per-direction threshold."""
-    from rtvcore.annual_glare import views_metrics
+    from rtvcore.metrics.annual_glare import views_metrics
     d, om, lum, disc = hours_case
     dirs = np.array([direction(az, el) for az, el in ((0, 0), (90, 0), (180, 0), (270, 0), (30, 20))])
     together = views_metrics(d, om, lum, dirs, VU, threshold, disc=disc, graph=sample_graph(d))
@@ -177,7 +177,7 @@ def test_directions_together_equal_one_by_one(hours_case, threshold):
 
 
 def test_front_maxima_for_few_and_many_directions():
-    from rtvcore.annual_glare import _front_maxima
+    from rtvcore.metrics.annual_glare import _front_maxima
     rng = np.random.default_rng(4)
     lum = rng.random((300, 5))
     for k in (3, 20):                       # grouped by direction sets / one per direction
@@ -192,12 +192,12 @@ def test_point_lightfield_evaluate_is_the_view_sphere_product():
     luminances plus the sun's radiance times their DNI (sky only without a sampled sun)."""
     from scipy import sparse
 
-    from rtvcore.cellmap import Leaves
-    from rtvcore.fields import SkyField, SunField
-    from rtvcore.lightfield import make_point_lightfield
-    from rtvcore.mapping import jittered_grid, square_to_sphere
-    from rtvcore.sky import build_sky
-    from rtvcore.weather import read_epw
+    from rtvcore.sampling.cellmap import Leaves
+    from rtvcore.sampling.fields import SkyField, SunField
+    from rtvcore.sampling.lightfield import make_point_lightfield
+    from rtvcore.geometry.mapping import jittered_grid, square_to_sphere
+    from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.weather import read_epw
 
     from conftest import EPW_TMY3
 

@@ -12,7 +12,7 @@ import yaml
 from rtvcore.config import validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError, InputError
-from rtvcore.scene import (aperture_modifier, check_window_groups, compile_scene, glazing_modifiers,
+from rtvcore.scene.model import (aperture_modifier, check_window_groups, compile_scene, glazing_modifiers,
                            group_modifiers)
 from rtvcore.study import study_engine
 
@@ -127,7 +127,7 @@ def test_config_window_group_by_apertures(rooms):
 
 def test_rtv_scene_compile_adds_the_apertures(rooms, tmp_path):
     from rtvcore.cli import main
-    from rtvcore.scene import Scene
+    from rtvcore.scene.model import Scene
     rad, _, scene = rooms
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump({"study": "ap", "scene": {"files": [rad]},
@@ -159,7 +159,7 @@ def test_the_workflow_scene_step_compiles_apertures_from_its_slice(rooms, tmp_pa
     """`rtv scene compile --config <scene slice>`: the slice carries the groups' apertures."""
     import subprocess
     import sys
-    from rtvcore.scene import Scene
+    from rtvcore.scene.model import Scene
     from rtvcore.step_config import write_step_config
     rad, _, scene = rooms
     path = tmp_path / "scene.json"

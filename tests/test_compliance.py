@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rtvcore.compliance import (daylight_hours, en17037_hours_meeting, en17037_level,
+from rtvcore.metrics.compliance import (daylight_hours, en17037_hours_meeting, en17037_level,
                                 leed_ase_justification, leed_option_one, leed_sda_points)
 
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.solar import SUN_SOLID_ANGLE
+from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.engine.surfaces import glass_fresnel
-from rtvcore.scene import compile_scene
-from rtvcore.skypatches import sky_patches
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.skypatches import sky_patches
 
 from conftest import three_skies, write
 
@@ -157,9 +157,9 @@ def test_ray_starting_on_a_surface_does_not_hit_it(tmp_path):
 def test_office_embree_against_radiance(office_scene, repo):
     """Sky daylight coefficients at grid points under three real skies agree within the noise."""
     from rtvcore.config import load_config
-    from rtvcore.points import grids_from_config
-    from rtvcore.sky import build_sky
-    from rtvcore.weather import read_epw
+    from rtvcore.scene.points import grids_from_config
+    from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.weather import read_epw
 
     cfg = load_config(repo / "config" / "config.yaml")
     grid = grids_from_config(cfg["grids"])[0]

@@ -11,7 +11,7 @@ import pytest
 
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.engine.qmc import PathSequence
-from rtvcore.skypatches import sky_patches
+from rtvcore.sky.skypatches import sky_patches
 
 from conftest import write
 
@@ -58,7 +58,7 @@ def test_sensor_under_a_diffusing_panel(tmp_path, engine):
     noise of sqrt(0.4 / 0.6) / 32 = 2.6 %; split into both sides the estimate is exact up to
     the patch binning, so the tolerance is 0.3 %."""
     pytest.importorskip("pyradiance")
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
 
     path = write(tmp_path / "panel.rad", DIFFUSER)
     scene = compile_scene([str(path)])
@@ -78,7 +78,7 @@ def test_sobol_paths_unbiased_and_less_noisy(office_scene, repo):
     against a 16384-sample reference the mean relative error is lower (measured 3.7 % against
     4.7 %, variance x 0.6)."""
     from rtvcore.config import load_config
-    from rtvcore.points import grids_from_config
+    from rtvcore.scene.points import grids_from_config
 
     cfg = load_config(repo / "config" / "config.yaml")
     grid = grids_from_config(cfg["grids"])[0]

@@ -11,9 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rtvcore.exports import (STATIC, blinds_schedules, compliance_table, glare_blinds_columns,
+from rtvcore.outputs.exports import (STATIC, blinds_schedules, compliance_table, glare_blinds_columns,
                              hour_table, view_grid, write_honeybee)
-from rtvcore.grid import GridComponents, grid_metrics, hourly_illuminance
+from rtvcore.metrics.grid import GridComponents, grid_metrics, hourly_illuminance
 
 #: a Python with honeybee-radiance-postprocess installed (optional; the layout is tested anyway)
 HB_PYTHON = os.environ.get("RTV_HONEYBEE_PYTHON", "/tmp/hbenv/bin/python")
@@ -191,7 +191,7 @@ def test_honeybee_radiance_postprocess_reads_our_folder_and_agrees(tmp_path):
 
 
 def test_groups_in_view_of_the_office(office_scene):
-    from rtvcore.exports import groups_in_view
+    from rtvcore.outputs.exports import groups_in_view
     mods = [["glass_south"], ["glass_west"]]
     # south desk looking at the south window: the south group only
     assert groups_in_view(office_scene, mods, [3.3, 1.2, 1.2], [0, -1, 0]).tolist() == [True, False]
@@ -207,14 +207,14 @@ def test_groups_in_view_of_the_office(office_scene):
 
 
 def test_segments_blocked_by_an_opaque_triangle():
-    from rtvcore.exports import _segments_blocked
+    from rtvcore.outputs.exports import _segments_blocked
     wall = np.array([[[1, -1, -1], [1, 1, -1], [1, 0, 2]]], float)
     blocked = _segments_blocked(np.zeros(3), np.array([[2, 0, 0], [0.5, 0, 0], [2, 5, 0]], float), wall)
     assert blocked.tolist() == [True, False, False]
 
 
 def test_glare_rule_closes_the_groups_a_view_sees_above_dgp_040_strictly():
-    from rtvcore.exports import glare_rule_schedule
+    from rtvcore.outputs.exports import glare_rule_schedule
     hoys = np.array([8, 9, 10, 11])
     t = pd.DataFrame({"month": 1, "day": 1, "hour": [9, 10, 11, 12, 9, 10, 11, 12],
                       "direction": ["a"] * 4 + ["b"] * 4,
@@ -226,7 +226,7 @@ def test_glare_rule_closes_the_groups_a_view_sees_above_dgp_040_strictly():
 
 def _write_chunks(folder: Path, c: GridComponents, size: int, groups) -> list[Path]:
     """``c`` as chunk files of ``size`` points, as rtv grid-chunk writes them (uncompressed)."""
-    from rtvcore.grid_chunks import GRID_SCHEMA, GRID_VERSION
+    from rtvcore.outputs.grid_chunks import GRID_SCHEMA, GRID_VERSION
     from rtvcore.h5store import atomic_h5
     paths = []
     for k, a in enumerate(range(0, len(c.beam), size)):
@@ -245,9 +245,9 @@ def test_a_grid_read_chunk_by_chunk_gives_the_whole_grid_files_and_stays_out_of_
     numpy's included, peak far below the grid's components) and writes the same bytes as from
     the whole grid in memory; the blinds rule and compliance numbers are the whole grid's."""
     import tracemalloc
-    from rtvcore.exports import GridCompliance, HoneybeeFolder, compliance_rows
-    from rtvcore.grid import blinds_state
-    from rtvcore.grid_chunks import GridChunks
+    from rtvcore.outputs.exports import GridCompliance, HoneybeeFolder, compliance_rows
+    from rtvcore.metrics.grid import blinds_state
+    from rtvcore.outputs.grid_chunks import GridChunks
     groups = ["south", "west"]
     c, month, day, hour, analysis = synthetic(n=2400, last_hour=10)
     hoys = hour_table(month, day, hour)["hour_of_year"].to_numpy()[analysis]

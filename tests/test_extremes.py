@@ -12,17 +12,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rtvcore.annual_glare import hourly_view_metrics
+from rtvcore.metrics.annual_glare import hourly_view_metrics
 from rtvcore.config import validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError, InputError
-from rtvcore.lightfield import make_point_lightfield, read_lightfields, voronoi_solid_angles, write_lightfields
-from rtvcore.perez import patch_luminance, sky_conditions
-from rtvcore.radfile import parse_text
-from rtvcore.fields import SkyField
-from rtvcore.scene import compile_scene
-from rtvcore.skypatches import sky_patches
-from rtvcore.weather import read_epw
+from rtvcore.sampling.lightfield import make_point_lightfield, read_lightfields, voronoi_solid_angles, write_lightfields
+from rtvcore.sky.perez import patch_luminance, sky_conditions
+from rtvcore.scene.radfile import parse_text
+from rtvcore.sampling.fields import SkyField
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.sky.weather import read_epw
 
 from conftest import EPW_TMY3, REPO, write
 from helpers_epw import DNI, epw_lines, set_field, write_epw
@@ -125,8 +125,8 @@ def test_one_millimetre_gap_and_grazing_rays(tmp_path):
 
 
 def test_accuracy_setting_at_both_ends(office_scene):
-    from rtvcore.sampling import LightfieldSettings, sample_sky
-    from rtvcore.wavelet_sampler import SamplerSettings
+    from rtvcore.sampling.samplers import LightfieldSettings, sample_sky
+    from rtvcore.sampling.wavelet_sampler import SamplerSettings
     eng = make_engine("embree", office_scene, EngineSettings(mf=1, bounces=1))
     p = np.array([6.0, 4.0, 1.2])
     counts = []

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from rtvcore.cli import main
-from rtvcore.formats import check_extension, output_format
+from rtvcore.outputs.formats import check_extension, output_format
 from rtvcore.errors import InputError
-from rtvcore.radmatrix import read_matrix
+from rtvcore.sky.radmatrix import read_matrix
 
 from conftest import EPW_TMY3
 
@@ -50,7 +50,7 @@ def test_check_extension():
 
 
 def test_rtv_sky_smx_without_format_writes_a_radiance_matrix(tmp_path, capsys):
-    from rtvcore.radfile import radiance_bin_env
+    from rtvcore.scene.radfile import radiance_bin_env
     out = tmp_path / "sky.smx"
     assert main(["sky", str(EPW_TMY3), "--mf", "1", "-o", str(out)]) == 0
     assert out.read_bytes().startswith(b"#?RADIANCE")
@@ -58,7 +58,7 @@ def test_rtv_sky_smx_without_format_writes_a_radiance_matrix(tmp_path, capsys):
     m = read_matrix(out)
     assert m.shape == (146, 8760, 3) and np.all(m >= 0) and m.max() > 0
     # dctimestep (what failed on an HDF5 file under this name) reads it: one sensor that adds all patches
-    from rtvcore.radmatrix import write_matrix
+    from rtvcore.sky.radmatrix import write_matrix
     write_matrix(tmp_path / "dc.mtx", np.ones((1, 146, 3)), "ascii")
     res = subprocess.run(["dctimestep", str(tmp_path / "dc.mtx"), str(out)], env=radiance_bin_env(),
                          capture_output=True, text=True, check=True).stdout

@@ -1,9 +1,9 @@
-"""Local frames (rtvcore.frames): both constructions orthonormal and right-handed."""
+"""Local frames (rtvcore.geometry.frames): both constructions orthonormal and right-handed."""
 
 import numpy as np
 import pytest
 
-from rtvcore.frames import axis_frame, orthonormal_basis
+from rtvcore.geometry.frames import axis_frame, orthonormal_basis
 
 
 def test_orthonormal_basis_many_axes():

@@ -3,10 +3,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtvcore.glare import glare_from_picture, glare_metrics
-from rtvcore.metrics import glare_indices, position_index
-from rtvcore.hdr import Picture, read_hdr, write_hdr
-from rtvcore.view_geometry import fisheye_directions, parse_view
+from rtvcore.metrics.glare import glare_from_picture, glare_metrics
+from rtvcore.metrics.glare_indices import glare_indices, position_index
+from rtvcore.outputs.hdr import Picture, read_hdr, write_hdr
+from rtvcore.geometry.view_geometry import fisheye_directions, parse_view
 
 from helpers_glare import evalglare_picture, fisheye_scene, run_evalglare
 
@@ -201,7 +201,7 @@ def test_task_area_threshold():
     # a bright task area raises a relative threshold: a 3000 cd/m2 patch outside it is no source
     pic, centre = disc_picture(0, "side", size=600, ls=20000.0, lb=500.0, radius_deg=10.0)
     view_thr = glare_from_picture(pic, 5)            # 5 x view mean (~ 5 x 600): the disc is a source
-    from rtvcore.view_geometry import fisheye_directions as fd
+    from rtvcore.geometry.view_geometry import fisheye_directions as fd
     d, om = fd(600, 600, pic.view)
     m = om > 0
     task = glare_metrics(d[m], om[m], pic.luminance[m], [0, 1, 0], [0, 0, 1], threshold=5,
@@ -212,7 +212,7 @@ def test_task_area_threshold():
 def test_simplified_dgp_is_the_one_dgps():
     """DGPs = 6.22e-5 Ev + 0.184 (Wienold 2009), clipped at 1: the ILL method's and
     glare_indices' values are one formula (NaN only where glare_indices marks Ev <= 0)."""
-    from rtvcore.metrics import simplified_dgp
+    from rtvcore.metrics.glare_indices import simplified_dgp
     ev = np.array([0.0, 1000.0, 3000.0, 20000.0])
     assert simplified_dgp(ev) == pytest.approx([0.184, 0.2462, 0.3706, 1.0])
     _, dgps, _ = glare_indices(ev, np.zeros(4), np.zeros(4), np.zeros(4, int))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rtvcore.grid import GridComponents, blinds_state, grid_metrics
+from rtvcore.metrics.grid import GridComponents, blinds_state, grid_metrics
 
 
 def components(beam, beam_group, open_, closed=None):

@@ -2,7 +2,7 @@
 
 Two scenes: the default office (a south workstation, the winter noon the default study
 pictures) and a genbox room with one glazed opening (walls facing out).  rpict renders
-the hour's sky as the study writes it (``rtvcore.radsky``), with ``-dv-`` so that its
+the hour's sky as the study writes it (``rtvcore.sky.radsky``), with ``-dv-`` so that its
 sun lights the scene but is not seen (a pixel ray of rpict hits the 0.533 deg disc or
 not, which at 64 px is noise); the disc our pictures draw is checked on its own
 against the beam rtrace computes through the same glazing.
@@ -16,15 +16,15 @@ import pytest
 from rtvcore.config import load_config, validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError
-from rtvcore.view_geometry import fisheye_directions, parse_view
-from rtvcore.images import false_colour, picture_metrics, write_fisheye
-from rtvcore.points import make_views
-from rtvcore.radsky import write_hour_sky
-from rtvcore.render import disc_picture, render_fisheye, view_string
-from rtvcore.scene import compile_scene
-from rtvcore.skypatches import sky_patches
-from rtvcore.sky import build_sky
-from rtvcore.weather import read_epw
+from rtvcore.geometry.view_geometry import fisheye_directions, parse_view
+from rtvcore.outputs.images import false_colour, picture_metrics, write_fisheye
+from rtvcore.scene.points import make_views
+from rtvcore.sky.radsky import write_hour_sky
+from rtvcore.outputs.render import disc_picture, render_fisheye, view_string
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.sky.annual import build_sky
+from rtvcore.sky.weather import read_epw
 
 from conftest import EPW_TMY3, REPO, write
 
@@ -61,8 +61,8 @@ def _box(tmp_path):
                                                       "east": np.array([1.0, 0, 0])}
 
 
-def _evalglare(path):
-    from rtvcore.picture_check import picture_glare
+def evalglare_metrics(path):
+    from rtvcore.validation.picture_check import picture_glare
     return picture_glare(path)
 
 
@@ -72,7 +72,7 @@ def test_traced_fisheye_matches_rpict(scene_name, sky, tmp_path):
     view directions; the drawn sun disc's illuminance within 2 % of rtrace's beam."""
     pytest.importorskip("pyradiance")
     from rtvcore.engine.radiance import RadianceEngine
-    from rtvcore.picture_check import mean_luminance, rpict_fisheye
+    from rtvcore.validation.picture_check import mean_luminance, rpict_fisheye
     files, pos, dirs = _office() if scene_name == "office" else _box(tmp_path)
     scene = compile_scene(files, allow_commands=True)
     eng = make_engine("embree", scene, EngineSettings(mf=4, bounces=3))
@@ -88,7 +88,7 @@ def test_traced_fisheye_matches_rpict(scene_name, sky, tmp_path):
         ref = rpict_fisheye(files, rad, text, SIZE, 3, tmp_path / f"{name}_rpict.hdr",
                             sun_visible=False, ambient=AMBIENT_64)
         ratio = mean_luminance(tmp_path / f"{name}.hdr") / mean_luminance(ref)
-        ours, theirs = _evalglare(tmp_path / f"{name}.hdr"), _evalglare(ref)
+        ours, theirs = evalglare_metrics(tmp_path / f"{name}.hdr"), evalglare_metrics(ref)
         assert ratio == pytest.approx(1.0, abs=0.05), (scene_name, name, ratio)
         assert ours["dgp"] == pytest.approx(theirs["dgp"], abs=0.02), (scene_name, name)
     # the sun disc, seen through the glazing from the eye: its illuminance on the eye
@@ -132,7 +132,7 @@ def test_plain_walls_are_smooth(sky, tmp_path):
 def test_sun_disc_at_its_luminance(tmp_path):
     """Pixels smaller than the disc: the disc is drawn at DNI x T / disc solid angle (here a
     bare sky, T = 1), and the PNG shows it above the scale (the "over" colour, not lost)."""
-    from rtvcore.solar import SUN_SOLID_ANGLE
+    from rtvcore.sky.solar import SUN_SOLID_ANGLE
     scene = compile_scene([str(write(tmp_path / "g.rad", "void plastic g\n0\n0\n5 .2 .2 .2 0 0\n"
                                      "g polygon floor\n0\n0\n12 -50 -50 -1 50 -50 -1 50 50 -1 "
                                      "-50 50 -1\n"))])
@@ -187,9 +187,9 @@ def test_360_picture_of_a_uniform_sky_has_no_rings(tmp_path):
 
 def test_hour_sky_bins_directions_as_radiance(tmp_path):
     """The written .cal finds the patch of a direction as Radiance's reinhartb.cal (rbin + 1)
-    and rtvcore.skypatches do, and returns that patch's radiance (luminance / 179)."""
+    and rtvcore.sky.skypatches do, and returns that patch's radiance (luminance / 179)."""
     pytest.importorskip("pyradiance")
-    from rtvcore.radfile import radiance_bin_env
+    from rtvcore.scene.radfile import radiance_bin_env
     env = radiance_bin_env()
     rng = np.random.default_rng(3)
     d = rng.normal(size=(4000, 3))

@@ -13,14 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtvcore.annual_glare import hour_discs, hourly_view_metrics
+from rtvcore.metrics.annual_glare import hour_discs, hourly_view_metrics
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.solar import SUN_SOLID_ANGLE
+from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.engine.mirrors import mirror_planes
 from rtvcore.engine.surfaces import glass_fresnel
-from rtvcore.lightfield import voronoi_solid_angles
+from rtvcore.sampling.lightfield import voronoi_solid_angles
 from rtvcore.presets import PRESETS, engine_settings
-from rtvcore.scene import compile_scene
+from rtvcore.scene.model import compile_scene
 
 from conftest import write
 
@@ -191,13 +191,13 @@ def test_annual_view_glare_counts_the_image_once(tmp_path, repo):
     """The annual path with each hour's discs (``study.sun_discs``): at the view looking into
     the mirror, the image adds DNI x Radiance's virtual-source beam (rcontrib -ab 0) to every
     hour's Ev, and the sun layers hold none of it."""
-    from rtvcore import sampling
-    from rtvcore.annual_glare import annual_view_glare
-    from rtvcore.lightfield import make_point_lightfield
+    from rtvcore.sampling import samplers as sampling
+    from rtvcore.metrics.annual_glare import annual_view_glare
+    from rtvcore.sampling.lightfield import make_point_lightfield
     from rtvcore.presets import lightfield_settings
-    from rtvcore.sky import build_sky
+    from rtvcore.sky.annual import build_sky
     from rtvcore.study import sun_discs, view_suns
-    from rtvcore.weather import read_epw
+    from rtvcore.sky.weather import read_epw
     sky = build_sky(read_epw(repo / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"), 1)
     scene, path = box_scene(tmp_path)
     cfg = {"accuracy": {"preset": "default"}, "sky": {"mf": 1}}

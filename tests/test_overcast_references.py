@@ -16,11 +16,11 @@ import pytest
 
 from rtvcore.config import load_config
 from rtvcore.engine import make_engine
-from rtvcore.lightfield import voronoi_solid_angles
+from rtvcore.sampling.lightfield import voronoi_solid_angles
 from rtvcore.presets import engine_settings, lightfield_settings
-from rtvcore.sampling import sample_sky
-from rtvcore.scene import compile_scene
-from rtvcore.skypatches import sky_patches
+from rtvcore.sampling.samplers import sample_sky
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.skypatches import sky_patches
 
 from conftest import REPO, write
 from test_engine import cie_overcast
@@ -39,8 +39,8 @@ def overcast(mf: int = 4) -> np.ndarray:
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory):
     """name -> (compiled scene, Radiance octree with the overcast sky)."""
-    from rtvcore.radfile import radiance_bin_env
-    from rtvcore.tradeoff.radiance_reference import overcast_sky_description
+    from rtvcore.scene.radfile import radiance_bin_env
+    from rtvcore.validation.radiance_reference import overcast_sky_description
     d = tmp_path_factory.mktemp("overcast")
     env = radiance_bin_env()
     sky = write(d / "sky.rad", overcast_sky_description(0.2, d))
@@ -61,7 +61,7 @@ def default_cfg():
 
 def radiance(octree, positions, normals, ab, repeats=32):
     """rtrace -I per sensor, (n,), and the relative standard error of their sum."""
-    from rtvcore.tradeoff.radiance_reference import rtrace_illuminance
+    from rtvcore.validation.radiance_reference import rtrace_illuminance
     mean, se = rtrace_illuminance(octree, positions, normals, ab, ad=1024, repeats=repeats)
     return mean, float(np.sqrt(np.sum(se ** 2)) / mean.sum())
 

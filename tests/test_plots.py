@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 from PIL import Image
 
-from rtvcore.report import glare_summary, grid_plot_title, plot_dgp_map, plot_grid
+from rtvcore.outputs.report import glare_summary, grid_plot_title, plot_dgp_map, plot_grid
 
 
 def test_grid_map_on_the_plan_with_sda_and_ase_in_the_title(tmp_path, office_scene):
@@ -48,7 +48,7 @@ def test_dgp_map_banded_with_dark_hours_and_the_rule(tmp_path):
 
 
 def test_plan_outline_keeps_only_the_boundary_of_triangulated_faces():
-    from rtvcore.plan import _outline_edges
+    from rtvcore.outputs.plan import _outline_edges
     square = np.array([[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]]], float)
     edges = _outline_edges(square)
     assert len(edges) == 4
@@ -58,7 +58,7 @@ def test_plan_outline_keeps_only_the_boundary_of_triangulated_faces():
 
 def test_report_tables_are_html_with_the_compliance_table_one_column_per_grid(tmp_path):
     from types import SimpleNamespace
-    from rtvcore.report import report_tables
+    from rtvcore.outputs.report import report_tables
     pd.DataFrame({"grid": ["a", "b"], "points": [3, 4], "sda_300_50": [50.0, 60.0]}).to_csv(
         tmp_path / "c.csv", index=False)
     pd.DataFrame({"grid": ["a"], "points": [3]}).to_csv(tmp_path / "s.csv", index=False)
@@ -74,7 +74,7 @@ def test_report_tables_are_html_with_the_compliance_table_one_column_per_grid(tm
 def test_a_study_without_views_has_a_readable_glare_summary_and_its_html_table(tmp_path):
     from types import SimpleNamespace
     from rtvcore.h5store import write_csv_atomic
-    from rtvcore.report import report_tables, run_summary_text
+    from rtvcore.outputs.report import report_tables, run_summary_text
     write_csv_atomic(glare_summary([], [0.35, 0.40]), tmp_path / "glare_summary.csv")
     g = pd.read_csv(tmp_path / "glare_summary.csv")      # an empty file would raise here
     assert len(g) == 0 and "hours_dgp_above_0.40" in g.columns and "max_dgp" in g.columns

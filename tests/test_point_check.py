@@ -3,10 +3,10 @@ import pytest
 
 from rtvcore.engine.embree import EmbreeEngine
 from rtvcore.errors import InputError
-from rtvcore.point_check import check_points, probe_points
-from rtvcore.points import grids_from_config
+from rtvcore.scene.point_check import check_points, probe_points
+from rtvcore.scene.points import grids_from_config
 from rtvcore.config import load_config
-from rtvcore.scene import compile_scene
+from rtvcore.scene.model import compile_scene
 
 from conftest import write
 
@@ -82,7 +82,7 @@ def genbox_room(outward=True, glass=True, extra=""):
     same orientation around the opening, which holds a glass pane (or stays open).
     """
     import subprocess
-    from rtvcore.radfile import parse_text, radiance_bin_env
+    from rtvcore.scene.radfile import parse_text, radiance_bin_env
     cmd = ["genbox", "white", "room", "5", "10", "3"] + ([] if outward else ["-i"])
     out = subprocess.run(cmd, env=radiance_bin_env(), capture_output=True, text=True, check=True).stdout
     text = MATS
@@ -113,7 +113,7 @@ ROOM_GRID = dict(outline=[[0, 0], [5, 0], [5, 10], [0, 10]])
 @pytest.mark.parametrize("glass", [True, False], ids=["glass-pane", "open-aperture"])
 def test_genbox_room_grid_passes(tmp_path, outward, glass):
     pytest.importorskip("pyradiance")
-    from rtvcore.points import floor_grid
+    from rtvcore.scene.points import floor_grid
     eng = _engine(tmp_path, genbox_room(outward, glass))
     pts = floor_grid(ROOM_GRID["outline"])
     assert len(pts) > 100
@@ -128,7 +128,7 @@ def test_genbox_room_grid_passes(tmp_path, outward, glass):
 def test_outward_room_among_others_on_a_ground_plane(tmp_path):
     """Open ground below, a second outward room behind a 0.2 m gap, a room above: still a room."""
     pytest.importorskip("pyradiance")
-    from rtvcore.points import floor_grid
+    from rtvcore.scene.points import floor_grid
     extra = ("white polygon ground\n0\n0\n12 -50 -50 -0.01  50 -50 -0.01  50 50 -0.01  -50 50 -0.01\n"
              "!genbox white next 5 10 3 | xform -t 5.2 0 0\n"
              "!genbox white above 5 10 3 | xform -t 0 0 3.2\n" + SOLIDS)
@@ -244,7 +244,7 @@ def test_rtv_points_per_grid_point_check(tmp_path, capsys):
 def _pod(x=1.0, y=4.0, dx=3.0, dy=2.5):
     """A meeting box dx x dy x 2.6 m at (x, y, 0), ``genbox`` (outward), its south face glass."""
     import subprocess
-    from rtvcore.radfile import parse_text, radiance_bin_env
+    from rtvcore.scene.radfile import parse_text, radiance_bin_env
     out = subprocess.run(f"genbox white pod {dx} {dy} 2.6 | xform -t {x} {y} 0", shell=True,
                          env=radiance_bin_env(), capture_output=True, text=True, check=True).stdout
     text = ""

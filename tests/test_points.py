@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.points import (floor_grid, grids_from_config, make_views, read_points, read_pts,
+from rtvcore.scene.points import (floor_grid, grids_from_config, make_views, read_points, read_pts,
                             write_points, write_pts)
 
 from conftest import write

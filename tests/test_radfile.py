@@ -2,8 +2,8 @@
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.radfile import parse_text
-from rtvcore.scene import compile_scene
+from rtvcore.scene.radfile import parse_text
+from rtvcore.scene.model import compile_scene
 
 from conftest import BOX_ROOM, write
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.grid import grid_components
-from rtvcore.sampling import LightfieldSettings, sample_sky, sample_sun
-from rtvcore.wavelet_sampler import SamplerSettings
+from rtvcore.metrics.grid import grid_components
+from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun
+from rtvcore.sampling.wavelet_sampler import SamplerSettings
 
 pytest.importorskip("pyradiance")
 
@@ -84,8 +84,8 @@ def test_group_split_coefficients_agree(engines):
 def test_grid_step_runs_on_radiance(engines):
     """The whole grid computation (blinds open and closed, beam with its group) on Radiance."""
     from rtvcore.config import load_config
-    from rtvcore.grid import grid_metrics
-    from rtvcore.sky import sky_from_config
+    from rtvcore.metrics.grid import grid_metrics
+    from rtvcore.sky.annual import sky_from_config
     _, rad = engines
     cfg = load_config("config/config.yaml")
     cfg["sky"]["mf"] = 1
@@ -104,7 +104,7 @@ def test_view_samplers_run_on_radiance(engines):
     """The sky and sun samplers with the Radiance engine: the illuminance their lightfields hold
     (uniform sky, upward; the sun's reflected light, towards the window) within 12 % / 25 % of
     Embree's (about 4 % / 8 % noise each at these sample counts)."""
-    from rtvcore.lightfield import voronoi_solid_angles
+    from rtvcore.sampling.lightfield import voronoi_solid_angles
     emb, rad = engines
     ls = LightfieldSettings(sky=SamplerSettings(16, 3, 1.0, 1, 0.05), sun=SamplerSettings(8, 3, 1.0, 2),
                             ray_samples=32, sun_ray_samples=4, scatter_resolution=24, scatter_samples=16)

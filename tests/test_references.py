@@ -8,7 +8,7 @@ import yaml
 from rtvcore.cli import main
 from rtvcore.config import validate_config
 from rtvcore.errors import ConfigError, InputError
-from rtvcore.scene import check_window_groups, compile_scene, glazing_modifiers
+from rtvcore.scene.model import check_window_groups, compile_scene, glazing_modifiers
 
 from conftest import REPO, write
 

@@ -3,17 +3,17 @@ import pytest
 from scipy import stats
 
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.solar import SUN_SOLID_ANGLE
+from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.errors import InputError
-from rtvcore.fields import KIND_DIRECT
-from rtvcore.lightfield import (make_point_lightfield, read_lightfields, voronoi_solid_angles,
+from rtvcore.sampling.fields import KIND_DIRECT
+from rtvcore.sampling.lightfield import (make_point_lightfield, read_lightfields, voronoi_solid_angles,
                                 write_lightfields)
-from rtvcore.mapping import (disk_to_square, hemisphere_to_square, jittered_grid, sphere_to_square,
+from rtvcore.geometry.mapping import (disk_to_square, hemisphere_to_square, jittered_grid, sphere_to_square,
                              square_to_cone, square_to_disk, square_to_hemisphere, square_to_sphere)
-from rtvcore.sampling import LightfieldSettings, sample_sky, sample_sun, sun_reaches, sun_visible
-from rtvcore.scene import compile_scene
-from rtvcore.skypatches import sky_patches
-from rtvcore.wavelet_sampler import SamplerSettings, wavelet_sample
+from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun, sun_reaches, sun_visible
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.sampling.wavelet_sampler import SamplerSettings, wavelet_sample
 
 from conftest import three_skies, write
 
@@ -201,9 +201,9 @@ def test_lightfield_store_round_trip(tmp_path):
 def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
     """Vertical illuminance under three skies at a workstation: adaptive vs dense uniform."""
     from rtvcore.config import load_config
-    from rtvcore.points import make_views
-    from rtvcore.sky import build_sky
-    from rtvcore.weather import read_epw
+    from rtvcore.scene.points import make_views
+    from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.weather import read_epw
 
     cfg = load_config(repo / "config" / "config.yaml")
     views = make_views(cfg["views"])

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.scene import Scene, compile_scene, scene_info
+from rtvcore.scene.model import Scene, compile_scene, scene_info
 
 from conftest import BOX_ROOM, write
 

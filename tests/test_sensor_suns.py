@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.grid import GRID_SUN_CELL
-from rtvcore.scene import compile_scene
+from rtvcore.metrics.grid import GRID_SUN_CELL
+from rtvcore.scene.model import compile_scene
 
 from conftest import write
 from test_sun_layers import ROOM, SUNS

@@ -8,7 +8,7 @@ from rtvcore.config import load_config, load_schema
 from rtvcore.engine import EngineSettings
 from rtvcore.errors import ConfigError, InputError
 from rtvcore.presets import OVERRIDABLE, PRESETS, AccuracySettings, accuracy_settings
-from rtvcore.sampling import LightfieldSettings
+from rtvcore.sampling.samplers import LightfieldSettings
 
 from conftest import EPW_TMY3, REPO
 
@@ -54,8 +54,8 @@ def test_settings_are_frozen_and_resolved_once_from_the_config():
 @pytest.fixture(scope="module")
 def sky_mf1():
     pytest.importorskip("pyradiance")
-    from rtvcore.sky import build_sky
-    from rtvcore.weather import read_epw
+    from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.weather import read_epw
     return build_sky(read_epw(EPW_TMY3), 1, schedule={"kind": "all"})
 
 
@@ -63,7 +63,7 @@ def sky_mf1():
 def test_engine_and_sky_agree_on_mf(scene_name, sky_mf1, office_scene, tmp_path):
     """A step's engine takes config.sky.mf; a sky file of another mf is refused, naming both."""
     from conftest import write
-    from rtvcore.scene import compile_scene
+    from rtvcore.scene.model import compile_scene
     from test_point_check import genbox_room
     from rtvcore.study import study_engine
     cfg = load_config(REPO / "config" / "config.yaml")

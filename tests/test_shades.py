@@ -31,7 +31,7 @@ def test_each_group_gets_its_own_shade(engine):
 
 
 def test_a_group_shade_changes_only_the_light_through_that_group(engine):
-    from rtvcore.skypatches import sky_patches
+    from rtvcore.sky.skypatches import sky_patches
     pos = np.array([[3.0, 1.5, 0.76], [1.5, 4.0, 0.76]])   # by the south window, by the west window
     nrm = np.tile([0.0, 0.0, 1.0], (2, 1))
     lum = np.ones(sky_patches(engine.settings.mf).n)          # uniform sky

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.perez import patch_luminance, sky_conditions
-from rtvcore.radmatrix import read_matrix, rgb_to_luminance, write_matrix
-from rtvcore.schedule import analysis_mask
-from rtvcore.sky import AnnualSky, build_sky
-from rtvcore.skypatches import sky_patches
-from rtvcore.solar import direction_from_angles, solar_position
-from rtvcore.weather import read_epw
+from rtvcore.sky.perez import patch_luminance, sky_conditions
+from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance, write_matrix
+from rtvcore.sky.schedule import analysis_mask
+from rtvcore.sky.annual import AnnualSky, build_sky
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.sky.solar import direction_from_angles, solar_position
+from rtvcore.sky.weather import read_epw
 
 from conftest import EPW_PVGIS, EPW_TMY3
 from helpers_epw import DEW, DHI, DNI, epw_lines, set_field, set_location, write_epw
@@ -20,7 +20,7 @@ pyradiance = pytest.importorskip("pyradiance")
 
 
 def radiance_env():
-    from rtvcore.radfile import radiance_bin_env
+    from rtvcore.scene.radfile import radiance_bin_env
     return radiance_bin_env()
 
 

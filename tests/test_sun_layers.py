@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from rtvcore import cellmap
+from rtvcore.sampling import cellmap
 from rtvcore.engine import EngineSettings, make_engine
-from rtvcore.lightfield import make_point_lightfield, read_lightfields, write_lightfields
-from rtvcore.mapping import jittered_grid, square_to_sphere
-from rtvcore.sampling import LightfieldSettings, sample_sky, sample_sun, sample_suns
-from rtvcore.scene import compile_scene
-from rtvcore.wavelet_sampler import SamplerSettings
+from rtvcore.sampling.lightfield import make_point_lightfield, read_lightfields, write_lightfields
+from rtvcore.geometry.mapping import jittered_grid, square_to_sphere
+from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun, sample_suns
+from rtvcore.scene.model import compile_scene
+from rtvcore.sampling.wavelet_sampler import SamplerSettings
 
 from conftest import write
 
@@ -154,8 +154,8 @@ def test_sun_layers_store_and_integrate(room, layered, tmp_path):
 def test_layered_graph_groups_as_the_hull_of_the_union(layered):
     """Annual evalglare sources on a sun-layered sphere: the sky's graph with each piece joined
     to its sky sample gives the glare of the union's own convex-hull graph."""
-    from rtvcore.annual_glare import hourly_view_metrics
-    from rtvcore.glare import layered_graph, sample_graph
+    from rtvcore.metrics.annual_glare import hourly_view_metrics
+    from rtvcore.metrics.glare import layered_graph, sample_graph
     _, _, point, sky, fields = layered
     lf = make_point_lightfield("p", point, sky)
     lf.suns = dict(enumerate(fields))
@@ -182,8 +182,8 @@ def test_raster_grouping_agrees_with_the_sample_graph(layered):
     """The annual path's coarse-fisheye grouping (SourceRaster) against the exact sample graph
     on a sun-layered sphere: the same Ev, glare within a small fraction of the sample-wise
     definition's distance from it."""
-    from rtvcore.annual_glare import hourly_view_metrics
-    from rtvcore.glare import layered_graph, sample_graph, source_raster
+    from rtvcore.metrics.annual_glare import hourly_view_metrics
+    from rtvcore.metrics.glare import layered_graph, sample_graph, source_raster
     _, _, point, sky, fields = layered
     lf = make_point_lightfield("p", point, sky)
     lf.suns = dict(enumerate(fields))

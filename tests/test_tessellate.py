@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.radfile import Primitive
-from rtvcore.tessellate import (circle_segments, newell_normal, tessellate, triangle_areas,
+from rtvcore.scene.radfile import Primitive
+from rtvcore.scene.tessellate import (circle_segments, newell_normal, tessellate, triangle_areas,
                                 triangulate_polygon)
 
 

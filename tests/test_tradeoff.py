@@ -8,12 +8,12 @@ import pandas as pd
 import pytest
 from scipy.spatial import SphericalVoronoi
 
-from rtvcore.annual_glare import hourly_view_metrics
+from rtvcore.metrics.annual_glare import hourly_view_metrics
 from rtvcore.engine import make_engine
-from rtvcore.solar import SUN_SOLID_ANGLE
+from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.errors import InputError
-from rtvcore.lightfield import _hull_voronoi_areas, voronoi_solid_angles
-from rtvcore.scene import compile_scene
+from rtvcore.sampling.lightfield import _hull_voronoi_areas, voronoi_solid_angles
+from rtvcore.scene.model import compile_scene
 from rtvcore.tradeoff.report import error_stats
 from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, render_key, render_keys, setting_config
 
@@ -79,8 +79,8 @@ def test_disc_sample_equals_an_explicit_sample():
 
 def test_radiance_sky_has_our_sun_direction():
     pytest.importorskip("pyradiance")
-    from rtvcore.radfile import radiance_bin_env
-    from rtvcore.tradeoff.radiance_reference import radiance_azimuth, sky_description
+    from rtvcore.scene.radfile import radiance_bin_env
+    from rtvcore.validation.radiance_reference import radiance_azimuth, sky_description
 
     assert radiance_azimuth(np.array([0, -1.0, 0.2])) == pytest.approx(0)     # south
     assert radiance_azimuth(np.array([-1.0, 0, 0.2])) == pytest.approx(90)    # west

@@ -111,7 +111,7 @@ def test_test_study_runs_and_says_what_it_found(finished):
     with h5py.File(out / "work" / "grid" / "desk_row" / "chunk_0.h5", "r") as f:
         assert float(f.attrs["sun_spacing"]) == 6.0 and int(f.attrs["suns"]) > 0
         assert json.loads(f.attrs["shade_transmittance"]) == [0.05, 0.05]
-    from rtvcore.points import read_points
+    from rtvcore.scene.points import read_points
     grids, views = read_points(out / "points.h5")
     row_grid = next(g for g in grids if g.name == "desk_row")
     assert len(row_grid.positions) == 11  # x = 1..11 m at y = 1 m
@@ -160,12 +160,12 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
     """The second lightfield-grid point sits on an illuminance-grid point: the lightfield's
     up-facing illuminance agrees with the grid's hourly illuminance within the noise."""
     import h5py
-    from rtvcore.annual_glare import annual_view_glare
+    from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.engine import make_engine
-    from rtvcore.lightfield import read_lightfields, read_sun_fields
+    from rtvcore.sampling.lightfield import read_lightfields, read_sun_fields
     from rtvcore.presets import engine_settings
-    from rtvcore.scene import Scene
-    from rtvcore.sky import AnnualSky
+    from rtvcore.scene.model import Scene
+    from rtvcore.sky.annual import AnnualSky
     from rtvcore.presets import accuracy_settings
     from rtvcore.study import view_suns
     folder, _ = finished

@@ -17,7 +17,7 @@ answers (:class:`rtvcore.engine.base.Engine`):
 embreex), ``radiance`` runs rcontrib / rtrace from the pyradiance wheel.
 """
 
-from .base import Engine, EngineSettings
+from rtvcore.engine.base import Engine, EngineSettings
 
 __all__ = ["Engine", "EngineSettings", "make_engine"]
 
@@ -28,17 +28,17 @@ def make_engine(name: str, scene, settings: EngineSettings | None = None, rad_fi
     Parameters
     ----------
     name : str
-    scene : rtvcore.scene.Scene
+    scene : rtvcore.scene.model.Scene
     settings : EngineSettings
     rad_files : list of path, optional
         Radiance scene files for the radiance engine (default: the scene's sources).
     """
     settings = settings or EngineSettings()
     if name == "embree":
-        from .embree import EmbreeEngine
+        from rtvcore.engine.embree import EmbreeEngine
         return EmbreeEngine(scene, settings)
     if name == "radiance":
-        from .radiance import RadianceEngine
+        from rtvcore.engine.radiance import RadianceEngine
         files = rad_files or [s["file"] for s in scene.sources if s["file"].endswith(".rad")]
         return RadianceEngine(files, settings, scene.sources)
     raise ValueError(f"unknown engine {name!r}; allowed: embree, radiance")

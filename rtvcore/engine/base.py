@@ -7,8 +7,8 @@ from typing import Protocol
 
 import numpy as np
 
-from ..presets import PRESETS, AccuracySettings
-from ..solar import SUN_DIAMETER_DEG
+from rtvcore.presets import PRESETS, AccuracySettings
+from rtvcore.sky.solar import SUN_DIAMETER_DEG
 
 _DEFAULT = PRESETS["default"]
 
@@ -127,8 +127,8 @@ def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.nd
     up : (u,) indices of the suns above the horizon
     directions : (u, m, 3) directions over their discs (m about ``rays``)
     """
-    from ..mapping import square_to_cone
-    from ..frames import orthonormal_basis
+    from rtvcore.geometry.mapping import square_to_cone
+    from rtvcore.geometry.frames import orthonormal_basis
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
     side = max(1, int(round(np.sqrt(rays))))

@@ -25,16 +25,16 @@ from embreex import rtcore_scene
 from scipy import sparse
 from embreex.mesh_construction import TriangleMesh
 
-from ..scene import Scene
-from ..skypatches import sky_patches
-from ..frames import orthonormal_basis
-from ..mapping import jittered_grid, square_to_disk
-from ..solar import COS_SUN, SUN_SOLID_ANGLE
-from .base import EngineSettings, disc_directions, disc_summary
-from .mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
+from rtvcore.scene.model import Scene
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.geometry.frames import orthonormal_basis
+from rtvcore.geometry.mapping import jittered_grid, square_to_disk
+from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
+from rtvcore.engine.base import EngineSettings, disc_directions, disc_summary
+from rtvcore.engine.mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
                       mirror_planes, reflect_about, virtual_transmittance)
-from .qmc import PathSequence
-from .surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
+from rtvcore.engine.qmc import PathSequence
+from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
                        cosine_sample, glass_fresnel, lobe_pdf, lobe_sample, reflect)
 
 MAX_LAYERS = 16
@@ -94,7 +94,7 @@ def _per_group(value, n_groups: int, what: str) -> np.ndarray:
 
 
 class EmbreeEngine:
-    """Path tracer over a compiled :class:`~rtvcore.scene.Scene`.
+    """Path tracer over a compiled :class:`~rtvcore.scene.model.Scene`.
 
     Parameters
     ----------
@@ -916,7 +916,7 @@ class EmbreeEngine:
         """:meth:`sensor_sun` without the beam for many suns (k, 3) on one set of paths,
         (n, k) float32 or with ``by_group`` (n, g + 1, k); vertices within ``cell`` [m] on one
         triangle side share a shadow ray per sun (:mod:`rtvcore.engine.sensor_suns`)."""
-        from .sensor_suns import sensor_suns
+        from rtvcore.engine.sensor_suns import sensor_suns
         return sensor_suns(self, positions, normals, suns, seed, by_group, samples, cell)
 
     def sun_disc_radiance(self, origin, directions, sun) -> np.ndarray:

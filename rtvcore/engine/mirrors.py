@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..materials import Material
+from rtvcore.scene.materials import Material
 
 #: codes of a path's ``reflected`` state: no reflection yet; one reflection, off a mirror
 #: at the path's first interaction and only transmissions since (the virtual suns count
@@ -161,7 +161,7 @@ def image_discs(engine, origin_local: np.ndarray, suns: np.ndarray, rays: int = 
         visible part
     visible : (k, q) float64, visible share of each image disc
     """
-    from .base import disc_directions, disc_summary
+    from rtvcore.engine.base import disc_directions, disc_summary
     suns, up, d = disc_directions(suns, rays)
     k, q = len(suns), engine.mirrors.n
     dirs = np.zeros((k, q, 3))

@@ -24,13 +24,13 @@ from pathlib import Path
 import numpy as np
 from scipy import sparse
 
-from ..errors import InputError
-from ..radfile import radiance_bin_env
-from ..radfile import parse_file
-from ..radmatrix import rgb_to_luminance
-from ..skypatches import sky_patches
-from ..solar import COS_SUN, SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
-from .base import EngineSettings, disc_directions, disc_summary
+from rtvcore.errors import InputError
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.scene.radfile import parse_file
+from rtvcore.sky.radmatrix import rgb_to_luminance
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.sky.solar import COS_SUN, SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
+from rtvcore.engine.base import EngineSettings, disc_directions, disc_summary
 
 SKY_RAD = """void glow groundglow
 0

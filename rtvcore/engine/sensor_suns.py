@@ -20,9 +20,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-from ..solar import COS_SUN, SUN_SOLID_ANGLE
-from .mirrors import reflect_about
-from .surfaces import lobe_pdf
+from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
+from rtvcore.engine.mirrors import reflect_about
+from rtvcore.engine.surfaces import lobe_pdf
 
 #: recorded path vertices held at once (about 80 bytes each) before their suns are estimated
 MAX_VERTICES = 1 << 22
@@ -51,7 +51,7 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
     each sun's column equals ``sensor_sun(..., beam=False)`` in expectation (with
     ``cell`` 0 and the same seed, the same paths and numbers).
     """
-    from .embree import VERTEX_FIELDS, _cells
+    from rtvcore.engine.embree import VERTEX_FIELDS, _cells
 
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
@@ -128,7 +128,7 @@ def _add_source(engine, v, rep, owner, w, rough, slot, row, w_fixed, w_free, dir
     """One source per sun of a chunk: the suns ``s`` (c, 3) seen in ``dirs`` (their own
     directions, plane -1, or their images in mirror ``plane``); adds to ``part``
     (n * n_slots, c)."""
-    from .embree import _diffuse_sun
+    from rtvcore.engine.embree import _diffuse_sun
 
     nf = v["nf"][rep]
     cs = nf @ dirs.astype(np.float32).T                    # (cells, c) cosines

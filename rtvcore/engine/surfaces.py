@@ -37,8 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..frames import orthonormal_basis
-from ..materials import Material
+from rtvcore.geometry.frames import orthonormal_basis
+from rtvcore.scene.materials import Material
 
 KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS = 0, 1, 2, 3
 

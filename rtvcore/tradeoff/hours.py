@@ -24,12 +24,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..fields import KIND_REFLECTED
-from ..lightfield import make_point_lightfield
-from ..points import Views
-from ..presets import accuracy_settings
-from ..sampling import LightfieldSettings, sample_sky, sample_sun
-from ..sky import AnnualSky
+from rtvcore.sampling.fields import KIND_REFLECTED
+from rtvcore.sampling.lightfield import make_point_lightfield
+from rtvcore.scene.points import Views
+from rtvcore.presets import accuracy_settings
+from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun
+from rtvcore.sky.annual import AnnualSky
 
 #: direct-normal illuminance [lx] of a weak beam (about 100 - 400 W/m2 at ~100 lm/W)
 WEAK_BEAM = (10000.0, 40000.0)

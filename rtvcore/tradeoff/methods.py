@@ -3,8 +3,8 @@
 Every method returns rows (one per view direction and test hour) and a dict
 of costs: rays traced (paths), samples, wall times [s] and bytes stored.
 All of them evaluate the metrics with the same function
-(:func:`rtvcore.annual_glare.hourly_view_metrics`, sources above
-:data:`rtvcore.metrics.SOURCE_THRESHOLD`), so
+(:func:`rtvcore.metrics.annual_glare.hourly_view_metrics`, sources above
+:data:`rtvcore.metrics.glare_indices.SOURCE_THRESHOLD`), so
 that the differences are the sampling (and, for ``ill``, the metric).
 """
 
@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..annual_glare import annual_view_glare, hourly_view_metrics
-from ..lightfield import make_point_lightfield, write_lightfields
-from ..mapping import jittered_grid, square_to_cone, square_to_sphere
-from ..metrics import SOURCE_THRESHOLD, simplified_dgp
-from ..sampling import CONE_RADII, LightfieldSettings, sample_sky, sample_sun, sun_reaches
-from ..sky import AnnualSky
-from ..solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
-from ..study import view_suns
+from rtvcore.metrics.annual_glare import annual_view_glare, hourly_view_metrics
+from rtvcore.sampling.lightfield import make_point_lightfield, write_lightfields
+from rtvcore.geometry.mapping import jittered_grid, square_to_cone, square_to_sphere
+from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD, simplified_dgp
+from rtvcore.sampling.samplers import CONE_RADII, LightfieldSettings, sample_sky, sample_sun, sun_reaches
+from rtvcore.sky.annual import AnnualSky
+from rtvcore.sky.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
+from rtvcore.study import view_suns
 
 #: resolution (cells along v of the double square) of the dense reference: every cell of the
 #: default preset's finest sky level, 2 x 512 x 512 = 524288 directions

@@ -113,9 +113,9 @@ def _load(folder: Path, method: str) -> tuple[pd.DataFrame, list[dict]]:
 
 
 def _grid_errors(cfg: dict, folder: Path) -> pd.DataFrame:
-    from ..grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX
-    from .settings import TRADEOFF_SETTINGS, render_key, setting_config
-    from .steps import grid_setting_of, read_grid
+    from rtvcore.metrics.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX
+    from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, render_key, setting_config
+    from rtvcore.tradeoff.steps import grid_setting_of, read_grid
 
     def lm83(total, beam):
         return (100 * ((total >= SDA_LUX).mean(axis=1) >= SDA_FRACTION).mean(),
@@ -149,9 +149,9 @@ def _grid_errors(cfg: dict, folder: Path) -> pd.DataFrame:
 def write_report(cfg: dict, folder, out_dir) -> str:
     """errors.csv, errors_by_label.csv, grid_errors.csv, pareto.png and tradeoff.md; returns
     the markdown."""
-    from ..h5store import write_csv_atomic, write_text_atomic
-    from ..sky import sky_from_config
-    from .settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, describe, render_key, render_keys, setting_config
+    from rtvcore.h5store import write_csv_atomic, write_text_atomic
+    from rtvcore.sky.annual import sky_from_config
+    from rtvcore.tradeoff.settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, describe, render_key, render_keys, setting_config
 
     folder, out_dir = Path(folder), Path(out_dir)
     hours = pd.read_csv(folder / "hours.csv")
@@ -212,7 +212,7 @@ def _pareto(errors: pd.DataFrame, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..h5store import atomic_path
+    from rtvcore.h5store import atomic_path
     e = errors[errors["ev_rel_mad"].notna() & errors.get("t_annual", pd.Series(dtype=float)).notna()]
     dense = errors[errors["method"] == "dense_b3_mf4"]
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
@@ -293,5 +293,5 @@ def _markdown(errors, labels, grid, hours, describe) -> str:
 
 
 def _setting_names():
-    from .settings import TRADEOFF_SETTINGS
+    from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS
     return TRADEOFF_SETTINGS

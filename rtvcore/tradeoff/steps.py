@@ -13,21 +13,21 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..engine import EngineSettings, make_engine
-from ..errors import InputError
-from ..grid import open_illuminance
-from ..h5store import atomic_h5, open_checked, write_csv_atomic, write_text_atomic
-from ..points import read_points
-from ..presets import accuracy_settings
-from ..sampling import LightfieldSettings
-from ..scene import Scene
-from ..sky import AnnualSky, sky_from_config
-from ..study import study_engine
-from ..weather import read_weather
-from . import methods
-from .hours import select_test_hours
-from .radiance_reference import radiance_view
-from .settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, render_config,
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.errors import InputError
+from rtvcore.metrics.grid import open_illuminance
+from rtvcore.h5store import atomic_h5, open_checked, write_csv_atomic, write_text_atomic
+from rtvcore.scene.points import read_points
+from rtvcore.presets import accuracy_settings
+from rtvcore.sampling.samplers import LightfieldSettings
+from rtvcore.scene.model import Scene
+from rtvcore.sky.annual import AnnualSky, sky_from_config
+from rtvcore.study import study_engine
+from rtvcore.sky.weather import read_weather
+from rtvcore.tradeoff import methods
+from rtvcore.tradeoff.hours import select_test_hours
+from rtvcore.validation.radiance_reference import radiance_view
+from rtvcore.tradeoff.settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, render_config,
                        setting_config)
 
 GRID_SCHEMA = "rtv-tradeoff-grid"

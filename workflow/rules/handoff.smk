@@ -1,6 +1,6 @@
 # Hand-off files (issue 18): compliance.csv, blinds/<group>.csv, the honeybee results folder,
 # and the report's HTML tables and image gallery (snakemake --report).
-from rtvcore.report import report_images, report_tables
+from rtvcore.outputs.report import report_images, report_tables
 
 GROUPS = [g["name"] for g in STUDY_CONFIG.get("window_groups", [])]
 IMAGE_VIEWS = sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})

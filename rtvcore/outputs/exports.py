@@ -1,0 +1,515 @@
+"""Hand-off files: compliance.csv, hourly blinds schedules, a honeybee-radiance results folder.
+
+Every column is documented in ``docs/outputs.md``.  Conventions:
+
+- ``hour_of_year``: 0-based index of the hour in the 8760-hour year (EPW row
+  order, 29 February dropped): the row whose hour *ending* is ``hour``
+  (1..24, local standard time) on ``month``/``day`` has
+  ``hour_of_year = 24 (day_of_year - 1) + hour - 1``, the honeybee / ladybug
+  "hoy" of the hour's start; honeybee's ``sun-up-hours.txt`` holds the
+  mid-hour ``hour_of_year + 0.5``.
+- blinds: 1 = closed (the group's glazing behind a closed 5 % diffusing
+  shade), 0 = open.
+
+The honeybee folder (``results/<study>/honeybee/``) has the layout that
+honeybee-radiance-postprocess's ``Results`` / ``AnnualDaylight`` read::
+
+    grids_info.json           [{"name", "identifier", "full_id", "count", "light_path"}]
+    grid_states.json          {grid: {group: ["0_<group>", "1_<group>"]}}  (0 open, 1 closed)
+    sun-up-hours.txt          one mid-hour hoy per column of the matrices (the analysis hours)
+    study_info.json           {"timestep": 1, "study_hours": [0..8759]}
+    states_schedule.json      the LM-83 blinds rule as a DynamicSchedule (per group, 8760 states)
+    __static_apertures__/default/{total,direct}/<grid>.npy   light through no window group
+    <group>/<state>/{total,direct}/<grid>.npy                 light through the group, open / closed
+    <grid>.ill                text matrix of the blinds-operated total, rows = sensors,
+                              columns = the hours of sun-up-hours.txt (legacy honeybee layout)
+
+``total`` is illuminance [lx] (sky, reflected sun and beam); ``direct`` is the
+zero-bounce beam (ASE's "direct sunlight"), zero through a closed shade.  The
+sum over light paths with the states of ``states_schedule.json`` is the
+blinds-operated illuminance of ``grids/<grid>.h5``; with every group in state
+0 it is the blinds-open illuminance.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from rtvcore.metrics.compliance import (EN17037_DAYLIGHT_HOURS, daylight_hours, en17037_counts,
+                         en17037_level_from_counts, leed_ase_justification, leed_option_one,
+                         leed_sda_points, LEED_SPACE_SDA)
+from rtvcore.metrics.grid import (ASE_HOURS, ASE_LUX, GridComponents, hourly_illuminance, sda_share,
+                   spatial_daylight_autonomy)
+from rtvcore.h5store import atomic_path, write_csv_atomic, write_text_atomic
+
+STATIC = "__static_apertures__"
+
+
+def hour_table(month, day, hour) -> pd.DataFrame:
+    """month, day, hour (ending, 1..24) and 0-based hour_of_year of hours of the 8760-hour year."""
+    from rtvcore.sky.schedule import day_of_year
+    month = np.asarray(month, dtype=int)
+    day = np.asarray(day, dtype=int)
+    hour = np.asarray(hour, dtype=np.float64).round().astype(int)
+    hoy = 24 * (day_of_year(month, day) - 1) + hour - 1
+    return pd.DataFrame({"month": month, "day": day, "hour": hour, "hour_of_year": hoy})
+
+
+def blinds_schedules(hours: pd.DataFrame, closed: dict[str, np.ndarray],
+                     groups: list[str]) -> dict[str, pd.DataFrame]:
+    """One table per window group: the analysis hours and the blinds state per grid.
+
+    Parameters
+    ----------
+    hours : DataFrame of the analysis hours (:func:`hour_table`), a rows
+    closed : dict grid -> (g, a) bool, the LM-83 rule's state per group and hour
+    groups : list of g group names (config order)
+
+    Returns
+    -------
+    dict group -> DataFrame with ``month, day, hour, hour_of_year`` and one 0/1
+    column per grid (1 = closed)
+    """
+    out = {}
+    for k, name in enumerate(groups):
+        t = hours.copy()
+        for grid, c in closed.items():
+            t[grid] = c[k].astype(np.int8)
+        out[name] = t
+    return out
+
+
+class GridCompliance:
+    """What compliance.csv needs of one grid, added chunk by chunk of its points.
+
+    Parameters
+    ----------
+    name : grid name
+    hours : (a,) int, hour_of_year of the illuminance columns
+    daylight_mask : (8760,) bool, EN 17037 daylight hours
+    """
+
+    def __init__(self, name: str, hours: np.ndarray, daylight_mask: np.ndarray):
+        self.name, self.hours = name, np.asarray(hours)
+        self.in_day = daylight_mask[self.hours]
+        self.n = 0
+        self.da_operated: list[np.ndarray] = []
+        self.da_open: list[np.ndarray] = []
+        self.ase_hours: list[np.ndarray] = []
+        self.en_counts = 0
+
+    def add(self, operated: np.ndarray, open_: np.ndarray, beam: np.ndarray) -> None:
+        """Some points' (m, a) illuminance [lx] with the LM-83 blinds and always open, and
+        their zero-bounce beam [lx] (blinds open)."""
+        self.da_operated.append(spatial_daylight_autonomy(operated)[0])
+        self.da_open.append(spatial_daylight_autonomy(open_)[0])
+        self.ase_hours.append((beam >= ASE_LUX).sum(axis=1))
+        self.en_counts = self.en_counts + en17037_counts(open_[:, self.in_day])
+        self.n += len(operated)
+
+    def sda(self) -> tuple[float, float]:
+        """sDA300/50% (shares) with the blinds rule and always open."""
+        return sda_share(np.concatenate(self.da_operated)), sda_share(np.concatenate(self.da_open))
+
+    def ase(self) -> float:
+        """ASE1000,250 (share of points)."""
+        return float((np.concatenate(self.ase_hours) > ASE_HOURS).mean())
+
+
+def compliance_table(grids: list[dict], daylight_mask: np.ndarray) -> pd.DataFrame:
+    """compliance.csv: one row per grid.
+
+    Parameters
+    ----------
+    grids : list of dict
+        Per grid: ``name``, ``hours`` ((a,) int, hour_of_year of the
+        columns), ``operated`` and ``open`` ((n, a) illuminance [lx], blinds
+        by the LM-83 rule / always open), ``ase`` (share of points).
+    daylight_mask : (8760,) bool
+        EN 17037 daylight hours.
+
+    Returns
+    -------
+    DataFrame (columns in ``docs/outputs.md``; shares in percent)
+    """
+    parts = []
+    for g in grids:
+        c = GridCompliance(g["name"], g["hours"], daylight_mask)
+        c.add(g["operated"], g["open"], np.zeros((len(g["operated"]), 0)))
+        parts.append((c, g["ase"]))
+    return compliance_rows(parts, daylight_mask)
+
+
+def compliance_rows(grids: list[tuple[GridCompliance, float]], daylight_mask: np.ndarray) -> pd.DataFrame:
+    """compliance.csv from each grid's :class:`GridCompliance` and ASE1000,250 (share)."""
+    sdas = [c.sda() for c, _ in grids]
+    ase = [a for _, a in grids]
+    leed = leed_option_one([s[0] for s in sdas], [c.n for c, _ in grids], ase)
+    n_day = int(daylight_mask.sum())
+    rows = []
+    for (g, a), (s_op, s_open), just in zip(grids, sdas, leed["justification"]):
+        evaluated = int(g.in_day.sum())
+        en = en17037_level_from_counts(g.en_counts, g.n, n_daylight=n_day,
+                                       n_missing=n_day - evaluated)
+        rows.append({
+            "grid": g.name, "points": g.n,
+            "sda_300_50": 100 * s_op, "sda_300_50_blinds_open": 100 * s_open,
+            "ase_1000_250": 100 * a,
+            "leed_space_points": leed_sda_points(s_op),
+            "leed_space_reaches_55": bool(s_op >= LEED_SPACE_SDA - 1e-9),
+            "leed_ase_justification": bool(just),
+            "leed_average_sda": 100 * leed["average_sda"], "leed_sda_points": leed["sda_points"],
+            "leed_every_space_55": leed["every_space_55"], "leed_points": leed["points"],
+            "leed_exemplary": leed["exemplary"],
+            "en17037_level": en["level"], "en17037_level_if_missing_pass": en["level_if_missing_pass"],
+            "en17037_daylight_hours": n_day, "en17037_hours_evaluated": evaluated,
+            **{f"en17037_{k}": v for k, v in en.items() if k.endswith(("_minimum", "_medium", "_high"))},
+        })
+    return pd.DataFrame(rows)
+
+
+class HoneybeeFolder:
+    """A honeybee-radiance-postprocess results folder (layout in the module docstring),
+    written grid by grid and, within a grid, chunk by chunk of its points.
+
+    Parameters
+    ----------
+    folder : path
+    hoys : (a,) int, 0-based hour_of_year of the columns
+    groups : list of g window group names
+    """
+
+    def __init__(self, folder, hoys: np.ndarray, groups: list[str]):
+        self.folder, self.hoys, self.groups = Path(folder), np.asarray(hoys), list(groups)
+        self.info: list[dict] = []
+        self.states: dict = {}
+        self.closed: dict[str, np.ndarray] = {}
+
+    def _arrays(self, grid: str) -> list[tuple[Path, str]]:
+        """(file, part) of a grid's matrices; part names what :meth:`_rows` puts in it."""
+        out = [(self.folder / STATIC / "default" / "total" / f"{grid}.npy", "static_total"),
+               (self.folder / STATIC / "default" / "direct" / f"{grid}.npy", "static_direct")]
+        for k, g in enumerate(self.groups):
+            base = self.folder / g
+            out += [(base / f"0_{g}" / "total" / f"{grid}.npy", f"open_total {k}"),
+                    (base / f"0_{g}" / "direct" / f"{grid}.npy", f"open_direct {k}"),
+                    (base / f"1_{g}" / "total" / f"{grid}.npy", f"closed_total {k}"),
+                    (base / f"1_{g}" / "direct" / f"{grid}.npy", f"closed_direct {k}")]
+        return out
+
+    def _rows(self, c: GridComponents, part: str) -> np.ndarray:
+        """One matrix's rows for the points of ``c``, (m, a) float32 [lx]."""
+        n_groups = len(self.groups)
+        beam = c.beam.astype(np.float64)
+        kind, _, k = part.partition(" ")
+        if kind.startswith("static"):
+            static_beam = np.where(c.beam_group < 0, beam, 0.0)
+            return ((c.open[:, n_groups] + static_beam) if kind == "static_total"
+                    else static_beam).astype(np.float32)
+        k = int(k)
+        gb = np.where(c.beam_group == k, beam, 0.0)
+        if kind == "open_total":
+            return (c.open[:, k] + gb).astype(np.float32)
+        if kind == "open_direct":
+            return gb.astype(np.float32)
+        if kind == "closed_total":
+            return c.closed[:, k].astype(np.float32)
+        return np.zeros_like(gb, np.float32)
+
+    def write_grid(self, grid: str, chunks, n: int, closed: np.ndarray) -> None:
+        """A grid's matrices and ``<grid>.ill`` from ``chunks``, an iterable of (start, stop,
+        GridComponents) in point order covering ``n`` points; ``closed``: (g, a) bool, its
+        LM-83 blinds state."""
+        import contextlib
+        self.info.append({"name": grid, "identifier": grid, "full_id": grid, "count": int(n),
+                          "light_path": [[STATIC]] + [[g] for g in self.groups]})
+        self.states[grid] = {g: [f"0_{g}", f"1_{g}"] for g in self.groups}
+        self.closed[grid] = closed
+        shape = (int(n), len(self.hoys))
+        header = {"descr": np.lib.format.dtype_to_descr(np.dtype(np.float32)),
+                  "fortran_order": False, "shape": shape}
+        with contextlib.ExitStack() as stack:
+            # .npy files as np.save writes them, the rows appended chunk by chunk (point order)
+            mats = []
+            for path, part in self._arrays(grid):
+                fh = stack.enter_context(open(stack.enter_context(atomic_path(path)), "wb"))
+                np.lib.format.write_array_header_1_0(fh, header)
+                mats.append((fh, part))
+            ill = stack.enter_context(open(stack.enter_context(atomic_path(
+                self.folder / f"{grid}.ill")), "w"))
+            done = 0
+            for start, stop, c in chunks:
+                if start != done:
+                    raise ValueError(f"grid {grid}: chunk starts at point {start}, expected {done}")
+                for fh, part in mats:
+                    fh.write(np.ascontiguousarray(self._rows(c, part)).tobytes())
+                np.savetxt(ill, hourly_illuminance(c, closed), fmt="%.2f", delimiter=" ")
+                done = stop
+            if done != shape[0]:
+                raise ValueError(f"grid {grid}: chunks hold {done} points, expected {shape[0]}")
+            for fh, _ in mats:
+                fh.close()
+            ill.close()
+
+    def finish(self) -> None:
+        """The folder's JSON files and hours, after every grid."""
+        schedule = {}
+        for k, gname in enumerate(self.groups):
+            s = np.zeros(8760, dtype=int)
+            for c in self.closed.values():   # one schedule per group: closed if any grid closes it
+                s[self.hoys] |= c[k].astype(int)
+            schedule[gname] = {"identifier": gname, "schedule": s.tolist(), "is_static": False}
+        f = self.folder
+        write_text_atomic(f / "grids_info.json", json.dumps(self.info, indent=2))
+        write_text_atomic(f / "grid_states.json", json.dumps(self.states, indent=2))
+        write_text_atomic(f / "sun-up-hours.txt", "".join(f"{h + 0.5:.1f}\n" for h in self.hoys))
+        write_text_atomic(f / "study_info.json",
+                          json.dumps({"timestep": 1, "study_hours": list(range(8760))}))
+        write_text_atomic(f / "states_schedule.json", json.dumps(schedule))
+
+
+def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, np.ndarray],
+                   hoys: np.ndarray, groups: list[str]) -> None:
+    """A honeybee-radiance-postprocess results folder (layout in the module docstring) from
+    whole grids in memory (:class:`HoneybeeFolder` writes them chunk by chunk).
+
+    Parameters
+    ----------
+    folder : path
+    comps : dict grid -> GridComponents over the analysis hours
+    closed : dict grid -> (g, a) bool, blinds by the LM-83 rule
+    hoys : (a,) int, 0-based hour_of_year of the columns
+    groups : list of g window group names
+    """
+    hb = HoneybeeFolder(folder, hoys, groups)
+    for grid, c in comps.items():
+        hb.write_grid(grid, [(0, len(c.beam), c)], len(c.beam), closed[grid])
+    hb.finish()
+
+
+def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
+                scene_path=None, points_path=None, glare_csvs=()) -> dict:
+    """compliance.csv, blinds/<group>.csv and honeybee/ of a study.
+
+    Each grid's chunks are read one at a time (:class:`~rtvcore.outputs.grid_chunks.GridChunks`).
+
+    Parameters
+    ----------
+    cfg : dict, the validated study config
+    sky_path : path of sky.h5
+    grid_chunk_paths : dict grid -> the grid's chunk files (``work/grid/<grid>/chunk_*.h5``)
+    out_dir : path, results/<study>
+    scene_path, points_path, glare_csvs : optional
+        scene.h5, points.h5 and glare/<view>.csv: add the glare rule's state
+        (column ``glare_rule``) to the blinds schedules.
+
+    Returns
+    -------
+    dict: the LEED points and EN 17037 levels (for the log)
+    """
+    from rtvcore.outputs.grid_chunks import GridChunks
+    from rtvcore.sky.weather import read_weather
+
+    out_dir = Path(out_dir)
+    groups = [g["name"] for g in cfg.get("window_groups", [])]
+    with h5py.File(sky_path, "r") as f:
+        month, day, hour = f["hours/month"][()], f["hours/day"][()], f["hours/hour"][()]
+        analysis = f["schedule/analysis"][()]
+    table = hour_table(month, day, hour)
+    hours = np.flatnonzero(analysis)
+    hoys = table["hour_of_year"].to_numpy()[hours]
+    w = read_weather(cfg["weather"]["file"])
+    if len(w.dhi) != len(month):
+        raise ValueError(f"weather has {len(w.dhi)} hours, the sky {len(month)}")
+    day_mask = daylight_hours(w.dhi, EN17037_DAYLIGHT_HOURS)
+    closed, parts = {}, []
+    hb = HoneybeeFolder(out_dir / "honeybee", hoys, groups)
+
+    for grid, paths in grid_chunk_paths.items():
+        chunks = GridChunks(paths)
+        closed[grid] = chunks.blinds_closed()
+        comp = GridCompliance(grid, hours, day_mask)
+
+        def each(chunks=chunks, comp=comp, state=closed[grid]):
+            for start, stop, c in chunks:
+                comp.add(hourly_illuminance(c, state), hourly_illuminance(c), c.beam)
+                yield start, stop, c
+
+        hb.write_grid(grid, each(), chunks.n, closed[grid])
+        parts.append((comp, comp.ase()))
+    comp = compliance_rows(parts, day_mask) if parts else pd.DataFrame()
+    write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
+    tabs = blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups)
+    if glare_csvs and scene_path is not None and points_path is not None:
+        from rtvcore.scene.points import read_points
+        from rtvcore.scene.model import Scene
+        scene = Scene.read(scene_path)
+        _, views = read_points(points_path)
+        from rtvcore.scene.model import group_modifiers
+        mods = [group_modifiers(g) for g in cfg.get("window_groups", [])]
+        sees = {(views.names[int(vi)], name): groups_in_view(scene, mods, views.positions[int(vi)], d)
+                for name, vi, d in zip(views.direction_names, views.direction_view, views.directions)}
+        rule = glare_rule_schedule({Path(p).stem: pd.read_csv(p) for p in glare_csvs}, sees, hoys,
+                                   len(groups))
+        for k, name in enumerate(groups):
+            tabs[name]["glare_rule"] = rule[k].astype(np.int8)
+    for name, t in tabs.items():
+        write_csv_atomic(t, out_dir / "blinds" / f"{name}.csv")
+    hb.finish()
+    return {"grids": comp.get("grid", pd.Series(dtype=str)).tolist(),
+            "leed_points": int(comp["leed_points"].iloc[0]) if len(comp) else None,
+            "en17037": comp.get("en17037_level", pd.Series(dtype=str)).tolist()}
+
+
+__all__ = ["GridCompliance", "HoneybeeFolder", "blinds_schedules", "compliance_rows",
+           "compliance_table", "hour_table", "run_handoff", "write_honeybee",
+           "leed_ase_justification"]
+
+
+#: the blinds state annual glare is computed with (rtvcore.metrics.annual_glare: every group open)
+GLARE_BLINDS_STATE = "open"
+
+
+def view_grid(cfg: dict, view: str) -> str | None:
+    """The grid whose blinds rule labels a view's glare hours.
+
+    Of the illuminance grids (LM-83, with a blinds rule), the first whose floor
+    polygon holds the view point's (x, y) with the floor below it; else the
+    first; None without.
+    """
+    from matplotlib.path import Path as PolyPath
+
+    grids = [g for g in cfg.get("grids", []) if g.get("mode", "illuminance") == "illuminance"]
+    v = next(x for x in cfg.get("views", []) if x["name"] == view)
+    for g in grids:
+        if "floor" in g and g.get("floor_z", 0.0) <= v["position"][2] \
+                and PolyPath(np.asarray(g["floor"], dtype=float)).contains_point(v["position"][:2]):
+            return g["name"]
+    return grids[0]["name"] if grids else None
+
+
+def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, np.ndarray | str]:
+    """Columns that label annual glare rows with the blinds state.
+
+    Parameters
+    ----------
+    cfg : dict, the study config or a slice (window group names if the grid file lacks them)
+    blinds_h5 : path of grids/<grid>.h5 or None (its ``window_groups`` attribute names the rows)
+    hours : (a,) int, the glare table's hours (indices into the 8760-hour year)
+
+    Returns
+    -------
+    dict: ``blinds`` (the state the glare was computed with: ``open``), and
+    with a grid ``rule_grid`` and ``rule_closed_<group>`` ((a,) int8, 1 when
+    the grid's LM-83 rule closes the group in that hour)
+    """
+    cols: dict = {"blinds": GLARE_BLINDS_STATE}
+    if blinds_h5 is None:
+        return cols
+    with h5py.File(blinds_h5, "r") as f:
+        gh = f["hours"][()]
+        closed = f["blinds_closed"][()]
+        names = json.loads(f.attrs["window_groups"]) if "window_groups" in f.attrs else \
+            [g["name"] for g in cfg.get("window_groups", [])]
+    if len(names) != len(closed):
+        raise ValueError(f"{blinds_h5}: {len(closed)} blinds rows, {len(names)} group names")
+    pos = {int(h): i for i, h in enumerate(gh)}
+    idx = np.array([pos.get(int(h), -1) for h in hours])
+    if (idx < 0).any():
+        raise ValueError(f"{blinds_h5}: {(idx < 0).sum()} glare hours are not among the grid's hours")
+    cols["rule_grid"] = Path(blinds_h5).stem
+    for k, name in enumerate(names):
+        cols[f"rule_closed_{name}"] = closed[k][idx].astype(np.int8)
+    return cols
+
+
+#: glare rule: a window group closes in an hour when a view direction that sees it has DGP above
+#: this (strict; the threshold of "disturbing" glare, FACTS.md glare classes)
+GLARE_RULE_DGP = 0.40
+
+
+def _segments_blocked(origin: np.ndarray, targets: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """(p,) bool: the segment origin -> target crosses a triangle (Moeller-Trumbore), ends excluded."""
+    if len(tri) == 0:
+        return np.zeros(len(targets), dtype=bool)
+    a, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    d = targets - origin                                       # (p, 3), segment t in (0, 1)
+    pv = np.cross(d[:, None, :], e2[None])                     # (p, m, 3)
+    det = np.einsum("mk,pmk->pm", e1, pv)
+    ok = np.abs(det) > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = origin - a                                             # (m, 3)
+    u = np.einsum("mk,pmk->pm", s, pv) * inv
+    q = np.cross(s, e1)                                        # (m, 3)
+    v = np.einsum("pk,mk->pm", d, q) * inv
+    t = np.einsum("mk,mk->m", e2, q)[None] * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-6) & (t < 1 - 1e-6)
+    return hit.any(axis=1)
+
+
+def groups_in_view(scene, group_modifiers: list[list[str]], position, direction) -> np.ndarray:
+    """Which window groups a view direction sees (the glare rule's "through it").
+
+    A group is seen when a sample of its glazing (triangle centroids and
+    vertices pulled 10 % towards them) lies in the front half of the view and
+    the segment to it crosses no opaque triangle (glass and trans do not block).
+
+    Parameters
+    ----------
+    scene : Scene
+    group_modifiers : list of g lists of glazing modifier names
+    position : (3,) view point, direction : (3,) view direction (world coordinates)
+
+    Returns
+    -------
+    (g,) bool
+    """
+    v = scene.vertices.astype(np.float64) + scene.origin
+    tri = v[scene.triangles]
+    mtype = np.array([m.mtype for m in scene.materials])[scene.material_index]
+    opaque = tri[~np.isin(mtype, ["glass", "trans"])]
+    pos = np.asarray(position, dtype=np.float64)
+    fwd = np.asarray(direction, dtype=np.float64)
+    out = []
+    for mods in group_modifiers:
+        g = tri[scene.triangles_of_modifiers(mods)]
+        if len(g) == 0:
+            out.append(False)
+            continue
+        c = g.mean(axis=1)
+        pts = np.concatenate([c, (0.9 * g + 0.1 * c[:, None]).reshape(-1, 3)])
+        front = (pts - pos) @ fwd > 0
+        out.append(bool(front.any() and (~_segments_blocked(pos, pts[front], opaque)).any()))
+    return np.array(out, dtype=bool)
+
+
+def glare_rule_schedule(glare: dict[str, pd.DataFrame], sees: dict[tuple[str, str], np.ndarray],
+                        hoys: np.ndarray, n_groups: int) -> np.ndarray:
+    """(g, a) bool: group g closed in hour a when a view direction that sees it has DGP > 0.40.
+
+    Parameters
+    ----------
+    glare : dict view -> its glare table (glare/<view>.csv: month, day, hour, direction, dgp)
+    sees : dict (view, direction) -> (g,) bool from :func:`groups_in_view`
+    hoys : (a,) int, hour_of_year of the analysis hours
+    n_groups : int
+    """
+    col = {int(h): i for i, h in enumerate(hoys)}
+    closed = np.zeros((n_groups, len(hoys)), dtype=bool)
+    for view, t in glare.items():
+        h = hour_table(t["month"], t["day"], t["hour"])["hour_of_year"].to_numpy()
+        idx = np.array([col.get(int(x), -1) for x in h])
+        bright = (t["dgp"].to_numpy() > GLARE_RULE_DGP) & (idx >= 0)
+        for direction in t["direction"].unique():
+            s = sees.get((view, str(direction)))
+            if s is None:
+                continue
+            rows = bright & (t["direction"].to_numpy() == direction)
+            for g in np.flatnonzero(s):
+                closed[g, idx[rows]] = True
+    return closed

@@ -1,0 +1,81 @@
+"""A grid's chunk files (``work/grid/<grid>/chunk_<k>.h5``) read one chunk at a time.
+
+The whole-grid steps (``rtv grid-report``, ``rtv handoff``) never hold a grid's components
+at once: a 20,000-point grid with two window groups has 2.1 GB of them over 3650 hours.  The
+blinds rule needs every point of an hour; it is summed from the beam alone
+(:func:`~rtvcore.metrics.grid.sunlit_counts`), then each chunk's hourly illuminance and per-point
+metrics follow with the grid's blinds state, the same numbers as the whole grid at once.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+from rtvcore.errors import InputError
+from rtvcore.metrics.grid import GridComponents, blinds_from_counts, sunlit_counts
+from rtvcore.h5store import open_checked
+
+GRID_SCHEMA, GRID_VERSION = "rtv-grid-chunk", 1
+
+
+class GridChunks:
+    """The chunk files of one grid, in point order.
+
+    Parameters
+    ----------
+    paths : chunk files, in any order; they must cover points 0..n-1 once
+
+    Attributes
+    ----------
+    paths : list of Path, ordered by first point
+    bounds : (k, 2) int, [start, stop) of each chunk
+    n : int, points; n_hours : int, hours; n_groups : int, window groups
+    window_groups : str, the JSON list of group names (the rows of the blinds state)
+    """
+
+    def __init__(self, paths):
+        if not paths:
+            raise InputError("a grid needs at least one chunk file")
+        info = []
+        for p in paths:
+            with open_checked(p, GRID_SCHEMA, GRID_VERSION) as f:
+                info.append((int(f.attrs["start"]), int(f.attrs["stop"]), Path(p),
+                             f["open"].shape, str(f.attrs.get("window_groups", "[]"))))
+        info.sort(key=lambda x: x[0])
+        self.paths = [x[2] for x in info]
+        self.bounds = np.array([x[:2] for x in info], dtype=np.int64).reshape(-1, 2)
+        expect = 0
+        for (a, b, p, shape, _) in info:
+            if a != expect or b - a != shape[0]:
+                raise InputError(f"grid chunks do not cover the points once: {p.name} holds "
+                                 f"points {a}-{b}, the next expected start is {expect}", str(p))
+            expect = b
+        self.n = expect
+        self.n_groups, self.n_hours = info[0][3][1] - 1, info[0][3][2]
+        self.window_groups = info[0][4]
+        if len(json.loads(self.window_groups)) not in (0, self.n_groups):
+            raise InputError(f"{self.paths[0].name}: {self.n_groups} window groups in the data, "
+                             f"names {self.window_groups}", str(self.paths[0]))
+
+    def read(self, i: int) -> GridComponents:
+        """The components of chunk ``i``."""
+        with open_checked(self.paths[i], GRID_SCHEMA, GRID_VERSION) as f:
+            return GridComponents(f["open"][()], f["closed"][()], f["beam"][()],
+                                  f["beam_group"][()])
+
+    def __iter__(self) -> Iterator[tuple[int, int, GridComponents]]:
+        """(start, stop, components) of each chunk in point order."""
+        for i, (a, b) in enumerate(self.bounds):
+            yield int(a), int(b), self.read(i)
+
+    def blinds_closed(self) -> np.ndarray:
+        """(g, a) bool, the grid's LM-83 blinds state (reads only the beam of each chunk)."""
+        counts = np.zeros((self.n_groups, self.n_hours), dtype=np.int64)
+        for p in self.paths:
+            with open_checked(p, GRID_SCHEMA, GRID_VERSION) as f:
+                counts += sunlit_counts(f["beam"][()], f["beam_group"][()], self.n_groups)
+        return blinds_from_counts(counts, self.n)
