@@ -45,7 +45,8 @@ def cost(st: DefaultStudy, bounces: int, preset: str = "default") -> dict:
     """CPU seconds and rays of one grid chunk and one view point at ``bounces``."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.metrics.grid import grid_components
-    from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings
+    from rtvcore.presets import accuracy_settings
+    from rtvcore.settings import engine_settings, lightfield_settings
     from rtvcore.study import view_suns
     cfg = st.cfg
     cfg["accuracy"] = {**cfg.get("accuracy", {}), "preset": preset, "bounces": bounces}

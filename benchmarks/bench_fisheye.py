@@ -37,7 +37,7 @@ from rtvcore.engine.radiance import RadianceEngine  # noqa: E402
 from rtvcore.geometry.view_geometry import fisheye_directions, parse_view  # noqa: E402
 from rtvcore.outputs.images import write_fisheye  # noqa: E402
 from rtvcore.validation.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
-from rtvcore.presets import engine_settings  # noqa: E402
+from rtvcore.settings import engine_settings  # noqa: E402
 from rtvcore.sky.radsky import write_hour_sky  # noqa: E402
 from rtvcore.outputs.render import disc_picture, render_fisheye, view_string  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402

@@ -68,7 +68,8 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     from rtvcore import presets
     lightfield = rtv_module("rtvcore.sampling.lightfield")
     make_point_lightfield, write_lightfields = lightfield.make_point_lightfield, lightfield.write_lightfields
-    from rtvcore.presets import engine_settings, lightfield_settings
+    settings = rtv_module("rtvcore.settings")
+    engine_settings, lightfield_settings = settings.engine_settings, settings.lightfield_settings
     from rtvcore.study import view_suns
 
     st = DefaultStudy()

@@ -78,7 +78,7 @@ def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float
     """View Ev per unit DNI from the layered sun lightfield of a preset (no sky)."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.sampling.lightfield import make_point_lightfield
-    from rtvcore.presets import lightfield_settings
+    from rtvcore.settings import lightfield_settings
     ls = lightfield_settings({"accuracy": {"preset": preset}, "sky": {"mf": mf}})
     sky = sampling.sample_sky(eng, point, ls)
     lf = make_point_lightfield("v", point, sky)
@@ -99,7 +99,7 @@ def cost(repeats: int = 3) -> None:
     polished metal (perfectly specular, no virtual sun), default preset."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.engine import make_engine
-    from rtvcore.presets import engine_settings, lightfield_settings
+    from rtvcore.settings import engine_settings, lightfield_settings
     from rtvcore.scene.model import compile_scene
     az, al = np.meshgrid(np.radians(np.linspace(-60, 60, 5)), np.radians([15, 30, 45, 60]))
     suns = np.stack([np.sin(az) * np.cos(al), -np.cos(az) * np.cos(al), np.sin(al)], -1).reshape(-1, 3)
@@ -140,7 +140,8 @@ def main() -> None:
         cost()
         return
     from rtvcore.engine import EngineSettings, make_engine
-    from rtvcore.presets import PRESETS, engine_settings
+    from rtvcore.presets import PRESETS
+    from rtvcore.settings import engine_settings
     make, sun, sensors, views = ((box_scene, SUN, SENSORS, VIEWS) if args.scene == "box" else
                                  (office_scene, OFFICE_SUN, OFFICE_SENSORS, OFFICE_VIEWS))
     with tempfile.TemporaryDirectory() as tmp:

@@ -27,7 +27,7 @@ from default_study import DefaultStudy  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.sampling.lightfield import make_point_lightfield, write_lightfields  # noqa: E402
 from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky, sample_sun, sun_reaches  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 

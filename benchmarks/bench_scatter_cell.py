@@ -33,7 +33,8 @@ from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.sampling import samplers as sampling  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.presets import accuracy_settings, engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.presets import accuracy_settings
+from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 

@@ -28,7 +28,7 @@ from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
 from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.presets import lightfield_settings  # noqa: E402
+from rtvcore.settings import lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
 from rtvcore.study import study_engine  # noqa: E402
 

@@ -28,7 +28,7 @@ from rtvcore.metrics.annual_glare import hourly_view_metrics  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.sky.solar import SUN_SOLID_ANGLE  # noqa: E402
 from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.presets import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
 from rtvcore.study import view_suns  # noqa: E402
 

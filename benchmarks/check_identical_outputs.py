@@ -37,7 +37,8 @@ def run(out: str, tree: Path) -> None:
     annual_view_glare = rtv_module("rtvcore.metrics.annual_glare").annual_view_glare
     from rtvcore.engine import make_engine
     make_point_lightfield = rtv_module("rtvcore.sampling.lightfield").make_point_lightfield
-    from rtvcore.presets import engine_settings, lightfield_settings
+    settings = rtv_module("rtvcore.settings")
+    engine_settings, lightfield_settings = settings.engine_settings, settings.lightfield_settings
     samplers = rtv_module("rtvcore.sampling.samplers")
     sample_sky, sample_suns = samplers.sample_sky, samplers.sample_suns
     compile_scene = rtv_module("rtvcore.scene.model").compile_scene

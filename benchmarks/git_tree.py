@@ -21,7 +21,8 @@ def extract(revision: str, dest: Path) -> Path:
 # (scene/, sky/, geometry/, sampling/, metrics/, outputs/): their flat names in older trees
 FLAT_NAMES = {"rtvcore.metrics.grid": "rtvcore.grid", "rtvcore.metrics.annual_glare": "rtvcore.annual_glare",
               "rtvcore.sampling.lightfield": "rtvcore.lightfield", "rtvcore.sampling.samplers": "rtvcore.sampling",
-              "rtvcore.scene.model": "rtvcore.scene", "rtvcore.sky.annual": "rtvcore.sky"}
+              "rtvcore.scene.model": "rtvcore.scene", "rtvcore.sky.annual": "rtvcore.sky",
+              "rtvcore.settings": "rtvcore.presets"}
 
 
 def rtv_module(name: str):

@@ -1,4 +1,6 @@
-"""Accuracy presets and the config's accuracy overrides, turned into engine and sampler settings.
+"""Accuracy presets and the config's accuracy overrides.
+
+The engine's and the samplers' settings derive from them (:mod:`rtvcore.settings`).
 
 =========  =======  =======  =======================  ============================  =========
 preset     bounces  sensor   sky sampler (paths/ray,  sun sampler: view part /      view suns
@@ -121,15 +123,3 @@ def accuracy_settings(cfg: dict) -> AccuracySettings:
                           f"values: {', '.join(PRESETS)}")
     over = {k: acc[k] for k in OVERRIDABLE if k in acc}
     return replace(PRESETS[name], **over, seed=acc.get("seed", 1))
-
-
-def engine_settings(cfg: dict):
-    """:class:`~rtvcore.engine.EngineSettings` of a config (its accuracy and ``sky.mf``)."""
-    from rtvcore.engine import EngineSettings
-    return EngineSettings.from_accuracy(accuracy_settings(cfg), cfg["sky"]["mf"])
-
-
-def lightfield_settings(cfg: dict):
-    """:class:`~rtvcore.sampling.samplers.LightfieldSettings` of a config's accuracy."""
-    from rtvcore.sampling.samplers import LightfieldSettings
-    return LightfieldSettings.from_accuracy(accuracy_settings(cfg))

@@ -19,7 +19,8 @@ from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.engine.mirrors import mirror_planes
 from rtvcore.engine.surfaces import glass_fresnel
 from rtvcore.sampling.lightfield import voronoi_solid_angles
-from rtvcore.presets import PRESETS, engine_settings
+from rtvcore.presets import PRESETS
+from rtvcore.settings import engine_settings
 from rtvcore.scene.model import compile_scene
 
 from conftest import write
@@ -194,7 +195,7 @@ def test_annual_view_glare_counts_the_image_once(tmp_path, repo):
     from rtvcore.sampling import samplers as sampling
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.sampling.lightfield import make_point_lightfield
-    from rtvcore.presets import lightfield_settings
+    from rtvcore.settings import lightfield_settings
     from rtvcore.sky.annual import build_sky
     from rtvcore.study import sun_discs, view_suns
     from rtvcore.sky.weather import read_epw

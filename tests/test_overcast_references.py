@@ -17,7 +17,7 @@ import pytest
 from rtvcore.config import load_config
 from rtvcore.engine import make_engine
 from rtvcore.sampling.lightfield import voronoi_solid_angles
-from rtvcore.presets import engine_settings, lightfield_settings
+from rtvcore.settings import engine_settings, lightfield_settings
 from rtvcore.sampling.samplers import sample_sky
 from rtvcore.scene.model import compile_scene
 from rtvcore.sky.skypatches import sky_patches

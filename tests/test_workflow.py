@@ -163,7 +163,7 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.engine import make_engine
     from rtvcore.sampling.lightfield import read_lightfields, read_sun_fields
-    from rtvcore.presets import engine_settings
+    from rtvcore.settings import engine_settings
     from rtvcore.scene.model import Scene
     from rtvcore.sky.annual import AnnualSky
     from rtvcore.presets import accuracy_settings
