@@ -45,7 +45,7 @@ from rtvcore.scene.radfile import radiance_bin_env
 from rtvcore.scene.model import Scene
 from rtvcore.sky.annual import AnnualSky
 from rtvcore.study import hour_index, study_engine, view_lightfield, view_suns
-from rtvcore.tradeoff.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
+from rtvcore.validation.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
 from rtvcore.sky.weather import read_weather
 
 #: (view, direction, month, day, hour ending): the sun in view (DGP saturated and not), bright
