@@ -71,7 +71,7 @@ def main() -> None:
             pos = floor_grid([[0, 0], [5, 0], [5, 10], [0, 10]], 0.61, 0.76, 0.0, 0.3)
             nrm = np.tile([0, 0, 1.0], (len(pos), 1))
     eng = make_engine("embree", scene, settings)
-    eng.set_window_groups([scene.triangles_of_modifiers(m) for m in groups])
+    eng.set_window_groups(groups)
     sun_samples = accuracy_settings(cfg).grid_sun_samples
     t0, c0 = time.perf_counter(), time.process_time()
     comp = grid_components(eng, eng.with_closed_shades(0.05), pos, nrm, sky, sun_samples=sun_samples)

@@ -57,15 +57,10 @@ def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
     """Each hour's sun discs seen from a point, as ``annual_view_glare`` takes them.
 
     ``disc``: the directly seen disc (``disc_view``); ``images``: its images in the mirror
-    planes (``mirror_discs``, the Embree engine, whose sun layers leave them out; the
-    Radiance engine's layers hold them).
+    planes (``mirror_discs``: the Embree engine's sun layers leave them out, the Radiance
+    engine's hold them and it reports none).
     """
-    out = {}
-    if hasattr(eng, "disc_view"):
-        out["disc"] = eng.disc_view(position, suns)
-    if hasattr(eng, "mirror_discs"):
-        out["images"] = eng.mirror_discs(position, suns)
-    return out
+    return {"disc": eng.disc_view(position, suns), "images": eng.mirror_discs(position, suns)}
 
 
 def study_engine(cfg: dict, scene: Scene, acc: AccuracySettings | None = None,
@@ -88,10 +83,9 @@ def study_engine(cfg: dict, scene: Scene, acc: AccuracySettings | None = None,
         files, keep = radiance_files(cfg)  # the scene files and the groups' apertures
         eng = make_engine("radiance", scene, settings, rad_files=files)
         keep(eng)
-        eng.set_window_groups(modifiers=[group_modifiers(g) for g in groups])
     else:
         eng = make_engine(cfg.get("engine", "embree"), scene, settings)
-        eng.set_window_groups([scene.triangles_of_modifiers(group_modifiers(g)) for g in groups])
+    eng.set_window_groups([group_modifiers(g) for g in groups])
     return eng
 
 

@@ -23,9 +23,9 @@ def engines(office_scene, repo):
     files = [str(repo / "config" / "scene" / "office.rad")]
     st = EngineSettings(bounces=2, sensor_samples=1024, ray_samples=16, mf=1)
     emb = make_engine("embree", office_scene, st)
-    emb.set_window_groups([office_scene.triangles_of_modifiers(m) for m in GROUPS])
+    emb.set_window_groups(GROUPS)
     rad = make_engine("radiance", office_scene, st, rad_files=files)
-    rad.set_window_groups(modifiers=GROUPS)
+    rad.set_window_groups(GROUPS)
     return emb, rad
 
 

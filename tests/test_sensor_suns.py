@@ -33,7 +33,7 @@ def room(tmp_path_factory):
     pane = np.flatnonzero(scene.surface_index == scene.surfaces.index("pane"))
     masks = [np.zeros(len(scene.triangles), bool) for _ in range(2)]
     masks[0][pane[::2]], masks[1][pane[1::2]] = True, True
-    eng.set_window_groups(masks)
+    eng.set_window_group_triangles(masks)
     rng = np.random.default_rng(0)
     pos = np.column_stack([rng.uniform(0.5, 3.5, 24), rng.uniform(0.5, 5.5, 24), np.full(24, 0.76)])
     return eng, pos, np.tile([0, 0, 1.0], (24, 1))

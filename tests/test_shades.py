@@ -12,8 +12,7 @@ def engine(office_scene):
     from rtvcore.engine import EngineSettings
     from rtvcore.engine.embree import EmbreeEngine
     eng = EmbreeEngine(office_scene, EngineSettings(bounces=1, sensor_samples=512, seed=3))
-    eng.set_window_groups([office_scene.triangles_of_modifiers(["glass_south"]),
-                           office_scene.triangles_of_modifiers(["glass_west"])])
+    eng.set_window_groups([["glass_south"], ["glass_west"]])
     return eng
 
 
@@ -50,10 +49,10 @@ def test_radiance_engine_keeps_a_shade_per_group():
     eng = RadianceEngine([str(REPO / "config" / "scene" / "office.rad")])
     assert eng.shade is None
     early = eng.with_closed_shades(0.1)          # groups may be set after closing
-    eng.set_window_groups(modifiers=[["glass_south"], ["glass_west"]])
+    eng.set_window_groups([["glass_south"], ["glass_west"]])
     closed = eng.with_closed_shades([0.05, 0.3])
     assert closed.shade == [(0.05, 0.4), (0.3, 0.4)]
-    early.set_window_groups(modifiers=[["glass_south"], ["glass_west"]])
+    early.set_window_groups([["glass_south"], ["glass_west"]])
     assert early.shade == [(0.1, 0.4), (0.1, 0.4)]
     # the scene variant writes each group's own shade material
     text = "".join(open(f).read() for f in closed._variant(None).files)

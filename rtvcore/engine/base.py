@@ -65,9 +65,23 @@ class EngineSettings:
 
 
 class Engine(Protocol):
-    """What the samplers need from a renderer (world coordinates, metres)."""
+    """What the samplers and the study steps need from a renderer (world coordinates,
+    metres); both engines implement all of it."""
 
+    name: str
     settings: EngineSettings
+    #: paths traced so far (the samplers' and the trade-off study's cost count)
+    rays_traced: int
+    #: window groups set by :meth:`set_window_groups`
+    n_groups: int
+    #: ``radiance(..., split=True)`` and ``first_surface`` exist (pictures smoothed per part)
+    splits_view_paths: bool
+
+    def set_window_groups(self, modifiers: list[list[str]]) -> None:
+        """Window groups by their glazing modifiers (the LM-83 blinds are operated per group)."""
+
+    def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "Engine":
+        """A copy whose window-group glazing is a closed diffusing shade."""
 
     def sky_coefficients(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """Radiance per unit patch luminance, (n, p) float32 (ground column first)."""
@@ -116,6 +130,16 @@ class Engine(Protocol):
     def sun_disc_radiance(self, origin: np.ndarray, directions: np.ndarray,
                           sun: np.ndarray) -> np.ndarray:
         """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,)."""
+
+    def disc_view(self, origin: np.ndarray, suns: np.ndarray,
+                  rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """The sun disc seen from one point for many suns (k, 3), zero-bounce: (mean beam
+        transmittance of its visible part (k,), visible share (k,))."""
+
+    def mirror_discs(self, origin: np.ndarray, suns: np.ndarray,
+                     rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The sun's images in mirror planes that the sun layers leave out: directions
+        (k, q, 3), transmittance (k, q), visible share (k, q) (q = 0: none left out)."""
 
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -103,6 +103,8 @@ class EmbreeEngine:
     """
 
     name = "embree"
+    #: ``radiance(..., split=True)`` and ``first_surface`` exist (pictures smoothed per part)
+    splits_view_paths = True
 
     def __init__(self, scene: Scene, settings: EngineSettings | None = None):
         self.scene = scene
@@ -133,13 +135,19 @@ class EmbreeEngine:
                                      self.material_index, scene.materials)
         self._virtual_first = self.mirrors.plane_of >= 0
 
-    def set_window_groups(self, masks: list[np.ndarray]) -> None:
-        """Tag triangles with window groups: ``masks[g]`` (m,) bool for group g.
+    def set_window_groups(self, modifiers: list[list[str]]) -> None:
+        """Window groups by their glazing modifiers: group g is every surface whose modifier
+        is in ``modifiers[g]`` (both engines take the groups this way).
 
         Sensor coefficients are then split by the first group a path crosses
         (LM-83 blinds are operated per group); direct sun reports the group
         the beam enters through.
         """
+        self.set_window_group_triangles([self.scene.triangles_of_modifiers(m) for m in modifiers])
+
+    def set_window_group_triangles(self, masks: list[np.ndarray]) -> None:
+        """Window groups by triangle: ``masks[g]`` (m,) bool for group g (groups that split
+        one surface, which modifiers cannot express)."""
         self.tri_group[:] = -1
         for g, m in enumerate(masks):
             self.tri_group[np.asarray(m, dtype=bool)] = g

@@ -67,6 +67,8 @@ class RadianceEngine:
     """
 
     name = "radiance"
+    #: no ``radiance(..., split=True)`` / ``first_surface``: pictures are plain per-pixel traces
+    splits_view_paths = False
 
     def __init__(self, rad_files, settings: EngineSettings | None = None, sources=None):
         self.settings = settings or EngineSettings()
@@ -90,10 +92,10 @@ class RadianceEngine:
     def n_groups(self) -> int:
         return len(self.group_modifiers)
 
-    def set_window_groups(self, masks=None, modifiers: list[list[str]] | None = None) -> None:
-        """Window groups by their glazing modifiers (the triangle masks the Embree engine takes
-        are not needed: Radiance knows surfaces by modifier)."""
-        self.group_modifiers = [list(m) for m in (modifiers or [])]
+    def set_window_groups(self, modifiers: list[list[str]]) -> None:
+        """Window groups by their glazing modifiers: group g is every surface whose modifier
+        is in ``modifiers[g]`` (both engines take the groups this way)."""
+        self.group_modifiers = [list(m) for m in modifiers]
 
     def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "RadianceEngine":
         """A copy whose window-group glazing is a closed diffusing shade (``trans``);
@@ -306,6 +308,13 @@ class RadianceEngine:
             t[up] = np.clip(self._escape(_rays(o, d)), 0, None).reshape(len(up), -1)
         t[t < 1e-6] = 0.0
         return disc_summary(t)
+
+    def mirror_discs(self, origin, suns, rays: int = 64):
+        """No separate images of the sun in mirrors: this engine's sun layers hold them (rtrace
+        follows the mirror like any specular path).  Shapes as the Embree engine's with q = 0:
+        directions (k, 0, 3), transmittance (k, 0), visible (k, 0)."""
+        k = len(np.asarray(suns, dtype=np.float64).reshape(-1, 3))
+        return np.zeros((k, 0, 3)), np.zeros((k, 0)), np.zeros((k, 0))
 
     def sensor_sun(self, positions, normals, sun, seed=None, by_group: bool = False,
                    beam: bool = True, samples: int | None = None) -> np.ndarray:

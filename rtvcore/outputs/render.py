@@ -57,7 +57,7 @@ def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, d
     seed : int, the pixel jitter's and the paths' seed
     direct_disc : bool, draw the directly seen sun disc (:func:`disc_picture`)
     denoise : bool, smooth the scattered light over matte surfaces (:func:`smooth_on_surfaces`;
-        engines with ``first_surface`` only)
+        engines whose ``splits_view_paths`` only)
 
     Returns
     -------
@@ -74,7 +74,7 @@ def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, d
     kw = dict(sun=sun if has_sun else None, dni=float(dni) if has_sun else 0.0, seed=seed,
               samples=samples, direct_disc=False)
     lum = np.zeros((size, size))
-    if denoise and hasattr(engine, "first_surface"):
+    if denoise and engine.splits_view_paths:
         parts = engine.radiance(origins, rays, sky_vector, split=True, **kw).astype(np.float64)
         dist, normal, matte = engine.first_surface(origins, rays)
         seen, rest = np.zeros((size, size)), np.zeros((size, size))
