@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy import stats
@@ -106,7 +108,7 @@ def test_synthetic_lightfields(fn):
     st = SamplerSettings(start_resolution=32, levels=6, threshold=0.1, seed=1, max_fraction=0.05)
     full = 2 * st.max_resolution() ** 2
     for seed in range(1, 6):
-        st.seed = seed
+        st = dataclasses.replace(st, seed=seed)
         s = wavelet_sample(lambda uv, lev: fn(square_to_sphere(uv)), lambda v: v[:, 0], st)
         d = square_to_sphere(s.uv)
         omega = voronoi_solid_angles(d)

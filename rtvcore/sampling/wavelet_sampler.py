@@ -30,9 +30,9 @@ from rtvcore.sampling import cellmap
 STACK = 2
 
 
-@dataclass
+@dataclass(frozen=True)
 class SamplerSettings:
-    """Adaptive sampling settings.
+    """Adaptive sampling settings (frozen: derive others with ``dataclasses.replace``).
 
     Attributes
     ----------
@@ -43,6 +43,9 @@ class SamplerSettings:
     threshold : float
         Accuracy: a cell is refined with probability detail / (threshold x mean value).
     seed : int
+    max_fraction : float
+        At most this share of a level's cells is drawn (the most detailed first), which
+        bounds the cost of noisy guides.
     """
 
     start_resolution: int = 16
@@ -50,9 +53,6 @@ class SamplerSettings:
     threshold: float = 0.1
     seed: int = 1
     max_fraction: float = 0.02
-
-    """``max_fraction``: at most this share of a level's cells is drawn (the
-    most detailed first), which bounds the cost of noisy guides."""
 
     def resolution(self, level: int) -> int:
         return self.start_resolution * 2 ** level
