@@ -1,0 +1,124 @@
+"""Is the trade-off study's dense reference converged for grouped glare sources?
+
+The trade-off study (``snakemake tradeoff``, docs/tradeoff.md) judges every setting against a
+dense uniform reference of the same engine: 2 x 512 x 512 directions per view point with
+``DENSE_SKY_PATHS`` paths per direction for the sky and ``DENSE_SUN_PATHS`` for the reflected
+sun (:func:`rtvcore.tradeoff.methods.dense_view`).  Since glare sources are grouped as
+evalglare groups them, per-direction noise can enter the grouped sources (a noisy direction
+above the 2000 cd/m2 threshold joins a source).  This script computes, at the study's test
+hours and for the views given:
+
+- the dense reference with the study's paths and again with ``--factor`` times the paths
+  (sky and sun), and a second seed of the study's reference (its own noise);
+- the default preset (the adaptive method) at the same hours;
+
+and prints, per comparison, Ev rel MAD, DGP MAD / MSD and UGR MAD / MSD over views x
+directions x hours.  If the default's error against the converged reference is smaller than
+against the study's, the reference's noise (not the preset) made the study's DGP / UGR
+errors.
+
+    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dense_reference.py --views south_desk west_desk
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from default_study import DefaultStudy  # noqa: E402
+
+from rtvcore.presets import accuracy_settings  # noqa: E402
+from rtvcore.sampling.samplers import LightfieldSettings  # noqa: E402
+from rtvcore.sky.annual import sky_from_config  # noqa: E402
+from rtvcore.study import study_engine  # noqa: E402
+from rtvcore.tradeoff import methods  # noqa: E402
+from rtvcore.tradeoff.hours import select_test_hours  # noqa: E402
+from rtvcore.tradeoff.settings import (DENSE_SKY_PATHS, DENSE_SUN_PATHS, render_config,  # noqa: E402
+                                       render_key, setting_config)
+
+
+def _view(views, name: str):
+    i = views.names.index(name)
+    sel = views.direction_view == i
+    return (views.positions[i], views.up[i], views.directions[sel],
+            [n for n, s in zip(views.direction_names, sel) if s])
+
+
+def _dense(study, cfg, view, hours, sky_paths: int, sun_paths: int, seed: int):
+    run = render_config(cfg, render_key(setting_config(cfg, "default")))
+    run["accuracy"].update(ray_samples=sky_paths, sun_ray_samples=sun_paths)
+    sky = sky_from_config(run)
+    acc = accuracy_settings(run)
+    eng = study_engine(run, study.scene, acc, sky)
+    ls = LightfieldSettings.from_accuracy(acc)
+    t = time.perf_counter()
+    rows, _ = methods.dense_view(eng, view, *_view(study.views, view), sky, hours, ls, seed=seed)
+    return rows, time.perf_counter() - t
+
+
+def _default(study, cfg, view, hours):
+    run = setting_config(cfg, "default")
+    sky = sky_from_config(run)
+    acc = accuracy_settings(run)
+    eng = study_engine(run, study.scene, acc, sky)
+    t = time.perf_counter()
+    rows, _ = methods.adaptive_view(eng, view, *_view(study.views, view), sky, hours,
+                                    LightfieldSettings.from_accuracy(acc), acc.view_sun_spacing,
+                                    time_annual=False)
+    return rows, time.perf_counter() - t
+
+
+def _errors(a: pd.DataFrame, ref: pd.DataFrame) -> dict:
+    m = a.merge(ref, on=["view", "direction", "hour"], suffixes=("", "_ref"))
+    rel = (m.ev - m.ev_ref) / np.maximum(m.ev_ref, 1e-9)
+    return {"n": len(m), "Ev rel MAD %": 100 * rel.abs().mean(), "Ev rel MSD %": 100 * rel.mean(),
+            "DGP MAD": (m.dgp - m.dgp_ref).abs().mean(), "DGP MSD": (m.dgp - m.dgp_ref).mean(),
+            "UGR MAD": (m.ugr - m.ugr_ref).abs().mean(), "UGR MSD": (m.ugr - m.ugr_ref).mean()}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--views", nargs="+", default=["south_desk", "west_desk"])
+    ap.add_argument("--factor", type=int, default=4, help="paths factor of the converged reference")
+    a = ap.parse_args()
+    study = DefaultStudy()
+    cfg = study.cfg
+    base_acc = accuracy_settings(setting_config(cfg, "default"))
+    hrs = select_test_hours(study_engine(cfg, study.scene), study.sky, study.views, cfg)
+    hours = hrs["hour"].to_numpy()
+    print(f"{len(hours)} test hours {hours.tolist()}, views {a.views}, default preset "
+          f"{base_acc.bounces} bounces; dense paths {DENSE_SKY_PATHS}/{DENSE_SUN_PATHS} and "
+          f"x{a.factor}", flush=True)
+    runs: dict[str, list] = {"study": [], "study_seed2": [], "converged": [], "default": []}
+    times: dict[str, float] = {k: 0.0 for k in runs}
+    for v in a.views:
+        for key, (sp, up, seed) in {"study": (DENSE_SKY_PATHS, DENSE_SUN_PATHS, 101),
+                                    "study_seed2": (DENSE_SKY_PATHS, DENSE_SUN_PATHS, 202),
+                                    "converged": (a.factor * DENSE_SKY_PATHS,
+                                                  a.factor * DENSE_SUN_PATHS, 303)}.items():
+            rows, t = _dense(study, cfg, v, hours, sp, up, seed)
+            runs[key].append(rows)
+            times[key] += t
+            print(f"  {v} {key}: {t:.0f} s", flush=True)
+        rows, t = _default(study, cfg, v, hours)
+        runs["default"].append(rows)
+        times["default"] += t
+    r = {k: pd.concat(v, ignore_index=True) for k, v in runs.items()}
+    table = pd.DataFrame([
+        {"compared": "default vs study reference", **_errors(r["default"], r["study"])},
+        {"compared": f"default vs converged (x{a.factor} paths)", **_errors(r["default"], r["converged"])},
+        {"compared": "study reference vs converged", **_errors(r["study"], r["converged"])},
+        {"compared": "study reference: seed vs seed", **_errors(r["study_seed2"], r["study"])},
+    ])
+    print(table.to_markdown(index=False, floatfmt=".4g"))
+    print("wall [s]: " + ", ".join(f"{k} {t:.0f}" for k, t in times.items()))
+
+
+if __name__ == "__main__":
+    main()

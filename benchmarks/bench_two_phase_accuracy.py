@@ -1,0 +1,129 @@
+"""The LM-83 grid against Radiance's two-phase at equal hourly accuracy, both against a reference.
+
+Usage: OPENBLAS_NUM_THREADS=1 python benchmarks/bench_two_phase_accuracy.py [--scene office|box]
+
+``bench_two_phase.py`` compares the two at equal settings; a consultant's question is the
+time to reach a given hourly accuracy.  Here each method runs on the whole grid at several
+sample counts (wall time of the whole run), and its hourly illuminance at every
+``--every``-th point is compared with a reference nobody here wrote the engine of: Radiance
+(:class:`rtvcore.engine.radiance.RadianceEngine`: rcontrib sky coefficients and, per
+representative sun, ``rtrace -I`` with the sun as a light source, at ``--ref-samples`` /
+``--ref-sun-samples`` samples; each hour's exact beam from ``rcontrib -ab 0`` over the hours'
+suns), the same bounces, MF 1, blinds open.
+
+- Radiance two-phase (rcontrib + gendaymtx with the sun in 4 patches + dctimestep, direct sun
+  per representative sun for ASE, as ``bench_two_phase.py``) at ``-ad`` in ``--rad-samples``;
+- rtvcore's grid step (``open_illuminance``: sky coefficients, exact hourly beam, reflected
+  sun per 6 deg representative sun on one set of paths) at (sky samples, sun paths) pairs.
+
+Printed per run: time, normalised hourly mean absolute error (sum |E - E_ref| / sum E_ref
+over the sample points and analysis hours) overall and in sunny hours, sDA and ASE of the
+sample points against the reference's, and at the end the time ratio at equal accuracy:
+rtvcore's cheapest run at least as accurate as each Radiance run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_two_phase import metrics, ours, radiance_two_phase  # noqa: E402
+from default_study import DefaultStudy  # noqa: E402
+
+from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
+from rtvcore.metrics.grid import open_illuminance  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
+from rtvcore.scene.points import floor_grid  # noqa: E402
+
+
+def _errors(total, ref, sunny) -> tuple[float, float]:
+    """Normalised mean absolute error [%] over all hours and over sunny hours."""
+    d = np.abs(total - ref)
+    return 100 * d.sum() / ref.sum(), 100 * d[:, sunny].sum() / ref[:, sunny].sum()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scene", choices=("office", "box"), default="office")
+    ap.add_argument("--spacing", type=float, default=0.2)
+    ap.add_argument("--bounces", type=int, default=3)
+    ap.add_argument("--every", type=int, default=20, help="reference at every n-th grid point")
+    ap.add_argument("--rad-samples", type=int, nargs="+", default=[1024, 4096])
+    ap.add_argument("--ours", nargs="+", default=["256:64", "1024:256", "4096:1024"],
+                    help="sky samples:sun paths of rtvcore's runs")
+    ap.add_argument("--ref-samples", type=int, default=16384)
+    ap.add_argument("--ref-sun-samples", type=int, default=2048)
+    args = ap.parse_args()
+    study = DefaultStudy(mf=1)
+    cfg = study.cfg
+    floor, holes = cfg["grids"][0]["floor"], cfg["grids"][0].get("holes")
+    tmp_scene = None
+    if args.scene == "box":
+        from bench_lightfield_point import BOX_ROOM
+        tmp_scene = Path(tempfile.mkdtemp())
+        (tmp_scene / "box.rad").write_text(BOX_ROOM)
+        cfg["scene"]["files"] = [str(tmp_scene / "box.rad")]
+        floor, holes = [[0, 0], [5, 0], [5, 10], [0, 10]], None
+    pos = floor_grid(floor, args.spacing, 0.76, 0.0, 0.3, holes)
+    nrm = np.tile([0, 0, 1.0], (len(pos), 1))
+    sample = np.arange(0, len(pos), args.every)
+    sky = study.sky
+    sunny = sky.sun_hours(sky.analysis_hours)
+    files = cfg["scene"]["files"]
+    print(f"{args.scene}: {len(pos)} points ({len(sample)} compared), MF 1, {args.bounces} bounces, "
+          f"{len(sky.analysis_hours)} hours ({int(sunny.sum())} sunny), blinds open", flush=True)
+
+    t = time.perf_counter()
+    ref_st = EngineSettings(mf=1, sensor_samples=args.ref_samples, bounces=args.bounces, seed=11)
+    ref_eng = make_engine("radiance", compile_scene(files), ref_st, rad_files=files)
+    ref, ref_beam = open_illuminance(ref_eng, pos[sample], nrm[sample], sky,
+                                     sun_samples=args.ref_sun_samples)
+    m_ref = metrics(ref, ref_beam)
+    print(f"reference (Radiance, {args.ref_samples} / {args.ref_sun_samples} samples): "
+          f"{time.perf_counter() - t:.0f} s, sDA {m_ref[0]:.1f} %, ASE {m_ref[1]:.1f} %", flush=True)
+
+    rows = []
+    for n in args.rad_samples:
+        st = EngineSettings(mf=1, sensor_samples=n, bounces=args.bounces)
+        with tempfile.TemporaryDirectory() as d:
+            t_run, total, beam = radiance_two_phase(cfg, pos, nrm, sky, st, Path(d))
+        rows.append(("Radiance two-phase", f"-ad {n}", t_run, *_errors(total[sample], ref, sunny),
+                     *metrics(total[sample], beam[sample])[:2]))
+        print("  %s %s: %.1f s, NMAE %.2f / %.2f %%, sDA %.1f %%, ASE %.1f %%" % rows[-1], flush=True)
+    for spec in args.ours:
+        n, k = (int(x) for x in spec.split(":"))
+        st = EngineSettings(mf=1, sensor_samples=n, bounces=args.bounces)
+        t_run, total, beam = ours(cfg, pos, nrm, sky, st, k)
+        rows.append(("rtvcore grid step", f"{n} / {k}", t_run, *_errors(total[sample], ref, sunny),
+                     *metrics(total[sample], beam[sample])[:2]))
+        print("  %s %s: %.1f s, NMAE %.2f / %.2f %%, sDA %.1f %%, ASE %.1f %%" % rows[-1], flush=True)
+    if tmp_scene is not None:
+        shutil.rmtree(tmp_scene)
+
+    print(f"\n| method | samples | time [s] | hourly NMAE [%] | sunny hours NMAE [%] | sDA [%] "
+          f"| ASE [%] |\n|---|---|---|---|---|---|---|\n| reference | {args.ref_samples} / "
+          f"{args.ref_sun_samples} | | | | {m_ref[0]:.1f} | {m_ref[1]:.1f} |")
+    for r in rows:
+        print(f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.2f} | {r[4]:.2f} | {r[5]:.1f} | {r[6]:.1f} |")
+    ourrows = [r for r in rows if r[0].startswith("rtvcore")]
+    for r in rows:
+        if not r[0].startswith("Radiance"):
+            continue
+        ok = [o for o in ourrows if o[3] <= r[3]]
+        if ok:
+            best = min(ok, key=lambda o: o[2])
+            print(f"equal accuracy to two-phase {r[1]} (NMAE {r[3]:.2f} %): rtvcore {best[1]} "
+                  f"(NMAE {best[3]:.2f} %), time ratio rtvcore / Radiance {best[2] / r[2]:.2f}")
+        else:
+            print(f"two-phase {r[1]} (NMAE {r[3]:.2f} %): no rtvcore run as accurate")
+
+
+if __name__ == "__main__":
+    main()
