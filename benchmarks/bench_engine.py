@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.skypatches import sky_patches  # noqa: E402
+from rtvcore.sky.skypatches import sky_patches  # noqa: E402
 
 
 def overcast_vector(mf: int) -> np.ndarray:
@@ -67,8 +67,8 @@ def main() -> None:
     cfg = study.cfg
     if args.scene == "box":
         from bench_lightfield_point import BOX_ROOM
-        from rtvcore.points import floor_grid
-        from rtvcore.scene import compile_scene
+        from rtvcore.scene.points import floor_grid
+        from rtvcore.scene.model import compile_scene
         tmp = tempfile.TemporaryDirectory()
         path = Path(tmp.name) / "box.rad"
         path.write_text(BOX_ROOM)

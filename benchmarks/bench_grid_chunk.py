@@ -39,10 +39,10 @@ sys.path.insert(0, str(HERE.parent))
 from bench_large_grid import study_config  # noqa: E402
 from default_study import DefaultStudy  # noqa: E402
 
-from rtvcore.grid import GRID_SUN_CELL, grid_suns  # noqa: E402
-from rtvcore.points import grids_from_config  # noqa: E402
+from rtvcore.metrics.grid import GRID_SUN_CELL, grid_suns  # noqa: E402
+from rtvcore.scene.points import grids_from_config  # noqa: E402
 from rtvcore.presets import accuracy_settings  # noqa: E402
-from rtvcore.scene import compile_scene  # noqa: E402
+from rtvcore.scene.model import compile_scene  # noqa: E402
 from rtvcore.study import study_engine  # noqa: E402
 
 
@@ -90,7 +90,7 @@ def main() -> None:
     acc = accuracy_settings(cfg)
     eng = study_engine(cfg, scene, acc, sky)
     closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
-    from rtvcore.grid import grid_components, grid_metrics
+    from rtvcore.metrics.grid import grid_components, grid_metrics
     clock = Clock()
     for e, tag in ((eng, "open"), (closed, "closed")):
         clock.wrap(e, "sensor_sky_coefficients", f"sky_{tag}")
@@ -115,7 +115,7 @@ def main() -> None:
 
 def accuracy(args, cfg, scene, sky, pos, nrm, comp) -> dict:
     """Hourly errors of the chunk against the dense reference (see the module docstring)."""
-    from rtvcore.grid import grid_metrics, GridComponents
+    from rtvcore.metrics.grid import grid_metrics, GridComponents
     ref_path = Path(args.accuracy)
     hours = sky.analysis_hours
     suns = grid_suns(sky)

@@ -13,8 +13,8 @@ import pytest
 
 from rtvcore.engine import EngineSettings, make_engine, shadow_regions
 from rtvcore.engine.embree import _cells
-from rtvcore.grid import GRID_SUN_CELL
-from rtvcore.scene import compile_scene
+from rtvcore.metrics.grid import GRID_SUN_CELL
+from rtvcore.scene.model import compile_scene
 
 from conftest import write
 
@@ -109,7 +109,7 @@ def test_regions_give_the_same_reflected_sun_with_fewer_rays(scene_name, tmp_pat
     out = {}
     for label, sizes in (("regions", shadow_regions.REGION_SIZES), ("cells", ())):
         eng = make_engine("embree", scene, EngineSettings(mf=1, bounces=3))
-        eng.set_window_groups(groups)
+        eng.set_window_group_triangles(groups)
         for e in (eng, eng.with_closed_shades(0.05)):
             monkeypatch.setattr(shadow_regions, "REGION_SIZES", sizes)
             r0 = e.rays_traced

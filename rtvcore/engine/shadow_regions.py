@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..frames import orthonormal_basis
+from rtvcore.geometry.frames import orthonormal_basis
 
 #: region sizes [m], coarse to fine, each a multiple of the next; pairs not settled at
 #: one size are tried at the next, then given a shadow ray per cell
