@@ -30,8 +30,8 @@ import numpy as np
 
 from rtvcore.geometry.frames import orthonormal_basis
 
-#: region sizes [m], coarse to fine, each a multiple of the next; pairs not settled at
-#: one size are tried at the next, then given a shadow ray per cell
+#: region sizes [m], coarse to fine (each level's regions lie within one region of the level
+#: before); pairs not settled at one size are tried at the next, then given a ray per cell
 REGION_SIZES = (2.4, 0.6)
 #: fewest cells of a region tested with its four corners (fewer: their own rays are cheaper)
 MIN_CELLS = 5
@@ -39,13 +39,14 @@ MIN_CELLS = 5
 
 @dataclass(frozen=True)
 class Level:
-    """One level of regions (or the cells themselves, the last).
+    """One level of regions.
 
     Attributes
     ----------
     side : (r,) int64, the triangle side of each region (an index into the sides)
-    order, start, count : (r,) int64, the members of the next finer level sorted by region
-        (``order[start[i]:start[i] + count[i]]`` are region i's children)
+    order : (q,) int64, the regions of the next finer level (or, at the last level, the
+        cells) sorted by the region they lie in
+    start, count : (r,) int64, ``order[start[i]:start[i] + count[i]]`` are region i's children
     tested : (r,) bool, tested with its corners (at least :data:`MIN_CELLS` cells)
     corners : (r, 2, 4, 3) float32, corners [m] (local) of its cells' bounding rectangle in
         their plane, offset by the ray offset to the side the normal faces ([:, 0]) and to
