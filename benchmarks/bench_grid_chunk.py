@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import tempfile
 import time
@@ -39,7 +38,7 @@ sys.path.insert(0, str(HERE.parent))
 from bench_large_grid import study_config  # noqa: E402
 from default_study import DefaultStudy  # noqa: E402
 
-from rtvcore.metrics.grid import GRID_SUN_CELL, grid_suns  # noqa: E402
+from rtvcore.metrics.grid import grid_suns  # noqa: E402
 from rtvcore.scene.points import grids_from_config  # noqa: E402
 from rtvcore.presets import accuracy_settings  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402
@@ -90,7 +89,7 @@ def main() -> None:
     acc = accuracy_settings(cfg)
     eng = study_engine(cfg, scene, acc, sky)
     closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
-    from rtvcore.metrics.grid import grid_components, grid_metrics
+    from rtvcore.metrics.grid import grid_components
     clock = Clock()
     for e, tag in ((eng, "open"), (closed, "closed")):
         clock.wrap(e, "sensor_sky_coefficients", f"sky_{tag}")

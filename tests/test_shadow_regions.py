@@ -63,7 +63,8 @@ def test_region_under_a_blocker_is_settled_by_its_corners(tmp_path):
     # regions left of x = 1 m are in shadow and settled, the other two are partly lit
     p = _floor_points(0.2, 1.8)
     ci, _, _ = _pairs(eng, p, np.array([0.6, 0.0, 0.8]), (4.0,))
-    assert set(np.flatnonzero(p[:, 0] > 1.25)) <= set(ci) and set(ci) == set(np.flatnonzero(p[:, 0] > 1))
+    left = set(ci)
+    assert set(np.flatnonzero(p[:, 0] > 1.25)) <= left and left == set(np.flatnonzero(p[:, 0] > 1))
     # points over 1-3 m, the sun overhead: one region, partly lit, every point left
     p = _floor_points(1.0, 3.0)
     ci, _, rays = _pairs(eng, p, up, (4.0,))
@@ -85,8 +86,8 @@ def test_convex_pieces(tmp_path):
 
 
 @pytest.mark.parametrize("scene_name", ["box", "office"])
-def test_regions_give_the_same_reflected_sun_with_fewer_rays(scene_name, tmp_path, office_scene,
-                                                             monkeypatch):
+def test_regions_give_the_same_reflected_sun_with_fewer_rays(scene_name, tmp_path,
+                                                             office_scene, monkeypatch):
     """The grid's reflected sun (10 cm cells, by window group) with the region tests equals it
     with a shadow ray per cell and sun, with fewer rays (path rays included; measured here:
     0.38 of them on the box room, 0.77 / 0.74 blinds open / closed on the office; at 300
@@ -113,7 +114,8 @@ def test_regions_give_the_same_reflected_sun_with_fewer_rays(scene_name, tmp_pat
         for e in (eng, eng.with_closed_shades(0.05)):
             monkeypatch.setattr(shadow_regions, "REGION_SIZES", sizes)
             r0 = e.rays_traced
-            s = e.sensor_suns(pos, nrm, suns, samples=256, seed=3, by_group=True, cell=GRID_SUN_CELL)
+            s = e.sensor_suns(pos, nrm, suns, samples=256, seed=3, by_group=True,
+                              cell=GRID_SUN_CELL)
             out.setdefault(label, []).append((s, e.rays_traced - r0))
     for (a, ra), (b, rb) in zip(out["regions"], out["cells"]):
         assert a.sum() > 0

@@ -144,7 +144,8 @@ def cell_regions(p: np.ndarray, key: np.ndarray, nf: np.ndarray, cells, eps: flo
     pd = p.astype(np.float64)
     owners, levels = [], []
     group = side
-    for size in REGION_SIZES if sizes is None else sizes:      # nested: each level's cells grouped within the coarser region
+    for size in REGION_SIZES if sizes is None else sizes:
+        # nested: each level's cells grouped within the coarser region
         rep, owner = cells(pd, group, size)
         owners.append((rep, owner))
         group = owner
