@@ -31,18 +31,12 @@ from rtvcore.geometry.frames import orthonormal_basis
 from rtvcore.geometry.mapping import jittered_grid, square_to_disk
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineSettings, disc_directions, disc_summary
-from rtvcore.engine.mirrors import (REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL, image_discs,
-                      mirror_planes, reflect_about, virtual_transmittance)
+from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
+from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode  # noqa: F401
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
-                       cosine_sample, glass_fresnel, lobe_pdf, lobe_sample, reflect)
+                                     glass_fresnel, lobe_pdf)
 
-MAX_LAYERS = 16
-#: view_only paths split at surfaces with two smooth lobes up to this many specular events
-#: (deeper, the transmission alone goes on: the reflections dropped there carry ~R^2)
-VIEW_SPLIT_DEPTH = 2
-#: what :meth:`EmbreeEngine._trace` records per vertex for later sun estimates
-VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tri", "pg")
 
 
 def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -76,11 +70,6 @@ def _diffuse_sun(cs: np.ndarray, rd: np.ndarray, td: np.ndarray) -> np.ndarray:
     if (np.asarray(td) > 0).any():
         f = f + np.maximum(-cs, 0) * (td / np.float32(np.pi))
     return f
-
-
-def _take(arrays: tuple, idx: np.ndarray) -> tuple:
-    """The rows ``idx`` of each array (a compaction, or a split when indices repeat)."""
-    return tuple(a.take(idx, axis=0) for a in arrays)
 
 
 def _per_group(value, n_groups: int, what: str) -> np.ndarray:
@@ -265,254 +254,12 @@ class EmbreeEngine:
         return trans
 
     # ---- the path tracer --------------------------------------------------
-    def _trace(self, o, d, rid, n_out, weight, rng, sky_coef=False, sky_vector=None, sun=None,
-               view_rays=True, reflected_only=False, by_group=False, split_view=False,
-               view_only=False, sequence=None, record=None, record_view=False, escapes=None,
-               split_glass=False):
-        """Follow paths of start ``weight`` each; returns (sky coefficients (n_out, p) or None,
-        scalar sums (n_out,)).
-
-        ``split_view``: the sums as (n_out, 2), the sun seen at the vertices a view ray
-        reaches through specular events only (sunlit surfaces seen directly, through glass
-        or in mirrors: next-event estimates without Monte Carlo scattering noise), and the
-        rest (light scattered on the way).  ``view_only``: paths end at their first
-        non-specular event (only the first part is wanted; much cheaper).  ``split_glass``:
-        paths that were specular so far go on along both lobes of glass (transmission and
-        reflection, up to ``VIEW_SPLIT_DEPTH`` events) instead of choosing one at random, so
-        what a pixel sees through a window is not a k-of-n share of its paths.
-
-        ``view_rays``: the first segment is a view ray (it sees the sun disc if it
-        points at it); sensor hemisphere samples are not (the sensor's own beam is
-        :meth:`direct_sun`).  ``reflected_only``: the sun disc counts only for
-        delta paths with at least one reflection (the direct view, also through
-        glass, is left to the view-cone sampler), and not for a first-hit ``mirror``
-        reflection followed by transmissions only (that plane's virtual sun counts it
-        exactly: :mod:`rtvcore.engine.mirrors`).  ``sequence``: a
-        :class:`~rtvcore.engine.qmc.PathSequence` for the diffuse bounce directions of
-        each ray's or sensor's (``rid``) paths, which are its rows in order.
-        ``record``: a list that receives, per step, the vertices where a sun would be
-        estimated (with ``split_view`` those off the specular view paths, or with
-        ``record_view`` those on them) as :data:`VERTEX_FIELDS` arrays, for
-        :meth:`scattered_sun` / :meth:`view_sun` / :meth:`sensor_suns` to estimate many suns
-        on one set of paths; ``escapes`` receives (direction, weight, ray, window-group slot)
-        of escaping rays that could see the sun disc along a reflecting specular path (with
-        ``split_view`` a view path).
-        """
-        st = self.settings
-        lobes = self._lobes
-        npatch = self.patches.n
-        bins, bin_w, acc_i, acc_w = [], [], [], []
-        view_i, view_w = [], []            # split_view: the specular-path part
-        w = np.full(len(o), float(weight))
-        n_diff = np.zeros(len(o), dtype=np.int32)
-        n_spec = np.zeros(len(o), dtype=np.int32)
-        delta = np.full(len(o), view_rays, dtype=bool)
-        seen = np.full(len(o), view_rays and split_view, dtype=bool)   # all events specular so far
-        reflected = np.zeros(len(o), dtype=np.int8)   # REFLECTED_* code of the path so far
-        n_slots = self.n_groups + 1 if by_group else 1
-        pgroup = np.full(len(o), n_slots - 1, dtype=np.int32)  # last slot: no window group
-        sun = None if sun is None else np.asarray(sun, dtype=np.float64) / np.linalg.norm(sun)
-        # per-path state; rows ``sel`` of it are alive.  Compaction (and splitting) takes
-        # the rows of every array at once with np.take, far cheaper than boolean indexing
-        path = np.zeros(len(o), dtype=np.int32)  # a sensor path's index within its sensor
-        if sequence is not None:
-            path = np.tile(np.arange(len(o) // n_out, dtype=np.int32), n_out)
-        state = (o, d, w, rid, n_diff, n_spec, delta, seen, reflected, pgroup, path)
-        sel = np.arange(len(o))
-        # split at diffuse transmitters (skylight diffusers, closed shades): a path goes on
-        # to each side instead of choosing reflection or transmission at random, as the
-        # light on the two sides differs by orders of magnitude
-        splittable = (lobes["td"] > 0) & (lobes["rd"] + lobes["rs"] > 0)
-        # view_only: a view path goes on along its smooth lobes only, and on both where a
-        # surface has two (glass): no random choice, so one path per direction is exact
-        smooth_both = (lobes["kind"] == KIND_GLASS) | (
-            (lobes["ts"] > 0) & (lobes["rs"] > 0) & (lobes["alpha"] <= 0))
-        for _ in range(st.bounces + st.max_specular + 2 * MAX_LAYERS):
-            if len(sel) == 0:
-                break
-            dist, tri = self.intersect(state[0].take(sel, axis=0), state[1].take(sel, axis=0),
-                                       local=True)
-            miss = tri < 0
-            if miss.any():
-                _, dm, wm, rid_m, ndiff_m, _, delta_m, seen_m, refl_m, pg_m, _ = _take(
-                    state, sel[miss])
-                rm = rid_m.astype(np.int64) * n_slots + pg_m
-                if escapes is not None:
-                    mirror = delta_m & (ndiff_m == 0) & (refl_m == REFLECTED_OTHER)
-                    if split_view:   # (sensor paths: every reflecting specular chain)
-                        mirror &= seen_m
-                    if mirror.any():
-                        escapes.append((dm[mirror], wm[mirror], rid_m[mirror], pg_m[mirror]))
-                if sky_coef or sky_vector is not None:
-                    patch = self.patches.index(dm)
-                    if sky_coef:
-                        bins.append(rm * npatch + patch)  # row: ray x group slot
-                        bin_w.append(wm)
-                    if sky_vector is not None:
-                        # split_view: the sky seen along a specular chain is "view" too
-                        to_view = seen_m if split_view else np.zeros(len(rid_m), dtype=bool)
-                        for part, li, lw in ((~to_view, acc_i, acc_w), (to_view, view_i, view_w)):
-                            if part.any():
-                                li.append(rid_m[part])
-                                lw.append(wm[part] * sky_vector[patch[part]])
-                if sun is not None:
-                    # the disc along a specular chain from the view ray or sensor; after a
-                    # diffuse bounce it is a caustic (the sun in a mirror, seen on a wall) that
-                    # only a lucky path would find: left out, as Radiance does
-                    disc = delta_m & (ndiff_m == 0) & (dm @ sun >= COS_SUN)
-                    if reflected_only:   # the disc in a mirror plane is its virtual sun's
-                        disc &= refl_m == REFLECTED_OTHER
-                    if disc.any():
-                        # the disc seen along a specular path (a mirror image) is "view"
-                        to_view = disc & seen_m if split_view else np.zeros_like(disc)
-                        for part, li, lw in ((disc & ~to_view, acc_i, acc_w),
-                                             (to_view, view_i, view_w)):
-                            if part.any():
-                                li.append(rm[part] if by_group else rid_m[part])
-                                lw.append(wm[part] / SUN_SOLID_ANGLE)
-                hit = np.flatnonzero(~miss)
-                sel, dist, tri = sel.take(hit), dist.take(hit), tri.take(hit)
-                if len(sel) == 0:
-                    break
-            # the copies that take the reflection side of a split vertex go last
-            n_orig = len(sel)
-            n_diff_sel = state[4].take(sel)   # state[4]: diffuse bounces so far
-            split = splittable.take(tri) & (n_diff_sel < st.bounces)
-            if view_only:   # state[5]: specular events so far
-                split |= smooth_both.take(tri) & (state[5].take(sel) < VIEW_SPLIT_DEPTH)
-            elif split_glass:   # state[7]: all events specular so far
-                split |= smooth_both.take(tri) & (state[5].take(sel) < VIEW_SPLIT_DEPTH) \
-                    & state[7].take(sel)
-            cl = np.flatnonzero(split)
-            if len(cl):
-                sel = np.concatenate([sel, sel.take(cl)])
-                dist, tri = np.concatenate([dist, dist.take(cl)]), np.concatenate([tri, tri.take(cl)])
-            state = _take(state, sel)
-            sel = None
-            o, d, w, rid, n_diff, n_spec, delta, seen, reflected, pgroup, path = state
-            p = o + dist[:, None] * d
-            kind = lobes["kind"].take(tri)
-            n = self.normals.take(tri, axis=0)
-            cos_i = np.einsum("ij,ij->i", d, n)
-            nf = n * np.where(cos_i < 0, np.float32(1), np.float32(-1))[:, None]
-            rd, rs, alpha = lobes["rd"].take(tri), lobes["rs"].take(tri), lobes["alpha"].take(tri)
-            td, ts = lobes["td"].take(tri), lobes["ts"].take(tri)
-            glass = kind == KIND_GLASS
-            if glass.any():
-                ig = np.flatnonzero(glass)
-                mat = self.material_index.take(tri.take(ig))
-                rs[ig], ts[ig] = glass_fresnel(cos_i.take(ig), self.surfaces.tn[mat],
-                                               self.surfaces.ior[mat])
-            passing = kind == KIND_PASS
-            # next-event estimates once per vertex: on the original rows, with all lobes
-            v = slice(0, n_orig)
-            if record is not None:
-                rows = np.flatnonzero(seen[v] if record_view else ~seen[v]) if split_view \
-                    else np.arange(n_orig)
-                record.append(_take((p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tri, pgroup), rows))
-            if sun is not None:
-                if split_view and seen[v].any():
-                    dl = np.flatnonzero(seen[v])
-                    rest = np.flatnonzero(~seen[v])
-                    for rows, li, lw in ((dl, view_i, view_w), (rest, acc_i, acc_w)):
-                        self._sun_event(*_take((p, d, nf, w, rid, n_diff, rd, rs, alpha, td), rows),
-                                        sun, li, lw)
-                elif by_group:
-                    self._sun_event(p[v], d[v], nf[v], w[v], rid[v], n_diff[v], rd[v], rs[v],
-                                    alpha[v], td[v], sun, acc_i, acc_w,
-                                    slots=(n_slots, pgroup[v]), tri=tri[v])
-                else:
-                    self._sun_event(p[v], d[v], nf[v], w[v], rid[v], n_diff[v], rd[v], rs[v],
-                                    alpha[v], td[v], sun, acc_i, acc_w)
-            # choose the next event: 0 diffuse reflection, 1 specular reflection,
-            # 2 diffuse transmission, 3 specular transmission, 4 pass through
-            c1 = rd + rs
-            if len(cl):  # the original keeps the transmission side, its copy the reflection side
-                rd[cl] = rs[cl] = 0.0
-                td[n_orig:] = ts[n_orig:] = 0.0
-                c1 = rd + rs
-            total = c1 + td + ts
-            c2 = c1 + td
-            u = rng.random(len(p)) * total
-            ev = (u >= rd).astype(np.int8) + (u >= c1) + (u >= c2)
-            if view_only:   # the smooth lobe, transmission first (the split's originals)
-                smooth_r = (rs > 0) & (alpha <= 0)
-                ev = np.where(ts > 0, 3, np.where(smooth_r, 1, 0)).astype(np.int8)
-                total = np.where(ts > 0, ts, np.where(smooth_r, rs, 0.0))
-            ev[passing] = 4
-            w = np.where(passing, w, w * total)
-            diffuse = (ev == 0) | (ev == 2)
-            specular = (ev == 1) | (ev == 3)
-            alive = ((total > 0) | passing) & ~(diffuse & (n_diff >= st.bounces)) \
-                & ~(specular & (n_spec >= st.max_specular))
-            e1, e2 = ev == 1, ev == 2
-            smooth = e1 & (alpha <= 0)
-            i_diff = np.flatnonzero(diffuse & alive)
-            if len(i_diff):  # cosine-weighted about the front (reflection) or back normal
-                about = nf.take(i_diff, axis=0)
-                about[e2.take(i_diff)] *= -1
-                u = None
-                if sequence is not None:  # the path's own dimensions for this bounce
-                    u = sequence.uniform(path.take(i_diff), rid.take(i_diff),
-                                         2 + 2 * n_diff.take(i_diff), 2)
-                d[i_diff] = cosine_sample(about, rng, u)
-            i_smooth = np.flatnonzero(smooth)
-            if len(i_smooth):
-                d[i_smooth] = reflect(d.take(i_smooth, axis=0), nf.take(i_smooth, axis=0))
-            rough = e1 & ~smooth
-            if rough.any():
-                wo = reflect(d[rough], lobe_sample(nf[rough], alpha[rough], rng))
-                d[rough] = wo
-                alive[np.flatnonzero(rough)[(wo * nf[rough]).sum(1) <= 0]] = False
-            side = np.where(ev >= 2, np.float32(-self.eps), np.float32(self.eps))
-            delta = np.where(passing, delta, (ev == 3) | smooth)
-            seen &= passing | (ev == 3) | smooth
-            if view_only:
-                alive &= seen
-            # a first-hit mirror reflection followed by transmissions only reaches the sun
-            # along that plane's virtual sun (counted exactly by the callers that ask for
-            # reflected_only); any other reflection is counted along the path
-            virt = e1 & smooth & (n_diff == 0) & (n_spec == 0) & (reflected == REFLECTED_NONE) \
-                & self._virtual_first.take(tri)
-            reflected = np.where(e1, np.where(virt, REFLECTED_VIRTUAL, REFLECTED_OTHER),
-                                 reflected).astype(np.int8)
-            if by_group:
-                tg = self.tri_group.take(tri)
-                through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (pgroup == n_slots - 1)
-                pgroup[through] = tg[through]
-            n_diff += diffuse
-            n_spec += specular
-            o = p + side[:, None] * nf
-            # Russian roulette on the path weight relative to its start
-            rr = alive & (n_diff + n_spec >= st.rr_depth)
-            if rr.any():
-                idx = np.flatnonzero(rr)
-                q = np.clip(w[idx] / weight, 0.05, 1.0)
-                survive = rng.random(len(idx)) < q
-                w[idx] = np.where(survive, w[idx] / q, 0.0)
-                alive[idx[~survive]] = False
-            state = (o, d, w, rid, n_diff, n_spec, delta, seen, reflected, pgroup, path)
-            sel = np.flatnonzero(alive)
-        n_acc = n_out * n_slots if (by_group and sun is not None) else n_out
-        acc = np.zeros(n_acc)
-        if acc_i:
-            acc = np.bincount(np.concatenate(acc_i), weights=np.concatenate(acc_w), minlength=n_acc)
-        if by_group and sun is not None:
-            acc = acc.reshape(n_out, n_slots)
-        if split_view:
-            by_view = np.zeros(n_out)
-            if view_i:
-                by_view = np.bincount(np.concatenate(view_i), weights=np.concatenate(view_w),
-                                      minlength=n_out)
-            acc = np.stack([by_view, acc], axis=1)
-        coef = None
-        if sky_coef:  # sparse: a ray's paths reach few patches
-            flat = np.concatenate(bins) if bins else np.zeros(0, dtype=np.int64)
-            wts = np.concatenate(bin_w) if bin_w else np.zeros(0)
-            coef = sparse.coo_matrix((wts, (flat // npatch, flat % npatch)),
-                                     shape=(n_out * n_slots, npatch)).tocsr()
-            coef.sum_duplicates()
-        return coef, acc
+    def _trace(self, o, d, rid, n_out, weight, rng, sequence=None, **mode):
+        """Follow paths of start ``weight`` from local origins ``o`` (m, 3) along ``d`` (m, 3),
+        path i belonging to ray ``rid[i]`` of ``n_out``; ``mode``: the fields of
+        :class:`~rtvcore.engine.path_tracer.TraceMode`.  Returns (sky coefficients (n_out
+        [x group slots], p) or None, sums): :class:`~rtvcore.engine.path_tracer.PathTracer`."""
+        return PathTracer(self, TraceMode(**mode), n_out, weight, rng, sequence).run(o, d, rid)
 
     def _sun_images(self, sun: np.ndarray) -> list[tuple[np.ndarray, int]]:
         """The sun (plane -1) and its virtual sun in each mirror plane: (direction (3,), plane)."""
