@@ -86,7 +86,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--views", nargs="+", default=["south_desk", "west_desk"])
     ap.add_argument("--factor", type=int, default=4, help="paths factor of the converged reference")
+    ap.add_argument("--sky-factor", type=int, help="its factor on the sky paths only (default --factor)")
+    ap.add_argument("--no-seed2", action="store_true", help="skip the second seed of the study's reference")
+    ap.add_argument("--sun-factor", type=int, help="its factor on the sun paths only (default --factor)")
     a = ap.parse_args()
+    f_sky = a.factor if a.sky_factor is None else a.sky_factor
+    f_sun = a.factor if a.sun_factor is None else a.sun_factor
     study = DefaultStudy()
     cfg = study.cfg
     base_acc = accuracy_settings(setting_config(cfg, "default"))
@@ -94,14 +99,16 @@ def main() -> None:
     hours = hrs["hour"].to_numpy()
     print(f"{len(hours)} test hours {hours.tolist()}, views {a.views}, default preset "
           f"{base_acc.bounces} bounces; dense paths {DENSE_SKY_PATHS}/{DENSE_SUN_PATHS} and "
-          f"x{a.factor}", flush=True)
+          f"{f_sky * DENSE_SKY_PATHS}/{f_sun * DENSE_SUN_PATHS}", flush=True)
     runs: dict[str, list] = {"study": [], "study_seed2": [], "converged": [], "default": []}
     times: dict[str, float] = {k: 0.0 for k in runs}
     for v in a.views:
-        for key, (sp, up, seed) in {"study": (DENSE_SKY_PATHS, DENSE_SUN_PATHS, 101),
-                                    "study_seed2": (DENSE_SKY_PATHS, DENSE_SUN_PATHS, 202),
-                                    "converged": (a.factor * DENSE_SKY_PATHS,
-                                                  a.factor * DENSE_SUN_PATHS, 303)}.items():
+        todo = {"study": (DENSE_SKY_PATHS, DENSE_SUN_PATHS, 101),
+                "study_seed2": (DENSE_SKY_PATHS, DENSE_SUN_PATHS, 202),
+                "converged": (f_sky * DENSE_SKY_PATHS, f_sun * DENSE_SUN_PATHS, 303)}
+        if a.no_seed2:
+            del todo["study_seed2"]
+        for key, (sp, up, seed) in todo.items():
             rows, t = _dense(study, cfg, v, hours, sp, up, seed)
             runs[key].append(rows)
             times[key] += t
@@ -109,13 +116,14 @@ def main() -> None:
         rows, t = _default(study, cfg, v, hours)
         runs["default"].append(rows)
         times["default"] += t
-    r = {k: pd.concat(v, ignore_index=True) for k, v in runs.items()}
+    r = {k: pd.concat(v, ignore_index=True) for k, v in runs.items() if v}
     table = pd.DataFrame([
         {"compared": "default vs study reference", **_errors(r["default"], r["study"])},
-        {"compared": f"default vs converged (x{a.factor} paths)", **_errors(r["default"], r["converged"])},
+        {"compared": f"default vs converged ({f_sky * DENSE_SKY_PATHS}/{f_sun * DENSE_SUN_PATHS} paths)",
+         **_errors(r["default"], r["converged"])},
         {"compared": "study reference vs converged", **_errors(r["study"], r["converged"])},
-        {"compared": "study reference: seed vs seed", **_errors(r["study_seed2"], r["study"])},
-    ])
+    ] + ([{"compared": "study reference: seed vs seed", **_errors(r["study_seed2"], r["study"])}]
+         if not a.no_seed2 else []))
     print(table.to_markdown(index=False, floatfmt=".4g"))
     print("wall [s]: " + ", ".join(f"{k} {t:.0f}" for k, t in times.items()))
 
