@@ -97,7 +97,7 @@ def accuracy(eng, pos, nrm, sky, sun_samples, suns) -> dict:
     lit = rep >= 0
     dni = sky.direct_normal[hours][lit]
     t0 = time.perf_counter()
-    old = np.stack([eng.sensor_sun(pos, nrm, s, beam=False, samples=sun_samples,
+    old = np.stack([eng.reflected_sensor_sun(pos, nrm, s, samples=sun_samples,
                                    seed=eng.settings.seed + 1000 + j)
                     for j, s in enumerate(suns.directions)], axis=1)
     t_old = time.perf_counter() - t0

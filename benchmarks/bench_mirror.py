@@ -120,7 +120,7 @@ def cost(repeats: int = 3) -> None:
                 t_suns.append(time.process_time() - t)
                 t = time.process_time()
                 for s in suns[:5]:
-                    eng.sensor_sun(grid, np.tile([0, 0, 1.0], (len(grid), 1)), s, beam=False, samples=256)
+                    eng.reflected_sensor_sun(grid, np.tile([0, 0, 1.0], (len(grid), 1)), s, samples=256)
                 t_grid.append(time.process_time() - t)
             print(f"{name}: sample_suns of {len(suns)} suns {np.median(t_suns):.2f} s, {len(grid)} grid "
                   f"sensors x 5 suns x 256 paths {np.median(t_grid):.2f} s (CPU, median of {repeats})")

@@ -86,8 +86,8 @@ def main() -> None:
     d = square_to_sphere(jittered_grid(2 * fine, fine, np.random.default_rng(1), width=2)[::16])
     eng.rays_traced = 0
     t = time.perf_counter()
-    eng.sun_coefficients(np.repeat(point[None], len(d), 0), d, suns.directions[0],
-                         samples=ls.sun_ray_samples, reflected_only=True)
+    eng.reflected_sun_coefficients(np.repeat(point[None], len(d), 0), d, suns.directions[0],
+                                   samples=ls.sun_ray_samples)
     rows.append(("sun dense uniform", n_dense, eng.rays_traced * 16, (time.perf_counter() - t) * 16,
                  n_dense * 20))
     print(f"view point {views.names[args.view]} {point}, default preset")

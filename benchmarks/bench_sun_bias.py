@@ -52,7 +52,7 @@ def main() -> None:
     print(f"{'hour':>5} {'dense':>9} {'mean ratio':>10} {'spread':>7} {'time/sun':>9}  ratios")
     for h in HOURS:
         s = sky.sun_direction[h]
-        dense = eng.sun_coefficients(np.repeat(p[None], len(d), 0), d, s, samples=4, reflected_only=True)
+        dense = eng.reflected_sun_coefficients(np.repeat(p[None], len(d), 0), d, s, samples=4)
         ref = float(dense @ cos) * 4 * np.pi / len(d)
         ratios, times = [], []
         for seed in range(args.seeds):

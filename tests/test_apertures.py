@@ -66,7 +66,7 @@ def test_open_aperture_changes_nothing_and_credits_the_group(rooms):
     eng = study_engine(_cfg(rad), scene)
     eng.settings = st
     assert eng.n_groups == 1 and (eng.tri_group >= 0).sum() == 2
-    split = eng.sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
+    split = eng.sensor_sky_coefficients_by_group(POINTS, NORMALS)
     # the sky seen through the opening: the same with the open aperture, and all of it the group's
     assert e_hole.sum(1).min() > 0
     np.testing.assert_allclose(split.sum(1), e_hole, rtol=1e-5, atol=1e-7)
@@ -81,7 +81,7 @@ def test_closed_shade_on_an_aperture_with_interreflection(rooms):
     st = EngineSettings(bounces=2, sensor_samples=1024, mf=1)
     eng.settings = st
     hole_e = make_engine("embree", hole, st).sensor_sky_coefficients(POINTS, NORMALS).sum()
-    split = eng.sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
+    split = eng.sensor_sky_coefficients_by_group(POINTS, NORMALS)
     assert split.sum() == pytest.approx(hole_e, rel=0.03)   # Monte Carlo noise of both runs
     assert split[:, 1].sum() == 0.0   # every path that reaches the sky leaves through the opening
     closed = eng.with_closed_shades(0.05).sensor_sky_coefficients(POINTS, NORMALS).sum()
@@ -91,8 +91,8 @@ def test_closed_shade_on_an_aperture_with_interreflection(rooms):
 def test_beam_through_an_aperture_belongs_to_the_group(rooms):
     rad, hole, scene = rooms
     eng = study_engine(_cfg(rad), scene)
-    e, g = eng.direct_sun(POINTS, NORMALS, SUN[None], with_groups=True)
-    e_hole, g_hole = make_engine("embree", hole).direct_sun(POINTS, NORMALS, SUN[None], with_groups=True)
+    e, g = eng.direct_sun_groups(POINTS, NORMALS, SUN[None])
+    e_hole, g_hole = make_engine("embree", hole).direct_sun_groups(POINTS, NORMALS, SUN[None])
     lit = e_hole[:, 0] > 0
     assert lit.any() and (~lit).any()
     np.testing.assert_allclose(e, e_hole, atol=1e-6)
@@ -104,7 +104,7 @@ def test_radiance_engine_credits_the_aperture_to_the_group(rooms):
     rad, hole, scene = rooms
     eng = study_engine(_cfg(rad, "radiance"), scene)
     assert eng.group_modifiers == [[aperture_modifier("south")]]
-    e, g = eng.direct_sun(POINTS, NORMALS, SUN[None], with_groups=True)
+    e, g = eng.direct_sun_groups(POINTS, NORMALS, SUN[None])
     e_emb = make_engine("embree", hole).direct_sun(POINTS, NORMALS, SUN[None])
     np.testing.assert_allclose(e, e_emb, atol=2e-3)
     lit = e_emb[:, 0] > 0
@@ -143,7 +143,7 @@ def test_radiance_engine_sky_split_and_shade_on_an_aperture(rooms):
     cfg = _cfg(rad, "radiance")
     cfg["accuracy"].update(bounces=1, sensor_samples=1024)
     eng = study_engine(cfg, scene)
-    split = eng.sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
+    split = eng.sensor_sky_coefficients_by_group(POINTS, NORMALS)
     total = split.sum()
     ref = make_engine("radiance", hole, eng.settings, rad_files=[rad]).sensor_sky_coefficients(
         POINTS, NORMALS).sum()
@@ -151,7 +151,7 @@ def test_radiance_engine_sky_split_and_shade_on_an_aperture(rooms):
     # Carlo noise of the two runs, up to -11 % in some runs; +0.8 % at 1024)
     assert total == pytest.approx(ref, rel=0.08)
     assert abs(split[:, 1].sum()) < 1e-3 * total   # the rest: nothing reaches the sky another way
-    closed = eng.with_closed_shades(0.05).sensor_sky_coefficients(POINTS, NORMALS, by_group=True)
+    closed = eng.with_closed_shades(0.05).sensor_sky_coefficients_by_group(POINTS, NORMALS)
     assert 0.01 < closed.sum() / total < 0.15   # (the radiance engine's shade acts in the group split)
 
 

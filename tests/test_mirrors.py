@@ -67,7 +67,7 @@ def test_mirror_planes_and_the_sun_in_an_open_mirror(tmp_path):
     e = eng.sensor_sun(pos, nrm, sun)
     # facing down: the image only; facing up: the sun only; facing south: both at cos 45
     np.testing.assert_allclose(e, [0.9 * np.sqrt(0.5), np.sqrt(0.5), 1.9 * np.sqrt(0.5)], rtol=1e-5)
-    assert eng.sensor_sun(pos, nrm, sun, beam=False).max() == 0.0      # nothing counted twice
+    assert eng.reflected_sensor_sun(pos, nrm, sun).max() == 0.0      # nothing counted twice
     image = sun * np.array([1, 1, -1])
     d, t, vis = eng.mirror_discs(pos[0], sun[None])
     assert np.allclose(d[0, 0], image) and t[0, 0] == pytest.approx(0.9) and vis[0, 0] == 1.0
@@ -92,7 +92,7 @@ def test_ceiling_patch_and_grid_sensors_match_rtrace(room):
                                                             "sky": {"mf": 4}}))
         beam = eng.direct_sun(*SENSORS, SUN[None])[:, 0]
         np.testing.assert_allclose(beam, refs[0][0], rtol=1e-4, atol=1e-7)
-        e = beam + eng.sensor_sun(*SENSORS, SUN, beam=False)
+        e = beam + eng.reflected_sensor_sun(*SENSORS, SUN)
         assert PRESETS[preset].bounces >= REF_BOUNCES
         ref = refs["converged"][0]
         assert e[0] == pytest.approx(ref[0], rel=0.01)
@@ -179,7 +179,7 @@ def test_office_with_a_floor_mirror(tmp_path):
     np.testing.assert_allclose(beam, rad.direct_sun(*OFFICE_SENSORS, OFFICE_SUN[None])[:, 0],
                                rtol=1e-4, atol=1e-7)
     assert beam[0] > 0.3
-    e = beam + eng.sensor_sun(*OFFICE_SENSORS, OFFICE_SUN, beam=False)
+    e = beam + eng.reflected_sensor_sun(*OFFICE_SENSORS, OFFICE_SUN)
     np.testing.assert_allclose(e, rad.sensor_sun(*OFFICE_SENSORS, OFFICE_SUN), rtol=0.03)
     point, direction = OFFICE_VIEWS[0][1], OFFICE_VIEWS[1][1]
     ev, parts = view_ev(eng, point, direction, OFFICE_SUN, "default")

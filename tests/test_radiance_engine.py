@@ -34,8 +34,8 @@ def test_beam_and_its_window_group(engines):
     pos = np.array([[2.0, 1.0, 0.76], [1.0, 4.0, 0.76], [6.0, 4.0, 0.76]])
     nrm = np.tile([0, 0, 1.0], (3, 1))
     suns = np.array([[0.0, -0.8, 0.6], [-0.9, 0.0, 0.436], [-0.6, -0.6, 0.53], [0, 0.5, -0.2]])
-    e_b, g_b = emb.direct_sun(pos, nrm, suns, with_groups=True)
-    e_r, g_r = rad.direct_sun(pos, nrm, suns, with_groups=True)
+    e_b, g_b = emb.direct_sun_groups(pos, nrm, suns)
+    e_r, g_r = rad.direct_sun_groups(pos, nrm, suns)
     np.testing.assert_allclose(e_r, e_b, atol=2e-3)
     lit = e_b > 0.01
     assert lit.any()
@@ -73,8 +73,8 @@ def test_group_split_coefficients_agree(engines):
     for closed in (False, True):
         eb = emb.with_closed_shades(0.05) if closed else emb
         er = rad.with_closed_shades(0.05) if closed else rad
-        a = eb.sensor_sky_coefficients(pos, nrm, by_group=True).sum(axis=2)   # (n, g + 1)
-        b = er.sensor_sky_coefficients(pos, nrm, by_group=True).sum(axis=2)
+        a = eb.sensor_sky_coefficients_by_group(pos, nrm).sum(axis=2)   # (n, g + 1)
+        b = er.sensor_sky_coefficients_by_group(pos, nrm).sum(axis=2)
         np.testing.assert_allclose(b.sum(axis=1), a.sum(axis=1), rtol=0.10 if closed else 0.08)
         if not closed:   # behind 5 % shades the split is a difference of two noisy estimates
             np.testing.assert_allclose(b / b.sum(axis=1, keepdims=True),

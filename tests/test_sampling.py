@@ -169,8 +169,8 @@ def test_mirror_reflection_of_the_sun_is_found(tmp_path):
     assert np.all(np.degrees(np.arccos(np.clip(sf.directions[bright] @ to_mirror, -1, 1))) < 0.5)
     # uniform sampling at the same starting resolution misses it
     uv = jittered_grid(32, 16, np.random.default_rng(0), width=2)
-    uniform = eng.sun_coefficients(np.repeat(point[None], len(uv), 0), square_to_sphere(uv), sun,
-                                   reflected_only=True)
+    uniform = eng.reflected_sun_coefficients(np.repeat(point[None], len(uv), 0), square_to_sphere(uv),
+                                             sun)
     assert uniform.max() < 0.5 * 0.9 / SUN_SOLID_ANGLE
     # the sun itself is in view: the direct cone resolves a disc worth 1 lx of normal illuminance
     assert sun_visible(eng, point, sun)

@@ -42,10 +42,11 @@ def room(tmp_path_factory):
 def test_one_set_of_paths_equals_one_sun_at_a_time(room):
     eng, pos, nrm = room
     for by_group in (False, True):
-        many = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=64, by_group=by_group)
+        many = (eng.sensor_suns_by_group if by_group else eng.sensor_suns)(pos, nrm, SUNS, seed=7, samples=64)
         assert many.shape == ((24, 3, 3) if by_group else (24, 3))
+        one_sun = eng.reflected_sensor_sun_by_group if by_group else eng.reflected_sensor_sun
         for j, s in enumerate(SUNS):
-            one = eng.sensor_sun(pos, nrm, s, seed=7, samples=64, beam=False, by_group=by_group)
+            one = one_sun(pos, nrm, s, seed=7, samples=64)
             np.testing.assert_allclose(many[..., j], one, rtol=1e-5, atol=1e-7)
     assert (many[:, :2].sum(axis=(0, 2)) > 0).all()     # light through each group
     assert many[:, 2].sum() == 0                        # nothing comes in through no group
@@ -58,10 +59,10 @@ def test_vertices_estimated_in_parts_give_the_same(room, monkeypatch):
     from rtvcore.engine import sensor_suns
     eng, pos, nrm = room
     monkeypatch.setattr(eng, "settings", dataclasses.replace(eng.settings, batch_paths=256))  # 4 sensors per batch
-    whole = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=64, by_group=True)
+    whole = eng.sensor_suns_by_group(pos, nrm, SUNS, seed=7, samples=64)
     monkeypatch.setattr(sensor_suns, "MAX_VERTICES", 500)
     monkeypatch.setattr(sensor_suns, "CHUNK_VALUES", 100)
-    parts = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=64, by_group=True)
+    parts = eng.sensor_suns_by_group(pos, nrm, SUNS, seed=7, samples=64)
     np.testing.assert_allclose(parts, whole, rtol=1e-5, atol=1e-7)
 
 
@@ -70,9 +71,9 @@ def test_shared_shadow_rays_keep_the_mean(room):
     less than the seed-to-seed noise of it (measured, summed over the window groups: 0.1-0.6 %
     against 3-9 %)."""
     eng, pos, nrm = room
-    exact = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=256, by_group=True)
-    other = eng.sensor_suns(pos, nrm, SUNS, seed=8, samples=256, by_group=True)
-    shared = eng.sensor_suns(pos, nrm, SUNS, seed=7, samples=256, by_group=True, cell=GRID_SUN_CELL)
+    exact = eng.sensor_suns_by_group(pos, nrm, SUNS, seed=7, samples=256)
+    other = eng.sensor_suns_by_group(pos, nrm, SUNS, seed=8, samples=256)
+    shared = eng.sensor_suns_by_group(pos, nrm, SUNS, seed=7, samples=256, cell=GRID_SUN_CELL)
     noise = np.abs(other.sum(0) - exact.sum(0)).sum(0) / exact.sum(axis=(0, 1))
     moved = np.abs(shared.sum(0) - exact.sum(0)).sum(0) / exact.sum(axis=(0, 1))
     assert (moved < 0.3 * noise).all() and (moved < 0.01).all(), (moved, noise)

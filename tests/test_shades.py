@@ -34,8 +34,8 @@ def test_a_group_shade_changes_only_the_light_through_that_group(engine):
     pos = np.array([[3.0, 1.5, 0.76], [1.5, 4.0, 0.76]])   # by the south window, by the west window
     nrm = np.tile([0.0, 0.0, 1.0], (2, 1))
     lum = np.ones(sky_patches(engine.settings.mf).n)          # uniform sky
-    base = engine.with_closed_shades([0.05, 0.05]).sensor_sky_coefficients(pos, nrm, by_group=True) @ lum
-    south = engine.with_closed_shades([0.5, 0.05]).sensor_sky_coefficients(pos, nrm, by_group=True) @ lum
+    base = engine.with_closed_shades([0.05, 0.05]).sensor_sky_coefficients_by_group(pos, nrm) @ lum
+    south = engine.with_closed_shades([0.5, 0.05]).sensor_sky_coefficients_by_group(pos, nrm) @ lum
     # (point, group): ten times the transmittance, about ten times the light through the south
     # shades (the shades' own inter-reflections aside), the west part as it was (same paths)
     ratio = south[:, 0] / base[:, 0]

@@ -84,10 +84,9 @@ def test_shared_paths_match_one_sun_at_a_time(room):
     scat = eng.scattered_sun(o, d, SUNS, seed=9, samples=8)
     view = eng.view_sun(o, d, SUNS, seed=9, samples=1)
     for j, s in enumerate(SUNS):
-        one = eng.sun_coefficients(o, d, s, seed=9, samples=8, reflected_only=True, split_view=True)
+        one = eng.reflected_sun_parts(o, d, s, seed=9, samples=8)
         assert np.allclose(scat[:, j], one[:, 1], rtol=1e-4, atol=1e-7)
-        v1 = eng.sun_coefficients(o, d, s, seed=9, samples=1, reflected_only=True,
-                                  split_view=True, view_only=True)[:, 0]
+        v1 = eng.sun_view_part(o, d, s, seed=9, samples=1)
         assert np.allclose(view[:, j], v1, rtol=1e-4, atol=1e-7)
     assert view.max() > 0.05 and scat.max() > 0    # sunlit floor seen; light scattered
     # shared shadow rays on 5 cm cells: the mean changes by far less than the noise

@@ -64,9 +64,89 @@ class EngineSettings:
                    ray_samples=acc.ray_samples, mf=mf, seed=acc.seed)
 
 
+class EngineQueries:
+    """The named queries of :class:`Engine`, on top of each engine's own implementations
+    (``_sun_coefficients``, ``_sensor_sky_coefficients``, ``_sensor_sun``, ``_sensor_suns``,
+    ``_direct_sun``), so that no caller passes a mode flag.  Arrays as in :class:`Engine`."""
+
+    def sun_coefficients(self, origins, directions, sun, seed: int | None = None,
+                         samples: int | None = None) -> np.ndarray:
+        """Radiance per unit direct-normal sun illuminance at full depth, (n,) float32."""
+        return self._sun_coefficients(origins, directions, sun, seed, samples=samples)
+
+    def reflected_sun_coefficients(self, origins, directions, sun, seed: int | None = None,
+                                   samples: int | None = None) -> np.ndarray:
+        """:meth:`sun_coefficients` without the directly seen disc (also through glass) and
+        its images in ``mirror`` planes (the view-cone sampler's and the mirror discs')."""
+        return self._sun_coefficients(origins, directions, sun, seed, reflected_only=True,
+                                      samples=samples)
+
+    def reflected_sun_parts(self, origins, directions, sun, seed: int | None = None,
+                            samples: int | None = None) -> np.ndarray:
+        """:meth:`reflected_sun_coefficients` in two parts, (n, 2) float32: the sunlit
+        surfaces seen along specular view paths and the light scattered on the way (one sun's
+        :meth:`view_sun` and :meth:`scattered_sun`)."""
+        return self._sun_coefficients(origins, directions, sun, seed, reflected_only=True,
+                                      samples=samples, split_view=True)
+
+    def sun_view_part(self, origins, directions, sun, seed: int | None = None,
+                      samples: int | None = None) -> np.ndarray:
+        """The first part of :meth:`reflected_sun_parts` alone, (n,) float32, on paths that
+        end at their first non-specular event (one sun's :meth:`view_sun`)."""
+        return self._sun_coefficients(origins, directions, sun, seed, reflected_only=True,
+                                      samples=samples, split_view=True, view_only=True)[:, 0]
+
+    def sensor_sky_coefficients(self, positions, normals, seed: int | None = None) -> np.ndarray:
+        """Illuminance per unit patch luminance, (n, p) float32."""
+        return self._sensor_sky_coefficients(positions, normals, seed)
+
+    def sensor_sky_coefficients_by_group(self, positions, normals,
+                                         seed: int | None = None) -> np.ndarray:
+        """:meth:`sensor_sky_coefficients` split by the window group the light comes through,
+        (n, g + 1, p) float32 (last slot: no group)."""
+        return self._sensor_sky_coefficients(positions, normals, seed, by_group=True)
+
+    def sensor_sun(self, positions, normals, sun, seed: int | None = None,
+                   samples: int | None = None) -> np.ndarray:
+        """Sensor illuminance per unit direct-normal sun illuminance, beam included, (n,)."""
+        return self._sensor_sun(positions, normals, sun, seed, samples=samples)
+
+    def reflected_sensor_sun(self, positions, normals, sun, seed: int | None = None,
+                             samples: int | None = None) -> np.ndarray:
+        """:meth:`sensor_sun` without the sensor's own zero-bounce beam, (n,) float32."""
+        return self._sensor_sun(positions, normals, sun, seed, beam=False, samples=samples)
+
+    def reflected_sensor_sun_by_group(self, positions, normals, sun, seed: int | None = None,
+                                      samples: int | None = None) -> np.ndarray:
+        """:meth:`reflected_sensor_sun` split by window group, (n, g + 1) float32."""
+        return self._sensor_sun(positions, normals, sun, seed, by_group=True, beam=False,
+                                samples=samples)
+
+    def sensor_suns(self, positions, normals, suns, seed: int | None = None,
+                    samples: int | None = None, cell: float = 0.0) -> np.ndarray:
+        """:meth:`reflected_sensor_sun` for many suns (k, 3) at once, (n, k) float32."""
+        return self._sensor_suns(positions, normals, suns, seed, samples=samples, cell=cell)
+
+    def sensor_suns_by_group(self, positions, normals, suns, seed: int | None = None,
+                             samples: int | None = None, cell: float = 0.0) -> np.ndarray:
+        """:meth:`sensor_suns` split by window group, (n, g + 1, k) float32."""
+        return self._sensor_suns(positions, normals, suns, seed, by_group=True, samples=samples,
+                                 cell=cell)
+
+    def direct_sun(self, positions, normals, suns) -> np.ndarray:
+        """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""
+        return self._direct_sun(positions, normals, suns)
+
+    def direct_sun_groups(self, positions, normals, suns) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`direct_sun` and the window group each beam enters through, (n, k) int8
+        (-1: none or no beam)."""
+        return self._direct_sun(positions, normals, suns, with_groups=True)
+
+
 class Engine(Protocol):
     """What the samplers and the study steps need from a renderer (world coordinates,
-    metres); both engines implement all of it."""
+    metres); both engines implement all of it, the named queries through
+    :class:`EngineQueries`.  Arrays float32 unless said."""
 
     name: str
     settings: EngineSettings
@@ -74,7 +154,7 @@ class Engine(Protocol):
     rays_traced: int
     #: window groups set by :meth:`set_window_groups`
     n_groups: int
-    #: ``radiance(..., split=True)`` and ``first_surface`` exist (pictures smoothed per part)
+    #: ``radiance_parts`` and ``first_surface`` exist (pictures smoothed per part)
     splits_view_paths: bool
 
     def set_window_groups(self, modifiers: list[list[str]]) -> None:
@@ -83,63 +163,82 @@ class Engine(Protocol):
     def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "Engine":
         """A copy whose window-group glazing is a closed diffusing shade."""
 
-    def sky_coefficients(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
-        """Radiance per unit patch luminance, (n, p) float32 (ground column first)."""
+    # -- along rays (n origins, n directions) --
+    def sky_coefficients(self, origins, directions, seed=None, as_sparse: bool = False,
+                         samples: int | None = None):
+        """Radiance per unit patch luminance, (n, p) (ground column first; CSR if sparse)."""
 
-    def sensor_sky_coefficients(self, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
-        """Illuminance per unit patch luminance, (n, p) float32."""
+    def sun_coefficients(self, origins, directions, sun, seed=None, samples=None) -> np.ndarray:
+        """Radiance per unit direct-normal sun illuminance, (n,), full depth."""
 
-    def sun_coefficients(self, origins: np.ndarray, directions: np.ndarray,
-                         sun: np.ndarray) -> np.ndarray:
-        """Radiance per unit direct-normal sun illuminance, (n,) float32, full depth."""
+    def reflected_sun_coefficients(self, origins, directions, sun, seed=None,
+                                   samples=None) -> np.ndarray:
+        """:meth:`sun_coefficients` without the directly seen disc and its mirror images, (n,)."""
 
-    def scattered_sun(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
-                      seed: int | None = None, samples: int | None = None,
+    def reflected_sun_parts(self, origins, directions, sun, seed=None, samples=None) -> np.ndarray:
+        """:meth:`reflected_sun_coefficients` as (n, 2): seen along specular view paths, rest."""
+
+    def sun_view_part(self, origins, directions, sun, seed=None, samples=None) -> np.ndarray:
+        """The first part of :meth:`reflected_sun_parts` alone, (n,)."""
+
+    def scattered_sun(self, origins, directions, suns, seed=None, samples=None,
                       cell: float = 0.0) -> np.ndarray:
-        """Sun scattered on the way (not seen along a specular view path) per unit
-        direct-normal illuminance, for many suns (k, 3) at once, (n, k) float32."""
+        """The second part of :meth:`reflected_sun_parts` for many suns (k, 3), (n, k)."""
 
-    def view_sun(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
-                 seed: int | None = None, samples: int | None = None) -> np.ndarray:
-        """Sun seen along specular view paths (sunlit surfaces, reflections of the disc; the
-        Embree engine leaves the images in ``mirror`` planes to its ``mirror_discs``) per
-        unit direct-normal illuminance, for many suns (k, 3), (n, k) float32."""
+    def view_sun(self, origins, directions, suns, seed=None, samples=None) -> np.ndarray:
+        """:meth:`sun_view_part` for many suns (k, 3), (n, k)."""
 
-    def view_sun_rays(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
-                      ray_sun: np.ndarray, seed: int | None = None,
-                      samples: int | None = None) -> np.ndarray:
-        """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]`` (ray_sun (n,) int), (n,)
-        float32: the rays of many suns' view-layer samplers traced as one batch."""
+    def view_sun_rays(self, origins, directions, suns, ray_sun, seed=None,
+                      samples=None) -> np.ndarray:
+        """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]`` (ray_sun (n,) int), (n,)."""
 
-    def sensor_suns(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray,
-                    seed: int | None = None, by_group: bool = False, samples: int | None = None,
-                    cell: float = 0.0) -> np.ndarray:
-        """Sensor illuminance from the sun without its zero-bounce beam (reflected and
-        scattered) per unit direct-normal illuminance, for many suns (k, 3) at once, (n, k)
-        float32 or with ``by_group`` (n, g + 1, k)."""
+    def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0, seed=None,
+                 samples=None, direct_disc: bool = True) -> np.ndarray:
+        """Luminance [cd/m2] under one sky (patch luminances) and sun, (n,) (``direct_disc``
+        False: the directly seen sun disc left out)."""
 
-    def direct_sun(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray) -> np.ndarray:
-        """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32."""
-
-    def radiance(self, origins: np.ndarray, directions: np.ndarray, sky_vector: np.ndarray,
-                 sun: np.ndarray | None = None, dni: float = 0.0, seed: int | None = None,
-                 samples: int | None = None, direct_disc: bool = True) -> np.ndarray:
-        """Luminance [cd/m2] under one sky (patch luminances) and sun, (n,) float32
-        (``direct_disc`` False: the directly seen sun disc left out)."""
-
-    def sun_disc_radiance(self, origin: np.ndarray, directions: np.ndarray,
-                          sun: np.ndarray) -> np.ndarray:
+    def sun_disc_radiance(self, origin, directions, sun) -> np.ndarray:
         """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,)."""
 
-    def disc_view(self, origin: np.ndarray, suns: np.ndarray,
-                  rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
-        """The sun disc seen from one point for many suns (k, 3), zero-bounce: (mean beam
-        transmittance of its visible part (k,), visible share (k,))."""
+    # -- at sensors (n positions, n normals) --
+    def sensor_sky_coefficients(self, positions, normals, seed=None) -> np.ndarray:
+        """Illuminance per unit patch luminance, (n, p)."""
 
-    def mirror_discs(self, origin: np.ndarray, suns: np.ndarray,
-                     rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sensor_sky_coefficients_by_group(self, positions, normals, seed=None) -> np.ndarray:
+        """:meth:`sensor_sky_coefficients` per window group slot, (n, g + 1, p)."""
+
+    def sensor_sun(self, positions, normals, sun, seed=None, samples=None) -> np.ndarray:
+        """Illuminance per unit direct-normal sun illuminance, beam included, (n,)."""
+
+    def reflected_sensor_sun(self, positions, normals, sun, seed=None, samples=None) -> np.ndarray:
+        """:meth:`sensor_sun` without the zero-bounce beam, (n,)."""
+
+    def reflected_sensor_sun_by_group(self, positions, normals, sun, seed=None,
+                                      samples=None) -> np.ndarray:
+        """:meth:`reflected_sensor_sun` per window group slot, (n, g + 1)."""
+
+    def sensor_suns(self, positions, normals, suns, seed=None, samples=None,
+                    cell: float = 0.0) -> np.ndarray:
+        """:meth:`reflected_sensor_sun` for many suns (k, 3) on one set of paths, (n, k)."""
+
+    def sensor_suns_by_group(self, positions, normals, suns, seed=None, samples=None,
+                             cell: float = 0.0) -> np.ndarray:
+        """:meth:`sensor_suns` per window group slot, (n, g + 1, k)."""
+
+    def direct_sun(self, positions, normals, suns) -> np.ndarray:
+        """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k)."""
+
+    def direct_sun_groups(self, positions, normals, suns) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`direct_sun` and the window group each beam enters through, (n, k) int8."""
+
+    # -- from one point --
+    def disc_view(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """The sun disc seen from one point for many suns (k, 3), zero-bounce: (mean beam
+        transmittance of its visible part (k,), visible share (k,)), float64."""
+
+    def mirror_discs(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The sun's images in mirror planes that the sun layers leave out: directions
-        (k, q, 3), transmittance (k, q), visible share (k, q) (q = 0: none left out)."""
+        (k, q, 3), transmittance (k, q), visible share (k, q), float64 (q = 0: none)."""
 
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

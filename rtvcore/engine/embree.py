@@ -30,7 +30,7 @@ from rtvcore.sky.skypatches import sky_patches
 from rtvcore.geometry.frames import orthonormal_basis
 from rtvcore.geometry.mapping import jittered_grid, square_to_disk
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
-from rtvcore.engine.base import EngineSettings, disc_directions, disc_summary
+from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode  # noqa: F401
 from rtvcore.engine.qmc import PathSequence
@@ -82,7 +82,7 @@ def _per_group(value, n_groups: int, what: str) -> np.ndarray:
     return v
 
 
-class EmbreeEngine:
+class EmbreeEngine(EngineQueries):
     """Path tracer over a compiled :class:`~rtvcore.scene.model.Scene`.
 
     Parameters
@@ -92,7 +92,7 @@ class EmbreeEngine:
     """
 
     name = "embree"
-    #: ``radiance(..., split=True)`` and ``first_surface`` exist (pictures smoothed per part)
+    #: ``radiance_parts`` and ``first_surface`` exist (pictures smoothed per part)
     splits_view_paths = True
 
     def __init__(self, scene: Scene, settings: EngineSettings | None = None):
@@ -354,7 +354,7 @@ class EmbreeEngine:
         out = sparse.vstack(coefs, format="csr").astype(np.float32)
         return out if as_sparse else out.toarray()
 
-    def sun_coefficients(self, origins, directions, sun, seed: int | None = None,
+    def _sun_coefficients(self, origins, directions, sun, seed: int | None = None,
                          reflected_only: bool = False, samples: int | None = None,
                          split_view: bool = False, view_only: bool = False) -> np.ndarray:
         """Radiance per unit direct-normal illuminance of the sun, (n,) float32.
@@ -542,7 +542,7 @@ class EmbreeEngine:
             out[sl] = t
         return (out, grp) if groups else out
 
-    def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
+    def _radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
                  seed: int | None = None, samples: int | None = None,
                  direct_disc: bool = True, split: bool = False) -> np.ndarray:
         """Luminance [cd/m2] under patch luminances ``sky_vector`` (p,) and a sun, (n,) float32.
@@ -565,6 +565,21 @@ class EmbreeEngine:
                              split_view=split, split_glass=split)
         out = scale * np.concatenate(sums)
         return out.astype(np.float32)
+
+    def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
+                 seed: int | None = None, samples: int | None = None,
+                 direct_disc: bool = True) -> np.ndarray:
+        """Luminance [cd/m2] under patch luminances (p,) and a sun, (n,) float32 (see
+        :meth:`_radiance`)."""
+        return self._radiance(origins, directions, sky_vector, sun, dni, seed, samples, direct_disc)
+
+    def radiance_parts(self, origins, directions, sky_vector, sun=None, dni: float = 0.0,
+                       seed: int | None = None, samples: int | None = None,
+                       direct_disc: bool = True) -> np.ndarray:
+        """:meth:`radiance` in two parts, (n, 2) float32: what the ray sees along specular
+        events only (no scattering noise) and the light scattered on the way."""
+        return self._radiance(origins, directions, sky_vector, sun, dni, seed, samples, direct_disc,
+                              split=True)
 
     def first_surface(self, origins, directions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What rays hit first: distance, normal and whether the surface is matte.
@@ -621,7 +636,7 @@ class EmbreeEngine:
                  + z[..., None] * n[:, None]).reshape(m * k, 3)
             yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k, seq
 
-    def sensor_sky_coefficients(self, positions, normals, seed: int | None = None,
+    def _sensor_sky_coefficients(self, positions, normals, seed: int | None = None,
                                 by_group: bool = False) -> np.ndarray:
         """Illuminance per unit patch luminance, (n, p) float32 (cosine-weighted sampling).
 
@@ -637,7 +652,7 @@ class EmbreeEngine:
             out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)
         return np.concatenate(out)
 
-    def sensor_sun(self, positions, normals, sun, seed: int | None = None,
+    def _sensor_sun(self, positions, normals, sun, seed: int | None = None,
                    by_group: bool = False, beam: bool = True, samples: int | None = None) -> np.ndarray:
         """Illuminance per unit direct-normal sun illuminance at full depth, (n,) float32.
 
@@ -657,7 +672,7 @@ class EmbreeEngine:
         res = np.concatenate(out)
         if beam:
             # the primary "bounce" is the sensor itself: add its own direct beam
-            e, g = self.direct_sun(positions, normals, np.asarray(sun)[None], with_groups=True)
+            e, g = self._direct_sun(positions, normals, np.asarray(sun)[None], with_groups=True)
             if by_group:
                 slot = np.where(g[:, 0] >= 0, g[:, 0], self.n_groups)
                 res[np.arange(len(res)), slot] += e[:, 0]
@@ -665,7 +680,7 @@ class EmbreeEngine:
                 res = res + e[:, 0]
         return res.astype(np.float32)
 
-    def sensor_suns(self, positions, normals, suns, seed: int | None = None,
+    def _sensor_suns(self, positions, normals, suns, seed: int | None = None,
                     by_group: bool = False, samples: int | None = None,
                     cell: float = 0.0) -> np.ndarray:
         """:meth:`sensor_sun` without the beam for many suns (k, 3) on one set of paths,
@@ -709,7 +724,7 @@ class EmbreeEngine:
             t[up] = self._transmittance(o, d.reshape(-1, 3)).reshape(len(up), -1)
         return disc_summary(t)
 
-    def direct_sun(self, positions, normals, suns, with_groups: bool = False):
+    def _direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
 
         E = T(path) max(0, n . s), T the product of the transmittances of the

@@ -30,7 +30,7 @@ from rtvcore.scene.radfile import parse_file
 from rtvcore.sky.radmatrix import rgb_to_luminance
 from rtvcore.sky.skypatches import sky_patches
 from rtvcore.sky.solar import COS_SUN, SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
-from rtvcore.engine.base import EngineSettings, disc_directions, disc_summary
+from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 
 SKY_RAD = """void glow groundglow
 0
@@ -56,7 +56,7 @@ skyglow source skydome
 GLASS_REFLECTANCE = 0.08
 
 
-class RadianceEngine:
+class RadianceEngine(EngineQueries):
     """rcontrib / rtrace behind the engine interface.
 
     Parameters
@@ -67,7 +67,7 @@ class RadianceEngine:
     """
 
     name = "radiance"
-    #: no ``radiance(..., split=True)`` / ``first_surface``: pictures are plain per-pixel traces
+    #: no ``radiance_parts`` / ``first_surface``: pictures are plain per-pixel traces
     splits_view_paths = False
 
     def __init__(self, rad_files, settings: EngineSettings | None = None, sources=None):
@@ -192,7 +192,7 @@ class RadianceEngine:
         out = self._contrib(rays, False, st.bounces, samples or st.ray_samples, seed).astype(np.float32)
         return sparse.csr_matrix(out) if as_sparse else out
 
-    def sensor_sky_coefficients(self, positions, normals, seed=None, by_group: bool = False) -> np.ndarray:
+    def _sensor_sky_coefficients(self, positions, normals, seed=None, by_group: bool = False) -> np.ndarray:
         """Illuminance per unit patch luminance, (n, p) float32; with ``by_group`` (n, g + 1, p)
         split by window group (see :meth:`set_window_groups`)."""
         rays = _rays(positions, normals)
@@ -218,7 +218,7 @@ class RadianceEngine:
                 *extra, str(octree)]
         return rgb_to_luminance(self._run(args, rays, 3))
 
-    def sun_coefficients(self, origins, directions, sun, seed=None, reflected_only: bool = False,
+    def _sun_coefficients(self, origins, directions, sun, seed=None, reflected_only: bool = False,
                          samples: int | None = None, split_view: bool = False,
                          view_only: bool = False) -> np.ndarray:
         """Radiance per unit direct-normal sun illuminance, (n,) float32, as the Embree engine's.
@@ -245,7 +245,7 @@ class RadianceEngine:
         """The scattered part of :meth:`sun_coefficients` (``split_view``) per sun, (n, k)
         float32 (one rtrace pair per sun; ``cell`` is the Embree engine's and unused here)."""
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
-        cols = [self.sun_coefficients(origins, directions, s, seed, reflected_only=True,
+        cols = [self._sun_coefficients(origins, directions, s, seed, reflected_only=True,
                                       samples=samples, split_view=True)[:, 1] for s in suns]
         return np.stack(cols, axis=1).astype(np.float32) if cols else \
             np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
@@ -254,7 +254,7 @@ class RadianceEngine:
         """The ``view_only`` part of :meth:`sun_coefficients` (``split_view``,
         ``reflected_only``) per sun, (n, k) float32 (one rtrace per sun)."""
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
-        cols = [self.sun_coefficients(origins, directions, s, seed, reflected_only=True,
+        cols = [self._sun_coefficients(origins, directions, s, seed, reflected_only=True,
                                       samples=samples, split_view=True, view_only=True)[:, 0]
                 for s in suns]
         return np.stack(cols, axis=1).astype(np.float32) if cols else \
@@ -316,7 +316,7 @@ class RadianceEngine:
         k = len(np.asarray(suns, dtype=np.float64).reshape(-1, 3))
         return np.zeros((k, 0, 3)), np.zeros((k, 0)), np.zeros((k, 0))
 
-    def sensor_sun(self, positions, normals, sun, seed=None, by_group: bool = False,
+    def _sensor_sun(self, positions, normals, sun, seed=None, by_group: bool = False,
                    beam: bool = True, samples: int | None = None) -> np.ndarray:
         """Sun illuminance per unit direct-normal illuminance, (n,) float32 (as Embree's:
         without ``beam`` the sensor's own zero-bounce beam left out; ``by_group`` (n, g + 1))."""
@@ -330,7 +330,7 @@ class RadianceEngine:
 
         return (self._by_group(compute) if by_group else compute(self)).astype(np.float32)
 
-    def sensor_suns(self, positions, normals, suns, seed=None, by_group: bool = False,
+    def _sensor_suns(self, positions, normals, suns, seed=None, by_group: bool = False,
                     samples: int | None = None, cell: float = 0.0) -> np.ndarray:
         """:meth:`sensor_sun` without the beam per sun (k, 3), (n, k) or with ``by_group``
         (n, g + 1, k) float32: one rtrace run per sun (``cell`` is the Embree engine's)."""
@@ -338,15 +338,15 @@ class RadianceEngine:
         if len(suns) == 0:
             n = len(np.asarray(positions).reshape(-1, 3))
             return np.zeros((n, self.n_groups + 1, 0) if by_group else (n, 0), dtype=np.float32)
-        return np.stack([self.sensor_sun(positions, normals, s, seed, by_group, False, samples)
+        return np.stack([self._sensor_sun(positions, normals, s, seed, by_group, False, samples)
                          for s in suns], axis=-1)
 
-    def direct_sun(self, positions, normals, suns, with_groups: bool = False):
+    def _direct_sun(self, positions, normals, suns, with_groups: bool = False):
         """Zero-bounce beam per unit direct-normal illuminance, (n, k): one ``rcontrib -ab 0``
         with every distinct sun above the horizon as its own light source.  With
         ``with_groups`` also (n, k) int8, the window group of the first surface on the beam
         (``rtrace -om``; -1 none or no beam)."""
-        out = self._direct_sun(positions, normals, suns)
+        out = self._beam(positions, normals, suns)
         if not with_groups:
             return out
         pos = np.asarray(positions, float).reshape(-1, 3)
@@ -368,7 +368,8 @@ class RadianceEngine:
         self.rays_traced += len(rays)
         return proc.stdout.decode().split()
 
-    def _direct_sun(self, positions, normals, suns) -> np.ndarray:
+    def _beam(self, positions, normals, suns) -> np.ndarray:
+        """The zero-bounce beam, (n, k) float32 (``rcontrib -ab 0`` over the distinct suns)."""
         rays = np.hstack([np.asarray(positions, float).reshape(-1, 3),
                           np.asarray(normals, float).reshape(-1, 3)])
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
@@ -402,7 +403,7 @@ class RadianceEngine:
         coef = self.sky_coefficients(origins, directions, seed, samples=samples).astype(np.float64)
         out = coef @ np.asarray(sky_vector, dtype=np.float64)
         if sun is not None and dni > 0:
-            out += dni * self.sun_coefficients(origins, directions, sun, seed,
+            out += dni * self._sun_coefficients(origins, directions, sun, seed,
                                                reflected_only=not direct_disc, samples=samples)
         return out.astype(np.float32)
 

@@ -93,8 +93,8 @@ def grid_sun_count(sky: AnnualSky, sun_spacing: float = GRID_SUN_SPACING) -> int
 def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: bool,
                  sun_samples: int = GRID_SUN_SAMPLES, sun_spacing: float = GRID_SUN_SPACING):
     """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a)."""
-    kw = {"by_group": True} if by_group else {}
-    c = engine.sensor_sky_coefficients(pos, nrm, **kw).astype(np.float64)
+    sky_coefficients = engine.sensor_sky_coefficients_by_group if by_group else engine.sensor_sky_coefficients
+    c = sky_coefficients(pos, nrm).astype(np.float64)
     e = sky.sky_product(c, hours)                                  # (n, [g+1,] a)
     iv = sky.direct_normal[hours].astype(np.float64)
     suns = grid_suns(sky, sun_spacing)
@@ -103,8 +103,9 @@ def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: 
     if len(used) == 0:
         return e
     # one set of paths per point for all representative suns (sensor_suns)
-    s = engine.sensor_suns(pos, nrm, suns.directions[used], samples=sun_samples,
-                           seed=engine.settings.seed + 1000, cell=GRID_SUN_CELL, **kw)
+    sensor_suns = engine.sensor_suns_by_group if by_group else engine.sensor_suns
+    s = sensor_suns(pos, nrm, suns.directions[used], samples=sun_samples,
+                    seed=engine.settings.seed + 1000, cell=GRID_SUN_CELL)
     cols = np.flatnonzero(rep >= 0)
     e[..., cols] += s[..., np.searchsorted(used, rep[cols])].astype(np.float64) * iv[cols]
     return e
@@ -118,7 +119,7 @@ def grid_components(engine, closed_engine, positions, normals, sky: AnnualSky,
     e_open = _sky_and_sun(engine, positions, normals, sky, hours, True, sun_samples, sun_spacing)
     e_closed = _sky_and_sun(closed_engine, positions, normals, sky, hours, True, sun_samples,
                             sun_spacing)
-    beam, grp = engine.direct_sun(positions, normals, sky.sun_direction[hours], with_groups=True)
+    beam, grp = engine.direct_sun_groups(positions, normals, sky.sun_direction[hours])
     beam = beam * sky.direct_normal[hours][None, :]
     return GridComponents(e_open.astype(np.float32), e_closed.astype(np.float32),
                           beam.astype(np.float32), grp)

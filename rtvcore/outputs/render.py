@@ -75,7 +75,7 @@ def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, d
               samples=samples, direct_disc=False)
     lum = np.zeros((size, size))
     if denoise and engine.splits_view_paths:
-        parts = engine.radiance(origins, rays, sky_vector, split=True, **kw).astype(np.float64)
+        parts = engine.radiance_parts(origins, rays, sky_vector, **kw).astype(np.float64)
         dist, normal, matte = engine.first_surface(origins, rays)
         seen, rest = np.zeros((size, size)), np.zeros((size, size))
         seen[inside], rest[inside] = parts[:, 0], parts[:, 1]

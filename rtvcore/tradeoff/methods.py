@@ -80,9 +80,8 @@ def dense_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hours,
         if sunny[h]:
             s = sky.sun_direction[h].astype(np.float64)
             r0, t = engine.rays_traced, time.perf_counter()
-            lum = lum + sky.direct_normal[h] * engine.sun_coefficients(
-                _point_rays(point, len(d)), d, s, samples=ls.sun_ray_samples, seed=seed + h,
-                reflected_only=True)
+            lum = lum + sky.direct_normal[h] * engine.reflected_sun_coefficients(
+                _point_rays(point, len(d)), d, s, samples=ls.sun_ray_samples, seed=seed + h)
             cd = square_to_cone(cone_uv, s, half)
             disc = engine.sun_disc_radiance(point, cd, s)
             cost["t_sun"].append(time.perf_counter() - t)
