@@ -1,20 +1,23 @@
 """Renderers behind one interface.
 
-The samplers ask an engine for light along rays and never care which engine
-answers (:class:`rtvcore.engine.base.Engine`):
+The samplers and the study steps ask an engine for light along rays, at sensors and
+from a point, and never care which engine answers (:class:`rtvcore.engine.base.Engine`
+lists every query; each is a named method, no mode flags), for example:
 
 - ``sky_coefficients(origins, directions)`` -> (n, p) radiance per unit
   luminance of each sky patch (ground first, gendaymtx order);
 - ``sensor_sky_coefficients(positions, normals)`` -> (n, p) illuminance per
-  unit patch luminance (cosine weighted);
+  unit patch luminance (cosine weighted; ``_by_group``: per window group);
 - ``sun_coefficients(origins, directions, sun)`` -> (n,) radiance per unit
-  direct-normal illuminance of the sun disc, at full depth;
+  direct-normal illuminance of the sun disc, at full depth (``reflected_sun_*``: without
+  the directly seen disc);
 - ``direct_sun(positions, normals, suns)`` -> (n, k) zero-bounce beam
   illuminance per unit direct-normal illuminance (transmittance included);
 - ``radiance(origins, directions, sky_vector, sun, dni)`` -> (n,) luminance.
 
 ``embree`` is the default (a batched wavefront Monte Carlo path tracer on
-embreex), ``radiance`` runs rcontrib / rtrace from the pyradiance wheel.
+embreex, :mod:`rtvcore.engine.path_tracer`), ``radiance`` runs rcontrib / rtrace from
+the pyradiance wheel.
 """
 
 from rtvcore.engine.base import Engine, EngineSettings
