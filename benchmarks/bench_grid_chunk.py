@@ -91,10 +91,10 @@ def main() -> None:
     closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
     from rtvcore.metrics.grid import grid_components
     clock = Clock()
-    for e, tag in ((eng, "open"), (closed, "closed")):
-        clock.wrap(e, "sensor_sky_coefficients", f"sky_{tag}")
-        clock.wrap(e, "sensor_suns", f"sun_{tag}")
-    clock.wrap(eng, "direct_sun", "beam")
+    for e, tag in ((eng, "open"), (closed, "closed")):   # the engine's implementations
+        clock.wrap(e, "_sensor_sky_coefficients", f"sky_{tag}")
+        clock.wrap(e, "_sensor_suns", f"sun_{tag}")
+    clock.wrap(eng, "_direct_sun", "beam")
     t0, c0 = time.perf_counter(), time.process_time()
     comp = grid_components(eng, closed, pos, nrm, sky, sun_samples=acc.grid_sun_samples,
                            sun_spacing=float(cfg["sky"]["sun_spacing"]))
@@ -126,8 +126,9 @@ def accuracy(args, cfg, scene, sky, pos, nrm, comp) -> dict:
         closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
         arrays = {"pos": pos}
         for e, tag in ((eng, "open"), (closed, "closed")):
-            s = e.sensor_suns(pos, nrm, suns.directions[used], samples=args.reference_samples,
-                              seed=e.settings.seed + 7777, by_group=True, cell=0.0)
+            s = e.sensor_suns_by_group(pos, nrm, suns.directions[used],
+                                       samples=args.reference_samples,
+                                       seed=e.settings.seed + 7777, cell=0.0)
             arrays[tag] = s
         np.savez_compressed(ref_path, **arrays)
     ref = np.load(ref_path, allow_pickle=False)
@@ -144,7 +145,7 @@ def accuracy(args, cfg, scene, sky, pos, nrm, comp) -> dict:
     beam = comp.beam.astype(np.float64)
     comps = {}
     for e, tag in ((eng, "open"), (closed, "closed")):
-        c = e.sensor_sky_coefficients(pos, nrm, by_group=True).astype(np.float64)
+        c = e.sensor_sky_coefficients_by_group(pos, nrm).astype(np.float64)
         sky_e = sky.sky_product(c, hours)                          # (n, g+1, a)
         total = getattr(comp, tag).astype(np.float64)
         sun_ours = total - sky_e

@@ -114,8 +114,7 @@ def test_regions_give_the_same_reflected_sun_with_fewer_rays(scene_name, tmp_pat
         for e in (eng, eng.with_closed_shades(0.05)):
             monkeypatch.setattr(shadow_regions, "REGION_SIZES", sizes)
             r0 = e.rays_traced
-            s = e.sensor_suns(pos, nrm, suns, samples=256, seed=3, by_group=True,
-                              cell=GRID_SUN_CELL)
+            s = e.sensor_suns_by_group(pos, nrm, suns, samples=256, seed=3, cell=GRID_SUN_CELL)
             out.setdefault(label, []).append((s, e.rays_traced - r0))
     for (a, ra), (b, rb) in zip(out["regions"], out["cells"]):
         assert a.sum() > 0
