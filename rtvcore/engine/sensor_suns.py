@@ -62,8 +62,10 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
     out = np.zeros((n, n_slots, len(suns)))
     held, n_held, start = [], 0, 0
 
-    def flush():
-        v = {f: np.concatenate([h[f] for h in held]) for f in VERTEX_FIELDS}
+    rid_field = VERTEX_FIELDS.index("rid")
+
+    def flush():   # one concatenation of every recorded piece
+        v = {f: np.concatenate([h[i] for h in held]) for i, f in enumerate(VERTEX_FIELDS)}
         _estimate(engine, v, suns, out, n_slots, cell, _cells)
         held.clear()
 
@@ -71,11 +73,11 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
         rec, esc = [], []
         engine._trace(o, d, rid, m, np.pi / kk, rng, view_rays=False, by_group=by_group,
                       reflected_only=True, sequence=seq, record=rec, escapes=esc)
-        if rec:
-            v = dict(zip(VERTEX_FIELDS, (np.concatenate(x) for x in zip(*rec))))
-            v["rid"] = v["rid"].astype(np.int64) + start
-            held.append(v)
-            n_held += len(v["rid"])
+        for piece in rec:   # sensor indices of the call
+            piece = list(piece)
+            piece[rid_field] = piece[rid_field].astype(np.int64) + start
+            held.append(piece)
+            n_held += len(piece[rid_field])
         if esc:   # the disc along a reflecting specular chain: per sun it points into
             ed, ew, er, eg = (np.concatenate(x) for x in zip(*esc))
             ri, sj = np.nonzero(ed.astype(np.float64) @ suns.T >= COS_SUN)
