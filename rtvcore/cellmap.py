@@ -118,30 +118,40 @@ def encode_many(values: np.ndarray, base: int) -> list[Leaves]:
     Works on the non-zero cells only: a parent is a uniform cell when its four children are
     uniform, non-zero and equal; the children of any other parent are its leaves.  Leaves
     are ordered from the finest level down, each level in the raster order of its parents
-    and then the child's position in the parent.
+    and then the child's position in the parent.  Each level handles only the non-zero
+    cells left (sorted by parent and child), not the whole rasters.
     """
     val = np.asarray(values, dtype=np.float32)
     count, nu, nv = val.shape
     top = int(round(np.log2(nv / base)))
+    flat = np.flatnonzero(val != 0)         # one flat pass (n-D np.nonzero is far slower)
+    v = val.ravel()[flat]
+    s, cell = np.divmod(flat, nu * nv)
+    iu, iv = np.divmod(cell, nv)
     which, levels, index, value = [], [], [], []
     for lev in range(top, 0, -1):
-        pu, pv = val.shape[1] // 2, val.shape[2] // 2
-        # (raster, parent row, parent column, child row, child column): np.nonzero walks it
-        # in the leaves' order (parents in raster order, then the child's position)
-        blocks = val.reshape(count, pu, 2, pv, 2).transpose(0, 1, 3, 2, 4)
-        corner = blocks[..., :1, :1]
-        whole = (corner[..., 0, 0] != 0) & (blocks == corner).all(axis=(-2, -1))
-        s, iu, iv, cu, cv = np.nonzero(np.where(whole[..., None, None], 0, blocks))
-        which.append(s)
-        levels.append(np.full(len(s), lev, np.int8))
-        index.append(((2 * iu + cu) * (2 * pv) + 2 * iv + cv).astype(np.int32))
-        value.append(blocks[s, iu, iv, cu, cv])
-        val = np.where(whole, corner[..., 0, 0], np.float32(0))
-    s, iu, iv = np.nonzero(val)
-    which.append(s)
-    levels.append(np.zeros(len(s), np.int8))
-    index.append((iu * val.shape[2] + iv).astype(np.int32))
-    value.append(val[s, iu, iv])
+        pu, pv = nu // 2, nv // 2
+        parent = (s * pu + (iu >> 1)) * pv + (iv >> 1)
+        order = np.argsort(parent * 4 + (iu & 1) * 2 + (iv & 1), kind="stable")
+        s, iu, iv, v, parent = s[order], iu[order], iv[order], v[order], parent[order]
+        start = np.flatnonzero(np.r_[True, parent[1:] != parent[:-1]]) if len(parent) else parent
+        size = np.diff(np.r_[start, len(parent)])
+        first = np.repeat(v[start], size)
+        differs = np.add.reduceat((v != first).astype(np.int64), start) if len(start) else size
+        whole = (size == 4) & (differs == 0)
+        leaf = ~np.repeat(whole, size)
+        which.append(s[leaf])
+        levels.append(np.full(int(leaf.sum()), lev, np.int8))
+        index.append((iu[leaf] * nv + iv[leaf]).astype(np.int32))
+        value.append(v[leaf])
+        keep = start[whole]
+        s, iu, iv, v = s[keep], iu[keep] >> 1, iv[keep] >> 1, v[keep]
+        nu, nv = pu, pv
+    order = np.argsort((s * nu + iu) * nv + iv, kind="stable")
+    which.append(s[order])
+    levels.append(np.zeros(len(order), np.int8))
+    index.append((iu[order] * nv + iv[order]).astype(np.int32))
+    value.append(v[order])
     which = np.concatenate(which)
     order = np.argsort(which, kind="stable")
     cuts = np.cumsum(np.bincount(which, minlength=count))[:-1]

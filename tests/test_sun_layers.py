@@ -56,6 +56,43 @@ def test_leaves_encode_a_raster_exactly():
     assert np.array_equal(cellmap.lookup(leaves, base, top, uv), img.ravel())
 
 
+def _dense_leaves(img: np.ndarray, base: int) -> cellmap.Leaves:
+    """The leaves by the definition, on whole rasters: 2 x 2 blocks of one non-zero value merge,
+    the non-zero children of any other block are leaves (finest level first, parents in raster
+    order, then the child's position)."""
+    val, lv, ix, vl = img.astype(np.float32), [], [], []
+    for lev in range(int(round(np.log2(img.shape[1] / base))), 0, -1):
+        b = val.reshape(val.shape[0] // 2, 2, val.shape[1] // 2, 2).transpose(0, 2, 1, 3)
+        whole = (b[..., 0, 0] != 0) & (b == b[..., :1, :1]).all(axis=(-2, -1))
+        iu, iv, cu, cv = np.nonzero(np.where(whole[..., None, None], 0, b))
+        lv.append(np.full(len(iu), lev, np.int8))
+        ix.append(((2 * iu + cu) * val.shape[1] + 2 * iv + cv).astype(np.int32))
+        vl.append(b[iu, iv, cu, cv])
+        val = np.where(whole, b[..., 0, 0], np.float32(0))
+    iu, iv = np.nonzero(val)
+    return cellmap.Leaves(np.concatenate(lv + [np.zeros(len(iu), np.int8)]),
+                          np.concatenate(ix + [(iu * val.shape[1] + iv).astype(np.int32)]),
+                          np.concatenate(vl + [val[iu, iv]]))
+
+
+def test_encode_many_gives_each_rasters_leaves_in_order():
+    rng = np.random.default_rng(5)
+    base, top = 4, 3
+    r = cellmap.resolution(base, top)
+    coarse = rng.choice(np.float32([0, 0, 1.5, 0.25]), size=(6, 2 * base * 2, base * 2))
+    stack = np.repeat(np.repeat(coarse, 4, axis=1), 4, axis=2)      # uniform 4 x 4 blocks
+    hit = rng.random(stack.shape) < 0.05                            # broken by single cells
+    stack[hit] = rng.choice(np.float32([0, 3.0, 1.5]), size=int(hit.sum()))
+    stack[2] = 0                                                    # an empty raster
+    assert stack.shape[1:] == (2 * r, r)
+    for got, img in zip(cellmap.encode_many(stack, base), stack):
+        want = _dense_leaves(img, base)
+        assert len(want.value) < np.count_nonzero(img) or not img.any()
+        for f in ("level", "index", "value"):
+            assert getattr(got, f).dtype == getattr(want, f).dtype
+            assert np.array_equal(getattr(got, f), getattr(want, f)), f
+
+
 def test_painted_cells_partition_the_sphere():
     rng = np.random.default_rng(2)
     base = 4
