@@ -498,9 +498,10 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
     chord = _chord(search_radius / 2)
     act = mask.any(axis=1)                  # the samples that are ever sources
     index = np.arange(n) if index is None else np.asarray(index)
-    m = mask[act]
-    L = lum[act]
-    da, oa = d[act], omega[act]
+    if act.all():                           # (the annual path passes only those)
+        m, L, da, oa = mask, lum, d, omega
+    else:
+        m, L, da, oa = mask[act], lum[act], d[act], omega[act]
     px, py = _plane(da, vd, vu) if len(da) else (np.zeros(0), np.zeros(0))
     # the source discs (indices into the flattened discs; their hours disc_hour[dh])
     dh = np.flatnonzero(smask) if disc is not None else np.zeros(0, dtype=np.int64)
@@ -530,10 +531,12 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
             return _hourly_components(g, da, mk, chord, ex)[1]
     # nodes: the source samples of every hour, hour-major (as the components number them),
     # then the source discs
-    node_h, node_s = np.nonzero(m.T)
+    # (one flat pass over a copy: n-D np.nonzero and 2-D gathers are far slower)
+    node_f = np.flatnonzero(m.T.ravel())
+    node_h, node_s = np.divmod(node_f, len(m))
     nn = len(node_s)
     lab = components(m, np.arange(len(dh)), (node_h, node_s))
-    node_l, node_w = L[node_s, node_h], oa[node_s]
+    node_l, node_w = L.T.ravel()[node_f], oa[node_s]
     node_x, node_y = px[node_s], py[node_s]
     if len(dh):
         node_l = np.concatenate([node_l, sl[dh]])
