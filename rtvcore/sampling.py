@@ -347,8 +347,17 @@ def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyFi
         sizes = [len(uv) for uv, _ in asks]
         uv = np.concatenate([uv for uv, _ in asks])
         ray_sun = np.repeat(np.asarray(which, dtype=np.int64), sizes)
-        values = engine.view_sun_rays(np.repeat(origin, len(uv), 0), square_to_sphere(uv), suns,
-                                      ray_sun, samples=settings.sun_ray_samples)
+        # a position several suns ask for (the specular search's finest-level cell centres
+        # overlap from sun to sun) is traced once and estimated for each of them
+        _, first, pair_ray = np.unique(np.ascontiguousarray(uv).view(np.complex128).ravel(),
+                                       return_index=True, return_inverse=True)
+        if len(first) < len(uv):
+            values = engine.view_sun_rays(np.repeat(origin, len(first), 0),
+                                          square_to_sphere(uv[first]), suns, ray_sun,
+                                          samples=settings.sun_ray_samples, pair_ray=pair_ray.ravel())
+        else:
+            values = engine.view_sun_rays(np.repeat(origin, len(uv), 0), square_to_sphere(uv),
+                                          suns, ray_sun, samples=settings.sun_ray_samples)
         np.add.at(rays, ray_sun, settings.sun_ray_samples)
         return np.split(values, np.cumsum(sizes)[:-1])
 

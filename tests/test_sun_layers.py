@@ -145,6 +145,26 @@ def test_view_paths_are_deterministic(room):
     assert np.allclose(many, a, rtol=1e-4, atol=1e-6)
 
 
+def test_a_direction_several_suns_ask_for_is_traced_once(room):
+    """view_sun_rays with (ray, sun) pairs: the values of tracing each pair's ray for its sun."""
+    eng = make_engine("embree", room, EngineSettings(mf=1, bounces=2))
+    point = np.array([2.0, 4.5, 1.2])
+    d = square_to_sphere(jittered_grid(16, 8, np.random.default_rng(6), width=2))
+    o = np.repeat(point[None], len(d), 0)
+    rng = np.random.default_rng(7)
+    pair_ray = np.concatenate([np.arange(len(d)), rng.integers(0, len(d), 300)])   # some twice
+    pair_ray = pair_ray[rng.permutation(len(pair_ray))]
+    pair_sun = rng.integers(0, len(SUNS), len(pair_ray))
+    before = eng.rays_traced
+    shared = eng.view_sun_rays(o, d, SUNS, pair_sun, samples=1, pair_ray=pair_ray)
+    traced = eng.rays_traced - before
+    before = eng.rays_traced
+    alone = eng.view_sun_rays(o[pair_ray], d[pair_ray], SUNS, pair_sun, samples=1)
+    assert eng.rays_traced - before > traced
+    assert (alone > 0).sum() >= 5           # sunlit floor and the sun in the mirror seen
+    assert np.array_equal(shared, alone)
+
+
 @pytest.fixture(scope="module")
 def layered(room):
     """A point's sky lightfield and its sun fields for SUNS, with what made them."""

@@ -93,9 +93,11 @@ class Engine(Protocol):
 
     def view_sun_rays(self, origins: np.ndarray, directions: np.ndarray, suns: np.ndarray,
                       ray_sun: np.ndarray, seed: int | None = None,
-                      samples: int | None = None) -> np.ndarray:
+                      samples: int | None = None, pair_ray: np.ndarray | None = None) -> np.ndarray:
         """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]`` (ray_sun (n,) int), (n,)
-        float32: the rays of many suns' view-layer samplers traced as one batch."""
+        float32: the rays of many suns' view-layer samplers traced as one batch.  With
+        ``pair_ray`` (m,) int: the values of m (ray, sun) pairs (ray ``pair_ray[i]``, sun
+        ``ray_sun[i]``), (m,), a direction several suns ask for given once."""
 
     def sensor_suns(self, positions: np.ndarray, normals: np.ndarray, suns: np.ndarray,
                     seed: int | None = None, by_group: bool = False, samples: int | None = None,

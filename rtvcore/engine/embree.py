@@ -93,6 +93,19 @@ def _per_group(value, n_groups: int, what: str) -> np.ndarray:
     return v
 
 
+def _per_pair(rid: np.ndarray, n_pair: np.ndarray, first_pair: np.ndarray):
+    """Items of rays ``rid`` (n,) repeated once per (ray, sun) pair of their ray.
+
+    ``n_pair`` (r,): pairs of each ray, ``first_pair`` (r,): its first pair's row.  Returns
+    (the item each copy is of, the copy's pair row), each item's copies consecutive and the
+    items in their order, so each pair gets its ray's items in the order they came.
+    """
+    reps = n_pair[rid]
+    take = np.repeat(np.arange(len(rid)), reps)
+    start = np.cumsum(reps) - reps
+    return take, first_pair[rid[take]] + (np.arange(len(take)) - start[take])
+
+
 class EmbreeEngine:
     """Path tracer over a compiled :class:`~rtvcore.scene.Scene`.
 
@@ -644,14 +657,20 @@ class EmbreeEngine:
         return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True)
 
     def view_sun_rays(self, origins, directions, suns, ray_sun, seed: int | None = None,
-                      samples: int | None = None) -> np.ndarray:
+                      samples: int | None = None, pair_ray: np.ndarray | None = None) -> np.ndarray:
         """:meth:`view_sun` with each ray's own sun, (n,) float32.
 
         ``ray_sun`` (n,) int indexes ``suns`` (k, 3): the rays of many suns' samplers traced
-        together, each vertex estimated for its ray's sun only.
+        together, each vertex estimated for its ray's sun only.  With ``pair_ray`` (m,) int
+        (indices of the rays), the values of m (ray, sun) pairs, pair i being ray
+        ``pair_ray[i]`` with sun ``ray_sun[i]``, (m,): a direction that several suns ask for
+        is traced once and estimated for each of them (the same values as tracing it once
+        per sun: view paths make no random choice).
         """
+        pairs = (None if pair_ray is None else np.asarray(pair_ray, dtype=np.int64),
+                 np.asarray(ray_sun, dtype=np.int64))
         return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True,
-                               own=np.asarray(ray_sun, dtype=np.int64))
+                               own=pairs)
 
     def _sun_layer(self, origins, directions, suns, seed, samples, cell, view: bool,
                    own: np.ndarray | None = None) -> np.ndarray:
@@ -662,7 +681,14 @@ class EmbreeEngine:
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
         suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
         rng = np.random.default_rng(self.settings.seed if seed is None else seed)
-        out = np.zeros((len(o), len(suns) if own is None else 1))
+        single = own is not None and own[0] is None       # one pair per ray, in ray order
+        if own is None:
+            out = np.zeros((len(o), len(suns)))
+        else:   # (ray, sun) pairs, ordered by ray: the pairs of rays a..b are rows pa[a]..pa[b]
+            order = None if single else np.argsort(own[0], kind="stable")
+            pair_sun = own[1] if single else own[1][order]
+            pa = np.arange(len(o) + 1) if single else np.searchsorted(own[0][order], np.arange(len(o) + 1))
+            out = np.zeros((len(pair_sun), 1))
         for a, b in self._batches(len(o), k):
             m = b - a
             rid = np.repeat(np.arange(m, dtype=np.int32), k)
@@ -673,21 +699,37 @@ class EmbreeEngine:
                         np.repeat(d[a:b], k, 0).astype(np.float32), rid, m, 1.0 / k, rng,
                         sequence=seq, split_view=True, view_only=view, record=rec,
                         record_view=view, escapes=esc if view else None)
+            rows = slice(a, b) if own is None else slice(pa[a], pa[b])
+            if own is not None and not single:  # each ray's pairs: its vertices once per pair
+                n_pair = np.diff(pa[a:b + 1])
+                first_pair = pa[a:b] - pa[a]
             if rec:
                 v = dict(zip(VERTEX_FIELDS, (np.concatenate(x) for x in zip(*rec))))
-                out[a:b] = (self._sun_estimates(v, suns, m, cell) if own is None
-                             else self._own_sun_estimates(v, suns, own[a:b], m))
+                if own is None:
+                    out[rows] = self._sun_estimates(v, suns, m, cell)
+                else:
+                    if not single:
+                        take, v["rid"] = _per_pair(v["rid"], n_pair, first_pair)
+                        v = {key: (x if key == "rid" else x[take]) for key, x in v.items()}
+                    out[rows] = self._own_sun_estimates(v, suns, pair_sun[rows], len(pair_sun[rows]))
             if esc:
                 # the sun disc along a reflecting specular chain (a mirror image)
                 ed, ew, er, _ = (np.concatenate(x) for x in zip(*esc))
                 if own is None:
                     ri, sj = np.nonzero((ed.astype(np.float64) @ suns.T) >= COS_SUN)
                 else:
+                    if not single:
+                        take, er = _per_pair(er, n_pair, first_pair)
+                        ed, ew = ed[take], ew[take]
                     ri = np.flatnonzero(np.einsum("ij,ij->i", ed.astype(np.float64),
-                                                  suns[own[a:b][er]]) >= COS_SUN)
+                                                  suns[pair_sun[rows][er]]) >= COS_SUN)
                     sj = np.zeros(len(ri), dtype=np.int64)
-                np.add.at(out[a:b], (er[ri], sj), ew[ri] / SUN_SOLID_ANGLE)
-        return (out if own is None else out[:, 0]).astype(np.float32)
+                np.add.at(out[rows], (er[ri], sj), ew[ri] / SUN_SOLID_ANGLE)
+        if own is None or single:
+            return (out if own is None else out[:, 0]).astype(np.float32)
+        back = np.empty(len(pair_sun))
+        back[order] = out[:, 0]
+        return back.astype(np.float32)
 
     def _sun_estimates(self, v: dict, suns: np.ndarray, m: int, cell: float) -> np.ndarray:
         """Next-event estimates of recorded vertices for each sun, summed per ray, (m, k).

@@ -259,11 +259,14 @@ class RadianceEngine:
             np.zeros((len(np.asarray(origins).reshape(-1, 3)), 0), np.float32)
 
     def view_sun_rays(self, origins, directions, suns, ray_sun, seed=None,
-                      samples: int | None = None) -> np.ndarray:
+                      samples: int | None = None, pair_ray: np.ndarray | None = None) -> np.ndarray:
         """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]``, (n,) float32 (one rtrace
-        per sun over that sun's rays)."""
+        per sun over that sun's rays); ``pair_ray``: see the base class (here every pair's
+        ray is traced for its sun)."""
         o = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
         d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        if pair_ray is not None:
+            o, d = o[np.asarray(pair_ray)], d[np.asarray(pair_ray)]
         ray_sun = np.asarray(ray_sun, dtype=np.int64)
         suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
         out = np.zeros(len(o), dtype=np.float32)
