@@ -280,6 +280,7 @@ class _Painter:
                        for u in uvs]
         self.levels = [0] * len(uvs)
         self.extra = [u[n0:] for u in uvs]
+        self._extra_cells: dict = {}      # (sampler, level) -> the extra positions' cells
 
     def _up(self, j: int, lev: int) -> np.ndarray:
         img, f = self.images[j], 1 << (lev - self.levels[j])
@@ -288,7 +289,9 @@ class _Painter:
     def _lay_extra(self, j: int, img: np.ndarray, lev: int) -> np.ndarray:
         if len(self.extra[j]):
             img = img.copy()
-            iu, iv = cellmap.cells_at(self.extra[j], self.base, lev)
+            if (j, lev) not in self._extra_cells:
+                self._extra_cells[j, lev] = cellmap.cells_at(self.extra[j], self.base, lev)
+            iu, iv = self._extra_cells[j, lev]
             img[iu, iv] = self.n0 + np.arange(len(iu), dtype=np.int32)
         return img
 
@@ -334,13 +337,10 @@ def _draw(prob: np.ndarray, rng: np.random.Generator, settings: SamplerSettings,
     idx = np.flatnonzero(pick)
     if len(idx) > budget:  # keep the most detailed cells
         score = prob.ravel()[idx] - draw.ravel()[idx] * 1e-6
-        keep = idx[np.argpartition(score, -budget)[-budget:]]
-        pick = np.zeros(pick.size, dtype=bool)
-        pick[keep] = True
-        pick = pick.reshape(prob.shape)
-    if not pick.any():
+        idx = np.sort(idx[np.argpartition(score, -budget)[-budget:]])
+    if not len(idx):
         return None
-    chosen = np.argwhere(pick)
+    chosen = np.stack(np.divmod(idx, prob.shape[1]), axis=1)     # np.argwhere's (row, column)
     return (chosen + rng.random(chosen.shape)) / np.array([res, res])
 
 
