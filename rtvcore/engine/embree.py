@@ -43,6 +43,8 @@ MAX_LAYERS = 16
 VIEW_SPLIT_DEPTH = 2
 #: what :meth:`EmbreeEngine._trace` records per vertex for later sun estimates
 VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tri", "pg")
+#: the vertex fields :meth:`EmbreeEngine._own_sun_estimates` reads (besides ``rid``)
+OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td")
 
 
 def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -709,8 +711,14 @@ class EmbreeEngine:
                     out[rows] = self._sun_estimates(v, suns, m, cell)
                 else:
                     if not single:
-                        take, v["rid"] = _per_pair(v["rid"], n_pair, first_pair)
-                        v = {key: (x if key == "rid" else x[take]) for key, x in v.items()}
+                        # only vertices with a lobe towards a sun add anything (the others,
+                        # e.g. on glass, add exact zeros): those copied once per pair
+                        live = np.flatnonzero(((v["rd"] > 0) | (v["td"] > 0) | ((v["alpha"] > 0) & (v["rs"] > 0)))
+                                              & (self._vertex_weights(v) > 0))
+                        take, rid = _per_pair(v["rid"][live], n_pair, first_pair)
+                        take = live[take]
+                        v = {key: v[key][take] for key in OWN_ESTIMATE_FIELDS}
+                        v["rid"] = rid
                     out[rows] = self._own_sun_estimates(v, suns, pair_sun[rows], len(pair_sun[rows]))
             if esc:
                 # the sun disc along a reflecting specular chain (a mirror image)
