@@ -776,13 +776,12 @@ class EmbreeEngine:
         if len(rough):
             lobe = np.zeros((len(rough), len(suns)))
             oc = owner[rough]
-            for j in range(len(suns)):
-                front = np.flatnonzero((cs[oc, j] > 0) & (trans[oc, j] > 0))
-                if len(front):
-                    rows = rough[front]
-                    lobe[front, j] = v["rs"][rows] * lobe_pdf(
-                        v["d"][rows], np.broadcast_to(dirs[j], (len(rows), 3)), v["nf"][rows],
-                        v["alpha"][rows]) * trans[oc[front], j]
+            # every (rough vertex, sun) pair in front at once (the lobe is per pair)
+            fi, fj = np.nonzero((cs[oc] > 0) & (trans[oc] > 0))
+            if len(fi):
+                rows = rough[fi]
+                lobe[fi, fj] = v["rs"][rows] * lobe_pdf(v["d"][rows], dirs[fj], v["nf"][rows],
+                                                        v["alpha"][rows]) * trans[oc[fi], fj]
             per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
                                         shape=(m, len(rough)))
             out += per_ray @ lobe
