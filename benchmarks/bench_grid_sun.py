@@ -49,10 +49,11 @@ def main() -> None:
 
     import rtvcore
     from rtvcore.engine import make_engine
-    from rtvcore.grid import grid_components, grid_metrics, grid_suns
-    from rtvcore.points import floor_grid
-    from rtvcore.presets import accuracy_settings, engine_settings
-    from rtvcore.scene import compile_scene
+    from rtvcore.metrics.grid import grid_components, grid_metrics, grid_suns
+    from rtvcore.scene.points import floor_grid
+    from rtvcore.presets import accuracy_settings
+    from rtvcore.settings import engine_settings
+    from rtvcore.scene.model import compile_scene
 
     study = DefaultStudy()
     cfg, sky = study.cfg, study.sky
@@ -70,7 +71,7 @@ def main() -> None:
             pos = floor_grid([[0, 0], [5, 0], [5, 10], [0, 10]], 0.61, 0.76, 0.0, 0.3)
             nrm = np.tile([0, 0, 1.0], (len(pos), 1))
     eng = make_engine("embree", scene, settings)
-    eng.set_window_groups([scene.triangles_of_modifiers(m) for m in groups])
+    eng.set_window_groups(groups)
     sun_samples = accuracy_settings(cfg).grid_sun_samples
     t0, c0 = time.perf_counter(), time.process_time()
     comp = grid_components(eng, eng.with_closed_shades(0.05), pos, nrm, sky, sun_samples=sun_samples)
@@ -90,7 +91,7 @@ def main() -> None:
 
 def accuracy(eng, pos, nrm, sky, sun_samples, suns) -> dict:
     """Times and hourly errors of the reflected sun (blinds open), see the module docstring."""
-    from rtvcore.grid import GRID_SUN_CELL
+    from rtvcore.metrics.grid import GRID_SUN_CELL
     hours = sky.analysis_hours
     rep = suns.hour_sun[hours]
     lit = rep >= 0

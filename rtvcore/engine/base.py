@@ -7,8 +7,8 @@ from typing import Protocol
 
 import numpy as np
 
-from ..presets import PRESETS, AccuracySettings
-from ..solar import SUN_DIAMETER_DEG
+from rtvcore.presets import PRESETS, AccuracySettings
+from rtvcore.sky.solar import SUN_DIAMETER_DEG
 
 _DEFAULT = PRESETS["default"]
 
@@ -65,9 +65,23 @@ class EngineSettings:
 
 
 class Engine(Protocol):
-    """What the samplers need from a renderer (world coordinates, metres)."""
+    """What the samplers and the study steps need from a renderer (world coordinates,
+    metres); both engines implement all of it."""
 
+    name: str
     settings: EngineSettings
+    #: paths traced so far (the samplers' and the trade-off study's cost count)
+    rays_traced: int
+    #: window groups set by :meth:`set_window_groups`
+    n_groups: int
+    #: ``radiance(..., split=True)`` and ``first_surface`` exist (pictures smoothed per part)
+    splits_view_paths: bool
+
+    def set_window_groups(self, modifiers: list[list[str]]) -> None:
+        """Window groups by their glazing modifiers (the LM-83 blinds are operated per group)."""
+
+    def with_closed_shades(self, transmittance=0.05, reflectance=0.4) -> "Engine":
+        """A copy whose window-group glazing is a closed diffusing shade."""
 
     def sky_coefficients(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """Radiance per unit patch luminance, (n, p) float32 (ground column first)."""
@@ -119,6 +133,16 @@ class Engine(Protocol):
                           sun: np.ndarray) -> np.ndarray:
         """Radiance of the directly seen sun disc per unit direct-normal illuminance, (n,)."""
 
+    def disc_view(self, origin: np.ndarray, suns: np.ndarray,
+                  rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """The sun disc seen from one point for many suns (k, 3), zero-bounce: (mean beam
+        transmittance of its visible part (k,), visible share (k,))."""
+
+    def mirror_discs(self, origin: np.ndarray, suns: np.ndarray,
+                     rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The sun's images in mirror planes that the sun layers leave out: directions
+        (k, q, 3), transmittance (k, q), visible share (k, q) (q = 0: none left out)."""
+
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Stratified directions over each sun's disc, for the engines' ``disc_view``.
@@ -129,8 +153,8 @@ def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.nd
     up : (u,) indices of the suns above the horizon
     directions : (u, m, 3) directions over their discs (m about ``rays``)
     """
-    from ..mapping import square_to_cone
-    from ..frames import orthonormal_basis
+    from rtvcore.geometry.mapping import square_to_cone
+    from rtvcore.geometry.frames import orthonormal_basis
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
     side = max(1, int(round(np.sqrt(rays))))
