@@ -28,8 +28,17 @@ FLAT_NAMES = {"rtvcore.metrics.grid": "rtvcore.grid", "rtvcore.metrics.annual_gl
 def rtv_module(name: str):
     """The module ``name`` of the rtvcore on sys.path, also in trees before the subpackages."""
     import importlib
+    import importlib.util
 
+    import rtvcore
+
+    # the editable install of the main checkout would supply a module an older tree lacks
+    # (e.g. rtvcore.settings): take only the tree's own
+    root = Path(rtvcore.__file__).resolve().parent
     try:
-        return importlib.import_module(name)
+        spec = importlib.util.find_spec(name)
     except ModuleNotFoundError:
-        return importlib.import_module(FLAT_NAMES[name])
+        spec = None
+    if spec is not None and spec.origin and Path(spec.origin).resolve().is_relative_to(root):
+        return importlib.import_module(name)
+    return importlib.import_module(FLAT_NAMES[name])
