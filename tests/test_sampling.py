@@ -241,3 +241,27 @@ def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
     # off by far more.
     assert abs(np.mean(errs)) < 0.025, errs
     assert np.all(np.abs(errs) < 0.06), errs
+
+
+def test_grid_nearest_is_the_kd_query():
+    """The nearest-sample estimate found 2 x 2 cells at a time equals the query cell by cell:
+    sparse and clustered samples, and samples on cell centres (ties between neighbours)."""
+    from scipy.spatial import cKDTree
+
+    from rtvcore.sampling.wavelet_sampler import _grid_cells, _grid_nearest
+
+    rng = np.random.default_rng(8)
+    res = 256
+    nu, nv = 2 * res, res
+    centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / 2, nv])
+    sets = [rng.random((300, 2)) * [2, 1],                              # sparse: most blocks one sample
+            np.concatenate([rng.random((2000, 2)) * 0.05 + 0.5, rng.random((50, 2)) * [2, 1]]),
+            centres[rng.choice(len(centres), 400, replace=False)]]      # exactly on cell centres
+    for u in sets:
+        tree = cKDTree(u)
+        got = _grid_nearest(tree, centres, nu, nv, res)
+        assert np.array_equal(got, tree.query(centres)[1])
+    # the sparse set takes most blocks whole (else this would test nothing)
+    block = (_grid_cells(nu // 2, nv // 2) * 2 + 1.0) / res
+    dist, _ = cKDTree(sets[0]).query(block, k=2)
+    assert np.mean(dist[:, 1] - dist[:, 0] > np.sqrt(2) / res) > 0.5

@@ -324,7 +324,37 @@ def _nearest_estimates(uvs: list, guides: list, r0: int, lev: int, width: int) -
     res = r0 * 2 ** lev
     nu, nv = width * res, res
     centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
-    return np.stack([g[cKDTree(u).query(centres)[1]].reshape(nu, nv) for u, g in zip(uvs, guides)])
+    return np.stack([g[_grid_nearest(cKDTree(u), centres, nu, nv, res)].reshape(nu, nv)
+                     for u, g in zip(uvs, guides)])
+
+
+#: grids of more cells than this find their nearest samples 2 x 2 cells at a time where they can
+#: (:func:`_grid_nearest`)
+BLOCK_NEAREST_CELLS = 1 << 16
+
+
+def _grid_nearest(tree: cKDTree, centres: np.ndarray, nu: int, nv: int, res: int) -> np.ndarray:
+    """``tree.query(centres)[1]`` for the centres (nu nv, 2) of a grid of square cells of side
+    1 / res (row-major, nu and nv even), (nu nv,) int.
+
+    A 2 x 2 block whose centre has its nearest sample closer, by more than the block's
+    diagonal between cell centres, than the second nearest has that sample nearest to each of
+    its cells (strictly: no tie), so only the other blocks' cells are queried one by one.
+    """
+    if nu * nv <= BLOCK_NEAREST_CELLS or nu % 2 or nv % 2 or tree.n < 2:
+        return tree.query(centres)[1]
+    pu, pv = nu // 2, nv // 2
+    block = (_grid_cells(pu, pv) * 2 + 1.0) / res
+    dist, near = tree.query(block, k=2)
+    safe = dist[:, 1] - dist[:, 0] > np.sqrt(2.0) / res * (1 + 1e-9) + 1e-12
+    out = np.empty((pu, 2, pv, 2), dtype=near.dtype)
+    out[...] = near[:, 0].reshape(pu, 1, pv, 1)
+    out = out.reshape(nu, nv)
+    bu, bv = np.divmod(np.flatnonzero(~safe), pv)
+    cells = ((2 * bu[:, None] + np.array([0, 0, 1, 1])) * nv
+             + 2 * bv[:, None] + np.array([0, 1, 0, 1])).ravel()
+    out.reshape(-1)[cells] = tree.query(centres[cells])[1]
+    return out.reshape(-1)
 
 
 def _draw(prob: np.ndarray, rng: np.random.Generator, settings: SamplerSettings,
