@@ -371,7 +371,7 @@ def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyFi
                                        first=[first[:, j] for j in range(len(suns))], owners=True)
     leaves = []
     for a in range(0, len(suns), ENCODE_STACK):
-        leaves += cellmap.encode_many(np.stack([refl[j].values[owners[j], 0]
+        leaves += cellmap.encode_many(np.stack([refl[j].values[:, 0][owners[j]]      # (1-D take)
                                                 for j in range(a, min(a + ENCODE_STACK, len(suns)))]),
                                       settings.sun.start_resolution)
     return leaves, rays
