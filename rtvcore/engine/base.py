@@ -189,8 +189,10 @@ class Engine(Protocol):
         """:meth:`sun_view_part` for many suns (k, 3), (n, k)."""
 
     def view_sun_rays(self, origins, directions, suns, ray_sun, seed=None,
-                      samples=None) -> np.ndarray:
-        """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]`` (ray_sun (n,) int), (n,)."""
+                      samples=None, pair_ray=None) -> np.ndarray:
+        """:meth:`view_sun` with each ray's own sun ``suns[ray_sun]`` (ray_sun (n,) int), (n,).
+        With ``pair_ray`` (m,) int: the values of m (ray, sun) pairs (ray ``pair_ray[i]``, sun
+        ``ray_sun[i]``), (m,), a direction several suns ask for given once."""
 
     def radiance(self, origins, directions, sky_vector, sun=None, dni: float = 0.0, seed=None,
                  samples=None, direct_disc: bool = True) -> np.ndarray:

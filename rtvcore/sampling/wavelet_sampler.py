@@ -280,6 +280,7 @@ class _Painter:
                        for u in uvs]
         self.levels = [0] * len(uvs)
         self.extra = [u[n0:] for u in uvs]
+        self._extra_cells: dict = {}      # (sampler, level) -> the extra positions' cells
 
     def _up(self, j: int, lev: int) -> np.ndarray:
         img, f = self.images[j], 1 << (lev - self.levels[j])
@@ -288,7 +289,9 @@ class _Painter:
     def _lay_extra(self, j: int, img: np.ndarray, lev: int) -> np.ndarray:
         if len(self.extra[j]):
             img = img.copy()
-            iu, iv = cellmap.cells_at(self.extra[j], self.base, lev)
+            if (j, lev) not in self._extra_cells:
+                self._extra_cells[j, lev] = cellmap.cells_at(self.extra[j], self.base, lev)
+            iu, iv = self._extra_cells[j, lev]
             img[iu, iv] = self.n0 + np.arange(len(iu), dtype=np.int32)
         return img
 
@@ -321,7 +324,37 @@ def _nearest_estimates(uvs: list, guides: list, r0: int, lev: int, width: int) -
     res = r0 * 2 ** lev
     nu, nv = width * res, res
     centres = (_grid_cells(nu, nv) + 0.5) / np.array([nu / width, nv])
-    return np.stack([g[cKDTree(u).query(centres)[1]].reshape(nu, nv) for u, g in zip(uvs, guides)])
+    return np.stack([g[_grid_nearest(cKDTree(u), centres, nu, nv, res)].reshape(nu, nv)
+                     for u, g in zip(uvs, guides)])
+
+
+#: grids of more cells than this find their nearest samples 2 x 2 cells at a time where they can
+#: (:func:`_grid_nearest`)
+BLOCK_NEAREST_CELLS = 1 << 16
+
+
+def _grid_nearest(tree: cKDTree, centres: np.ndarray, nu: int, nv: int, res: int) -> np.ndarray:
+    """``tree.query(centres)[1]`` for the centres (nu nv, 2) of a grid of square cells of side
+    1 / res (row-major, nu and nv even), (nu nv,) int.
+
+    A 2 x 2 block whose centre has its nearest sample closer, by more than the block's
+    diagonal between cell centres, than the second nearest has that sample nearest to each of
+    its cells (strictly: no tie), so only the other blocks' cells are queried one by one.
+    """
+    if nu * nv <= BLOCK_NEAREST_CELLS or nu % 2 or nv % 2 or tree.n < 2:
+        return tree.query(centres)[1]
+    pu, pv = nu // 2, nv // 2
+    block = (_grid_cells(pu, pv) * 2 + 1.0) / res
+    dist, near = tree.query(block, k=2)
+    safe = dist[:, 1] - dist[:, 0] > np.sqrt(2.0) / res * (1 + 1e-9) + 1e-12
+    out = np.empty((pu, 2, pv, 2), dtype=near.dtype)
+    out[...] = near[:, 0].reshape(pu, 1, pv, 1)
+    out = out.reshape(nu, nv)
+    bu, bv = np.divmod(np.flatnonzero(~safe), pv)
+    cells = ((2 * bu[:, None] + np.array([0, 0, 1, 1])) * nv
+             + 2 * bv[:, None] + np.array([0, 1, 0, 1])).ravel()
+    out.reshape(-1)[cells] = tree.query(centres[cells])[1]
+    return out.reshape(-1)
 
 
 def _draw(prob: np.ndarray, rng: np.random.Generator, settings: SamplerSettings,
@@ -334,13 +367,10 @@ def _draw(prob: np.ndarray, rng: np.random.Generator, settings: SamplerSettings,
     idx = np.flatnonzero(pick)
     if len(idx) > budget:  # keep the most detailed cells
         score = prob.ravel()[idx] - draw.ravel()[idx] * 1e-6
-        keep = idx[np.argpartition(score, -budget)[-budget:]]
-        pick = np.zeros(pick.size, dtype=bool)
-        pick[keep] = True
-        pick = pick.reshape(prob.shape)
-    if not pick.any():
+        idx = np.sort(idx[np.argpartition(score, -budget)[-budget:]])
+    if not len(idx):
         return None
-    chosen = np.argwhere(pick)
+    chosen = np.stack(np.divmod(idx, prob.shape[1]), axis=1)     # np.argwhere's (row, column)
     return (chosen + rng.random(chosen.shape)) / np.array([res, res])
 
 
