@@ -56,6 +56,43 @@ def test_leaves_encode_a_raster_exactly():
     assert np.array_equal(cellmap.lookup(leaves, base, top, uv), img.ravel())
 
 
+def _dense_leaves(img: np.ndarray, base: int) -> cellmap.Leaves:
+    """The leaves by the definition, on whole rasters: 2 x 2 blocks of one non-zero value merge,
+    the non-zero children of any other block are leaves (finest level first, parents in raster
+    order, then the child's position)."""
+    val, lv, ix, vl = img.astype(np.float32), [], [], []
+    for lev in range(int(round(np.log2(img.shape[1] / base))), 0, -1):
+        b = val.reshape(val.shape[0] // 2, 2, val.shape[1] // 2, 2).transpose(0, 2, 1, 3)
+        whole = (b[..., 0, 0] != 0) & (b == b[..., :1, :1]).all(axis=(-2, -1))
+        iu, iv, cu, cv = np.nonzero(np.where(whole[..., None, None], 0, b))
+        lv.append(np.full(len(iu), lev, np.int8))
+        ix.append(((2 * iu + cu) * val.shape[1] + 2 * iv + cv).astype(np.int32))
+        vl.append(b[iu, iv, cu, cv])
+        val = np.where(whole, b[..., 0, 0], np.float32(0))
+    iu, iv = np.nonzero(val)
+    return cellmap.Leaves(np.concatenate(lv + [np.zeros(len(iu), np.int8)]),
+                          np.concatenate(ix + [(iu * val.shape[1] + iv).astype(np.int32)]),
+                          np.concatenate(vl + [val[iu, iv]]))
+
+
+def test_encode_many_gives_each_rasters_leaves_in_order():
+    rng = np.random.default_rng(5)
+    base, top = 4, 3
+    r = cellmap.resolution(base, top)
+    coarse = rng.choice(np.float32([0, 0, 1.5, 0.25]), size=(6, 2 * base * 2, base * 2))
+    stack = np.repeat(np.repeat(coarse, 4, axis=1), 4, axis=2)      # uniform 4 x 4 blocks
+    hit = rng.random(stack.shape) < 0.05                            # broken by single cells
+    stack[hit] = rng.choice(np.float32([0, 3.0, 1.5]), size=int(hit.sum()))
+    stack[2] = 0                                                    # an empty raster
+    assert stack.shape[1:] == (2 * r, r)
+    for got, img in zip(cellmap.encode_many(stack, base), stack):
+        want = _dense_leaves(img, base)
+        assert len(want.value) < np.count_nonzero(img) or not img.any()
+        for f in ("level", "index", "value"):
+            assert getattr(got, f).dtype == getattr(want, f).dtype
+            assert np.array_equal(getattr(got, f), getattr(want, f)), f
+
+
 def test_painted_cells_partition_the_sphere():
     rng = np.random.default_rng(2)
     base = 4
@@ -105,6 +142,26 @@ def test_view_paths_are_deterministic(room):
     assert np.array_equal(a, b)
     many = eng.view_sun(o, d, SUNS, seed=3, samples=16)
     assert np.allclose(many, a, rtol=1e-4, atol=1e-6)
+
+
+def test_a_direction_several_suns_ask_for_is_traced_once(room):
+    """view_sun_rays with (ray, sun) pairs: the values of tracing each pair's ray for its sun."""
+    eng = make_engine("embree", room, EngineSettings(mf=1, bounces=2))
+    point = np.array([2.0, 4.5, 1.2])
+    d = square_to_sphere(jittered_grid(16, 8, np.random.default_rng(6), width=2))
+    o = np.repeat(point[None], len(d), 0)
+    rng = np.random.default_rng(7)
+    pair_ray = np.concatenate([np.arange(len(d)), rng.integers(0, len(d), 300)])   # some twice
+    pair_ray = pair_ray[rng.permutation(len(pair_ray))]
+    pair_sun = rng.integers(0, len(SUNS), len(pair_ray))
+    before = eng.rays_traced
+    shared = eng.view_sun_rays(o, d, SUNS, pair_sun, samples=1, pair_ray=pair_ray)
+    traced = eng.rays_traced - before
+    before = eng.rays_traced
+    alone = eng.view_sun_rays(o[pair_ray], d[pair_ray], SUNS, pair_sun, samples=1)
+    assert eng.rays_traced - before > traced
+    assert (alone > 0).sum() >= 5           # sunlit floor and the sun in the mirror seen
+    assert np.array_equal(shared, alone)
 
 
 @pytest.fixture(scope="module")
