@@ -39,6 +39,19 @@ def run(folder, *args, configfile=TEST_CONFIG, env=None, timeout=900):
                           capture_output=True, text=True, timeout=timeout, env=env, cwd=str(folder))
 
 
+def config_without(tmp_path: Path, lightfield_grids: bool = True, views: bool = True) -> Path:
+    """The .test study's config without its lightfield grids and / or views (fewer jobs, for
+    the tests of the executors and engines), written to ``tmp_path``."""
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    if not lightfield_grids:
+        cfg["grids"] = [g for g in cfg["grids"] if g.get("mode") != "lightfield"]
+    if not views:
+        cfg["views"] = []
+    out = tmp_path / "config.yaml"
+    out.write_text(yaml.safe_dump(cfg))
+    return out
+
+
 def scheduled(proc) -> dict[str, int]:
     """Jobs per rule of a dry run (``-n --quiet rules``): the first job stats table."""
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -294,8 +307,10 @@ def test_cluster_generic_executor_with_a_fake_scheduler(tmp_path):
     text = (src / "config.yaml").read_text().replace("profiles/fake-cluster", str(src))
     (prof / "config.yaml").write_text(text)
     env_spool = tmp_path / "spool"
+    # the illuminance grid alone: every kind of step job still goes through the scheduler
+    config = config_without(tmp_path, lightfield_grids=False, views=False)
     proc = subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(folder),
-                                       "--workflow-profile", str(prof), "--configfile", str(TEST_CONFIG),
+                                       "--workflow-profile", str(prof), "--configfile", str(config),
                                        "--config", "study=cluster"],
                           capture_output=True, text=True, timeout=900, cwd=str(folder),
                           env={**os.environ, "FAKE_SCHEDULER_SPOOL": str(env_spool)})
@@ -399,16 +414,22 @@ def test_killed_run_resumes_with_the_same_numbers_and_reports(finished, tmp_path
     assert report.stat().st_size > 10000
 
 
+@pytest.mark.slow
 def test_radiance_engine_runs_the_whole_study(tmp_path):
-    """`engine: radiance` through grid, view sampling, glare and report, against embree."""
+    """`engine: radiance` through grid, view sampling, glare and report, against embree.
+
+    Slow (about 150 s: the Radiance engine runs rtrace per sun and window-group variant);
+    ``pytest -m slow`` runs it.  The default suite keeps the Radiance engine's unit checks
+    (tests/test_radiance_engine.py: the grid step, the sky split, the beam groups)."""
     import pandas as pd
     pytest.importorskip("pyradiance")
-    folder = workdir(tmp_path)
+    folder = workdir(tmp_path / "run")
+    config = config_without(tmp_path, lightfield_grids=False)   # the grid and the view
     results = {}
     for engine in ("embree", "radiance"):
         # the hourly sun reflections are noisy below 2048 sensor samples
         proc = run(folder, "--config", f"study=eng_{engine}", f"engine={engine}",
-                   "accuracy={'sensor_samples': 2048}")
+                   "accuracy={'sensor_samples': 2048}", configfile=config)
         assert proc.returncode == 0, proc.stderr[-3000:]
         out = folder / "results" / f"eng_{engine}"
         results[engine] = (pd.read_csv(out / "grids" / "desk_row.csv"), pd.read_csv(out / "glare" / "desk.csv"))
