@@ -32,7 +32,7 @@ from rtvcore.geometry.mapping import jittered_grid, square_to_disk
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
-from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode  # noqa: F401
+from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,

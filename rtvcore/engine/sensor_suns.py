@@ -52,7 +52,8 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
     each sun's column equals ``sensor_sun(..., beam=False)`` in expectation (with
     ``cell`` 0 and the same seed, the same paths and numbers).
     """
-    from rtvcore.engine.embree import VERTEX_FIELDS, _cells
+    from rtvcore.engine.embree import _cells
+    from rtvcore.engine.path_tracer import VERTEX_FIELDS
 
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
