@@ -73,6 +73,9 @@ class AccuracySettings:
         Scattered-sun grid height (width twice that) and paths per direction.
     grid_sun_samples : int
         Paths per grid point for the reflected and scattered sun, per representative sun.
+    sky_portals : bool
+        Embree engine: next-event estimates of the sky through the glazing
+        (:attr:`rtvcore.engine.EngineSettings.sky_portals`); off in every preset for now.
     seed : int
         Random seed of every sampler (not part of a preset).
     """
@@ -91,6 +94,7 @@ class AccuracySettings:
     scatter_resolution: int = 32
     scatter_samples: int = 16
     grid_sun_samples: int = 256
+    sky_portals: bool = False
     seed: int = 1
 
 

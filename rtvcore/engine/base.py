@@ -45,6 +45,11 @@ class EngineSettings:
         Sobol' net in the sensor direction and every diffuse bounce direction
         (:mod:`rtvcore.engine.qmc`); else independent random numbers and a
         jittered grid of sensor directions.
+    sky_portals : bool
+        Embree engine: next-event estimates of the sky through the glazing at the sensor
+        and every diffuse reflection that may be followed by another bounce, towards a
+        point drawn by area on the glass (:mod:`rtvcore.engine.portals`); lowers the noise
+        of side-lit rooms.  The Radiance engine ignores it.
     """
 
     bounces: int = _DEFAULT.bounces
@@ -56,12 +61,14 @@ class EngineSettings:
     max_specular: int = 8
     batch_paths: int = 1 << 18
     qmc: bool = True
+    sky_portals: bool = False
 
     @classmethod
     def from_accuracy(cls, acc: AccuracySettings, mf: int) -> "EngineSettings":
         """The engine settings of a resolved accuracy for a sky of subdivision ``mf``."""
         return cls(bounces=acc.bounces, sensor_samples=acc.sensor_samples,
-                   ray_samples=acc.ray_samples, mf=mf, seed=acc.seed)
+                   ray_samples=acc.ray_samples, mf=mf, seed=acc.seed,
+                   sky_portals=acc.sky_portals)
 
 
 class EngineQueries:

@@ -33,6 +33,7 @@ from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
+from rtvcore.engine.portals import Portals
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
@@ -144,6 +145,7 @@ class EmbreeEngine(EngineQueries):
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
         self._blocker_scene = None
+        self._portal_set = False     # _portals(): not made yet
         #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
                                      self.material_index, scene.materials)
@@ -184,6 +186,7 @@ class EmbreeEngine(EngineQueries):
         other._lobes["rd"][g], other._lobes["td"][g] = r[self.tri_group[g]], t[self.tri_group[g]]
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
         other._blocker_scene = None             # the closed shades stop the beam
+        other._portal_set = False               # and are no portals
         return other
 
     # ---- low level --------------------------------------------------------
@@ -297,12 +300,21 @@ class EmbreeEngine(EngineQueries):
         return trans
 
     # ---- the path tracer --------------------------------------------------
-    def _trace(self, o, d, rid, n_out, weight, rng, sequence=None, **mode):
+    def _trace(self, o, d, rid, n_out, weight, rng, sequence=None, normals=None, **mode):
         """Follow paths of start ``weight`` from local origins ``o`` (m, 3) along ``d`` (m, 3),
         path i belonging to ray ``rid[i]`` of ``n_out``; ``mode``: the fields of
-        :class:`~rtvcore.engine.path_tracer.TraceMode`.  Returns (sky coefficients (n_out
+        :class:`~rtvcore.engine.path_tracer.TraceMode`; ``normals`` (m, 3): sensor paths'
+        sensor normals (the sensor's portal estimate).  Returns (sky coefficients (n_out
         [x group slots], p) or None, sums): :class:`~rtvcore.engine.path_tracer.PathTracer`."""
-        return PathTracer(self, TraceMode(**mode), n_out, weight, rng, sequence).run(o, d, rid)
+        return PathTracer(self, TraceMode(**mode), n_out, weight, rng, sequence).run(o, d, rid,
+                                                                                   normals)
+
+    def _portals(self):
+        """The glass triangles as portals of the sky (:class:`~rtvcore.engine.portals.Portals`,
+        None without glass), made on first use per shading."""
+        if self._portal_set is False:
+            self._portal_set = Portals.of_engine(self)
+        return self._portal_set
 
     def _sun_images(self, sun: np.ndarray) -> list[tuple[np.ndarray, int]]:
         """The sun (plane -1) and its virtual sun in each mirror plane: (direction (3,), plane)."""
@@ -721,10 +733,14 @@ class EmbreeEngine(EngineQueries):
         each path crosses (last slot: light that crosses no window group).
         """
         k = self.settings.sensor_samples
-        out = []
+        nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+        nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
+        out, a = [], 0
         for rid, o, d, m, rng, kk, seq in self._sensor_paths(positions, normals, k, seed):
+            nf = np.repeat(nrm[a:a + m], kk, 0) if self.settings.sky_portals else None
+            a += m
             c, _ = self._trace(o, d, rid, m, np.pi / kk, rng, sky_coef=True,
-                               view_rays=False, by_group=by_group, sequence=seq)
+                               view_rays=False, by_group=by_group, sequence=seq, normals=nf)
             c = c.toarray().astype(np.float32)
             out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)
         return np.concatenate(out)

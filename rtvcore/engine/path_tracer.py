@@ -9,7 +9,9 @@ All paths of a batch advance one interaction per step; each step is
    transmitters, and glass on a view path) get a copy;
 4. :meth:`PathTracer.surface`: the hit surfaces' lobes (:class:`Vertex`);
 5. :meth:`PathTracer.estimate`: next-event estimates towards the sun at each vertex, or the
-   vertices recorded for the callers that estimate many suns on one set of paths;
+   vertices recorded for the callers that estimate many suns on one set of paths; with
+   ``sky_portals`` also of the sky through the glazing (:mod:`rtvcore.engine.portals`; the
+   sensor's own estimate is made by :meth:`PathTracer.run` before the first step);
 6. :meth:`PathTracer.scatter`: the next event (diffuse / specular, reflection /
    transmission, pass), the new directions, weights and Russian roulette.
 
@@ -25,6 +27,7 @@ import numpy as np
 from scipy import sparse
 
 from rtvcore.engine.mirrors import REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL
+from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, portal_rays
 from rtvcore.engine.surfaces import KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample, reflect
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 
@@ -108,6 +111,7 @@ class PathState:
     reflected: np.ndarray  # (m,) int8 REFLECTED_* code of the path so far
     pgroup: np.ndarray     # (m,) int32 window-group slot (last: none)
     path: np.ndarray       # (m,) int32 a path's index within its ray or sensor
+    covered: np.ndarray    # (m,) int8 portal state (rtvcore.engine.portals COVERED_*)
 
     def take(self, rows: np.ndarray) -> "PathState":
         """The rows ``rows`` (a compaction, or a split when rows repeat)."""
@@ -196,9 +200,16 @@ class PathTracer:
         # view_only: a view path goes on along its smooth lobes only, and on both where a
         # surface has two (glass): no random choice, so one path per direction is exact
         self.smooth_both = (lb["kind"] == KIND_GLASS) | ((lb["ts"] > 0) & (lb["rs"] > 0) & (lb["alpha"] <= 0))
+        # portal estimates of the sky through the glazing where the trace gathers sky and
+        # paths may go on after a diffuse reflection (not view_only)
+        gathers_sky = mode.sky_coef or mode.sky_vector is not None
+        self.portals = engine._portals() if self.st.sky_portals and gathers_sky \
+            and not mode.view_only else None
 
-    def start(self, o: np.ndarray, d: np.ndarray, rid: np.ndarray) -> PathState:
-        """Paths from origins (m, 3) along directions (m, 3) of rays ``rid`` (m,)."""
+    def start(self, o: np.ndarray, d: np.ndarray, rid: np.ndarray,
+              covered: bool = False) -> PathState:
+        """Paths from origins (m, 3) along directions (m, 3) of rays ``rid`` (m,);
+        ``covered``: the start has a portal estimate (a sensor's)."""
         m = len(o)
         path = np.zeros(m, dtype=np.int32)
         if self.sequence is not None:
@@ -207,11 +218,20 @@ class PathTracer:
                          np.zeros(m, dtype=np.int32), np.full(m, self.mode.view_rays, dtype=bool),
                          np.full(m, self.mode.view_rays and self.mode.split_view, dtype=bool),
                          np.zeros(m, dtype=np.int8), np.full(m, self.n_slots - 1, dtype=np.int32),
-                         path)
+                         path, np.full(m, COVERED if covered else COVERED_NONE, dtype=np.int8))
 
-    def run(self, o: np.ndarray, d: np.ndarray, rid: np.ndarray):
-        """Follow the paths to their end; returns :meth:`Tally.result`."""
-        state = self.start(o, d, rid)
+    def run(self, o: np.ndarray, d: np.ndarray, rid: np.ndarray, normals: np.ndarray | None = None):
+        """Follow the paths to their end; returns :meth:`Tally.result`.
+
+        ``normals`` (m, 3): the sensor normal of each path (sensor paths, ``view_rays``
+        False), for the sensor's own portal estimate; without it the sensor has none.
+        """
+        at_sensor = self.portals is not None and normals is not None and not self.mode.view_rays
+        state = self.start(o, d, rid, covered=at_sensor)
+        if at_sensor:   # the sensor's cosine lobe (its weight already has the 1 / pi of rd / pi)
+            self.portal_estimate(state, np.arange(len(o)), o.astype(np.float64),
+                                 np.asarray(normals, dtype=np.float64), np.ones(len(o)),
+                                 np.zeros(len(o), dtype=np.int64))
         sel = np.arange(len(o))
         for _ in range(self.st.bounces + self.st.max_specular + 2 * MAX_LAYERS):
             if len(sel) == 0:
@@ -249,17 +269,11 @@ class PathTracer:
             if mirror.any():
                 mode.escapes.append((s.d[mirror], s.w[mirror], s.rid[mirror], s.pgroup[mirror]))
         if mode.sky_coef or mode.sky_vector is not None:
-            patch = self.eng.patches.index(s.d)
-            if mode.sky_coef:
-                t.bins.append(rm * self.npatch + patch)  # row: ray x group slot
-                t.bin_w.append(s.w)
-            if mode.sky_vector is not None:
-                # split_view: the sky seen along a specular chain is "view" too
-                to_view = s.seen if mode.split_view else np.zeros(len(s.rid), dtype=bool)
-                for part, li, lw in ((~to_view, t.acc_i, t.acc_w), (to_view, t.view_i, t.view_w)):
-                    if part.any():
-                        li.append(s.rid[part])
-                        lw.append(s.w[part] * mode.sky_vector[patch[part]])
+            sk, rs = s, rm
+            if self.portals is not None:   # the escapes the portal estimates carry
+                keep = np.flatnonzero(s.covered != COVERED_GLASS)
+                sk, rs = s.take(keep), rm.take(keep)
+            self.tally_sky(sk.d, sk.w, sk.rid, rs, sk.seen if mode.split_view else None)
         if mode.sun is not None:
             # the disc along a specular chain from the view ray or sensor; after a diffuse
             # bounce it is a caustic (the sun in a mirror, seen on a wall) that only a lucky
@@ -275,6 +289,54 @@ class PathTracer:
                     if part.any():
                         li.append(rm[part] if mode.by_group else s.rid[part])
                         lw.append(s.w[part] / SUN_SOLID_ANGLE)
+
+    def tally_sky(self, d: np.ndarray, w: np.ndarray, rid: np.ndarray, row: np.ndarray,
+                  view: np.ndarray | None) -> None:
+        """Bin weights ``w`` (m,) reaching the sky along ``d`` (m, 3): coefficient rows ``row``
+        (m,) (ray x group slot), sums of rays ``rid`` (m,); ``view`` (m,) bool (split_view):
+        the sky seen along a specular chain, which is "view" too."""
+        mode, t = self.mode, self.tally
+        patch = self.eng.patches.index(d)
+        if mode.sky_coef:
+            t.bins.append(row * self.npatch + patch)
+            t.bin_w.append(w)
+        if mode.sky_vector is not None:
+            to_view = np.zeros(len(rid), dtype=bool) if view is None else view
+            for part, li, lw in ((~to_view, t.acc_i, t.acc_w), (to_view, t.view_i, t.view_w)):
+                if part.any():
+                    li.append(rid[part])
+                    lw.append(w[part] * mode.sky_vector[patch[part]])
+
+    def portal_estimate(self, s: PathState, rows: np.ndarray, p: np.ndarray, nf: np.ndarray,
+                        rd: np.ndarray, dim: np.ndarray) -> None:
+        """Portal estimates of the sky (:mod:`rtvcore.engine.portals`) from the diffuse
+        reflection lobe ``rd / pi cos`` at points ``p`` (r, 3) with front normals ``nf``
+        (r, 3) of paths ``rows`` (r,) of ``s``, one shadow ray each; ``dim`` (r,): the first
+        of the two quasi-random dimensions that pick the glass point (those of the
+        direction the path leaves in: the sensor's 0, bounce b's 2 + 2 b)."""
+        w = s.w.take(rows)
+        go = np.flatnonzero((rd > 0) & (w > 0))
+        if len(go) == 0:
+            return
+        rows = rows.take(go)
+        if self.sequence is not None:   # the dimensions of the vertex's own bounce
+            uv = self.sequence.uniform(s.path.take(rows), s.rid.take(rows),
+                                       dim.take(go), 2)
+        else:
+            uv = self.rng.random((2, len(go)))
+        d, value, group = portal_rays(self.eng, self.portals, p[go], nf[go], uv, MAX_LAYERS)
+        hit = np.flatnonzero(value > 0)
+        if len(hit) == 0:
+            return
+        rows, go = rows.take(hit), go.take(hit)
+        slot = s.pgroup.take(rows)
+        if self.mode.by_group:   # the path's group, else the first pane's the ray crossed
+            g = group.take(hit)
+            slot = np.where((slot == self.n_slots - 1) & (g >= 0), g, slot)
+        rid = s.rid.take(rows)
+        wt = w.take(go) * rd.take(go) / np.pi * value.take(hit)
+        self.tally_sky(d.take(hit, axis=0), wt, rid, rid.astype(np.int64) * self.n_slots + slot,
+                       np.zeros(len(rid), dtype=bool) if self.mode.split_view else None)
 
     def split(self, state: PathState, sel: np.ndarray, tri: np.ndarray) -> np.ndarray:
         """Positions in ``sel`` of the alive paths that go on along both sides of their hit."""
@@ -314,6 +376,12 @@ class PathTracer:
                 else np.arange(n_orig)
             mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td,
                                      v.tri, s.pgroup), rows))
+        if self.portals is not None:   # the diffuse reflection lobe where a bounce may follow
+            rows = np.flatnonzero((s.n_diff[o] < self.st.bounces) & (v.rd[o] > 0))
+            if len(rows):
+                self.portal_estimate(s, rows, v.p.take(rows, axis=0).astype(np.float64),
+                                     v.nf.take(rows, axis=0).astype(np.float64), v.rd.take(rows),
+                                     2 + 2 * s.n_diff.take(rows).astype(np.int64))
         if mode.sun is None:
             return
         fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td)
@@ -389,6 +457,13 @@ class PathTracer:
             tg = eng.tri_group.take(v.tri)
             through = ((ev == 2) | (ev == 3)) & (tg >= 0) & (s.pgroup == self.n_slots - 1)
             s.pgroup[through] = tg[through]
+        if self.portals is not None:
+            # a diffuse reflection had a portal estimate (where it may go on); glass
+            # transmissions and passes keep the cover, any other event ends it
+            through_glass = (ev == 3) & (v.kind == KIND_GLASS)
+            s.covered = np.where(passing, s.covered, np.where(
+                through_glass, np.where(s.covered >= COVERED, COVERED_GLASS, COVERED_NONE),
+                np.where(ev == 0, COVERED, COVERED_NONE))).astype(np.int8)
         s.n_diff += diffuse
         s.n_spec += specular
         s.o = v.p + side[:, None] * nf

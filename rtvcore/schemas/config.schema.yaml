@@ -412,6 +412,11 @@ properties:
         type: integer
         minimum: 1
         maximum: 1000000
+      sky_portals:
+        description: >
+          Embree engine: next-event estimates of the sky through the glazing at the sensor and
+          every diffuse reflection (lower noise in side-lit rooms; the Radiance engine ignores it)
+        type: boolean
       seed:
         description: random seed of every sampler (same seed, same result)
         type: integer

@@ -1,0 +1,162 @@
+"""Next-event estimates of the sky through the glazing ("portals") for the path tracer.
+
+In a side-lit room most of a point's skylight comes through a small window solid angle
+that cosine-sampled paths rarely find.  With ``EngineSettings.sky_portals`` every diffuse
+reflection where a diffuse continuation is allowed (and the sensor itself) also sends one
+shadow ray towards a point drawn uniformly (by area) on the union of the glass triangles.
+The ray is followed through glass (Fresnel transmittance, as the sun's shadow rays) and
+pass-through surfaces; anything else stops it.  If it escapes, its weight is binned into
+the sky patch of its direction like an escaping path.
+
+The solid-angle density of a direction is the sum over the glass crossings along the ray
+of ``dist^2 / (A |cos|)`` (A the total glass area, dist the distance from the vertex, cos
+at the glass), so a direction that crosses two panes (double glazing) is counted once.  To
+stay unbiased, the path tracer does not tally a path that escaped after a diffuse
+reflection (or the sensor) followed only by glass transmissions and pass-throughs, at least
+one through glass (:data:`COVERED_GLASS`): that is exactly the light these estimates carry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rtvcore.engine.surfaces import KIND_GLASS, KIND_PASS, glass_fresnel
+
+#: portal state of a path: not covered by a portal estimate (its escape always counts)
+COVERED_NONE = 0
+#: covered: a diffuse reflection (or the sensor) with a portal estimate, then passes only
+COVERED = 1
+#: covered and through glass since: its escape is the portal estimate's, not tallied
+COVERED_GLASS = 2
+
+
+@dataclass(frozen=True)
+class Portals:
+    """The glass triangles of an engine as one area-weighted light-source-like set.
+
+    Attributes
+    ----------
+    tri : (g,) int64
+        The glass triangles (scene triangle indices).
+    cdf : (g,) float64
+        Cumulative areas divided by the total, the last 1.
+    area : float
+        Total glass area [m2].
+    v0, e1, e2 : (g, 3) float64
+        Each triangle's first vertex and two edges (local coordinates) [m].
+    """
+
+    tri: np.ndarray
+    cdf: np.ndarray
+    area: float
+    v0: np.ndarray
+    e1: np.ndarray
+    e2: np.ndarray
+
+    @classmethod
+    def of_engine(cls, engine) -> "Portals | None":
+        """The glass triangles of ``engine`` (its current lobes: closed shades are not glass),
+        None when it has none."""
+        tri = np.flatnonzero(engine._lobes["kind"] == KIND_GLASS)
+        if len(tri) == 0:
+            return None
+        v = engine.scene.vertices[engine.scene.triangles[tri]].astype(np.float64)  # (g, 3, 3)
+        e1, e2 = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]
+        a = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+        if a.sum() <= 0:
+            return None
+        cdf = np.cumsum(a) / a.sum()
+        cdf[-1] = 1.0
+        return cls(tri, cdf, float(a.sum()), v[:, 0], e1, e2)
+
+    def points(self, uv: np.ndarray) -> np.ndarray:
+        """Points uniform by area on the glass from numbers ``uv`` (2, m) in [0, 1), (m, 3).
+
+        The first number picks the triangle (by area) and is reused, rescaled, inside it, so
+        stratified numbers give stratified points.
+        """
+        u, v = uv
+        t = np.minimum(np.searchsorted(self.cdf, u, side="right"), len(self.cdf) - 1)
+        lo = np.where(t > 0, self.cdf[t - 1], 0.0)
+        u1 = np.clip((u - lo) / np.maximum(self.cdf[t] - lo, 1e-300), 0.0, 1.0)
+        su = np.sqrt(u1)
+        b1, b2 = su * (1.0 - v), su * v     # uniform on the triangle (Shirley's map)
+        return self.v0[t] + b1[:, None] * self.e1[t] + b2[:, None] * self.e2[t]
+
+
+def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.ndarray,
+                max_layers: int):
+    """One portal shadow ray from each point ``p`` (m, 3) with front normal ``nf`` (m, 3).
+
+    Parameters
+    ----------
+    engine : EmbreeEngine
+    portals : Portals
+    p : (m, 3) float, local points [m]
+    nf : (m, 3) float, unit normals of the side the estimate is for
+    uv : (2, m) float, numbers in [0, 1) that pick the glass point
+    max_layers : int, glass and pass-through surfaces a ray may cross (more: blocked)
+
+    Returns
+    -------
+    d : (m, 3) float32, unit directions towards the glass points
+    value : (m,) float64, ``cos(nf, d) T / pdf`` [sr] for the rays that escape to the sky
+        through at least one pane (T the Fresnel transmittance of the glass crossed, pdf
+        the solid-angle density [1/sr]), else 0
+    group : (m,) int64, the window group of the first pane crossed (-1 none)
+    """
+    m = len(p)
+    q = portals.points(uv)
+    d = q - p
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    d = d.astype(np.float32)
+    cos_v = np.einsum("ij,ij->i", d, nf.astype(np.float32)).astype(np.float64)
+    value = np.zeros(m)
+    group = np.full(m, -1, dtype=np.int64)
+    idx = np.flatnonzero(cos_v > 0)
+    if len(idx) == 0:
+        return d, value, group
+    start = (p[idx] + engine.eps * nf[idx]).astype(np.float32)
+    blockers, _, _, passers, pass_tri = engine._blocker_parts()
+    if blockers is not None:
+        free = blockers.run(start + np.float32(engine.eps) * d[idx], d[idx], query="OCCLUDED") != 0
+        engine.rays_traced += len(idx)
+        idx, start = idx[free], start[free]
+    if passers is None or len(idx) == 0:
+        return d, value, group       # no glass a ray could pass: nothing escapes through one
+    trans = np.ones(len(idx))
+    pdf = np.zeros(len(idx))
+    travelled = np.zeros(len(idx))
+    first = np.full(len(idx), -1, dtype=np.int64)
+    live = np.arange(len(idx))       # positions in idx still followed
+    o = start
+    lb, tn, ior = engine._lobes, engine.surfaces.tn, engine.surfaces.ior
+    for _ in range(max_layers + 1):
+        if len(live) == 0:
+            break
+        dd = d[idx[live]]
+        dist, tri = engine._first_hits(passers, pass_tri, o, dd)
+        hit = tri >= 0
+        esc = live[~hit]
+        ok = esc[pdf[esc] > 0]       # escaped after at least one pane
+        value[idx[ok]] = cos_v[idx[ok]] * trans[ok] / pdf[ok]
+        group[idx[ok]] = first[ok]
+        live, o, dist, tri, dd = live[hit], o[hit], dist[hit], tri[hit], dd[hit]
+        kind = lb["kind"][tri]
+        glass = kind == KIND_GLASS
+        go = glass | (kind == KIND_PASS)     # anything else (specular transmitters) stops it
+        travelled[live] += dist
+        if glass.any():
+            gi = live[glass]
+            cos_g = np.abs(np.einsum("ij,ij->i", dd[glass], engine.normals[tri[glass]]))
+            mat = engine.material_index[tri[glass]]
+            trans[gi] *= glass_fresnel(cos_g, tn[mat], ior[mat])[1]
+            pdf[gi] += travelled[gi] ** 2 / (portals.area * np.maximum(cos_g, 1e-12))
+            tg = engine.tri_group[tri[glass]]
+            unset = (first[gi] < 0) & (tg >= 0)
+            first[gi[unset]] = tg[unset]
+        live, o, dist, dd = live[go], o[go], dist[go], dd[go]
+        o = o + dist[:, None].astype(np.float32) * dd
+    return d, value, group
