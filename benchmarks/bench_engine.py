@@ -1,7 +1,7 @@
 """Sky daylight coefficients for the default grid: Embree engine against rcontrib at equal noise.
 
 Usage: python benchmarks/bench_engine.py [--runs 3] [--samples 1024] [--bounces 3] [--mf 4]
-       [--scene office|box]
+       [--scene office|box] [--portals]
 
 Both engines compute illuminance coefficients (MF sky + ground) for the 212
 points of the default study (``--scene box``: the genbox-style 5 x 10 x 3 m side-lit room of
@@ -14,16 +14,21 @@ ladder of sample counts around it, and its time at rcontrib's noise is
 interpolated on that ladder (log time against log noise).  Times are medians of
 ``--runs`` runs with different seeds.  The last table compares the Embree
 engine with the bare embreex intersection of the same number of rays (the
-shading overhead).
+shading overhead).  Times are CPU times (this process's and its children's: rcontrib runs
+as a child on one core), so a busy machine changes them less than wall times.
+
+``--portals``: a second Embree ladder with ``EngineSettings.sky_portals`` (next-event
+estimates of the sky through the glazing), from samples / 64 up (its noise is lower), its
+noise against its own 16x reference; also the time each ladder needs for 1 % noise.
 """
 
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -45,14 +50,36 @@ def overcast_vector(mf: int) -> np.ndarray:
     return v
 
 
+def cpu_time() -> float:
+    """CPU time [s] of this process and its finished children (user + system)."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                 resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
 def run_once(name, scene, cfg, pos, nrm, settings, ref):
-    """Time [s], noise and rays traced (Embree; 0 for rcontrib) of one run."""
+    """CPU time [s], noise and rays traced (Embree; 0 for rcontrib) of one run."""
     eng = make_engine(name, scene, settings, rad_files=cfg["scene"]["files"])
-    t = time.perf_counter()
+    t = cpu_time()
     c = eng.sensor_sky_coefficients(pos, nrm)
-    t = time.perf_counter() - t
+    t = cpu_time() - t
     rays = eng.rays_traced if name == "embree" else 0  # rcontrib counts its input rays only
     return t, np.mean(np.abs(c @ ref[1] / ref[0] - 1)), rays
+
+
+def time_at_noise(points, noise: float) -> tuple[float, bool]:
+    """The time at ``noise`` on a ladder of (time, noise, ...) points: log time against log
+    noise, interpolated, or extrapolated along the line through the two nearest ends; and
+    whether it was inside the ladder."""
+    ln = np.log([p[1] for p in points])
+    lt = np.log([p[0] for p in points])
+    order = np.argsort(ln)
+    ln, lt = ln[order], lt[order]
+    x = np.log(noise)
+    if ln[0] <= x <= ln[-1]:
+        return float(np.exp(np.interp(x, ln, lt))), True
+    i = (0, 1) if x < ln[0] else (-2, -1)
+    slope = (lt[i[1]] - lt[i[0]]) / (ln[i[1]] - ln[i[0]])
+    return float(np.exp(lt[i[0]] + slope * (x - ln[i[0]]))), False
 
 
 def main() -> None:
@@ -62,6 +89,8 @@ def main() -> None:
     ap.add_argument("--bounces", type=int, default=3)
     ap.add_argument("--mf", type=int, default=4)
     ap.add_argument("--scene", choices=("office", "box"), default="office")
+    ap.add_argument("--portals", action="store_true",
+                    help="also an Embree ladder with sky_portals (portal estimates of the sky)")
     args = ap.parse_args()
     study = DefaultStudy()
     cfg = study.cfg
@@ -81,21 +110,30 @@ def main() -> None:
         pos, nrm = grid.positions, grid.normals
     sky = overcast_vector(args.mf)
 
-    def settings(samples, seed=1):
-        return EngineSettings(mf=args.mf, sensor_samples=samples, bounces=args.bounces, seed=seed)
+    def settings(samples, seed=1, portals=False):
+        return EngineSettings(mf=args.mf, sensor_samples=samples, bounces=args.bounces, seed=seed,
+                              sky_portals=portals)
 
+    # "portals": the Embree engine with sky_portals (make_engine's name is "embree")
+    engines = ("embree", "radiance") + (("portals",) if args.portals else ())
+    engine_of = {"embree": "embree", "radiance": "radiance", "portals": "embree"}
     refs = {}
-    for name in ("embree", "radiance"):
-        eng = make_engine(name, scene, settings(16 * args.samples, seed=77),
+    for name in engines:
+        eng = make_engine(engine_of[name], scene, settings(16 * args.samples, seed=77,
+                                                           portals=name == "portals"),
                           rad_files=cfg["scene"]["files"])
         refs[name] = (eng.sensor_sky_coefficients(pos, nrm) @ sky, sky)
     bias = np.mean(refs["embree"][0] / refs["radiance"][0] - 1)
     ladder = [args.samples // 4, args.samples // 2, args.samples, 2 * args.samples]
-    cases = [("radiance", args.samples)] + [("embree", k) for k in ladder]
+    ladders = {"embree": ladder}
+    if args.portals:
+        ladders["portals"] = [max(1, args.samples // f) for f in (64, 32, 16, 8, 4, 2)] + [args.samples]
+    cases = [("radiance", args.samples)] + [(name, k) for name, lad in ladders.items() for k in lad]
     runs = {case: [] for case in cases}
     for run in range(args.runs):   # interleaved, so a busy spell of the machine hits all
         for name, k in cases:
-            runs[(name, k)].append(run_once(name, scene, cfg, pos, nrm, settings(k, seed=1 + run),
+            runs[(name, k)].append(run_once(engine_of[name], scene, cfg, pos, nrm,
+                                            settings(k, seed=1 + run, portals=name == "portals"),
                                             refs[name]))
     med = {case: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs), rs[0][2])
            for case, rs in runs.items()}
@@ -105,20 +143,27 @@ def main() -> None:
     print(f"sky coefficients, {len(pos)} points, MF {args.mf}, {args.bounces} bounces, median of "
           f"{args.runs} runs; noise against the engine's own {16 * args.samples}-sample reference "
           f"(Embree reference / Radiance reference: {100 * bias:+.2f} % mean)")
-    print(f"{'engine':>10} {'samples':>8} {'time [s]':>9} {'rays':>9} {'Mrays/s':>8} {'noise':>7} "
+    if args.portals:
+        pb = np.mean(refs["portals"][0] / refs["embree"][0] - 1)
+        print(f"(reference with portals / without: {100 * pb:+.2f} % mean, "
+              f"{100 * np.mean(np.abs(refs['portals'][0] / refs['embree'][0] - 1)):.2f} % mean |.|)")
+    print(f"{'engine':>10} {'samples':>8} {'CPU [s]':>9} {'rays':>9} {'Mrays/s':>8} {'noise':>7} "
           f"{'time x noise^2':>15}")
-    rows = [("rcontrib", args.samples, *rc)] + [("embree", k, *emb[k]) for k in ladder]
+    rows = [("rcontrib", args.samples, *rc)] + [(name, k, *med[(name, k)])
+                                                for name, lad in ladders.items() for k in lad]
     for name, k, t, nz, rays in rows:
         rate = f"{rays / t / 1e6:8.2f}" if rays else f"{'-':>8}"
         print(f"{name:>10} {k:>8} {t:>9.3f} {rays if rays else '-':>9} {rate} {100 * nz:>6.2f}% "
               f"{t * (100 * nz) ** 2:>15.1f}")
-    ln = np.log([emb[k][1] for k in ladder])
-    lt = np.log([emb[k][0] for k in ladder])
-    order = np.argsort(ln)
-    t_equal = float(np.exp(np.interp(np.log(rc[1]), ln[order], lt[order])))
-    print(f"\nat rcontrib's noise ({100 * rc[1]:.2f} %): rcontrib {rc[0]:.3f} s, Embree engine "
-          f"{t_equal:.3f} s (interpolated): {rc[0] / t_equal:.2f}x faster at equal noise; "
-          f"{rc[0] / emb[args.samples][0]:.2f}x at equal samples")
+    print()
+    for name, lad in ladders.items():
+        t_equal, inside = time_at_noise([med[(name, k)] for k in lad], rc[1])
+        t_one, one_inside = time_at_noise([med[(name, k)] for k in lad], 0.01)
+        how = "interpolated" if inside else "extrapolated"
+        print(f"{name}: at rcontrib's noise ({100 * rc[1]:.2f} %): rcontrib {rc[0]:.3f} s, "
+              f"{t_equal:.3f} s ({how}): {rc[0] / t_equal:.2f}x faster at equal noise; "
+              f"{rc[0] / med[(name, args.samples)][0]:.2f}x at equal samples; 1 % noise in "
+              f"{t_one:.3f} s ({'interpolated' if one_inside else 'extrapolated'})")
 
     # bare intersection of the same number of rays from the same points
     eng = make_engine("embree", scene, settings(args.samples))
@@ -131,10 +176,10 @@ def main() -> None:
     step = eng.settings.batch_paths
     bare = []
     for _ in range(args.runs):
-        t = time.perf_counter()
+        t = cpu_time()
         for a in range(0, n, step):
             eng._embree.run(o32[a:a + step], d32[a:a + step], output=1)
-        bare.append(time.perf_counter() - t)
+        bare.append(cpu_time() - t)
     b = statistics.median(bare)
     print(f"bare embreex intersection of the same {n} rays: {b:.3f} s; engine total "
           f"{t_engine:.3f} s; shading overhead {(t_engine - b) / b:.2f}x the intersection time")

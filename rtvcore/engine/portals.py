@@ -119,13 +119,6 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
     if len(idx) == 0:
         return d, value, group
     start = (p[idx] + engine.eps * nf[idx]).astype(np.float32)
-    blockers, _, _, passers, pass_tri = engine._blocker_parts()
-    if blockers is not None:
-        free = blockers.run(start + np.float32(engine.eps) * d[idx], d[idx], query="OCCLUDED") != 0
-        engine.rays_traced += len(idx)
-        idx, start = idx[free], start[free]
-    if passers is None or len(idx) == 0:
-        return d, value, group       # no glass a ray could pass: nothing escapes through one
     trans = np.ones(len(idx))
     pdf = np.zeros(len(idx))
     travelled = np.zeros(len(idx))
@@ -133,11 +126,14 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
     live = np.arange(len(idx))       # positions in idx still followed
     o = start
     lb, tn, ior = engine._lobes, engine.surfaces.tn, engine.surfaces.ior
+    # first hits in the whole scene, layer by layer (one query to the first pane and one
+    # from each pane: 2 for single glazing; an occlusion query against what stops a beam
+    # first, as the sun's shadow rays do, would make it 3: measured 9 % slower in all)
     for _ in range(max_layers + 1):
         if len(live) == 0:
             break
         dd = d[idx[live]]
-        dist, tri = engine._first_hits(passers, pass_tri, o, dd)
+        dist, tri = engine.intersect(o, dd, local=True)
         hit = tri >= 0
         esc = live[~hit]
         ok = esc[pdf[esc] > 0]       # escaped after at least one pane
@@ -146,7 +142,7 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
         live, o, dist, tri, dd = live[hit], o[hit], dist[hit], tri[hit], dd[hit]
         kind = lb["kind"][tri]
         glass = kind == KIND_GLASS
-        go = glass | (kind == KIND_PASS)     # anything else (specular transmitters) stops it
+        go = glass | (kind == KIND_PASS)     # anything else stops it
         travelled[live] += dist
         if glass.any():
             gi = live[glass]
