@@ -27,7 +27,7 @@ import numpy as np
 from scipy import sparse
 
 from rtvcore.engine.mirrors import REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL
-from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, portal_rays
+from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, mis_weight, portal_rays
 from rtvcore.engine.surfaces import KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample, reflect
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 
@@ -112,6 +112,9 @@ class PathState:
     pgroup: np.ndarray     # (m,) int32 window-group slot (last: none)
     path: np.ndarray       # (m,) int32 a path's index within its ray or sensor
     covered: np.ndarray    # (m,) int8 portal state (rtvcore.engine.portals COVERED_*)
+    pdf_b: np.ndarray      # (m,) float64 covered: the cosine-lobe density of the direction [1/sr]
+    pdf_l: np.ndarray      # (m,) float64 covered: the portal density of it so far [1/sr]
+    travel: np.ndarray     # (m,) float64 covered: distance from the diffuse vertex [m]
 
     def take(self, rows: np.ndarray) -> "PathState":
         """The rows ``rows`` (a compaction, or a split when rows repeat)."""
@@ -131,6 +134,7 @@ class Vertex:
     alpha: np.ndarray   # (m,) roughness (<= 0: smooth)
     td: np.ndarray      # (m,) diffuse transmittance
     ts: np.ndarray      # (m,) specular transmittance
+    dist: np.ndarray    # (m,) length of the segment that reached the hit [m]
 
 
 class Tally:
@@ -218,7 +222,8 @@ class PathTracer:
                          np.zeros(m, dtype=np.int32), np.full(m, self.mode.view_rays, dtype=bool),
                          np.full(m, self.mode.view_rays and self.mode.split_view, dtype=bool),
                          np.zeros(m, dtype=np.int8), np.full(m, self.n_slots - 1, dtype=np.int32),
-                         path, np.full(m, COVERED if covered else COVERED_NONE, dtype=np.int8))
+                         path, np.full(m, COVERED if covered else COVERED_NONE, dtype=np.int8),
+                         np.zeros(m), np.zeros(m), np.zeros(m))
 
     def run(self, o: np.ndarray, d: np.ndarray, rid: np.ndarray, normals: np.ndarray | None = None):
         """Follow the paths to their end; returns :meth:`Tally.result`.
@@ -229,6 +234,7 @@ class PathTracer:
         at_sensor = self.portals is not None and normals is not None and not self.mode.view_rays
         state = self.start(o, d, rid, covered=at_sensor)
         if at_sensor:   # the sensor's cosine lobe (its weight already has the 1 / pi of rd / pi)
+            state.pdf_b = np.einsum("ij,ij->i", d, normals).astype(np.float64) / np.pi
             self.portal_estimate(state, np.arange(len(o)), o.astype(np.float64),
                                  np.asarray(normals, dtype=np.float64), np.ones(len(o)),
                                  np.zeros(len(o), dtype=np.int64))
@@ -269,11 +275,10 @@ class PathTracer:
             if mirror.any():
                 mode.escapes.append((s.d[mirror], s.w[mirror], s.rid[mirror], s.pgroup[mirror]))
         if mode.sky_coef or mode.sky_vector is not None:
-            sk, rs = s, rm
-            if self.portals is not None:   # the escapes the portal estimates carry
-                keep = np.flatnonzero(s.covered != COVERED_GLASS)
-                sk, rs = s.take(keep), rm.take(keep)
-            self.tally_sky(sk.d, sk.w, sk.rid, rs, sk.seen if mode.split_view else None)
+            w = s.w
+            if self.portals is not None:   # what the portal estimates also carry: MIS weight
+                w = np.where(s.covered == COVERED_GLASS, s.w * mis_weight(s.pdf_b, s.pdf_l), s.w)
+            self.tally_sky(s.d, w, s.rid, rm, s.seen if mode.split_view else None)
         if mode.sun is not None:
             # the disc along a specular chain from the view ray or sensor; after a diffuse
             # bounce it is a caustic (the sun in a mirror, seen on a wall) that only a lucky
@@ -324,8 +329,9 @@ class PathTracer:
                                        dim.take(go), 2)
         else:
             uv = self.rng.random((2, len(go)))
-        d, value, group = portal_rays(self.eng, self.portals, p[go], nf[go], uv, MAX_LAYERS)
-        hit = np.flatnonzero(value > 0)
+        d, cos, trans, pdf, group = portal_rays(self.eng, self.portals, p[go], nf[go], uv,
+                                                MAX_LAYERS)
+        hit = np.flatnonzero(trans > 0)
         if len(hit) == 0:
             return
         rows, go = rows.take(hit), go.take(hit)
@@ -334,7 +340,10 @@ class PathTracer:
             g = group.take(hit)
             slot = np.where((slot == self.n_slots - 1) & (g >= 0), g, slot)
         rid = s.rid.take(rows)
-        wt = w.take(go) * rd.take(go) / np.pi * value.take(hit)
+        cos, pdf = cos.take(hit), pdf.take(hit)
+        # f cos T / pdf with the power heuristic's MIS weight against the cosine lobe
+        wt = w.take(go) * rd.take(go) / np.pi * cos * trans.take(hit) \
+            * mis_weight(pdf, cos / np.pi) / pdf
         self.tally_sky(d.take(hit, axis=0), wt, rid, rid.astype(np.int64) * self.n_slots + slot,
                        np.zeros(len(rid), dtype=bool) if self.mode.split_view else None)
 
@@ -363,7 +372,7 @@ class PathTracer:
             ig = np.flatnonzero(glass)
             mat = eng.material_index.take(tri.take(ig))
             rs[ig], ts[ig] = glass_fresnel(cos_i.take(ig), eng.surfaces.tn[mat], eng.surfaces.ior[mat])
-        return Vertex(p, nf, tri, kind, rd, rs, alpha, td, ts)
+        return Vertex(p, nf, tri, kind, rd, rs, alpha, td, ts, dist)
 
     def estimate(self, s: PathState, v: Vertex, n_orig: int) -> None:
         """Next-event estimates once per vertex, on the original rows (not the split copies),
@@ -424,6 +433,15 @@ class PathTracer:
         e1, e2 = ev == 1, ev == 2
         smooth = e1 & (alpha <= 0)
         d = s.d
+        if self.portals is not None:   # the portal density of the direction, pane by pane
+            through_glass = (ev == 3) & (v.kind == KIND_GLASS)
+            on = (through_glass | passing) & (s.covered >= COVERED)
+            if on.any():
+                i = np.flatnonzero(on)
+                s.travel[i] += v.dist.take(i)
+                g = i[through_glass.take(i)]
+                cos_g = np.abs(np.einsum("ij,ij->i", d.take(g, axis=0), nf.take(g, axis=0)))
+                s.pdf_l[g] += s.travel.take(g) ** 2 / (self.portals.area * np.maximum(cos_g, 1e-12))
         i_diff = np.flatnonzero(diffuse & alive)
         if len(i_diff):  # cosine-weighted about the front (reflection) or back normal
             about = nf.take(i_diff, axis=0)
@@ -460,7 +478,11 @@ class PathTracer:
         if self.portals is not None:
             # a diffuse reflection had a portal estimate (where it may go on); glass
             # transmissions and passes keep the cover, any other event ends it
-            through_glass = (ev == 3) & (v.kind == KIND_GLASS)
+            if len(i_diff):   # a new diffuse vertex: its lobe's density of the new direction
+                s.pdf_b[i_diff] = np.abs(np.einsum("ij,ij->i", d.take(i_diff, axis=0),
+                                                   nf.take(i_diff, axis=0))) / np.pi
+                s.pdf_l[i_diff] = 0.0
+                s.travel[i_diff] = 0.0
             s.covered = np.where(passing, s.covered, np.where(
                 through_glass, np.where(s.covered >= COVERED, COVERED_GLASS, COVERED_NONE),
                 np.where(ev == 0, COVERED, COVERED_NONE))).astype(np.int8)

@@ -10,10 +10,15 @@ the sky patch of its direction like an escaping path.
 
 The solid-angle density of a direction is the sum over the glass crossings along the ray
 of ``dist^2 / (A |cos|)`` (A the total glass area, dist the distance from the vertex, cos
-at the glass), so a direction that crosses two panes (double glazing) is counted once.  To
-stay unbiased, the path tracer does not tally a path that escaped after a diffuse
+at the glass), so a direction that crosses two panes (double glazing) is counted once.
+The paths the cosine lobe samples carry the same light where they escape after a diffuse
 reflection (or the sensor) followed only by glass transmissions and pass-throughs, at least
-one through glass (:data:`COVERED_GLASS`): that is exactly the light these estimates carry.
+one through glass (:data:`COVERED_GLASS`): both are weighted by multiple importance
+sampling (the power heuristic, :func:`mis_weight`), the path tracer tracking the portal
+density along such a path pane by pane.  Measured (``--scene box --bounces 5`` / office,
+time x noise^2 at 256 samples): dropping those paths instead (the portal alone) 0.98 / 11.8,
+the balance heuristic 1.24 / 9.0, the power heuristic 0.95 / 9.2; the portal alone is
+unbounded near the glass (a sill or jamb next to a pane), which the office has.
 """
 
 from __future__ import annotations
@@ -30,6 +35,13 @@ COVERED_NONE = 0
 COVERED = 1
 #: covered and through glass since: its escape is the portal estimate's, not tallied
 COVERED_GLASS = 2
+
+
+def mis_weight(pdf: np.ndarray, other: np.ndarray) -> np.ndarray:
+    """The power heuristic's (exponent 2) weight of a strategy of density ``pdf`` against one
+    of density ``other`` for the same directions, (n,) float64 (0 where both are 0)."""
+    a, b = np.square(pdf, dtype=np.float64), np.square(other, dtype=np.float64)
+    return a / np.maximum(a + b, 1e-300)
 
 
 @dataclass(frozen=True)
@@ -102,9 +114,10 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
     Returns
     -------
     d : (m, 3) float32, unit directions towards the glass points
-    value : (m,) float64, ``cos(nf, d) T / pdf`` [sr] for the rays that escape to the sky
-        through at least one pane (T the Fresnel transmittance of the glass crossed, pdf
-        the solid-angle density [1/sr]), else 0
+    cos : (m,) float64, cosine of ``d`` to ``nf``
+    trans : (m,) float64, the Fresnel transmittance of the glass crossed for the rays that
+        escape to the sky through at least one pane, else 0
+    pdf : (m,) float64, the solid-angle density [1/sr] of ``d`` (where ``trans`` > 0)
     group : (m,) int64, the window group of the first pane crossed (-1 none)
     """
     m = len(p)
@@ -113,11 +126,12 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
     d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
     d = d.astype(np.float32)
     cos_v = np.einsum("ij,ij->i", d, nf.astype(np.float32)).astype(np.float64)
-    value = np.zeros(m)
+    t_out = np.zeros(m)
+    pdf_out = np.zeros(m)
     group = np.full(m, -1, dtype=np.int64)
     idx = np.flatnonzero(cos_v > 0)
     if len(idx) == 0:
-        return d, value, group
+        return d, cos_v, t_out, pdf_out, group
     start = (p[idx] + engine.eps * nf[idx]).astype(np.float32)
     trans = np.ones(len(idx))
     pdf = np.zeros(len(idx))
@@ -137,7 +151,7 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
         hit = tri >= 0
         esc = live[~hit]
         ok = esc[pdf[esc] > 0]       # escaped after at least one pane
-        value[idx[ok]] = cos_v[idx[ok]] * trans[ok] / pdf[ok]
+        t_out[idx[ok]], pdf_out[idx[ok]] = trans[ok], pdf[ok]
         group[idx[ok]] = first[ok]
         live, o, dist, tri, dd = live[hit], o[hit], dist[hit], tri[hit], dd[hit]
         kind = lb["kind"][tri]
@@ -155,4 +169,4 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
             first[gi[unset]] = tg[unset]
         live, o, dist, dd = live[go], o[go], dist[go], dd[go]
         o = o + dist[:, None].astype(np.float32) * dd
-    return d, value, group
+    return d, cos_v, t_out, pdf_out, group
