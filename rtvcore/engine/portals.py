@@ -121,52 +121,49 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
     group : (m,) int64, the window group of the first pane crossed (-1 none)
     """
     m = len(p)
-    q = portals.points(uv)
-    d = q - p
-    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    d = portals.points(uv) - p
+    d /= np.maximum(np.sqrt(np.einsum("ij,ij->i", d, d)), 1e-12)[:, None]
     d = d.astype(np.float32)
     cos_v = np.einsum("ij,ij->i", d, nf.astype(np.float32)).astype(np.float64)
     t_out = np.zeros(m)
     pdf_out = np.zeros(m)
     group = np.full(m, -1, dtype=np.int64)
-    idx = np.flatnonzero(cos_v > 0)
-    if len(idx) == 0:
-        return d, cos_v, t_out, pdf_out, group
-    start = (p[idx] + engine.eps * nf[idx]).astype(np.float32)
-    trans = np.ones(len(idx))
-    pdf = np.zeros(len(idx))
-    travelled = np.zeros(len(idx))
-    first = np.full(len(idx), -1, dtype=np.int64)
-    live = np.arange(len(idx))       # positions in idx still followed
-    o = start
-    lb, tn, ior = engine._lobes, engine.surfaces.tn, engine.surfaces.ior
+    rows = np.flatnonzero(cos_v > 0)     # the rays still followed
+    o = (p.take(rows, axis=0) + engine.eps * nf.take(rows, axis=0)).astype(np.float32)
+    dd = d.take(rows, axis=0)
+    n = len(rows)
+    trans, pdf, travelled = np.ones(n), np.zeros(n), np.zeros(n)
+    first = np.full(n, -1, dtype=np.int64)
+    kinds, tn, ior = engine._lobes["kind"], engine.surfaces.tn, engine.surfaces.ior
     # first hits in the whole scene, layer by layer (one query to the first pane and one
     # from each pane: 2 for single glazing; an occlusion query against what stops a beam
     # first, as the sun's shadow rays do, would make it 3: measured 9 % slower in all)
     for _ in range(max_layers + 1):
-        if len(live) == 0:
+        if len(rows) == 0:
             break
-        dd = d[idx[live]]
         dist, tri = engine.intersect(o, dd, local=True)
         hit = tri >= 0
-        esc = live[~hit]
-        ok = esc[pdf[esc] > 0]       # escaped after at least one pane
-        t_out[idx[ok]], pdf_out[idx[ok]] = trans[ok], pdf[ok]
-        group[idx[ok]] = first[ok]
-        live, o, dist, tri, dd = live[hit], o[hit], dist[hit], tri[hit], dd[hit]
-        kind = lb["kind"][tri]
-        glass = kind == KIND_GLASS
-        go = glass | (kind == KIND_PASS)     # anything else stops it
-        travelled[live] += dist
-        if glass.any():
-            gi = live[glass]
-            cos_g = np.abs(np.einsum("ij,ij->i", dd[glass], engine.normals[tri[glass]]))
-            mat = engine.material_index[tri[glass]]
-            trans[gi] *= glass_fresnel(cos_g, tn[mat], ior[mat])[1]
-            pdf[gi] += travelled[gi] ** 2 / (portals.area * np.maximum(cos_g, 1e-12))
-            tg = engine.tri_group[tri[glass]]
-            unset = (first[gi] < 0) & (tg >= 0)
-            first[gi[unset]] = tg[unset]
-        live, o, dist, dd = live[go], o[go], dist[go], dd[go]
-        o = o + dist[:, None].astype(np.float32) * dd
+        esc = np.flatnonzero(~hit)
+        esc = esc[pdf.take(esc) > 0]     # escaped after at least one pane
+        if len(esc):
+            r = rows.take(esc)
+            t_out[r], pdf_out[r], group[r] = trans.take(esc), pdf.take(esc), first.take(esc)
+        kind = kinds.take(np.where(hit, tri, 0))
+        glass = hit & (kind == KIND_GLASS)
+        travelled += dist
+        gi = np.flatnonzero(glass)
+        if len(gi):
+            tg = tri.take(gi)
+            cos_g = np.abs(np.einsum("ij,ij->i", dd.take(gi, axis=0),
+                                     engine.normals.take(tg, axis=0))).astype(np.float64)
+            mat = engine.material_index.take(tg)
+            trans[gi] *= glass_fresnel(cos_g, tn.take(mat), ior.take(mat))[1]
+            pdf[gi] += np.square(travelled.take(gi)) / (portals.area * np.maximum(cos_g, 1e-12))
+            grp = engine.tri_group.take(tg)
+            unset = (first.take(gi) < 0) & (grp >= 0)
+            first[gi[unset]] = grp[unset]
+        keep = np.flatnonzero(glass | (hit & (kind == KIND_PASS)))   # anything else stops it
+        rows, dist, dd = rows.take(keep), dist.take(keep), dd.take(keep, axis=0)
+        o = o.take(keep, axis=0) + dist[:, None].astype(np.float32) * dd
+        trans, pdf, travelled, first = (a.take(keep) for a in (trans, pdf, travelled, first))
     return d, cos_v, t_out, pdf_out, group
