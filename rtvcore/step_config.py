@@ -33,7 +33,7 @@ from rtvcore.presets import accuracy_settings
 #: what the engine settings and the engine are made of (rtvcore.engine.EngineSettings.from_accuracy,
 #: rtvcore.study.study_engine)
 ENGINE_KEYS = ("engine", "scene.files", "sky.mf", "accuracy.bounces", "accuracy.sensor_samples",
-               "accuracy.ray_samples", "accuracy.seed")
+               "accuracy.ray_samples", "accuracy.seed", "accuracy.sky_portals")
 #: what rtvcore.sampling.samplers.LightfieldSettings.from_accuracy reads
 LIGHTFIELD_KEYS = ("accuracy.start_resolution", "accuracy.levels", "accuracy.threshold",
                    "accuracy.sky_budget", "accuracy.sun_start", "accuracy.sun_levels",
