@@ -15,6 +15,8 @@ next-event estimate and sensor beam also tries the sun's image in each mirror
 plane, so the patch a mirror throws on a ceiling is exact, and the image seen
 from a view is :meth:`EmbreeEngine.mirror_discs` (the sun layers leave it out).
 Russian roulette ends low-weight paths after ``rr_depth`` interactions.
+With ``EngineSettings.sky_portals`` the sky through the glazing is also reached by next-event
+estimates towards the glass (:mod:`rtvcore.engine.portals`).
 Coordinates in the public methods are world coordinates.
 """
 
