@@ -46,6 +46,7 @@ from rtvcore.metrics.compliance import (EN17037_DAYLIGHT_HOURS, daylight_hours, 
 from rtvcore.metrics.grid import (ASE_HOURS, ASE_LUX, GridComponents, hourly_illuminance, sda_share,
                    spatial_daylight_autonomy)
 from rtvcore.h5store import atomic_path, write_csv_atomic, write_text_atomic
+from rtvcore.outputs.fixed_text import fixed_point_text
 
 STATIC = "__static_apertures__"
 
@@ -241,14 +242,14 @@ class HoneybeeFolder:
                 np.lib.format.write_array_header_1_0(fh, header)
                 mats.append((fh, part))
             ill = stack.enter_context(open(stack.enter_context(atomic_path(
-                self.folder / f"{grid}.ill")), "w"))
+                self.folder / f"{grid}.ill")), "wb"))
             done = 0
             for start, stop, c in chunks:
                 if start != done:
                     raise ValueError(f"grid {grid}: chunk starts at point {start}, expected {done}")
                 for fh, part in mats:
                     fh.write(np.ascontiguousarray(self._rows(c, part)).tobytes())
-                np.savetxt(ill, hourly_illuminance(c, closed), fmt="%.2f", delimiter=" ")
+                ill.write(fixed_point_text(hourly_illuminance(c, closed), 2, " "))
                 done = stop
             if done != shape[0]:
                 raise ValueError(f"grid {grid}: chunks hold {done} points, expected {shape[0]}")
