@@ -49,6 +49,7 @@ chunks:
   points: 6
   sun_jobs: 2
   lightfield_points: 1
+  lightfield_sun_jobs: 2
 
 outputs:
   images: []

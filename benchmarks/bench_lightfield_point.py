@@ -6,7 +6,9 @@ Usage: python benchmarks/bench_lightfield_point.py [--views 2 0] [--runs 3] [--r
 For each workstation view point of the default study (default preset), the
 whole annual lightfield point is computed by both implementations in
 separate processes, alternating: sky lightfield, sun lightfields of every
-view sun that reaches the point, annual integration of 3650 hours x 4
+view sun that reaches the point (split into sun jobs as a lightfield grid's point chunk is:
+``chunks.lightfield_sun_jobs``; a tree without that key, its ``chunks.sun_jobs``; the
+``BENCH_SUN_JOBS`` environment variable overrides both), annual integration of 3650 hours x 4
 horizontal view directions (+Y, +X, -Y, -X) of Ev, DGP, DGPs and UGR with
 each hour's own sun disc.  Printed per point: median wall and CPU time of
 each phase over ``--runs``, the ratio, bytes stored, and the agreement of
@@ -57,6 +59,15 @@ BOX_POINTS = [[2.5, 2.0, 1.2], [2.5, 7.0, 1.2]]
 DIRECTIONS = [[0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 0]]
 
 
+def sun_jobs(cfg: dict) -> int:
+    """Sun jobs per point as the workflow runs a lightfield grid's (``BENCH_SUN_JOBS`` if set;
+    a tree without the key: its views' count, the split its lightfield grids used)."""
+    if "BENCH_SUN_JOBS" in os.environ:
+        return int(os.environ["BENCH_SUN_JOBS"])
+    chunks = cfg["chunks"]
+    return int(chunks.get("lightfield_sun_jobs", chunks["sun_jobs"]))
+
+
 def worker(view: int, seed: int, out: str, sources: str) -> None:
     """Compute one annual point with the ``rtvcore`` on sys.path; print timings as JSON."""
     sys.path.insert(0, str(Path.cwd() / "benchmarks"))
@@ -102,7 +113,7 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     t = time.perf_counter()
     reach = [j for j in range(suns.n) if sampling.sun_reaches(s, suns.directions[j], sky.mf)]
     if hasattr(sampling, "sample_suns"):     # as the workflow's sun jobs split them
-        for idx in np.array_split(np.asarray(reach), cfg["chunks"]["sun_jobs"]):
+        for idx in np.array_split(np.asarray(reach), sun_jobs(cfg)):
             for j, sf in zip(idx, sampling.sample_suns(eng, p, suns.directions[idx], s, ls)):
                 lf.suns[int(j)] = sf
     else:
@@ -123,6 +134,7 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
         write_lightfields(Path(d) / "lf.h5", [lf], {})
         times["bytes"] = (Path(d) / "lf.h5").stat().st_size
     times["suns_sampled"] = len(reach)
+    times["sun_jobs"] = sun_jobs(cfg)
     np.savez(out, **{k: res[k] for k in ("ev", "dgp", "dgps", "ugr")})
     print(json.dumps(times))
 
@@ -185,12 +197,13 @@ def main() -> None:
     print(f"annual lightfield point, default study, default preset, {len(DIRECTIONS)} directions x "
           f"3650 h; medians of {args.runs} runs; reference {args.reference}; our sources {args.sources}")
     print(f"{'view':>4} {'impl':>5} {'sky s':>6} {'suns s':>7} {'integr s':>8} {'total s':>8} "
-          f"{'cpu s':>6} {'suns':>5} {'MB':>6}")
+          f"{'cpu s':>6} {'suns':>5} {'jobs':>4} {'MB':>6}")
     for view, med, agree, noise in rows:
         for name in ("ref", "our"):
             m = med[name]
             print(f"{view:>4} {name:>5} {m['sky']:6.2f} {m['suns']:7.2f} {m['integrate']:8.2f} "
-                  f"{m['total']:8.2f} {m['cpu']:6.2f} {int(m['suns_sampled']):5d} {m['bytes'] / 1e6:6.2f}")
+                  f"{m['total']:8.2f} {m['cpu']:6.2f} {int(m['suns_sampled']):5d} {int(m.get('sun_jobs', 0)):4d} "
+                  f"{m['bytes'] / 1e6:6.2f}")
         r, o = med["ref"], med["our"]
         print(f"{view:>4} ratio  total {o['total'] / r['total']:.3f} (x{r['total'] / o['total']:.1f} "
               f"faster), cpu x{r['cpu'] / o['cpu']:.1f}, bytes x{r['bytes'] / o['bytes']:.1f} smaller")

@@ -304,12 +304,12 @@ def _glare_grid_sky(args) -> None:
 @command("glare-grid suns", "sun lightfields of a point chunk for one sun job", _GRID, _POINT_CHUNK,
          arg("--sun-job", type=int, required=True),
          arg("--sun-jobs", type=int, default=None,
-             help="number of sun jobs (default: the config's chunks.sun_jobs)"),
+             help="number of sun jobs (default: the config's chunks.lightfield_sun_jobs)"),
          arg("--sky-lightfield", required=True), step=True)
 def _glare_grid_suns(args) -> None:
     from rtvcore.glare_grid import run_sample_grid_suns
     cfg = _cfg(args.config)
-    n_jobs = args.sun_jobs if args.sun_jobs is not None else cfg["chunks"]["sun_jobs"]
+    n_jobs = args.sun_jobs if args.sun_jobs is not None else cfg["chunks"]["lightfield_sun_jobs"]
     run_sample_grid_suns(cfg, args.scene, args.sky, args.sky_lightfield, args.grid, args.chunk,
                          args.sun_job, n_jobs, args.output)
     print(f"{args.output}: glare grid {args.grid} suns chunk {args.chunk}")

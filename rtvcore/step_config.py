@@ -71,7 +71,8 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
     # rtv glare-grid sky / suns / glare / report (per lightfield grid)
     "glare_grid_sky": ENGINE_KEYS + LIGHTFIELD_KEYS + ("chunks.lightfield_points",),
     "glare_grid_suns": ENGINE_KEYS + LIGHTFIELD_KEYS + ("accuracy.view_sun_spacing",
-                                                         "chunks.sun_jobs", "chunks.lightfield_points"),
+                                                         "chunks.lightfield_sun_jobs",
+                                                         "chunks.lightfield_points"),
     "glare_grid": ENGINE_KEYS + ("accuracy.view_sun_spacing", "outputs.glare_threshold",
                                  "outputs.task_angle", "outputs.glare_sources",
                                  "chunks.lightfield_points"),

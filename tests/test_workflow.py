@@ -375,7 +375,7 @@ def test_lightfield_floor_plans_in_seconds(tmp_path):
     chunks = -(-n // 16)   # chunks.lightfield_points default
     assert n >= 1900 and elapsed < 30, (n, elapsed)
     assert jobs["glare_grid_sky"] == chunks and jobs["glare_grid_chunk"] == chunks
-    assert jobs["glare_grid_suns"] == chunks * 6 and jobs["glare_grid_report"] == 1
+    assert jobs["glare_grid_suns"] == chunks * 2 and jobs["glare_grid_report"] == 1   # lightfield_sun_jobs
     assert "grid_chunk" not in jobs   # a lightfield grid is no LM-83 illuminance grid
 
 

@@ -447,10 +447,19 @@ properties:
       lightfield_points:
         description: >
           lightfield-grid points per job (each job samples and integrates these points; its sun
-          jobs split the view suns into chunks.sun_jobs shares)
+          jobs split the view suns into chunks.lightfield_sun_jobs shares)
         type: integer
         minimum: 1
         default: 16
+      lightfield_sun_jobs:
+        description: >
+          sun-lightfield jobs per lightfield-grid point chunk (the view suns split evenly among
+          them); the point chunks already fan a floor out, and each sun job repeats the work
+          its suns share (the scattered-sun paths, each sampling level's batch), so fewer sun
+          jobs cost less per point; raise it to spread a small grid over more cores
+        type: integer
+        minimum: 1
+        default: 2
   outputs:
     description: pictures and glare thresholds
     type: object

@@ -7,11 +7,12 @@ GLARE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode") == "lig
 GLARE_GRID_CHUNKS = {g: math.ceil(GRID_SIZES[g] / STUDY_CONFIG["chunks"]["lightfield_points"])
                      for g in GLARE_GRIDS}
 GG = f"{OUT}/work/glare_grid"
+GRID_SUN_CHUNKS = STUDY_CONFIG["chunks"]["lightfield_sun_jobs"]
 
 
 def glare_grid_lightfields(wc):
     return ([f"{GG}/{wc.grid}/sky_{wc.chunk}.h5"]
-            + [f"{GG}/{wc.grid}/suns_{wc.chunk}_{k}.h5" for k in range(SUN_CHUNKS)])
+            + [f"{GG}/{wc.grid}/suns_{wc.chunk}_{k}.h5" for k in range(GRID_SUN_CHUNKS)])
 
 
 rule glare_grid_sky:
