@@ -25,6 +25,7 @@ noise against its own 16x reference; also the time each ladder needs for 1 % noi
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import resource
 import statistics
 import sys
@@ -112,7 +113,7 @@ def main() -> None:
 
     def settings(samples, seed=1, portals=False):
         return EngineSettings(mf=args.mf, sensor_samples=samples, bounces=args.bounces, seed=seed,
-                              sky_portals=portals)
+                              sky_portals="on" if portals else "off")
 
     # "portals": the Embree engine with sky_portals (make_engine's name is "embree")
     engines = ("embree", "radiance") + (("portals",) if args.portals else ())
@@ -164,6 +165,13 @@ def main() -> None:
               f"{t_equal:.3f} s ({how}): {rc[0] / t_equal:.2f}x faster at equal noise; "
               f"{rc[0] / med[(name, args.samples)][0]:.2f}x at equal samples; 1 % noise in "
               f"{t_one:.3f} s ({'interpolated' if one_inside else 'extrapolated'})")
+
+    # what sky_portals "auto" (the default) picks for this grid, seed by seed
+    from rtvcore.engine.portals import choose_portals
+    picks = [choose_portals(make_engine("embree", scene, dataclasses.replace(
+        settings(args.samples, seed=1 + run), sky_portals="auto")), pos, nrm) for run in range(args.runs)]
+    print(f"sky_portals auto (pilot, {args.runs} seeds): "
+          + ", ".join(f"{'on' if on else 'off'} (gain {g:.2f})" for on, g in picks) + "\n")
 
     # bare intersection of the same number of rays from the same points
     eng = make_engine("embree", scene, settings(args.samples))

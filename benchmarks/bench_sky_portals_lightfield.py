@@ -40,7 +40,7 @@ dirs = np.array(DIRECTIONS, dtype=float)
 res = {False: [], True: []}
 for run in range(runs):
     for portals in (False, True):
-        eng = make_engine("embree", scene, dataclasses.replace(es, sky_portals=portals))
+        eng = make_engine("embree", scene, dataclasses.replace(es, sky_portals="on" if portals else "off"))
         l2 = dataclasses.replace(ls, sky=dataclasses.replace(ls.sky, seed=ls.sky.seed + run))
         c = time.process_time()
         s = sample_sky(eng, p, l2)

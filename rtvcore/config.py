@@ -428,7 +428,7 @@ def _allowed(prop: dict, root: dict) -> str:
     p = _resolve(prop, root)
     parts = []
     if "enum" in p:
-        parts.append(", ".join(str(x) for x in p["enum"]))
+        parts.append(", ".join(json.dumps(x) if isinstance(x, bool) else str(x) for x in p["enum"]))
     for k, op in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="),
                   ("exclusiveMaximum", "<")):
         if k in p:
@@ -469,8 +469,9 @@ def config_docs() -> str:
             json.dumps(p["default"]) if "default" in p else "")
         key = path.split(".", 1)[-1]
         if path.startswith("accuracy.") and key in OVERRIDABLE:
-            default = "preset: " + " / ".join(f"{getattr(PRESETS[k], key):g}"
-                                              for k in ("quick", "default", "high"))
+            default = "preset: " + " / ".join(
+                f"{v:g}" if isinstance(v := getattr(PRESETS[k], key), (int, float)) else str(v)
+                for k in ("quick", "default", "high"))
         if not is_leaf(prop, root):
             kind = "list of mappings" if p.get("type") == "array" else "section"
             lines.append(f"| **`{path}`** | {kind} | | | {desc} |")

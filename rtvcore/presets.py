@@ -73,9 +73,9 @@ class AccuracySettings:
         Scattered-sun grid height (width twice that) and paths per direction.
     grid_sun_samples : int
         Paths per grid point for the reflected and scattered sun, per representative sun.
-    sky_portals : bool
-        Embree engine: next-event estimates of the sky through the glazing
-        (:attr:`rtvcore.engine.EngineSettings.sky_portals`); off in every preset for now.
+    sky_portals : str
+        Embree engine: next-event estimates of the sky through the glazing, ``"auto"``,
+        ``"on"`` or ``"off"`` (the config's true / false; :attr:`rtvcore.engine.EngineSettings.sky_portals`).
     seed : int
         Random seed of every sampler (not part of a preset).
     """
@@ -94,7 +94,7 @@ class AccuracySettings:
     scatter_resolution: int = 32
     scatter_samples: int = 16
     grid_sun_samples: int = 256
-    sky_portals: bool = False
+    sky_portals: str = "auto"
     seed: int = 1
 
 
@@ -126,4 +126,6 @@ def accuracy_settings(cfg: dict) -> AccuracySettings:
         raise ConfigError(f"config.accuracy.preset: value '{name}' is not allowed; allowed "
                           f"values: {', '.join(PRESETS)}")
     over = {k: acc[k] for k in OVERRIDABLE if k in acc}
+    if isinstance(over.get("sky_portals"), bool):     # the config's true / false
+        over["sky_portals"] = "on" if over["sky_portals"] else "off"
     return replace(PRESETS[name], **over, seed=acc.get("seed", 1))

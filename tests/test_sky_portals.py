@@ -61,7 +61,8 @@ def _runs(scene, portals: bool, samples: int, query, groups=None, bounces: int =
     for seed in range(SEEDS):
         eng = make_engine("embree", scene, EngineSettings(mf=1, sensor_samples=samples,
                                                           ray_samples=samples, bounces=bounces,
-                                                          seed=11 + seed, sky_portals=portals))
+                                                          seed=11 + seed,
+                                                          sky_portals="on" if portals else "off"))
         if groups:
             eng.set_window_groups(groups)
         out.append(query(eng))
@@ -78,7 +79,7 @@ def _agree(a: np.ndarray, b: np.ndarray, sigmas: float = 4.0) -> None:
 
 def test_portals_of_the_glass(tmp_path):
     """Every glass triangle, by area; closed shades are no portals; no glass, no portals."""
-    eng = make_engine("embree", _scene(tmp_path, DOUBLE), EngineSettings(sky_portals=True))
+    eng = make_engine("embree", _scene(tmp_path, DOUBLE), EngineSettings(sky_portals="on"))
     eng.set_window_groups([["pane_a", "pane_b"]])
     por = eng._portals()
     assert por.area == pytest.approx(4 * 2 * 1.6)   # four 2 x 1.6 m panes
@@ -143,3 +144,27 @@ def test_view_rays_unbiased(tmp_path):
     on = _runs(scene, True, 2048, both)
     _agree(on, off)
     assert on[:, 2, 2] == pytest.approx(off[:, 2, 2])   # the sky seen through the window
+
+
+#: the opening left open (no glass) and a glass partition in front of the north wall: the
+#: portal rays only reach that wall, so the pilot should find no gain
+PARTITION = ROOM + """void glass partition\n0\n0\n3 .96 .96 .96
+partition polygon glass_wall\n0\n0\n12 0 9.5 0 5 9.5 0 5 9.5 3 0 9.5 3
+"""
+
+
+def test_auto_decides_by_a_pilot(tmp_path):
+    """``auto``: the side-lit box takes portals, a room lit through an open hole (its only glass
+    a partition) does not, a room without glass runs no pilot; the decision's coefficients are
+    those of the same setting given explicitly."""
+    def coefficients(text, portals):
+        eng = make_engine("embree", _scene(tmp_path, text), EngineSettings(
+            mf=1, sensor_samples=64, bounces=3, seed=3, sky_portals=portals))
+        return eng.sensor_sky_coefficients(POINTS, UP), eng.portal_choice
+
+    for text, chosen in ((SINGLE, "on"), (PARTITION, "off")):
+        c, choice = coefficients(text, "auto")
+        assert choice[0] == (chosen == "on"), choice
+        assert np.array_equal(c, coefficients(text, chosen)[0])
+    c, choice = coefficients(ROOM, "auto")
+    assert choice is None and np.array_equal(c, coefficients(ROOM, "off")[0])

@@ -45,11 +45,14 @@ class EngineSettings:
         Sobol' net in the sensor direction and every diffuse bounce direction
         (:mod:`rtvcore.engine.qmc`); else independent random numbers and a
         jittered grid of sensor directions.
-    sky_portals : bool
+    sky_portals : str
         Embree engine: next-event estimates of the sky through the glazing at the sensor
         and every diffuse reflection that may be followed by another bounce, towards a
-        point drawn by area on the glass (:mod:`rtvcore.engine.portals`); lowers the noise
-        of side-lit rooms.  The Radiance engine ignores it.
+        point drawn by area on the glass (:mod:`rtvcore.engine.portals`), which lowers the
+        noise of side-lit rooms: ``"on"``, ``"off"``, or ``"auto"``: sensors (illuminance
+        grids) decide per call by a short pilot of both estimators at some of the call's
+        points (:func:`rtvcore.engine.portals.choose_portals`); view rays (lightfields) only
+        with ``"on"``.  The Radiance engine ignores it.
     """
 
     bounces: int = _DEFAULT.bounces
@@ -61,7 +64,7 @@ class EngineSettings:
     max_specular: int = 8
     batch_paths: int = 1 << 18
     qmc: bool = True
-    sky_portals: bool = False
+    sky_portals: str = "auto"
 
     @classmethod
     def from_accuracy(cls, acc: AccuracySettings, mf: int) -> "EngineSettings":

@@ -35,7 +35,7 @@ from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
-from rtvcore.engine.portals import Portals
+from rtvcore.engine.portals import Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
@@ -148,6 +148,8 @@ class EmbreeEngine(EngineQueries):
         self.n_groups = 0
         self._blocker_scene = None
         self._portal_set = False     # _portals(): not made yet
+        #: the last "auto" decision on sensor portals: (on, efficiency gain), None before one
+        self.portal_choice = None
         #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
                                      self.material_index, scene.materials)
@@ -308,8 +310,22 @@ class EmbreeEngine(EngineQueries):
         :class:`~rtvcore.engine.path_tracer.TraceMode`; ``normals`` (m, 3): sensor paths'
         sensor normals (the sensor's portal estimate).  Returns (sky coefficients (n_out
         [x group slots], p) or None, sums): :class:`~rtvcore.engine.path_tracer.PathTracer`."""
+        mode.setdefault("portals", self.settings.sky_portals == "on")
         return PathTracer(self, TraceMode(**mode), n_out, weight, rng, sequence).run(o, d, rid,
                                                                                    normals)
+
+    def _sensor_portals(self, positions, normals) -> bool:
+        """Whether sensor sky coefficients at these points use portal estimates:
+        ``settings.sky_portals``, ``"auto"`` decided by a pilot (``self.portal_choice`` keeps
+        the last decision: (on, gain))."""
+        mode = self.settings.sky_portals
+        if mode != "auto":
+            return mode == "on"
+        if self._portals() is None:
+            return False
+        on, gain = choose_portals(self, positions, normals)
+        self.portal_choice = (on, gain)
+        return on
 
     def _portals(self):
         """The glass triangles as portals of the sky (:class:`~rtvcore.engine.portals.Portals`,
@@ -728,20 +744,26 @@ class EmbreeEngine(EngineQueries):
             yield rid, np.repeat(pos[a:b], k, 0).astype(np.float32), d.astype(np.float32), m, rng, k, seq
 
     def _sensor_sky_coefficients(self, positions, normals, seed: int | None = None,
-                                by_group: bool = False) -> np.ndarray:
+                                by_group: bool = False, portals: bool | None = None,
+                                samples: int | None = None) -> np.ndarray:
         """Illuminance per unit patch luminance, (n, p) float32 (cosine-weighted sampling).
 
         With ``by_group``: (n, groups + 1, p), split by the first window group
-        each path crosses (last slot: light that crosses no window group).
+        each path crosses (last slot: light that crosses no window group).  ``portals``:
+        with portal estimates of the sky (None: as ``settings.sky_portals`` says, ``"auto"``
+        by :func:`~rtvcore.engine.portals.choose_portals`); ``samples``: per sensor instead
+        of ``settings.sensor_samples``.
         """
-        k = self.settings.sensor_samples
+        k = samples or self.settings.sensor_samples
+        if portals is None:
+            portals = self._sensor_portals(positions, normals)
         nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
         nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
         out, a = [], 0
         for rid, o, d, m, rng, kk, seq in self._sensor_paths(positions, normals, k, seed):
-            nf = np.repeat(nrm[a:a + m], kk, 0) if self.settings.sky_portals else None
+            nf = np.repeat(nrm[a:a + m], kk, 0) if portals else None
             a += m
-            c, _ = self._trace(o, d, rid, m, np.pi / kk, rng, sky_coef=True,
+            c, _ = self._trace(o, d, rid, m, np.pi / kk, rng, sky_coef=True, portals=portals,
                                view_rays=False, by_group=by_group, sequence=seq, normals=nf)
             c = c.toarray().astype(np.float32)
             out.append(c.reshape(m, self.n_groups + 1, -1) if by_group else c)

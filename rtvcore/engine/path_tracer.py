@@ -80,6 +80,9 @@ class TraceMode:
     escapes : list or None
         Receives (direction, weight, ray, group slot) of escaping rays that could see the sun
         disc along a reflecting specular path (with ``split_view`` a view path).
+    portals : bool
+        Next-event estimates of the sky through the glazing where the trace gathers sky
+        (:mod:`rtvcore.engine.portals`; the engine decides, see ``EngineSettings.sky_portals``).
     """
 
     sky_coef: bool = False
@@ -94,6 +97,7 @@ class TraceMode:
     record: list | None = None
     record_view: bool = False
     escapes: list | None = None
+    portals: bool = False
 
 
 @dataclass
@@ -207,7 +211,7 @@ class PathTracer:
         # portal estimates of the sky through the glazing where the trace gathers sky and
         # paths may go on after a diffuse reflection (not view_only)
         gathers_sky = mode.sky_coef or mode.sky_vector is not None
-        self.portals = engine._portals() if self.st.sky_portals and gathers_sky \
+        self.portals = engine._portals() if mode.portals and gathers_sky \
             and not mode.view_only else None
 
     def start(self, o: np.ndarray, d: np.ndarray, rid: np.ndarray,

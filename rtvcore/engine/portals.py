@@ -36,6 +36,17 @@ COVERED = 1
 #: covered and through glass since: its escape is the portal estimate's, not tallied
 COVERED_GLASS = 2
 
+#: sky_portals "auto": the pilot's points (spread evenly over the call's), samples per point
+PILOT_POINTS, PILOT_SAMPLES = 32, 64
+#: CPU per sample with portal estimates against without (measured, bench_engine.py --portals:
+#: 3.4x on the box room, 2.7x on the office)
+PORTAL_COST = 3.0
+#: portals are chosen when the pilot says they lower time x noise^2 by at least this factor: a
+#: margin for the pilot's own noise (over 10 seeds the office's grid gave gains of 0.6-1.8, where
+#: the full benchmark measures 0.7-0.8; the box room's 9-32, measured 5-6), so that where both
+#: estimators are about equal the cosine lobe alone is kept
+PORTAL_MARGIN = 2.5
+
 
 def mis_weight(pdf: np.ndarray, other: np.ndarray) -> np.ndarray:
     """The power heuristic's (exponent 2) weight of a strategy of density ``pdf`` against one
@@ -167,3 +178,44 @@ def portal_rays(engine, portals: Portals, p: np.ndarray, nf: np.ndarray, uv: np.
         o = o.take(keep, axis=0) + dist[:, None].astype(np.float32) * dd
         trans, pdf, travelled, first = (a.take(keep) for a in (trans, pdf, travelled, first))
     return d, cos_v, t_out, pdf_out, group
+
+
+def choose_portals(engine, positions: np.ndarray, normals: np.ndarray) -> tuple[bool, float]:
+    """``sky_portals: auto`` for sensors: whether portal estimates pay at these points.
+
+    Both estimators run on up to :data:`PILOT_POINTS` of the points (spread evenly over
+    them; fewer points are each taken more often) with :data:`PILOT_SAMPLES` samples, two
+    seeds at a time; the noise of each is the squared mean relative difference of two seeds'
+    illuminance under a uniform sky (every patch and the ground of luminance 1).  Portals are
+    chosen when ``noise_off / noise_on / PORTAL_COST`` (the gain in time x noise^2) is at least
+    :data:`PORTAL_MARGIN`.  Deterministic for a seed: the pilot's seeds derive from the
+    engine's, and the call's own paths use the call's seed as without a pilot.
+
+    Parameters
+    ----------
+    engine : EmbreeEngine
+    positions, normals : (n, 3) world coordinates, the call's sensors
+
+    Returns
+    -------
+    (on, gain) : bool, float (inf when the portal estimates have no noise at all)
+    """
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+    idx = np.unique(np.linspace(0, len(pos) - 1, min(len(pos), PILOT_POINTS)).round().astype(np.int64))
+    idx = np.tile(idx, -(-PILOT_POINTS // len(idx)))        # few points: each several times
+    base = 7919 * int(engine.settings.seed) + 17
+    noise = []
+    for on in (False, True):
+        e = [engine._sensor_sky_coefficients(pos[idx], nrm[idx], seed=base + s, portals=on,
+                                             samples=PILOT_SAMPLES).astype(np.float64).sum(axis=1)
+             for s in (0, 1)]
+        total = e[0] + e[1]
+        lit = total > 0
+        # the squared mean relative difference (not the mean square: a few dark points would rule)
+        noise.append(np.mean(np.abs(e[0] - e[1])[lit] / total[lit]) ** 2 if lit.any() else 0.0)
+    off, on_ = noise
+    if off == 0.0:
+        return False, 0.0
+    gain = np.inf if on_ == 0.0 else off / on_ / PORTAL_COST
+    return bool(gain >= PORTAL_MARGIN), float(gain)

@@ -415,8 +415,10 @@ properties:
       sky_portals:
         description: >
           Embree engine: next-event estimates of the sky through the glazing at the sensor and
-          every diffuse reflection (lower noise in side-lit rooms; the Radiance engine ignores it)
-        type: boolean
+          every diffuse reflection (lower noise in side-lit rooms; the Radiance engine ignores
+          it): true, false, or auto (illuminance grids try both on a few points of each job and
+          keep the cheaper one at equal noise; lightfields only with true)
+        enum: [auto, true, false]
       seed:
         description: random seed of every sampler (same seed, same result)
         type: integer
