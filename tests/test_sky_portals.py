@@ -154,17 +154,17 @@ partition polygon glass_wall\n0\n0\n12 0 9.5 0 5 9.5 0 5 9.5 3 0 9.5 3
 
 
 def test_auto_decides_by_a_pilot(tmp_path):
-    """``auto``: the side-lit box takes portals, a room lit through an open hole (its only glass
-    a partition) does not, a room without glass runs no pilot; the decision's coefficients are
-    those of the same setting given explicitly."""
-    def coefficients(text, portals):
+    """``auto``: the side-lit box takes portals (and an eighth of the samples), a room lit
+    through an open hole (its only glass a partition) does not, a room without glass runs no
+    pilot; the coefficients are those of the same setting given explicitly."""
+    def coefficients(text, portals, samples=1024):
         eng = make_engine("embree", _scene(tmp_path, text), EngineSettings(
-            mf=1, sensor_samples=64, bounces=3, seed=3, sky_portals=portals))
+            mf=1, sensor_samples=samples, bounces=3, seed=3, sky_portals=portals))
         return eng.sensor_sky_coefficients(POINTS, UP), eng.portal_choice
 
-    for text, chosen in ((SINGLE, "on"), (PARTITION, "off")):
-        c, choice = coefficients(text, "auto")
-        assert choice[0] == (chosen == "on"), choice
-        assert np.array_equal(c, coefficients(text, chosen)[0])
+    c, choice = coefficients(SINGLE, "auto")
+    assert choice[0] and np.array_equal(c, coefficients(SINGLE, "on", 128)[0]), choice
+    c, choice = coefficients(PARTITION, "auto")
+    assert not choice[0] and np.array_equal(c, coefficients(PARTITION, "off")[0]), choice
     c, choice = coefficients(ROOM, "auto")
     assert choice is None and np.array_equal(c, coefficients(ROOM, "off")[0])

@@ -51,8 +51,10 @@ class EngineSettings:
         point drawn by area on the glass (:mod:`rtvcore.engine.portals`), which lowers the
         noise of side-lit rooms: ``"on"``, ``"off"``, or ``"auto"``: sensors (illuminance
         grids) decide per call by a short pilot of both estimators at some of the call's
-        points (:func:`rtvcore.engine.portals.choose_portals`); view rays (lightfields) only
-        with ``"on"``.  The Radiance engine ignores it.
+        points (:func:`rtvcore.engine.portals.choose_portals`) and, with portals, take an
+        eighth of ``sensor_samples`` (the pilot found that at most as noisy as all of them
+        without, at 3/8 of the time); view rays (lightfields) only with ``"on"``.  The
+        Radiance engine ignores it.
     """
 
     bounces: int = _DEFAULT.bounces

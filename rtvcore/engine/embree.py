@@ -35,7 +35,7 @@ from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
-from rtvcore.engine.portals import Portals, choose_portals
+from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
@@ -314,18 +314,20 @@ class EmbreeEngine(EngineQueries):
         return PathTracer(self, TraceMode(**mode), n_out, weight, rng, sequence).run(o, d, rid,
                                                                                    normals)
 
-    def _sensor_portals(self, positions, normals) -> bool:
-        """Whether sensor sky coefficients at these points use portal estimates:
-        ``settings.sky_portals``, ``"auto"`` decided by a pilot (``self.portal_choice`` keeps
-        the last decision: (on, gain))."""
+    def _sensor_portals(self, positions, normals, k: int) -> tuple[bool, int]:
+        """Whether sensor sky coefficients at these points use portal estimates, and with how
+        many samples per sensor: ``settings.sky_portals`` with ``k``; ``"auto"`` as a pilot
+        decides, with ``k / PORTAL_SAMPLE_FRACTION`` samples when portals are chosen (the
+        pilot found them at least as precise so, :func:`~rtvcore.engine.portals.choose_portals`).
+        ``self.portal_choice`` keeps the last decision: (on, gain)."""
         mode = self.settings.sky_portals
         if mode != "auto":
-            return mode == "on"
+            return mode == "on", k
         if self._portals() is None:
-            return False
+            return False, k
         on, gain = choose_portals(self, positions, normals)
         self.portal_choice = (on, gain)
-        return on
+        return on, (max(PILOT_SAMPLES, k // PORTAL_SAMPLE_FRACTION) if on else k)
 
     def _portals(self):
         """The glass triangles as portals of the sky (:class:`~rtvcore.engine.portals.Portals`,
@@ -756,7 +758,7 @@ class EmbreeEngine(EngineQueries):
         """
         k = samples or self.settings.sensor_samples
         if portals is None:
-            portals = self._sensor_portals(positions, normals)
+            portals, k = self._sensor_portals(positions, normals, k)
         nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
         nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
         out, a = [], 0

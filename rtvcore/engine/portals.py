@@ -41,11 +41,15 @@ PILOT_POINTS, PILOT_SAMPLES = 32, 64
 #: CPU per sample with portal estimates against without (measured, bench_engine.py --portals:
 #: 3.4x on the box room, 2.7x on the office)
 PORTAL_COST = 3.0
-#: portals are chosen when the pilot says they lower time x noise^2 by at least this factor: a
-#: margin for the pilot's own noise (over 10 seeds the office's grid gave gains of 0.6-1.8, where
-#: the full benchmark measures 0.7-0.8; the box room's 9-32, measured 5-6), so that where both
-#: estimators are about equal the cosine lobe alone is kept
-PORTAL_MARGIN = 2.5
+#: with portals chosen by "auto", the sensors take this fraction of their samples
+PORTAL_SAMPLE_FRACTION = 8
+#: portals are chosen when the pilot says they lower time x noise^2 by at least this factor:
+#: then an eighth of the samples with portals (3/8 of the time) is at most as noisy as all of
+#: them without (8 / PORTAL_COST); it is also a margin for the pilot's own noise (over 10
+#: seeds the office's grid gave gains of 0.6-1.8, where the full benchmark measures 0.7-0.8;
+#: the box room's 6-37, measured 5-6), so that where both are about equal the cosine lobe
+#: alone is kept
+PORTAL_MARGIN = PORTAL_SAMPLE_FRACTION / PORTAL_COST
 
 
 def mis_weight(pdf: np.ndarray, other: np.ndarray) -> np.ndarray:
@@ -188,7 +192,8 @@ def choose_portals(engine, positions: np.ndarray, normals: np.ndarray) -> tuple[
     seeds at a time; the noise of each is the squared mean relative difference of two seeds'
     illuminance under a uniform sky (every patch and the ground of luminance 1).  Portals are
     chosen when ``noise_off / noise_on / PORTAL_COST`` (the gain in time x noise^2) is at least
-    :data:`PORTAL_MARGIN`.  Deterministic for a seed: the pilot's seeds derive from the
+    :data:`PORTAL_MARGIN`: then :data:`PORTAL_SAMPLE_FRACTION` times fewer samples with
+    portals are at most as noisy as all of them without.  Deterministic for a seed: the pilot's seeds derive from the
     engine's, and the call's own paths use the call's seed as without a pilot.
 
     Parameters

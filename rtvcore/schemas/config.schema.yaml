@@ -416,8 +416,9 @@ properties:
         description: >
           Embree engine: next-event estimates of the sky through the glazing at the sensor and
           every diffuse reflection (lower noise in side-lit rooms; the Radiance engine ignores
-          it): true, false, or auto (illuminance grids try both on a few points of each job and
-          keep the cheaper one at equal noise; lightfields only with true)
+          it): true, false, or auto (illuminance grids try both on a few points of each job; with
+          portals they take an eighth of accuracy.sensor_samples, at most as noisy as all of them
+          without, else all of them without; lightfields only with true)
         enum: [auto, true, false]
       seed:
         description: random seed of every sampler (same seed, same result)
