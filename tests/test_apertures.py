@@ -61,7 +61,7 @@ def test_apertures_become_invisible_group_surfaces(rooms):
 
 def test_open_aperture_changes_nothing_and_credits_the_group(rooms):
     rad, hole, scene = rooms
-    st = EngineSettings(bounces=0, sensor_samples=1024, mf=1)
+    st = EngineSettings(bounces=0, sensor_samples=1024, mf=1, sky_portals="off")  # one estimator
     e_hole = make_engine("embree", hole, st).sensor_sky_coefficients(POINTS, NORMALS)
     eng = study_engine(_cfg(rad), scene)
     eng.settings = st
