@@ -1,7 +1,6 @@
 """Names that must match the scene or another section are checked before any long job (issue 14.2)."""
 import copy
 
-import numpy as np
 import pytest
 import yaml
 
