@@ -103,8 +103,14 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
     # each group's closed shade with its own transmittance
     shades = [w["shade_transmittance"] for w in cfg["window_groups"]]
     spacing = float(cfg["sky"]["sun_spacing"])
-    comp = grid_components(eng, eng.with_closed_shades(shades), g.positions[a:b], g.normals[a:b], sky,
+    closed = eng.with_closed_shades(shades)
+    comp = grid_components(eng, closed, g.positions[a:b], g.normals[a:b], sky,
                            sun_samples=acc.grid_sun_samples, sun_spacing=spacing)
+    portals = {state: e.portal_choice for state, e in (("open", eng), ("closed", closed))}
+    for state, choice in portals.items():   # sky_portals auto: what the pilot chose (the log)
+        if choice is not None:
+            print(f"sky portals, blinds {state}: {'on' if choice[0] else 'off'} "
+                  f"(pilot gain {choice[1]:.2f})")
     attrs = {"grid": grid, "chunk": chunk, "start": a, "stop": b, "scene_hash": scene.scene_hash,
              "weather_sha256": sky.attrs.get("weather_sha256", ""), "sun_spacing": spacing,
              "suns": grid_sun_count(sky, spacing), "shade_transmittance": json.dumps(shades),

@@ -81,6 +81,9 @@ class EngineQueries:
     (``_sun_coefficients``, ``_sensor_sky_coefficients``, ``_sensor_sun``, ``_sensor_suns``,
     ``_direct_sun``), so that no caller passes a mode flag.  Arrays as in :class:`Engine`."""
 
+    #: see :attr:`Engine.portal_choice` (the Radiance engine has no portals: always None)
+    portal_choice: tuple[bool, float] | None = None
+
     def sun_coefficients(self, origins, directions, sun, seed: int | None = None,
                          samples: int | None = None) -> np.ndarray:
         """Radiance per unit direct-normal sun illuminance at full depth, (n,) float32."""
@@ -168,6 +171,9 @@ class Engine(Protocol):
     n_groups: int
     #: ``radiance_parts`` and ``first_surface`` exist (pictures smoothed per part)
     splits_view_paths: bool
+    #: ``sky_portals: auto``: the last sensor call's decision, (portals on, the pilot's gain);
+    #: None before one (or with another setting, or an engine without portals)
+    portal_choice: tuple[bool, float] | None
 
     def set_window_groups(self, modifiers: list[list[str]]) -> None:
         """Window groups by their glazing modifiers (the LM-83 blinds are operated per group)."""

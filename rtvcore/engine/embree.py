@@ -148,8 +148,6 @@ class EmbreeEngine(EngineQueries):
         self.n_groups = 0
         self._blocker_scene = None
         self._portal_set = False     # _portals(): not made yet
-        #: the last "auto" decision on sensor portals: (on, efficiency gain), None before one
-        self.portal_choice = None
         #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
                                      self.material_index, scene.materials)
@@ -191,6 +189,7 @@ class EmbreeEngine(EngineQueries):
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
         other._blocker_scene = None             # the closed shades stop the beam
         other._portal_set = False               # and are no portals
+        other.portal_choice = None
         return other
 
     # ---- low level --------------------------------------------------------
