@@ -52,7 +52,7 @@ TRADEOFF_SETTINGS: dict[str, dict] = {
 TIMED_SETTINGS = ("quick", "default", "high", "suns_3deg", "scatter_64")
 
 #: paths per direction of the dense references
-DENSE_SKY_PATHS, DENSE_SUN_PATHS = 16, 4
+DENSE_SKY_PATHS, DENSE_SUN_PATHS = 64, 16
 
 #: the paper's comparison methods, evaluated with the default preset's rendering
 COMPARISON_METHODS = ("low", "ill")
