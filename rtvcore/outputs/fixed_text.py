@@ -4,8 +4,8 @@
 honeybee ``.ill`` file); :func:`fixed_point_text` builds the same characters with array
 operations: each value rounded exactly as printf rounds it (integer arithmetic on the double's
 mantissa, ties to even) to a count of ``10**-decimals``, its digits taken by division, the
-leading zeros and signs masked out.  NaN, inf, values of 1e14 and more and more than 3 decimals
-go through Python's ``%`` operator, so the bytes equal ``savetxt``'s for every input.
+leading zeros and signs masked out.  NaN, inf, values of 1e14 and more (MAX_DIGITS) and more
+than 3 decimals go through Python's ``%`` operator, so the bytes equal ``savetxt``'s for every input.
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ def _rounded(flat: np.ndarray, decimals: int) -> np.ndarray:
         return q
     mant, exp = np.frexp(np.abs(flat[near]))
     mant = np.ldexp(mant, 53).astype(np.int64) * 10 ** decimals
-    shift = 53 - exp.astype(np.int64)      # 1..62 here: |x| * 10**d >= 0.5 and < 1e14
+    shift = 53 - exp.astype(np.int64)      # 1..62 here: |x| * 10**d >= 0.5 and < _POWERS[-1]
     one = np.left_shift(np.int64(1), shift)
     qn = mant >> shift
     rem, half = mant & (one - 1), one >> 1
@@ -84,14 +84,10 @@ def _digits(chars: np.ndarray, a: int, b: int, v: np.ndarray) -> None:
 
 def _block_text(flat: np.ndarray, ends: np.ndarray, decimals: int) -> bytes:
     """Values (k,) float64, each followed by its end byte (k,) uint8, as fixed-point text."""
-    if decimals > 3 or not np.isfinite(flat).all() or np.abs(flat).max() >= 1e14:
-        # outside the exact integer path (or NaN / inf): numpy's own loop
-        import io
-        f = io.BytesIO()
+    if decimals > 3 or not np.isfinite(flat).all() or np.abs(flat).max() >= _POWERS[-1]:
+        # outside the exact integer path (or NaN / inf): Python's % operator, value by value
         fmt = f"%.{decimals}f"
-        for v, e in zip(flat, ends):
-            f.write((fmt % v).encode() + bytes([e]))
-        return f.getvalue()
+        return b"".join((fmt % v).encode() + bytes([e]) for v, e in zip(flat, ends))
     q = _rounded(flat, decimals)
     whole, frac = np.divmod(q, 10 ** decimals)
     n_int = np.searchsorted(_POWERS, whole, side="right") + 1
