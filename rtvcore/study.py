@@ -115,9 +115,12 @@ def run_grid_chunk(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
              "weather_sha256": sky.attrs.get("weather_sha256", ""), "sun_spacing": spacing,
              "suns": grid_sun_count(sky, spacing), "shade_transmittance": json.dumps(shades),
              "window_groups": json.dumps([w["name"] for w in cfg["window_groups"]])}
+    # uncompressed: a work file read once by the grid report and once by the hand-off; gzip
+    # took 3.3 s to write and 0.6 s to read per 1270-point chunk for 1.5x less disk
+    # (benchmarks/bench_large_grid.py)
     with atomic_h5(out, GRID_SCHEMA, GRID_VERSION, attrs) as f:
         for name in ("open", "closed", "beam", "beam_group"):
-            f.create_dataset(name, data=getattr(comp, name), compression="gzip", shuffle=True)
+            f.create_dataset(name, data=getattr(comp, name))
 
 
 def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, csv_out, h5_out) -> dict:

@@ -262,8 +262,9 @@ def test_a_grid_read_chunk_by_chunk_gives_the_whole_grid_files_and_stays_out_of_
 
     def each():
         for a, b, part in chunks:
-            comp.add(hourly_illuminance(part, closed), hourly_illuminance(part), part.beam)
-            yield a, b, part
+            e = hourly_illuminance(part, closed)
+            comp.add(e, hourly_illuminance(part), part.beam)
+            yield a, b, part, e
 
     hb = HoneybeeFolder(tmp_path / "hb_chunks", hoys, groups)
     hb.write_grid("g", each(), chunks.n, closed)

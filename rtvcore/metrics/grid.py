@@ -94,8 +94,10 @@ def _sky_and_sun(engine, pos, nrm, sky: AnnualSky, hours: np.ndarray, by_group: 
                  sun_samples: int = GRID_SUN_SAMPLES, sun_spacing: float = GRID_SUN_SPACING):
     """Sky plus reflected and scattered sun [lx], (n, g + 1, a) with ``by_group``, else (n, a)."""
     sky_coefficients = engine.sensor_sky_coefficients_by_group if by_group else engine.sensor_sky_coefficients
-    c = sky_coefficients(pos, nrm).astype(np.float64)
-    e = sky.sky_product(c, hours)                                  # (n, [g+1,] a)
+    c = sky_coefficients(pos, nrm).astype(np.float32, copy=False)
+    # a float32 product (half the time of float64; 2305 patches at MF 4 sum to ~1e-6 relative,
+    # the parts are stored as float32), the rest added in float64
+    e = sky.sky_product(c, hours, np.float32).astype(np.float64)  # (n, [g+1,] a)
     iv = sky.direct_normal[hours].astype(np.float64)
     suns = grid_suns(sky, sun_spacing)
     rep = suns.hour_sun[hours]

@@ -205,27 +205,29 @@ class HoneybeeFolder:
 
     def _rows(self, c: GridComponents, part: str) -> np.ndarray:
         """One matrix's rows for the points of ``c``, (m, a) float32 [lx]."""
+        # in float32: a sum of two float32 values rounds to the float32 its float64 sum rounds to
         n_groups = len(self.groups)
-        beam = c.beam.astype(np.float64)
+        beam, zero = c.beam.astype(np.float32, copy=False), np.float32(0.0)
         kind, _, k = part.partition(" ")
         if kind.startswith("static"):
-            static_beam = np.where(c.beam_group < 0, beam, 0.0)
-            return ((c.open[:, n_groups] + static_beam) if kind == "static_total"
-                    else static_beam).astype(np.float32)
+            static_beam = np.where(c.beam_group < 0, beam, zero)
+            return ((c.open[:, n_groups].astype(np.float32, copy=False) + static_beam)
+                    if kind == "static_total" else static_beam)
         k = int(k)
-        gb = np.where(c.beam_group == k, beam, 0.0)
+        gb = np.where(c.beam_group == k, beam, zero)
         if kind == "open_total":
-            return (c.open[:, k] + gb).astype(np.float32)
+            return c.open[:, k].astype(np.float32, copy=False) + gb
         if kind == "open_direct":
-            return gb.astype(np.float32)
+            return gb
         if kind == "closed_total":
             return c.closed[:, k].astype(np.float32)
         return np.zeros_like(gb, np.float32)
 
     def write_grid(self, grid: str, chunks, n: int, closed: np.ndarray) -> None:
         """A grid's matrices and ``<grid>.ill`` from ``chunks``, an iterable of (start, stop,
-        GridComponents) in point order covering ``n`` points; ``closed``: (g, a) bool, its
-        LM-83 blinds state."""
+        GridComponents, its hourly illuminance with the blinds operated by ``closed``, (m, a)
+        [lx]) in point order covering ``n`` points; ``closed``: (g, a) bool, its LM-83 blinds
+        state."""
         import contextlib
         self.info.append({"name": grid, "identifier": grid, "full_id": grid, "count": int(n),
                           "light_path": [[STATIC]] + [[g] for g in self.groups]})
@@ -244,12 +246,12 @@ class HoneybeeFolder:
             ill = stack.enter_context(open(stack.enter_context(atomic_path(
                 self.folder / f"{grid}.ill")), "wb"))
             done = 0
-            for start, stop, c in chunks:
+            for start, stop, c, e in chunks:
                 if start != done:
                     raise ValueError(f"grid {grid}: chunk starts at point {start}, expected {done}")
                 for fh, part in mats:
                     fh.write(np.ascontiguousarray(self._rows(c, part)).tobytes())
-                ill.write(fixed_point_text(hourly_illuminance(c, closed), 2, " "))
+                ill.write(fixed_point_text(e, 2, " "))
                 done = stop
             if done != shape[0]:
                 raise ValueError(f"grid {grid}: chunks hold {done} points, expected {shape[0]}")
@@ -289,7 +291,8 @@ def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, n
     """
     hb = HoneybeeFolder(folder, hoys, groups)
     for grid, c in comps.items():
-        hb.write_grid(grid, [(0, len(c.beam), c)], len(c.beam), closed[grid])
+        hb.write_grid(grid, [(0, len(c.beam), c, hourly_illuminance(c, closed[grid]))],
+                      len(c.beam), closed[grid])
     hb.finish()
 
 
@@ -338,8 +341,9 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
 
         def each(chunks=chunks, comp=comp, state=closed[grid]):
             for start, stop, c in chunks:
-                comp.add(hourly_illuminance(c, state), hourly_illuminance(c), c.beam)
-                yield start, stop, c
+                e = hourly_illuminance(c, state)
+                comp.add(e, hourly_illuminance(c), c.beam)
+                yield start, stop, c, e
 
         hb.write_grid(grid, each(), chunks.n, closed[grid])
         parts.append((comp, comp.ase()))
