@@ -89,6 +89,7 @@ rule all:
         f"{OUT}/glare_summary.csv",
         f"{OUT}/study.h5",
         f"{OUT}/compliance.csv",
+        f"{OUT}/honeybee",
         f"{OUT}/report/compliance.html",
         f"{OUT}/report/images",
         [f"{OUT}/glare_grid_summary.csv"] if GLARE_GRIDS else [],

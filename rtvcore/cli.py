@@ -385,7 +385,7 @@ def _summary(args) -> None:
     print(run_summary_text(args.folder))
 
 
-@command("handoff", "compliance.csv, blinds schedules, honeybee export",
+@command("handoff", "compliance.csv and the blinds schedules",
          arg("--config", required=True), arg("--sky", required=True), arg("--out-dir", required=True),
          arg("--scene", help="scene.h5 (with --points and --glare: the glare rule)"),
          arg("--points", help="points.h5"),
@@ -393,11 +393,24 @@ def _summary(args) -> None:
          arg("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5"))
 def _handoff(args) -> None:
     from rtvcore.outputs.exports import run_handoff
+    print(json.dumps(run_handoff(_cfg(args.config), args.sky, _grid_chunk_paths(args.chunks),
+                                 args.out_dir, args.scene, args.points, args.glare)))
+
+
+def _grid_chunk_paths(paths) -> dict[str, list]:
+    """Grid chunk files ``work/grid/<grid>/chunk_<k>.h5`` by grid."""
     chunks: dict = {}
-    for p in args.chunks:   # work/grid/<grid>/chunk_<k>.h5
+    for p in paths:
         chunks.setdefault(Path(p).parent.name, []).append(p)
-    print(json.dumps(run_handoff(_cfg(args.config), args.sky, chunks, args.out_dir,
-                                 args.scene, args.points, args.glare)))
+    return chunks
+
+
+@command("honeybee", "the honeybee-radiance results folder of the grids",
+         arg("--config", required=True), arg("--sky", required=True), arg("--out-dir", required=True),
+         arg("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5"))
+def _honeybee(args) -> None:
+    from rtvcore.outputs.exports import run_honeybee
+    run_honeybee(_cfg(args.config), args.sky, _grid_chunk_paths(args.chunks), args.out_dir)
 
 
 @command("glare", "glare metrics of an angular fisheye HDR (like evalglare)",

@@ -77,9 +77,10 @@ STEP_KEYS: dict[str, tuple[str, ...]] = {
                                  "outputs.task_angle", "outputs.glare_sources",
                                  "chunks.lightfield_points"),
     "glare_grid_report": ("study", "outputs.dgp_thresholds"),
-    # rtv handoff: compliance.csv (the weather's diffuse irradiance for EN 17037), blinds
-    # schedules and the honeybee folder per window group
+    # rtv handoff: compliance.csv (the weather's diffuse irradiance for EN 17037) and blinds
+    # schedules per window group; rtv honeybee: the honeybee folder
     "handoff": ("study", "weather.file", "window_groups"),
+    "honeybee": ("study", "window_groups"),
     # rtv report (study.json, the whole config, goes into study.h5 as provenance)
     "report": ("study", "scene.files", "weather.file", "outputs.dgp_thresholds"),
 }

@@ -230,8 +230,8 @@ def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
     proc = run(folder, "-n", "--quiet", "rules", "--config", "site={'ground_reflectance': 0.3}")
     # the sky's lightfields do not depend on the sky; its suns and the hours do
     assert work_jobs(proc) == {"sky": 1, "grid_chunk": 2, "grid_report": 1, "sample_view_suns": 2,
-                               "view_glare": 1, "report": 1, "handoff": 1, "report_tables": 1,
-                               "glare_grid_suns": 4, "glare_grid_chunk": 2, "glare_grid_report": 1,
+                               "view_glare": 1, "report": 1, "handoff": 1, "honeybee": 1,
+                               "report_tables": 1, "glare_grid_suns": 4, "glare_grid_chunk": 2, "glare_grid_report": 1,
                                "glare_grid_summary": 1}
 
 
@@ -240,9 +240,10 @@ def test_a_shade_change_reruns_the_grid_only(finished):
     groups = ("window_groups=[{'name': 'south', 'modifiers': ['glass_south'], 'shade_transmittance': 0.1},"
               " {'name': 'west', 'modifiers': ['glass_west']}]")
     proc = run(folder, "-n", "--quiet", "rules", "--config", groups)
-    # the grid, its hand-off (compliance, blinds schedules; view_glare reads the blinds rule)
+    # the grid, its hand-off (compliance, blinds schedules, the honeybee folder; view_glare
+    # reads the blinds rule)
     assert work_jobs(proc) == {"grid_chunk": 2, "grid_report": 1, "view_glare": 1, "handoff": 1,
-                               "report": 1, "report_tables": 1}
+                               "honeybee": 1, "report": 1, "report_tables": 1}
 
 
 def test_a_new_view_adds_only_its_own_jobs(finished):

@@ -250,7 +250,7 @@ class HoneybeeFolder:
                 if start != done:
                     raise ValueError(f"grid {grid}: chunk starts at point {start}, expected {done}")
                 for fh, part in mats:
-                    fh.write(np.ascontiguousarray(self._rows(c, part)).tobytes())
+                    fh.write(memoryview(np.ascontiguousarray(self._rows(c, part))).cast("B"))
                 ill.write(fixed_point_text(e, 2, " "))
                 done = stop
             if done != shape[0]:
@@ -296,9 +296,19 @@ def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, n
     hb.finish()
 
 
+def _analysis_hours(sky_path):
+    """The sky's hour table (8760 rows), its analysis hours (a,) and their hour_of_year (a,)."""
+    with h5py.File(sky_path, "r") as f:
+        month, day, hour = f["hours/month"][()], f["hours/day"][()], f["hours/hour"][()]
+        analysis = f["schedule/analysis"][()]
+    table = hour_table(month, day, hour)
+    hours = np.flatnonzero(analysis)
+    return table, hours, table["hour_of_year"].to_numpy()[hours]
+
+
 def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
                 scene_path=None, points_path=None, glare_csvs=()) -> dict:
-    """compliance.csv, blinds/<group>.csv and honeybee/ of a study.
+    """compliance.csv and blinds/<group>.csv of a study (the honeybee folder: :func:`run_honeybee`).
 
     Each grid's chunks are read one at a time (:class:`~rtvcore.outputs.grid_chunks.GridChunks`).
 
@@ -321,31 +331,18 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
 
     out_dir = Path(out_dir)
     groups = [g["name"] for g in cfg.get("window_groups", [])]
-    with h5py.File(sky_path, "r") as f:
-        month, day, hour = f["hours/month"][()], f["hours/day"][()], f["hours/hour"][()]
-        analysis = f["schedule/analysis"][()]
-    table = hour_table(month, day, hour)
-    hours = np.flatnonzero(analysis)
-    hoys = table["hour_of_year"].to_numpy()[hours]
+    table, hours, hoys = _analysis_hours(sky_path)
     w = read_weather(cfg["weather"]["file"])
-    if len(w.dhi) != len(month):
-        raise ValueError(f"weather has {len(w.dhi)} hours, the sky {len(month)}")
+    if len(w.dhi) != len(table):
+        raise ValueError(f"weather has {len(w.dhi)} hours, the sky {len(table)}")
     day_mask = daylight_hours(w.dhi, EN17037_DAYLIGHT_HOURS)
     closed, parts = {}, []
-    hb = HoneybeeFolder(out_dir / "honeybee", hoys, groups)
-
     for grid, paths in grid_chunk_paths.items():
         chunks = GridChunks(paths)
         closed[grid] = chunks.blinds_closed()
         comp = GridCompliance(grid, hours, day_mask)
-
-        def each(chunks=chunks, comp=comp, state=closed[grid]):
-            for start, stop, c in chunks:
-                e = hourly_illuminance(c, state)
-                comp.add(e, hourly_illuminance(c), c.beam)
-                yield start, stop, c, e
-
-        hb.write_grid(grid, each(), chunks.n, closed[grid])
+        for _, _, c in chunks:
+            comp.add(hourly_illuminance(c, closed[grid]), hourly_illuminance(c), c.beam)
         parts.append((comp, comp.ase()))
     comp = compliance_rows(parts, day_mask) if parts else pd.DataFrame()
     write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
@@ -365,14 +362,36 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
             tabs[name]["glare_rule"] = rule[k].astype(np.int8)
     for name, t in tabs.items():
         write_csv_atomic(t, out_dir / "blinds" / f"{name}.csv")
-    hb.finish()
     return {"grids": comp.get("grid", pd.Series(dtype=str)).tolist(),
             "leed_points": int(comp["leed_points"].iloc[0]) if len(comp) else None,
             "en17037": comp.get("en17037_level", pd.Series(dtype=str)).tolist()}
 
 
+def run_honeybee(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir) -> None:
+    """The honeybee folder ``out_dir/honeybee`` of a study, each grid's chunks read one at a
+    time (its own job beside :func:`run_handoff`, so the report need not wait for it).
+
+    Parameters
+    ----------
+    cfg : dict, the validated study config (its ``window_groups``)
+    sky_path : path of sky.h5
+    grid_chunk_paths : dict grid -> the grid's chunk files (``work/grid/<grid>/chunk_*.h5``)
+    out_dir : path, results/<study>
+    """
+    from rtvcore.outputs.grid_chunks import GridChunks
+
+    _, _, hoys = _analysis_hours(sky_path)
+    hb = HoneybeeFolder(Path(out_dir) / "honeybee", hoys, [g["name"] for g in cfg.get("window_groups", [])])
+    for grid, paths in grid_chunk_paths.items():
+        chunks = GridChunks(paths)
+        closed = chunks.blinds_closed()
+        hb.write_grid(grid, ((a, b, c, hourly_illuminance(c, closed)) for a, b, c in chunks),
+                      chunks.n, closed)
+    hb.finish()
+
+
 __all__ = ["GridCompliance", "HoneybeeFolder", "blinds_schedules", "compliance_rows",
-           "compliance_table", "hour_table", "run_handoff", "write_honeybee",
+           "compliance_table", "hour_table", "run_handoff", "run_honeybee", "write_honeybee",
            "leed_ase_justification"]
 
 

@@ -18,7 +18,6 @@ rule handoff:
     output:
         compliance=f"{OUT}/compliance.csv",
         blinds=expand(f"{OUT}/blinds/{{group}}.csv", group=GROUPS),
-        honeybee=directory(f"{OUT}/honeybee"),
     log:
         f"{OUT}/logs/handoff.log",
     resources:
@@ -27,6 +26,24 @@ rule handoff:
     shell:
         "rtv handoff --config {input.cfg} --sky {input.sky} --out-dir {OUT} --scene {input.scene} "
         "--points {input.points} --glare {input.glare} -- {input.chunks} > {log} 2>&1"
+
+
+# its own job: the report waits for compliance.csv only
+rule honeybee:
+    input:
+        cfg=f"{CFG}/honeybee.json",
+        sky=f"{OUT}/sky.h5",
+        chunks=[f"{OUT}/work/grid/{g}/chunk_{k}.h5" for g in GRID_CHUNKS for k in range(GRID_CHUNKS[g])],
+    output:
+        honeybee=directory(f"{OUT}/honeybee"),
+    log:
+        f"{OUT}/logs/honeybee.log",
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "rtv honeybee --config {input.cfg} --sky {input.sky} --out-dir {OUT} -- {input.chunks} "
+        "> {log} 2>&1"
 
 
 rule report_tables:
