@@ -26,31 +26,8 @@ from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun
 from rtvcore.scene.model import Scene, check_window_groups, group_modifiers, radiance_files
 from rtvcore.sky.annual import AnnualSky
 from rtvcore.sky.suns import RepresentativeSuns, representative_suns
+from rtvcore.job_plan import grid_chunks
 
-
-
-def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
-    """[start, stop) of point chunks."""
-    return [(a, min(n, a + size)) for a in range(0, n, size)]
-
-
-def grid_chunk_size(n: int, chunks: dict) -> int:
-    """Points per job of an illuminance grid of ``n`` points: ``chunks.points``, or more so
-    that the grid has at most ``chunks.grid_jobs`` jobs.
-
-    Parameters
-    ----------
-    n : int, points of the grid
-    chunks : dict, the config's ``chunks`` section (``points``, ``grid_jobs``)
-    """
-    per_job = int(chunks["points"])
-    jobs = int(chunks["grid_jobs"])
-    return max(per_job, -(-n // jobs))
-
-
-def grid_chunks(n: int, chunks: dict) -> list[tuple[int, int]]:
-    """[start, stop) of the jobs of an illuminance grid of ``n`` points (:func:`grid_chunk_size`)."""
-    return point_chunks(n, grid_chunk_size(n, chunks))
 
 
 def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
@@ -265,12 +242,6 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
         table[col] = val if isinstance(val, str) else np.tile(val, len(names))
     write_csv_atomic(table, out)
     return {"view": view, "suns_sampled": len(lf.suns), "suns_skipped": skipped}
-
-
-def grid_sizes(cfg: dict) -> dict[str, int]:
-    """Points per grid, computed from the config as the points step does."""
-    from rtvcore.scene.points import grids_from_config
-    return {g.name: len(g.positions) for g in grids_from_config(cfg["grids"])}
 
 
 def hour_index(sky: AnnualSky, month: int, day: int, hour: float) -> int:

@@ -292,7 +292,7 @@ def test_every_schema_key_is_read_by_some_step_and_some_code():
 
 def test_grid_jobs_cap_the_jobs_of_a_large_grid_and_leave_a_small_one_alone():
     from rtvcore.config import load_config
-    from rtvcore.study import grid_chunks, grid_sizes
+    from rtvcore.job_plan import grid_chunks, grid_sizes
     cfg = load_config(REPO / "config" / "config.yaml")
     n = grid_sizes(cfg)["open_office"]
     assert grid_chunks(n, cfg["chunks"]) == [(0, 64), (64, 128), (128, 192), (192, n)]

@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 
 from rtvcore.outputs.exports import (STATIC, blinds_schedules, compliance_table, glare_blinds_columns,
-                             hour_table, view_grid, write_honeybee)
+                             hour_table, write_honeybee)
+from rtvcore.job_plan import view_grid
 from rtvcore.metrics.grid import GridComponents, grid_metrics, hourly_illuminance
 
 #: a Python with honeybee-radiance-postprocess installed (optional; the layout is tested anyway)

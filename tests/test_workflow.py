@@ -350,7 +350,7 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     total = sum(jobs.values())
     assert total < 10_000 and elapsed < 60, (total, elapsed)
     assert jobs["sample_view_suns"] == 20 * cfg["chunks"]["sun_jobs"]
-    from rtvcore.study import grid_sizes
+    from rtvcore.job_plan import grid_sizes
     assert min(grid_sizes(cfg).values()) >= 1900
 
 
@@ -371,7 +371,7 @@ def test_lightfield_floor_plans_in_seconds(tmp_path):
     t = time.perf_counter()
     jobs = scheduled(run(folder, "-n", "--quiet", "rules", configfile=path))
     elapsed = time.perf_counter() - t
-    from rtvcore.study import grid_sizes
+    from rtvcore.job_plan import grid_sizes
     n = grid_sizes(cfg)["floor"]
     chunks = -(-n // 16)   # chunks.lightfield_points default
     assert n >= 1900 and elapsed < 30, (n, elapsed)

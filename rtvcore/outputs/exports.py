@@ -399,24 +399,6 @@ __all__ = ["GridCompliance", "HoneybeeFolder", "blinds_schedules", "compliance_r
 GLARE_BLINDS_STATE = "open"
 
 
-def view_grid(cfg: dict, view: str) -> str | None:
-    """The grid whose blinds rule labels a view's glare hours.
-
-    Of the illuminance grids (LM-83, with a blinds rule), the first whose floor
-    polygon holds the view point's (x, y) with the floor below it; else the
-    first; None without.
-    """
-    from matplotlib.path import Path as PolyPath
-
-    grids = [g for g in cfg.get("grids", []) if g.get("mode", "illuminance") == "illuminance"]
-    v = next(x for x in cfg.get("views", []) if x["name"] == view)
-    for g in grids:
-        if "floor" in g and g.get("floor_z", 0.0) <= v["position"][2] \
-                and PolyPath(np.asarray(g["floor"], dtype=float)).contains_point(v["position"][:2]):
-            return g["name"]
-    return grids[0]["name"] if grids else None
-
-
 def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, np.ndarray | str]:
     """Columns that label annual glare rows with the blinds state.
 

@@ -114,8 +114,8 @@ def _load(folder: Path, method: str) -> tuple[pd.DataFrame, list[dict]]:
 
 def _grid_errors(cfg: dict, folder: Path) -> pd.DataFrame:
     from rtvcore.metrics.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX
-    from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, render_key, setting_config
-    from rtvcore.tradeoff.steps import grid_setting_of, read_grid
+    from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, grid_setting_of, render_key, setting_config
+    from rtvcore.tradeoff.steps import read_grid
 
     def lm83(total, beam):
         return (100 * ((total >= SDA_LUX).mean(axis=1) >= SDA_FRACTION).mean(),

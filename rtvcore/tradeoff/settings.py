@@ -109,3 +109,50 @@ def describe(name: str) -> str:
                 f"{2 * p.scatter_resolution}x{p.scatter_resolution} x {p.scatter_samples} paths, "
                 f"suns {p.view_sun_spacing:g} deg")
     return f"{base} with " + ", ".join(f"{k} {v:g}" for k, v in over.items())
+
+
+#: sensor samples of the grid's same-engine reference (8 x the default preset)
+GRID_REFERENCE_SAMPLES = 16384
+#: paths per point and sun of the grid reference's reflected sun (8 x the default preset)
+GRID_REFERENCE_SUN_SAMPLES = 2048
+#: sensor samples of the grid's Radiance reference (rcontrib -ad)
+GRID_RADIANCE_SAMPLES = 4096
+
+
+def _grid_key(c: dict) -> tuple:
+    """What a grid computation depends on."""
+    acc = accuracy_settings(c)
+    return acc.bounces, acc.sensor_samples, acc.grid_sun_samples, c["sky"]["mf"]
+
+
+def grid_runs(cfg: dict) -> dict[str, dict]:
+    """Distinct grid computations: setting name -> config (settings differing only in the
+    lightfield sampler share the default's grid), plus ``reference_<key>`` and ``radiance``."""
+    runs, seen = {}, {}
+    for name in TRADEOFF_SETTINGS:
+        c = setting_config(cfg, name)
+        key = _grid_key(c)
+        if key not in seen:
+            seen[key] = name
+            runs[name] = c
+    for name, c in list(runs.items()):
+        ref = f"reference_b{accuracy_settings(c).bounces}_mf{c['sky']['mf']}"
+        if ref not in runs:
+            rc = render_config(cfg, ref[len("reference_"):])
+            rc["accuracy"]["sensor_samples"] = GRID_REFERENCE_SAMPLES
+            rc["accuracy"]["grid_sun_samples"] = GRID_REFERENCE_SUN_SAMPLES
+            runs[ref] = rc
+    rad = setting_config(cfg, "default")
+    rad["engine"] = "radiance"
+    rad["accuracy"]["sensor_samples"] = GRID_RADIANCE_SAMPLES
+    runs["radiance"] = rad
+    return runs
+
+
+def grid_setting_of(cfg: dict, name: str) -> str:
+    """The grid run whose numbers a setting uses."""
+    key = _grid_key(setting_config(cfg, name))
+    for run, rc in grid_runs(cfg).items():
+        if not run.startswith(("reference_", "radiance")) and _grid_key(rc) == key:
+            return run
+    raise InputError(f"no grid run for setting '{name}'")

@@ -27,16 +27,10 @@ from rtvcore.sky.weather import read_weather
 from rtvcore.tradeoff import methods
 from rtvcore.tradeoff.hours import select_test_hours
 from rtvcore.validation.radiance_reference import radiance_view
-from rtvcore.tradeoff.settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, render_config,
-                       setting_config)
+from rtvcore.tradeoff.settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, grid_runs,
+                                      render_config, setting_config)
 
 GRID_SCHEMA = "rtv-tradeoff-grid"
-#: sensor samples of the grid's same-engine reference (8 x the default preset)
-GRID_REFERENCE_SAMPLES = 16384
-#: paths per point and sun of the grid reference's reflected sun (8 x the default preset)
-GRID_REFERENCE_SUN_SAMPLES = 2048
-#: sensor samples of the grid's Radiance reference (rcontrib -ad)
-GRID_RADIANCE_SAMPLES = 4096
 
 
 def _view(points_path, view: str):
@@ -125,45 +119,6 @@ def run_radiance(cfg: dict, points_path, hours_path, view: str, out_csv, out_jso
     rows, cost = radiance_view(cfg["scene"]["files"], view, point, up, dirs, names, hours, sky_rows,
                                accuracy_settings(cfg).bounces, cfg["site"]["ground_reflectance"])
     _write(rows, cost, "radiance", out_csv, out_json)
-
-
-def _grid_key(c: dict) -> tuple:
-    """What a grid computation depends on."""
-    acc = accuracy_settings(c)
-    return acc.bounces, acc.sensor_samples, acc.grid_sun_samples, c["sky"]["mf"]
-
-
-def grid_runs(cfg: dict) -> dict[str, dict]:
-    """Distinct grid computations: setting name -> config (settings differing only in the
-    lightfield sampler share the default's grid), plus ``reference_<key>`` and ``radiance``."""
-    runs, seen = {}, {}
-    for name in TRADEOFF_SETTINGS:
-        c = setting_config(cfg, name)
-        key = _grid_key(c)
-        if key not in seen:
-            seen[key] = name
-            runs[name] = c
-    for name, c in list(runs.items()):
-        ref = f"reference_b{accuracy_settings(c).bounces}_mf{c['sky']['mf']}"
-        if ref not in runs:
-            rc = render_config(cfg, ref[len("reference_"):])
-            rc["accuracy"]["sensor_samples"] = GRID_REFERENCE_SAMPLES
-            rc["accuracy"]["grid_sun_samples"] = GRID_REFERENCE_SUN_SAMPLES
-            runs[ref] = rc
-    rad = setting_config(cfg, "default")
-    rad["engine"] = "radiance"
-    rad["accuracy"]["sensor_samples"] = GRID_RADIANCE_SAMPLES
-    runs["radiance"] = rad
-    return runs
-
-
-def grid_setting_of(cfg: dict, name: str) -> str:
-    """The grid run whose numbers a setting uses."""
-    key = _grid_key(setting_config(cfg, name))
-    for run, rc in grid_runs(cfg).items():
-        if not run.startswith(("reference_", "radiance")) and _grid_key(rc) == key:
-            return run
-    raise InputError(f"no grid run for setting '{name}'")
 
 
 def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:

@@ -1,6 +1,6 @@
 # LM-83 grids: hourly illuminance parts per point chunk, then whole-grid metrics.
 
-from rtvcore.study import grid_chunks, grid_sizes
+from rtvcore.job_plan import grid_chunks, grid_sizes
 
 # points per grid from the config alone (geometry, no weather): the chunk count
 GRID_SIZES = grid_sizes(STUDY_CONFIG)

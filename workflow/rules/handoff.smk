@@ -1,7 +1,5 @@
 # Hand-off files (issue 18): compliance.csv, blinds/<group>.csv, the honeybee results folder,
 # and the report's HTML tables and image gallery (snakemake --report).
-from rtvcore.outputs.report import report_images, report_tables
-
 GROUPS = [g["name"] for g in STUDY_CONFIG.get("window_groups", [])]
 IMAGE_VIEWS = sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})
 
@@ -58,6 +56,8 @@ rule report_tables:
         glare=report(f"{OUT}/report/glare_summary.html", category="Tables",
                      caption="../report/glare_summary.rst"),
     run:
+        from rtvcore.outputs.report import report_tables
+
         report_tables(input, output)
 
 
@@ -68,4 +68,6 @@ rule report_images:
         report(directory(f"{OUT}/report/images"), patterns=["{name}.png"], category="Images",
                caption="../report/images.rst"),
     run:
+        from rtvcore.outputs.report import report_images
+
         report_images(input.done, output[0])

@@ -1,8 +1,7 @@
 # The speed/accuracy study (issue 8): `snakemake --workflow-profile profiles/local tradeoff`.
 # Writes results/<study>/tradeoff/: test hours, every setting and reference per view point,
 # grid runs, error tables, Pareto plot (rtvcore/tradeoff/).
-from rtvcore.tradeoff.settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, render_keys
-from rtvcore.tradeoff.steps import grid_runs
+from rtvcore.tradeoff.settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, grid_runs, render_keys
 
 TRADEOFF = f"{OUT}/tradeoff"
 TRADEOFF_METHODS = (list(TRADEOFF_SETTINGS) + list(COMPARISON_METHODS)

@@ -1,7 +1,7 @@
 # View lightfields: the sky per view point, suns per (view point, sun job); annual glare per view.
 # The view suns are known only once the sky is built (weather, schedule, spacing), so they are
 # split evenly into a fixed number of jobs per view (chunks.sun_jobs): planning reads no weather.
-from rtvcore.outputs.exports import view_grid
+from rtvcore.job_plan import view_grid
 
 VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
 SUN_CHUNKS = STUDY_CONFIG["chunks"]["sun_jobs"]
@@ -54,7 +54,7 @@ rule view_glare:
         sky=f"{OUT}/sky.h5",
         points=f"{OUT}/work/points/view_{{view}}.h5",
         lfs=view_lightfields,
-        # the grid whose LM-83 blinds rule labels the glare hours (rtvcore.outputs.exports.view_grid)
+        # the grid whose LM-83 blinds rule labels the glare hours (rtvcore.job_plan.view_grid)
         blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [view_grid(STUDY_CONFIG, wc.view)] if g],
     output:
         f"{OUT}/glare/{{view}}.csv",
