@@ -1,8 +1,9 @@
 """What the workflow plans from the config alone when it reads the Snakefile: the points per
 grid, the jobs of an illuminance grid, the grid whose blinds label a view's glare.
 
-Light imports only: Snakemake runs every local ``run:`` job in a subprocess that reads the
-Snakefile again (about 4 s per job with the whole package imported, 2 s without).
+Light imports only: Snakemake runs every local ``run:`` job (the report's tables and image
+gallery, the glare grids' summary) in a subprocess that reads the Snakefile again (about 4 s per
+job with the whole package imported, 3 s with these modules).
 """
 
 from __future__ import annotations

@@ -2,10 +2,13 @@
 # study) and one slice per step (config/<step>.json: only the keys that step reads, defined in
 # rtvcore/step_config.py). A slice's params change only when one of its keys changes, so only
 # that slice is rewritten and only its consumers rerun.
+# Written by the shell (a here-document, no length limit; under a temporary name, then renamed):
+# a local run: job is a subprocess that reads the Snakefile again, about 3 s each.
 import json
 
-from rtvcore.h5store import write_text_atomic
 from rtvcore.step_config import step_config_text
+
+WRITE_TEXT = "cat > {output:q}.tmp << 'RTV_CONFIG_TEXT'\n{params.text}\nRTV_CONFIG_TEXT\nmv {output:q}.tmp {output:q}"
 
 
 rule study_config:
@@ -13,8 +16,8 @@ rule study_config:
         f"{OUT}/study.json",
     params:
         text=json.dumps(STUDY_CONFIG, indent=2, sort_keys=True),
-    run:
-        write_text_atomic(output[0], params.text)
+    shell:
+        WRITE_TEXT
 
 
 rule step_config:
@@ -22,8 +25,8 @@ rule step_config:
         f"{CFG}/{{step}}.json",
     params:
         text=lambda wc: step_config_text(STUDY_CONFIG, wc.step),
-    run:
-        write_text_atomic(output[0], params.text)
+    shell:
+        WRITE_TEXT
 
 
 rule item_config:
@@ -31,5 +34,5 @@ rule item_config:
         f"{CFG}/{{item_step}}/{{item}}.json",
     params:
         text=lambda wc: step_config_text(STUDY_CONFIG, wc.item_step, wc.item),
-    run:
-        write_text_atomic(output[0], params.text)
+    shell:
+        WRITE_TEXT
