@@ -58,9 +58,10 @@ def test_disc_view_and_disc_radiance(engines, office_scene):
 
 def test_group_split_coefficients_agree(engines):
     """Window-group daylight coefficients, blinds open and closed, under a uniform sky: totals
-    within 8 % (closed: 10 %) and, blinds open, each group's share within 0.06 of Embree's.
-    At 16384 samples and 2 bounces the seed-to-seed spread is about 4 % for Embree behind the
-    closed shades (paths through a 5 % diffuser) and 1 % for Radiance; a share is a
+    within 8 % (closed: 15 %) and, blinds open, each group's share within 0.06 of Embree's.
+    At 16384 samples and 2 bounces, behind the closed shades (paths through a 5 % diffuser) at
+    (1.5, 4.0): Embree 0.0414-0.0420 over 4 seeds, Radiance 0.0420-0.0463 over 4 runs (rcontrib
+    seeds from the clock; mean 6 % above Embree), so 10 % failed once in CI; a share is a
     difference of two estimates, and the engines' splits differ by light that crosses two
     groups' glazing."""
     import copy
@@ -75,7 +76,7 @@ def test_group_split_coefficients_agree(engines):
         er = rad.with_closed_shades(0.05) if closed else rad
         a = eb.sensor_sky_coefficients_by_group(pos, nrm).sum(axis=2)   # (n, g + 1)
         b = er.sensor_sky_coefficients_by_group(pos, nrm).sum(axis=2)
-        np.testing.assert_allclose(b.sum(axis=1), a.sum(axis=1), rtol=0.10 if closed else 0.08)
+        np.testing.assert_allclose(b.sum(axis=1), a.sum(axis=1), rtol=0.15 if closed else 0.08)
         if not closed:   # behind 5 % shades the split is a difference of two noisy estimates
             np.testing.assert_allclose(b / b.sum(axis=1, keepdims=True),
                                        a / a.sum(axis=1, keepdims=True), atol=0.06)
