@@ -3,7 +3,7 @@
 Usage: python benchmarks/bench_large_grid.py [--scene office box] [--chunk-points N] [--keep DIR]
 
 Per scene a study with one illuminance grid and nothing else (no views, lightfield grids,
-images or trade-off): scene, points, sky, grid chunks, grid report, compliance / hand-off,
+images or trade-off): scene, points, sky, grid chunks, grid report, compliance / hand-off, honeybee,
 report.  It is written as a YAML config (the project's schema) and run with
 ``snakemake --workflow-profile profiles/local`` (2 cores here) from an empty results folder
 in a temporary directory, the jobs importing this checkout's ``rtvcore`` (PYTHONPATH).

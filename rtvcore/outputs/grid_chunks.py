@@ -1,6 +1,6 @@
 """A grid's chunk files (``work/grid/<grid>/chunk_<k>.h5``) read one chunk at a time.
 
-The whole-grid steps (``rtv grid-report``, ``rtv handoff``) never hold a grid's components
+The whole-grid steps (``rtv grid-report``, ``rtv handoff``, ``rtv honeybee``) never hold a grid's components
 at once: a 20,000-point grid with two window groups has 2.1 GB of them over 3650 hours.  The
 blinds rule needs every point of an hour; it is summed from the beam alone
 (:func:`~rtvcore.metrics.grid.sunlit_counts`), then each chunk's hourly illuminance and per-point
