@@ -150,11 +150,16 @@ def test_sun_skipped_where_it_cannot_reach(tmp_path):
     assert not sun_reaches(sky, np.array([0, -0.6, 0.8]), 1)
 
 
-def test_mirror_reflection_of_the_sun_is_found(tmp_path):
+def test_mirror_reflection_of_the_sun_is_found(tmp_path, monkeypatch):
     """The specular search finds the sun reflected in a perfectly specular surface that has
-    no virtual sun (a polished metal; a ``mirror``'s image is its virtual sun's, below)."""
+    no image disc (a polished metal plane beyond the image planes' cap; within it, and a
+    ``mirror``'s, the image is an exact disc, below)."""
+    from rtvcore.engine import mirrors
     scene = mirror_scene(tmp_path, "metal m\n0\n0\n5 .9 .9 .9 1 0")
+    exact = make_engine("embree", scene, EngineSettings(mf=4, bounces=1))
+    monkeypatch.setattr(mirrors, "MAX_PLANES", 0)
     eng = make_engine("embree", scene, EngineSettings(mf=4, bounces=1, ray_samples=64))
+    assert eng.images.n == 0
     point = np.array([0.0, 0.0, 1.5])
     mirror_hit = np.array([0.0, 3.0, 0.01])
     to_mirror = (mirror_hit - point) / np.linalg.norm(mirror_hit - point)
@@ -176,13 +181,17 @@ def test_mirror_reflection_of_the_sun_is_found(tmp_path):
     assert sun_visible(eng, point, sun)
     cone = sf.kind == KIND_DIRECT
     assert cone.sum() > 50
-    # a mirror: the image is no part of the layers, its virtual sun's disc is exact
-    eng = make_engine("embree", mirror_scene(tmp_path), EngineSettings(mf=4, bounces=1))
-    sf = sample_sun(eng, point, sun, sample_sky(eng, point, ls), ls)
-    assert sf.values[sf.kind != KIND_DIRECT].max() < 0.01 / SUN_SOLID_ANGLE
-    d, t, vis = eng.mirror_discs(point, sun[None])
-    assert d.shape == (1, 1, 3) and np.allclose(d[0, 0], to_mirror)
-    assert t[0, 0] == pytest.approx(0.9, rel=1e-6) and vis[0, 0] == 1.0
+    # within the cap, polished metal (with Radiance's Fresnel rise) and a mirror: the image
+    # is no part of the layers, its disc is exact
+    monkeypatch.undo()
+    cos_i = abs(float(to_mirror[2]))
+    for eng, refl in ((exact, 0.9 + mirrors.smooth_fresnel(np.array([cos_i]))[0] * 0.1),
+                      (make_engine("embree", mirror_scene(tmp_path), EngineSettings(mf=4, bounces=1)), 0.9)):
+        sf = sample_sun(eng, point, sun, sample_sky(eng, point, ls), ls)
+        assert sf.values[sf.kind != KIND_DIRECT].max() < 0.01 / SUN_SOLID_ANGLE
+        d, t, vis = eng.mirror_discs(point, sun[None])
+        assert d.shape == (1, 1, 3) and np.allclose(d[0, 0], to_mirror)
+        assert t[0, 0] == pytest.approx(refl, rel=1e-6) and vis[0, 0] == 1.0
 
 
 def test_lightfield_store_round_trip(tmp_path):

@@ -257,8 +257,13 @@ class Engine(Protocol):
         transmittance of its visible part (k,), visible share (k,)), float64."""
 
     def mirror_discs(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The sun's images in mirror planes that the sun layers leave out: directions
-        (k, q, 3), transmittance (k, q), visible share (k, q), float64 (q = 0: none)."""
+        """The sun's images in smooth planar reflectors (mirrors, glass, polished surfaces)
+        that the sun layers leave out: directions (k, q, 3), transmittance (k, q), visible
+        share (k, q), float64 (q = 0: none)."""
+
+    def sun_image_rays(self, origin, directions, sun) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The same images for rays over one sun's disc, per plane: (image directions (m, 3),
+        reflectance x transmittance (m,)) (none: an engine whose view rays hold them)."""
 
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -22,6 +22,8 @@ Coordinates in the public methods are world coordinates.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from embreex import rtcore_scene
 from scipy import sparse
@@ -33,7 +35,8 @@ from rtvcore.geometry.frames import orthonormal_basis
 from rtvcore.geometry.mapping import jittered_grid, square_to_disk
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
-from rtvcore.engine.mirrors import image_discs, mirror_planes, reflect_about, virtual_transmittance
+from rtvcore.engine.mirrors import (image_discs, image_planes, mirror_planes, reflect_about,
+                                   virtual_transmittance)
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
 from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
@@ -152,6 +155,10 @@ class EmbreeEngine(EngineQueries):
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
                                      self.material_index, scene.materials)
         self._virtual_first = self.mirrors.plane_of >= 0
+        #: planes of every smooth reflector (mirrors first): the sun images a view sees
+        self.images = image_planes(scene.vertices, scene.triangles, self.normals,
+                                   self.material_index, scene.materials)
+        self._image_first = self.images.plane_of >= 0
 
     def set_window_groups(self, modifiers: list[list[str]]) -> None:
         """Window groups by their glazing modifiers: group g is every surface whose modifier
@@ -187,6 +194,8 @@ class EmbreeEngine(EngineQueries):
         other._lobes["kind"][g] = 0
         other._lobes["rd"][g], other._lobes["td"][g] = r[self.tri_group[g]], t[self.tri_group[g]]
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
+        other.images = dataclasses.replace(self.images, plane_of=np.where(g, -1, self.images.plane_of))
+        other._image_first = other.images.plane_of >= 0     # a shade shows no sun image
         other._blocker_scene = None             # the closed shades stop the beam
         other._portal_set = False               # and are no portals
         other.portal_choice = None
@@ -277,21 +286,11 @@ class EmbreeEngine(EngineQueries):
             if not hit.any():
                 break
             idx, o, tri, dist = idx[hit], o[hit], tri[hit], dist[hit]
-            mat = self.material_index[tri]
-            kind = self._lobes["kind"][tri]
             tg = self.tri_group[tri]
             unset = first_group[idx] < 0
             first_group[idx[unset]] = tg[unset]
             dd = d[idx]
-            factor = np.zeros(len(idx))
-            glass = kind == KIND_GLASS
-            if glass.any():
-                cos_i = np.abs((dd[glass] * self.normals[tri[glass]]).sum(1))
-                factor[glass] = glass_fresnel(cos_i, self.surfaces.tn[mat[glass]],
-                                              self.surfaces.ior[mat[glass]])[1]
-            factor[kind == KIND_PASS] = 1.0
-            opaque = kind == 0
-            factor[opaque] = self._lobes["ts"][tri[opaque]]
+            factor = self._layer_transmittance(tri, dd)
             trans[idx] *= factor
             go = factor > 0
             idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
@@ -301,6 +300,23 @@ class EmbreeEngine(EngineQueries):
         if groups:
             return trans, np.where(trans > 0, first_group, -1)
         return trans
+
+    def _layer_transmittance(self, tri: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """Beam transmittance of crossing triangles ``tri`` (n,) along directions ``d`` (n, 3):
+        glass by Fresnel at the incidence, ``illum`` 1, other surfaces their specular
+        transmission (0: a blocker), (n,) float64."""
+        mat = self.material_index[tri]
+        kind = self._lobes["kind"][tri]
+        factor = np.zeros(len(tri))
+        glass = kind == KIND_GLASS
+        if glass.any():
+            cos_i = np.abs((d[glass] * self.normals[tri[glass]]).sum(1))
+            factor[glass] = glass_fresnel(cos_i, self.surfaces.tn[mat[glass]],
+                                          self.surfaces.ior[mat[glass]])[1]
+        factor[kind == KIND_PASS] = 1.0
+        opaque = kind == 0
+        factor[opaque] = self._lobes["ts"][tri[opaque]]
+        return factor
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, weight, rng, sequence=None, normals=None, **mode):
@@ -824,6 +840,20 @@ class EmbreeEngine(EngineQueries):
             out[inside] = self._transmittance(o, d[inside]) / SUN_SOLID_ANGLE
         return out
 
+    def sun_image_rays(self, origin, directions, sun) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The sun's images from one point in the planes of ``self.images``, for rays over the
+        disc: per plane with any, (the rays' image directions (m, 3), reflectance x beam
+        transmittance of each (m,)) float64 (zero-bounce, exact; a picture draws them)."""
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        o = np.repeat(self.scene.to_local(np.asarray(origin, dtype=np.float64).reshape(1, 3)), len(d), 0)
+        out = []
+        for q in range(self.images.n):
+            t = virtual_transmittance(self, o, d, q, planes=self.images, through=True)
+            if t.max(initial=0.0) > 0:
+                out.append((reflect_about(d, self.images.normal[q]), t))
+        return out
+
     def disc_view(self, origin, suns, rays: int = 64) -> tuple[np.ndarray, np.ndarray]:
         """The sun disc as seen from one point, for many sun directions (zero-bounce, exact).
 
@@ -883,10 +913,12 @@ class EmbreeEngine(EngineQueries):
             grp[p_, s_] = np.where(grp[p_, s_] >= 0, grp[p_, s_], np.where(t > 0, g, -1))
 
     def mirror_discs(self, origin, suns, rays: int = 64):
-        """The sun discs seen in the mirrors from one point, for many suns (zero-bounce, exact).
+        """The sun discs seen from one point in every smooth planar reflector (mirrors, glass,
+        polished plastic and metal), for many suns (zero-bounce, exact).
 
-        The counterpart of :meth:`disc_view` for the sun's images in the mirror planes
-        (:func:`rtvcore.engine.mirrors.image_discs`); the sun layers leave them out.
+        The counterpart of :meth:`disc_view` for the sun's images in the planes of
+        ``self.images`` (:func:`rtvcore.engine.mirrors.image_discs`), mirrors first; the sun
+        layers of view paths leave them out.
 
         Returns
         -------

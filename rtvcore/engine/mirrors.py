@@ -1,4 +1,5 @@
-"""Planar mirrors as virtual suns, as Radiance treats its ``mirror`` material.
+"""Planar mirrors as virtual suns, as Radiance treats its ``mirror`` material, and the sun's
+images in every smooth planar reflector seen from a view point.
 
 A flat mirror shows the sun at the sun's mirror image: from a point on the sun's side
 of the mirror plane the image lies in the direction ``s' = s - 2 (s . n) n``.  Radiance
@@ -27,10 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtvcore.scene.materials import Material
+from rtvcore.engine.surfaces import KIND_GLASS, SurfaceTable, glass_fresnel
 
 #: codes of a path's ``reflected`` state: no reflection yet; one reflection, off a mirror
-#: at the path's first interaction and only transmissions since (the virtual suns count
-#: the sun along such a path exactly); any other reflection
+#: at the path's first interaction (a view path's: off any image plane, with only specular
+#: transmissions before it), and only transmissions since (the virtual suns and image discs
+#: count the sun along such a path exactly); any other reflection
 REFLECTED_NONE, REFLECTED_VIRTUAL, REFLECTED_OTHER = 0, 1, 2
 #: mirror triangles whose normals [rad] and offsets [m] agree within these make one plane
 #: (a plane split at a rounding boundary stays exact: each part tests its own triangles)
@@ -42,30 +45,70 @@ MAX_PLANES = 32
 
 @dataclass
 class MirrorPlanes:
-    """The planes of a scene's mirror triangles (local coordinates).
+    """The planes of a scene's smooth reflecting triangles (local coordinates).
 
     Attributes
     ----------
     normal : (q, 3) float64, unit plane normals
     offset : (q,) float64, ``normal . x`` of the plane's points [m]
-    reflectance : (q,) float64, photopic reflectance of the plane's mirror material
-    plane_of : (t,) int64, the plane of each scene triangle (-1: not a mirror)
+    reflectance : (q,) float64, photopic specular reflectance of the plane's material (glass:
+        at normal incidence; :meth:`reflectance_at` gives it at an angle)
+    plane_of : (t,) int64, the plane of each scene triangle (-1: none)
+    tn, ior : (q,) float64, glass planes' transmissivity and refractive index (0, 1 else)
+    lo, hi : (q, 3) float64, the bounding box of each plane's triangles [m]
+    fresnel : (q,) bool, the reflectance rises towards grazing incidence as Radiance's smooth
+        ``plastic``, ``metal`` and ``trans`` do (:func:`smooth_fresnel`)
+    specularity : (q,) float64, those planes' specularity argument
+    metal_colour : (q,) float64, metal planes' photopic colour (0: not metal)
     """
 
     normal: np.ndarray
     offset: np.ndarray
     reflectance: np.ndarray
     plane_of: np.ndarray
+    tn: np.ndarray | None = None
+    ior: np.ndarray | None = None
+    lo: np.ndarray | None = None
+    hi: np.ndarray | None = None
+    fresnel: np.ndarray | None = None
+    specularity: np.ndarray | None = None
+    metal_colour: np.ndarray | None = None
 
     @property
     def n(self) -> int:
         return len(self.offset)
 
+    def reflectance_at(self, plane: int, cos_i: np.ndarray) -> np.ndarray:
+        """Specular reflectance of ``plane`` at incidence cosines ``cos_i`` (m,), (m,) float64
+        (glass by Fresnel, :func:`~rtvcore.engine.surfaces.glass_fresnel`; else constant)."""
+        c = np.abs(np.asarray(cos_i, dtype=np.float64))
+        if self.tn is not None and self.tn[plane] > 0:
+            return glass_fresnel(c, np.full(len(c), self.tn[plane]), np.full(len(c), self.ior[plane]))[0]
+        if self.fresnel is None or not self.fresnel[plane]:
+            return np.full(len(c), self.reflectance[plane])
+        f = smooth_fresnel(c)
+        spec = self.specularity[plane]
+        if self.metal_colour[plane] > 0:     # metal (normal.c): fest + colour spec (1 - fest)
+            return f + self.metal_colour[plane] * spec * (1 - f)
+        return spec + f * (1 - spec)          # plastic, trans: rspec + fest (1 - rspec)
+
+
+#: Radiance's smallest specularity that gets the Fresnel increase (normal.c, FRESTHRESH)
+FRESNEL_THRESHOLD = 0.018
+
+
+def smooth_fresnel(cos_i: np.ndarray) -> np.ndarray:
+    """Radiance's estimate of the Fresnel rise of a smooth ``plastic`` / ``metal`` / ``trans``
+    reflection at incidence cosines ``cos_i`` (m,) (normal.c of Radiance 5.4 and later, FRESNE:
+    exp(-5.85 cos) - 0.00202943064; checked against pyradiance's rtrace within 1e-6); the
+    specular reflectance is then rs + F (1 - rs), (m,) float64."""
+    return np.exp(-5.85 * np.asarray(cos_i, dtype=np.float64)) - 0.00202943064
+
 
 def mirror_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
                   material_index: np.ndarray, materials: list[Material]) -> MirrorPlanes:
     """Group the triangles of ``mirror`` materials into planes (coplanar polygons of one
-    material share theirs; a curved mesh gets one per flat part).
+    material share theirs; a curved mesh gets one per flat part): Radiance's virtual sources.
 
     Parameters
     ----------
@@ -74,10 +117,40 @@ def mirror_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarr
     materials : the scene's materials
     """
     is_mirror = np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
+    return _planes(vertices, triangles, normals, material_index, materials, is_mirror)
+
+
+def image_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
+                 material_index: np.ndarray, materials: list[Material]) -> MirrorPlanes:
+    """The planes that show a view the sun's image: those of :func:`mirror_planes` first (in
+    their order), then those of glass and of ``plastic``, ``metal`` and ``trans`` with
+    roughness 0 and a specular reflectance > 0 (parameters as :func:`mirror_planes`)."""
+    table = SurfaceTable.from_materials(materials)
+    is_mirror = np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
+    smooth = (table.kind == KIND_GLASS) | ((table.kind == 0) & (table.rs > 0) & (table.alpha <= 0))
+    mirrors = _planes(vertices, triangles, normals, material_index, materials, is_mirror)
+    others = _planes(vertices, triangles, normals, material_index, materials, smooth & ~is_mirror,
+                     MAX_PLANES - mirrors.n, table)
+    shift = np.where(others.plane_of >= 0, others.plane_of + mirrors.n, -1)
+    return MirrorPlanes(*(np.concatenate([getattr(mirrors, f), getattr(others, f)])
+                          for f in ("normal", "offset", "reflectance")),
+                        np.where(mirrors.plane_of >= 0, mirrors.plane_of, shift),
+                        *(np.concatenate([getattr(mirrors, f), getattr(others, f)])
+                          for f in ("tn", "ior", "lo", "hi", "fresnel", "specularity",
+                                    "metal_colour")))
+
+
+def _planes(vertices, triangles, normals, material_index, materials, selected: np.ndarray,
+            max_planes: int = MAX_PLANES, table: SurfaceTable | None = None) -> MirrorPlanes:
+    """The planes of the triangles of the ``selected`` (materials,) bool materials, at most
+    ``max_planes`` (the largest by area); reflectances from ``table`` (else the materials'
+    colour), glass planes with their transmissivity and index."""
     plane_of = np.full(len(triangles), -1, dtype=np.int64)
-    tri = np.flatnonzero(is_mirror[material_index]) if len(materials) else np.zeros(0, np.int64)
-    if len(tri) == 0:
-        return MirrorPlanes(np.zeros((0, 3)), np.zeros(0), np.zeros(0), plane_of)
+    tri = np.flatnonzero(selected[material_index]) if len(materials) else np.zeros(0, np.int64)
+    if len(tri) == 0 or max_planes <= 0:
+        z = np.zeros(0)
+        return MirrorPlanes(np.zeros((0, 3)), z, z, plane_of, z, z, np.zeros((0, 3)),
+                            np.zeros((0, 3)), np.zeros(0, dtype=bool), z, z)
     n = normals[tri].astype(np.float64)
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     off = np.einsum("ij,ij->i", n, vertices[triangles[tri, 0]].astype(np.float64))
@@ -89,16 +162,36 @@ def mirror_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarr
                            np.round(off / PLANE_OFFSET)])
     _, first, group = np.unique(key, axis=0, return_index=True, return_inverse=True)
     group = group.ravel()
-    if len(first) > MAX_PLANES:     # the largest planes get virtual suns, the rest none
+    if len(first) > max_planes:     # the largest planes get virtual suns, the rest none
         v = vertices[triangles[tri]].astype(np.float64)
         area = 0.5 * np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)
-        keep = np.argsort(-np.bincount(group, weights=area))[:MAX_PLANES]
+        keep = np.argsort(-np.bincount(group, weights=area))[:max_planes]
         new = np.full(len(first), -1)
         new[keep] = np.arange(len(keep))
         group, first = new[group], first[keep]
     plane_of[tri] = group
-    refl = np.array([materials[i].reflectance for i in material_index[tri[first]]])
-    return MirrorPlanes(n[first], off[first], refl, plane_of)
+    mats = material_index[tri[first]]
+    fresnel = np.array([materials[i].mtype in ("plastic", "metal", "trans")
+                        and materials[i].params[3] >= FRESNEL_THRESHOLD for i in mats], dtype=bool)
+    spec = np.array([materials[i].params[3] for i in mats], dtype=np.float64)
+    metal = np.array([materials[i].reflectance if materials[i].mtype == "metal" else 0.0
+                      for i in mats], dtype=np.float64)
+    if table is None:
+        refl = np.array([materials[i].reflectance for i in mats])
+        tn, ior = np.zeros(len(first)), np.ones(len(first))
+    else:
+        glass = table.kind[mats] == KIND_GLASS
+        tn = np.where(glass, np.maximum(table.tn[mats], 1e-12), 0.0)   # > 0: a glass plane
+        ior = np.where(glass, table.ior[mats], 1.0)
+        refl = np.where(glass, glass_fresnel(np.ones(len(mats)), np.maximum(tn, 1e-12), ior)[0],
+                        table.rs[mats])
+    inside = group >= 0
+    v = vertices[triangles[tri[inside]]].astype(np.float64)          # (m, 3, 3)
+    lo = np.full((len(first), 3), np.inf)
+    hi = np.full((len(first), 3), -np.inf)
+    np.minimum.at(lo, group[inside], v.min(axis=1))
+    np.maximum.at(hi, group[inside], v.max(axis=1))
+    return MirrorPlanes(n[first], off[first], refl, plane_of, tn, ior, lo, hi, fresnel, spec, metal)
 
 
 def reflect_about(directions: np.ndarray, normal: np.ndarray) -> np.ndarray:
@@ -108,24 +201,30 @@ def reflect_about(directions: np.ndarray, normal: np.ndarray) -> np.ndarray:
 
 
 def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: int,
-                          groups: bool = False):
-    """Shadow test of the virtual sun of one mirror plane from local ``points``.
+                          groups: bool = False, planes: MirrorPlanes | None = None,
+                          through: bool = False):
+    """Shadow test of the virtual sun of one reflecting plane from local ``points``.
 
     Parameters
     ----------
-    engine : EmbreeEngine (its ``mirrors``, ``intersect``, ``_transmittance``, ``eps``)
+    engine : EmbreeEngine (its ``mirrors``, ``intersect``, ``_transmittance``,
+        ``_layer_transmittance``, ``eps``)
     points : (m, 3) float, local start points (already off their surface)
     suns : (3,) or (m, 3) float, unit directions towards the real sun
-    plane : index into ``engine.mirrors``
+    plane : index into ``planes``
     groups : also return the window group the second leg crosses first, (m,) int64
+    planes : the planes (default ``engine.mirrors``)
+    through : the leg from the point to the plane may cross what a beam passes (glass,
+        specular transmission, ``illum``) with its transmittance; else the plane must be
+        the first surface hit
 
     Returns
     -------
-    (m,) float64: reflectance x beam transmittance of the leg from the mirror to the sun
-    (0 where the sun is on the other side of the plane, or the ray along the image
-    direction does not reach the plane's mirror triangles first)
+    (m,) float64: reflectance (at the image's incidence) x the beam transmittance of both
+    legs (0 where the sun is on the other side of the plane, or the ray along the image
+    direction does not reach the plane's triangles)
     """
-    mp = engine.mirrors
+    mp = engine.mirrors if planes is None else planes
     nq, off = mp.normal[plane], mp.offset[plane]
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     s = np.broadcast_to(np.asarray(suns, dtype=np.float64), p.shape)
@@ -136,45 +235,96 @@ def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: i
     ok = np.flatnonzero((s_n * side > 0) & (np.abs(s_n) > 1e-9))
     if len(ok):
         img = reflect_about(s[ok], nq)
-        dist, tri = engine.intersect(p[ok].astype(np.float32), img.astype(np.float32), local=True)
-        hit = tri >= 0
-        hit[hit] = mp.plane_of[tri[hit]] == plane      # a triangle of this plane, first
-        if hit.any():
-            idx = np.flatnonzero(hit)
+        first, dist = _reach_plane(engine, p[ok], img, mp, plane, MAX_LAYERS_TO_PLANE if through else 1)
+        idx = np.flatnonzero(first > 0)
+        if len(idx):
             rows = ok[idx]
             x = p[rows] + dist[idx, None] * img[idx]
             start = x + (engine.eps * np.sign(side[rows]))[:, None] * nq
             t, g = engine._transmittance(start.astype(np.float32),
                                          np.ascontiguousarray(s[rows], dtype=np.float32), groups=True)
-            out[rows] = mp.reflectance[plane] * t
+            out[rows] = mp.reflectance_at(plane, s_n[rows]) * first[idx] * t
             grp[rows] = g
     return (out, grp) if groups else out
 
 
-def image_discs(engine, origin_local: np.ndarray, suns: np.ndarray, rays: int = 64):
-    """The sun discs seen in the mirrors from one point, for many suns.
+#: surfaces a beam passes that the leg from a view point to an image plane may cross
+MAX_LAYERS_TO_PLANE = 8
+
+
+def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: int, layers: int):
+    """Follow rays from local points ``p`` (m, 3) along ``d`` (m, 3) to the first triangle of
+    ``plane``, through at most ``layers - 1`` surfaces a beam passes.
 
     Returns
     -------
-    directions : (k, q, 3) float64, the image of each sun in each mirror plane
+    transmittance : (m,) float64, of what was crossed (0: the ray hit something else first)
+    distance : (m,) float64, from ``p`` to the plane's triangle [m]
+    """
+    m = len(p)
+    trans, total = np.zeros(m), np.zeros(m)
+    live = np.arange(m)
+    o, w = p.astype(np.float32), np.ones(m)
+    dd = d.astype(np.float32)
+    for layer in range(layers):
+        dist, tri = engine.intersect(o, dd[live], local=True)
+        hit = tri >= 0
+        on = np.zeros(len(live), dtype=bool)
+        on[hit] = mp.plane_of[tri[hit]] == plane
+        trans[live[on]] = w[on]
+        total[live[on]] = total[live[on]] + dist[on]
+        go = hit & ~on
+        if layer + 1 == layers or not go.any():
+            break
+        f = engine._layer_transmittance(tri[go], dd[live[go]])
+        keep = f > 0
+        go_i = np.flatnonzero(go)[keep]
+        total[live[go_i]] += dist[go_i]
+        o = o[go_i] + dist[go_i, None].astype(np.float32) * dd[live[go_i]]
+        w = w[go_i] * f[keep]
+        live = live[go_i]
+    return trans, total
+
+
+def image_discs(engine, origin_local: np.ndarray, suns: np.ndarray, rays: int = 64):
+    """The sun discs seen in the image planes (``engine.images``) from one point, for many suns.
+
+    Returns
+    -------
+    directions : (k, q, 3) float64, the image of each sun in each plane
     transmittance : (k, q) float64, mean reflectance x transmittance over the image's
         visible part
     visible : (k, q) float64, visible share of each image disc
     """
     from rtvcore.engine.base import disc_directions, disc_summary
+    planes = engine.images
     suns, up, d = disc_directions(suns, rays)
-    k, q = len(suns), engine.mirrors.n
+    k, q = len(suns), planes.n
     dirs = np.zeros((k, q, 3))
     trans, vis = np.zeros((k, q)), np.zeros((k, q))
     if q == 0:
         return dirs, trans, vis
-    o = np.asarray(origin_local, dtype=np.float64).reshape(1, 3)
+    o = np.asarray(origin_local, dtype=np.float64).reshape(3)
+    # the disc's spread on a plane at distance t: t x its half angle (with a margin)
+    spread = np.tan(np.radians(0.6))
     for j in range(q):          # one shadow test per plane, vectorised over suns and rays
-        nq = engine.mirrors.normal[j]
+        nq = planes.normal[j]
         dirs[:, j] = reflect_about(suns, nq)
         if len(up) == 0:
             continue
-        flat = d.reshape(-1, 3)
-        t = virtual_transmittance(engine, np.repeat(o, len(flat), 0), flat, j)
-        trans[up, j], vis[up, j] = disc_summary(t.reshape(len(up), -1))
+        # only the suns whose image ray meets the plane near its triangles' bounding box
+        s_n = suns[up] @ nq
+        side = o @ nq - planes.offset[j]
+        ok = (s_n * side > 0) & (np.abs(s_n) > 1e-9)
+        t_hit = np.where(ok, side / np.where(ok, s_n, 1.0), 0.0)
+        x = o + t_hit[:, None] * dirs[up, j]
+        pad = (t_hit * spread + 10 * engine.eps)[:, None]
+        ok &= np.all((x >= planes.lo[j] - pad) & (x <= planes.hi[j] + pad), axis=1)
+        sel = np.flatnonzero(ok)
+        if len(sel) == 0:
+            continue
+        flat = d[sel].reshape(-1, 3)
+        t = virtual_transmittance(engine, np.repeat(o[None], len(flat), 0), flat, j,
+                                  planes=planes, through=True)
+        trans[up[sel], j], vis[up[sel], j] = disc_summary(t.reshape(len(sel), -1))
     return dirs, trans, vis

@@ -469,10 +469,15 @@ class PathTracer:
         if mode.view_only:
             alive &= s.seen
         # a first-hit mirror reflection followed by transmissions only reaches the sun
-        # along that plane's virtual sun (counted exactly by the callers that ask for
-        # reflected_only); any other reflection is counted along the path
-        virt = e1 & smooth & (s.n_diff == 0) & (s.n_spec == 0) & (s.reflected == REFLECTED_NONE) \
-            & eng._virtual_first.take(v.tri)
+        # along that plane's virtual sun, and a view path's first reflection off any image
+        # plane (after specular transmissions only) along that plane's image disc (both
+        # counted exactly by the callers that ask for reflected_only); any other reflection
+        # is counted along the path
+        virt = e1 & smooth & (s.n_diff == 0) & (s.reflected == REFLECTED_NONE)
+        if mode.view_rays:
+            virt &= eng._image_first.take(v.tri)
+        else:
+            virt &= (s.n_spec == 0) & eng._virtual_first.take(v.tri)
         s.reflected = np.where(e1, np.where(virt, REFLECTED_VIRTUAL, REFLECTED_OTHER),
                                s.reflected).astype(np.int8)
         if mode.by_group:

@@ -312,6 +312,10 @@ class RadianceEngine(EngineQueries):
         t[t < 1e-6] = 0.0
         return disc_summary(t)
 
+    def sun_image_rays(self, origin, directions, sun) -> list:
+        """No separate images of the sun: this engine's view rays follow every specular path."""
+        return []
+
     def mirror_discs(self, origin, suns, rays: int = 64):
         """No separate images of the sun in mirrors: this engine's sun layers hold them (rtrace
         follows the mirror like any specular path).  Shapes as the Embree engine's with q = 0:

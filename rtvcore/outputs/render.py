@@ -8,7 +8,8 @@ hitting 0.533 deg: it is drawn from ``disc_rays`` stratified directions over
 the disc, each with its exact beam transmittance, into the pixels they fall
 in, so the picture keeps the disc's illuminance and shows its real luminance
 (direct-normal illuminance x transmittance / disc solid angle) where a pixel
-is covered.  Mirror images of the sun come from the paths.
+is covered.  The sun's images in glass, polished surfaces and mirrors are drawn the
+same way (:func:`image_picture`).
 """
 
 from __future__ import annotations
@@ -89,6 +90,8 @@ def render_fisheye(engine, position, vd, vu, sky_vector: np.ndarray, sun=None, d
         lum[inside] = engine.radiance(origins, rays, sky_vector, **kw)
     if has_sun and direct_disc:
         lum += disc_picture(engine, position, view, size, sun, dni)
+    if has_sun:
+        lum += image_picture(engine, position, view, size, sun, dni)
     return lum
 
 
@@ -101,19 +104,39 @@ def disc_picture(engine, position, view: dict, size: int, sun, dni: float,
     zero-bounce) into the pixel it falls in, as luminance over that pixel's solid angle.
     """
     out = np.zeros((size, size))
-    _, om = fisheye_directions(size, size, view)
     _, up, dd = disc_directions(np.asarray(sun, dtype=np.float64)[None], disc_rays)
     if not len(up) or dni <= 0:
         return out
-    dd = dd[0]
-    row, col, seen = fisheye_pixels(dd, size, size, view)
-    seen &= om[row, col] > 0
-    if seen.any():
-        t = engine.sun_disc_radiance(np.asarray(position, dtype=np.float64), dd[seen], sun) \
-            .astype(np.float64) * SUN_SOLID_ANGLE           # (m,) beam transmittance
-        e = float(dni) * t / len(dd)                        # each direction's share [lx]
-        np.add.at(out, (row[seen], col[seen]), e / om[row[seen], col[seen]])
+    pos = np.asarray(position, dtype=np.float64)
+    t = engine.sun_disc_radiance(pos, dd[0], sun).astype(np.float64) * SUN_SOLID_ANGLE
+    _splat(out, view, dd[0], float(dni) * t / len(dd[0]))
     return out
+
+
+def image_picture(engine, position, view: dict, size: int, sun, dni: float,
+                  disc_rays: int = DISC_RAYS) -> np.ndarray:
+    """The sun's images in smooth planar reflectors alone (``engine.sun_image_rays``: glass,
+    polished facades, mirrors; the view paths leave them out) as a fisheye picture (size,
+    size) [cd/m2], drawn as :func:`disc_picture` draws the disc."""
+    out = np.zeros((size, size))
+    _, up, dd = disc_directions(np.asarray(sun, dtype=np.float64)[None], disc_rays)
+    if not len(up) or dni <= 0:
+        return out
+    for dirs, t in engine.sun_image_rays(np.asarray(position, dtype=np.float64), dd[0], sun):
+        _splat(out, view, dirs, float(dni) * t / len(dd[0]))
+    return out
+
+
+def _splat(out: np.ndarray, view: dict, dirs: np.ndarray, e: np.ndarray) -> None:
+    """Add illuminances ``e`` (m,) [lx] arriving from ``dirs`` (m, 3) to the pixels of picture
+    ``out`` (size, size) they fall in, as luminance over each pixel's solid angle."""
+    size = out.shape[0]
+    _, om = fisheye_directions(size, size, view)
+    row, col, seen = fisheye_pixels(dirs, size, size, view)
+    seen &= om[row, col] > 0
+    seen &= e > 0
+    if seen.any():
+        np.add.at(out, (row[seen], col[seen]), e[seen] / om[row[seen], col[seen]])
 
 
 def smooth_on_surfaces(rest: np.ndarray, geo: np.ndarray, matte: np.ndarray, weight: np.ndarray,

@@ -1,0 +1,109 @@
+"""Annual view glare on the facade cases against rpict + evalglare of the same hours.
+
+For each case of :mod:`rtvcore.validation.facade_cases` and each of its views, the hours
+whose sun (the hour's own, mid-hour, from the default study's weather) shows an image in
+the facade across the street from that view (sunny: DNI > 200 W/m2), every ``--stride``-th
+of them up to ``--hours``; ours is the workflow's annual view path (sky and sun lightfields
+of the ``--preset``, each hour's exact sun discs, ``annual_view_glare``), the reference
+:func:`rtvcore.validation.radiance_reference.radiance_view` (a 512 x 512 rpict fisheye of
+gendaylit's sky at the preset's bounces, evalglare -d; Ev by rtrace -I).  Printed per case:
+the hours, MAE and mean signed error of DGP, relative MAE of Ev, over all hours and over
+those with reference DGP in [0.25, 0.75]; ``--csv`` writes the rows.
+
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_facades.py [--cases glass_facade
+polished_facade] [--hours 20] [--preset default] [--csv docs/facades.csv]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+REPO = Path(__file__).resolve().parent.parent
+WEATHER = REPO / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"
+
+
+def run_case(case: str, n_hours: int, preset: str, folder: Path) -> pd.DataFrame:
+    from rtvcore.engine import make_engine
+    from rtvcore.metrics.annual_glare import annual_view_glare
+    from rtvcore.presets import accuracy_settings
+    from rtvcore.sampling import samplers as sampling
+    from rtvcore.sampling.lightfield import make_point_lightfield
+    from rtvcore.scene.model import compile_scene
+    from rtvcore.settings import engine_settings, lightfield_settings
+    from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.weather import read_epw
+    from rtvcore.study import sun_discs, view_suns
+    from rtvcore.validation.facade_cases import VIEWS, case_text
+    from rtvcore.validation.radiance_reference import radiance_view
+
+    path = folder / f"{case}.rad"
+    path.write_text(case_text(case))
+    weather = read_epw(WEATHER)
+    cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
+    sky = build_sky(weather, 4)
+    eng = make_engine("embree", compile_scene([str(path)]), engine_settings(cfg))
+    ls = lightfield_settings(cfg)
+    rows = []
+    for view, (p, vd) in VIEWS.items():
+        up = np.array([0.0, 0.0, 1.0])
+        hours = sky.analysis_hours
+        _, _, vis = eng.mirror_discs(p, sky.sun_direction[hours])
+        cand = hours[(vis.max(axis=1) > 0.5) & (weather.dni[hours] > 200)]
+        sel = cand[np.linspace(0, len(cand) - 1, min(n_hours, len(cand))).astype(int)] if len(cand) else cand
+        t = time.perf_counter()
+        lf = make_point_lightfield(view, p, sampling.sample_sky(eng, p, ls))
+        sky.suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
+        need = np.unique(sky.suns.hour_sun[sel])
+        need = need[need >= 0]
+        for j, sf in zip(need, sampling.sample_suns(eng, p, sky.suns.directions[need], lf.sky, ls)):
+            lf.suns[int(j)] = sf
+        ours = annual_view_glare(lf, sky, vd[None], up, hours=sel, **sun_discs(eng, p, sky.sun_direction[sel]))
+        t_ours = time.perf_counter() - t
+        sky_rows = [(sky.sun_direction[h], float(weather.dni[h]), float(weather.dhi[h])) for h in sel]
+        ref, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
+                                  eng.settings.bounces, 0.2, workdir=folder)
+        for i, h in enumerate(sel):
+            r = ref.iloc[i]
+            rows.append({"case": case, "view": view, "hour": int(h), "ev": ours["ev"][0, i],
+                         "dgp": ours["dgp"][0, i], "ev_ref": r["ev"], "dgp_ref": r["dgp"]})
+        print(f"{case} {view}: {len(sel)} hours, ours {t_ours:.1f} s, rpict {sum(cost['t_rpict']):.1f} s",
+              file=sys.stderr, flush=True)
+    return pd.DataFrame(rows)
+
+
+def summary(df: pd.DataFrame) -> str:
+    lines = ["| case | hours | DGP MAE | DGP mean error | Ev rel. MAE | hours in [0.25, 0.75] | "
+             "DGP MAE | DGP mean error | Ev rel. MAE |", "|---|---|---|---|---|---|---|---|---|"]
+    for case, g in df.groupby("case", sort=False):
+        parts = []
+        for sub in (g, g[(g.dgp_ref >= 0.25) & (g.dgp_ref <= 0.75)]):
+            e = sub.dgp - sub.dgp_ref
+            rel = (np.abs(sub.ev - sub.ev_ref) / sub.ev_ref).mean() if len(sub) else np.nan
+            parts.append(f"{len(sub)} | {np.abs(e).mean():.4f} | {e.mean():+.4f} | {100 * rel:.2f} %")
+        lines.append(f"| {case} | " + " | ".join(parts) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", nargs="+", default=["glass_facade", "polished_facade"])
+    ap.add_argument("--hours", type=int, default=20, help="hours per view")
+    ap.add_argument("--preset", default="default")
+    ap.add_argument("--csv", help="write the rows here")
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp)) for c in a.cases], ignore_index=True)
+    if a.csv:
+        df.to_csv(a.csv, index=False)
+    print(summary(df))
+
+
+if __name__ == "__main__":
+    main()

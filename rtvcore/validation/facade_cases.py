@@ -1,0 +1,61 @@
+"""Facade cases of a side-lit room, built as Radiance users build them, for glare checks.
+
+A 5 x 10 x 3 m room (walls, floor and ceiling as single polygons, as ``genbox`` makes them)
+with one 4 x 1.6 m north window of clear glass, and across a 15 m street a building whose
+south face is the case:
+
+- ``glass_facade``: a curtain wall of clear glass (a dark interior 1 m behind it), the sun
+  mirrored in its panes;
+- ``polished_facade``: a smooth light facade, ``plastic`` of specularity 0.075 and
+  roughness 0 (the smooth limit of a metal-like cladding).
+
+:func:`case_text` gives a case's Radiance scene text; :data:`VIEWS` the view points
+(position, direction) that see the facade through the window.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: the room: walls facing out, one north window (x 0.5-4.5 m, z 0.8-2.4 m) in the wall y = 10
+ROOM = """void plastic floor\n0\n0\n5 .2 .2 .2 0 0
+void plastic wall\n0\n0\n5 .5 .5 .5 0 0
+void plastic ceiling\n0\n0\n5 .7 .7 .7 0 0
+void glass pane\n0\n0\n3 .96 .96 .96
+floor polygon f\n0\n0\n12 0 0 0 0 10 0 5 10 0 5 0 0
+ceiling polygon c\n0\n0\n12 0 0 3 5 0 3 5 10 3 0 10 3
+wall polygon s\n0\n0\n12 0 0 0 5 0 0 5 0 3 0 0 3
+wall polygon e\n0\n0\n12 5 0 0 5 10 0 5 10 3 5 0 3
+wall polygon w\n0\n0\n12 0 0 0 0 0 3 0 10 3 0 10 0
+wall polygon n_sill\n0\n0\n12 0 10 0 0 10 .8 5 10 .8 5 10 0
+wall polygon n_head\n0\n0\n12 0 10 2.4 5 10 2.4 5 10 3 0 10 3
+wall polygon n_left\n0\n0\n12 0 10 .8 .5 10 .8 .5 10 2.4 0 10 2.4
+wall polygon n_right\n0\n0\n12 4.5 10 .8 5 10 .8 5 10 2.4 4.5 10 2.4
+pane polygon window\n0\n0\n12 .5 10 .8 .5 10 2.4 4.5 10 2.4 4.5 10 .8
+"""
+
+#: the building across the street: its south face at y = 25, 60 m wide, 30 m high
+_FACADE = "12 -30 25 0 35 25 0 35 25 30 -30 25 30"
+_BEHIND = "12 -30 26 0 -30 26 30 35 26 30 35 26 0"
+
+CASES = {
+    "glass_facade": ("void glass facade_glass\n0\n0\n3 .96 .96 .96\n"
+                     "void plastic interior\n0\n0\n5 .1 .1 .1 0 0\n"
+                     f"facade_glass polygon facade\n0\n0\n{_FACADE}\n"
+                     f"interior polygon behind\n0\n0\n{_BEHIND}\n"),
+    "polished_facade": ("void plastic cladding\n0\n0\n5 .5 .5 .5 .075 0\n"
+                        f"cladding polygon facade\n0\n0\n{_FACADE}\n"),
+}
+
+#: view points (position (3,), direction (3,)) that see the facade through the window
+VIEWS = {
+    "centre": (np.array([2.5, 7.0, 1.2]), np.array([0.0, 1.0, 0.0])),
+    "side": (np.array([1.2, 8.0, 1.2]), np.array([np.sin(np.radians(30)), np.cos(np.radians(30)), 0.0])),
+}
+
+
+def case_text(case: str) -> str:
+    """The Radiance scene text of a case: the room and the building across."""
+    if case not in CASES:
+        raise KeyError(f"unknown facade case '{case}'; cases: {', '.join(CASES)}")
+    return ROOM + CASES[case]

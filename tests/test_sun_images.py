@@ -1,0 +1,104 @@
+"""The sun's images in glass and polished facades seen through a window, against Radiance.
+
+The facade cases of :mod:`rtvcore.validation.facade_cases` (a side-lit room whose north
+window faces a glazed or polished building across the street).  The image disc of each sun
+(``EmbreeEngine.mirror_discs``) must carry what ``rtrace -ab 0`` returns along the image
+direction under a 0.533 deg sun source: the window's transmittance times the facade's
+reflectance, both at their own incidence (glass by Fresnel, smooth plastic with Radiance's
+Fresnel rise), and the sun layers of view paths must hold none of it.
+"""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.engine.mirrors import image_planes, smooth_fresnel
+from rtvcore.scene.model import compile_scene
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.validation.facade_cases import VIEWS, case_text
+
+pytest.importorskip("pyradiance")
+
+#: suns in the southern sky (altitude, azimuth from south, positive west) [deg]
+SUNS = [(15, -40), (15, 0), (30, 0), (30, 40), (45, -40), (60, 0)]
+
+
+def _sun(alt: float, az: float) -> np.ndarray:
+    a, z = np.radians(alt), np.radians(az)
+    return np.array([-np.sin(z) * np.cos(a), -np.cos(z) * np.cos(a), np.sin(a)])
+
+
+def _rtrace_along(rad: str, sun: np.ndarray, origin, direction, folder) -> float:
+    """rtrace -ab 0 along one ray under a sun source of radiance 1: its photopic value."""
+    env = radiance_bin_env()
+    (folder / "sun.rad").write_text("void light solar\n0\n0\n3 1e6 1e6 1e6\nsolar source sun\n"
+                                    f"0\n0\n4 {sun[0]:.9f} {sun[1]:.9f} {sun[2]:.9f} 0.533\n")
+    with open(folder / "s.oct", "wb") as f:
+        subprocess.run(["oconv", rad, str(folder / "sun.rad")], stdout=f, env=env, check=True)
+    ray = " ".join(f"{x:.9f}" for x in (*origin, *direction)) + "\n"
+    out = subprocess.run(["rtrace", "-h", "-ab", "0", "-lr", "8", str(folder / "s.oct")],
+                         input=ray, capture_output=True, text=True, env=env, check=True).stdout
+    return float(np.array(out.split()[:3], dtype=float) @ [0.265, 0.670, 0.065]) / 1e6
+
+
+@pytest.mark.parametrize("case", ["glass_facade", "polished_facade"])
+def test_image_discs_match_rtrace(tmp_path, case):
+    path = tmp_path / f"{case}.rad"
+    path.write_text(case_text(case))
+    scene = compile_scene([str(path)])
+    eng = make_engine("embree", scene, EngineSettings(ray_samples=4))
+    suns = np.array([_sun(*s) for s in SUNS])
+    seen = 0
+    for name, (pos, _) in VIEWS.items():
+        d, t, vis = eng.mirror_discs(pos, suns)
+        for k, s in enumerate(suns):
+            # the image is in the facade (plane 1: the window's plane is parallel and its
+            # image is blocked by the room); whole discs only (an edge falls between rays)
+            assert vis[k, 0] == 0.0
+            if vis[k, 1] < 1.0:
+                continue
+            ref = _rtrace_along(str(path), s, pos, d[k, 1], tmp_path)
+            assert t[k, 1] == pytest.approx(ref, rel=2e-3), (name, k)
+            seen += 1
+            # nothing of it in the sun layers of view paths (the disc would be ~1e3 / sr)
+            lay = eng.view_sun(pos[None], d[k, 1][None], s[None], samples=4)[0, 0]
+            assert lay < 1.0
+    assert seen >= 4
+
+
+def test_image_planes_reflectance_and_shades(tmp_path):
+    """Plane reflectances: glass by Fresnel, smooth plastic with Radiance's rise; a closed
+    shade over the window shows no image and lets none through."""
+    path = tmp_path / "p.rad"
+    path.write_text(case_text("polished_facade"))
+    scene = compile_scene([str(path)])
+    planes = image_planes(scene.vertices, scene.triangles, scene.normals, scene.material_index,
+                          scene.materials)
+    assert planes.n == 2 and np.all(planes.fresnel == [False, True])
+    c = np.array([1.0, 0.5, 0.1])
+    np.testing.assert_allclose(planes.reflectance_at(1, c), 0.075 + smooth_fresnel(c) * 0.925)
+    assert planes.reflectance_at(0, c)[0] == pytest.approx(0.0786, abs=1e-3)   # glass, normal
+    assert planes.reflectance_at(0, c)[2] > 0.4                                   # and grazing
+    eng = make_engine("embree", scene, EngineSettings())
+    eng.set_window_groups([["pane"]])
+    closed = eng.with_closed_shades(0.05)
+    pos = VIEWS["centre"][0]
+    sun = _sun(15, 0)[None]
+    assert eng.mirror_discs(pos, sun)[2][0, 1] == 1.0
+    assert closed.mirror_discs(pos, sun)[1][0].max() == 0.0
+
+
+def test_metal_image_matches_rtrace(tmp_path):
+    """A polished coloured metal plane (specularity < 1): Radiance's Fresnel rise of metal."""
+    path = tmp_path / "metal.rad"
+    path.write_text("void metal brass\n0\n0\n5 .8 .6 .3 .8 0\n"
+                    "brass polygon plate\n0\n0\n12 -50 -50 0 50 -50 0 50 50 0 -50 50 0\n")
+    eng = make_engine("embree", compile_scene([str(path)]), EngineSettings())
+    pos = np.array([0.0, 0.0, 1.0])
+    for alt in (10, 35, 70):
+        s = _sun(alt, 20)
+        d, t, vis = eng.mirror_discs(pos, s[None])
+        assert vis[0, 0] == 1.0
+        assert t[0, 0] == pytest.approx(_rtrace_along(str(path), s, pos, d[0, 0], tmp_path), rel=2e-3)
