@@ -73,7 +73,11 @@ def _cfg(path):
          arg("--tolerance", type=float, default=None,
              help="tessellation tolerance for curved surfaces [m] (default 0.01)"),
          arg("--allow-commands", action="store_true",
-             help="run inline '!command' lines with the Radiance tools"))
+             help="run inline '!command' lines with the Radiance tools"),
+         arg("--radiance", action="store_true",
+             help="accept every primitive Radiance knows (BSDF, BRTDfunc, patterns, instances; "
+                  "engine: radiance in a config does the same): only the radiance engine "
+                  "renders such a scene"))
 def _scene_compile(args) -> None:
     from rtvcore.config import load_config
     from rtvcore.scene.model import compile_scene
@@ -81,7 +85,7 @@ def _scene_compile(args) -> None:
     from rtvcore.outputs.formats import check_extension
     check_extension(args.output, "h5", "rtv scene compile")
     files, meshes, groups = list(args.files), [], []
-    tol, allow = args.tolerance, args.allow_commands
+    tol, allow, foreign_ok = args.tolerance, args.allow_commands, args.radiance
     if args.config:
         cfg = load_config(args.config)
         files = files or cfg["scene"]["files"]
@@ -89,15 +93,18 @@ def _scene_compile(args) -> None:
         groups = cfg.get("window_groups", [])
         tol = cfg["scene"]["tessellation_tolerance"] if tol is None else tol
         allow = allow or cfg["scene"]["allow_commands"]
+        foreign_ok = foreign_ok or cfg.get("engine", "embree") == "radiance"
     if not files:
         raise RtvError("rtv scene compile: give scene files or --config")
-    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow, groups)
+    scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow, groups, foreign_ok)
     if args.config:
         from rtvcore.scene.model import check_window_groups
         check_window_groups(scene, groups)
     scene.write(args.output)
     print(f"{args.output}: {scene.n_triangles} triangles, {len(scene.materials)} materials, "
           f"{scene.degenerate_dropped} degenerate dropped")
+    for entry in scene.foreign:
+        print(f"  rendered by Radiance only: {entry}")
 
 
 @command("scene info", "summary of a compiled scene", arg("scene"))
@@ -137,7 +144,7 @@ def _points(args) -> None:
         from rtvcore.engine.embree import EmbreeEngine
         from rtvcore.scene.point_check import check_points
         from rtvcore.scene.model import Scene
-        eng = EmbreeEngine(Scene.read(args.scene))
+        eng = EmbreeEngine(Scene.read(args.scene), geometry_only=True)   # intersections only
         for g, spec in zip(grids, cfg["grids"]):
             check_points(eng, g.positions, f"grid {g.name}", mode=spec["point_check"])
         for name, p, spec in zip(views.names, views.positions, cfg.get("views", [])):

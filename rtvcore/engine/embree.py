@@ -29,6 +29,7 @@ from embreex import rtcore_scene
 from scipy import sparse
 from embreex.mesh_construction import TriangleMesh
 
+from rtvcore.errors import InputError
 from rtvcore.scene.model import Scene
 from rtvcore.sky.skypatches import sky_patches
 from rtvcore.geometry.frames import orthonormal_basis
@@ -120,13 +121,23 @@ class EmbreeEngine(EngineQueries):
     ----------
     scene : Scene
     settings : EngineSettings
+    geometry_only : bool
+        For ray queries only (point checks): a scene with primitives only Radiance renders
+        (``Scene.foreign``) is accepted; else refused, naming them.
     """
 
     name = "embree"
     #: ``radiance_parts`` and ``first_surface`` exist (pictures smoothed per part)
     splits_view_paths = True
 
-    def __init__(self, scene: Scene, settings: EngineSettings | None = None):
+    def __init__(self, scene: Scene, settings: EngineSettings | None = None,
+                 geometry_only: bool = False):
+        if scene.foreign and not geometry_only:
+            more = f" and {len(scene.foreign) - 3} more" if len(scene.foreign) > 3 else ""
+            raise InputError(f"the Embree engine cannot render {'; '.join(scene.foreign[:3])}{more}: "
+                             "set engine: radiance (Radiance renders every primitive oconv "
+                             "accepts), or replace them with the materials the Embree engine "
+                             "knows (plastic, metal, trans, glass, mirror, glow, light, illum)")
         self.scene = scene
         self.settings = settings or EngineSettings()
         self._embree = rtcore_scene.EmbreeScene()

@@ -15,6 +15,7 @@ diffuse interactions as the Embree engine.
 from __future__ import annotations
 
 import copy
+import os
 import shutil
 import subprocess
 import tempfile
@@ -74,6 +75,9 @@ class RadianceEngine(EngineQueries):
         self.settings = settings or EngineSettings()
         self.env = radiance_bin_env()
         self.files = [str(Path(f).resolve()) for f in rad_files]
+        # the files' own folders first: the .cal, .xml and picture files their primitives name
+        folders = list(dict.fromkeys(str(Path(f).parent) for f in self.files))
+        self.env["RAYPATH"] = os.pathsep.join(folders + [self.env["RAYPATH"]])
         if not self.files:
             raise InputError("the radiance engine needs the scene's Radiance files")
         self.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-"))

@@ -20,6 +20,11 @@ illum      red green blue                                          0 or 1
 ``alias`` copies a material under a new name.  Patterns, textures and
 mixtures are not supported: a material must have ``void`` as its modifier.
 
+For ``engine: radiance`` a scene may hold any primitive ``oconv`` accepts
+(:data:`FOREIGN`: ``BSDF``, ``BRTDfunc``, patterns, instances, ...): the compiler
+keeps their geometry where it can (for point checks and window groups), records
+each as *foreign* and Radiance renders it; the Embree engine refuses such a scene.
+
 Materials are stored in a fixed parameter layout (see :data:`PARAM_NAMES`).
 """
 
@@ -68,8 +73,32 @@ UNSUPPORTED = {
     "metfunc": "procedural materials", "transfunc": "procedural materials",
     "plasdata": "data materials", "metdata": "data materials",
     "transdata": "data materials", "spotlight": "spotlights", "ashik2": "ashik2",
-    "WGMDfunc": "procedural materials",
+    "WGMDfunc": "procedural materials", "BRTDfunc": "BRTDfunc materials",
+    "plastic2": "anisotropic materials", "metal2": "anisotropic materials",
+    "trans2": "anisotropic materials",
 }
+
+
+#: primitive types Radiance knows that the Embree engine does not render: the kind of each
+#: ("material", "modifier": a pattern or texture, "surface": geometry the compiler cannot
+#: tessellate); with ``engine: radiance`` they pass through to Radiance (not ``source``:
+#: skies and suns belong to the sky step with either engine)
+FOREIGN = {
+    **{t: "material" for t in (
+        "BSDF", "aBSDF", "BRTDfunc", "plasfunc", "metfunc", "transfunc", "plasdata",
+        "metdata", "transdata", "WGMDfunc", "plastic2", "metal2", "trans2", "ashik2",
+        "dielectric", "interface", "prism1", "prism2", "mist", "antimatter", "spotlight",
+        "mixfunc", "mixdata", "mixpict", "mixtext")},
+    **{t: "modifier" for t in (
+        "texfunc", "texdata", "brightfunc", "colorfunc", "brightdata", "colordata",
+        "colorpict", "brighttext", "colortext", "specfunc", "specdata", "specpict")},
+    "instance": "surface", "mesh": "surface",
+}
+#: foreign materials that may let light through (window groups may name them, point checks
+#: see through them): complex glazing and shades, dielectrics, mixtures
+FOREIGN_TRANSMITTING = {"BSDF", "aBSDF", "BRTDfunc", "transfunc", "transdata", "trans2",
+                        "dielectric", "interface", "prism1", "prism2", "mist",
+                        "mixfunc", "mixdata", "mixpict", "mixtext"}
 
 
 @dataclass(frozen=True)
@@ -80,7 +109,8 @@ class Material:
     ----------
     name : str
     mtype : str
-        One of :data:`MATERIAL_NREALS`.
+        One of :data:`MATERIAL_NREALS`, or a :data:`FOREIGN` material type (its
+        parameters then all 0: only Radiance renders it).
     params : tuple of float
         Values in the order of :data:`PARAM_NAMES`.
     alternate : str
@@ -99,8 +129,16 @@ class Material:
         return 0.265 * r + 0.670 * g + 0.065 * b
 
     @property
+    def foreign(self) -> bool:
+        """A material only Radiance renders (:data:`FOREIGN`)."""
+        return self.mtype not in MATERIAL_NREALS
+
+    @property
     def transmits(self) -> bool:
-        """Light passes through: glass, ``trans`` with transmissivity > 0, or ``illum``."""
+        """Light passes through: glass, ``trans`` with transmissivity > 0, ``illum``, or a
+        foreign material that may (:data:`FOREIGN_TRANSMITTING`)."""
+        if self.mtype in FOREIGN_TRANSMITTING:
+            return True
         if self.mtype == "glass":
             return max(self.params[:3]) > 0
         if self.mtype == "trans":
@@ -155,12 +193,33 @@ class MaterialTable:
         self.materials: list[Material] = []
         self._index: dict[str, int] = {}
         self._kinds: dict[str, str] = {}
+        #: foreign patterns and textures defined so far (modifiers of materials)
+        self._foreign_modifiers: set[str] = set()
 
     def __len__(self) -> int:
         return len(self.materials)
 
-    def define(self, prim: Primitive) -> None:
+    def define_foreign(self, prim: Primitive) -> bool:
+        """Add a :data:`FOREIGN` material or modifier (for ``engine: radiance``): a material
+        under its name with all parameters 0, a pattern or texture as a name materials may
+        be modified by.  Returns whether the primitive was a material or modifier (False:
+        a surface, for the caller)."""
+        kind = FOREIGN.get(prim.ptype)
+        if kind == "modifier":
+            self._foreign_modifiers.add(prim.ident)
+        elif kind == "material":
+            self._add(Material(prim.ident, prim.ptype, (0.0,) * len(PARAM_NAMES)))
+        return kind in ("material", "modifier")
+
+    def foreign_modifier(self, name: str) -> bool:
+        """``name`` is a foreign pattern or texture defined so far."""
+        return name in self._foreign_modifiers
+
+    def define(self, prim: Primitive, foreign_ok: bool = False) -> None:
         """Add a material or alias primitive.
+
+        ``foreign_ok``: a material may be modified by a foreign pattern or texture (defined
+        before by :meth:`define_foreign`; Radiance applies it, the compiler ignores it).
 
         Raises
         ------
@@ -170,7 +229,11 @@ class MaterialTable:
         """
         if prim.ptype == "alias":
             ref = prim.sargs[0]
-            if prim.modifier not in ("void", "inherit") and prim.modifier not in self._index:
+            if foreign_ok and ref in self._foreign_modifiers:
+                self._foreign_modifiers.add(prim.ident)
+                return
+            if prim.modifier not in ("void", "inherit") and prim.modifier not in self._index \
+                    and not (foreign_ok and prim.modifier in self._foreign_modifiers):
                 raise InputError(f"alias '{prim.ident}': modifier '{prim.modifier}' is not "
                                  "defined (patterns and textures are not supported)",
                                  prim.path, prim.line)
@@ -180,10 +243,11 @@ class MaterialTable:
             base = self.materials[self._index[ref]]
             self._add(Material(prim.ident, base.mtype, base.params, base.alternate))
             return
-        if prim.modifier != "void":
+        if prim.modifier != "void" and not (foreign_ok and prim.modifier in self._foreign_modifiers):
             raise InputError(f"{prim.ptype} '{prim.ident}' has modifier '{prim.modifier}': "
                              "materials must be modified by void (patterns, textures and "
-                             "mixtures are not supported)", prim.path, prim.line)
+                             "mixtures are not supported by the Embree engine; with engine: "
+                             "radiance, Radiance applies them)", prim.path, prim.line)
         nreal = MATERIAL_NREALS[prim.ptype]
         if len(prim.rargs) not in nreal:
             allowed = " or ".join(str(k) for k in nreal)

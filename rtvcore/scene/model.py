@@ -40,7 +40,7 @@ import numpy as np
 
 from rtvcore.errors import InputError
 from rtvcore.h5store import atomic_h5, open_checked, sha256_file
-from rtvcore.scene.materials import (MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
+from rtvcore.scene.materials import (FOREIGN, MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
                         MaterialTable, params_array)
 from rtvcore.scene.radfile import parse_file, parse_text
 from rtvcore.scene.tessellate import SURFACE_TYPES, newell_normal, tessellate, triangle_areas
@@ -84,6 +84,10 @@ class Scene:
     degenerate_dropped: int = 0
     scene_hash: str = ""
     sources: list[dict] = field(default_factory=list)
+    #: primitives only Radiance renders ("type 'name' (file:line)"), compiled for
+    #: ``engine: radiance`` (:data:`rtvcore.scene.materials.FOREIGN`); the Embree engine
+    #: refuses a scene that has any
+    foreign: list[str] = field(default_factory=list)
 
     @property
     def n_triangles(self) -> int:
@@ -122,6 +126,8 @@ class Scene:
         str_dt = h5py.string_dtype()
         attrs = {"degenerate_dropped": int(self.degenerate_dropped),
                  "scene_hash": self.scene_hash, "sources": json.dumps(self.sources)}
+        if self.foreign:
+            attrs["foreign"] = json.dumps(self.foreign)
         with atomic_h5(path, SCHEMA, SCHEMA_VERSION, attrs) as f:
             f.attrs["origin"] = self.origin
             f.create_dataset("vertices", data=self.vertices.astype(np.float32), compression="gzip")
@@ -169,6 +175,7 @@ class Scene:
                 dropped = int(f.attrs.get("degenerate_dropped", 0))
                 shash = str(f.attrs.get("scene_hash", ""))
                 sources = json.loads(f.attrs.get("sources", "[]"))
+                foreign = json.loads(f.attrs.get("foreign", "[]"))
             except KeyError as exc:
                 raise InputError(f"compiled scene lacks dataset {exc}", str(path)) from None
         m = len(tris)
@@ -183,12 +190,12 @@ class Scene:
         if not ok:
             raise InputError("compiled scene has inconsistent array shapes or indices", str(path))
         for t in types:
-            if t not in MATERIAL_NREALS:
+            if t not in MATERIAL_NREALS and not (foreign and FOREIGN.get(t) == "material"):
                 raise InputError(f"compiled scene has unknown material type '{t}'", str(path))
         mats = [Material(n, t, tuple(float(x) for x in p), a)
                 for n, t, p, a in zip(names, types, params, alts)]
         return cls(verts, tris, normals, mat_index, surf_index, surfaces, surf_mod, mats, origin,
-                   dropped, shash, sources)
+                   dropped, shash, sources, foreign)
 
 
 def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np.ndarray, np.ndarray]]:
@@ -342,7 +349,7 @@ def radiance_files(cfg: dict):
 
 def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
                   tolerance: float = 0.01, allow_commands: bool = False,
-                  window_groups: list[dict] | None = None) -> Scene:
+                  window_groups: list[dict] | None = None, foreign_ok: bool = False) -> Scene:
     """Compile Radiance files and meshes into a :class:`Scene`.
 
     Parameters
@@ -358,6 +365,11 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
     window_groups : list of dict, optional
         ``config.window_groups``: their ``apertures`` become surfaces (see
         :func:`aperture_text`), read after the files and meshes.
+    foreign_ok : bool
+        ``engine: radiance``: accept every primitive Radiance knows
+        (:data:`~rtvcore.scene.materials.FOREIGN`), listed in ``Scene.foreign``: foreign
+        materials keep their surfaces' geometry, foreign patterns are ignored, instances,
+        meshes and sources have no geometry here (Radiance renders them all).
 
     Raises
     ------
@@ -371,6 +383,7 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
     parts: list[tuple[str, str, int, np.ndarray, np.ndarray]] = []
     hasher = hashlib.sha256()
     sources = []
+    foreign: list[str] = []
     inputs = [(path, None) for path in rad_files]
     apertures = aperture_text(window_groups)
     if apertures:
@@ -386,23 +399,33 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         sources.append({"file": str(path), "sha256": digest})
         for prim in prims:
             if prim.ptype in MATERIAL_NREALS or prim.ptype == "alias":
-                table.define(prim)
+                table.define(prim, foreign_ok)
+                if foreign_ok and prim.modifier != "void" and table.foreign_modifier(prim.modifier):
+                    foreign.append(_foreign_entry(prim, f"modified by '{prim.modifier}'"))
             elif prim.ptype in SURFACE_TYPES:
                 mi = table.lookup(prim.modifier, prim)
                 if mi is None:
                     continue
                 verts, tris = tessellate(prim, tolerance)
                 parts.append((prim.ident, prim.modifier, mi, verts, tris))
-            elif prim.ptype in UNSUPPORTED:
+            elif foreign_ok and prim.ptype in FOREIGN:
+                if not table.define_foreign(prim):
+                    foreign.append(_foreign_entry(prim, "no geometry for point checks"))
+                else:
+                    foreign.append(_foreign_entry(prim))
+            elif prim.ptype in UNSUPPORTED or prim.ptype in FOREIGN:
+                why = UNSUPPORTED.get(prim.ptype, prim.ptype)
                 raise InputError(f"primitive '{prim.ident}' of type '{prim.ptype}' is not "
-                                 f"supported ({UNSUPPORTED[prim.ptype]}); supported surfaces: "
+                                 f"supported by the Embree engine ({why}); set engine: radiance "
+                                 "to have Radiance render it; the Embree engine's surfaces: "
                                  f"{', '.join(SURFACE_TYPES)}; materials: "
                                  f"{', '.join(MATERIAL_NREALS)}, alias, void",
                                  prim.path, prim.line)
             else:
                 raise InputError(f"unknown primitive type '{prim.ptype}' (identifier "
                                  f"'{prim.ident}'); supported surfaces: {', '.join(SURFACE_TYPES)}; "
-                                 f"materials: {', '.join(MATERIAL_NREALS)}, alias, void",
+                                 f"materials: {', '.join(MATERIAL_NREALS)}, alias, void; with "
+                                 f"engine: radiance also {', '.join(sorted(FOREIGN))}",
                                  prim.path, prim.line)
     for spec in meshes or []:
         parts.extend(_load_mesh(spec, table))
@@ -411,7 +434,14 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         hasher.update(json.dumps(spec, sort_keys=True).encode())
         sources.append({"file": str(spec["file"]), "sha256": digest})
     hasher.update(json.dumps({"tolerance": tolerance, "version": SCHEMA_VERSION}).encode())
-    return _assemble(parts, table, hasher.hexdigest(), sources)
+    scene = _assemble(parts, table, hasher.hexdigest(), sources)
+    scene.foreign = foreign
+    return scene
+
+
+def _foreign_entry(prim, note: str = "") -> str:
+    """How ``Scene.foreign`` names a primitive only Radiance renders."""
+    return f"{prim.ptype} '{prim.ident}' ({prim.path}:{prim.line}{', ' + note if note else ''})"
 
 
 def _assemble(parts, table: MaterialTable, scene_hash: str, sources: list[dict]) -> Scene:

@@ -49,7 +49,7 @@ CASES = {
 
 #: view points (position (3,), direction (3,)) that see the facade through the window
 VIEWS = {
-    "centre": (np.array([2.5, 7.0, 1.2]), np.array([0.0, 1.0, 0.0])),
+    "centre": (np.array([2.5, 8.5, 1.2]), np.array([0.0, 1.0, 0.0])),
     "side": (np.array([1.2, 8.0, 1.2]), np.array([np.sin(np.radians(30)), np.cos(np.radians(30)), 0.0])),
 }
 

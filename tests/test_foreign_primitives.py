@@ -1,0 +1,135 @@
+"""Primitives only Radiance renders (BSDF, BRTDfunc, patterns, instances) with engine: radiance.
+
+The compiler keeps what the project's own steps need (the surfaces' geometry for point
+checks, window groups naming shade materials) and passes the rest to Radiance; the Embree
+engine refuses such a scene naming the primitive.  A roller shade as a ``BRTDfunc`` whose
+specular transmission comes from a ``.cal`` file, rendered by the Radiance engine, must give
+the illuminance behind it that the same optics as a plain ``trans`` give in the Embree engine.
+"""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.errors import InputError
+from rtvcore.scene.model import Scene, check_window_groups, compile_scene
+from rtvcore.validation.facade_cases import ROOM
+
+from conftest import write
+
+#: the room's window pane as a roller shade: front / back diffuse reflectance 0.3, diffuse
+#: transmittance 0.1, specular (direct-direct) transmittance 0.05 from a function file
+BRTD_SHADE = ("void BRTDfunc roller\n10 0 0 0 tsp tsp tsp 0 0 0 roller.cal\n0\n"
+              "9 .3 .3 .3 .3 .3 .3 .1 .1 .1\n")
+#: the same optics as trans: rd = C (1 - t) = 0.3, td = C t (1 - ts) = 0.1, ts = C t ts = 0.05
+TRANS_SHADE = "void trans roller\n0\n0\n7 .45 .45 .45 0 0 .333333333 .333333333\n"
+#: the window as a diffusing Klems BSDF (diffuse reflectance 0.3 each side, diffuse
+#: transmittance 0.1), its XML made by Radiance's bsdf2klems from a function; and a pattern
+BSDF_PANE = "void BSDF roller\n6 0 roller.xml 0 0 1 .\n0\n0\n"
+BSDF_FUNCTION = "roller(ix, iy, iz, ox, oy, oz) = if(iz * oz, 0.3 / PI, 0.1 / PI);\n"
+#: the same shade as trans: rd = C (1 - t) = 0.3, td = C t = 0.1
+TRANS_DIFFUSER = "void trans roller\n0\n0\n7 .4 .4 .4 0 0 .25 0\n"
+PATTERN = ("void brightfunc dirt\n2 dirt_f roller.cal\n0\n0\n"
+           "dirt plastic dirty_wall\n0\n0\n5 .5 .5 .5 0 0\n")
+
+
+def _room(tmp_path, shade: str, extra: str = ""):
+    (tmp_path / "roller.cal").write_text("tsp = 0.05;\ndirt_f = 0.9;\n")
+    text = shade + ROOM.replace("void glass pane\n0\n0\n3 .96 .96 .96\n", "").replace(
+        "pane polygon window", "roller polygon window") + extra
+    return write(tmp_path / "room.rad", text)
+
+
+def test_embree_refuses_and_names_the_engine(tmp_path):
+    path = _room(tmp_path, BRTD_SHADE)
+    with pytest.raises(InputError, match=r"BRTDfunc.*engine: radiance") as err:
+        compile_scene([str(path)])
+    assert "room.rad" in str(err.value) and ":1" in str(err.value)
+    scene = compile_scene([str(path)], foreign_ok=True)
+    assert len(scene.foreign) == 1 and "BRTDfunc 'roller'" in scene.foreign[0]
+    # geometry kept: the window is there for point checks, and a window group may name it
+    assert scene.triangles_of_modifiers(["roller"]).sum() == 2
+    check_window_groups(scene, [{"name": "north", "modifiers": ["roller"]}])
+    scene.write(tmp_path / "scene.h5")
+    back = Scene.read(tmp_path / "scene.h5")
+    assert back.foreign == scene.foreign and back.materials[0].mtype == "BRTDfunc"
+    with pytest.raises(InputError, match=r"Embree engine cannot render BRTDfunc 'roller'.*engine: radiance"):
+        make_engine("embree", back, EngineSettings())
+
+
+def test_klems_bsdf_and_patterns_pass_through(tmp_path):
+    path = _room(tmp_path, BSDF_PANE, PATTERN)
+    with pytest.raises(InputError, match="engine: radiance"):
+        compile_scene([str(path)])
+    scene = compile_scene([str(path)], foreign_ok=True)
+    kinds = " ".join(scene.foreign)
+    assert "BSDF 'roller'" in kinds and "plastic 'dirty_wall'" in kinds and "brightfunc 'dirt'" in kinds
+    pytest.importorskip("pyradiance")
+    from rtvcore.scene.radfile import radiance_bin_env
+    (tmp_path / "roller_f.cal").write_text(BSDF_FUNCTION)
+    with open(tmp_path / "roller.xml", "w") as f:
+        subprocess.run(["bsdf2klems", "-n", "64", "-f", "roller_f.cal", "roller"], stdout=f,
+                       stderr=subprocess.DEVNULL, cwd=tmp_path, env=radiance_bin_env(), check=True)
+    # near the window (rcontrib's own noise at 16384 samples is about 5 % there, 15 % at
+    # the back of the room); Klems patches spread the diffuse transmission a little
+    settings = EngineSettings(bounces=2, sensor_samples=16384, mf=1)
+    rad = make_engine("radiance", scene, settings, rad_files=[str(path)])
+    (tmp_path / "t").mkdir()
+    trans = _room(tmp_path / "t", TRANS_DIFFUSER)
+    emb = make_engine("embree", compile_scene([str(trans)]), settings)
+    pos, nrm = np.array([[2.5, 8.5, 0.8], [1.0, 9.0, 1.5]]), np.array([[0, 0, 1.0], [0, 1.0, 0]])
+    sky = np.ones(rad.patches.n)
+    np.testing.assert_allclose(rad.sensor_sky_coefficients(pos, nrm) @ sky,
+                               emb.sensor_sky_coefficients(pos, nrm) @ sky, rtol=0.1)
+
+
+def test_brtdfunc_shade_matches_trans_in_embree(tmp_path):
+    pytest.importorskip("pyradiance")
+    settings = EngineSettings(bounces=2, sensor_samples=16384, mf=1)
+    pos = np.array([[2.5, 8.5, 0.8], [1.0, 9.0, 1.5]])
+    nrm = np.array([[0, 0, 1.0], [0, 1.0, 0]])
+    brtd = _room(tmp_path, BRTD_SHADE)
+    rad = make_engine("radiance", compile_scene([str(brtd)], foreign_ok=True), settings,
+                      rad_files=[str(brtd)])
+    (tmp_path / "t").mkdir()
+    trans = _room(tmp_path / "t", TRANS_SHADE)
+    emb = make_engine("embree", compile_scene([str(trans)]), settings)
+    sky = np.ones(rad.patches.n)      # uniform sky and ground of luminance 1
+    e_rad = rad.sensor_sky_coefficients(pos, nrm) @ sky
+    e_emb = emb.sensor_sky_coefficients(pos, nrm) @ sky
+    np.testing.assert_allclose(e_rad, e_emb, rtol=0.1)
+    # the direct-direct part: the sun's beam through the shade, 0.05 cos
+    sun = np.array([[0.0, 0.8, 0.6]])
+    np.testing.assert_allclose(rad.direct_sun(pos[:1], nrm[:1], sun)[0, 0], 0.05 * 0.6, rtol=1e-3)
+
+
+def test_scene_compile_command(tmp_path, capsys):
+    """``rtv scene compile`` refuses a BRTDfunc naming engine: radiance, and with ``--radiance``
+    (what a config's ``engine: radiance`` does) compiles it and says what Radiance renders."""
+    from rtvcore.cli import main
+    path = _room(tmp_path, BRTD_SHADE)
+    assert main(["scene", "compile", str(path), "-o", str(tmp_path / "a.h5")]) != 0
+    assert "engine: radiance" in capsys.readouterr().err
+    assert not (tmp_path / "a.h5").exists()
+    assert main(["scene", "compile", str(path), "--radiance", "-o", str(tmp_path / "b.h5")]) in (0, None)
+    assert "rendered by Radiance only: BRTDfunc 'roller'" in capsys.readouterr().out
+    assert Scene.read(tmp_path / "b.h5").foreign
+
+
+def test_config_engine_decides(tmp_path):
+    """With a config, its ``engine`` decides; the shade may be a window group's glazing."""
+    import yaml
+    from rtvcore.cli import main
+    from conftest import EPW_TMY3
+    path = _room(tmp_path, BRTD_SHADE)
+    for engine, ok in (("embree", False), ("radiance", True)):
+        cfg = tmp_path / f"{engine}.yaml"
+        cfg.write_text(yaml.safe_dump({
+            "study": "shade", "engine": engine, "scene": {"files": [str(path)]},
+            "weather": {"file": str(EPW_TMY3)},
+            "grids": [{"name": "g", "floor": [[0, 0], [5, 0], [5, 10], [0, 10]]}],
+            "window_groups": [{"name": "north", "modifiers": ["roller"]}]}))
+        code = main(["scene", "compile", "--config", str(cfg), "-o", str(tmp_path / f"{engine}.h5")])
+        assert (code in (0, None)) == ok
