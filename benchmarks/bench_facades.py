@@ -1,17 +1,20 @@
 """Annual view glare on the facade cases against rpict + evalglare of the same hours.
 
-For each case of :mod:`rtvcore.validation.facade_cases` and each of its views, the hours
-whose sun (the hour's own, mid-hour, from the default study's weather) shows an image in
-the facade across the street from that view (sunny: DNI > 200 W/m2), every ``--stride``-th
-of them up to ``--hours``; ours is the workflow's annual view path (sky and sun lightfields
+For each case of :mod:`rtvcore.validation.facade_cases` and each of its views, ``--hours``
+hours spread over the year whose sun (the hour's own, mid-hour, from the default study's
+weather) shows an image in the facade across the street from that view (the rough pane:
+is seen through the window), sunny (DNI > 200 W/m2); ours is the workflow's annual view path (sky and sun lightfields
 of the ``--preset``, each hour's exact sun discs, ``annual_view_glare``), the reference
-:func:`rtvcore.validation.radiance_reference.radiance_view` (a 512 x 512 rpict fisheye of
-gendaylit's sky at the preset's bounces, evalglare -d; Ev by rtrace -I).  Printed per case:
+:func:`rtvcore.validation.radiance_reference.radiance_view` (a 2048 x 2048 rpict fisheye of
+gendaylit's sky from the same illuminances, ``-L``, at the preset's bounces; evalglare -d,
+whose image Ev is the Ev reference: rtrace -I does not see the sun in glass, and at 512
+pixels the sun's image covers 1-2 pixels).  Printed per case:
 the hours, MAE and mean signed error of DGP, relative MAE of Ev, over all hours and over
 those with reference DGP in [0.25, 0.75]; ``--csv`` writes the rows.
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_facades.py [--cases glass_facade
-polished_facade] [--hours 20] [--preset default] [--csv docs/facades.csv]``
+...] [--hours 20] [--preset default] [--resolution 2048] [--csv docs/facades.csv]`` (about 35 s
+of rpict per hour and view at 2048 pixels).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ REPO = Path(__file__).resolve().parent.parent
 WEATHER = REPO / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"
 
 
-def run_case(case: str, n_hours: int, preset: str, folder: Path) -> pd.DataFrame:
+def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int) -> pd.DataFrame:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.presets import accuracy_settings
@@ -40,7 +43,7 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path) -> pd.DataFrame
     from rtvcore.sky.annual import build_sky
     from rtvcore.sky.weather import read_epw
     from rtvcore.study import sun_discs, view_suns
-    from rtvcore.validation.facade_cases import VIEWS, case_text
+    from rtvcore.validation.facade_cases import case_text, case_views, selection_case
     from rtvcore.validation.radiance_reference import radiance_view
 
     path = folder / f"{case}.rad"
@@ -49,12 +52,21 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path) -> pd.DataFrame
     cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
     sky = build_sky(weather, 4)
     eng = make_engine("embree", compile_scene([str(path)]), engine_settings(cfg))
+    sel_case, by_image = selection_case(case)
+    (folder / "select.rad").write_text(case_text(sel_case))
+    select = make_engine("embree", compile_scene([str(folder / "select.rad")]), engine_settings(cfg))
     ls = lightfield_settings(cfg)
     rows = []
-    for view, (p, vd) in VIEWS.items():
+    for view, (p, vd) in case_views(case).items():
         up = np.array([0.0, 0.0, 1.0])
         hours = sky.analysis_hours
-        _, _, vis = eng.mirror_discs(p, sky.sun_direction[hours])
+        # the hours whose sun the facade plane mirrors into the view (the polished case's
+        # geometry: a rough facade has no image plane, its lobe is centred there), or that see
+        # the sun through the window (the rough pane as clear glass: its lobe is centred there)
+        if by_image:
+            _, _, vis = select.mirror_discs(p, sky.sun_direction[hours])
+        else:
+            vis = select.disc_view(p, sky.sun_direction[hours])[1][:, None]
         cand = hours[(vis.max(axis=1) > 0.5) & (weather.dni[hours] > 200)]
         sel = cand[np.linspace(0, len(cand) - 1, min(n_hours, len(cand))).astype(int)] if len(cand) else cand
         t = time.perf_counter()
@@ -66,13 +78,17 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path) -> pd.DataFrame
             lf.suns[int(j)] = sf
         ours = annual_view_glare(lf, sky, vd[None], up, hours=sel, **sun_discs(eng, p, sky.sun_direction[sel]))
         t_ours = time.perf_counter() - t
-        sky_rows = [(sky.sun_direction[h], float(weather.dni[h]), float(weather.dhi[h])) for h in sel]
+        # the same sun and sky as ours: gendaylit -L with the sky's illuminances
+        sky_rows = [(sky.sun_direction[h], float(sky.direct_normal[h]), float(sky.diffuse_horizontal[h]))
+                    for h in sel]
         ref, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
-                                  eng.settings.bounces, 0.2, workdir=folder)
+                                  eng.settings.bounces, 0.2, workdir=folder, resolution=resolution,
+                                  photometric=True)
         for i, h in enumerate(sel):
             r = ref.iloc[i]
             rows.append({"case": case, "view": view, "hour": int(h), "ev": ours["ev"][0, i],
-                         "dgp": ours["dgp"][0, i], "ev_ref": r["ev"], "dgp_ref": r["dgp"]})
+                         "dgp": ours["dgp"][0, i], "ev_ref": r["ev_image"], "ev_rtrace": r["ev"],
+                         "dgp_ref": r["dgp"]})
         print(f"{case} {view}: {len(sel)} hours, ours {t_ours:.1f} s, rpict {sum(cost['t_rpict']):.1f} s",
               file=sys.stderr, flush=True)
     return pd.DataFrame(rows)
@@ -92,17 +108,29 @@ def summary(df: pd.DataFrame) -> str:
 
 
 def main() -> None:
+    from rtvcore.validation.facade_cases import ALL_CASES
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", nargs="+", default=["glass_facade", "polished_facade"])
+    ap.add_argument("--cases", nargs="+", default=list(ALL_CASES))
+    ap.add_argument("--resolution", type=int, default=2048, help="rpict pixels per side")
     ap.add_argument("--hours", type=int, default=20, help="hours per view")
     ap.add_argument("--preset", default="default")
     ap.add_argument("--csv", help="write the rows here")
+    ap.add_argument("--md", help="write the table here (markdown, with the command)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp)) for c in a.cases], ignore_index=True)
+        df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution) for c in a.cases],
+                       ignore_index=True)
     if a.csv:
         df.to_csv(a.csv, index=False)
-    print(summary(df))
+    table = summary(df)
+    print(table)
+    if a.md:
+        Path(a.md).write_text(
+            "# Facade and glazing cases against rpict + evalglare\n\n"
+            "Written by `benchmarks/bench_facades.py` (" + " ".join(sys.argv[1:]) + f", preset "
+            f"{a.preset}, {a.resolution} x {a.resolution} fisheyes); the cases are "
+            "`rtvcore/validation/facade_cases.py`. Ev reference: evalglare's image Ev (rtrace -I "
+            "does not see the sun in glass).\n\n" + table + "\n")
 
 
 if __name__ == "__main__":

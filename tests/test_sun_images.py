@@ -102,3 +102,103 @@ def test_metal_image_matches_rtrace(tmp_path):
         d, t, vis = eng.mirror_discs(pos, s[None])
         assert vis[0, 0] == 1.0
         assert t[0, 0] == pytest.approx(_rtrace_along(str(path), s, pos, d[0, 0], tmp_path), rel=2e-3)
+
+
+def test_curved_polished_surfaces_have_no_image_planes(tmp_path):
+    """A polished metal column is a cylinder: its facets only approximate the curved surface
+    (Radiance shows a thin streak, not flat-mirror discs), so they get no image planes; the
+    flag survives the scene file."""
+    from rtvcore.scene.model import Scene
+    path = tmp_path / "column.rad"
+    path.write_text("void metal polished\n0\n0\n5 .85 .85 .85 .95 0\n"
+                    "polished cylinder column\n0\n0\n7 0 0 0 0 0 3 .2\n"
+                    "polished polygon plate\n0\n0\n12 1 -1 0 3 -1 0 3 1 0 1 1 0\n")
+    scene = compile_scene([str(path)])
+    scene.write(tmp_path / "s.h5")
+    back = Scene.read(tmp_path / "s.h5")
+    assert back.surface_curved == [True, False]
+    assert back.curved_triangles().sum() == (scene.surface_index == 0).sum() > 8
+    eng = make_engine("embree", back, EngineSettings())
+    assert eng.images.n == 1 and np.allclose(np.abs(eng.images.normal[0]), [0, 0, 1])
+
+
+def test_rough_highlight_matches_rtrace(tmp_path):
+    """The sun's glossy highlight on rough plastic seen by a view: Radiance's source lobe
+    (rtrace -ab 0 -ss 0, the specular sampling off: what its dirnorm adds)."""
+    from rtvcore.sky.solar import SUN_SOLID_ANGLE
+    path = tmp_path / "rough.rad"
+    path.write_text("void plastic satin\n0\n0\n5 0 0 0 .05 .05\n"
+                    "satin polygon plate\n0\n0\n12 -100 -100 0 100 -100 0 100 100 0 -100 100 0\n")
+    eng = make_engine("embree", compile_scene([str(path)]), EngineSettings())
+    s = _sun(30, 0)
+    pos = np.array([0.0, 0.0, 1.0])
+    env = radiance_bin_env()
+    (tmp_path / "sun.rad").write_text("void light solar\n0\n0\n3 1e6 1e6 1e6\nsolar source sun\n"
+                                      f"0\n0\n4 {s[0]:.9f} {s[1]:.9f} {s[2]:.9f} 0.533\n")
+    with open(tmp_path / "s.oct", "wb") as f:
+        subprocess.run(["oconv", str(path), str(tmp_path / "sun.rad")], stdout=f, env=env, check=True)
+    dirs = []
+    for dev in (0, 1, 3, 6):
+        a = np.radians(30 + dev)
+        dirs.append([0.0, -np.cos(a), -np.sin(a)])
+    dirs = np.array(dirs)
+    rays = "".join(" ".join(f"{x:.9f}" for x in (*pos, *d)) + "\n" for d in dirs)
+    out = subprocess.run(["rtrace", "-h", "-ab", "0", "-ss", "0", "-av", "0", "0", "0",
+                          str(tmp_path / "s.oct")], input=rays, capture_output=True, text=True,
+                         env=env, check=True).stdout
+    ref = np.array(out.split(), dtype=float).reshape(-1, 3)[:, 1] / (1e6 * SUN_SOLID_ANGLE)
+    ours = eng.view_sun(np.repeat(pos[None], len(dirs), 0), dirs, s[None], samples=1)[:, 0]
+    np.testing.assert_allclose(ours, ref, rtol=2e-3)
+
+
+def _rtrace_rays(rad: str, sun: np.ndarray, origin, dirs, folder, extra=()) -> np.ndarray:
+    """rtrace -ab 0 (-ss 0: no specular sampling, Radiance's source lobes only) along rays
+    under a sun source of radiance 1e6: photopic values per unit direct-normal illuminance."""
+    from rtvcore.sky.solar import SUN_SOLID_ANGLE
+    env = radiance_bin_env()
+    (folder / "sun.rad").write_text("void light solar\n0\n0\n3 1e6 1e6 1e6\nsolar source sun\n"
+                                    f"0\n0\n4 {sun[0]:.9f} {sun[1]:.9f} {sun[2]:.9f} 0.533\n")
+    with open(folder / "s.oct", "wb") as f:
+        subprocess.run(["oconv", rad, str(folder / "sun.rad")], stdout=f, env=env, check=True)
+    rays = "".join(" ".join(f"{x:.9f}" for x in (*origin, *d)) + "\n" for d in dirs)
+    out = subprocess.run(["rtrace", "-h", "-ab", "0", "-ss", "0", "-av", "0", "0", "0", *extra,
+                          str(folder / "s.oct")], input=rays, capture_output=True, text=True,
+                         env=env, check=True).stdout
+    rgb = np.array(out.split(), dtype=float).reshape(-1, 3)
+    return rgb @ np.array([0.265, 0.670, 0.065]) / (1e6 * SUN_SOLID_ANGLE)
+
+
+def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
+    """A rough translucent pane (trans, roughness 0.04, specular transmission): the sun seen
+    through it is Radiance's transmitted lobe, not a crisp disc; no beam passes it (as
+    Radiance's shadow rays), and a sensor behind it gets the sun through the lobe."""
+    path = tmp_path / "frosted.rad"
+    path.write_text("void trans frosted\n0\n0\n7 .8 .8 .8 0 .04 .6 .55\n"
+                    "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n")
+    scene = compile_scene([str(path)])
+    eng = make_engine("embree", scene, EngineSettings())
+    s = _sun(60, 10)
+    pos = np.array([0.0, 0.0, 1.0])
+    from rtvcore.geometry.frames import orthonormal_basis
+    u, _ = orthonormal_basis(s[None])
+    dirs = np.array([np.cos(np.radians(a)) * s + np.sin(np.radians(a)) * u[0] for a in (0, 1, 2, 4, 8)])
+    ref = _rtrace_rays(str(path), s, pos, dirs, tmp_path)
+    ours = eng.view_sun(np.repeat(pos[None], len(dirs), 0), dirs, s[None], samples=1)[:, 0]
+    np.testing.assert_allclose(ours, ref, rtol=2e-3)
+    assert ref[0] < 0.01 / 6.8e-5          # a lobe, far below the crisp disc's 0.26 / omega
+    assert eng.disc_view(pos, s[None])[1][0] == 0.0
+    assert eng.direct_sun(pos[None], np.array([[0, 0, 1.0]]), s[None])[0, 0] == 0.0
+    # a sensor facing up behind the pane: the lobe and the diffuse transmission, once; the
+    # analytic value (td + ts) cos, Radiance's rtrace -I -ab 1 (the lobe found by its
+    # hemisphere samples: a few per cent of noise)
+    analytic = (0.8 * 0.6) * s[2]
+    env = radiance_bin_env()
+    ray = " ".join(f"{x:.6f}" for x in (*pos, 0, 0, 1)) + "\n"
+    out = subprocess.run(["rtrace", "-I+", "-h", "-ab", "1", "-ad", "8192", "-aa", "0", "-as", "0",
+                          "-lw", "1e-6", str(tmp_path / "s.oct")], input=ray * 8,
+                         capture_output=True, text=True, env=env, check=True).stdout
+    from rtvcore.sky.solar import SUN_SOLID_ANGLE
+    e_ref = (np.array(out.split(), dtype=float).reshape(-1, 3) @ [0.265, 0.670, 0.065]).mean() / 1e6
+    assert e_ref / SUN_SOLID_ANGLE == pytest.approx(analytic, rel=0.04)
+    e = eng.sensor_sun(pos[None], np.array([[0, 0, 1.0]]), s, samples=65536)[0]
+    assert e == pytest.approx(analytic, rel=0.01)

@@ -43,10 +43,10 @@ from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portal
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
-                                     glass_fresnel, lobe_pdf)
+                                     glass_fresnel, glossy_side, glossy_sun)
 
 #: the vertex fields :meth:`EmbreeEngine._own_sun_estimates` reads (besides ``rid``)
-OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td")
+OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td", "tg")
 
 
 def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -168,7 +168,7 @@ class EmbreeEngine(EngineQueries):
         self._virtual_first = self.mirrors.plane_of >= 0
         #: planes of every smooth reflector (mirrors first): the sun images a view sees
         self.images = image_planes(scene.vertices, scene.triangles, self.normals,
-                                   self.material_index, scene.materials)
+                                   self.material_index, scene.materials, scene.curved_triangles())
         self._image_first = self.images.plane_of >= 0
 
     def set_window_groups(self, modifiers: list[list[str]]) -> None:
@@ -252,8 +252,10 @@ class EmbreeEngine(EngineQueries):
         (k,) int64 and its convex piece (:func:`~rtvcore.engine.shadow_regions.convex_pieces`);
         then the same Embree scene and triangles of the rest, what a beam passes."""
         if self._blocker_scene is None:
-            kind, ts = self._lobes["kind"], self._lobes["ts"]
-            stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == 0) & (ts > 0)))
+            kind, ts, alpha = self._lobes["kind"], self._lobes["ts"], self._lobes["alpha"]
+            # a rough transmitter (trans of roughness > 0) stops a beam, as Radiance's shadow
+            # rays: the sun reaches what is behind it through its lobe (surfaces.transmission_lobe)
+            stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == 0) & (ts > 0) & (alpha <= 0)))
             parts = []
             for mask in (stop, ~stop):
                 scene = None
@@ -326,7 +328,8 @@ class EmbreeEngine(EngineQueries):
                                           self.surfaces.ior[mat[glass]])[1]
         factor[kind == KIND_PASS] = 1.0
         opaque = kind == 0
-        factor[opaque] = self._lobes["ts"][tri[opaque]]
+        factor[opaque] = np.where(self._lobes["alpha"][tri[opaque]] > 0, 0.0,
+                                  self._lobes["ts"][tri[opaque]])
         return factor
 
     # ---- the path tracer --------------------------------------------------
@@ -374,7 +377,7 @@ class EmbreeEngine(EngineQueries):
             return self._transmittance(start, sun, groups=groups)
         return virtual_transmittance(self, start, sun, plane, groups=groups)
 
-    def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, acc_i, acc_w,
+    def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tg, sun, acc_i, acc_w,
                    slots=None, tri=None):
         """Next-event estimation towards the sun and its mirror images from the non-delta lobes.
 
@@ -384,20 +387,20 @@ class EmbreeEngine(EngineQueries):
         through that window).
         """
         for direction, plane in self._sun_images(sun):
-            self._source_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, direction,
+            self._source_event(p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tg, sun, direction,
                                plane, acc_i, acc_w, slots, tri)
 
-    def _source_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, sun, direction, plane,
+    def _source_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tg, sun, direction, plane,
                       acc_i, acc_w, slots, tri):
         """:meth:`_sun_event` for one source: the sun seen in ``direction`` (its own, or its
         image in mirror ``plane``)."""
         can = n_diff <= self.settings.bounces
         cs = nf @ direction
         value = np.where(can, _diffuse_sun(cs, rd, td), 0.0)
-        rough = can & (cs > 0) & (alpha > 0) & (rs > 0)
+        rough = can & (alpha > 0) & glossy_side(cs, rs, tg)
         if rough.any():
-            sv = np.broadcast_to(direction, (int(rough.sum()), 3))
-            value[rough] += rs[rough] * lobe_pdf(d[rough], sv, nf[rough], alpha[rough])
+            value[rough] += glossy_sun(d[rough], direction, nf[rough], alpha[rough], rs[rough],
+                                       tg[rough])
         go = value > 0
         if not go.any():
             return
@@ -554,7 +557,8 @@ class EmbreeEngine(EngineQueries):
                     if not single:
                         # only vertices with a lobe towards a sun add anything (the others,
                         # e.g. on glass, add exact zeros): those copied once per pair
-                        live = np.flatnonzero(((v["rd"] > 0) | (v["td"] > 0) | ((v["alpha"] > 0) & (v["rs"] > 0)))
+                        live = np.flatnonzero(((v["rd"] > 0) | (v["td"] > 0)
+                                               | ((v["alpha"] > 0) & ((v["rs"] > 0) | (v["tg"] > 0))))
                                               & (self._vertex_weights(v) > 0))
                         take, rid = _per_pair(v["rid"][live], n_pair, first_pair)
                         take = live[take]
@@ -605,10 +609,11 @@ class EmbreeEngine(EngineQueries):
         cs = nf @ dirs.astype(np.float32).T                # (g, k) cosines at the cells
         f = _diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
         w = self._vertex_weights(v)
-        rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0) & (w > 0))
+        rough = np.flatnonzero((v["alpha"] > 0) & ((v["rs"] > 0) | (v["tg"] > 0)) & (w > 0))
         need = f > 0
         if len(rough):
-            need[owner[rough]] |= cs[owner[rough]] > 0
+            need[owner[rough]] |= glossy_side(cs[owner[rough]], v["rs"][rough][:, None],
+                                              v["tg"][rough][:, None])
         ri, sj = np.nonzero(need)
         trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
         trans[ri, sj] = self._shadow(v["p"][rep[ri]], nf[ri], cs[ri, sj], suns[sj], plane)
@@ -618,11 +623,11 @@ class EmbreeEngine(EngineQueries):
             lobe = np.zeros((len(rough), len(suns)))
             oc = owner[rough]
             # every (rough vertex, sun) pair in front at once (the lobe is per pair)
-            fi, fj = np.nonzero((cs[oc] > 0) & (trans[oc] > 0))
+            fi, fj = np.nonzero((cs[oc] != 0) & (trans[oc] > 0))
             if len(fi):
                 rows = rough[fi]
-                lobe[fi, fj] = v["rs"][rows] * lobe_pdf(v["d"][rows], dirs[fj], v["nf"][rows],
-                                                        v["alpha"][rows]) * trans[oc[fi], fj]
+                lobe[fi, fj] = glossy_sun(v["d"][rows], dirs[fj], v["nf"][rows], v["alpha"][rows],
+                                          v["rs"][rows], v["tg"][rows]) * trans[oc[fi], fj]
             per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
                                         shape=(m, len(rough)))
             out += per_ray @ lobe
@@ -645,14 +650,15 @@ class EmbreeEngine(EngineQueries):
         lobe values times transmittance, (n,)."""
         cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), dirs)
         f = _diffuse_sun(cs, v["rd"], v["td"])
-        rough = (v["alpha"] > 0) & (v["rs"] > 0) & (cs > 0)
+        rough = (v["alpha"] > 0) & glossy_side(cs, v["rs"], v["tg"])
         idx = np.flatnonzero(((f > 0) | rough) & (w > 0))
         trans = np.zeros(len(w))
         trans[idx] = self._shadow(v["p"][idx], v["nf"][idx], cs[idx], s[idx], plane)
         val = f * trans
         r = np.flatnonzero(rough & (trans > 0))
         if len(r):
-            val[r] += v["rs"][r] * lobe_pdf(v["d"][r], dirs[r], v["nf"][r], v["alpha"][r]) * trans[r]
+            val[r] += glossy_sun(v["d"][r], dirs[r], v["nf"][r], v["alpha"][r], v["rs"][r],
+                                 v["tg"][r]) * trans[r]
         return val
 
     def _vertex_weights(self, v: dict) -> np.ndarray:

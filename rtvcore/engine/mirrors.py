@@ -121,16 +121,22 @@ def mirror_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarr
 
 
 def image_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
-                 material_index: np.ndarray, materials: list[Material]) -> MirrorPlanes:
+                 material_index: np.ndarray, materials: list[Material],
+                 curved: np.ndarray | None = None) -> MirrorPlanes:
     """The planes that show a view the sun's image: those of :func:`mirror_planes` first (in
     their order), then those of glass and of ``plastic``, ``metal`` and ``trans`` with
-    roughness 0 and a specular reflectance > 0 (parameters as :func:`mirror_planes`)."""
+    roughness 0 and a specular reflectance > 0 (parameters as :func:`mirror_planes`).
+
+    ``curved`` (t,) bool: triangles that only approximate a curved surface (a polished
+    column's facets would show flat-mirror discs where Radiance's true cylinder shows a
+    thin streak): none of their planes beyond the mirrors' (their reflections stay with the
+    view paths and the specular search)."""
     table = SurfaceTable.from_materials(materials)
     is_mirror = np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
     smooth = (table.kind == KIND_GLASS) | ((table.kind == 0) & (table.rs > 0) & (table.alpha <= 0))
     mirrors = _planes(vertices, triangles, normals, material_index, materials, is_mirror)
     others = _planes(vertices, triangles, normals, material_index, materials, smooth & ~is_mirror,
-                     MAX_PLANES - mirrors.n, table)
+                     MAX_PLANES - mirrors.n, table, curved)
     shift = np.where(others.plane_of >= 0, others.plane_of + mirrors.n, -1)
     return MirrorPlanes(*(np.concatenate([getattr(mirrors, f), getattr(others, f)])
                           for f in ("normal", "offset", "reflectance")),
@@ -141,12 +147,17 @@ def image_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarra
 
 
 def _planes(vertices, triangles, normals, material_index, materials, selected: np.ndarray,
-            max_planes: int = MAX_PLANES, table: SurfaceTable | None = None) -> MirrorPlanes:
-    """The planes of the triangles of the ``selected`` (materials,) bool materials, at most
-    ``max_planes`` (the largest by area); reflectances from ``table`` (else the materials'
-    colour), glass planes with their transmissivity and index."""
+            max_planes: int = MAX_PLANES, table: SurfaceTable | None = None,
+            excluded: np.ndarray | None = None) -> MirrorPlanes:
+    """The planes of the triangles of the ``selected`` (materials,) bool materials (but the
+    ``excluded`` (t,) bool triangles), at most ``max_planes`` (the largest by area);
+    reflectances from ``table`` (else the materials' colour), glass planes with their
+    transmissivity and index."""
     plane_of = np.full(len(triangles), -1, dtype=np.int64)
-    tri = np.flatnonzero(selected[material_index]) if len(materials) else np.zeros(0, np.int64)
+    take = selected[material_index] if len(materials) else np.zeros(len(triangles), dtype=bool)
+    if excluded is not None:
+        take = take & ~excluded
+    tri = np.flatnonzero(take)
     if len(tri) == 0 or max_planes <= 0:
         z = np.zeros(0)
         return MirrorPlanes(np.zeros((0, 3)), z, z, plane_of, z, z, np.zeros((0, 3)),

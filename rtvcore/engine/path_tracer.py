@@ -28,7 +28,8 @@ from scipy import sparse
 
 from rtvcore.engine.mirrors import REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL
 from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, mis_weight, portal_rays
-from rtvcore.engine.surfaces import KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample, reflect
+from rtvcore.engine.surfaces import (KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample,
+                                     reflect, transmission_sample)
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 
 #: transparent layers a path may cross on top of its bounces and specular events
@@ -37,7 +38,7 @@ MAX_LAYERS = 16
 #: (deeper, the transmission alone goes on: the reflections dropped there carry ~R^2)
 VIEW_SPLIT_DEPTH = 2
 #: what a trace records per vertex for later sun estimates (:attr:`TraceMode.record`)
-VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tri", "pg")
+VERTEX_FIELDS = ("p", "d", "nf", "w", "rid", "n_diff", "rd", "rs", "alpha", "td", "tg", "tri", "pg")
 
 
 def take(arrays: tuple, idx: np.ndarray) -> tuple:
@@ -139,6 +140,11 @@ class Vertex:
     td: np.ndarray      # (m,) diffuse transmittance
     ts: np.ndarray      # (m,) specular transmittance
     dist: np.ndarray    # (m,) length of the segment that reached the hit [m]
+
+    @property
+    def tg(self) -> np.ndarray:
+        """(m,) the rough (glossy) part of the specular transmittance: ts where alpha > 0."""
+        return np.where(self.alpha > 0, self.ts, 0.0)
 
 
 class Tally:
@@ -388,7 +394,7 @@ class PathTracer:
             rows = np.flatnonzero(seen if mode.record_view else ~seen) if mode.split_view \
                 else np.arange(n_orig)
             mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td,
-                                     v.tri, s.pgroup), rows))
+                                     v.tg, v.tri, s.pgroup), rows))
         if self.portals is not None:   # the diffuse reflection lobe where a bounce may follow
             rows = np.flatnonzero((s.n_diff[o] < self.st.bounces) & (v.rd[o] > 0))
             if len(rows):
@@ -397,7 +403,7 @@ class PathTracer:
                                      2 + 2 * s.n_diff.take(rows).astype(np.int64))
         if mode.sun is None:
             return
-        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td)
+        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td, v.tg)
         if mode.split_view and seen.any():
             for rows, li, lw in ((np.flatnonzero(seen), t.view_i, t.view_w),
                                  (np.flatnonzero(~seen), t.acc_i, t.acc_w)):
@@ -426,8 +432,9 @@ class PathTracer:
         ev = (u >= rd).astype(np.int8) + (u >= c1) + (u >= c2)
         if mode.view_only:   # the smooth lobe, transmission first (the split's originals)
             smooth_r = (rs > 0) & (alpha <= 0)
-            ev = np.where(ts > 0, 3, np.where(smooth_r, 1, 0)).astype(np.int8)
-            total = np.where(ts > 0, ts, np.where(smooth_r, rs, 0.0))
+            smooth_t = (ts > 0) & (alpha <= 0)
+            ev = np.where(smooth_t, 3, np.where(smooth_r, 1, 0)).astype(np.int8)
+            total = np.where(smooth_t, ts, np.where(smooth_r, rs, 0.0))
         ev[passing] = 4
         w = np.where(passing, s.w, s.w * total)
         diffuse = (ev == 0) | (ev == 2)
@@ -463,9 +470,15 @@ class PathTracer:
             wo = reflect(d[rough], lobe_sample(nf[rough], alpha[rough], rng))
             d[rough] = wo
             alive[np.flatnonzero(rough)[(wo * nf[rough]).sum(1) <= 0]] = False
+        straight = (ev == 3) & (alpha <= 0)
+        rough_t = (ev == 3) & ~straight
+        if rough_t.any():   # a Gaussian lobe about the straight-through direction
+            wo = transmission_sample(d[rough_t], nf[rough_t], alpha[rough_t], rng)
+            d[rough_t] = wo
+            alive[np.flatnonzero(rough_t)[(wo * nf[rough_t]).sum(1) >= 0]] = False
         side = np.where(ev >= 2, np.float32(-eng.eps), np.float32(eng.eps))
-        s.delta = np.where(passing, s.delta, (ev == 3) | smooth)
-        s.seen &= passing | (ev == 3) | smooth
+        s.delta = np.where(passing, s.delta, straight | smooth)
+        s.seen &= passing | straight | smooth
         if mode.view_only:
             alive &= s.seen
         # a first-hit mirror reflection followed by transmissions only reaches the sun

@@ -23,7 +23,7 @@ from scipy import sparse
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine import shadow_regions
 from rtvcore.engine.mirrors import reflect_about
-from rtvcore.engine.surfaces import lobe_pdf
+from rtvcore.engine.surfaces import glossy_sun
 
 #: recorded path vertices held at once (about 80 bytes each) before their suns are estimated
 MAX_VERTICES = 1 << 22
@@ -114,7 +114,7 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
                                 shape=(n * n_slots, len(rep)))
     free = np.flatnonzero(~fixed & (w > 0))
     w_free = sparse.csr_matrix((w[free], (v["rid"][free], owner[free])), shape=(n, len(rep)))
-    rough = np.flatnonzero((v["alpha"] > 0) & (v["rs"] > 0) & (w > 0))
+    rough = np.flatnonzero((v["alpha"] > 0) & ((v["rs"] > 0) | (v["tg"] > 0)) & (w > 0))
     cell_v = {f: v[f][rep] for f in ("p", "nf", "rd", "td")}
     # cells in nested regions whose shadow rays towards one sun four corner rays settle
     regions = shadow_regions.cell_regions(cell_v["p"], key[rep], cell_v["nf"], cells,
@@ -122,8 +122,10 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
     sc = regions.side_cell
     sides = {"nf": cell_v["nf"][sc], "rd": cell_v["rd"][sc][:, None],
              "td": cell_v["td"][sc][:, None],
-             "rough": np.bincount(regions.side[owner[rough]],
-                                  minlength=len(sc))[:, None] > 0}
+             "rough_r": np.bincount(regions.side[owner[rough]], weights=v["rs"][rough] > 0,
+                                    minlength=len(sc))[:, None] > 0,
+             "rough_t": np.bincount(regions.side[owner[rough]], weights=v["tg"][rough] > 0,
+                                    minlength=len(sc))[:, None] > 0}
     by_cell = np.argsort(owner[rough], kind="stable")
     count = np.bincount(owner[rough], minlength=len(rep))
     rough_cells = (rough[by_cell], np.cumsum(count) - count, count)
@@ -151,7 +153,8 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
         n_slots = ctx
     d32 = dirs.astype(np.float32)
     cs = sides["nf"] @ d32.T                                 # (sides, c) cosines
-    want = (_diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough"] & (cs > 0))
+    want = (_diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough_r"] & (cs > 0)) \
+        | (sides["rough_t"] & (cs < 0))
     blockers, _, pieces = engine._blocker_parts()[:3] if plane < 0 else (None, None, None)
     ci, sj, rays = shadow_regions.candidate_pairs(regions, want, s, blockers, engine.eps, pieces)
     engine.rays_traced += rays
@@ -170,7 +173,7 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
                 vg = sparse.csr_matrix((val[q], (ci[q], sj[q])), shape=shape)
                 part[g::n_slots] += (w_free @ vg).toarray()
     # rough lobes per vertex, with its cell's shadow ray
-    q = np.flatnonzero((cs > 0) & (r_count[ci] > 0))
+    q = np.flatnonzero((cs != 0) & (r_count[ci] > 0))
     if not len(q):
         return
     cnt = r_count[ci[q]]
@@ -182,7 +185,8 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
     for b in range(0, len(pair), batch):
         x, pr = verts[b:b + batch], pair[b:b + batch]
         j = sj[pr]
-        lobe = v["rs"][x] * lobe_pdf(v["d"][x], dirs[j], v["nf"][x], v["alpha"][x]) * trans[pr]
+        lobe = glossy_sun(v["d"][x], dirs[j], v["nf"][x], v["alpha"][x], v["rs"][x],
+                          v["tg"][x]) * trans[pr]
         target = np.where(slot[x] >= 0, row[x], v["rid"][x] * n_slots + bslot[pr])
         part += np.bincount(target * c + j, weights=w[x] * lobe,
                             minlength=part.size).reshape(part.shape)

@@ -43,7 +43,7 @@ from rtvcore.h5store import atomic_h5, open_checked, sha256_file
 from rtvcore.scene.materials import (FOREIGN, MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
                         MaterialTable, params_array)
 from rtvcore.scene.radfile import parse_file, parse_text
-from rtvcore.scene.tessellate import SURFACE_TYPES, newell_normal, tessellate, triangle_areas
+from rtvcore.scene.tessellate import CURVED_TYPES, SURFACE_TYPES, newell_normal, tessellate, triangle_areas
 
 SCHEMA = "rtv-scene"
 SCHEMA_VERSION = 1
@@ -84,6 +84,9 @@ class Scene:
     degenerate_dropped: int = 0
     scene_hash: str = ""
     sources: list[dict] = field(default_factory=list)
+    #: per surface: tessellated from a curved primitive (sphere, cone, cylinder, ...), whose
+    #: flat facets only approximate it (no sun images in them, :func:`~rtvcore.engine.mirrors.image_planes`)
+    surface_curved: list[bool] = field(default_factory=list)
     #: primitives only Radiance renders ("type 'name' (file:line)"), compiled for
     #: ``engine: radiance`` (:data:`rtvcore.scene.materials.FOREIGN`); the Embree engine
     #: refuses a scene that has any
@@ -112,6 +115,12 @@ class Scene:
         mods = np.array(self.surface_modifier + [""], dtype=object)
         return np.isin(mods[self.surface_index], list(names))
 
+    def curved_triangles(self) -> np.ndarray:
+        """Boolean mask (m,) of triangles tessellated from curved primitives."""
+        if not self.surface_curved:
+            return np.zeros(len(self.triangles), dtype=bool)
+        return np.asarray(self.surface_curved, dtype=bool)[self.surface_index]
+
     def material_counts(self) -> dict[str, int]:
         counts = Counter(self.material_index.tolist())
         return {self.materials[i].name: counts.get(i, 0) for i in range(len(self.materials))}
@@ -138,6 +147,8 @@ class Scene:
             f.create_dataset("surfaces", data=np.array(self.surfaces, dtype=object), dtype=str_dt)
             f.create_dataset("surface_modifier", data=np.array(self.surface_modifier, dtype=object),
                              dtype=str_dt)
+            if any(self.surface_curved):
+                f.create_dataset("surface_curved", data=np.asarray(self.surface_curved, dtype=np.uint8))
             g = f.create_group("materials")
             g.create_dataset("name", data=np.array(self.material_names(), dtype=object), dtype=str_dt)
             g.create_dataset("type", data=np.array([m.mtype for m in self.materials], dtype=object),
@@ -176,13 +187,15 @@ class Scene:
                 shash = str(f.attrs.get("scene_hash", ""))
                 sources = json.loads(f.attrs.get("sources", "[]"))
                 foreign = json.loads(f.attrs.get("foreign", "[]"))
+                curved = [bool(c) for c in f["surface_curved"][()]] if "surface_curved" in f else []
             except KeyError as exc:
                 raise InputError(f"compiled scene lacks dataset {exc}", str(path)) from None
         m = len(tris)
         ok = (verts.ndim == 2 and verts.shape[1] == 3 and tris.ndim == 2 and tris.shape[1] == 3
               and normals.shape == (m, 3) and mat_index.shape == (m,) and surf_index.shape == (m,)
               and params.shape == (len(names), len(PARAM_NAMES)) and origin.shape == (3,)
-              and len(types) == len(names) == len(alts) and len(surfaces) == len(surf_mod))
+              and len(types) == len(names) == len(alts) and len(surfaces) == len(surf_mod)
+              and len(curved) in (0, len(surfaces)))
         if ok and m:
             ok = (tris.min() >= 0 and tris.max() < len(verts) and mat_index.min() >= 0
                   and mat_index.max() < len(names) and surf_index.min() >= 0
@@ -195,7 +208,7 @@ class Scene:
         mats = [Material(n, t, tuple(float(x) for x in p), a)
                 for n, t, p, a in zip(names, types, params, alts)]
         return cls(verts, tris, normals, mat_index, surf_index, surfaces, surf_mod, mats, origin,
-                   dropped, shash, sources, foreign)
+                   dropped, shash, sources, curved, foreign)
 
 
 def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np.ndarray, np.ndarray]]:
@@ -384,6 +397,7 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
     hasher = hashlib.sha256()
     sources = []
     foreign: list[str] = []
+    curved: list[bool] = []
     inputs = [(path, None) for path in rad_files]
     apertures = aperture_text(window_groups)
     if apertures:
@@ -408,6 +422,7 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
                     continue
                 verts, tris = tessellate(prim, tolerance)
                 parts.append((prim.ident, prim.modifier, mi, verts, tris))
+                curved.append(prim.ptype in CURVED_TYPES)
             elif foreign_ok and prim.ptype in FOREIGN:
                 if not table.define_foreign(prim):
                     foreign.append(_foreign_entry(prim, "no geometry for point checks"))
@@ -428,7 +443,9 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
                                  f"engine: radiance also {', '.join(sorted(FOREIGN))}",
                                  prim.path, prim.line)
     for spec in meshes or []:
-        parts.extend(_load_mesh(spec, table))
+        mesh_parts = _load_mesh(spec, table)
+        parts.extend(mesh_parts)
+        curved.extend([False] * len(mesh_parts))
         digest = sha256_file(spec["file"])
         hasher.update(digest.encode())
         hasher.update(json.dumps(spec, sort_keys=True).encode())
@@ -436,6 +453,7 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
     hasher.update(json.dumps({"tolerance": tolerance, "version": SCHEMA_VERSION}).encode())
     scene = _assemble(parts, table, hasher.hexdigest(), sources)
     scene.foreign = foreign
+    scene.surface_curved = curved if any(curved) else []
     return scene
 
 

@@ -20,6 +20,8 @@ from rtvcore.geometry.frames import axis_frame
 from rtvcore.scene.radfile import Primitive
 
 SURFACE_TYPES = ("polygon", "sphere", "bubble", "cone", "cup", "cylinder", "tube", "ring")
+#: the surface types whose triangles only approximate a curved surface
+CURVED_TYPES = ("sphere", "bubble", "cone", "cup", "cylinder", "tube")
 
 
 def newell_normal(verts: np.ndarray) -> np.ndarray:

@@ -7,10 +7,16 @@ south face is the case:
 - ``glass_facade``: a curtain wall of clear glass (a dark interior 1 m behind it), the sun
   mirrored in its panes;
 - ``polished_facade``: a smooth light facade, ``plastic`` of specularity 0.075 and
-  roughness 0 (the smooth limit of a metal-like cladding).
+  roughness 0 (the smooth limit of a metal-like cladding);
+- ``metal_facade``: the same facade with roughness 0.02, a metal-like cladding whose
+  reflection of the sun is a glossy lobe;
+- ``rough_pane``: the room turned round, its window in the south wall a rough translucent
+  pane (``trans``, roughness 0.04, specular transmittance 0.32) with the sun behind it, no
+  building across.
 
-:func:`case_text` gives a case's Radiance scene text; :data:`VIEWS` the view points
-(position, direction) that see the facade through the window.
+:func:`case_text` gives a case's Radiance scene text; :func:`case_views` its view points
+(position, direction); :func:`selection_case` the case whose sun images (or directly seen
+sun) pick the hours worth checking.
 """
 
 from __future__ import annotations
@@ -45,7 +51,25 @@ CASES = {
                      f"interior polygon behind\n0\n0\n{_BEHIND}\n"),
     "polished_facade": ("void plastic cladding\n0\n0\n5 .5 .5 .5 .075 0\n"
                         f"cladding polygon facade\n0\n0\n{_FACADE}\n"),
+    "metal_facade": ("void plastic cladding\n0\n0\n5 .5 .5 .5 .075 .02\n"
+                     f"cladding polygon facade\n0\n0\n{_FACADE}\n"),
 }
+
+#: the room with its window in the south wall (y = 0), the pane's material ``pane``
+SOUTH_ROOM = ROOM.replace("wall polygon s\n0\n0\n12 0 0 0 5 0 0 5 0 3 0 0 3\n", (
+    "wall polygon s_sill\n0\n0\n12 0 0 0 0 0 .8 5 0 .8 5 0 0\n"
+    "wall polygon s_head\n0\n0\n12 0 0 2.4 0 0 3 5 0 3 5 0 2.4\n"
+    "wall polygon s_left\n0\n0\n12 0 0 .8 0 0 2.4 .5 0 2.4 .5 0 .8\n"
+    "wall polygon s_right\n0\n0\n12 4.5 0 .8 4.5 0 2.4 5 0 2.4 5 0 .8\n"
+    "pane polygon window\n0\n0\n12 .5 0 .8 4.5 0 .8 4.5 0 2.4 .5 0 2.4\n")).replace(
+    "wall polygon n_sill\n0\n0\n12 0 10 0 0 10 .8 5 10 .8 5 10 0\n"
+    "wall polygon n_head\n0\n0\n12 0 10 2.4 5 10 2.4 5 10 3 0 10 3\n"
+    "wall polygon n_left\n0\n0\n12 0 10 .8 .5 10 .8 .5 10 2.4 0 10 2.4\n"
+    "wall polygon n_right\n0\n0\n12 4.5 10 .8 5 10 .8 5 10 2.4 4.5 10 2.4\n"
+    "pane polygon window\n0\n0\n12 .5 10 .8 .5 10 2.4 4.5 10 2.4 4.5 10 .8\n",
+    "wall polygon n\n0\n0\n12 0 10 0 0 10 3 5 10 3 5 10 0\n")
+#: rd = C (1 - t) = 0.36, td = C t (1 - ts) = 0.216, ts = C t ts = 0.324
+FROSTED = "void trans pane\n0\n0\n7 .9 .9 .9 0 .04 .6 .6\n"
 
 #: view points (position (3,), direction (3,)) that see the facade through the window
 VIEWS = {
@@ -54,8 +78,32 @@ VIEWS = {
 }
 
 
+#: view points of the rough pane, looking south at it
+SOUTH_VIEWS = {
+    "centre": (np.array([2.5, 2.5, 1.2]), np.array([0.0, -1.0, 0.0])),
+    "side": (np.array([1.2, 2.0, 1.2]), np.array([np.sin(np.radians(30)), -np.cos(np.radians(30)), 0.0])),
+}
+#: every case
+ALL_CASES = (*CASES, "rough_pane")
+
+
 def case_text(case: str) -> str:
-    """The Radiance scene text of a case: the room and the building across."""
+    """The Radiance scene text of a case: the room and the building across (or the pane)."""
+    if case == "rough_pane":
+        return FROSTED + SOUTH_ROOM.replace("void glass pane\n0\n0\n3 .96 .96 .96\n", "")
+    if case == "clear_south":
+        return SOUTH_ROOM
     if case not in CASES:
-        raise KeyError(f"unknown facade case '{case}'; cases: {', '.join(CASES)}")
+        raise KeyError(f"unknown facade case '{case}'; cases: {', '.join(ALL_CASES)}")
     return ROOM + CASES[case]
+
+
+def case_views(case: str) -> dict:
+    """The view points of a case: name -> (position (3,), direction (3,))."""
+    return SOUTH_VIEWS if case == "rough_pane" else VIEWS
+
+
+def selection_case(case: str) -> tuple[str, bool]:
+    """The case whose sun picks a case's hours and whether by its images in the facade plane
+    (True) or by the directly seen disc (False: the pane as clear glass)."""
+    return ("clear_south", False) if case == "rough_pane" else ("polished_facade", True)

@@ -40,11 +40,18 @@ def radiance_azimuth(direction: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(-x, -y)))
 
 
-def sky_description(sun: np.ndarray, dni_w: float, dhi_w: float, ground: float, env) -> str:
-    """gendaylit sky (sun and Perez sky glow) plus the ground glow, as Radiance scene text."""
+def sky_description(sun: np.ndarray, dni_w: float, dhi_w: float, ground: float, env,
+                    photometric: bool = False) -> str:
+    """gendaylit sky (sun and Perez sky glow) plus the ground glow, as Radiance scene text.
+
+    ``photometric``: ``dni_w`` and ``dhi_w`` are the direct-normal and diffuse-horizontal
+    illuminances [lx] (gendaylit ``-L``: the same sun and sky as an annual sky built from
+    them), else irradiances [W/m2] (``-W``, gendaylit's own luminous efficacy).
+    """
     alt = float(np.degrees(np.arcsin(np.clip(sun[2] / np.linalg.norm(sun), -1, 1))))
     args = ["gendaylit", "-ang", f"{alt:.4f}", f"{radiance_azimuth(sun):.4f}",
-            "-W", f"{max(dni_w, 0.0):.2f}", f"{max(dhi_w, 0.0):.2f}", "-g", f"{ground:.3f}"]
+            "-L" if photometric else "-W", f"{max(dni_w, 0.0):.2f}", f"{max(dhi_w, 0.0):.2f}",
+            "-g", f"{ground:.3f}"]
     if dni_w <= 0 or alt <= 0:
         args += ["-s"]                       # no sun
     text = subprocess.run(args, capture_output=True, text=True, env=env, check=True).stdout
@@ -63,17 +70,24 @@ def evalglare_metrics(path: Path, env) -> dict:
 
 
 def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours, sky_rows,
-                  bounces: int, ground: float, workdir: str | Path | None = None):
+                  bounces: int, ground: float, workdir: str | Path | None = None,
+                  resolution: int = RPICT_RESOLUTION, photometric: bool = False):
     """Rows (direction, hour) of the Radiance reference for one view point, and costs.
 
-    ``sky_rows``: for each hour, (sun direction (3,), DNI [W/m2], DHI [W/m2]).
+    ``sky_rows``: for each hour, (sun direction (3,), DNI, DHI) in W/m2, or in lx with
+    ``photometric`` (:func:`sky_description`).  ``resolution``: pixels per side of the
+    fisheye; a sun image of 0.533 deg (the sun seen in glass) covers about 1.8 pixels at
+    512 and its illuminance in the picture varies by a factor 2 from hour to hour; 2048
+    puts about 30 pixels on it.  ``ev`` (rtrace -I) does not see the sun in glass (Radiance
+    makes no virtual source of glass): with such images ``ev_image`` is the reference.
     """
     env = radiance_bin_env()
     rows, t_pict, t_ev = [], [], []
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
         tmp = Path(tmp)
         for h, (sun, dni_w, dhi_w) in zip(hours, sky_rows):
-            (tmp / "sky.rad").write_text(sky_description(np.asarray(sun), dni_w, dhi_w, ground, env))
+            (tmp / "sky.rad").write_text(sky_description(np.asarray(sun), dni_w, dhi_w, ground, env,
+                                                         photometric))
             with open(tmp / "s.oct", "wb") as f:
                 subprocess.run(["oconv", *rad_files, str(tmp / "sky.rad")], stdout=f, env=env,
                                check=True)
@@ -85,7 +99,7 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
                 with open(img, "wb") as f:
                     subprocess.run(["rpict", "-vta", "-vp", *map(str, point), "-vd", *map(str, vd),
                                     "-vu", *map(str, up), "-vh", "180", "-vv", "180",
-                                    "-x", str(RPICT_RESOLUTION), "-y", str(RPICT_RESOLUTION),
+                                    "-x", str(resolution), "-y", str(resolution),
                                     "-ps", "1", *common, str(tmp / "s.oct")],
                                    stdout=f, stderr=subprocess.DEVNULL, env=env, check=True)
                 t_pict.append(time.perf_counter() - t)
