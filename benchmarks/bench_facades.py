@@ -116,10 +116,15 @@ def main() -> None:
     ap.add_argument("--preset", default="default")
     ap.add_argument("--csv", help="write the rows here")
     ap.add_argument("--md", help="write the table here (markdown, with the command)")
+    ap.add_argument("--from-csv", nargs="+", help="summarise these rows (of earlier --csv runs) "
+                                                    "instead of running")
     a = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution) for c in a.cases],
-                       ignore_index=True)
+    if a.from_csv:
+        df = pd.concat([pd.read_csv(f) for f in a.from_csv], ignore_index=True)
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution) for c in a.cases],
+                           ignore_index=True)
     if a.csv:
         df.to_csv(a.csv, index=False)
     table = summary(df)

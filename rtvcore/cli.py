@@ -93,7 +93,7 @@ def _scene_compile(args) -> None:
         groups = cfg.get("window_groups", [])
         tol = cfg["scene"]["tessellation_tolerance"] if tol is None else tol
         allow = allow or cfg["scene"]["allow_commands"]
-        foreign_ok = foreign_ok or cfg.get("engine", "embree") == "radiance"
+        foreign_ok = foreign_ok or cfg["engine"] == "radiance"
     if not files:
         raise RtvError("rtv scene compile: give scene files or --config")
     scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow, groups, foreign_ok)

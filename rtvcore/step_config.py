@@ -43,8 +43,10 @@ LIGHTFIELD_KEYS = ("accuracy.start_resolution", "accuracy.levels", "accuracy.thr
 STEP_KEYS: dict[str, tuple[str, ...]] = {
     # rtv scene compile --config: the window groups' apertures become scene surfaces (and the
     # groups are checked against the scene), their shades are not the scene's business
-    "scene": ("scene.files", "scene.meshes", "scene.tessellation_tolerance", "scene.allow_commands",
-              "window_groups[].name", "window_groups[].modifiers", "window_groups[].apertures"),
+    # and with engine: radiance it accepts every primitive Radiance knows
+    "scene": ("engine", "scene.files", "scene.meshes", "scene.tessellation_tolerance",
+              "scene.allow_commands", "window_groups[].name", "window_groups[].modifiers",
+              "window_groups[].apertures"),
     # rtv points: all grids and views (points.h5 for the plan), one grid, one view
     "points": ("study", "grids", "views"),
     "grid_points": ("study", "grids"),

@@ -33,11 +33,14 @@ from rtvcore.job_plan import grid_chunks
 def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
     """Each hour's sun discs seen from a point, as ``annual_view_glare`` takes them.
 
-    ``disc``: the directly seen disc (``disc_view``); ``images``: its images in the mirror
-    planes (``mirror_discs``: the Embree engine's sun layers leave them out, the Radiance
-    engine's hold them and it reports none).
+    ``disc``: the directly seen disc (``disc_view``); ``images``: its images in glass,
+    polished surfaces and mirrors (``mirror_discs``: the Embree engine's sun layers leave them
+    out, the Radiance engine's hold them and it reports none), the planes that show the
+    point no image in any hour left out.
     """
-    return {"disc": eng.disc_view(position, suns), "images": eng.mirror_discs(position, suns)}
+    d, t, vis = eng.mirror_discs(position, suns)
+    seen = np.flatnonzero(vis.max(axis=0, initial=0.0) > 0)
+    return {"disc": eng.disc_view(position, suns), "images": (d[:, seen], t[:, seen], vis[:, seen])}
 
 
 def study_engine(cfg: dict, scene: Scene, acc: AccuracySettings | None = None,

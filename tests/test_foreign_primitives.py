@@ -133,3 +133,16 @@ def test_config_engine_decides(tmp_path):
             "window_groups": [{"name": "north", "modifiers": ["roller"]}]}))
         code = main(["scene", "compile", "--config", str(cfg), "-o", str(tmp_path / f"{engine}.h5")])
         assert (code in (0, None)) == ok
+
+
+def test_pattern_modified_by_a_material(tmp_path):
+    """Radiance follows a surface's modifier chain to a material: ``mat texfunc t`` then
+    ``t polygon p`` is a textured ``mat``; the surface keeps its geometry and is listed."""
+    path = write(tmp_path / "t.rad", "void plastic mat\n0\n0\n5 .5 .5 .5 0 0\n"
+                 "mat texfunc bumps\n4 dx dy dz .\n0\n0\n"
+                 "bumps polygon p\n0\n0\n12 0 0 0 1 0 0 1 1 0 0 1 0\n")
+    with pytest.raises(InputError, match="engine: radiance"):
+        compile_scene([str(path)])
+    scene = compile_scene([str(path)], foreign_ok=True)
+    assert scene.n_triangles == 2 and scene.materials[scene.material_index[0]].name == "mat"
+    assert any("polygon 'p'" in f for f in scene.foreign)

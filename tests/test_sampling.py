@@ -191,7 +191,7 @@ def test_mirror_reflection_of_the_sun_is_found(tmp_path, monkeypatch):
         assert sf.values[sf.kind != KIND_DIRECT].max() < 0.01 / SUN_SOLID_ANGLE
         d, t, vis = eng.mirror_discs(point, sun[None])
         assert d.shape == (1, 1, 3) and np.allclose(d[0, 0], to_mirror)
-        assert t[0, 0] == pytest.approx(refl, rel=1e-6) and vis[0, 0] == 1.0
+        assert t[0, 0] == pytest.approx(refl, rel=1e-5) and vis[0, 0] == 1.0   # the mean over the disc
 
 
 def test_lightfield_store_round_trip(tmp_path):

@@ -92,7 +92,8 @@ class EngineQueries:
     def reflected_sun_coefficients(self, origins, directions, sun, seed: int | None = None,
                                    samples: int | None = None) -> np.ndarray:
         """:meth:`sun_coefficients` without the directly seen disc (also through glass) and
-        its images in ``mirror`` planes (the view-cone sampler's and the mirror discs')."""
+        its images in smooth planar reflectors (the view-cone sampler's and the image discs',
+        ``mirror_discs``)."""
         return self._sun_coefficients(origins, directions, sun, seed, reflected_only=True,
                                       samples=samples)
 
@@ -191,7 +192,8 @@ class Engine(Protocol):
 
     def reflected_sun_coefficients(self, origins, directions, sun, seed=None,
                                    samples=None) -> np.ndarray:
-        """:meth:`sun_coefficients` without the directly seen disc and its mirror images, (n,)."""
+        """:meth:`sun_coefficients` without the directly seen disc and its images in smooth
+        planar reflectors (``mirror_discs``), (n,)."""
 
     def reflected_sun_parts(self, origins, directions, sun, seed=None, samples=None) -> np.ndarray:
         """:meth:`reflected_sun_coefficients` as (n, 2): seen along specular view paths, rest."""

@@ -5,15 +5,17 @@ Embree, shading with NumPy), so there is no Python loop per ray.  Paths are
 followed through the lobes of :mod:`rtvcore.engine.surfaces`; the sky is
 reached by escaping rays (binned into Reinhart patches, ground below the
 horizon); the sun, a 0.533 deg disc, is reached by next-event estimation
-from every non-delta interaction (shadow rays pass through glass, specular
-transmission and ``illum`` surfaces with their transmittance) and by
-escaping rays that reached it through delta lobes only (mirror, glass) from
-the view ray or sensor; after a diffuse bounce such a path is a caustic that
-only chance would find, and it is left out, as in Radiance.  Planar ``mirror``
-surfaces are Radiance's virtual sources (:mod:`rtvcore.engine.mirrors`): every
-next-event estimate and sensor beam also tries the sun's image in each mirror
-plane, so the patch a mirror throws on a ceiling is exact, and the image seen
-from a view is :meth:`EmbreeEngine.mirror_discs` (the sun layers leave it out).
+from every non-delta interaction (shadow rays pass through glass, smooth specular
+transmission and ``illum`` surfaces with their transmittance; rough lobes are
+Radiance's source lobes) and by escaping rays that reached it through smooth
+delta lobes only (mirror, glass) from the view ray or sensor; after a diffuse or
+rough event such a path is a caustic that only chance would find, and it is left
+out, as in Radiance.  Planar ``mirror`` surfaces are Radiance's virtual sources
+(:mod:`rtvcore.engine.mirrors`): every next-event estimate and sensor beam also
+tries the sun's image in each mirror plane, so the patch a mirror throws on a
+ceiling is exact; the sun's image seen from a view in any smooth planar reflector
+(mirrors, glass, polished plastic and metal) is :meth:`EmbreeEngine.mirror_discs`
+(the sun layers of view paths leave it out).
 Russian roulette ends low-weight paths after ``rr_depth`` interactions.
 With ``EngineSettings.sky_portals`` the sky through the glazing is also reached by next-event
 estimates towards the glass (:mod:`rtvcore.engine.portals`).
@@ -464,9 +466,9 @@ class EmbreeEngine(EngineQueries):
         """Radiance per unit direct-normal illuminance of the sun, (n,) float32.
 
         With ``reflected_only`` the sun disc seen directly (also through glass) and
-        its images in ``mirror`` planes (their virtual suns: :meth:`mirror_discs`, the
-        sensor beam of :meth:`direct_sun`) do not count; other reflections of it and all
-        scattered sun do.  With
+        its images (view rays: in every smooth planar reflector, :meth:`mirror_discs`; the
+        sensor beam of :meth:`direct_sun`: in ``mirror`` planes) do not count; other
+        reflections of it and all scattered sun do.  With
         ``split_view`` (n, 2): the sunlit surfaces seen along specular paths
         (noise-free) and the scattered rest; their sum is the radiance.  ``view_only``
         (with ``split_view``): the first part only, the rest left at 0.
@@ -496,8 +498,8 @@ class EmbreeEngine(EngineQueries):
 
         The ``view_only`` part of :meth:`sun_coefficients` with ``split_view`` and
         ``reflected_only`` (sunlit surfaces seen directly, through glass or in mirrors,
-        and the sun's reflections other than its images in ``mirror`` planes, which are
-        :meth:`mirror_discs`'), per unit direct-normal illuminance, for each of
+        and the sun's reflections other than its images in smooth planar reflectors, which
+        are :meth:`mirror_discs`'), per unit direct-normal illuminance, for each of
         ``suns`` (k, 3).  Paths that reach the same point share its shadow ray.
         """
         return self._sun_layer(origins, directions, suns, seed, samples, 1e-5, view=True)
@@ -893,7 +895,7 @@ class EmbreeEngine(EngineQueries):
         """Zero-bounce beam illuminance per unit direct-normal illuminance, (n, k) float32.
 
         E = T(path) max(0, n . s), T the product of the transmittances of the
-        glass, specular transmission and illum surfaces the beam crosses, plus the
+        glass, smooth specular transmission and illum surfaces the beam crosses, plus the
         beam of each mirror plane's virtual sun, R T max(0, n . s') (as Radiance's direct
         component).  With ``with_groups`` also (n, k) int8: the window group the beam
         enters through (-1: none or no beam).

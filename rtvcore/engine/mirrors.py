@@ -8,7 +8,8 @@ relay here, Radiance's ``-dr`` goes to 2); so does this module:
 
 - :func:`mirror_planes`: the planes of the scene's ``mirror`` triangles (one per
   polygon, or per flat part of a mesh);
-- :func:`virtual_transmittance`: the shadow test of a virtual sun: the ray from the
+- :func:`virtual_transmittance`: the shadow test of a virtual sun (and of an image plane's
+  sun seen from a view, through what a beam passes on the way): the ray from the
   point along ``s'`` must hit a mirror triangle of that plane first, and the ray from
   the hit along ``s`` must escape; the value is the mirror's reflectance times the beam
   transmittance of that second leg (glass and ``illum`` surfaces pass it).
@@ -259,8 +260,9 @@ def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: i
     return (out, grp) if groups else out
 
 
-#: surfaces a beam passes that the leg from a view point to an image plane may cross
-MAX_LAYERS_TO_PLANE = 8
+#: surfaces a beam passes that the leg from a view point to an image plane may cross (the
+#: path tracer's transparent layers, path_tracer.MAX_LAYERS)
+MAX_LAYERS_TO_PLANE = 16
 
 
 def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: int, layers: int):
@@ -300,6 +302,10 @@ def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: 
 def image_discs(engine, origin_local: np.ndarray, suns: np.ndarray, rays: int = 64):
     """The sun discs seen in the image planes (``engine.images``) from one point, for many suns.
 
+    A disc whose centre and 8 rim probes all see the image is taken whole (their mean
+    reflectance x transmittance); one whose probes disagree is traced with ``rays`` rays (an
+    occluder narrower than the gaps between probes, inside the disc's footprint, goes unseen).
+
     Returns
     -------
     directions : (k, q, 3) float64, the image of each sun in each plane
@@ -334,8 +340,34 @@ def image_discs(engine, origin_local: np.ndarray, suns: np.ndarray, rays: int = 
         sel = np.flatnonzero(ok)
         if len(sel) == 0:
             continue
-        flat = d[sel].reshape(-1, 3)
-        t = virtual_transmittance(engine, np.repeat(o[None], len(flat), 0), flat, j,
-                                  planes=planes, through=True)
-        trans[up[sel], j], vis[up[sel], j] = disc_summary(t.reshape(len(sel), -1))
+        # probes first (the centre and 8 points on the rim): a disc they see whole, or not
+        # at all, is settled by them; the rest is traced with all of its rays
+        pr = _probe_directions(suns[up[sel]])
+        tp = virtual_transmittance(engine, np.repeat(o[None], pr.shape[0] * pr.shape[1], 0),
+                                   pr.reshape(-1, 3), j, planes=planes, through=True).reshape(len(sel), -1)
+        whole = np.all(tp > 0, axis=1)
+        trans[up[sel[whole]], j], vis[up[sel[whole]], j] = tp[whole].mean(axis=1), 1.0
+        part = sel[~whole & np.any(tp > 0, axis=1)]
+        if len(part):
+            flat = d[part].reshape(-1, 3)
+            t = virtual_transmittance(engine, np.repeat(o[None], len(flat), 0), flat, j,
+                                      planes=planes, through=True)
+            trans[up[part], j], vis[up[part], j] = disc_summary(t.reshape(len(part), -1))
     return dirs, trans, vis
+
+
+#: the probes' distance from the disc's centre, in disc radii
+PROBE_RIM = 0.95
+
+
+def _probe_directions(suns: np.ndarray) -> np.ndarray:
+    """The centre and 8 rim directions of each sun's disc, (k, 9, 3) float64."""
+    from rtvcore.geometry.frames import orthonormal_basis
+    from rtvcore.sky.solar import SUN_DIAMETER_DEG
+    u, v = orthonormal_basis(suns)
+    r = np.tan(np.radians(SUN_DIAMETER_DEG / 2) * PROBE_RIM)
+    a = np.arange(8) * np.pi / 4
+    off = np.concatenate([[0.0], np.cos(a)])[None, :, None] * u[:, None] \
+        + np.concatenate([[0.0], np.sin(a)])[None, :, None] * v[:, None]
+    d = suns[:, None] + r * off
+    return d / np.linalg.norm(d, axis=2, keepdims=True)

@@ -64,7 +64,8 @@ class TraceMode:
         hemisphere samples are not (the sensor's own beam is ``direct_sun``).
     reflected_only : bool
         The sun disc counts only for specular chains with a reflection other than a
-        first-hit mirror (the direct view is the view-cone sampler's, a mirror plane's
+        first-hit mirror or, on view rays, a first reflection off any image plane along a
+        smooth chain (the direct view is the view-cone sampler's, an image plane's
         image its virtual sun's).
     by_group : bool
         Sums and coefficients per (ray, window group slot): the first group a path crosses.
@@ -111,7 +112,7 @@ class PathState:
     rid: np.ndarray        # (m,) int32 ray (or sensor) of each path
     n_diff: np.ndarray     # (m,) int32 diffuse bounces so far
     n_spec: np.ndarray     # (m,) int32 specular events so far
-    delta: np.ndarray      # (m,) bool: specular chain from the view ray or sensor
+    delta: np.ndarray      # (m,) bool: smooth specular chain from the view ray or sensor
     seen: np.ndarray       # (m,) bool: every event specular so far (split_view)
     reflected: np.ndarray  # (m,) int8 REFLECTED_* code of the path so far
     pgroup: np.ndarray     # (m,) int32 window-group slot (last: none)
@@ -477,7 +478,12 @@ class PathTracer:
             d[rough_t] = wo
             alive[np.flatnonzero(rough_t)[(wo * nf[rough_t]).sum(1) >= 0]] = False
         side = np.where(ev >= 2, np.float32(-eng.eps), np.float32(eng.eps))
-        s.delta = np.where(passing, s.delta, straight | smooth)
+        # a smooth chain from the view ray (delta from the start) or from the sensor's own
+        # sample (its first event): any rough or diffuse event ends it for good, so the sun
+        # along a rough lobe is its next-event estimate's alone
+        chain = s.delta | ((s.n_spec == 0) & (s.n_diff == 0))
+        before = s.delta
+        s.delta = np.where(passing, s.delta, (straight | smooth) & chain)
         s.seen &= passing | straight | smooth
         if mode.view_only:
             alive &= s.seen
@@ -487,8 +493,8 @@ class PathTracer:
         # counted exactly by the callers that ask for reflected_only); any other reflection
         # is counted along the path
         virt = e1 & smooth & (s.n_diff == 0) & (s.reflected == REFLECTED_NONE)
-        if mode.view_rays:
-            virt &= eng._image_first.take(v.tri)
+        if mode.view_rays:   # along a smooth chain (not behind a rough pane: no image there)
+            virt &= before & eng._image_first.take(v.tri)
         else:
             virt &= (s.n_spec == 0) & eng._virtual_first.take(v.tri)
         s.reflected = np.where(e1, np.where(virt, REFLECTED_VIRTUAL, REFLECTED_OTHER),

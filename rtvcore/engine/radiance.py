@@ -75,9 +75,12 @@ class RadianceEngine(EngineQueries):
         self.settings = settings or EngineSettings()
         self.env = radiance_bin_env()
         self.files = [str(Path(f).resolve()) for f in rad_files]
-        # the files' own folders first: the .cal, .xml and picture files their primitives name
+        # the files' own folders first: the .cal, .xml and picture files their primitives name;
+        # every tool runs in the first file's folder (names like ./x.cal or ../bsdf/x.xml, which
+        # Radiance opens relative to the working folder, and in the rewritten copies too)
         folders = list(dict.fromkeys(str(Path(f).parent) for f in self.files))
         self.env["RAYPATH"] = os.pathsep.join(folders + [self.env["RAYPATH"]])
+        self.cwd = folders[0]
         if not self.files:
             raise InputError("the radiance engine needs the scene's Radiance files")
         self.tmp = Path(tempfile.mkdtemp(prefix="rtv-radiance-"))
@@ -154,7 +157,7 @@ class RadianceEngine(EngineQueries):
     def _oconv(self, files, out: Path) -> None:
         with open(out, "wb") as f:
             proc = subprocess.run(["oconv", *files], stdout=f, stderr=subprocess.PIPE,
-                                  env=self.env, cwd=str(Path(self.files[0]).parent))
+                                  env=self.env, cwd=self.cwd)
         if proc.returncode != 0:
             raise InputError(f"oconv failed: {proc.stderr.decode(errors='replace')[:500]}")
 
@@ -168,7 +171,7 @@ class RadianceEngine(EngineQueries):
     def _run(self, args, rays: np.ndarray, ncols: int) -> np.ndarray:
         """Run a Radiance tool on rays (n, 6) with double input and output."""
         data = np.ascontiguousarray(rays, dtype=np.float64).tobytes()
-        proc = subprocess.run(args, input=data, capture_output=True, env=self.env)
+        proc = subprocess.run(args, input=data, capture_output=True, env=self.env, cwd=self.cwd)
         if proc.returncode != 0:
             raise InputError(f"{args[0]} failed: {proc.stderr.decode(errors='replace')[:500]}")
         out = np.frombuffer(proc.stdout, dtype=np.float64)
@@ -373,7 +376,7 @@ class RadianceEngine(EngineQueries):
     def _first_modifier(self, rays) -> list[str]:
         proc = subprocess.run(["rtrace", "-fda", "-h", "-ab", "0", "-om", str(self.sky_oct)],
                               input=np.ascontiguousarray(rays, dtype=np.float64).tobytes(),
-                              capture_output=True, env=self.env)
+                              capture_output=True, env=self.env, cwd=self.cwd)
         if proc.returncode != 0:
             raise InputError(f"rtrace failed: {proc.stderr.decode(errors='replace')[:500]}")
         self.rays_traced += len(rays)

@@ -51,7 +51,7 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=SOURCE_THRESHOLD, low_l
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2], optional
         Each hour's directly seen sun disc, one more sample per hour (its own
         direction); the samples ``d`` then hold no direct view of the sun.  Several discs
-        per hour (the sun and its images in mirrors): (a, q, 3), (a, q), (a, q).
+        per hour (the sun and its images in smooth planar reflectors): (a, q, 3), (a, q), (a, q).
     sources : ``"evalglare"`` (evalglare's grouping and peak extraction) or ``"samples"``
         (every sample above the threshold a source), :func:`rtvcore.metrics.glare.hourly_source_sums`.
     graph : rtvcore.metrics.glare.SampleGraph, optional
@@ -196,7 +196,7 @@ def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
     suns : (a, 3) sun directions; dni : (a,) direct-normal illuminance [lx]
     disc : (transmittance (a,), visible share (a,)) of the directly seen disc, optional
     images : (directions (a, q, 3), transmittance (a, q), visible share (a, q)) of its
-        images in mirrors, optional
+        images in glass, polished surfaces and mirrors, optional
 
     Returns
     -------
@@ -230,7 +230,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     (``EmbreeEngine.disc_view``, (a,) each), the directly seen sun is that
     hour's exact disc instead of the representative sun's view cone: the
     representative sun then stands in for reflected and scattered sun only.
-    ``images``: each hour's sun discs seen in the mirror planes, (directions (a, q, 3),
+    ``images``: each hour's sun discs seen in glass, polished surfaces and mirrors, (directions (a, q, 3),
     transmittance (a, q), visible share (a, q)) (``EmbreeEngine.mirror_discs``), discs of
     their own as the direct one (the sun layers of that engine leave them out).
     ``sources``: the glare-source definition, see :func:`hourly_view_metrics`.

@@ -460,7 +460,7 @@ def hourly_source_sums(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, mask: 
         sample is a source at its own position.
     disc : tuple of (a, 3) directions, (a,) solid angles [sr], (a,) luminances [cd/m2],
         (a,) bool (the disc is a source sample), optional: one more sample per hour; or
-        (a, q, 3), (a, q), (a, q), (a, q): q more samples per hour (the sun's mirror images).
+        (a, q, 3), (a, q), (a, q), (a, q): q more samples per hour (the sun's images in smooth planar reflectors).
     index : (n,) int, optional, see ``graph``
     peak_groups : bool
         Group the extracted peaks (evalglare); False: every sample (and disc) at or above

@@ -463,7 +463,8 @@ def groups_in_view(scene, group_modifiers: list[list[str]], position, direction)
 
     A group is seen when a sample of its glazing (triangle centroids and
     vertices pulled 10 % towards them) lies in the front half of the view and
-    the segment to it crosses no opaque triangle (glass and trans do not block).
+    the segment to it crosses no opaque triangle (what lets light through does not block:
+    glass, trans, illum, BSDF and other glazing, :attr:`~rtvcore.scene.materials.Material.transmits`).
 
     Parameters
     ----------
@@ -477,8 +478,8 @@ def groups_in_view(scene, group_modifiers: list[list[str]], position, direction)
     """
     v = scene.vertices.astype(np.float64) + scene.origin
     tri = v[scene.triangles]
-    mtype = np.array([m.mtype for m in scene.materials])[scene.material_index]
-    opaque = tri[~np.isin(mtype, ["glass", "trans"])]
+    transmits = np.array([m.transmits for m in scene.materials])[scene.material_index]
+    opaque = tri[~transmits]
     pos = np.asarray(position, dtype=np.float64)
     fwd = np.asarray(direction, dtype=np.float64)
     out = []

@@ -19,9 +19,10 @@
   contribute through some path; otherwise the sun is skipped (and recorded).
 - :func:`sample_suns`: the sun lightfields of one point for many suns, in two
   layers.  The *view layer* is the sun seen along specular view paths (sunlit
-  surfaces seen directly, through glass or in mirrors, and the sun's reflections
-  in polished, non-``mirror`` surfaces; the images in ``mirror`` planes are exact
-  discs of their own, ``EmbreeEngine.mirror_discs``): view paths follow every
+  surfaces seen directly, through glass or in mirrors, and the sun's reflections in
+  curved polished surfaces; its images in smooth planar reflectors, glass, polished
+  plastic and metal and mirrors, are exact discs of their own,
+  ``EmbreeEngine.mirror_discs``): view paths follow every
   smooth lobe without a random choice, so it
   has no Monte Carlo noise and one path per direction is exact; it is wavelet
   guided, seeded by the specular search of Figure 3c (sky samples that see the

@@ -193,8 +193,9 @@ class MaterialTable:
         self.materials: list[Material] = []
         self._index: dict[str, int] = {}
         self._kinds: dict[str, str] = {}
-        #: foreign patterns and textures defined so far (modifiers of materials)
-        self._foreign_modifiers: set[str] = set()
+        #: foreign patterns and textures defined so far, each with its own modifier (a pattern
+        #: modifies a material, or is modified by one: Radiance follows the chain to a material)
+        self._foreign_modifiers: dict[str, str] = {}
 
     def __len__(self) -> int:
         return len(self.materials)
@@ -206,7 +207,7 @@ class MaterialTable:
         a surface, for the caller)."""
         kind = FOREIGN.get(prim.ptype)
         if kind == "modifier":
-            self._foreign_modifiers.add(prim.ident)
+            self._foreign_modifiers[prim.ident] = prim.modifier
         elif kind == "material":
             self._add(Material(prim.ident, prim.ptype, (0.0,) * len(PARAM_NAMES)))
         return kind in ("material", "modifier")
@@ -230,7 +231,7 @@ class MaterialTable:
         if prim.ptype == "alias":
             ref = prim.sargs[0]
             if foreign_ok and ref in self._foreign_modifiers:
-                self._foreign_modifiers.add(prim.ident)
+                self._foreign_modifiers[prim.ident] = self._foreign_modifiers[ref]
                 return
             if prim.modifier not in ("void", "inherit") and prim.modifier not in self._index \
                     and not (foreign_ok and prim.modifier in self._foreign_modifiers):
@@ -282,6 +283,10 @@ class MaterialTable:
         InputError
             If the modifier is not defined before the surface.
         """
+        seen = set()
+        while name in self._foreign_modifiers and name not in self._index and name not in seen:
+            seen.add(name)      # a pattern modified by a material: that material (Radiance's
+            name = self._foreign_modifiers[name]      # findmaterial follows the chain)
         if name == "void":
             return None
         if name not in self._index:

@@ -420,6 +420,8 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
                 mi = table.lookup(prim.modifier, prim)
                 if mi is None:
                     continue
+                if table.foreign_modifier(prim.modifier):
+                    foreign.append(_foreign_entry(prim, f"modified by '{prim.modifier}'"))
                 verts, tris = tessellate(prim, tolerance)
                 parts.append((prim.ident, prim.modifier, mi, verts, tris))
                 curved.append(prim.ptype in CURVED_TYPES)

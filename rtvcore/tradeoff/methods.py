@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from rtvcore.metrics.annual_glare import annual_view_glare, hourly_view_metrics
+from rtvcore.metrics.annual_glare import annual_view_glare, hour_discs, hourly_view_metrics
 from rtvcore.sampling.lightfield import make_point_lightfield, write_lightfields
 from rtvcore.geometry.mapping import jittered_grid, square_to_cone, square_to_sphere
 from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD, simplified_dgp
 from rtvcore.sampling.samplers import CONE_RADII, LightfieldSettings, sample_sky, sample_sun, sun_reaches
 from rtvcore.sky.annual import AnnualSky
-from rtvcore.sky.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
-from rtvcore.study import view_suns
+from rtvcore.sky.solar import SUN_DIAMETER_DEG
+from rtvcore.study import sun_discs, view_suns
 
 #: resolution (cells along v of the double square) of the dense reference: every cell of the
 #: default preset's finest sky level, 2 x 512 x 512 = 524288 directions
@@ -46,9 +46,10 @@ def _rows(view: str, names, hours, metrics: list[dict]) -> pd.DataFrame:
 
 def _metrics(d, omega, lum, dirs, up, disc=None) -> dict:
     """(k,) metric arrays for one hour's luminance (n,) over k view directions (``disc``: the
-    hour's directly seen sun disc as one (direction (3,), omega, luminance) sample)."""
+    hour's sun discs, the directly seen one and its images, as (directions (m, 3), omega (m,),
+    luminance (m,)) samples)."""
     if disc is not None:
-        disc = (np.reshape(disc[0], (1, 3)), np.atleast_1d(disc[1]), np.atleast_1d(disc[2]))
+        disc = (np.reshape(disc[0], (-1, 3)), np.atleast_1d(disc[1]), np.atleast_1d(disc[2]))
     per = [hourly_view_metrics(d, omega, lum[:, None], vd, up, SOURCE_THRESHOLD, disc=disc)
            for vd in dirs]
     return {key: np.array([p[key][0] for p in per]) for key in ("ev", "dgp", "ugr")}
@@ -96,8 +97,14 @@ def dense_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hours,
                 dd = np.concatenate([d[~inside], cd])
                 om = np.concatenate([omega[~inside], np.full(len(cd), cone_om)])
                 lum = np.concatenate([lum[~inside], base + sky.direct_normal[h] * disc])
+        # the sun's images in glass, polished surfaces and mirrors: exact discs of their own
+        # (the reflected sun coefficients leave them out)
+        images = hour_discs(sky.sun_direction[h][None], sky.direct_normal[h][None], None,
+                            engine.mirror_discs(point, sky.sun_direction[h][None])) \
+            if sunny[h] else None
         t = time.perf_counter()
-        metrics.append(_metrics(dd, om, lum, dirs, up))
+        metrics.append(_metrics(dd, om, lum, dirs, up, None if images is None else
+                                tuple(x[0] for x in images)))
         cost["t_integrate"].append(time.perf_counter() - t)
     return _rows(view, names, hours, metrics), cost
 
@@ -140,14 +147,16 @@ def adaptive_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hou
     lf.suns = sampled
     cost["bytes_sun"] = (bytes_all - cost["bytes_sky"]) / max(len(sampled), 1)
     metrics = []
-    trans, vis = engine.disc_view(point, sky.sun_direction[hours])
+    discs = sun_discs(engine, point, sky.sun_direction[hours])
     for i, h in enumerate(hours):
         j = int(suns.hour_sun[h])
         key = j if j in lf.suns else None
         dd, om, lum = lf.evaluate(sky, [h], key, direct=False)
-        disc = (sky.sun_direction[h], vis[i] * SUN_SOLID_ANGLE,
-                sky.direct_normal[h] * trans[i] / SUN_SOLID_ANGLE)
-        metrics.append(_metrics(dd, om, np.asarray(lum).ravel(), dirs, up, disc))
+        disc = hour_discs(sky.sun_direction[h][None], sky.direct_normal[h][None],
+                          (discs["disc"][0][i:i + 1], discs["disc"][1][i:i + 1]),
+                          tuple(x[i:i + 1] for x in discs["images"]))
+        metrics.append(_metrics(dd, om, np.asarray(lum).ravel(), dirs, up,
+                                tuple(x[0] for x in disc)))
     reach = [j for j in range(suns.n) if sun_reaches(lf.sky, suns.directions[j], sky.mf)]
     cost["view_suns"], cost["suns_reaching"] = int(suns.n), len(reach)
     cost["analysis_hours"] = int(len(sky.analysis_hours))
@@ -158,8 +167,8 @@ def adaptive_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hou
         lf.suns = {j: stand_in[i % len(stand_in)] for i, j in enumerate(reach)}
     annual_sky = AnnualSky(**{**sky.__dict__, "suns": suns})
     t = time.perf_counter()
-    annual_disc = engine.disc_view(point, sky.sun_direction[sky.analysis_hours])
-    annual_view_glare(lf, annual_sky, dirs, up, threshold=SOURCE_THRESHOLD, disc=annual_disc)
+    annual_view_glare(lf, annual_sky, dirs, up, threshold=SOURCE_THRESHOLD,
+                      **sun_discs(engine, point, sky.sun_direction[sky.analysis_hours]))
     cost["t_integrate_annual"] = time.perf_counter() - t
     return _rows(view, names, hours, metrics), cost
 
