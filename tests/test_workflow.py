@@ -442,3 +442,36 @@ def test_radiance_engine_runs_the_whole_study(tmp_path):
     assert (gr["ase_hours"] - ge["ase_hours"]).abs().max() <= 3
     assert abs(vr["ev"].median() / ve["ev"].median() - 1) < 0.15
     assert abs(vr["dgp"].median() - ve["dgp"].median()) < 0.05
+
+
+@pytest.mark.slow
+def test_radiance_engine_runs_a_brtdfunc_shade_study(tmp_path):
+    """`engine: radiance` with the office's glazing as a ``BRTDfunc`` whose specular
+    transmission comes from a ``.cal`` file next to the scene file: the workflow compiles
+    it (the Embree engine would refuse it), runs every step and the grid gets light through
+    it; the same study with ``engine: embree`` stops at the scene step naming the primitive."""
+    import pandas as pd
+    pytest.importorskip("pyradiance")
+    folder = workdir(tmp_path / "run")
+    scene = tmp_path / "scene"
+    scene.mkdir()
+    (scene / "shade.cal").write_text("tsp = 0.6;\n")
+    office = (REPO / "config" / "scene" / "office.rad").read_text().replace(
+        "void glass glass_south\n0\n0\n3 0.96 0.96 0.96\n",
+        "void BRTDfunc glass_south\n10 0 0 0 tsp tsp tsp 0 0 0 shade.cal\n0\n"
+        "9 .08 .08 .08 .08 .08 .08 .1 .1 .1\n")
+    (scene / "office.rad").write_text(office)
+    cfg = yaml.safe_load(config_without(tmp_path, lightfield_grids=False).read_text())
+    cfg["scene"]["files"] = [str(scene / "office.rad")]
+    path = tmp_path / "shade.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    refused = run(folder, "--config", "study=brtd_embree", "engine=embree", configfile=path)
+    assert refused.returncode != 0
+    log = (folder / "results" / "brtd_embree" / "logs" / "scene.log").read_text()
+    assert "BRTDfunc" in log and "engine: radiance" in log
+    proc = run(folder, "--config", "study=brtd_radiance", "engine=radiance", configfile=path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    grid = pd.read_csv(folder / "results" / "brtd_radiance" / "grids" / "desk_row.csv")
+    assert (grid["mean_illuminance"] > 0).all()
+    glare = pd.read_csv(folder / "results" / "brtd_radiance" / "glare" / "desk.csv")
+    assert glare["ev"].gt(0).all()
