@@ -117,8 +117,12 @@ def mirror_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarr
     material_index : (t,) int, each triangle's material
     materials : the scene's materials
     """
-    is_mirror = np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
-    return _planes(vertices, triangles, normals, material_index, materials, is_mirror)
+    return _planes(vertices, triangles, normals, material_index, materials, _is_mirror(materials))
+
+
+def _is_mirror(materials: list[Material]) -> np.ndarray:
+    """(materials,) bool: ``mirror`` materials that reflect (Radiance's virtual sources)."""
+    return np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
 
 
 def image_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarray,
@@ -133,7 +137,7 @@ def image_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarra
     thin streak): none of their planes beyond the mirrors' (their reflections stay with the
     view paths and the specular search)."""
     table = SurfaceTable.from_materials(materials)
-    is_mirror = np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
+    is_mirror = _is_mirror(materials)
     smooth = (table.kind == KIND_GLASS) | ((table.kind == 0) & (table.rs > 0) & (table.alpha <= 0))
     mirrors = _planes(vertices, triangles, normals, material_index, materials, is_mirror)
     others = _planes(vertices, triangles, normals, material_index, materials, smooth & ~is_mirror,

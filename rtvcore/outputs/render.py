@@ -109,7 +109,7 @@ def disc_picture(engine, position, view: dict, size: int, sun, dni: float,
         return out
     pos = np.asarray(position, dtype=np.float64)
     t = engine.sun_disc_radiance(pos, dd[0], sun).astype(np.float64) * SUN_SOLID_ANGLE
-    _splat(out, view, dd[0], float(dni) * t / len(dd[0]))
+    _splat(out, view, fisheye_directions(size, size, view)[1], dd[0], float(dni) * t / len(dd[0]))
     return out
 
 
@@ -122,16 +122,18 @@ def image_picture(engine, position, view: dict, size: int, sun, dni: float,
     _, up, dd = disc_directions(np.asarray(sun, dtype=np.float64)[None], disc_rays)
     if not len(up) or dni <= 0:
         return out
-    for dirs, t in engine.sun_image_rays(np.asarray(position, dtype=np.float64), dd[0], sun):
-        _splat(out, view, dirs, float(dni) * t / len(dd[0]))
+    images = engine.sun_image_rays(np.asarray(position, dtype=np.float64), dd[0], sun)
+    om = fisheye_directions(size, size, view)[1] if images else None
+    for dirs, t in images:
+        _splat(out, view, om, dirs, float(dni) * t / len(dd[0]))
     return out
 
 
-def _splat(out: np.ndarray, view: dict, dirs: np.ndarray, e: np.ndarray) -> None:
+def _splat(out: np.ndarray, view: dict, om: np.ndarray, dirs: np.ndarray, e: np.ndarray) -> None:
     """Add illuminances ``e`` (m,) [lx] arriving from ``dirs`` (m, 3) to the pixels of picture
-    ``out`` (size, size) they fall in, as luminance over each pixel's solid angle."""
+    ``out`` (size, size) they fall in, as luminance over each pixel's solid angle ``om``
+    (size, size) [sr]."""
     size = out.shape[0]
-    _, om = fisheye_directions(size, size, view)
     row, col, seen = fisheye_pixels(dirs, size, size, view)
     seen &= om[row, col] > 0
     seen &= e > 0
