@@ -104,3 +104,4 @@ onsuccess:
 
     if os.path.exists(f"{OUT}/summary.csv"):
         print(run_summary_text(OUT), file=sys.stderr)
+    print(WORK_SPLIT, file=sys.stderr)

@@ -83,7 +83,6 @@ accuracy:
 
 chunks:
   points: 64
-  sun_jobs: 6
 
 outputs:
   images:

@@ -283,15 +283,16 @@ def _grid_report(args) -> None:
          arg("--view", required=True),
          arg("--sun-chunk", type=int, help="sample this chunk of the view suns (else the sky)"),
          arg("--sun-chunks", type=int, default=None,
-             help="number of sun chunks (default: the config's chunks.sun_jobs)"),
+             help="number of sun chunks (default: the config's chunks.sun_jobs; auto: 1)"),
          arg("--sky-lightfield", help="the view's sky lightfield (for --sun-chunk)"), step=True)
 def _sample_view(args) -> None:
+    from rtvcore.job_plan import sun_jobs
     from rtvcore.study import run_sample_view_sky, run_sample_view_suns
     cfg = _cfg(args.config)
     if args.sun_chunk is None:
         run_sample_view_sky(cfg, args.scene, args.points, args.view, args.output)
     else:
-        n_chunks = args.sun_chunks if args.sun_chunks is not None else cfg["chunks"]["sun_jobs"]
+        n_chunks = args.sun_chunks or sun_jobs(cfg["chunks"]["sun_jobs"], 1, 1)
         run_sample_view_suns(cfg, args.scene, args.sky, args.points, args.sky_lightfield, args.view,
                              args.sun_chunk, n_chunks, args.output)
     print(f"{args.output}: view {args.view}")
@@ -311,12 +312,13 @@ def _glare_grid_sky(args) -> None:
 @command("glare-grid suns", "sun lightfields of a point chunk for one sun job", _GRID, _POINT_CHUNK,
          arg("--sun-job", type=int, required=True),
          arg("--sun-jobs", type=int, default=None,
-             help="number of sun jobs (default: the config's chunks.lightfield_sun_jobs)"),
+             help="number of sun jobs (default: the config's chunks.lightfield_sun_jobs; auto: 1)"),
          arg("--sky-lightfield", required=True), step=True)
 def _glare_grid_suns(args) -> None:
     from rtvcore.glare_grid import run_sample_grid_suns
+    from rtvcore.job_plan import sun_jobs
     cfg = _cfg(args.config)
-    n_jobs = args.sun_jobs if args.sun_jobs is not None else cfg["chunks"]["lightfield_sun_jobs"]
+    n_jobs = args.sun_jobs or sun_jobs(cfg["chunks"]["lightfield_sun_jobs"], 1, 1)
     run_sample_grid_suns(cfg, args.scene, args.sky, args.sky_lightfield, args.grid, args.chunk,
                          args.sun_job, n_jobs, args.output)
     print(f"{args.output}: glare grid {args.grid} suns chunk {args.chunk}")

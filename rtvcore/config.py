@@ -78,7 +78,24 @@ def format_error(error: jsonschema.ValidationError) -> str:
         return f"{key}: give exactly one of 'floor' (a polygon) or 'pts' (a points file)"
     if v == "anyOf" and isinstance(inst, dict) and "apertures" in e.schema.get("properties", {}):
         return f"{key}: give 'modifiers' (glazing names), 'apertures' (opening polygons) or both"
+    if v in ("oneOf", "anyOf") and not isinstance(inst, (dict, list)):
+        return f"{key}: value {shown} is not allowed; allowed: {_alternatives_text(val)}"
     return f"{key}: {e.message}"
+
+
+def _alternatives_text(alternatives: list[dict]) -> str:
+    """What a oneOf / anyOf of scalars allows, e.g. ``an integer >= 1 or 'auto'``."""
+    out = []
+    for alt in alternatives:
+        if "const" in alt:
+            out.append(repr(alt["const"]))
+        elif "enum" in alt:
+            out.append(" / ".join(map(repr, alt["enum"])))
+        else:
+            bound = [f">= {alt['minimum']}"] if "minimum" in alt else []
+            out.append(" ".join([f"a{'n' if alt.get('type') == 'integer' else ''} "
+                                 f"{alt.get('type', 'value')}"] + bound))
+    return " or ".join(out)
 
 
 def _fill_defaults(instance: Any, schema: dict, root: dict) -> None:

@@ -30,7 +30,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from rtvcore.errors import InputError
 from rtvcore.h5store import atomic_h5, open_checked, write_csv_atomic
@@ -191,6 +190,7 @@ def glare_autonomy(dgp: np.ndarray, limit: float = GA_DGP) -> np.ndarray:
 
 def run_glare_grid_report(cfg: dict, points_path, grid: str, chunk_paths, h5_out, csv_out) -> dict:
     """The whole lightfield grid from its chunks, chunk by chunk (never all in memory)."""
+    import pandas as pd
     g, spec = _grid(cfg, points_path, grid)
     names, dirs = grid_view_directions(spec)
     n, nd = len(g.positions), len(dirs)
@@ -246,6 +246,7 @@ def run_glare_grid_report(cfg: dict, points_path, grid: str, chunk_paths, h5_out
 def plot_glare_grid(csv: Path, out: Path, title: str, scene_path=None) -> None:
     """Glare autonomy on the plan (walls, windows and furniture outlined when the scene is
     given), one panel per view direction, the share of point-directions that pass in each."""
+    import pandas as pd
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -35,6 +35,40 @@ def grid_chunks(n: int, chunks: dict) -> list[tuple[int, int]]:
     return point_chunks(n, grid_chunk_size(n, chunks))
 
 
+#: most sun jobs ``auto`` gives one point (a view point, a lightfield grid's point chunk)
+MAX_AUTO_SUN_JOBS = 8
+
+
+def sun_jobs(setting: int | str, points: int, workers: int) -> int:
+    """Sun-lightfield jobs per point (a view point or a lightfield grid's point chunk).
+
+    Each sun job repeats the work a point's suns share (the BVH, the scene and sky reads, the
+    scattered-sun paths, each sampling level's batch), so ``auto`` splits a point's suns only
+    when there are fewer points than workers to keep busy: ``ceil(workers / points)`` jobs per
+    point, at most :data:`MAX_AUTO_SUN_JOBS`.
+
+    Parameters
+    ----------
+    setting : int or "auto", the config's ``chunks.sun_jobs`` or ``chunks.lightfield_sun_jobs``
+    points : int, points that have sun jobs (view points, or point chunks of all lightfield grids)
+    workers : int, jobs the run keeps busy at once (local: cores; cluster: the profile's jobs)
+    """
+    if setting != "auto":
+        return int(setting)
+    return max(1, min(MAX_AUTO_SUN_JOBS, -(-int(workers) // max(int(points), 1))))
+
+
+def sun_jobs_text(views: int, view_jobs: int, chunks: int, grid_jobs: int, workers: int) -> str:
+    """One line for the run summary: how the suns were split over jobs."""
+    parts = []
+    if views:
+        parts.append(f"{views} view point(s) x {view_jobs} sun job(s)")
+    if chunks:
+        parts.append(f"{chunks} lightfield point chunk(s) x {grid_jobs} sun job(s)")
+    text = "; ".join(parts) or "no sun-lightfield jobs"
+    return f"work split for {workers} worker(s): {text}"
+
+
 def grid_sizes(cfg: dict) -> dict[str, int]:
     """Points per grid, computed from the config as the points step does."""
     from rtvcore.scene.points import grids_from_config

@@ -10,7 +10,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import InputError
@@ -112,6 +111,7 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
     """
     sky = AnnualSky.read(sky_path)
     grids, _ = read_points(points_path)
+    import pandas as pd
     g = next(x for x in grids if x.name == grid)
     chunks = GridChunks(chunk_paths)
     if chunks.n != len(g.positions):
@@ -211,6 +211,7 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     grids/<grid>.h5, adds its blinds rule's hourly state as columns)."""
     from rtvcore.metrics.annual_glare import annual_view_glare
 
+    import pandas as pd
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     _, views = read_points(points_path)

@@ -302,3 +302,20 @@ def test_grid_jobs_cap_the_jobs_of_a_large_grid_and_leave_a_small_one_alone():
         assert all(a[1] == b[0] for a, b in zip(parts, parts[1:]))       # every point once
     assert len(grid_chunks(20_000, {"points": 64, "grid_jobs": 16})) == 16
     assert len(grid_chunks(20_000, {"points": 64, "grid_jobs": 1000})) == 313
+
+
+def test_sun_jobs_auto_fills_the_workers_and_an_integer_is_kept():
+    from rtvcore.job_plan import MAX_AUTO_SUN_JOBS, sun_jobs
+    assert sun_jobs(3, 100, 2) == 3
+    assert sun_jobs("auto", 4, 2) == 1
+    assert sun_jobs("auto", 3, 8) == 3            # ceil(8 / 3)
+    assert sun_jobs("auto", 1, 1000) == MAX_AUTO_SUN_JOBS
+    assert sun_jobs("auto", 0, 2) == 2
+
+
+def test_a_bad_sun_jobs_value_names_the_key_and_what_is_allowed(tmp_path):
+    from rtvcore.config import ConfigError, validate_config
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    cfg["chunks"]["sun_jobs"] = "six"
+    with pytest.raises(ConfigError, match=r"chunks.sun_jobs: value 'six' .* an integer >= 1 or 'auto'"):
+        validate_config(cfg)

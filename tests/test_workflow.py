@@ -349,9 +349,28 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     jobs = scheduled(proc)
     total = sum(jobs.values())
     assert total < 10_000 and elapsed < 60, (total, elapsed)
-    assert jobs["sample_view_suns"] == 20 * cfg["chunks"]["sun_jobs"]
+    assert jobs["sample_view_suns"] == 20   # chunks.sun_jobs auto: 20 view points fill 2 cores
     from rtvcore.job_plan import grid_sizes
     assert min(grid_sizes(cfg).values()) >= 1900
+
+
+def test_auto_sun_jobs_split_a_point_only_to_fill_the_workers(tmp_path):
+    """chunks.sun_jobs / lightfield_sun_jobs auto: one sun job per point unless there are fewer
+    points than cores; the count is in the sun files' names (another split is never merged)."""
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    cfg["chunks"] = {"points": 6, "lightfield_points": 1}   # 1 view point, 2 point chunks
+    path = tmp_path / "auto.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    folder = workdir(tmp_path / "run")
+    for cores, view_jobs, grid_jobs in ((1, 1, 1), (2, 2, 1), (6, 6, 3), (64, 8, 8)):
+        proc = run(folder, "-n", "--cores", str(cores), configfile=path)
+        jobs = scheduled(run(folder, "-n", "--quiet", "rules", "--cores", str(cores),
+                             configfile=path))
+        assert jobs["sample_view_suns"] == view_jobs, (cores, jobs)
+        assert jobs["glare_grid_suns"] == 2 * grid_jobs, (cores, jobs)
+        out = proc.stdout + proc.stderr
+        assert f"suns_{view_jobs - 1}of{view_jobs}.h5" in out
+        assert f"suns_1_{grid_jobs - 1}of{grid_jobs}.h5" in out
 
 
 def test_lightfield_floor_plans_in_seconds(tmp_path):
@@ -376,7 +395,8 @@ def test_lightfield_floor_plans_in_seconds(tmp_path):
     chunks = -(-n // 16)   # chunks.lightfield_points default
     assert n >= 1900 and elapsed < 30, (n, elapsed)
     assert jobs["glare_grid_sky"] == chunks and jobs["glare_grid_chunk"] == chunks
-    assert jobs["glare_grid_suns"] == chunks * 2 and jobs["glare_grid_report"] == 1   # lightfield_sun_jobs
+    # chunks.lightfield_sun_jobs auto: the point chunks fill the cores, one sun job each
+    assert jobs["glare_grid_suns"] == chunks and jobs["glare_grid_report"] == 1
     assert "grid_chunk" not in jobs   # a lightfield grid is no LM-83 illuminance grid
 
 

@@ -17,7 +17,6 @@ errors are independent.
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import qmc
 
 _SCALE = 2.0 ** -32
 
@@ -37,6 +36,8 @@ class PathSequence:
     """
 
     def __init__(self, k: int, dims: int, n_sensors: int, rng: np.random.Generator):
+        from scipy.stats import qmc   # about 1 s to import: only the jobs that trace sensors
+
         m = max(0, int(np.ceil(np.log2(max(k, 1)))))
         sob = qmc.Sobol(d=dims, scramble=True, bits=32, seed=rng)
         points = sob.random_base2(m)[:k]

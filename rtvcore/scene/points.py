@@ -18,7 +18,6 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-from matplotlib.path import Path as MplPath
 
 from rtvcore.errors import InputError
 from rtvcore.h5store import atomic_h5, open_checked
@@ -121,6 +120,7 @@ def floor_grid(outline, spacing: float = 0.61, height: float = 0.76, floor_z: fl
         Points, in rows of constant y, increasing x.  The grid is centred on
         the outline's bounding box.
     """
+    from matplotlib.path import Path as MplPath
     poly = np.asarray(outline, dtype=np.float64)
     if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3:
         raise InputError(f"grid '{name}': floor outline needs at least 3 [x, y] vertices")

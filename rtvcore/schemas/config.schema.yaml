@@ -447,11 +447,15 @@ properties:
         default: 16
       sun_jobs:
         description: >
-          sun-lightfield jobs per view point; the view suns (known once the sky is built) are
-          split evenly among them, so planning the workflow reads no weather
-        type: integer
-        minimum: 1
-        default: 6
+          sun-lightfield jobs per view point, or auto: one per point unless there are fewer view
+          points than workers (the cores of a local run, the jobs of a cluster profile), then
+          enough to keep them busy (at most 8); each sun job repeats the work a point's suns
+          share, so one job per point costs least. The view suns (known once the sky is built)
+          are split evenly among them, so planning the workflow reads no weather
+        oneOf:
+          - {type: integer, minimum: 1}
+          - {const: auto}
+        default: auto
       lightfield_points:
         description: >
           lightfield-grid points per job (each job samples and integrates these points; its sun
@@ -461,13 +465,13 @@ properties:
         default: 16
       lightfield_sun_jobs:
         description: >
-          sun-lightfield jobs per lightfield-grid point chunk (the view suns split evenly among
-          them); the point chunks already fan a floor out, and each sun job repeats the work
-          its suns share (the scattered-sun paths, each sampling level's batch), so fewer sun
-          jobs cost less per point; raise it to spread a small grid over more cores
-        type: integer
-        minimum: 1
-        default: 2
+          sun-lightfield jobs per lightfield-grid point chunk, or auto: one per chunk unless
+          there are fewer point chunks (of all lightfield grids) than workers, then enough to
+          keep them busy (at most 8); the view suns split evenly among them
+        oneOf:
+          - {type: integer, minimum: 1}
+          - {const: auto}
+        default: auto
   outputs:
     description: pictures and glare thresholds
     type: object

@@ -6,7 +6,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 
 #: angular diameter of the sun disc [deg], its solid angle [sr] and the cosine of its
 #: angular radius (a direction d is on the disc of sun s when d . s >= COS_SUN)
@@ -83,6 +82,7 @@ def solar_position(month, day, hour_ending, latitude: float, longitude: float, t
     temperature : float or (n,) [C]
         For the refraction correction.
     """
+    import pandas as pd
     import pvlib
 
     month = np.asarray(month, dtype=int)

@@ -12,8 +12,14 @@ wildcard_constraints:
     item=r"[A-Za-z0-9_][A-Za-z0-9_.-]*",
 
 
-def view_lightfields(wc):
-    """A view's sky lightfield and its sun lightfields (chunks.sun_jobs files)."""
-    return ([f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
-            + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}.h5"
-               for k in range(STUDY_CONFIG["chunks"]["sun_jobs"])])
+# jobs the run keeps busy at once (chunks.sun_jobs: auto splits a point's suns only to fill
+# them): local runs, the cores; cluster runs, the profile's jobs. Fixed by the process that
+# plans the run and inherited by every job it starts (a job reads this Snakefile again with
+# its own cores, and must plan the same files).
+if "RTV_PLAN_WORKERS" not in os.environ:
+    try:
+        _workers = workflow.cores if workflow.local_exec else workflow.nodes
+    except WorkflowError:   # a dry run without --cores
+        _workers = None
+    os.environ["RTV_PLAN_WORKERS"] = str(int(_workers or os.cpu_count() or 1))
+WORKERS = int(os.environ["RTV_PLAN_WORKERS"])

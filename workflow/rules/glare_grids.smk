@@ -7,12 +7,16 @@ GLARE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode") == "lig
 GLARE_GRID_CHUNKS = {g: math.ceil(GRID_SIZES[g] / STUDY_CONFIG["chunks"]["lightfield_points"])
                      for g in GLARE_GRIDS}
 GG = f"{OUT}/work/glare_grid"
-GRID_SUN_CHUNKS = STUDY_CONFIG["chunks"]["lightfield_sun_jobs"]
+GRID_SUN_CHUNKS = sun_jobs(STUDY_CONFIG["chunks"]["lightfield_sun_jobs"],
+                           sum(GLARE_GRID_CHUNKS.values()), WORKERS)
+WORK_SPLIT = sun_jobs_text(len(VIEWS), SUN_CHUNKS, sum(GLARE_GRID_CHUNKS.values()),
+                           GRID_SUN_CHUNKS, WORKERS)
 
 
 def glare_grid_lightfields(wc):
     return ([f"{GG}/{wc.grid}/sky_{wc.chunk}.h5"]
-            + [f"{GG}/{wc.grid}/suns_{wc.chunk}_{k}.h5" for k in range(GRID_SUN_CHUNKS)])
+            + [f"{GG}/{wc.grid}/suns_{wc.chunk}_{k}of{GRID_SUN_CHUNKS}.h5"
+               for k in range(GRID_SUN_CHUNKS)])
 
 
 rule glare_grid_sky:
@@ -25,6 +29,8 @@ rule glare_grid_sky:
         f"{GG}/{{grid}}/sky_{{chunk}}.h5",
     log:
         f"{OUT}/logs/glare_grid_sky_{{grid}}_{{chunk}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/glare_grid_sky_{{grid}}_{{chunk}}.tsv"
     resources:
         mem_mb=3000,
         runtime=60,
@@ -41,18 +47,21 @@ rule glare_grid_suns:
         sky=f"{OUT}/sky.h5",
         skylf=f"{GG}/{{grid}}/sky_{{chunk}}.h5",
     output:
-        f"{GG}/{{grid}}/suns_{{chunk}}_{{sunjob}}.h5",
+        f"{GG}/{{grid}}/suns_{{chunk}}_{{sunjob}}of{{nsunjobs}}.h5",
     wildcard_constraints:
         sunjob=r"\d+",
+        nsunjobs=r"\d+",
     log:
-        f"{OUT}/logs/glare_grid_suns_{{grid}}_{{chunk}}_{{sunjob}}.log",
+        f"{OUT}/logs/glare_grid_suns_{{grid}}_{{chunk}}_{{sunjob}}of{{nsunjobs}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/glare_grid_suns_{{grid}}_{{chunk}}_{{sunjob}}of{{nsunjobs}}.tsv"
     resources:
         mem_mb=3000,
         runtime=60,
     shell:
         "rtv glare-grid suns --config {input.cfg} --scene {input.scene} --sky {input.sky} "
         "--sky-lightfield {input.skylf} --grid {wildcards.grid} --chunk {wildcards.chunk} "
-        "--sun-job {wildcards.sunjob} -o {output} > {log} 2>&1"
+        "--sun-job {wildcards.sunjob} --sun-jobs {wildcards.nsunjobs} -o {output} > {log} 2>&1"
 
 
 rule glare_grid_chunk:
@@ -67,6 +76,8 @@ rule glare_grid_chunk:
         f"{GG}/{{grid}}/glare_{{chunk}}.h5",
     log:
         f"{OUT}/logs/glare_grid_{{grid}}_{{chunk}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/glare_grid_chunk_{{grid}}_{{chunk}}.tsv"
     resources:
         mem_mb=3000,
         runtime=60,

@@ -19,6 +19,8 @@ rule grid_chunk:
         f"{OUT}/work/grid/{{grid}}/chunk_{{chunk}}.h5",
     log:
         f"{OUT}/logs/grid_{{grid}}_{{chunk}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/grid_chunk_{{grid}}_{{chunk}}.tsv"
     threads: 1
     resources:
         mem_mb=4000,
@@ -40,6 +42,8 @@ rule grid_report:
         summary=f"{OUT}/grids/{{grid}}.json",
     log:
         f"{OUT}/logs/grid_report_{{grid}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/grid_report_{{grid}}.tsv"
     resources:
         mem_mb=4000,
         runtime=20,

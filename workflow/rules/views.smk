@@ -1,10 +1,19 @@
 # View lightfields: the sky per view point, suns per (view point, sun job); annual glare per view.
 # The view suns are known only once the sky is built (weather, schedule, spacing), so they are
-# split evenly into a fixed number of jobs per view (chunks.sun_jobs): planning reads no weather.
-from rtvcore.job_plan import view_grid
+# split evenly into a number of jobs per view fixed at planning (chunks.sun_jobs, auto: only to
+# keep the workers busy): planning reads no weather. The count is in the sun files' names
+# (suns_<k>of<n>.h5), so files of another split are never merged.
+from rtvcore.job_plan import sun_jobs, sun_jobs_text, view_grid
 
 VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
-SUN_CHUNKS = STUDY_CONFIG["chunks"]["sun_jobs"]
+SUN_CHUNKS = sun_jobs(STUDY_CONFIG["chunks"]["sun_jobs"], len(VIEWS), WORKERS)
+
+
+def view_lightfields(wc):
+    """A view's sky lightfield and its SUN_CHUNKS sun lightfields."""
+    return ([f"{OUT}/work/lightfields/{wc.view}/sky.h5"]
+            + [f"{OUT}/work/lightfields/{wc.view}/suns_{k}of{SUN_CHUNKS}.h5"
+               for k in range(SUN_CHUNKS)])
 
 
 rule sample_view_sky:
@@ -17,6 +26,8 @@ rule sample_view_sky:
         f"{OUT}/work/lightfields/{{view}}/sky.h5",
     log:
         f"{OUT}/logs/sample_sky_{{view}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/sample_view_sky_{{view}}.tsv"
     resources:
         mem_mb=4000,
         runtime=60,
@@ -34,16 +45,20 @@ rule sample_view_suns:
         points=f"{OUT}/work/points/view_{{view}}.h5",
         skylf=f"{OUT}/work/lightfields/{{view}}/sky.h5",
     output:
-        f"{OUT}/work/lightfields/{{view}}/suns_{{chunk}}.h5",
+        f"{OUT}/work/lightfields/{{view}}/suns_{{chunk}}of{{nchunks}}.h5",
+    wildcard_constraints:
+        nchunks=r"\d+",
     log:
-        f"{OUT}/logs/sample_suns_{{view}}_{{chunk}}.log",
+        f"{OUT}/logs/sample_suns_{{view}}_{{chunk}}of{{nchunks}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/sample_view_suns_{{view}}_{{chunk}}of{{nchunks}}.tsv"
     resources:
         mem_mb=4000,
         runtime=120,
     shell:
         "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
         "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
-        "--sun-chunk {wildcards.chunk} -o {output} > {log} 2>&1"
+        "--sun-chunk {wildcards.chunk} --sun-chunks {wildcards.nchunks} -o {output} > {log} 2>&1"
 
 
 rule view_glare:
@@ -60,6 +75,8 @@ rule view_glare:
         f"{OUT}/glare/{{view}}.csv",
     log:
         f"{OUT}/logs/view_glare_{{view}}.log",
+    benchmark:
+        f"{OUT}/benchmarks/view_glare_{{view}}.tsv"
     resources:
         mem_mb=6000,
         runtime=60,

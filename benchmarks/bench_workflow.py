@@ -1,0 +1,136 @@
+"""The workflow's own cost: job time per view point and per grid point through ``snakemake``.
+
+Runs a small study (the default office's illuminance grid and its first ``--views`` view points,
+one direction each, the default preset, no pictures, no lightfield grid) with the local profile
+once per ``--sun-jobs`` setting, each in a fresh folder, and reads every job's wall and CPU time
+from the rules' ``benchmark:`` files (results/<study>/benchmarks/*.tsv). Prints per setting and
+rule family the jobs, their job time, the job time per view point or per grid point, and the
+run's wall time; the first setting is the reference the others are compared with (a ratio), and
+the tables they write are compared too (identical or the largest difference).
+
+    .venv/bin/python benchmarks/bench_workflow.py --sun-jobs 6 auto --runs 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+SNAKEMAKE = [str(Path(sys.executable).with_name("snakemake"))]
+
+#: rule families: the rules whose jobs a view point or a grid point pays for
+VIEW_RULES = ("sample_view_sky", "sample_view_suns", "view_glare")
+GRID_RULES = ("grid_chunk", "grid_report")
+
+
+def study_config(n_views: int, sun_jobs: str) -> dict:
+    """The default study cut down to its illuminance grid and ``n_views`` one-direction views."""
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    cfg["study"] = "bench_workflow"
+    cfg["grids"] = [g for g in cfg["grids"] if g.get("mode", "illuminance") == "illuminance"]
+    cfg["views"] = [{**v, "directions": v["directions"][:1]} for v in cfg["views"][:n_views]]
+    cfg["outputs"]["images"] = []
+    cfg.setdefault("chunks", {})["sun_jobs"] = sun_jobs if sun_jobs == "auto" else int(sun_jobs)
+    return cfg
+
+
+def run_study(cfg: dict, folder: Path, cores: int) -> float:
+    """Run the study in ``folder`` (config/ linked in); the wall time [s]."""
+    folder.mkdir(parents=True)
+    (folder / "config").symlink_to(REPO / "config")
+    path = folder / "study.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    t = time.perf_counter()
+    proc = subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(folder),
+                                       "--workflow-profile", str(REPO / "profiles" / "local"),
+                                       "--cores", str(cores), "--configfile", str(path)],
+                          capture_output=True, text=True, cwd=folder)
+    wall = time.perf_counter() - t
+    if proc.returncode:
+        raise SystemExit(proc.stderr[-3000:])
+    return wall
+
+
+def job_times(out: Path) -> dict[str, tuple[int, float, float]]:
+    """(jobs, wall s, cpu s) per rule from the benchmark files."""
+    per: dict[str, list[tuple[float, float]]] = {}
+    for p in sorted((out / "benchmarks").glob("*.tsv")):
+        rule = next(r for r in VIEW_RULES + GRID_RULES + ("glare_grid_sky", "glare_grid_suns",
+                                                          "glare_grid_chunk")
+                    if p.stem.startswith(r + "_"))
+        row = next(csv.DictReader(p.open(), delimiter="\t"))
+        per.setdefault(rule, []).append((float(row["s"]), float(row["cpu_time"])))
+    return {r: (len(v), sum(a for a, _ in v), sum(b for _, b in v)) for r, v in per.items()}
+
+
+def tables(out: Path) -> dict[str, str]:
+    return {str(p.relative_to(out)): p.read_text()
+            for p in [out / "summary.csv", *sorted((out / "glare").glob("*.csv"))]}
+
+
+def compare(a: dict[str, str], b: dict[str, str]) -> str:
+    differ = [k for k in a if a[k] != b.get(k)]
+    return "identical" if not differ and a.keys() == b.keys() else "differ: " + ", ".join(differ)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--sun-jobs", nargs="+", default=["6", "auto"],
+                    help="chunks.sun_jobs settings; the first is the reference")
+    ap.add_argument("--views", type=int, default=3, help="view points (one direction each)")
+    ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--runs", type=int, default=1, help="runs per setting (medians)")
+    ap.add_argument("--keep", help="keep the run folders here")
+    args = ap.parse_args(argv)
+    root = Path(args.keep or tempfile.mkdtemp(prefix="bench_workflow_"))
+    rows, first_tables = {}, None
+    for setting in args.sun_jobs:
+        walls, per_rule = [], []
+        for k in range(args.runs):
+            folder = root / f"sun_jobs_{setting}_{k}"
+            shutil.rmtree(folder, ignore_errors=True)
+            cfg = study_config(args.views, setting)
+            walls.append(run_study(cfg, folder, args.cores))
+            out = folder / "results" / cfg["study"]
+            per_rule.append(job_times(out))
+            t = tables(out)
+            first_tables = first_tables or t
+            same = compare(first_tables, t)
+        med = {r: tuple(statistics.median(x[r][i] for x in per_rule) for i in range(3))
+               for r in per_rule[0]}
+        rows[setting] = (statistics.median(walls), med, same)
+    from rtvcore.job_plan import grid_sizes
+    n_grid = sum(grid_sizes(study_config(args.views, "auto")).values())
+    ref = args.sun_jobs[0]
+    print(f"# workflow cost, {args.views} view points x 1 direction, {n_grid} grid points, "
+          f"{args.cores} cores, medians of {args.runs}")
+    print("| sun_jobs | rule | jobs | job time s | cpu s | per point s | ratio to ref |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for setting, (wall, med, same) in rows.items():
+        for family, rules, n in (("views", VIEW_RULES, args.views), ("grid", GRID_RULES, n_grid)):
+            for r in rules:
+                if r in med:
+                    j, s, c = med[r]
+                    print(f"| {setting} | {r} | {int(j)} | {s:.1f} | {c:.1f} | {s / n:.3f} | "
+                          f"{s / max(rows[ref][1].get(r, (0, 1e-9))[1], 1e-9):.2f} |")
+            s = sum(med[r][1] for r in rules if r in med)
+            s_ref = sum(rows[ref][1][r][1] for r in rules if r in rows[ref][1])
+            print(f"| {setting} | **{family} total** | | {s:.1f} | | {s / n:.3f} | "
+                  f"{s / s_ref:.2f} |")
+        print(f"| {setting} | **run wall time** | | {wall:.1f} | | | {wall / rows[ref][0]:.2f} |")
+        print(f"| {setting} | tables vs {ref} | {same} | | | | |")
+    print(f"run folders: {root}")
+
+
+if __name__ == "__main__":
+    main()
