@@ -287,7 +287,8 @@ def test_overrides_of_the_default_study_merge_single_keys(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     # sky.sun_spacing and the rest of the default study are kept: the whole study is planned
     jobs = scheduled(proc)
-    assert jobs["view_glare"] == 4 and jobs["grid_chunk"] == 4 and jobs["sample_view_suns"] == 24
+    # 4 view points on 2 cores: one sun job each (chunks.sun_jobs auto)
+    assert jobs["view_glare"] == 4 and jobs["grid_chunk"] == 4 and jobs["sample_view_suns"] == 4
     bad = run(folder, "-n", "--config", "sky={'mf': 'four'}", configfile=None)
     assert bad.returncode != 0
     assert "config.sky.mf: value 'four' has the wrong type; expected integer" in bad.stderr + bad.stdout
