@@ -30,9 +30,15 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parent.parent
 WEATHER = REPO / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"
+#: rpict samples every specular lobe (its default -st 0.15 turns the sky's glossy reflection
+#: in a facade of specularity <= 0.15 into diffuse light: the metal facade's sky part then
+#: reads 13 % lower along the facade than the material's own lobe gives); the smooth and
+#: transmitting cases are the same either way
+RADIANCE_OPTIONS = ("-st", "0")
 
 
-def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int) -> pd.DataFrame:
+def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int,
+             reference: pd.DataFrame | None = None, patch_sky: bool = False) -> pd.DataFrame:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.presets import accuracy_settings
@@ -76,14 +82,27 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
         need = need[need >= 0]
         for j, sf in zip(need, sampling.sample_suns(eng, p, sky.suns.directions[need], lf.sky, ls)):
             lf.suns[int(j)] = sf
-        ours = annual_view_glare(lf, sky, vd[None], up, hours=sel, **sun_discs(eng, p, sky.sun_direction[sel]))
+        ours = annual_view_glare(lf, sky, vd[None], up, hours=sel,
+                                 **sun_discs(eng, p, sky.sun_direction[sel], sky.direct_normal[sel]))
         t_ours = time.perf_counter() - t
         # the same sun and sky as ours: gendaylit -L with the sky's illuminances
-        sky_rows = [(sky.sun_direction[h], float(sky.direct_normal[h]), float(sky.diffuse_horizontal[h]))
-                    for h in sel]
-        ref, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
-                                  eng.settings.bounces, 0.2, workdir=folder, resolution=resolution,
-                                  photometric=True)
+        old = None if reference is None else reference[(reference.case == case)
+                                                       & (reference.view == view)].set_index("hour")
+        if old is not None and set(sel.tolist()) <= set(old.index):
+            # the earlier run's rpict rows of the same hours (same case text, weather, preset)
+            ref = pd.DataFrame({"ev_image": old.loc[sel, "ev_ref"].to_numpy(),
+                                "ev": old.loc[sel, "ev_rtrace"].to_numpy(),
+                                "dgp": old.loc[sel, "dgp_ref"].to_numpy()})
+            cost = {"t_rpict": [0.0]}
+        else:
+            sky_rows = [(sky.sun_direction[h], float(sky.direct_normal[h]),
+                         float(sky.diffuse_horizontal[h])) for h in sel]
+            ref, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
+                                      eng.settings.bounces, 0.2, workdir=folder,
+                                      resolution=resolution, photometric=True,
+                                      options=RADIANCE_OPTIONS, mf=sky.mf,
+                                      patch_skies=[sky.patch_luminance[h] for h in sel]
+                                      if patch_sky else None)
         for i, h in enumerate(sel):
             r = ref.iloc[i]
             rows.append({"case": case, "view": view, "hour": int(h), "ev": ours["ev"][0, i],
@@ -116,6 +135,11 @@ def main() -> None:
     ap.add_argument("--preset", default="default")
     ap.add_argument("--csv", help="write the rows here")
     ap.add_argument("--md", help="write the table here (markdown, with the command)")
+    ap.add_argument("--sky", choices=("gendaylit", "patches"), default="gendaylit",
+                    help="the reference's sky: gendaylit -L of the same illuminances, or the "
+                         "study's own patch sky (the renderers compared alone)")
+    ap.add_argument("--reference-csv", help="take the rpict rows of the same case, view and hour "
+                                            "from this earlier --csv (only ours is recomputed)")
     ap.add_argument("--from-csv", nargs="+", help="summarise these rows (of earlier --csv runs) "
                                                     "instead of running")
     a = ap.parse_args()
@@ -123,8 +147,9 @@ def main() -> None:
         df = pd.concat([pd.read_csv(f) for f in a.from_csv], ignore_index=True)
     else:
         with tempfile.TemporaryDirectory() as tmp:
-            df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution) for c in a.cases],
-                           ignore_index=True)
+            ref = pd.read_csv(a.reference_csv) if a.reference_csv else None
+            df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution, ref,
+                                     a.sky == "patches") for c in a.cases], ignore_index=True)
     if a.csv:
         df.to_csv(a.csv, index=False)
     table = summary(df)

@@ -225,6 +225,9 @@ def _sky(args) -> None:
          arg("--samples", type=int, default=PRESETS["default"].sensor_samples,
              help="hemisphere samples per point"),
          arg("--seed", type=int, default=PRESETS["default"].seed),
+         arg("--sky-portals", choices=["auto", "on", "off"], default=PRESETS["default"].sky_portals,
+             help="Embree engine: next-event estimates of the sky through the glazing (auto: a "
+                  "short pilot at some of the points decides, as for the grids)"),
          arg("--format", choices=["float", "ascii", "double"], default="float"),
          arg("--direct-sun", action="store_true",
              help="zero-bounce beam coefficients for the representative suns of --sky"),
@@ -241,7 +244,7 @@ def _dc(args) -> None:
     scene = Scene.read(args.scene)
     pos, nrm = read_pts(args.points)
     st = EngineSettings(bounces=args.bounces, sensor_samples=args.samples, mf=args.mf,
-                        seed=args.seed)
+                        seed=args.seed, sky_portals=args.sky_portals)
     if args.direct_sun:
         from rtvcore.sky.annual import AnnualSky
         if not args.sky:

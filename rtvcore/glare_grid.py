@@ -171,7 +171,8 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
         r = annual_view_glare(lf, sky, dirs, up,
                               threshold=out_cfg.get("glare_threshold", SOURCE_THRESHOLD),
                               task_angle=out_cfg.get("task_angle"),
-                              **sun_discs(eng, lf.position, sky.sun_direction[hours]),
+                              **sun_discs(eng, lf.position, sky.sun_direction[hours],
+                                          sky.direct_normal[hours]),
                               sources=glare_sources(spec, out_cfg))
         for m in METRICS:
             res[m][k] = r[m]

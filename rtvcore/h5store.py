@@ -96,8 +96,10 @@ def open_checked(path: str | os.PathLike, schema: str, schema_version: int) -> h
     ver = f.attrs.get("schema_version", None)
     if got != schema or ver != schema_version or not f.attrs.get("complete", False):
         f.close()
+        hint = ("; it was written by another rtvcore version: rerun the step that wrote it "
+                "(snakemake --forcerun <rule>)" if got == schema and ver != schema_version else "")
         raise InputError(f"expected a complete '{schema}' file of schema version "
-                         f"{schema_version}, found schema {got!r} version {ver!r}", str(p))
+                         f"{schema_version}, found schema {got!r} version {ver!r}{hint}", str(p))
     return f
 
 

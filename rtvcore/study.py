@@ -29,17 +29,20 @@ from rtvcore.job_plan import grid_chunks
 
 
 
-def sun_discs(eng, position: np.ndarray, suns: np.ndarray) -> dict:
+def sun_discs(eng, position: np.ndarray, suns: np.ndarray, dni: np.ndarray | None = None) -> dict:
     """Each hour's sun discs seen from a point, as ``annual_view_glare`` takes them.
 
     ``disc``: the directly seen disc (``disc_view``); ``images``: its images in glass,
     polished surfaces and mirrors (``mirror_discs``: the Embree engine's sun layers leave them
     out, the Radiance engine's hold them and it reports none), the planes that show the
-    point no image in any hour left out.
+    point no image in any hour left out; ``lobes``: the glossy lobes of rough planar
+    reflectors narrower than the representative suns' spacing (``glossy_lobes``, likewise;
+    ``dni`` (k,): the hours without direct-normal illuminance get none).
     """
     d, t, vis = eng.mirror_discs(position, suns)
     seen = np.flatnonzero(vis.max(axis=0, initial=0.0) > 0)
-    return {"disc": eng.disc_view(position, suns), "images": (d[:, seen], t[:, seen], vis[:, seen])}
+    return {"disc": eng.disc_view(position, suns), "images": (d[:, seen], t[:, seen], vis[:, seen]),
+            "lobes": eng.glossy_lobes(position, suns, dni)}
 
 
 def study_engine(cfg: dict, scene: Scene, acc: AccuracySettings | None = None,
@@ -109,9 +112,9 @@ def run_grid_report(cfg: dict, sky_path, points_path, grid: str, chunk_paths, cs
     rule from every chunk's beam first, then each chunk's hourly illuminance, written into
     the HDF5 rows of its points, and its per-point metrics.
     """
+    import pandas as pd
     sky = AnnualSky.read(sky_path)
     grids, _ = read_points(points_path)
-    import pandas as pd
     g = next(x for x in grids if x.name == grid)
     chunks = GridChunks(chunk_paths)
     if chunks.n != len(g.positions):
@@ -209,9 +212,9 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
                    blinds_h5=None) -> dict:
     """Annual glare table for every direction of a view (blinds open; ``blinds_h5``, a
     grids/<grid>.h5, adds its blinds rule's hourly state as columns)."""
+    import pandas as pd
     from rtvcore.metrics.annual_glare import annual_view_glare
 
-    import pandas as pd
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
     _, views = read_points(points_path)
@@ -226,12 +229,12 @@ def run_view_glare(cfg: dict, scene_path, sky_path, points_path, view: str, lf_p
     out_cfg = cfg.get("outputs", {})
     eng = study_engine(cfg, scene, acc, sky)
     # each hour's own sun disc, seen directly and in mirrors (zero-bounce, exact); embree only
-    discs = sun_discs(eng, views.positions[i], sky.sun_direction[sky.analysis_hours])
+    hours = sky.analysis_hours
+    discs = sun_discs(eng, views.positions[i], sky.sun_direction[hours], sky.direct_normal[hours])
     res = annual_view_glare(lf, sky, dirs, views.up[i],
                             threshold=out_cfg.get("glare_threshold", SOURCE_THRESHOLD),
                             task_angle=out_cfg.get("task_angle"), progress=True, **discs,
                             sources=out_cfg.get("glare_sources", "evalglare"))
-    hours = sky.analysis_hours
     rows = []
     for j, name in enumerate(names):
         rows.append(pd.DataFrame({"month": sky.month[hours], "day": sky.day[hours],

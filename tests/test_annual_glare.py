@@ -117,7 +117,8 @@ def test_annual_ugr_zero_without_source_nan_at_night():
 def test_annual_peaks_each_alone_by_default():
     """A coarse circumsolar sample (52700 cd/m2, 1.45e-3 sr, 0.9 deg from the sun) next to a
     7.3e8 cd/m2 disc: evalglare's peak grouping averages the disc into it; the annual default
-    keeps every peak alone, as the disc would be in a picture (README, Annual glare sources)."""
+    keeps every peak alone, as the disc would be in a picture (docs/method.md, "Annual glare
+    sources")."""
     d, om = sphere(6000)
     sun = direction(0, 20)
     near = np.argsort(-(d @ sun))[:2]

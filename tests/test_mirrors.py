@@ -46,7 +46,8 @@ def room(tmp_path_factory):
     # rcontrib -ab 0: the beam of the sun and of its virtual source
     refs = {0: (rad.direct_sun(*SENSORS, SUN[None])[:, 0], rad.direct_sun(*VIEWS, SUN[None])[:, 0])}
     # -ab 9: converged for the presets' 8 and 12 bounces (Russian roulette after 5 interactions;
-    # -ab 9 and 13 differ by 0.3 % in a 10 m deep room, README "Bounces and overcast view Ev")
+    # -ab 9 and 13 differ by 0.3 % in a 10 m deep room, docs/measurements.md "Bounces and overcast
+    # view Ev")
     rad = make_engine("radiance", scene, EngineSettings(bounces=REF_BOUNCES, sensor_samples=65536),
                       rad_files=[str(path)])
     refs["converged"] = (rad.sensor_sun(*SENSORS, SUN), rad.sensor_sun(*VIEWS, SUN))
@@ -214,7 +215,7 @@ def test_annual_view_glare_counts_the_image_once(tmp_path, repo):
     need = np.unique(sky.suns.hour_sun[sel])
     for j, sf in zip(need, sampling.sample_suns(eng, p, sky.suns.directions[need], lf.sky, ls)):
         lf.suns[int(j)] = sf
-    discs = sun_discs(eng, p, sky.sun_direction[sel])
+    discs = sun_discs(eng, p, sky.sun_direction[sel], sky.direct_normal[sel])
     both = annual_view_glare(lf, sky, vd[None], up, hours=sel, **discs)["ev"][0]
     direct = annual_view_glare(lf, sky, vd[None], up, hours=sel, disc=discs["disc"])["ev"][0]
     rad = make_engine("radiance", scene, EngineSettings(mf=1), rad_files=[str(path)])

@@ -33,7 +33,9 @@ def test_defaults_are_the_default_preset():
     # rtv dc's defaults are the preset's too
     from rtvcore.cli import build_parser
     args = build_parser().parse_args(["dc", "scene.h5", "x.pts", "-o", "dc.mtx"])
-    assert (args.bounces, args.samples, args.seed) == (8, 2048, 1)
+    assert (args.bounces, args.samples, args.seed, args.sky_portals) == (8, 2048, 1, "auto")
+    off = build_parser().parse_args(["dc", "scene.h5", "x.pts", "-o", "dc.mtx", "--sky-portals", "off"])
+    assert off.sky_portals == "off"
 
 
 def test_settings_are_frozen_and_resolved_once_from_the_config():

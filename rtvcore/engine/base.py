@@ -55,6 +55,11 @@ class EngineSettings:
         eighth of ``sensor_samples`` (the pilot found that at most as noisy as all of them
         without, at 3/8 of the time); view rays (lightfields) only with ``"on"``.  The
         Radiance engine ignores it.
+    view_sun_spacing : float
+        Spacing of the representative suns of view lightfields [deg]: the Embree engine
+        traces the sun's glossy lobe in rough planar reflectors narrower than this for each
+        hour's own sun (:mod:`rtvcore.engine.glossy_images`) and leaves it out of the sun
+        layers of view paths.
     """
 
     bounces: int = _DEFAULT.bounces
@@ -67,13 +72,14 @@ class EngineSettings:
     batch_paths: int = 1 << 18
     qmc: bool = True
     sky_portals: str = "auto"
+    view_sun_spacing: float = 6.0
 
     @classmethod
     def from_accuracy(cls, acc: AccuracySettings, mf: int) -> "EngineSettings":
         """The engine settings of a resolved accuracy for a sky of subdivision ``mf``."""
         return cls(bounces=acc.bounces, sensor_samples=acc.sensor_samples,
                    ray_samples=acc.ray_samples, mf=mf, seed=acc.seed,
-                   sky_portals=acc.sky_portals)
+                   sky_portals=acc.sky_portals, view_sun_spacing=acc.view_sun_spacing)
 
 
 class EngineQueries:
@@ -266,6 +272,11 @@ class Engine(Protocol):
     def sun_image_rays(self, origin, directions, sun) -> list[tuple[np.ndarray, np.ndarray]]:
         """The same images for rays over one sun's disc, per plane: (image directions (m, 3),
         reflectance x transmittance (m,)) (none: an engine whose view rays hold them)."""
+
+    def glossy_lobes(self, origin, suns, dni=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The sun's glossy lobes in rough planar reflectors that the sun layers leave out, per
+        sun (k, 3) (those without direct-normal illuminance ``dni`` (k,) none), as source samples: directions (k, m, 3), solid angles (k, m) [sr],
+        luminance per unit direct-normal illuminance (k, m) [cd/m2 per lx] (m = 0: none)."""
 
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

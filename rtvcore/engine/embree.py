@@ -38,6 +38,7 @@ from rtvcore.geometry.frames import orthonormal_basis
 from rtvcore.geometry.mapping import jittered_grid, square_to_disk
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
+from rtvcore.engine.glossy_images import glossy_lobes, lobe_planes
 from rtvcore.engine.mirrors import (image_discs, image_planes, mirror_planes, reflect_about,
                                    virtual_transmittance)
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
@@ -172,6 +173,11 @@ class EmbreeEngine(EngineQueries):
         self.images = image_planes(scene.vertices, scene.triangles, self.normals,
                                    self.material_index, scene.materials, scene.curved_triangles())
         self._image_first = self.images.plane_of >= 0
+        #: planes of rough reflectors whose sun lobe each hour's own sun traces for views
+        self.lobe_planes, self.lobe_alpha = lobe_planes(
+            scene.vertices, scene.triangles, self.normals, self.material_index, scene.materials,
+            self.settings.view_sun_spacing, scene.curved_triangles())
+        self._lobe_first = self.lobe_planes.plane_of >= 0
 
     def set_window_groups(self, modifiers: list[list[str]]) -> None:
         """Window groups by their glazing modifiers: group g is every surface whose modifier
@@ -209,6 +215,9 @@ class EmbreeEngine(EngineQueries):
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
         other.images = dataclasses.replace(self.images, plane_of=np.where(g, -1, self.images.plane_of))
         other._image_first = other.images.plane_of >= 0     # a shade shows no sun image
+        other.lobe_planes = dataclasses.replace(self.lobe_planes,
+                                                plane_of=np.where(g, -1, self.lobe_planes.plane_of))
+        other._lobe_first = other.lobe_planes.plane_of >= 0
         other._blocker_scene = None             # the closed shades stop the beam
         other._portal_set = False               # and are no portals
         other.portal_choice = None
@@ -546,7 +555,7 @@ class EmbreeEngine(EngineQueries):
             self._trace(np.repeat(o[a:b], k, 0).astype(np.float32),
                         np.repeat(d[a:b], k, 0).astype(np.float32), rid, m, 1.0 / k, rng,
                         sequence=seq, split_view=True, view_only=view, record=rec,
-                        record_view=view, escapes=esc if view else None)
+                        record_view=view, escapes=esc if view else None, hour_lobes=view)
             rows = slice(a, b) if own is None else slice(pa[a], pa[b])
             if own is not None and not single:  # each ray's pairs: its vertices once per pair
                 n_pair = np.diff(pa[a:b + 1])
@@ -946,3 +955,12 @@ class EmbreeEngine(EngineQueries):
         """
         return image_discs(self, self.scene.to_local(np.asarray(origin, dtype=np.float64)),
                            suns, rays)
+
+    def glossy_lobes(self, origin, suns, dni=None):
+        """Each sun's glossy lobe in the rough planar reflectors of ``self.lobe_planes`` seen
+        from one point, as source samples (:func:`rtvcore.engine.glossy_images.glossy_lobes`):
+        directions (k, m, 3), solid angles (k, m) [sr], luminance per unit direct-normal
+        illuminance (k, m) [cd/m2 per lx]; the sun layers of view paths leave them out.
+        ``dni`` (k,): suns without direct-normal illuminance get none."""
+        return glossy_lobes(self, self.scene.to_local(np.asarray(origin, dtype=np.float64)),
+                            suns, self.lobe_planes, self.lobe_alpha, dni)

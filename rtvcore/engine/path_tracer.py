@@ -85,6 +85,10 @@ class TraceMode:
     portals : bool
         Next-event estimates of the sky through the glazing where the trace gathers sky
         (:mod:`rtvcore.engine.portals`; the engine decides, see ``EngineSettings.sky_portals``).
+    hour_lobes : bool
+        View paths: no glossy sun estimate at a vertex on one of the engine's lobe planes
+        reached with transmissions only (each hour's own lobe there is
+        :func:`rtvcore.engine.glossy_images.glossy_lobes`'); its diffuse estimate stays.
     """
 
     sky_coef: bool = False
@@ -100,6 +104,7 @@ class TraceMode:
     record_view: bool = False
     escapes: list | None = None
     portals: bool = False
+    hour_lobes: bool = False
 
 
 @dataclass
@@ -391,10 +396,16 @@ class PathTracer:
         mode, t = self.mode, self.tally
         o = slice(0, n_orig)
         seen = s.seen[o]
+        rs = v.rs
+        if mode.hour_lobes and mode.view_rays:
+            own = self.eng._lobe_first.take(v.tri[o]) & s.delta[o] & (s.reflected[o] == REFLECTED_NONE)
+            if own.any():
+                rs = v.rs.copy()
+                rs[np.flatnonzero(own)] = 0.0
         if mode.record is not None:
             rows = np.flatnonzero(seen if mode.record_view else ~seen) if mode.split_view \
                 else np.arange(n_orig)
-            mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td,
+            mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, rs, v.alpha, v.td,
                                      v.tg, v.tri, s.pgroup), rows))
         if self.portals is not None:   # the diffuse reflection lobe where a bounce may follow
             rows = np.flatnonzero((s.n_diff[o] < self.st.bounces) & (v.rd[o] > 0))
@@ -404,7 +415,7 @@ class PathTracer:
                                      2 + 2 * s.n_diff.take(rows).astype(np.int64))
         if mode.sun is None:
             return
-        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, v.rs, v.alpha, v.td, v.tg)
+        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, rs, v.alpha, v.td, v.tg)
         if mode.split_view and seen.any():
             for rows, li, lw in ((np.flatnonzero(seen), t.view_i, t.view_w),
                                  (np.flatnonzero(~seen), t.acc_i, t.acc_w)):

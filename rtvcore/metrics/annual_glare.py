@@ -62,7 +62,8 @@ def hourly_view_metrics(d, omega, lum, vd, vu, threshold=SOURCE_THRESHOLD, low_l
         the sun carry patch-averaged luminance over cells 15-20x the disc's solid angle (a
         1.45e-3 sr sample of 52700 cd/m2 0.9 deg from a 7.3e8 cd/m2 disc), so grouping dilutes
         the disc far more than evalglare's pixels do (measured against evalglare on rendered
-        fisheyes, README "Annual glare sources": UGR MAD 1.20 ungrouped, 2.27 grouped).
+        fisheyes, docs/measurements.md "Annual glare sources against evalglare": UGR MAD 1.20
+        ungrouped, 2.27 grouped).
     raster : :class:`rtvcore.metrics.glare.SourceRaster` of the view, optional: group on it
 
     Returns
@@ -188,7 +189,7 @@ def _front_maxima(L: np.ndarray, front: np.ndarray) -> np.ndarray:
     return out
 
 
-def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
+def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None, lobes=None):
     """The sun discs of a block of hours as ``hourly_view_metrics`` takes them, or None.
 
     Parameters
@@ -197,11 +198,14 @@ def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
     disc : (transmittance (a,), visible share (a,)) of the directly seen disc, optional
     images : (directions (a, q, 3), transmittance (a, q), visible share (a, q)) of its
         images in glass, polished surfaces and mirrors, optional
+    lobes : (directions (a, m, 3), solid angles (a, m) [sr], luminance per unit
+        direct-normal illuminance (a, m) [cd/m2 per lx]) of its glossy lobes, optional
 
     Returns
     -------
     (directions (a, m, 3), solid angles (a, m) [sr], luminances (a, m) [cd/m2]) or None
     """
+    dni = np.asarray(dni, dtype=np.float64)
     parts = []
     if disc is not None:
         parts.append((np.asarray(suns, dtype=np.float64)[:, None], np.asarray(disc[1])[:, None],
@@ -209,10 +213,15 @@ def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None):
     if images is not None and np.shape(images[1])[-1] > 0:
         parts.append((np.asarray(images[0], dtype=np.float64), np.asarray(images[2]),
                       np.asarray(images[1])))
+    if parts:
+        d, vis, t = (np.concatenate(x, axis=1) for x in zip(*parts))
+        parts = [(d, vis * SUN_SOLID_ANGLE, dni[:, None] * t / SUN_SOLID_ANGLE)]
+    if lobes is not None and np.shape(lobes[1])[-1] > 0:
+        parts.append((np.asarray(lobes[0], dtype=np.float64), np.asarray(lobes[1]),
+                      dni[:, None] * np.asarray(lobes[2])))
     if not parts:
         return None
-    d, vis, t = (np.concatenate(x, axis=1) for x in zip(*parts))
-    return d, vis * SUN_SOLID_ANGLE, np.asarray(dni, dtype=np.float64)[:, None] * t / SUN_SOLID_ANGLE
+    return tuple(np.concatenate(x, axis=1) for x in zip(*parts))
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
@@ -221,7 +230,8 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                       task_angle: float | None = None, progress: bool = False,
                       disc: tuple[np.ndarray, np.ndarray] | None = None,
                       sources: str = "evalglare", grouping: str = "raster",
-                      images: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> dict:
+                      images: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                      lobes: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> dict:
     """Metrics for every view direction (k, 3) and hour, each (k, a) float64.
 
     Hours whose representative sun was skipped or not sampled get the sky
@@ -233,11 +243,15 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     ``images``: each hour's sun discs seen in glass, polished surfaces and mirrors, (directions (a, q, 3),
     transmittance (a, q), visible share (a, q)) (``EmbreeEngine.mirror_discs``), discs of
     their own as the direct one (the sun layers of that engine leave them out).
+    ``lobes``: each hour's glossy lobes of rough planar reflectors as source samples
+    (directions (a, m, 3), solid angles (a, m) [sr], luminance per unit direct-normal
+    illuminance (a, m): ``EmbreeEngine.glossy_lobes``), likewise.
     ``sources``: the glare-source definition, see :func:`hourly_view_metrics`.
     ``grouping`` (``sources="evalglare"``): ``"raster"`` groups the source samples on a coarse
     angular fisheye of each direction (:class:`rtvcore.metrics.glare.SourceRaster`, 3-5x faster),
     ``"graph"`` on the exact sample graph (:func:`rtvcore.metrics.glare.layered_graph`); they agree
-    within DGP 0.0002 and UGR 0.03 on average (README "Annual glare sources").
+    within DGP 0.0002 and UGR 0.03 on average (docs/measurements.md "Annual glare sources against
+    evalglare").
     """
     hours = sky.analysis_hours if hours is None else np.asarray(hours)
     k = len(directions)
@@ -273,7 +287,8 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
                 add_sun(lum, sval, iv[c])
             hour_disc = hour_discs(sky.sun_direction[hours[c]], iv[c],
                                    None if disc is None else (disc[0][c], disc[1][c]),
-                                   None if images is None else tuple(x[c] for x in images))
+                                   None if images is None else tuple(x[c] for x in images),
+                                   None if lobes is None else tuple(x[c] for x in lobes))
             m = views_metrics(d, om, lum, directions, up, threshold, low_light, task_angle,
                               hour_disc, sources, graph, rasters=rasters)
             for key in out:

@@ -292,7 +292,7 @@ def _hourly_components(graph: SampleGraph, d: np.ndarray, mask: np.ndarray, chor
 #: pixel of the coarse angular fisheye the annual path groups source samples on [rad]: pieces
 #: in 8-neighbouring pixels join, so they merge up to 2 sqrt(2) pixels apart and from one
 #: pixel on in most cases, as evalglare's 0.1 rad does on average (measured against the
-#: sample graph's exact rule, README "Annual glare sources")
+#: sample graph's exact rule, docs/measurements.md "Annual glare sources against evalglare")
 GROUP_PIXEL = 0.067
 
 

@@ -44,7 +44,9 @@ from rtvcore.sampling.fields import SkyField, SunField
 from rtvcore.geometry.mapping import square_to_sphere
 
 SCHEMA = "rtv-lightfield"
-SCHEMA_VERSION = 3
+#: 4: the sun layers of view paths leave out the hour lobes of rough planar reflectors
+#: (rtvcore.engine.glossy_images), so files of version 3 hold light the glare steps add again
+SCHEMA_VERSION = 4
 #: mantissa bits kept of the scattered layers' float16 values (of 10)
 SCATTER_MANTISSA_BITS = 5
 

@@ -147,7 +147,7 @@ def adaptive_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hou
     lf.suns = sampled
     cost["bytes_sun"] = (bytes_all - cost["bytes_sky"]) / max(len(sampled), 1)
     metrics = []
-    discs = sun_discs(engine, point, sky.sun_direction[hours])
+    discs = sun_discs(engine, point, sky.sun_direction[hours], sky.direct_normal[hours])
     for i, h in enumerate(hours):
         j = int(suns.hour_sun[h])
         key = j if j in lf.suns else None
@@ -168,7 +168,8 @@ def adaptive_view(engine, view: str, point, up, dirs, names, sky: AnnualSky, hou
     annual_sky = AnnualSky(**{**sky.__dict__, "suns": suns})
     t = time.perf_counter()
     annual_view_glare(lf, annual_sky, dirs, up, threshold=SOURCE_THRESHOLD,
-                      **sun_discs(engine, point, sky.sun_direction[sky.analysis_hours]))
+                      **sun_discs(engine, point, sky.sun_direction[sky.analysis_hours],
+                                  sky.direct_normal[sky.analysis_hours]))
     cost["t_integrate_annual"] = time.perf_counter() - t
     return _rows(view, names, hours, metrics), cost
 

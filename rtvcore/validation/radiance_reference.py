@@ -18,6 +18,7 @@ hour one ambient file is shared by the view directions.  Metrics:
 
 from __future__ import annotations
 
+import os
 import subprocess
 import tempfile
 import time
@@ -71,7 +72,8 @@ def evalglare_metrics(path: Path, env) -> dict:
 
 def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours, sky_rows,
                   bounces: int, ground: float, workdir: str | Path | None = None,
-                  resolution: int = RPICT_RESOLUTION, photometric: bool = False):
+                  resolution: int = RPICT_RESOLUTION, photometric: bool = False,
+                  options: tuple[str, ...] = (), patch_skies: list | None = None, mf: int = 4):
     """Rows (direction, hour) of the Radiance reference for one view point, and costs.
 
     ``sky_rows``: for each hour, (sun direction (3,), DNI, DHI) in W/m2, or in lx with
@@ -80,19 +82,33 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
     512 and its illuminance in the picture varies by a factor 2 from hour to hour; 2048
     puts about 30 pixels on it.  ``ev`` (rtrace -I) does not see the sun in glass (Radiance
     makes no virtual source of glass): with such images ``ev_image`` is the reference.
+    ``options``: more rpict / rtrace options, e.g. ``("-st", "0")``: by default (-st 0.15)
+    Radiance does not sample the rough specular reflection of a surface whose specularity is
+    at most 0.15 and adds that share to its diffuse ambient instead (normal.c, SP_RBLT), so
+    the sky's glossy reflection in a satin facade is spread as if diffuse.
+    ``patch_skies``: for each hour the study's own patch luminances (p,) [cd/m2] of Reinhart
+    ``mf`` (:mod:`rtvcore.sky.radsky`) instead of gendaylit's sky, with the sun of
+    ``sky_rows`` in lx: Radiance then renders exactly the sky the engine integrates, and the
+    comparison is of the renderers alone (gendaylit's Perez distribution differs from the
+    study's, which follows gendaymtx, by a few percent on vertical planes).
     """
+    from rtvcore.sky.radsky import write_hour_sky
     env = radiance_bin_env()
     rows, t_pict, t_ev = [], [], []
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
         tmp = Path(tmp)
-        for h, (sun, dni_w, dhi_w) in zip(hours, sky_rows):
-            (tmp / "sky.rad").write_text(sky_description(np.asarray(sun), dni_w, dhi_w, ground, env,
-                                                         photometric))
+        env = {**env, "RAYPATH": os.pathsep.join([str(tmp), env.get("RAYPATH", ".")])}
+        for i, (h, (sun, dni_w, dhi_w)) in enumerate(zip(hours, sky_rows)):
+            if patch_skies is not None:
+                write_hour_sky(tmp, "sky", np.asarray(patch_skies[i]), mf, np.asarray(sun), dni_w)
+            else:
+                (tmp / "sky.rad").write_text(sky_description(np.asarray(sun), dni_w, dhi_w, ground,
+                                                             env, photometric))
             with open(tmp / "s.oct", "wb") as f:
                 subprocess.run(["oconv", *rad_files, str(tmp / "sky.rad")], stdout=f, env=env,
                                check=True)
             amb = tmp / f"h{h}.amb"
-            common = ["-ab", str(bounces), *AMBIENT, "-af", str(amb)]
+            common = ["-ab", str(bounces), *AMBIENT, *options, "-af", str(amb)]
             for vd, name in zip(dirs, names):
                 img = tmp / "view.hdr"
                 t = time.perf_counter()
@@ -108,7 +124,7 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
                 ray = " ".join(f"{x:.6f}" for x in (*point, *vd)) + "\n"
                 # a sensor's hemisphere is itself the first ambient level: -ab bounces + 1
                 # counts the same interreflections as the view rays' -ab bounces
-                sensor = ["-ab", str(bounces + 1), *AMBIENT, "-af", str(tmp / f"h{h}i.amb")]
+                sensor = ["-ab", str(bounces + 1), *AMBIENT, *options, "-af", str(tmp / f"h{h}i.amb")]
                 out = subprocess.run(["rtrace", "-I+", "-h", "-w", *sensor, str(tmp / "s.oct")],
                                      input=ray, capture_output=True, text=True, env=env,
                                      check=True).stdout.split()
