@@ -496,3 +496,23 @@ def test_radiance_engine_runs_a_brtdfunc_shade_study(tmp_path):
     assert (grid["mean_illuminance"] > 0).all()
     glare = pd.read_csv(folder / "results" / "brtd_radiance" / "glare" / "desk.csv")
     assert glare["ev"].gt(0).all()
+
+
+def test_a_study_of_lightfield_grids_alone_runs_to_the_end(tmp_path):
+    """No illuminance grid and no view: the hand-off and the report still finish (compliance.csv
+    holds its header alone, summary.csv no grid) and the glare grid's tables are written."""
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    cfg["grids"] = [g for g in cfg["grids"] if g.get("mode") == "lightfield"]
+    cfg["views"], cfg["study"] = [], "lightfield_only"
+    path = tmp_path / "lf.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    folder = workdir(tmp_path / "run")
+    proc = run(folder, configfile=path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = folder / "results" / "lightfield_only"
+    import pandas as pd
+    comp = pd.read_csv(out / "compliance.csv")
+    assert len(comp) == 0 and "sda_300_50" in comp.columns
+    assert len(pd.read_csv(out / "summary.csv")) == 0
+    assert len(pd.read_csv(out / "glare_grid_summary.csv")) == 1
+    assert "work split for 2 worker(s)" in proc.stderr

@@ -146,8 +146,20 @@ def compliance_table(grids: list[dict], daylight_mask: np.ndarray) -> pd.DataFra
     return compliance_rows(parts, daylight_mask)
 
 
+#: the columns of compliance.csv every study has (a study without illuminance grids writes
+#: them alone; the EN 17037 per-level columns follow with the grids)
+COMPLIANCE_COLUMNS = ("grid", "points", "sda_300_50", "sda_300_50_blinds_open", "ase_1000_250",
+                      "leed_space_points", "leed_space_reaches_55", "leed_ase_justification",
+                      "leed_average_sda", "leed_sda_points", "leed_every_space_55", "leed_points",
+                      "leed_exemplary", "en17037_level", "en17037_level_if_missing_pass",
+                      "en17037_daylight_hours", "en17037_hours_evaluated")
+
+
 def compliance_rows(grids: list[tuple[GridCompliance, float]], daylight_mask: np.ndarray) -> pd.DataFrame:
-    """compliance.csv from each grid's :class:`GridCompliance` and ASE1000,250 (share)."""
+    """compliance.csv from each grid's :class:`GridCompliance` and ASE1000,250 (share); no
+    grids: the header alone (:data:`COMPLIANCE_COLUMNS`)."""
+    if not grids:
+        return pd.DataFrame(columns=list(COMPLIANCE_COLUMNS))
     sdas = [c.sda() for c, _ in grids]
     ase = [a for _, a in grids]
     leed = leed_option_one([s[0] for s in sdas], [c.n for c, _ in grids], ase)
@@ -344,7 +356,7 @@ def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
         for _, _, c in chunks:
             comp.add(hourly_illuminance(c, closed[grid]), hourly_illuminance(c), c.beam)
         parts.append((comp, comp.ase()))
-    comp = compliance_rows(parts, day_mask) if parts else pd.DataFrame()
+    comp = compliance_rows(parts, day_mask)
     write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
     tabs = blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups)
     if glare_csvs and scene_path is not None and points_path is not None:
