@@ -38,7 +38,8 @@ def test_hour_lobes_match_rtrace_and_the_sun_layers_leave_them_out(tmp_path):
     suns = np.array([_sun(*s) for s in SUNS])
     checked = 0
     for name, (pos, _) in VIEWS.items():
-        d, om, c = eng.glossy_lobes(pos, suns)
+        d, om, c, plane = eng.glossy_lobes(pos, suns)
+        assert set(np.unique(plane[om > 0])) <= {0}
         assert d.shape[:2] == om.shape == c.shape
         for k, s in enumerate(suns):
             live = np.flatnonzero(om[k] > 0)
@@ -66,3 +67,21 @@ def test_only_lobes_narrower_than_the_sun_spacing_are_traced_per_hour(tmp_path):
     assert lobe_planes(*args, spacing=2.0)[0].n == 0     # the representative suns follow it
     eng = make_engine("embree", scene, EngineSettings(view_sun_spacing=2.0))
     assert eng.glossy_lobes(VIEWS["centre"][0], np.array([_sun(30, 0)]))[1].shape[1] == 0
+
+
+def test_a_lobes_peak_samples_are_one_source_as_evalglare_groups_them():
+    from rtvcore.metrics.annual_glare import merge_lobe_peaks
+    rng = np.random.default_rng(3)
+    d = rng.normal(size=(2, 6, 3))
+    d /= np.linalg.norm(d, axis=2, keepdims=True)
+    om = np.full((2, 6), 1e-4)
+    lum = np.array([[9e5, 2e5, 4e4, 6e5, 1e3, 0.0], [1e3, 2e3, 3e3, 4e3, 5e3, 6e3]])
+    plane = np.array([[0, 0, 0, 1, 1, -1], [0, 0, 0, 1, 1, 1]])
+    om[0, 5] = 0.0
+    dm, wm, lm = merge_lobe_peaks(d, om, lum, plane)
+    # the illuminance-like sum L omega is kept; hour 0 plane 0's two peaks are one sample
+    assert np.allclose((wm * lm).sum(axis=1), (om * lum).sum(axis=1))
+    assert wm.shape == (2, 8) and wm[0, 6] == pytest.approx(2e-4) and lm[0, 6] == pytest.approx(5.5e5)
+    assert wm[0, 7] == pytest.approx(1e-4) and lm[0, 7] == pytest.approx(6e5)   # plane 1: one peak
+    assert np.all(wm[0, [0, 1, 3]] == 0) and wm[0, 2] == 1e-4                 # below: kept
+    assert np.all(wm[1, 6:] == 0) and np.allclose(wm[1, :6], om[1])          # no peak that hour

@@ -273,10 +273,11 @@ class Engine(Protocol):
         """The same images for rays over one sun's disc, per plane: (image directions (m, 3),
         reflectance x transmittance (m,)) (none: an engine whose view rays hold them)."""
 
-    def glossy_lobes(self, origin, suns, dni=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def glossy_lobes(self, origin, suns, dni=None) -> tuple[np.ndarray, ...]:
         """The sun's glossy lobes in rough planar reflectors that the sun layers leave out, per
         sun (k, 3) (those without direct-normal illuminance ``dni`` (k,) none), as source samples: directions (k, m, 3), solid angles (k, m) [sr],
-        luminance per unit direct-normal illuminance (k, m) [cd/m2 per lx] (m = 0: none)."""
+        luminance per unit direct-normal illuminance (k, m) [cd/m2 per lx], plane (k, m) int
+        (-1: none; m = 0: none at all)."""
 
 
 def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -960,7 +960,8 @@ class EmbreeEngine(EngineQueries):
         """Each sun's glossy lobe in the rough planar reflectors of ``self.lobe_planes`` seen
         from one point, as source samples (:func:`rtvcore.engine.glossy_images.glossy_lobes`):
         directions (k, m, 3), solid angles (k, m) [sr], luminance per unit direct-normal
-        illuminance (k, m) [cd/m2 per lx]; the sun layers of view paths leave them out.
+        illuminance (k, m) [cd/m2 per lx], plane (k, m); the sun layers of view paths leave
+        them out.
         ``dni`` (k,): suns without direct-normal illuminance get none."""
         return glossy_lobes(self, self.scene.to_local(np.asarray(origin, dtype=np.float64)),
                             suns, self.lobe_planes, self.lobe_alpha, dni)

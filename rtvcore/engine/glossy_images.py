@@ -116,6 +116,7 @@ def glossy_lobes(engine, origin_local: np.ndarray, suns: np.ndarray, planes: Mir
     coefficient : (k, m) float64, each sample's luminance per unit direct-normal illuminance
         [cd/m2 per lx]: the view path's transmittance x the lobe (specular reflectance x
         :func:`~rtvcore.engine.surfaces.specular_lobe`) x the beam transmittance towards the sun
+    plane : (k, m) int64, the plane of each sample (-1: no sample)
     """
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     k = len(suns)
@@ -123,7 +124,7 @@ def glossy_lobes(engine, origin_local: np.ndarray, suns: np.ndarray, planes: Mir
     lit = suns[:, 2] > 0
     if dni is not None:
         lit &= np.asarray(dni) > 0
-    parts_d, parts_w, parts_c, parts_h = [], [], [], []
+    parts_d, parts_w, parts_c, parts_h, parts_q = [], [], [], [], []
     for j in range(planes.n):       # vectorised over the suns and the lobe's directions
         nq, off = planes.normal[j], planes.offset[j]
         side_o = o @ nq - off
@@ -165,14 +166,16 @@ def glossy_lobes(engine, origin_local: np.ndarray, suns: np.ndarray, planes: Mir
         parts_w.append(np.full(int(keep.sum()), omega[0]))
         parts_c.append(c[keep])
         parts_h.append(sun_of[keep])
+        parts_q.append(np.full(int(keep.sum()), j))
     if not parts_h:
-        return np.zeros((k, 0, 3)), np.zeros((k, 0)), np.zeros((k, 0))
-    d, w, c, h = (np.concatenate(x) for x in (parts_d, parts_w, parts_c, parts_h))
+        return np.zeros((k, 0, 3)), np.zeros((k, 0)), np.zeros((k, 0)), np.zeros((k, 0), np.int64)
+    d, w, c, h, q = (np.concatenate(x) for x in (parts_d, parts_w, parts_c, parts_h, parts_q))
     order = np.argsort(h, kind="stable")
-    d, w, c, h = d[order], w[order], c[order], h[order]
+    d, w, c, h, q = d[order], w[order], c[order], h[order], q[order]
     count = np.bincount(h, minlength=k)
     slot = np.arange(len(h)) - np.repeat(np.cumsum(count) - count, count)
     m = int(count.max())
     out_d, out_w, out_c = np.zeros((k, m, 3)), np.zeros((k, m)), np.zeros((k, m))
-    out_d[h, slot], out_w[h, slot], out_c[h, slot] = d, w, c
-    return out_d, out_w, out_c
+    out_q = np.full((k, m), -1, dtype=np.int64)
+    out_d[h, slot], out_w[h, slot], out_c[h, slot], out_q[h, slot] = d, w, c, q
+    return out_d, out_w, out_c, out_q

@@ -332,7 +332,8 @@ class RadianceEngine(EngineQueries):
 
     def glossy_lobes(self, origin, suns, dni=None):
         """No separate glossy lobes: this engine's sun layers hold them (as :meth:`mirror_discs`)."""
-        return self.mirror_discs(origin, suns)
+        k = len(np.asarray(suns, dtype=np.float64).reshape(-1, 3))
+        return np.zeros((k, 0, 3)), np.zeros((k, 0)), np.zeros((k, 0)), np.zeros((k, 0), np.int64)
 
     def _sensor_sun(self, positions, normals, sun, seed=None, by_group: bool = False,
                    beam: bool = True, samples: int | None = None) -> np.ndarray:

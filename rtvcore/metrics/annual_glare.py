@@ -25,7 +25,8 @@ import sys
 
 import numpy as np
 
-from rtvcore.metrics.glare import hourly_source_sums, layered_graph, sample_graph, source_raster
+from rtvcore.metrics.glare import (PEAK_LUMINANCE, hourly_source_sums, layered_graph, sample_graph,
+                                   source_raster)
 from rtvcore.sampling.lightfield import PointLightfield, add_sun
 from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD, glare_indices
 from rtvcore.sky.annual import AnnualSky
@@ -199,7 +200,9 @@ def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None, lobes=
     images : (directions (a, q, 3), transmittance (a, q), visible share (a, q)) of its
         images in glass, polished surfaces and mirrors, optional
     lobes : (directions (a, m, 3), solid angles (a, m) [sr], luminance per unit
-        direct-normal illuminance (a, m) [cd/m2 per lx]) of its glossy lobes, optional
+        direct-normal illuminance (a, m) [cd/m2 per lx], plane (a, m) int) of its glossy
+        lobes, optional: a plane's samples at or above evalglare's peak luminance in one hour
+        are one source sample (:func:`merge_lobe_peaks`)
 
     Returns
     -------
@@ -217,11 +220,51 @@ def hour_discs(suns: np.ndarray, dni: np.ndarray, disc=None, images=None, lobes=
         d, vis, t = (np.concatenate(x, axis=1) for x in zip(*parts))
         parts = [(d, vis * SUN_SOLID_ANGLE, dni[:, None] * t / SUN_SOLID_ANGLE)]
     if lobes is not None and np.shape(lobes[1])[-1] > 0:
-        parts.append((np.asarray(lobes[0], dtype=np.float64), np.asarray(lobes[1]),
-                      dni[:, None] * np.asarray(lobes[2])))
+        parts.append(merge_lobe_peaks(np.asarray(lobes[0], dtype=np.float64),
+                                      np.asarray(lobes[1], dtype=np.float64),
+                                      dni[:, None] * np.asarray(lobes[2]), np.asarray(lobes[3])))
     if not parts:
         return None
     return tuple(np.concatenate(x, axis=1) for x in zip(*parts))
+
+
+def merge_lobe_peaks(d: np.ndarray, omega: np.ndarray, lum: np.ndarray, plane: np.ndarray,
+                     peak: float = PEAK_LUMINANCE):
+    """A glossy lobe's samples at or above ``peak`` [cd/m2] as one source sample per plane and
+    hour, as evalglare groups a highlight's extracted peak pixels into one source (its mean
+    luminance over its solid angle, not each sample's own: each kept apart read the lobe's
+    L^2 omega term 45 % higher on a satin facade); the samples below stay as they are.
+
+    Parameters
+    ----------
+    d : (a, m, 3) directions; omega : (a, m) [sr]; lum : (a, m) [cd/m2]; plane : (a, m) int
+
+    Returns
+    -------
+    directions (a, m + q, 3), solid angles (a, m + q), luminances (a, m + q): q merged
+    samples per hour appended (zero solid angle where a plane has no peak that hour), the
+    merged samples' own solid angles zeroed
+    """
+    omega = omega.copy()
+    extra_d, extra_w, extra_l = [], [], []
+    for j in np.unique(plane[plane >= 0]):
+        m = (plane == j) & (lum >= peak) & (omega > 0)
+        if not m.any():
+            continue
+        w = np.where(m, omega, 0.0)
+        lw = w * lum
+        wsum = w.sum(axis=1)
+        dd = (lw[:, :, None] * d).sum(axis=1)
+        dd /= np.maximum(np.linalg.norm(dd, axis=1, keepdims=True), 1e-300)
+        extra_d.append(dd)
+        extra_w.append(wsum)
+        extra_l.append(lw.sum(axis=1) / np.maximum(wsum, 1e-300))
+        omega[m] = 0.0
+    if not extra_w:
+        return d, omega, lum
+    return (np.concatenate([d, np.stack(extra_d, axis=1)], axis=1),
+            np.concatenate([omega, np.stack(extra_w, axis=1)], axis=1),
+            np.concatenate([lum, np.stack(extra_l, axis=1)], axis=1))
 
 
 def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarray, up: np.ndarray,
@@ -245,7 +288,7 @@ def annual_view_glare(lf: PointLightfield, sky: AnnualSky, directions: np.ndarra
     their own as the direct one (the sun layers of that engine leave them out).
     ``lobes``: each hour's glossy lobes of rough planar reflectors as source samples
     (directions (a, m, 3), solid angles (a, m) [sr], luminance per unit direct-normal
-    illuminance (a, m): ``EmbreeEngine.glossy_lobes``), likewise.
+    illuminance (a, m), plane (a, m): ``EmbreeEngine.glossy_lobes``), likewise.
     ``sources``: the glare-source definition, see :func:`hourly_view_metrics`.
     ``grouping`` (``sources="evalglare"``): ``"raster"`` groups the source samples on a coarse
     angular fisheye of each direction (:class:`rtvcore.metrics.glare.SourceRaster`, 3-5x faster),

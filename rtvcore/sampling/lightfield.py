@@ -139,6 +139,7 @@ class PointLightfield:
     def __post_init__(self):
         self._sky_tree = None
         self._cell_grids: dict = {}       # (base, top) -> finest cells' directions, sky samples
+        self._grid_counts: dict = {}      # (base, top) -> finest cells nearest to each sky sample
         self._scatter_cells: dict = {}    # r -> the sky samples' cells in a (2 r, r) scattered grid
 
     @property
@@ -155,7 +156,9 @@ class PointLightfield:
         if key not in self._cell_grids:
             r = cellmap.resolution(base, top)
             d = square_to_sphere(cellmap.cell_centres(np.arange(2 * r * r), base, top))
-            self._cell_grids[key] = (d, self.sky_tree.query(d)[1])
+            near = self.sky_tree.query(d)[1]
+            self._cell_grids[key] = (d, near)
+            self._grid_counts[key] = np.bincount(near, minlength=len(self.sky_omega))
         return self._cell_grids[key]
 
     def sun_layer(self, sun: int | None = None, direct: bool = True):
@@ -194,9 +197,17 @@ class PointLightfield:
             inv = inv.ravel()
             pd = np.stack([np.bincount(inv, weights=cell_d[:, a]) for a in range(3)], axis=1)
             pd /= np.linalg.norm(pd, axis=1, keepdims=True)
-            pom = count * float(cellmap.cell_omega(sf.base, sf.top))
             psky = uniq % n_sky
-            parts_om[0] = np.maximum(omega - np.bincount(psky, weights=pom, minlength=n_sky), 0.0)
+            # each piece's share of its sky sample's cell, measured on the grid that assigns
+            # the cells (a sample's nearest grid cells are its Voronoi cell to within the
+            # grid's discretisation): the pieces and what the sample keeps are its Voronoi
+            # solid angle split in those shares, so the sphere keeps 4 pi and the layer its
+            # area (solid angles taken as grid area and clipped at the sample's cell added
+            # 0.3 % to 1.2 % to the sphere, in the bright directions the sampler refines)
+            share = count / self._grid_counts[(int(sf.base), int(sf.top))][psky]
+            pom = omega[psky] * share
+            parts_om[0] = omega * np.maximum(1.0 - np.bincount(psky, weights=share,
+                                                               minlength=n_sky), 0.0)
             parts_d.append(pd)
             parts_om.append(pom)
             parts_i.append(psky)
@@ -205,7 +216,7 @@ class PointLightfield:
             cd = sf.cone_directions.astype(np.float64)
             com = sf.cone_omega.astype(np.float64)
             _, near = self.sky_tree.query(cd)
-            parts_om[0] = np.maximum(parts_om[0] - np.bincount(near, weights=com, minlength=n_sky), 0.0)
+            parts_om[0], com = _take_from_cells(parts_om[0], near, com)
             parts_d.append(cd)
             parts_om.append(com)
             parts_i.append(near)
@@ -399,6 +410,23 @@ def read_sun_fields(path: str | Path, scene_hash: str | None = None) -> list[tup
         _check_scene(f, path, scene_hash)
         return [(_read_suns(f["points"][key], key, path), f["points"][key]["sun_skipped"][()])
                 for key in sorted(f["points"], key=int)]
+
+
+def _take_from_cells(omega: np.ndarray, owner: np.ndarray, piece: np.ndarray):
+    """Pieces of the sphere (a sun layer's cells) that take their solid angles ``piece`` (m,)
+    from the cells ``omega`` (n,) [sr] of their ``owner`` (m,) sky samples.
+
+    A sky sample keeps what its pieces leave of its cell; where they would take more, they
+    share its cell in proportion, so the sphere keeps 4 pi (the direct-view cones: a few
+    pieces about the sun).
+
+    Returns
+    -------
+    (n,) what each sky sample keeps, (m,) each piece's solid angle [sr]
+    """
+    taken = np.bincount(owner, weights=piece, minlength=len(omega))
+    scale = np.where(taken > omega, omega / np.maximum(taken, 1e-300), 1.0)
+    return omega - np.minimum(taken, omega), piece * scale[owner]
 
 
 def read_merged_lightfields(paths, scene_hash: str | None = None) -> tuple[list[PointLightfield], np.ndarray]:
