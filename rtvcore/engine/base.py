@@ -289,21 +289,14 @@ def disc_directions(suns: np.ndarray, rays: int = 64) -> tuple[np.ndarray, np.nd
     up : (u,) indices of the suns above the horizon
     directions : (u, m, 3) directions over their discs (m about ``rays``)
     """
-    from rtvcore.geometry.mapping import square_to_cone
-    from rtvcore.geometry.frames import orthonormal_basis
+    from rtvcore.geometry.mapping import cone_grid
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
     suns = suns / np.linalg.norm(suns, axis=1, keepdims=True)
     side = max(1, int(round(np.sqrt(rays))))
-    g = (np.arange(side) + 0.5) / side
-    uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
-    local = square_to_cone(uv, np.array([0.0, 0.0, 1.0]), np.radians(SUN_DIAMETER_DEG / 2) * 0.999)
     up = np.flatnonzero(suns[:, 2] > 0)
     if len(up) == 0:
-        return suns, up, np.zeros((0, len(local), 3))
-    u, v = orthonormal_basis(suns[up])
-    d = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
-         + local[None, :, 2:] * suns[up][:, None])
-    return suns, up, d
+        return suns, up, np.zeros((0, side * side, 3))
+    return suns, up, cone_grid(suns[up], np.radians(SUN_DIAMETER_DEG / 2) * 0.999, side)
 
 
 def disc_summary(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -28,6 +28,7 @@ import numpy as np
 from rtvcore.engine.mirrors import (MAX_LAYERS_TO_PLANE, MAX_PLANES, MirrorPlanes, _planes,
                                     _reach_plane, reflect_about)
 from rtvcore.engine.surfaces import SurfaceTable, glossy_sun
+from rtvcore.geometry.mapping import cone_grid
 from rtvcore.scene.materials import Material
 from rtvcore.sky.solar import SUN_SOLID_ANGLE
 
@@ -77,25 +78,6 @@ def lobe_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarray
     return planes, alpha
 
 
-def cone_grid(axes: np.ndarray, half: np.ndarray, side: int = LOBE_SIDE):
-    """A ``side`` x ``side`` equal-area grid over cones about unit ``axes`` (k, 3) of half
-    angles ``half`` (k,) [rad]: directions (k, side^2, 3) and each one's solid angle (k,) [sr]."""
-    from rtvcore.geometry.frames import orthonormal_basis
-    from rtvcore.geometry.mapping import square_to_cone
-    g = (np.arange(side) + 0.5) / side
-    uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
-    z = np.array([0.0, 0.0, 1.0])
-    out = np.empty((len(axes), len(uv), 3))
-    for h in np.unique(half):   # one grid per cone size (one per plane's roughness)
-        rows = np.flatnonzero(half == h)
-        local = square_to_cone(uv, z, float(h))
-        u, v = orthonormal_basis(axes[rows])
-        out[rows] = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
-                     + local[None, :, 2:] * axes[rows][:, None])
-    omega = 2 * np.pi * (1 - np.cos(half)) / len(uv)
-    return out, omega
-
-
 def glossy_lobes(engine, origin_local: np.ndarray, suns: np.ndarray, planes: MirrorPlanes,
                  alpha: np.ndarray, dni: np.ndarray | None = None, side: int = LOBE_SIDE):
     """Each sun's glossy highlight in each of ``planes`` seen from one local point, as small
@@ -140,7 +122,8 @@ def glossy_lobes(engine, origin_local: np.ndarray, suns: np.ndarray, planes: Mir
         sel = np.flatnonzero(ok)
         if len(sel) == 0:
             continue
-        dirs, omega = cone_grid(img[sel], np.full(len(sel), half), side)
+        dirs = cone_grid(img[sel], half, side)
+        omega = np.full(len(sel), 2 * np.pi * (1 - np.cos(half)) / side ** 2)
         flat = dirs.reshape(-1, 3)
         n_dir = dirs.shape[1]
         t1, dist = _reach_plane(engine, np.repeat(o[None], len(flat), 0), flat, planes, j,

@@ -143,3 +143,23 @@ def square_to_cone(uv: np.ndarray, axis, half_angle: float) -> np.ndarray:
     u, v, w = axis_frame(axis)
     return ((xy[:, 0] / r * sin_t)[:, None] * u + (xy[:, 1] / r * sin_t)[:, None] * v
             + cos_t[:, None] * w)
+
+
+def cone_grid(axes: np.ndarray, half: np.ndarray, side: int) -> np.ndarray:
+    """A ``side`` x ``side`` equal-area grid of directions over cones about unit ``axes``
+    (k, 3) of half angles ``half`` (k,) [rad], (k, side^2, 3) float64 (the sun's disc, a glossy
+    lobe's cone)."""
+    from rtvcore.geometry.frames import orthonormal_basis
+    axes = np.asarray(axes, dtype=np.float64).reshape(-1, 3)
+    half = np.broadcast_to(np.asarray(half, dtype=np.float64), (len(axes),))
+    g = (np.arange(side) + 0.5) / side
+    uv = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    z = np.array([0.0, 0.0, 1.0])
+    out = np.empty((len(axes), len(uv), 3))
+    for h in np.unique(half):   # one grid per cone size
+        rows = np.flatnonzero(half == h)
+        local = square_to_cone(uv, z, float(h))
+        u, v = orthonormal_basis(axes[rows])
+        out[rows] = (local[None, :, :1] * u[:, None] + local[None, :, 1:2] * v[:, None]
+                     + local[None, :, 2:] * axes[rows][:, None])
+    return out
