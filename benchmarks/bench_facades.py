@@ -49,11 +49,13 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
     from rtvcore.sky.annual import build_sky
     from rtvcore.sky.weather import read_epw
     from rtvcore.study import sun_discs, view_suns
-    from rtvcore.validation.facade_cases import case_text, case_views, selection_case
+    from rtvcore.validation.facade_cases import case_files, case_text, case_views, selection_case
     from rtvcore.validation.radiance_reference import radiance_view
 
     path = folder / f"{case}.rad"
     path.write_text(case_text(case))
+    for name, text in case_files(case).items():
+        (folder / name).write_text(text)
     weather = read_epw(WEATHER)
     cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
     sky = build_sky(weather, 4)

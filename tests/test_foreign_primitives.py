@@ -1,9 +1,9 @@
-"""Primitives only Radiance renders (BSDF, BRTDfunc, patterns, instances) with engine: radiance.
+"""Primitives only Radiance renders (BSDF, transfunc, patterns, instances) with engine: radiance.
 
 The compiler keeps what the project's own steps need (the surfaces' geometry for point
 checks, window groups naming shade materials) and passes the rest to Radiance; the Embree
 engine refuses such a scene naming the primitive.  A roller shade as a ``BRTDfunc`` whose
-specular transmission comes from a ``.cal`` file, rendered by the Radiance engine, must give
+specular transmission comes from a ``.cal`` file, rendered by either engine, must give
 the illuminance behind it that the same optics as a plain ``trans`` give in the Embree engine.
 """
 
@@ -23,6 +23,8 @@ from conftest import write
 #: transmittance 0.1, specular (direct-direct) transmittance 0.05 from a function file
 BRTD_SHADE = ("void BRTDfunc roller\n10 0 0 0 tsp tsp tsp 0 0 0 roller.cal\n0\n"
               "9 .3 .3 .3 .3 .3 .3 .1 .1 .1\n")
+#: a procedural material only Radiance renders (a transmitting one: a window group may name it)
+FOREIGN_SHADE = "void transfunc roller\n2 tsp roller.cal\n0\n6 .45 .45 .45 0 .333 .333\n"
 #: the same optics as trans: rd = C (1 - t) = 0.3, td = C t (1 - ts) = 0.1, ts = C t ts = 0.05
 TRANS_SHADE = "void trans roller\n0\n0\n7 .45 .45 .45 0 0 .333333333 .333333333\n"
 #: the window as a diffusing Klems BSDF (diffuse reflectance 0.3 each side, diffuse
@@ -43,19 +45,19 @@ def _room(tmp_path, shade: str, extra: str = ""):
 
 
 def test_embree_refuses_and_names_the_engine(tmp_path):
-    path = _room(tmp_path, BRTD_SHADE)
-    with pytest.raises(InputError, match=r"BRTDfunc.*engine: radiance") as err:
+    path = _room(tmp_path, FOREIGN_SHADE)
+    with pytest.raises(InputError, match=r"transfunc.*engine: radiance") as err:
         compile_scene([str(path)])
     assert "room.rad" in str(err.value) and ":1" in str(err.value)
     scene = compile_scene([str(path)], foreign_ok=True)
-    assert len(scene.foreign) == 1 and "BRTDfunc 'roller'" in scene.foreign[0]
+    assert len(scene.foreign) == 1 and "transfunc 'roller'" in scene.foreign[0]
     # geometry kept: the window is there for point checks, and a window group may name it
     assert scene.triangles_of_modifiers(["roller"]).sum() == 2
     check_window_groups(scene, [{"name": "north", "modifiers": ["roller"]}])
     scene.write(tmp_path / "scene.h5")
     back = Scene.read(tmp_path / "scene.h5")
-    assert back.foreign == scene.foreign and back.materials[0].mtype == "BRTDfunc"
-    with pytest.raises(InputError, match=r"Embree engine cannot render BRTDfunc 'roller'.*engine: radiance"):
+    assert back.foreign == scene.foreign and back.materials[0].mtype == "transfunc"
+    with pytest.raises(InputError, match=r"Embree engine cannot render transfunc 'roller'.*engine: radiance"):
         make_engine("embree", back, EngineSettings())
 
 
@@ -85,14 +87,15 @@ def test_klems_bsdf_and_patterns_pass_through(tmp_path):
                                emb.sensor_sky_coefficients(pos, nrm) @ sky, rtol=0.1)
 
 
-def test_brtdfunc_shade_matches_trans_in_embree(tmp_path):
+def test_brtdfunc_shade_matches_trans_in_both_engines(tmp_path):
     pytest.importorskip("pyradiance")
     settings = EngineSettings(bounces=2, sensor_samples=16384, mf=1)
     pos = np.array([[2.5, 8.5, 0.8], [1.0, 9.0, 1.5]])
     nrm = np.array([[0, 0, 1.0], [0, 1.0, 0]])
     brtd = _room(tmp_path, BRTD_SHADE)
-    rad = make_engine("radiance", compile_scene([str(brtd)], foreign_ok=True), settings,
-                      rad_files=[str(brtd)])
+    brtd_scene = compile_scene([str(brtd)])
+    rad = make_engine("radiance", brtd_scene, settings, rad_files=[str(brtd)])
+    emb_brtd = make_engine("embree", brtd_scene, settings)
     (tmp_path / "t").mkdir()
     trans = _room(tmp_path / "t", TRANS_SHADE)
     emb = make_engine("embree", compile_scene([str(trans)]), settings)
@@ -100,21 +103,23 @@ def test_brtdfunc_shade_matches_trans_in_embree(tmp_path):
     e_rad = rad.sensor_sky_coefficients(pos, nrm) @ sky
     e_emb = emb.sensor_sky_coefficients(pos, nrm) @ sky
     np.testing.assert_allclose(e_rad, e_emb, rtol=0.1)
+    np.testing.assert_allclose(emb_brtd.sensor_sky_coefficients(pos, nrm) @ sky, e_emb, rtol=0.05)
     # the direct-direct part: the sun's beam through the shade, 0.05 cos
     sun = np.array([[0.0, 0.8, 0.6]])
-    np.testing.assert_allclose(rad.direct_sun(pos[:1], nrm[:1], sun)[0, 0], 0.05 * 0.6, rtol=1e-3)
+    for eng in (rad, emb_brtd):
+        np.testing.assert_allclose(eng.direct_sun(pos[:1], nrm[:1], sun)[0, 0], 0.05 * 0.6, rtol=1e-3)
 
 
 def test_scene_compile_command(tmp_path, capsys):
-    """``rtv scene compile`` refuses a BRTDfunc naming engine: radiance, and with ``--radiance``
+    """``rtv scene compile`` refuses a transfunc naming engine: radiance, and with ``--radiance``
     (what a config's ``engine: radiance`` does) compiles it and says what Radiance renders."""
     from rtvcore.cli import main
-    path = _room(tmp_path, BRTD_SHADE)
+    path = _room(tmp_path, FOREIGN_SHADE)
     assert main(["scene", "compile", str(path), "-o", str(tmp_path / "a.h5")]) != 0
     assert "engine: radiance" in capsys.readouterr().err
     assert not (tmp_path / "a.h5").exists()
     assert main(["scene", "compile", str(path), "--radiance", "-o", str(tmp_path / "b.h5")]) in (0, None)
-    assert "rendered by Radiance only: BRTDfunc 'roller'" in capsys.readouterr().out
+    assert "rendered by Radiance only: transfunc 'roller'" in capsys.readouterr().out
     assert Scene.read(tmp_path / "b.h5").foreign
 
 
@@ -123,7 +128,7 @@ def test_config_engine_decides(tmp_path):
     import yaml
     from rtvcore.cli import main
     from conftest import EPW_TMY3
-    path = _room(tmp_path, BRTD_SHADE)
+    path = _room(tmp_path, FOREIGN_SHADE)
     for engine, ok in (("embree", False), ("radiance", True)):
         cfg = tmp_path / f"{engine}.yaml"
         cfg.write_text(yaml.safe_dump({

@@ -467,10 +467,10 @@ def test_radiance_engine_runs_the_whole_study(tmp_path):
 
 @pytest.mark.slow
 def test_radiance_engine_runs_a_brtdfunc_shade_study(tmp_path):
-    """`engine: radiance` with the office's glazing as a ``BRTDfunc`` whose specular
-    transmission comes from a ``.cal`` file next to the scene file: the workflow compiles
-    it (the Embree engine would refuse it), runs every step and the grid gets light through
-    it; the same study with ``engine: embree`` stops at the scene step naming the primitive."""
+    """`engine: radiance` with the office's glazing as a ``transfunc`` whose transmission
+    comes from a ``.cal`` file next to the scene file: the workflow compiles it (the Embree
+    engine would refuse it), runs every step and the grid gets light through it; the same
+    study with ``engine: embree`` stops at the scene step naming the primitive."""
     import pandas as pd
     pytest.importorskip("pyradiance")
     folder = workdir(tmp_path / "run")
@@ -479,8 +479,7 @@ def test_radiance_engine_runs_a_brtdfunc_shade_study(tmp_path):
     (scene / "shade.cal").write_text("tsp = 0.6;\n")
     office = (REPO / "config" / "scene" / "office.rad").read_text().replace(
         "void glass glass_south\n0\n0\n3 0.96 0.96 0.96\n",
-        "void BRTDfunc glass_south\n10 0 0 0 tsp tsp tsp 0 0 0 shade.cal\n0\n"
-        "9 .08 .08 .08 .08 .08 .08 .1 .1 .1\n")
+        "void transfunc glass_south\n2 tsp shade.cal\n0\n6 .5 .5 .5 0 .8 .8\n")
     (scene / "office.rad").write_text(office)
     cfg = yaml.safe_load(config_without(tmp_path, lightfield_grids=False).read_text())
     cfg["scene"]["files"] = [str(scene / "office.rad")]
@@ -489,7 +488,7 @@ def test_radiance_engine_runs_a_brtdfunc_shade_study(tmp_path):
     refused = run(folder, "--config", "study=brtd_embree", "engine=embree", configfile=path)
     assert refused.returncode != 0
     log = (folder / "results" / "brtd_embree" / "logs" / "scene.log").read_text()
-    assert "BRTDfunc" in log and "engine: radiance" in log
+    assert "transfunc" in log and "engine: radiance" in log
     proc = run(folder, "--config", "study=brtd_radiance", "engine=radiance", configfile=path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     grid = pd.read_csv(folder / "results" / "brtd_radiance" / "grids" / "desk_row.csv")

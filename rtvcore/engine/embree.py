@@ -45,11 +45,12 @@ from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, Tr
 from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces
-from rtvcore.engine.surfaces import (KIND_BLACK, KIND_GLASS, KIND_OPAQUE, KIND_PASS, SurfaceTable,
-                                     glass_fresnel, glossy_side, glossy_sun)
+from rtvcore.engine.surfaces import (KIND_BLACK, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
+                                     SurfaceTable, glass_fresnel, glossy_side, glossy_sun)
+from rtvcore.scene.function_materials import FunctionMaterial
 
 #: the vertex fields :meth:`EmbreeEngine._own_sun_estimates` reads (besides ``rid``)
-OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td", "tg")
+OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td", "tg", "tri")
 
 
 def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -155,6 +156,14 @@ class EmbreeEngine(EngineQueries):
                        "alpha": sf.alpha[mi], "td": sf.td[mi], "ts": sf.ts[mi]}
         for key in ("rd", "rs", "td", "ts"):  # black and invisible surfaces scatter nothing
             self._lobes[key][np.isin(self._lobes["kind"], [KIND_BLACK, KIND_PASS])] = 0.0
+        #: BRTDfunc materials by material index, evaluated per ray (world coordinates)
+        self._functions = {i: FunctionMaterial(m.function, scene.origin, m.name)
+                           for i, m in enumerate(scene.materials) if m.mtype == "BRTDfunc"}
+        #: triangles of a BRTDfunc with a directional-diffuse function towards sources
+        self._brtd_tri = np.zeros(len(mi), dtype=bool)
+        for i, f in self._functions.items():
+            if f.spec.has_brtd:
+                self._brtd_tri[mi == i] = True
         diag = float(np.linalg.norm(np.ptp(scene.vertices, axis=0))) if len(scene.vertices) else 1.0
         #: ray offset [m]: far above float32 rounding of local coordinates, far below a 1 mm gap
         self.eps = max(2e-6 * diag, 2e-5)
@@ -213,6 +222,7 @@ class EmbreeEngine(EngineQueries):
         other._lobes["kind"][g] = 0
         other._lobes["rd"][g], other._lobes["td"][g] = r[self.tri_group[g]], t[self.tri_group[g]]
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
+        other._brtd_tri = self._brtd_tri & ~g
         other.images = dataclasses.replace(self.images, plane_of=np.where(g, -1, self.images.plane_of))
         other._image_first = other.images.plane_of >= 0     # a shade shows no sun image
         other.lobe_planes = dataclasses.replace(self.lobe_planes,
@@ -266,7 +276,8 @@ class EmbreeEngine(EngineQueries):
             kind, ts, alpha = self._lobes["kind"], self._lobes["ts"], self._lobes["alpha"]
             # a rough transmitter (trans of roughness > 0) stops a beam, as Radiance's shadow
             # rays: the sun reaches what is behind it through its lobe (surfaces.transmission_lobe)
-            stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == 0) & (ts > 0) & (alpha <= 0)))
+            stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == KIND_FUNC) & (ts > 0))
+                     | ((kind == 0) & (ts > 0) & (alpha <= 0)))
             parts = []
             for mask in (stop, ~stop):
                 scene = None
@@ -314,7 +325,7 @@ class EmbreeEngine(EngineQueries):
             unset = first_group[idx] < 0
             first_group[idx[unset]] = tg[unset]
             dd = d[idx]
-            factor = self._layer_transmittance(tri, dd)
+            factor = self._layer_transmittance(tri, dd, o + dist[:, None] * dd)
             trans[idx] *= factor
             go = factor > 0
             idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
@@ -325,10 +336,13 @@ class EmbreeEngine(EngineQueries):
             return trans, np.where(trans > 0, first_group, -1)
         return trans
 
-    def _layer_transmittance(self, tri: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Beam transmittance of crossing triangles ``tri`` (n,) along directions ``d`` (n, 3):
-        glass by Fresnel at the incidence, ``illum`` 1, other surfaces their specular
-        transmission (0: a blocker), (n,) float64."""
+    def _layer_transmittance(self, tri: np.ndarray, d: np.ndarray,
+                             p: np.ndarray | None = None) -> np.ndarray:
+        """Beam transmittance of crossing triangles ``tri`` (n,) along directions ``d`` (n, 3)
+        at local points ``p`` (n, 3; None: the origin, for expressions of the point): glass
+        by Fresnel at the incidence, ``illum`` 1, a ``BRTDfunc`` its specular transmission
+        expression for the beam, other surfaces their specular transmission (0: a blocker),
+        (n,) float64."""
         mat = self.material_index[tri]
         kind = self._lobes["kind"][tri]
         factor = np.zeros(len(tri))
@@ -338,10 +352,56 @@ class EmbreeEngine(EngineQueries):
             factor[glass] = glass_fresnel(cos_i, self.surfaces.tn[mat[glass]],
                                           self.surfaces.ior[mat[glass]])[1]
         factor[kind == KIND_PASS] = 1.0
+        func = np.flatnonzero(kind == KIND_FUNC)
+        if len(func):
+            at = np.zeros((len(func), 3)) if p is None else p[func]
+            factor[func] = self._function_lobes(tri[func], d[func], at)[3]
         opaque = kind == 0
         factor[opaque] = np.where(self._lobes["alpha"][tri[opaque]] > 0, 0.0,
                                   self._lobes["ts"][tri[opaque]])
         return factor
+
+    def _function_lobes(self, tri: np.ndarray, d: np.ndarray, p: np.ndarray):
+        """The lobes of ``BRTDfunc`` triangles ``tri`` (m,) for rays ``d`` (m, 3) hitting them at
+        local points ``p`` (m, 3): (rd, rs, td, ts) (m,) float64 each, rd the side's diffuse
+        reflectance, rs / ts the specular expressions' values."""
+        out = [np.zeros(len(tri)) for _ in range(4)]
+        mat = self.material_index[tri]
+        for i in np.unique(mat):
+            rows = np.flatnonzero(mat == i)
+            f = self._functions[int(i)]
+            n = self.normals[tri[rows]].astype(np.float64)
+            dd = np.asarray(d, dtype=np.float64)[rows]
+            out[0][rows] = f.diffuse_reflectance(dd, n)
+            out[1][rows], out[3][rows] = f.specular(dd, n, np.asarray(p, dtype=np.float64)[rows])
+            out[2][rows] = f.td
+        return tuple(out)
+
+    def _directional(self, alpha, rs, tg, tri) -> np.ndarray:
+        """Vertices with a lobe towards a source that depends on the incoming direction: rough
+        reflection or transmission, or a ``BRTDfunc``'s directional-diffuse function, (m,) bool."""
+        return ((alpha > 0) & ((rs > 0) | (tg > 0))) | self._brtd_tri[tri]
+
+    def _lobe_sun(self, d, wo, nf, alpha, rs, tg, tri, p) -> np.ndarray:
+        """The direction-dependent lobes of vertices towards sources ``wo`` ((m, 3) or (3,)):
+        :func:`~rtvcore.engine.surfaces.glossy_sun` plus a ``BRTDfunc``'s directional-diffuse
+        function times |cos| (as Radiance's ``dirbrdf``), (m,) float64 [1/sr]."""
+        out = glossy_sun(d, wo, nf, alpha, rs, tg)
+        f = np.flatnonzero(self._brtd_tri[tri])
+        if len(f):
+            wo_f = np.broadcast_to(np.asarray(wo, dtype=np.float64), (len(d), 3))[f]
+            t = tri[f]
+            mat = self.material_index[t]
+            n = self.normals[t].astype(np.float64)
+            dd = np.asarray(d, dtype=np.float64)[f]
+            pp = np.asarray(p, dtype=np.float64)[f]
+            cos = np.abs(np.einsum("ij,ij->i", wo_f, n))
+            val = np.zeros(len(f))
+            for i in np.unique(mat):
+                r = np.flatnonzero(mat == i)
+                val[r] = self._functions[int(i)].brtd(dd[r], n[r], pp[r], wo_f[r], SUN_SOLID_ANGLE)
+            out[f] += np.maximum(val, 0.0) * cos
+        return out
 
     # ---- the path tracer --------------------------------------------------
     def _trace(self, o, d, rid, n_out, weight, rng, sequence=None, normals=None, **mode):
@@ -408,10 +468,11 @@ class EmbreeEngine(EngineQueries):
         can = n_diff <= self.settings.bounces
         cs = nf @ direction
         value = np.where(can, _diffuse_sun(cs, rd, td), 0.0)
-        rough = can & (alpha > 0) & glossy_side(cs, rs, tg)
+        brtd = self._brtd_tri[tri]
+        rough = can & (((alpha > 0) & glossy_side(cs, rs, tg)) | brtd)
         if rough.any():
-            value[rough] += glossy_sun(d[rough], direction, nf[rough], alpha[rough], rs[rough],
-                                       tg[rough])
+            value[rough] += self._lobe_sun(d[rough], direction, nf[rough], alpha[rough], rs[rough],
+                                           tg[rough], tri[rough], p[rough])
         go = value > 0
         if not go.any():
             return
@@ -569,7 +630,7 @@ class EmbreeEngine(EngineQueries):
                         # only vertices with a lobe towards a sun add anything (the others,
                         # e.g. on glass, add exact zeros): those copied once per pair
                         live = np.flatnonzero(((v["rd"] > 0) | (v["td"] > 0)
-                                               | ((v["alpha"] > 0) & ((v["rs"] > 0) | (v["tg"] > 0))))
+                                               | self._directional(v["alpha"], v["rs"], v["tg"], v["tri"]))
                                               & (self._vertex_weights(v) > 0))
                         take, rid = _per_pair(v["rid"][live], n_pair, first_pair)
                         take = live[take]
@@ -620,11 +681,12 @@ class EmbreeEngine(EngineQueries):
         cs = nf @ dirs.astype(np.float32).T                # (g, k) cosines at the cells
         f = _diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
         w = self._vertex_weights(v)
-        rough = np.flatnonzero((v["alpha"] > 0) & ((v["rs"] > 0) | (v["tg"] > 0)) & (w > 0))
+        rough = np.flatnonzero(self._directional(v["alpha"], v["rs"], v["tg"], v["tri"]) & (w > 0))
         need = f > 0
         if len(rough):
             need[owner[rough]] |= glossy_side(cs[owner[rough]], v["rs"][rough][:, None],
-                                              v["tg"][rough][:, None])
+                                              v["tg"][rough][:, None]) \
+                | self._brtd_tri[v["tri"][rough]][:, None]
         ri, sj = np.nonzero(need)
         trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
         trans[ri, sj] = self._shadow(v["p"][rep[ri]], nf[ri], cs[ri, sj], suns[sj], plane)
@@ -637,8 +699,9 @@ class EmbreeEngine(EngineQueries):
             fi, fj = np.nonzero((cs[oc] != 0) & (trans[oc] > 0))
             if len(fi):
                 rows = rough[fi]
-                lobe[fi, fj] = glossy_sun(v["d"][rows], dirs[fj], v["nf"][rows], v["alpha"][rows],
-                                          v["rs"][rows], v["tg"][rows]) * trans[oc[fi], fj]
+                lobe[fi, fj] = self._lobe_sun(v["d"][rows], dirs[fj], v["nf"][rows],
+                                              v["alpha"][rows], v["rs"][rows], v["tg"][rows],
+                                              v["tri"][rows], v["p"][rows]) * trans[oc[fi], fj]
             per_ray = sparse.csr_matrix((w[rough], (v["rid"][rough], np.arange(len(rough)))),
                                         shape=(m, len(rough)))
             out += per_ray @ lobe
@@ -661,15 +724,15 @@ class EmbreeEngine(EngineQueries):
         lobe values times transmittance, (n,)."""
         cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), dirs)
         f = _diffuse_sun(cs, v["rd"], v["td"])
-        rough = (v["alpha"] > 0) & glossy_side(cs, v["rs"], v["tg"])
+        rough = ((v["alpha"] > 0) & glossy_side(cs, v["rs"], v["tg"])) | self._brtd_tri[v["tri"]]
         idx = np.flatnonzero(((f > 0) | rough) & (w > 0))
         trans = np.zeros(len(w))
         trans[idx] = self._shadow(v["p"][idx], v["nf"][idx], cs[idx], s[idx], plane)
         val = f * trans
         r = np.flatnonzero(rough & (trans > 0))
         if len(r):
-            val[r] += glossy_sun(v["d"][r], dirs[r], v["nf"][r], v["alpha"][r], v["rs"][r],
-                                 v["tg"][r]) * trans[r]
+            val[r] += self._lobe_sun(v["d"][r], dirs[r], v["nf"][r], v["alpha"][r], v["rs"][r],
+                                     v["tg"][r], v["tri"][r], v["p"][r]) * trans[r]
         return val
 
     def _vertex_weights(self, v: dict) -> np.ndarray:

@@ -28,7 +28,7 @@ from scipy import sparse
 
 from rtvcore.engine.mirrors import REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL
 from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, mis_weight, portal_rays
-from rtvcore.engine.surfaces import (KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample,
+from rtvcore.engine.surfaces import (KIND_FUNC, KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample,
                                      reflect, transmission_sample)
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 
@@ -374,7 +374,8 @@ class PathTracer:
         return np.flatnonzero(split)
 
     def surface(self, s: PathState, dist: np.ndarray, tri: np.ndarray) -> Vertex:
-        """The hit points and the lobes of the surfaces hit (glass by Fresnel)."""
+        """The hit points and the lobes of the surfaces hit (glass by Fresnel, ``BRTDfunc`` by
+        its expressions)."""
         eng, lb = self.eng, self.lobes
         p = s.o + dist[:, None] * s.d
         kind = lb["kind"].take(tri)
@@ -388,6 +389,11 @@ class PathTracer:
             ig = np.flatnonzero(glass)
             mat = eng.material_index.take(tri.take(ig))
             rs[ig], ts[ig] = glass_fresnel(cos_i.take(ig), eng.surfaces.tn[mat], eng.surfaces.ior[mat])
+        func = kind == KIND_FUNC
+        if func.any():   # BRTDfunc: each ray's own lobes
+            i = np.flatnonzero(func)
+            rd[i], rs[i], td[i], ts[i] = eng._function_lobes(tri.take(i), s.d.take(i, axis=0),
+                                                             p.take(i, axis=0))
         return Vertex(p, nf, tri, kind, rd, rs, alpha, td, ts, dist)
 
     def estimate(self, s: PathState, v: Vertex, n_orig: int) -> None:
@@ -419,12 +425,12 @@ class PathTracer:
         if mode.split_view and seen.any():
             for rows, li, lw in ((np.flatnonzero(seen), t.view_i, t.view_w),
                                  (np.flatnonzero(~seen), t.acc_i, t.acc_w)):
-                self.eng._sun_event(*take(fields_, rows), mode.sun, li, lw)
+                self.eng._sun_event(*take(fields_, rows), mode.sun, li, lw, tri=v.tri.take(rows))
         elif mode.by_group:
             self.eng._sun_event(*(a[o] for a in fields_), mode.sun, t.acc_i, t.acc_w,
                                 slots=(self.n_slots, s.pgroup[o]), tri=v.tri[o])
         else:
-            self.eng._sun_event(*(a[o] for a in fields_), mode.sun, t.acc_i, t.acc_w)
+            self.eng._sun_event(*(a[o] for a in fields_), mode.sun, t.acc_i, t.acc_w, tri=v.tri[o])
 
     def scatter(self, s: PathState, v: Vertex, copies: np.ndarray, n_orig: int) -> np.ndarray:
         """Choose each path's next event (0 diffuse reflection, 1 specular reflection, 2

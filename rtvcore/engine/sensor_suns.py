@@ -23,7 +23,6 @@ from scipy import sparse
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine import shadow_regions
 from rtvcore.engine.mirrors import reflect_about
-from rtvcore.engine.surfaces import glossy_sun
 
 #: recorded path vertices held at once (about 80 bytes each) before their suns are estimated
 MAX_VERTICES = 1 << 22
@@ -114,7 +113,8 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
                                 shape=(n * n_slots, len(rep)))
     free = np.flatnonzero(~fixed & (w > 0))
     w_free = sparse.csr_matrix((w[free], (v["rid"][free], owner[free])), shape=(n, len(rep)))
-    rough = np.flatnonzero((v["alpha"] > 0) & ((v["rs"] > 0) | (v["tg"] > 0)) & (w > 0))
+    rough = np.flatnonzero(engine._directional(v["alpha"], v["rs"], v["tg"], v["tri"]) & (w > 0))
+    brtd = engine._brtd_tri[v["tri"][rough]]     # a BRTDfunc's function reaches both sides
     cell_v = {f: v[f][rep] for f in ("p", "nf", "rd", "td")}
     # cells in nested regions whose shadow rays towards one sun four corner rays settle
     regions = shadow_regions.cell_regions(cell_v["p"], key[rep], cell_v["nf"], cells,
@@ -122,9 +122,9 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
     sc = regions.side_cell
     sides = {"nf": cell_v["nf"][sc], "rd": cell_v["rd"][sc][:, None],
              "td": cell_v["td"][sc][:, None],
-             "rough_r": np.bincount(regions.side[owner[rough]], weights=v["rs"][rough] > 0,
+             "rough_r": np.bincount(regions.side[owner[rough]], weights=(v["rs"][rough] > 0) | brtd,
                                     minlength=len(sc))[:, None] > 0,
-             "rough_t": np.bincount(regions.side[owner[rough]], weights=v["tg"][rough] > 0,
+             "rough_t": np.bincount(regions.side[owner[rough]], weights=(v["tg"][rough] > 0) | brtd,
                                     minlength=len(sc))[:, None] > 0}
     by_cell = np.argsort(owner[rough], kind="stable")
     count = np.bincount(owner[rough], minlength=len(rep))
@@ -185,8 +185,8 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
     for b in range(0, len(pair), batch):
         x, pr = verts[b:b + batch], pair[b:b + batch]
         j = sj[pr]
-        lobe = glossy_sun(v["d"][x], dirs[j], v["nf"][x], v["alpha"][x], v["rs"][x],
-                          v["tg"][x]) * trans[pr]
+        lobe = engine._lobe_sun(v["d"][x], dirs[j], v["nf"][x], v["alpha"][x], v["rs"][x],
+                                v["tg"][x], v["tri"][x], v["p"][x]) * trans[pr]
         target = np.where(slot[x] >= 0, row[x], v["rid"][x] * n_slots + bslot[pr])
         part += np.bincount(target * c + j, weights=w[x] * lobe,
                             minlength=part.size).reshape(part.shape)

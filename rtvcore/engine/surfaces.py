@@ -26,7 +26,11 @@ ts            specular transmission, straight through (thin surface)
   at normal incidence for n = 1.52), both delta;
 - ``glow``, ``light``: black (emission is not part of daylight coefficients);
 - ``illum``: invisible (rays pass through), as a secondary source with no
-  alternate material is for view rays.
+  alternate material is for view rays;
+- ``BRTDfunc``: its lobes per ray from its expressions (:mod:`rtvcore.scene.function_materials`,
+  kind ``KIND_FUNC``): the table holds its diffuse values (rd the larger of front and back)
+  and 1 where a specular reflection or transmission expression is not 0, a flag the
+  engine replaces by each ray's value.
 
 Radiance's small Fresnel increase of plastic and metal specularity at
 grazing angles is modelled for the sun's images in smooth planes only
@@ -44,7 +48,7 @@ from rtvcore.geometry.frames import orthonormal_basis
 from rtvcore.scene.materials import Material
 from rtvcore.sky.solar import SUN_SOLID_ANGLE
 
-KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS = 0, 1, 2, 3
+KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS, KIND_FUNC = 0, 1, 2, 3, 4
 
 
 def grey(rgb) -> float:
@@ -93,6 +97,12 @@ class SurfaceTable:
                 kind[i] = KIND_BLACK
             elif m.mtype == "illum":
                 kind[i] = KIND_PASS
+            elif m.mtype == "BRTDfunc":
+                kind[i] = KIND_FUNC
+                front, back, trans_d = m.function.diffuse
+                t["rd"][i], t["td"][i] = max(front, back), trans_d
+                t["rs"][i] = float(m.function.reflects)
+                t["ts"][i] = float(m.function.transmits)
         return cls(kind, t["rd"], t["rs"], t["alpha"], t["td"], t["ts"], t["tn"], ior)
 
 

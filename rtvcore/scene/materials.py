@@ -14,6 +14,8 @@ mirror     red green blue                                          0 or 1
 glow       red green blue max_radius                               0
 light      red green blue                                          0
 illum      red green blue                                          0 or 1
+BRTDfunc   9+: front, back diffuse reflectance, diffuse            10+
+           transmittance (r g b each)  (:mod:`function_materials`)
 =========  =====================================================  ==========
 
 ``void`` marks a surface that is not part of the scene (Radiance drops it).
@@ -35,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtvcore.errors import InputError
+from rtvcore.scene.function_materials import FunctionSpec, spec_of
 from rtvcore.scene.radfile import Primitive
 
 #: number of real arguments allowed per material type
@@ -47,6 +50,7 @@ MATERIAL_NREALS: dict[str, tuple[int, ...]] = {
     "glow": (4,),
     "light": (3,),
     "illum": (3,),
+    "BRTDfunc": (9,),     # at least 9 (more are the function file's arguments)
 }
 #: number of string arguments allowed per material type
 MATERIAL_NSTRS: dict[str, tuple[int, ...]] = {
@@ -73,7 +77,7 @@ UNSUPPORTED = {
     "metfunc": "procedural materials", "transfunc": "procedural materials",
     "plasdata": "data materials", "metdata": "data materials",
     "transdata": "data materials", "spotlight": "spotlights", "ashik2": "ashik2",
-    "WGMDfunc": "procedural materials", "BRTDfunc": "BRTDfunc materials",
+    "WGMDfunc": "procedural materials",
     "plastic2": "anisotropic materials", "metal2": "anisotropic materials",
     "trans2": "anisotropic materials",
 }
@@ -85,7 +89,7 @@ UNSUPPORTED = {
 #: skies and suns belong to the sky step with either engine)
 FOREIGN = {
     **{t: "material" for t in (
-        "BSDF", "aBSDF", "BRTDfunc", "plasfunc", "metfunc", "transfunc", "plasdata",
+        "BSDF", "aBSDF", "plasfunc", "metfunc", "transfunc", "plasdata",
         "metdata", "transdata", "WGMDfunc", "plastic2", "metal2", "trans2", "ashik2",
         "dielectric", "interface", "prism1", "prism2", "mist", "antimatter", "spotlight",
         "mixfunc", "mixdata", "mixpict", "mixtext")},
@@ -115,12 +119,16 @@ class Material:
         Values in the order of :data:`PARAM_NAMES`.
     alternate : str
         Alternate material name (``mirror``, ``illum``), or ``""``.
+    function : FunctionSpec or None
+        A ``BRTDfunc``'s expressions, function file and arguments
+        (:mod:`rtvcore.scene.function_materials`).
     """
 
     name: str
     mtype: str
     params: tuple[float, ...]
     alternate: str = ""
+    function: FunctionSpec | None = None
 
     @property
     def reflectance(self) -> float:
@@ -242,13 +250,21 @@ class MaterialTable:
                 raise InputError(f"alias '{prim.ident}' refers to '{ref}', which is not a "
                                  "material defined before it", prim.path, prim.line)
             base = self.materials[self._index[ref]]
-            self._add(Material(prim.ident, base.mtype, base.params, base.alternate))
+            self._add(Material(prim.ident, base.mtype, base.params, base.alternate, base.function))
             return
         if prim.modifier != "void" and not (foreign_ok and prim.modifier in self._foreign_modifiers):
             raise InputError(f"{prim.ptype} '{prim.ident}' has modifier '{prim.modifier}': "
                              "materials must be modified by void (patterns, textures and "
                              "mixtures are not supported by the Embree engine; with engine: "
                              "radiance, Radiance applies them)", prim.path, prim.line)
+        if prim.ptype == "BRTDfunc":
+            if prim.iargs:
+                raise InputError(f"BRTDfunc '{prim.ident}' takes no integer arguments",
+                                 prim.path, prim.line)
+            spec = spec_of(prim.ident, prim.sargs, prim.rargs, prim.path, prim.line)
+            params = (*(float(v) for v in prim.rargs[:3]), 0.0, 0.0, 0.0, 0.0, 0.0)
+            self._add(Material(prim.ident, prim.ptype, params, "", spec))
+            return
         nreal = MATERIAL_NREALS[prim.ptype]
         if len(prim.rargs) not in nreal:
             allowed = " or ".join(str(k) for k in nreal)

@@ -16,6 +16,7 @@ materials/name      (j,) str        material names
 materials/type      (j,) str        Radiance type (plastic, glass, ...)
 materials/params    (j, 8) float64  see :data:`rtvcore.scene.materials.PARAM_NAMES`
 materials/alternate (j,) str        alternate material name or ""
+materials/function  (j,) str        a BRTDfunc's FunctionSpec as JSON, else ""
 ==================  ==============  =============================================
 
 Root attributes: ``origin`` (3 float64, the world position of local
@@ -42,11 +43,12 @@ from rtvcore.errors import InputError
 from rtvcore.h5store import atomic_h5, open_checked, sha256_file
 from rtvcore.scene.materials import (FOREIGN, MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
                         MaterialTable, params_array)
+from rtvcore.scene.function_materials import FunctionSpec
 from rtvcore.scene.radfile import parse_file, parse_text
 from rtvcore.scene.tessellate import CURVED_TYPES, SURFACE_TYPES, newell_normal, tessellate, triangle_areas
 
 SCHEMA = "rtv-scene"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 #: triangles whose area is below this [m2] are dropped as degenerate
 MIN_TRIANGLE_AREA = 1e-10
 
@@ -156,6 +158,9 @@ class Scene:
             g.create_dataset("params", data=params_array(self.materials))
             g.create_dataset("alternate", data=np.array([m.alternate for m in self.materials],
                                                         dtype=object), dtype=str_dt)
+            g.create_dataset("function", data=np.array(
+                [m.function.to_json() if m.function else "" for m in self.materials],
+                dtype=object), dtype=str_dt)
             g.attrs["param_names"] = json.dumps(PARAM_NAMES)
 
     @classmethod
@@ -182,6 +187,8 @@ class Scene:
                 types = [s.decode() for s in g["type"][()]]
                 params = g["params"][()]
                 alts = [s.decode() for s in g["alternate"][()]]
+                funcs = [FunctionSpec.from_json(s.decode()) if s else None
+                         for s in g["function"][()]]
                 origin = np.asarray(f.attrs["origin"], dtype=np.float64)
                 dropped = int(f.attrs.get("degenerate_dropped", 0))
                 shash = str(f.attrs.get("scene_hash", ""))
@@ -194,7 +201,8 @@ class Scene:
         ok = (verts.ndim == 2 and verts.shape[1] == 3 and tris.ndim == 2 and tris.shape[1] == 3
               and normals.shape == (m, 3) and mat_index.shape == (m,) and surf_index.shape == (m,)
               and params.shape == (len(names), len(PARAM_NAMES)) and origin.shape == (3,)
-              and len(types) == len(names) == len(alts) and len(surfaces) == len(surf_mod)
+              and len(types) == len(names) == len(alts) == len(funcs)
+              and len(surfaces) == len(surf_mod)
               and len(curved) in (0, len(surfaces)))
         if ok and m:
             ok = (tris.min() >= 0 and tris.max() < len(verts) and mat_index.min() >= 0
@@ -205,8 +213,8 @@ class Scene:
         for t in types:
             if t not in MATERIAL_NREALS and not (foreign and FOREIGN.get(t) == "material"):
                 raise InputError(f"compiled scene has unknown material type '{t}'", str(path))
-        mats = [Material(n, t, tuple(float(x) for x in p), a)
-                for n, t, p, a in zip(names, types, params, alts)]
+        mats = [Material(n, t, tuple(float(x) for x in p), a, fn)
+                for n, t, p, a, fn in zip(names, types, params, alts, funcs)]
         return cls(verts, tris, normals, mat_index, surf_index, surfaces, surf_mod, mats, origin,
                    dropped, shash, sources, curved, foreign)
 
@@ -452,6 +460,9 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         hasher.update(digest.encode())
         hasher.update(json.dumps(spec, sort_keys=True).encode())
         sources.append({"file": str(spec["file"]), "sha256": digest})
+    for mat in table.materials:     # a BRTDfunc's function file is part of the inputs
+        if mat.function is not None:
+            hasher.update(mat.function.to_json().encode())
     hasher.update(json.dumps({"tolerance": tolerance, "version": SCHEMA_VERSION}).encode())
     scene = _assemble(parts, table, hasher.hexdigest(), sources)
     scene.foreign = foreign

@@ -12,7 +12,11 @@ south face is the case:
   reflection of the sun is a glossy lobe;
 - ``rough_pane``: the room turned round, its window in the south wall a rough translucent
   pane (``trans``, roughness 0.04, specular transmittance 0.32) with the sun behind it, no
-  building across.
+  building across;
+- ``roller_shade``: the south room's clear window with a roller shade 5 cm inside it, a
+  ``BRTDfunc`` whose openness (direct-direct transmittance, 5 % at normal incidence) and
+  direct-hemispherical transmittance follow the Roos model of angular dependence from a
+  function file (:data:`ROLLER_CAL`); the sun seen through its openness.
 
 :func:`case_text` gives a case's Radiance scene text; :func:`case_views` its view points
 (position, direction); :func:`selection_case` the case whose sun images (or directly seen
@@ -71,6 +75,27 @@ SOUTH_ROOM = ROOM.replace("wall polygon s\n0\n0\n12 0 0 0 5 0 0 5 0 3 0 0 3\n", 
 #: rd = C (1 - t) = 0.36, td = C t (1 - ts) = 0.216, ts = C t ts = 0.324
 FROSTED = "void trans pane\n0\n0\n7 .9 .9 .9 0 .04 .6 .6\n"
 
+#: a roller-shade fabric for BRTDfunc: the Roos model tau(theta) = tau0 (1 - a z^alpha - (1 - a)
+#: z^beta), z the incidence angle over 90 degrees, for the openness and for the
+#: direct-hemispherical transmittance; the diffuse transmittance (arg 7, for the sky and
+#: interreflections) and the sun's scattered excess over it (a Lambertian BRTD)
+ROLLER_CAL = """{ Roller-shade fabric, the Roos model of angular dependence.  Real arguments after the
+  nine diffuse ones: A10 openness at normal incidence, A11 direct-hemispherical
+  transmittance at normal incidence, then a alpha beta of the openness, a alpha beta of the
+  direct-hemispherical transmittance. }
+zr(c) = Acos(c) / (PI/2);
+roos(t0, a, al, be, c) = t0 * max(0, 1 - a*zr(c)^al - (1 - a)*zr(c)^be);
+tdd = roos(arg(10), arg(12), arg(13), arg(14), RdotP);
+cosl(x, y, z) = x*NxP + y*NyP + z*NzP;
+excess(c) = max(0, roos(arg(11), arg(15), arg(16), arg(17), c) - roos(arg(10), arg(12), arg(13), arg(14), c) - arg(7));
+tsun(x, y, z) = if(-cosl(x, y, z), excess(-cosl(x, y, z)) / PI, 0);
+"""
+#: the shade: diffuse reflectance 0.55 (room side) / 0.5, diffuse transmittance 0.06, openness
+#: 0.05, direct-hemispherical transmittance 0.16 at normal incidence
+ROLLER = ("void BRTDfunc roller\n10 0 0 0 tdd tdd tdd tsun tsun tsun roller.cal\n0\n"
+          "17 .5 .5 .5 .55 .55 .55 .06 .06 .06 .05 .16 .9 4 8 .6 2 6\n"
+          "roller polygon shade\n0\n0\n12 .5 .05 .8 4.5 .05 .8 4.5 .05 2.4 .5 .05 2.4\n")
+
 #: view points (position (3,), direction (3,)) that see the facade through the window
 VIEWS = {
     "centre": (np.array([2.5, 8.5, 1.2]), np.array([0.0, 1.0, 0.0])),
@@ -83,8 +108,10 @@ SOUTH_VIEWS = {
     "centre": (np.array([2.5, 2.5, 1.2]), np.array([0.0, -1.0, 0.0])),
     "side": (np.array([1.2, 2.0, 1.2]), np.array([np.sin(np.radians(30)), -np.cos(np.radians(30)), 0.0])),
 }
+#: the cases in the south room, whose views look south
+SOUTH_CASES = ("rough_pane", "roller_shade")
 #: every case
-ALL_CASES = (*CASES, "rough_pane")
+ALL_CASES = (*CASES, *SOUTH_CASES)
 
 
 def case_text(case: str) -> str:
@@ -93,17 +120,24 @@ def case_text(case: str) -> str:
         return FROSTED + SOUTH_ROOM.replace("void glass pane\n0\n0\n3 .96 .96 .96\n", "")
     if case == "clear_south":
         return SOUTH_ROOM
+    if case == "roller_shade":
+        return SOUTH_ROOM + ROLLER
     if case not in CASES:
         raise KeyError(f"unknown facade case '{case}'; cases: {', '.join(ALL_CASES)}")
     return ROOM + CASES[case]
 
 
+def case_files(case: str) -> dict[str, str]:
+    """The files a case's scene text refers to (name -> text), written beside it."""
+    return {"roller.cal": ROLLER_CAL} if case == "roller_shade" else {}
+
+
 def case_views(case: str) -> dict:
     """The view points of a case: name -> (position (3,), direction (3,))."""
-    return SOUTH_VIEWS if case == "rough_pane" else VIEWS
+    return SOUTH_VIEWS if case in SOUTH_CASES else VIEWS
 
 
 def selection_case(case: str) -> tuple[str, bool]:
     """The case whose sun picks a case's hours and whether by its images in the facade plane
     (True) or by the directly seen disc (False: the pane as clear glass)."""
-    return ("clear_south", False) if case == "rough_pane" else ("polished_facade", True)
+    return ("clear_south", False) if case in SOUTH_CASES else ("polished_facade", True)

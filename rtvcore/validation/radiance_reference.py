@@ -97,7 +97,9 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
     rows, t_pict, t_ev = [], [], []
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
         tmp = Path(tmp)
-        env = {**env, "RAYPATH": os.pathsep.join([str(tmp), env.get("RAYPATH", ".")])}
+        # the scene files' folders too: their function files (BRTDfunc .cal, BSDF .xml)
+        folders = list(dict.fromkeys(str(Path(f).resolve().parent) for f in rad_files))
+        env = {**env, "RAYPATH": os.pathsep.join([str(tmp), *folders, env.get("RAYPATH", ".")])}
         for i, (h, (sun, dni_w, dhi_w)) in enumerate(zip(hours, sky_rows)):
             if patch_skies is not None:
                 write_hour_sky(tmp, "sky", np.asarray(patch_skies[i]), mf, np.asarray(sun), dni_w)
