@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from rtvcore.engine import EngineSettings, make_engine, shadow_regions
-from rtvcore.engine.embree import _cells
+from rtvcore.engine.shadow_regions import shadow_cells
 from rtvcore.metrics.grid import GRID_SUN_CELL
 from rtvcore.scene.model import compile_scene
 
@@ -45,7 +45,7 @@ def _pairs(eng, p, sun, sizes):
     nf = np.tile(np.float32([0, 0, 1]), (len(p), 1))
     key = np.zeros(len(p), dtype=np.int64)
     local = eng.scene.to_local(p).astype(np.float32)
-    reg = shadow_regions.cell_regions(local, key, nf, _cells, eng.eps, sizes)
+    reg = shadow_regions.cell_regions(local, key, nf, shadow_cells, eng.eps, sizes)
     blockers, _, pieces = eng._blocker_parts()[:3]
     return shadow_regions.candidate_pairs(reg, np.ones((1, 1), bool), np.array([sun]), blockers,
                                           eng.eps, pieces)

@@ -44,55 +44,13 @@ from rtvcore.engine.mirrors import (image_discs, image_planes, mirror_planes, re
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
 from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
-from rtvcore.engine.shadow_regions import convex_pieces
+from rtvcore.engine.shadow_regions import convex_pieces, shadow_cells
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
-                                     SurfaceTable, glass_fresnel, glossy_side, glossy_sun)
+                                     SurfaceTable, diffuse_sun, glass_fresnel, glossy_side, glossy_sun)
 from rtvcore.scene.function_materials import FunctionMaterial
 
 #: the vertex fields :meth:`EmbreeEngine._own_sun_estimates` reads (besides ``rid``)
 OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td", "tg", "tri")
-
-
-def _cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
-    """Group points (n, 3) on triangles (n,) into cells of size ``cell`` [m] per triangle.
-
-    Returns the first member of each group (g,) and each point's group (n,); with
-    ``cell`` <= 0 every point is its own group.
-    """
-    n = len(p)
-    if cell <= 0 or n == 0:
-        return np.arange(n), np.arange(n)
-    q = np.floor(p.astype(np.float64) / cell).astype(np.int64)
-    q -= q.min(axis=0)
-    cols = [tri.astype(np.int64) - int(tri.min()), q[:, 0], q[:, 1], q[:, 2]]
-    bits = [max(1, int(c.max()).bit_length()) for c in cols]
-    if sum(bits) > 62:   # too wide for one integer key: rows as keys
-        _, rep, owner = np.unique(np.stack(cols, axis=1), axis=0, return_index=True,
-                                  return_inverse=True)
-        return rep, owner.ravel()
-    key = np.zeros(n, dtype=np.int64)
-    for c, b in zip(cols, bits):
-        key = (key << b) | c
-    # np.unique(key, return_index=True, return_inverse=True) without its stable sort: the
-    # groups in key order, each represented by its first point
-    order = np.argsort(key)
-    ks = key[order]
-    first = np.empty(n, dtype=bool)
-    first[0] = True
-    np.not_equal(ks[1:], ks[:-1], out=first[1:])
-    start = np.flatnonzero(first)
-    owner = np.empty(n, dtype=np.int64)
-    owner[order] = np.cumsum(first) - 1
-    return np.minimum.reduceat(order, start), owner
-
-
-def _diffuse_sun(cs: np.ndarray, rd: np.ndarray, td: np.ndarray) -> np.ndarray:
-    """The diffuse lobes towards a sun of cosine ``cs`` to the normal: reflected rd / pi on the
-    side the normal faces, transmitted td / pi behind (arrays broadcast together)."""
-    f = np.maximum(cs, 0) * (rd / np.float32(np.pi))
-    if (np.asarray(td) > 0).any():
-        f = f + np.maximum(-cs, 0) * (td / np.float32(np.pi))
-    return f
 
 
 def _per_group(value, n_groups: int, what: str) -> np.ndarray:
@@ -467,7 +425,7 @@ class EmbreeEngine(EngineQueries):
         image in mirror ``plane``)."""
         can = n_diff <= self.settings.bounces
         cs = nf @ direction
-        value = np.where(can, _diffuse_sun(cs, rd, td), 0.0)
+        value = np.where(can, diffuse_sun(cs, rd, td), 0.0)
         brtd = self._brtd_tri[tri]
         rough = can & (((alpha > 0) & glossy_side(cs, rs, tg)) | brtd)
         if rough.any():
@@ -666,7 +624,7 @@ class EmbreeEngine(EngineQueries):
         """
         # the side of the triangle a vertex is on (nf is its normal flipped towards the ray)
         side = np.einsum("ij,ij->i", v["nf"], self.normals[v["tri"]]) > 0
-        rep, owner = _cells(v["p"], v["tri"] * 2 + side, cell)
+        rep, owner = shadow_cells(v["p"], v["tri"] * 2 + side, cell)
         out = self._source_estimates(v, rep, owner, suns, suns, m, -1)
         for q in range(self.mirrors.n):     # the virtual sun of each mirror plane
             out += self._source_estimates(v, rep, owner, reflect_about(suns, self.mirrors.normal[q]),
@@ -679,7 +637,7 @@ class EmbreeEngine(EngineQueries):
         own directions (plane -1) or their images in mirror ``plane``, (m, k)."""
         nf = v["nf"][rep]
         cs = nf @ dirs.astype(np.float32).T                # (g, k) cosines at the cells
-        f = _diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
+        f = diffuse_sun(cs, v["rd"][rep][:, None], v["td"][rep][:, None])
         w = self._vertex_weights(v)
         rough = np.flatnonzero(self._directional(v["alpha"], v["rs"], v["tg"], v["tri"]) & (w > 0))
         need = f > 0
@@ -723,7 +681,7 @@ class EmbreeEngine(EngineQueries):
         ``dirs`` (n, 3), its own direction (plane -1) or its image in mirror ``plane``; the
         lobe values times transmittance, (n,)."""
         cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), dirs)
-        f = _diffuse_sun(cs, v["rd"], v["td"])
+        f = diffuse_sun(cs, v["rd"], v["td"])
         rough = ((v["alpha"] > 0) & glossy_side(cs, v["rs"], v["tg"])) | self._brtd_tri[v["tri"]]
         idx = np.flatnonzero(((f > 0) | rough) & (w > 0))
         trans = np.zeros(len(w))

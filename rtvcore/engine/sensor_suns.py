@@ -23,6 +23,7 @@ from scipy import sparse
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine import shadow_regions
 from rtvcore.engine.mirrors import reflect_about
+from rtvcore.engine.surfaces import diffuse_sun
 
 #: recorded path vertices held at once (about 80 bytes each) before their suns are estimated
 MAX_VERTICES = 1 << 22
@@ -51,7 +52,6 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
     each sun's column equals ``sensor_sun(..., beam=False)`` in expectation (with
     ``cell`` 0 and the same seed, the same paths and numbers).
     """
-    from rtvcore.engine.embree import _cells
     from rtvcore.engine.path_tracer import VERTEX_FIELDS
 
     suns = np.asarray(suns, dtype=np.float64).reshape(-1, 3)
@@ -66,7 +66,7 @@ def sensor_suns(engine, positions, normals, suns, seed: int | None = None,
 
     def flush():   # one concatenation of every recorded piece
         v = {f: np.concatenate([h[i] for h in held]) for i, f in enumerate(VERTEX_FIELDS)}
-        _estimate(engine, v, suns, out, n_slots, cell, _cells)
+        _estimate(engine, v, suns, out, n_slots, cell, shadow_regions.shadow_cells)
         held.clear()
 
     for rid, o, d, m, rng, kk, seq in engine._sensor_paths(positions, normals, k, seed):
@@ -147,13 +147,11 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
     directions, plane -1, or their images in mirror ``plane``); adds to ``part``
     (n * n_slots, c).  The sun's own shadow rays are first settled region by region
     (:mod:`rtvcore.engine.shadow_regions`); every array here is per (cell, sun) pair left."""
-    from rtvcore.engine.embree import _diffuse_sun
-
     engine, v, cv, sides, regions, w, (rough, r_start, r_count), slot, row, w_fixed, w_free, \
         n_slots = ctx
     d32 = dirs.astype(np.float32)
     cs = sides["nf"] @ d32.T                                 # (sides, c) cosines
-    want = (_diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough_r"] & (cs > 0)) \
+    want = (diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough_r"] & (cs > 0)) \
         | (sides["rough_t"] & (cs < 0))
     blockers, _, pieces = engine._blocker_parts()[:3] if plane < 0 else (None, None, None)
     ci, sj, rays = shadow_regions.candidate_pairs(regions, want, s, blockers, engine.eps, pieces)
@@ -162,7 +160,7 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
     trans, bgroup = engine._shadow(cv["p"][ci], cv["nf"][ci], cs, s[sj], plane, groups=True)
     lit = np.flatnonzero(trans > 0)
     ci, sj, cs, trans, bgroup = ci[lit], sj[lit], cs[lit], trans[lit], bgroup[lit]
-    val = (_diffuse_sun(cs, cv["rd"][ci], cv["td"][ci]) * trans).astype(np.float64)
+    val = (diffuse_sun(cs, cv["rd"][ci], cv["td"][ci]) * trans).astype(np.float64)
     shape = (w_fixed.shape[1], len(s))
     part += (w_fixed @ sparse.csr_matrix((val, (ci, sj)), shape=shape)).toarray()
     bslot = np.where(bgroup >= 0, bgroup, n_slots - 1)

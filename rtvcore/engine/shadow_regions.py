@@ -135,7 +135,7 @@ def cell_regions(p: np.ndarray, key: np.ndarray, nf: np.ndarray, cells, eps: flo
                  sizes: tuple | None = None) -> CellRegions:
     """Nested regions of cell points ``p`` (m, 3) [m] (local) on triangle sides ``key``
     (m,) int64 with unit normals ``nf`` (m, 3); ``cells`` the engine's grouping into
-    cells of one size on one key (``embree._cells``); ``eps`` the engine's ray offset [m]
+    cells of one size on one key (:func:`shadow_cells`); ``eps`` the engine's ray offset [m]
     off the surface (to the side the sun is on, as
     :meth:`~rtvcore.engine.embree.EmbreeEngine._shadow` offsets)."""
     m = len(p)
@@ -223,3 +223,36 @@ def candidate_pairs(regions: CellRegions, want: np.ndarray, suns: np.ndarray, bl
                 ri, sj = ri[keep], sj[keep]
         ri, sj = _expand(ri, sj, lev)
     return ri, sj, rays
+
+
+def shadow_cells(p: np.ndarray, tri: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """Group points (n, 3) on triangles (n,) into cells of size ``cell`` [m] per triangle.
+
+    Returns the first member of each group (g,) and each point's group (n,); with
+    ``cell`` <= 0 every point is its own group.
+    """
+    n = len(p)
+    if cell <= 0 or n == 0:
+        return np.arange(n), np.arange(n)
+    q = np.floor(p.astype(np.float64) / cell).astype(np.int64)
+    q -= q.min(axis=0)
+    cols = [tri.astype(np.int64) - int(tri.min()), q[:, 0], q[:, 1], q[:, 2]]
+    bits = [max(1, int(c.max()).bit_length()) for c in cols]
+    if sum(bits) > 62:   # too wide for one integer key: rows as keys
+        _, rep, owner = np.unique(np.stack(cols, axis=1), axis=0, return_index=True,
+                                  return_inverse=True)
+        return rep, owner.ravel()
+    key = np.zeros(n, dtype=np.int64)
+    for c, b in zip(cols, bits):
+        key = (key << b) | c
+    # np.unique(key, return_index=True, return_inverse=True) without its stable sort: the
+    # groups in key order, each represented by its first point
+    order = np.argsort(key)
+    ks = key[order]
+    first = np.empty(n, dtype=bool)
+    first[0] = True
+    np.not_equal(ks[1:], ks[:-1], out=first[1:])
+    start = np.flatnonzero(first)
+    owner = np.empty(n, dtype=np.int64)
+    owner[order] = np.cumsum(first) - 1
+    return np.minimum.reduceat(order, start), owner

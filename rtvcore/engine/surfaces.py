@@ -106,6 +106,15 @@ class SurfaceTable:
         return cls(kind, t["rd"], t["rs"], t["alpha"], t["td"], t["ts"], t["tn"], ior)
 
 
+def diffuse_sun(cs: np.ndarray, rd: np.ndarray, td: np.ndarray) -> np.ndarray:
+    """The diffuse lobes towards a sun of cosine ``cs`` to the normal: reflected rd / pi on the
+    side the normal faces, transmitted td / pi behind (arrays broadcast together)."""
+    f = np.maximum(cs, 0) * (rd / np.float32(np.pi))
+    if (np.asarray(td) > 0).any():
+        f = f + np.maximum(-cs, 0) * (td / np.float32(np.pi))
+    return f
+
+
 def glass_fresnel(cos_i: np.ndarray, tn: np.ndarray, ior: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Reflectance and transmittance of a thin glass pane.
 
