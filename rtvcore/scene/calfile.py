@@ -146,19 +146,19 @@ class _Parser:
                 self.take(";")
         return defs
 
-    def expression(self):
-        node = self.term()
-        while self.peek()[1] in ("+", "-"):
+    def _left(self, ops: tuple[str, ...], operand):
+        """Left-associative ``operand (op operand)*`` for the operators ``ops``."""
+        node = operand()
+        while self.peek()[1] in ops:
             op = self.take()[1]
-            node = ("bin", op, node, self.term())
+            node = ("bin", op, node, operand())
         return node
 
+    def expression(self):
+        return self._left(("+", "-"), self.term)
+
     def term(self):
-        node = self.power()
-        while self.peek()[1] in ("*", "/"):
-            op = self.take()[1]
-            node = ("bin", op, node, self.power())
-        return node
+        return self._left(("*", "/"), self.power)
 
     def power(self):
         base = self.unary()
