@@ -38,7 +38,8 @@ RADIANCE_OPTIONS = ("-st", "0")
 
 
 def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int,
-             reference: pd.DataFrame | None = None, patch_sky: bool = False) -> pd.DataFrame:
+             reference: pd.DataFrame | None = None, patch_sky: bool = False,
+             bounces: int | None = None) -> pd.DataFrame:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.presets import accuracy_settings
@@ -54,10 +55,11 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
 
     path = folder / f"{case}.rad"
     path.write_text(case_text(case))
-    for name, text in case_files(case).items():
+    for name, text in case_files(case, folder).items():
         (folder / name).write_text(text)
     weather = read_epw(WEATHER)
-    cfg = {"accuracy": {"preset": preset}, "sky": {"mf": 4}}
+    cfg = {"accuracy": {"preset": preset, **({"bounces": bounces} if bounces else {})},
+           "sky": {"mf": 4}}
     sky = build_sky(weather, 4)
     eng = make_engine("embree", compile_scene([str(path)]), engine_settings(cfg))
     sel_case, by_image = selection_case(case)
@@ -135,6 +137,9 @@ def main() -> None:
     ap.add_argument("--resolution", type=int, default=2048, help="rpict pixels per side")
     ap.add_argument("--hours", type=int, default=20, help="hours per view")
     ap.add_argument("--preset", default="default")
+    ap.add_argument("--bounces", type=int, help="diffuse bounces of both sides (ours and rpict's "
+                    "-ab) instead of the preset's: a shade that scatters both ways makes the "
+                    "reference's ambient tree costly at 8")
     ap.add_argument("--csv", help="write the rows here")
     ap.add_argument("--md", help="write the table here (markdown, with the command)")
     ap.add_argument("--sky", choices=("gendaylit", "patches"), default="gendaylit",
@@ -151,7 +156,8 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             ref = pd.read_csv(a.reference_csv) if a.reference_csv else None
             df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution, ref,
-                                     a.sky == "patches") for c in a.cases], ignore_index=True)
+                                     a.sky == "patches", a.bounces) for c in a.cases],
+                           ignore_index=True)
     if a.csv:
         df.to_csv(a.csv, index=False)
     table = summary(df)
@@ -160,7 +166,8 @@ def main() -> None:
         Path(a.md).write_text(
             "# Facade and glazing cases against rpict + evalglare\n\n"
             "Written by `benchmarks/bench_facades.py` (" + " ".join(sys.argv[1:]) + f", preset "
-            f"{a.preset}, {a.resolution} x {a.resolution} fisheyes); the cases are "
+            f"{a.preset}{f', {a.bounces} bounces' if a.bounces else ''}, {a.resolution} x "
+            f"{a.resolution} fisheyes); the cases are "
             "`rtvcore/validation/facade_cases.py`. Ev reference: evalglare's image Ev (rtrace -I "
             "does not see the sun in glass).\n\n" + table + "\n")
 

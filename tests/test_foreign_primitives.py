@@ -1,4 +1,5 @@
-"""Primitives only Radiance renders (BSDF, transfunc, patterns, instances) with engine: radiance.
+"""Primitives only Radiance renders (transfunc, patterns, instances, tensor-tree BSDFs) with
+engine: radiance; BRTDfunc and Klems BSDF in both engines.
 
 The compiler keeps what the project's own steps need (the surfaces' geometry for point
 checks, window groups naming shade materials) and passes the rest to Radiance; the Embree
@@ -61,19 +62,20 @@ def test_embree_refuses_and_names_the_engine(tmp_path):
         make_engine("embree", back, EngineSettings())
 
 
-def test_klems_bsdf_and_patterns_pass_through(tmp_path):
-    path = _room(tmp_path, BSDF_PANE, PATTERN)
-    with pytest.raises(InputError, match="engine: radiance"):
-        compile_scene([str(path)])
-    scene = compile_scene([str(path)], foreign_ok=True)
-    kinds = " ".join(scene.foreign)
-    assert "BSDF 'roller'" in kinds and "plastic 'dirty_wall'" in kinds and "brightfunc 'dirt'" in kinds
+def test_a_klems_bsdf_window_matches_trans_in_both_engines_and_patterns_pass_through(tmp_path):
     pytest.importorskip("pyradiance")
     from rtvcore.scene.radfile import radiance_bin_env
     (tmp_path / "roller_f.cal").write_text(BSDF_FUNCTION)
     with open(tmp_path / "roller.xml", "w") as f:
         subprocess.run(["bsdf2klems", "-n", "64", "-f", "roller_f.cal", "roller"], stdout=f,
                        stderr=subprocess.DEVNULL, cwd=tmp_path, env=radiance_bin_env(), check=True)
+    path = _room(tmp_path, BSDF_PANE, PATTERN)
+    with pytest.raises(InputError, match="brightfunc.*engine: radiance"):
+        compile_scene([str(path)])
+    scene = compile_scene([str(path)], foreign_ok=True)
+    kinds = " ".join(scene.foreign)
+    assert "plastic 'dirty_wall'" in kinds and "brightfunc 'dirt'" in kinds
+    assert "BSDF" not in kinds          # a Klems matrix: the Embree engine renders it too
     # near the window (rcontrib's own noise at 16384 samples is about 5 % there, 15 % at
     # the back of the room); Klems patches spread the diffuse transmission a little
     settings = EngineSettings(bounces=2, sensor_samples=16384, mf=1)
@@ -81,10 +83,15 @@ def test_klems_bsdf_and_patterns_pass_through(tmp_path):
     (tmp_path / "t").mkdir()
     trans = _room(tmp_path / "t", TRANS_DIFFUSER)
     emb = make_engine("embree", compile_scene([str(trans)]), settings)
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "roller.xml").write_text((tmp_path / "roller.xml").read_text())
+    emb_bsdf = make_engine("embree", compile_scene([str(_room(tmp_path / "b", BSDF_PANE))]),
+                           settings)
     pos, nrm = np.array([[2.5, 8.5, 0.8], [1.0, 9.0, 1.5]]), np.array([[0, 0, 1.0], [0, 1.0, 0]])
     sky = np.ones(rad.patches.n)
-    np.testing.assert_allclose(rad.sensor_sky_coefficients(pos, nrm) @ sky,
-                               emb.sensor_sky_coefficients(pos, nrm) @ sky, rtol=0.1)
+    e_trans = emb.sensor_sky_coefficients(pos, nrm) @ sky
+    np.testing.assert_allclose(rad.sensor_sky_coefficients(pos, nrm) @ sky, e_trans, rtol=0.1)
+    np.testing.assert_allclose(emb_bsdf.sensor_sky_coefficients(pos, nrm) @ sky, e_trans, rtol=0.05)
 
 
 def test_brtdfunc_shade_matches_trans_in_both_engines(tmp_path):

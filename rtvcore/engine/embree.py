@@ -48,6 +48,7 @@ from rtvcore.engine.shadow_regions import convex_pieces, shadow_cells
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
                                      SurfaceTable, diffuse_sun, glass_fresnel, glossy_side, glossy_sun)
 from rtvcore.scene.function_materials import FunctionMaterial
+from rtvcore.scene.klems import KlemsMaterial
 
 #: the vertex fields :meth:`EmbreeEngine._own_sun_estimates` reads (besides ``rid``)
 OWN_ESTIMATE_FIELDS = ("p", "d", "nf", "w", "n_diff", "rd", "rs", "alpha", "td", "tg", "tri")
@@ -122,6 +123,12 @@ class EmbreeEngine(EngineQueries):
         for i, f in self._functions.items():
             if f.spec.has_brtd:
                 self._brtd_tri[mi == i] = True
+        #: Klems BSDF materials by material index (world directions), and their triangles
+        self._bsdfs = {i: KlemsMaterial(m.bsdf, f"BSDF '{m.name}'")
+                       for i, m in enumerate(scene.materials) if m.mtype == "BSDF" and m.bsdf}
+        self._bsdf_tri = np.isin(mi, list(self._bsdfs))
+        for i, b in self._bsdfs.items():      # an up vector along a normal is refused here
+            b.frames(self.normals[mi == i].astype(np.float64))
         diag = float(np.linalg.norm(np.ptp(scene.vertices, axis=0))) if len(scene.vertices) else 1.0
         #: ray offset [m]: far above float32 rounding of local coordinates, far below a 1 mm gap
         self.eps = max(2e-6 * diag, 2e-5)
@@ -181,6 +188,7 @@ class EmbreeEngine(EngineQueries):
         other._lobes["rd"][g], other._lobes["td"][g] = r[self.tri_group[g]], t[self.tri_group[g]]
         other._lobes["rs"][g] = other._lobes["ts"][g] = other._lobes["alpha"][g] = 0.0
         other._brtd_tri = self._brtd_tri & ~g
+        other._bsdf_tri = self._bsdf_tri & ~g
         other.images = dataclasses.replace(self.images, plane_of=np.where(g, -1, self.images.plane_of))
         other._image_first = other.images.plane_of >= 0     # a shade shows no sun image
         other.lobe_planes = dataclasses.replace(self.lobe_planes,
@@ -337,8 +345,39 @@ class EmbreeEngine(EngineQueries):
 
     def _directional(self, alpha, rs, tg, tri) -> np.ndarray:
         """Vertices with a lobe towards a source that depends on the incoming direction: rough
-        reflection or transmission, or a ``BRTDfunc``'s directional-diffuse function, (m,) bool."""
-        return ((alpha > 0) & ((rs > 0) | (tg > 0))) | self._brtd_tri[tri]
+        reflection or transmission, a ``BRTDfunc``'s directional-diffuse function or a
+        ``BSDF``, (m,) bool."""
+        return ((alpha > 0) & ((rs > 0) | (tg > 0))) | self._source_lobe_tri(tri)
+
+    def _source_lobe_tri(self, tri) -> np.ndarray:
+        """Triangles whose lobe towards a source is a function of both directions on either
+        side (a ``BRTDfunc``'s directional-diffuse function, a ``BSDF``), (m,) bool."""
+        return self._brtd_tri[tri] | self._bsdf_tri[tri]
+
+    def _by_material(self, table: dict, tri: np.ndarray):
+        """(material, rows of ``tri``) for the triangles of each material in ``table``."""
+        mat = self.material_index[tri]
+        for i in np.unique(mat):
+            yield table[int(i)], np.flatnonzero(mat == i)
+
+    def _bsdf_albedo(self, tri: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Hemispherical reflectance and transmittance of ``BSDF`` triangles ``tri`` (m,) for
+        rays ``d`` (m, 3) hitting them, (m,) float64 each."""
+        rd, td = np.zeros(len(tri)), np.zeros(len(tri))
+        for b, rows in self._by_material(self._bsdfs, tri):
+            rd[rows], td[rows] = b.albedo(-np.asarray(d, dtype=np.float64)[rows],
+                                          self.normals[tri[rows]].astype(np.float64))
+        return rd, td
+
+    def _bsdf_sample(self, tri, d, transmit, rng) -> np.ndarray:
+        """Directions paths leave ``BSDF`` triangles ``tri`` (m,) in, for rays ``d`` (m, 3)
+        arriving: on the far side where ``transmit`` (m,), drawn from the matrix, (m, 3) float32."""
+        out = np.zeros((len(tri), 3), dtype=np.float32)
+        for b, rows in self._by_material(self._bsdfs, tri):
+            out[rows] = b.sample(-np.asarray(d, dtype=np.float64)[rows],
+                                 self.normals[tri[rows]].astype(np.float64), transmit[rows],
+                                 rng.random((len(rows), 3)))
+        return out
 
     def _lobe_sun(self, d, wo, nf, alpha, rs, tg, tri, p) -> np.ndarray:
         """The direction-dependent lobes of vertices towards sources ``wo`` ((m, 3) or (3,)):
@@ -359,6 +398,15 @@ class EmbreeEngine(EngineQueries):
                 r = np.flatnonzero(mat == i)
                 val[r] = self._functions[int(i)].brtd(dd[r], n[r], pp[r], wo_f[r], SUN_SOLID_ANGLE)
             out[f] += np.maximum(val, 0.0) * cos
+        k = np.flatnonzero(self._bsdf_tri[tri])
+        if len(k):      # a BSDF's tabulated function times |cos|, as m_bsdf.c's dir_bsdf
+            wo_k = np.broadcast_to(np.asarray(wo, dtype=np.float64), (len(d), 3))[k]
+            dd = np.asarray(d, dtype=np.float64)[k]
+            n = self.normals[tri[k]].astype(np.float64)
+            val = np.zeros(len(k))
+            for b, rows in self._by_material(self._bsdfs, tri[k]):
+                val[rows] = b.value(wo_k[rows], -dd[rows], n[rows])
+            out[k] += val * np.abs(np.einsum("ij,ij->i", wo_k, n))
         return out
 
     # ---- the path tracer --------------------------------------------------
@@ -426,8 +474,7 @@ class EmbreeEngine(EngineQueries):
         can = n_diff <= self.settings.bounces
         cs = nf @ direction
         value = np.where(can, diffuse_sun(cs, rd, td), 0.0)
-        brtd = self._brtd_tri[tri]
-        rough = can & (((alpha > 0) & glossy_side(cs, rs, tg)) | brtd)
+        rough = can & (((alpha > 0) & glossy_side(cs, rs, tg)) | self._source_lobe_tri(tri))
         if rough.any():
             value[rough] += self._lobe_sun(d[rough], direction, nf[rough], alpha[rough], rs[rough],
                                            tg[rough], tri[rough], p[rough])
@@ -644,7 +691,7 @@ class EmbreeEngine(EngineQueries):
         if len(rough):
             need[owner[rough]] |= glossy_side(cs[owner[rough]], v["rs"][rough][:, None],
                                               v["tg"][rough][:, None]) \
-                | self._brtd_tri[v["tri"][rough]][:, None]
+                | self._source_lobe_tri(v["tri"][rough])[:, None]
         ri, sj = np.nonzero(need)
         trans = np.zeros((len(rep), len(suns)), dtype=np.float32)
         trans[ri, sj] = self._shadow(v["p"][rep[ri]], nf[ri], cs[ri, sj], suns[sj], plane)
@@ -682,7 +729,7 @@ class EmbreeEngine(EngineQueries):
         lobe values times transmittance, (n,)."""
         cs = np.einsum("ij,ij->i", v["nf"].astype(np.float64), dirs)
         f = diffuse_sun(cs, v["rd"], v["td"])
-        rough = ((v["alpha"] > 0) & glossy_side(cs, v["rs"], v["tg"])) | self._brtd_tri[v["tri"]]
+        rough = ((v["alpha"] > 0) & glossy_side(cs, v["rs"], v["tg"])) | self._source_lobe_tri(v["tri"])
         idx = np.flatnonzero(((f > 0) | rough) & (w > 0))
         trans = np.zeros(len(w))
         trans[idx] = self._shadow(v["p"][idx], v["nf"][idx], cs[idx], s[idx], plane)

@@ -28,7 +28,7 @@ from scipy import sparse
 
 from rtvcore.engine.mirrors import REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL
 from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, mis_weight, portal_rays
-from rtvcore.engine.surfaces import (KIND_FUNC, KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample,
+from rtvcore.engine.surfaces import (KIND_BSDF, KIND_FUNC, KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample,
                                      reflect, transmission_sample)
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 
@@ -375,7 +375,8 @@ class PathTracer:
 
     def surface(self, s: PathState, dist: np.ndarray, tri: np.ndarray) -> Vertex:
         """The hit points and the lobes of the surfaces hit (glass by Fresnel, ``BRTDfunc`` by
-        its expressions)."""
+        its expressions, ``BSDF`` by its matrices: rd and td its hemispherical reflectance and
+        transmittance for the ray, which :meth:`scatter` draws from the matrix)."""
         eng, lb = self.eng, self.lobes
         p = s.o + dist[:, None] * s.d
         kind = lb["kind"].take(tri)
@@ -394,6 +395,10 @@ class PathTracer:
             i = np.flatnonzero(func)
             rd[i], rs[i], td[i], ts[i] = eng._function_lobes(tri.take(i), s.d.take(i, axis=0),
                                                              p.take(i, axis=0))
+        bsdf = kind == KIND_BSDF
+        if bsdf.any():
+            i = np.flatnonzero(bsdf)
+            rd[i], td[i] = eng._bsdf_albedo(tri.take(i), s.d.take(i, axis=0))
         return Vertex(p, nf, tri, kind, rd, rs, alpha, td, ts, dist)
 
     def estimate(self, s: PathState, v: Vertex, n_orig: int) -> None:
@@ -402,7 +407,12 @@ class PathTracer:
         mode, t = self.mode, self.tally
         o = slice(0, n_orig)
         seen = s.seen[o]
-        rs = v.rs
+        rs, rd, td = v.rs, v.rd, v.td
+        bsdf = v.kind[o] == KIND_BSDF
+        if bsdf.any():   # a BSDF's diffuse-looking albedos are no Lambertian lobes: its sun
+            i = np.flatnonzero(bsdf)     # estimate is its function (_lobe_sun), no portal one
+            rd, td = v.rd.copy(), v.td.copy()
+            rd[i] = td[i] = 0.0
         if mode.hour_lobes and mode.view_rays:
             own = self.eng._lobe_first.take(v.tri[o]) & s.delta[o] & (s.reflected[o] == REFLECTED_NONE)
             if own.any():
@@ -411,17 +421,17 @@ class PathTracer:
         if mode.record is not None:
             rows = np.flatnonzero(seen if mode.record_view else ~seen) if mode.split_view \
                 else np.arange(n_orig)
-            mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, rs, v.alpha, v.td,
+            mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, rd, rs, v.alpha, td,
                                      v.tg, v.tri, s.pgroup), rows))
         if self.portals is not None:   # the diffuse reflection lobe where a bounce may follow
-            rows = np.flatnonzero((s.n_diff[o] < self.st.bounces) & (v.rd[o] > 0))
+            rows = np.flatnonzero((s.n_diff[o] < self.st.bounces) & (rd[o] > 0))
             if len(rows):
                 self.portal_estimate(s, rows, v.p.take(rows, axis=0).astype(np.float64),
-                                     v.nf.take(rows, axis=0).astype(np.float64), v.rd.take(rows),
+                                     v.nf.take(rows, axis=0).astype(np.float64), rd.take(rows),
                                      2 + 2 * s.n_diff.take(rows).astype(np.int64))
         if mode.sun is None:
             return
-        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, v.rd, rs, v.alpha, v.td, v.tg)
+        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, rd, rs, v.alpha, td, v.tg)
         if mode.split_view and seen.any():
             for rows, li, lw in ((np.flatnonzero(seen), t.view_i, t.view_w),
                                  (np.flatnonzero(~seen), t.acc_i, t.acc_w)):
@@ -471,7 +481,12 @@ class PathTracer:
                 g = i[through_glass.take(i)]
                 cos_g = np.abs(np.einsum("ij,ij->i", d.take(g, axis=0), nf.take(g, axis=0)))
                 s.pdf_l[g] += s.travel.take(g) ** 2 / (self.portals.area * np.maximum(cos_g, 1e-12))
-        i_diff = np.flatnonzero(diffuse & alive)
+        bsdf = v.kind == KIND_BSDF
+        i_diff = np.flatnonzero(diffuse & alive & ~bsdf)
+        i_bsdf = np.flatnonzero(diffuse & alive & bsdf)
+        if len(i_bsdf):  # drawn from the BSDF's matrix for the arriving direction
+            d[i_bsdf] = eng._bsdf_sample(v.tri.take(i_bsdf), d.take(i_bsdf, axis=0),
+                                         e2.take(i_bsdf), rng)
         if len(i_diff):  # cosine-weighted about the front (reflection) or back normal
             about = nf.take(i_diff, axis=0)
             about[e2.take(i_diff)] *= -1
@@ -530,7 +545,7 @@ class PathTracer:
                 s.travel[i_diff] = 0.0
             s.covered = np.where(passing, s.covered, np.where(
                 through_glass, np.where(s.covered >= COVERED, COVERED_GLASS, COVERED_NONE),
-                np.where(ev == 0, COVERED, COVERED_NONE))).astype(np.int8)
+                np.where((ev == 0) & ~bsdf, COVERED, COVERED_NONE))).astype(np.int8)
         s.n_diff += diffuse
         s.n_spec += specular
         s.o = v.p + side[:, None] * nf

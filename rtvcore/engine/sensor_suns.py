@@ -114,7 +114,7 @@ def _estimate(engine, v: dict, suns: np.ndarray, out: np.ndarray, n_slots: int, 
     free = np.flatnonzero(~fixed & (w > 0))
     w_free = sparse.csr_matrix((w[free], (v["rid"][free], owner[free])), shape=(n, len(rep)))
     rough = np.flatnonzero(engine._directional(v["alpha"], v["rs"], v["tg"], v["tri"]) & (w > 0))
-    brtd = engine._brtd_tri[v["tri"][rough]]     # a BRTDfunc's function reaches both sides
+    brtd = engine._source_lobe_tri(v["tri"][rough])  # a BRTDfunc's function, a BSDF: both sides
     cell_v = {f: v[f][rep] for f in ("p", "nf", "rd", "td")}
     # cells in nested regions whose shadow rays towards one sun four corner rays settle
     regions = shadow_regions.cell_regions(cell_v["p"], key[rep], cell_v["nf"], cells,

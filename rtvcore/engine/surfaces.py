@@ -31,6 +31,11 @@ ts            specular transmission, straight through (thin surface)
   kind ``KIND_FUNC``): the table holds its diffuse values (rd the larger of front and back)
   and 1 where a specular reflection or transmission expression is not 0, a flag the
   engine replaces by each ray's value.
+- ``BSDF`` (a thin Klems matrix, kind ``KIND_BSDF``, :mod:`rtvcore.scene.klems`): no delta
+  lobes; the table holds 1 where it reflects or transmits at all, a flag the engine replaces by
+  each ray's hemispherical reflectance and transmittance; paths leave it in directions drawn
+  from its matrix, the sun is reached through its tabulated function, beams are stopped (as
+  Radiance's shadow rays are by a BSDF surface).
 
 Radiance's small Fresnel increase of plastic and metal specularity at
 grazing angles is modelled for the sun's images in smooth planes only
@@ -48,7 +53,7 @@ from rtvcore.geometry.frames import orthonormal_basis
 from rtvcore.scene.materials import Material
 from rtvcore.sky.solar import SUN_SOLID_ANGLE
 
-KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS, KIND_FUNC = 0, 1, 2, 3, 4
+KIND_OPAQUE, KIND_GLASS, KIND_BLACK, KIND_PASS, KIND_FUNC, KIND_BSDF = 0, 1, 2, 3, 4, 5
 
 
 def grey(rgb) -> float:
@@ -103,6 +108,9 @@ class SurfaceTable:
                 t["rd"][i], t["td"][i] = max(front, back), trans_d
                 t["rs"][i] = float(m.function.reflects)
                 t["ts"][i] = float(m.function.transmits)
+            elif m.mtype == "BSDF" and m.bsdf is not None:
+                kind[i] = KIND_BSDF
+                t["rd"][i] = t["td"][i] = 1.0
         return cls(kind, t["rd"], t["rs"], t["alpha"], t["td"], t["ts"], t["tn"], ior)
 
 

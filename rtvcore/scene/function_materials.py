@@ -23,14 +23,13 @@ and its text is kept in the compiled scene.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from rtvcore.errors import InputError
 from rtvcore.scene import calfile
+from rtvcore.scene.radfile import find_beside
 
 #: photopic weights of (red, green, blue)
 GREY = (0.265, 0.670, 0.065)
@@ -88,19 +87,6 @@ class FunctionSpec:
         return any(b.strip() != "0" for b in self.brtd)
 
 
-def _find_file(name: str, scene_file: str) -> Path | None:
-    folders = [Path(scene_file).parent, Path.cwd()]
-    try:
-        from rtvcore.scene.radfile import radiance_bin_env
-        folders += [Path(p) for p in radiance_bin_env()["RAYPATH"].split(os.pathsep) if p]
-    except InputError:
-        pass
-    for folder in folders:
-        if (folder / name).is_file():
-            return folder / name
-    return None
-
-
 def spec_of(ident: str, sargs: tuple[str, ...], rargs: tuple[float, ...], path: str,
             line: int) -> FunctionSpec:
     """The :class:`FunctionSpec` of a ``BRTDfunc`` primitive, checked by evaluating it on a few
@@ -120,7 +106,7 @@ def spec_of(ident: str, sargs: tuple[str, ...], rargs: tuple[float, ...], path: 
     funcfile = sargs[9]
     text = ""
     if funcfile != ".":
-        found = _find_file(funcfile, path)
+        found = find_beside(funcfile, path)
         if found is None:
             raise InputError(f"BRTDfunc '{ident}': function file '{funcfile}' not found beside "
                              f"{path}, in the working folder or Radiance's library", path, line)

@@ -38,6 +38,7 @@ import numpy as np
 
 from rtvcore.errors import InputError
 from rtvcore.scene.function_materials import FunctionSpec, spec_of
+from rtvcore.scene.klems import BsdfSpec, NotKlems, bsdf_spec_of
 from rtvcore.scene.radfile import Primitive
 
 #: number of real arguments allowed per material type
@@ -51,6 +52,7 @@ MATERIAL_NREALS: dict[str, tuple[int, ...]] = {
     "light": (3,),
     "illum": (3,),
     "BRTDfunc": (9,),     # at least 9 (more are the function file's arguments)
+    "BSDF": (0, 3, 6, 9),  # a Klems matrix (tensor trees: engine radiance)
 }
 #: number of string arguments allowed per material type
 MATERIAL_NSTRS: dict[str, tuple[int, ...]] = {
@@ -71,8 +73,8 @@ UNSUPPORTED = {
     "specpict": "patterns",
     "mixfunc": "mixtures", "mixdata": "mixtures", "mixpict": "mixtures",
     "mixtext": "mixtures", "antimatter": "antimatter", "prism1": "prisms",
-    "prism2": "prisms", "mist": "participating media", "BSDF": "BSDF materials",
-    "aBSDF": "BSDF materials", "interface": "dielectric interfaces",
+    "prism2": "prisms", "mist": "participating media",
+    "aBSDF": "BSDF materials with peak extraction", "interface": "dielectric interfaces",
     "dielectric": "dielectrics", "plasfunc": "procedural materials",
     "metfunc": "procedural materials", "transfunc": "procedural materials",
     "plasdata": "data materials", "metdata": "data materials",
@@ -122,6 +124,8 @@ class Material:
     function : FunctionSpec or None
         A ``BRTDfunc``'s expressions, function file and arguments
         (:mod:`rtvcore.scene.function_materials`).
+    bsdf : BsdfSpec or None
+        A Klems ``BSDF``'s XML, up vector and arguments (:mod:`rtvcore.scene.klems`).
     """
 
     name: str
@@ -129,6 +133,7 @@ class Material:
     params: tuple[float, ...]
     alternate: str = ""
     function: FunctionSpec | None = None
+    bsdf: BsdfSpec | None = None
 
     @property
     def reflectance(self) -> float:
@@ -138,8 +143,9 @@ class Material:
 
     @property
     def foreign(self) -> bool:
-        """A material only Radiance renders (:data:`FOREIGN`)."""
-        return self.mtype not in MATERIAL_NREALS
+        """A material only Radiance renders (:data:`FOREIGN`, or a ``BSDF`` that is no thin
+        Klems matrix)."""
+        return self.mtype not in MATERIAL_NREALS or (self.mtype == "BSDF" and self.bsdf is None)
 
     @property
     def transmits(self) -> bool:
@@ -224,8 +230,10 @@ class MaterialTable:
         """``name`` is a foreign pattern or texture defined so far."""
         return name in self._foreign_modifiers
 
-    def define(self, prim: Primitive, foreign_ok: bool = False) -> None:
-        """Add a material or alias primitive.
+    def define(self, prim: Primitive, foreign_ok: bool = False) -> bool:
+        """Add a material or alias primitive; returns whether it was taken as a
+        :data:`FOREIGN` material (with ``foreign_ok``: a ``BSDF`` the Embree engine does not
+        read, a tensor tree or a proxy).
 
         ``foreign_ok``: a material may be modified by a foreign pattern or texture (defined
         before by :meth:`define_foreign`; Radiance applies it, the compiler ignores it).
@@ -240,7 +248,7 @@ class MaterialTable:
             ref = prim.sargs[0]
             if foreign_ok and ref in self._foreign_modifiers:
                 self._foreign_modifiers[prim.ident] = self._foreign_modifiers[ref]
-                return
+                return False
             if prim.modifier not in ("void", "inherit") and prim.modifier not in self._index \
                     and not (foreign_ok and prim.modifier in self._foreign_modifiers):
                 raise InputError(f"alias '{prim.ident}': modifier '{prim.modifier}' is not "
@@ -250,13 +258,24 @@ class MaterialTable:
                 raise InputError(f"alias '{prim.ident}' refers to '{ref}', which is not a "
                                  "material defined before it", prim.path, prim.line)
             base = self.materials[self._index[ref]]
-            self._add(Material(prim.ident, base.mtype, base.params, base.alternate, base.function))
-            return
+            self._add(Material(prim.ident, base.mtype, base.params, base.alternate, base.function,
+                               base.bsdf))
+            return False
         if prim.modifier != "void" and not (foreign_ok and prim.modifier in self._foreign_modifiers):
             raise InputError(f"{prim.ptype} '{prim.ident}' has modifier '{prim.modifier}': "
                              "materials must be modified by void (patterns, textures and "
                              "mixtures are not supported by the Embree engine; with engine: "
                              "radiance, Radiance applies them)", prim.path, prim.line)
+        if prim.ptype == "BSDF":
+            try:
+                spec = bsdf_spec_of(prim.ident, prim.sargs, prim.rargs, prim.path, prim.line)
+            except NotKlems:
+                if not foreign_ok:
+                    raise
+                self.define_foreign(prim)   # a tensor tree, a proxy: Radiance renders it
+                return True
+            self._add(Material(prim.ident, prim.ptype, (0.0,) * len(PARAM_NAMES), "", None, spec))
+            return False
         if prim.ptype == "BRTDfunc":
             if prim.iargs:
                 raise InputError(f"BRTDfunc '{prim.ident}' takes no integer arguments",
@@ -264,7 +283,7 @@ class MaterialTable:
             spec = spec_of(prim.ident, prim.sargs, prim.rargs, prim.path, prim.line)
             params = (*(float(v) for v in prim.rargs[:3]), 0.0, 0.0, 0.0, 0.0, 0.0)
             self._add(Material(prim.ident, prim.ptype, params, "", spec))
-            return
+            return False
         nreal = MATERIAL_NREALS[prim.ptype]
         if len(prim.rargs) not in nreal:
             allowed = " or ".join(str(k) for k in nreal)
@@ -281,6 +300,7 @@ class MaterialTable:
         _check_ranges(prim)
         alt = prim.sargs[0] if prim.sargs else ""
         self._add(Material(prim.ident, prim.ptype, _params(prim), alt))
+        return False
 
     def _add(self, mat: Material) -> None:
         self._index[mat.name] = len(self.materials)

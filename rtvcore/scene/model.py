@@ -1,6 +1,6 @@
 """Compiling Radiance scene files and meshes into one triangle scene.
 
-The compiled scene (schema ``rtv-scene`` version 1) is one HDF5 file:
+The compiled scene (schema ``rtv-scene`` version 3) is one HDF5 file:
 
 ==================  ==============  =============================================
 dataset             shape, type     meaning
@@ -17,6 +17,7 @@ materials/type      (j,) str        Radiance type (plastic, glass, ...)
 materials/params    (j, 8) float64  see :data:`rtvcore.scene.materials.PARAM_NAMES`
 materials/alternate (j,) str        alternate material name or ""
 materials/function  (j,) str        a BRTDfunc's FunctionSpec as JSON, else ""
+materials/bsdf      (j,) str        a Klems BSDF's BsdfSpec as JSON (its XML), else ""
 ==================  ==============  =============================================
 
 Root attributes: ``origin`` (3 float64, the world position of local
@@ -44,11 +45,12 @@ from rtvcore.h5store import atomic_h5, open_checked, sha256_file
 from rtvcore.scene.materials import (FOREIGN, MATERIAL_NREALS, PARAM_NAMES, UNSUPPORTED, Material,
                         MaterialTable, params_array)
 from rtvcore.scene.function_materials import FunctionSpec
+from rtvcore.scene.klems import BsdfSpec
 from rtvcore.scene.radfile import parse_file, parse_text
 from rtvcore.scene.tessellate import CURVED_TYPES, SURFACE_TYPES, newell_normal, tessellate, triangle_areas
 
 SCHEMA = "rtv-scene"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: triangles whose area is below this [m2] are dropped as degenerate
 MIN_TRIANGLE_AREA = 1e-10
 
@@ -161,6 +163,9 @@ class Scene:
             g.create_dataset("function", data=np.array(
                 [m.function.to_json() if m.function else "" for m in self.materials],
                 dtype=object), dtype=str_dt)
+            g.create_dataset("bsdf", data=np.array(
+                [m.bsdf.to_json() if m.bsdf else "" for m in self.materials],
+                dtype=object), dtype=str_dt)
             g.attrs["param_names"] = json.dumps(PARAM_NAMES)
 
     @classmethod
@@ -189,6 +194,7 @@ class Scene:
                 alts = [s.decode() for s in g["alternate"][()]]
                 funcs = [FunctionSpec.from_json(s.decode()) if s else None
                          for s in g["function"][()]]
+                bsdfs = [BsdfSpec.from_json(s.decode()) if s else None for s in g["bsdf"][()]]
                 origin = np.asarray(f.attrs["origin"], dtype=np.float64)
                 dropped = int(f.attrs.get("degenerate_dropped", 0))
                 shash = str(f.attrs.get("scene_hash", ""))
@@ -201,7 +207,7 @@ class Scene:
         ok = (verts.ndim == 2 and verts.shape[1] == 3 and tris.ndim == 2 and tris.shape[1] == 3
               and normals.shape == (m, 3) and mat_index.shape == (m,) and surf_index.shape == (m,)
               and params.shape == (len(names), len(PARAM_NAMES)) and origin.shape == (3,)
-              and len(types) == len(names) == len(alts) == len(funcs)
+              and len(types) == len(names) == len(alts) == len(funcs) == len(bsdfs)
               and len(surfaces) == len(surf_mod)
               and len(curved) in (0, len(surfaces)))
         if ok and m:
@@ -213,8 +219,8 @@ class Scene:
         for t in types:
             if t not in MATERIAL_NREALS and not (foreign and FOREIGN.get(t) == "material"):
                 raise InputError(f"compiled scene has unknown material type '{t}'", str(path))
-        mats = [Material(n, t, tuple(float(x) for x in p), a, fn)
-                for n, t, p, a, fn in zip(names, types, params, alts, funcs)]
+        mats = [Material(n, t, tuple(float(x) for x in p), a, fn, bs)
+                for n, t, p, a, fn, bs in zip(names, types, params, alts, funcs, bsdfs)]
         return cls(verts, tris, normals, mat_index, surf_index, surfaces, surf_mod, mats, origin,
                    dropped, shash, sources, curved, foreign)
 
@@ -421,7 +427,8 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         sources.append({"file": str(path), "sha256": digest})
         for prim in prims:
             if prim.ptype in MATERIAL_NREALS or prim.ptype == "alias":
-                table.define(prim, foreign_ok)
+                if table.define(prim, foreign_ok):
+                    foreign.append(_foreign_entry(prim))
                 if foreign_ok and prim.modifier != "void" and table.foreign_modifier(prim.modifier):
                     foreign.append(_foreign_entry(prim, f"modified by '{prim.modifier}'"))
             elif prim.ptype in SURFACE_TYPES:
@@ -460,9 +467,10 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         hasher.update(digest.encode())
         hasher.update(json.dumps(spec, sort_keys=True).encode())
         sources.append({"file": str(spec["file"]), "sha256": digest})
-    for mat in table.materials:     # a BRTDfunc's function file is part of the inputs
-        if mat.function is not None:
-            hasher.update(mat.function.to_json().encode())
+    for mat in table.materials:     # a BRTDfunc's function file, a BSDF's XML are inputs
+        for spec in (mat.function, mat.bsdf):
+            if spec is not None:
+                hasher.update(spec.to_json().encode())
     hasher.update(json.dumps({"tolerance": tolerance, "version": SCHEMA_VERSION}).encode())
     scene = _assemble(parts, table, hasher.hexdigest(), sources)
     scene.foreign = foreign

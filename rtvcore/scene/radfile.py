@@ -104,6 +104,21 @@ def radiance_bin_env() -> dict[str, str]:
     return env
 
 
+def find_beside(name: str, scene_file: str) -> Path | None:
+    """A file a primitive names (a function file, a BSDF's XML), as Radiance finds it: beside
+    the scene file ``scene_file``, then in the working folder and Radiance's library folders
+    (``RAYPATH``); None when it is nowhere."""
+    folders = [Path(scene_file).parent, Path.cwd()]
+    try:
+        folders += [Path(p) for p in radiance_bin_env()["RAYPATH"].split(os.pathsep) if p]
+    except InputError:
+        pass
+    for folder in folders:
+        if (folder / name).is_file():
+            return folder / name
+    return None
+
+
 def parse_text(text: str, path: str, allow_commands: bool = False,
                cwd: str | None = None, _depth: int = 0) -> list[Primitive]:
     """Parse Radiance scene text into primitives.

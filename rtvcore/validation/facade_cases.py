@@ -16,7 +16,12 @@ south face is the case:
 - ``roller_shade``: the south room's clear window with a roller shade 5 cm inside it, a
   ``BRTDfunc`` whose openness (direct-direct transmittance, 5 % at normal incidence) and
   direct-hemispherical transmittance follow the Roos model of angular dependence from a
-  function file (:data:`ROLLER_CAL`); the sun seen through its openness.
+  function file (:data:`ROLLER_CAL`); the sun seen through its openness;
+- ``klems_shade``: the same window with a fabric shade as a Klems ``BSDF`` (the XML made by
+  Radiance's ``bsdf2klems`` from :data:`FABRIC_CAL`: openness 5 % at normal incidence as a
+  narrow forward lobe, diffuse transmittance 8 %, reflectance 0.5 outside / 0.55 inside), as
+  honeybee and ClimateStudio users bring shades; behind it the sun is spread over its Klems
+  patch, as Radiance renders a ``BSDF``.
 
 :func:`case_text` gives a case's Radiance scene text; :func:`case_views` its view points
 (position, direction); :func:`selection_case` the case whose sun images (or directly seen
@@ -96,6 +101,38 @@ ROLLER = ("void BRTDfunc roller\n10 0 0 0 tdd tdd tdd tsun tsun tsun roller.cal\
           "17 .5 .5 .5 .55 .55 .55 .06 .06 .06 .05 .16 .9 4 8 .6 2 6\n"
           "roller polygon shade\n0\n0\n12 .5 .05 .8 4.5 .05 .8 4.5 .05 2.4 .5 .05 2.4\n")
 
+#: a fabric for bsdf2klems, f(in, out) [1/sr], the vectors away from the surface, +z its front
+#: (outside): openness (the Roos model's angular fall-off, :data:`ROLLER_CAL`'s parameters) as
+#: a Gaussian lobe of 4.6 degrees about the straight-through direction, diffuse transmission
+#: 0.08, reflection 0.5 outside and 0.55 inside
+FABRIC_CAL = """{ Roller-shade fabric as a BSDF function for bsdf2klems (calcomp builtins only) }
+zr(c) = acos(min(1, c)) / (PI/2);
+open(c) = 0.05 * max(0, 1 - 0.9*zr(c)^4 - 0.1*zr(c)^8);
+s = 0.08;
+th(ix, iy, iz, ox, oy, oz) = acos(min(1, -(ix*ox + iy*oy + iz*oz)));
+lobe(ix, iy, iz, ox, oy, oz) = exp(0 - (th(ix, iy, iz, ox, oy, oz) / s)^2) / (PI * s * s);
+fabric(ix, iy, iz, ox, oy, oz) = if(iz * oz, if(iz, 0.5, 0.55) / PI,
+    0.08 / PI + open(if(iz, iz, -iz)) * lobe(ix, iy, iz, ox, oy, oz));
+"""
+#: the fabric shade 5 cm inside the south window, its front (the BSDF's) facing out
+KLEMS_SHADE = ("void BSDF fabric\n6 0 fabric.xml 0 0 1 .\n0\n0\n"
+               "fabric polygon shade\n0\n0\n12 .5 .05 .8 4.5 .05 .8 4.5 .05 2.4 .5 .05 2.4\n")
+
+
+def fabric_xml(folder) -> str:
+    """The Klems XML of :data:`FABRIC_CAL` (full basis), made by Radiance's ``bsdf2klems`` in
+    ``folder``; its text."""
+    import subprocess
+    from pathlib import Path
+    from rtvcore.scene.radfile import radiance_bin_env
+    folder = Path(folder)
+    (folder / "fabric.cal").write_text(FABRIC_CAL)
+    out = subprocess.run(["bsdf2klems", "-n", "64", "+forward", "+backward", "-f", "fabric.cal",
+                          "fabric"], capture_output=True, text=True, cwd=folder,
+                         env=radiance_bin_env(), check=True)
+    return out.stdout
+
+
 #: view points (position (3,), direction (3,)) that see the facade through the window
 VIEWS = {
     "centre": (np.array([2.5, 8.5, 1.2]), np.array([0.0, 1.0, 0.0])),
@@ -109,7 +146,7 @@ SOUTH_VIEWS = {
     "side": (np.array([1.2, 2.0, 1.2]), np.array([np.sin(np.radians(30)), -np.cos(np.radians(30)), 0.0])),
 }
 #: the cases in the south room, whose views look south
-SOUTH_CASES = ("rough_pane", "roller_shade")
+SOUTH_CASES = ("rough_pane", "roller_shade", "klems_shade")
 #: every case
 ALL_CASES = (*CASES, *SOUTH_CASES)
 
@@ -122,14 +159,21 @@ def case_text(case: str) -> str:
         return SOUTH_ROOM
     if case == "roller_shade":
         return SOUTH_ROOM + ROLLER
+    if case == "klems_shade":
+        return SOUTH_ROOM + KLEMS_SHADE
     if case not in CASES:
         raise KeyError(f"unknown facade case '{case}'; cases: {', '.join(ALL_CASES)}")
     return ROOM + CASES[case]
 
 
-def case_files(case: str) -> dict[str, str]:
-    """The files a case's scene text refers to (name -> text), written beside it."""
-    return {"roller.cal": ROLLER_CAL} if case == "roller_shade" else {}
+def case_files(case: str, folder=".") -> dict[str, str]:
+    """The files a case's scene text refers to (name -> text), written beside it (a BSDF's
+    XML made in ``folder``)."""
+    if case == "roller_shade":
+        return {"roller.cal": ROLLER_CAL}
+    if case == "klems_shade":
+        return {"fabric.xml": fabric_xml(folder)}
+    return {}
 
 
 def case_views(case: str) -> dict:
