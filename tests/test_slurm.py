@@ -6,7 +6,8 @@ Marked ``slurm`` and left out of the default suite (it installs packages as root
 daemons); ``.ci/run`` runs it as a step of its own: ``python -m pytest -m slurm``.  Checked: the
 ``.test`` study gives byte for byte the tables of a local run; a job cancelled with ``scancel``
 while it runs is submitted again (the profile's ``retries``) and the tables are still the same;
-the rules' resources reach ``sbatch`` (``scontrol show job``).
+the rules' resources reach ``sbatch`` (``scontrol show job``); ``profiles/slurm-generic`` (the
+cluster-generic executor with plain sbatch / squeue / scancel) gives the same tables.
 """
 
 import os
@@ -67,12 +68,21 @@ def _running_job(rule: str) -> str | None:
     return None
 
 
-def test_the_test_study_on_a_real_slurm_gives_the_local_tables_after_a_scancel(slurm, tmp_path):
-    local = _workdir(tmp_path / "local")
+@pytest.fixture(scope="module")
+def local_tables(tmp_path_factory):
+    """The tables of the test study run locally."""
+    local = _workdir(tmp_path_factory.mktemp("local") / "run")
     proc = subprocess.run(SNAKEMAKE + ["-d", str(local), "--cores", "2", "--configfile",
                                        str(REPO / ".test" / "config.yaml")],
                           capture_output=True, text=True, timeout=1200, cwd=local)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    tables = _tables(local)
+    assert len(tables) >= 8
+    return tables
+
+
+def test_the_test_study_on_a_real_slurm_gives_the_local_tables_after_a_scancel(
+        slurm, local_tables, tmp_path):
     cluster = _workdir(tmp_path / "slurm")
     log = open(tmp_path / "slurm.log", "w")
     run = subprocess.Popen(SNAKEMAKE + ["-d", str(cluster), "--configfile",
@@ -101,5 +111,23 @@ def test_the_test_study_on_a_real_slurm_gives_the_local_tables_after_a_scancel(s
     assert "Trying to restart job" in text        # the profile's retries: submitted again
     # the rule's own resources reached sbatch
     assert RULE_MEMORY in record and RULE_TIME in record, record
-    assert _tables(cluster) == _tables(local)
-    assert len(_tables(local)) >= 8
+    assert _tables(cluster) == local_tables
+
+
+def test_the_cluster_generic_profile_with_real_sbatch_gives_the_local_tables(
+        slurm, local_tables, tmp_path):
+    """profiles/slurm-generic: sbatch, squeue / scontrol and scancel as plain commands."""
+    cluster = _workdir(tmp_path / "generic")
+    prof = tmp_path / "profile"
+    prof.mkdir()
+    src = REPO / "profiles" / "slurm-generic"
+    (prof / "config.yaml").write_text((src / "config.yaml").read_text().replace(
+        "profiles/slurm-generic", str(src)))
+    proc = subprocess.run(SNAKEMAKE + ["-d", str(cluster), "--configfile",
+                                       str(REPO / ".test" / "config.yaml"), "--workflow-profile",
+                                       str(prof), "--jobs", "4", "--default-resources",
+                                       "mem_mb=1000", "runtime=30"],
+                          capture_output=True, text=True, timeout=1200, cwd=cluster)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert _tables(cluster) == local_tables
+    assert list((cluster / ".snakemake").glob("slurm-generic-*.log"))    # sbatch ran them
