@@ -77,6 +77,7 @@ localrules:
     glare_grid_summary,
     report_tables,
     report_images,
+    study_page,
 
 
 rule all:
@@ -92,6 +93,7 @@ rule all:
         f"{OUT}/honeybee",
         f"{OUT}/report/compliance.html",
         f"{OUT}/report/images",
+        f"{OUT}/report/index.html",
         [f"{OUT}/glare_grid_summary.csv"] if GLARE_GRIDS else [],
         expand(f"{OUT}/images/{{view}}.done",
                view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),

@@ -10,6 +10,7 @@ from the matrices; beams do not pass a BSDF, as Radiance's shadow rays do not.
 """
 
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -38,17 +39,22 @@ def _env():
     return radiance_bin_env()
 
 
+def _panel(folder, function: str, name: str, xml: str, panel: str, *basis) -> Path:
+    """A folder with the panel scene and its XML, made by bsdf2klems from ``function``
+    (the function ``name``, both sides, Klems ``basis`` options such as -h)."""
+    (folder / "f.cal").write_text(function)
+    with open(folder / xml, "w") as f:
+        subprocess.run(["bsdf2klems", "-n", "16", *basis, "+forward", "+backward", "-f", "f.cal",
+                        name], stdout=f, stderr=subprocess.DEVNULL, cwd=folder, env=_env(),
+                       check=True)
+    write(folder / "panel.rad", panel)
+    return folder
+
+
 @pytest.fixture(scope="module")
 def panel(tmp_path_factory):
     pytest.importorskip("pyradiance")
-    folder = tmp_path_factory.mktemp("klems")
-    (folder / "f.cal").write_text(FUNCTION)
-    with open(folder / "shade.xml", "w") as f:
-        subprocess.run(["bsdf2klems", "-n", "16", "-h", "+forward", "+backward", "-f", "f.cal",
-                        "shade"], stdout=f, stderr=subprocess.DEVNULL, cwd=folder, env=_env(),
-                       check=True)
-    write(folder / "panel.rad", PANEL)
-    return folder
+    return _panel(tmp_path_factory.mktemp("klems"), FUNCTION, "shade", "shade.xml", PANEL, "-h")
 
 
 def _rtrace(folder, extra: str, rays: np.ndarray, options, irradiance=False) -> np.ndarray:
@@ -146,3 +152,48 @@ def test_a_bsdf_the_embree_engine_does_not_read_is_named(panel, tmp_path):
     (tmp_path / "shade.xml").write_text(xml)
     with pytest.raises(InputError, match=r"up vector .* parallel to a surface normal"):
         make_engine("embree", compile_scene([str(tmp_path / "panel.rad")]), EngineSettings())
+
+
+#: the facade case's fabric (a narrow through peak) as an aBSDF panel
+APANEL = ("void aBSDF shade\n5 fabric.xml 0.3 1 0 .\n0\n0\n"
+          "shade polygon panel\n0\n0\n12 -5 -5 1 5 -5 1.5 5 5 1.5 -5 5 1\n")
+
+
+@pytest.fixture(scope="module")
+def apanel(tmp_path_factory):
+    pytest.importorskip("pyradiance")
+    from rtvcore.validation.facade_cases import FABRIC_CAL
+    return _panel(tmp_path_factory.mktemp("absdf"), FABRIC_CAL, "fabric", "fabric.xml", APANEL)
+
+
+def test_an_absdf_passes_its_through_peak_straight_as_rtrace_does(apanel):
+    eng = make_engine("embree", compile_scene([str(apanel / "panel.rad")]),
+                      EngineSettings(ray_samples=4, sensor_samples=32768, bounces=1))
+    rng = np.random.default_rng(5)
+    sun = _unit([0.25, -0.45, 0.86])
+    o = np.array([[0.3, 0.2, 0.0]])
+    # around the straight-through view of the sun (its through peak and the surround's
+    # function near it) and further off
+    d = _unit(sun + np.vstack([np.zeros(3), rng.normal(scale=0.06, size=(8, 3)),
+                               rng.normal(scale=0.5, size=(8, 3))]))
+    d = d[d[:, 2] > 0.3]
+    rays = np.hstack([np.repeat(o, len(d), 0), d])
+    ref = _rtrace(apanel, _sun_source(sun), rays, ("-ab", "0", "-ss", "0")) / 1e6
+    ours = eng.radiance(np.repeat(o, len(d), 0), d, np.zeros(eng.patches.n), sun=sun,
+                        dni=SUN_SOLID_ANGLE)
+    # the others see the shade's glow (near the sun the surround's function: the peak is
+    # not spread over its patch); the ray straight at the sun sees the disc through the
+    # peak (rtrace's view ray hits the source; the exact disc here, radiance() draws it by
+    # Monte Carlo) and a glow below 1e-3 of it
+    np.testing.assert_allclose(ours[1:], ref[1:], rtol=1e-3)
+    disc = eng.sun_disc_radiance(o[0], sun[None], sun)[0] * SUN_SOLID_ANGLE
+    np.testing.assert_allclose(disc, ref[0], rtol=2e-3)
+    thru = eng.direct_sun(o, np.array([[0, 0, 1.0]]), sun[None])[0, 0] / sun[2]
+    assert 0.02 < thru < 0.1 and disc == pytest.approx(thru, rel=1e-3)
+    # behind it: the beam through the peak and the scattered rest
+    pos = np.array([[0.0, 0.0, 0.0], [1.0, -1.0, 0.5]])
+    nrm = _unit([[0.0, 0.0, 1.0], [0.0, 0.6, 0.8]])
+    ref = _rtrace(apanel, _sun_source(sun), np.hstack([pos, nrm]),
+                  ("-ab", "1", "-ad", "131072", "-aa", "0", "-lw", "1e-7", "-st", "0"),
+                  irradiance=True) / 1e6
+    np.testing.assert_allclose(eng.sensor_sun(pos, nrm, sun) * SUN_SOLID_ANGLE, ref, rtol=0.02)

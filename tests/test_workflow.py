@@ -217,9 +217,9 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
 def test_a_report_only_change_reruns_only_the_report(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "outputs={'dgp_thresholds': [0.3, 0.5]}")
-    # report_tables: the HTML versions of the report's tables; the lightfield grid's report and
+    # report_tables, study_page: the HTML versions of the tables and the page; the lightfield grid's report and
     # summary count hours above the thresholds too
-    assert work_jobs(proc) == {"report": 1, "report_tables": 1, "glare_grid_report": 1,
+    assert work_jobs(proc) == {"report": 1, "report_tables": 1, "study_page": 1, "glare_grid_report": 1,
                                "glare_grid_summary": 1}
     assert scheduled(proc)["step_config"] == 1     # only the report's slice is rewritten
     assert scheduled(proc)["item_config"] == 1     # and the glare grid report's
@@ -231,7 +231,7 @@ def test_a_sky_change_reruns_the_sky_and_what_follows(finished):
     # the sky's lightfields do not depend on the sky; its suns and the hours do
     assert work_jobs(proc) == {"sky": 1, "grid_chunk": 2, "grid_report": 1, "sample_view_suns": 2,
                                "view_glare": 1, "report": 1, "handoff": 1, "honeybee": 1,
-                               "report_tables": 1, "glare_grid_suns": 4, "glare_grid_chunk": 2, "glare_grid_report": 1,
+                               "report_tables": 1, "study_page": 1, "glare_grid_suns": 4, "glare_grid_chunk": 2, "glare_grid_report": 1,
                                "glare_grid_summary": 1}
 
 
@@ -243,7 +243,7 @@ def test_a_shade_change_reruns_the_grid_only(finished):
     # the grid, its hand-off (compliance, blinds schedules, the honeybee folder; view_glare
     # reads the blinds rule)
     assert work_jobs(proc) == {"grid_chunk": 2, "grid_report": 1, "view_glare": 1, "handoff": 1,
-                               "honeybee": 1, "report": 1, "report_tables": 1}
+                               "honeybee": 1, "report": 1, "report_tables": 1, "study_page": 1}
 
 
 def test_a_new_view_adds_only_its_own_jobs(finished):
@@ -256,7 +256,7 @@ def test_a_new_view_adds_only_its_own_jobs(finished):
     # show every view, the report every view's glare
     assert work_jobs(proc) == {"view_point": 1, "sample_view_sky": 1, "sample_view_suns": 2,
                                "view_glare": 1, "points": 1, "plan": 1, "report": 1, "handoff": 1,
-                               "report_tables": 1}
+                               "report_tables": 1, "study_page": 1}
     # the existing view's jobs are not among them
     dry = run(folder, "-n", "--config", views)
     text = dry.stdout + dry.stderr

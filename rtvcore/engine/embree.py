@@ -45,7 +45,7 @@ from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, Tr
 from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces, shadow_cells
-from rtvcore.engine.surfaces import (KIND_BLACK, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
+from rtvcore.engine.surfaces import (KIND_BLACK, KIND_BSDF, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
                                      SurfaceTable, diffuse_sun, glass_fresnel, glossy_side, glossy_sun)
 from rtvcore.scene.function_materials import FunctionMaterial
 from rtvcore.scene.klems import KlemsMaterial
@@ -125,7 +125,7 @@ class EmbreeEngine(EngineQueries):
                 self._brtd_tri[mi == i] = True
         #: Klems BSDF materials by material index (world directions), and their triangles
         self._bsdfs = {i: KlemsMaterial(m.bsdf, f"BSDF '{m.name}'")
-                       for i, m in enumerate(scene.materials) if m.mtype == "BSDF" and m.bsdf}
+                       for i, m in enumerate(scene.materials) if m.bsdf is not None}
         self._bsdf_tri = np.isin(mi, list(self._bsdfs))
         for i, b in self._bsdfs.items():      # an up vector along a normal is refused here
             b.frames(self.normals[mi == i].astype(np.float64))
@@ -243,7 +243,7 @@ class EmbreeEngine(EngineQueries):
             # a rough transmitter (trans of roughness > 0) stops a beam, as Radiance's shadow
             # rays: the sun reaches what is behind it through its lobe (surfaces.transmission_lobe)
             stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == KIND_FUNC) & (ts > 0))
-                     | ((kind == 0) & (ts > 0) & (alpha <= 0)))
+                     | ((kind == KIND_BSDF) & (ts > 0)) | ((kind == 0) & (ts > 0) & (alpha <= 0)))
             parts = []
             for mask in (stop, ~stop):
                 scene = None
@@ -307,8 +307,8 @@ class EmbreeEngine(EngineQueries):
         """Beam transmittance of crossing triangles ``tri`` (n,) along directions ``d`` (n, 3)
         at local points ``p`` (n, 3; None: the origin, for expressions of the point): glass
         by Fresnel at the incidence, ``illum`` 1, a ``BRTDfunc`` its specular transmission
-        expression for the beam, other surfaces their specular transmission (0: a blocker),
-        (n,) float64."""
+        expression for the beam, an ``aBSDF`` its through part, other surfaces their specular
+        transmission (0: a blocker), (n,) float64."""
         mat = self.material_index[tri]
         kind = self._lobes["kind"][tri]
         factor = np.zeros(len(tri))
@@ -322,6 +322,9 @@ class EmbreeEngine(EngineQueries):
         if len(func):
             at = np.zeros((len(func), 3)) if p is None else p[func]
             factor[func] = self._function_lobes(tri[func], d[func], at)[3]
+        bsdf = np.flatnonzero(kind == KIND_BSDF)
+        if len(bsdf):
+            factor[bsdf] = self._bsdf_through(tri[bsdf], d[bsdf])
         opaque = kind == 0
         factor[opaque] = np.where(self._lobes["alpha"][tri[opaque]] > 0, 0.0,
                                   self._lobes["ts"][tri[opaque]])
@@ -369,6 +372,16 @@ class EmbreeEngine(EngineQueries):
                                           self.normals[tri[rows]].astype(np.float64))
         return rd, td
 
+    def _bsdf_through(self, tri: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """What passes an ``aBSDF`` (triangles ``tri`` (m,)) straight along rays ``d`` (m, 3):
+        its through transmittance for the direction back along the ray (0 for a plain BSDF),
+        (m,) float64."""
+        out = np.zeros(len(tri))
+        for b, rows in self._by_material(self._bsdfs, tri):
+            out[rows] = b.through(-np.asarray(d, dtype=np.float64)[rows],
+                                  self.normals[tri[rows]].astype(np.float64))[0]
+        return out
+
     def _bsdf_sample(self, tri, d, transmit, rng) -> np.ndarray:
         """Directions paths leave ``BSDF`` triangles ``tri`` (m,) in, for rays ``d`` (m, 3)
         arriving: on the far side where ``transmit`` (m,), drawn from the matrix, (m, 3) float32."""
@@ -405,7 +418,7 @@ class EmbreeEngine(EngineQueries):
             n = self.normals[tri[k]].astype(np.float64)
             val = np.zeros(len(k))
             for b, rows in self._by_material(self._bsdfs, tri[k]):
-                val[rows] = b.value(wo_k[rows], -dd[rows], n[rows])
+                val[rows] = b.value(wo_k[rows], -dd[rows], n[rows], SUN_SOLID_ANGLE)
             out[k] += val * np.abs(np.einsum("ij,ij->i", wo_k, n))
         return out
 

@@ -396,9 +396,12 @@ class PathTracer:
             rd[i], rs[i], td[i], ts[i] = eng._function_lobes(tri.take(i), s.d.take(i, axis=0),
                                                              p.take(i, axis=0))
         bsdf = kind == KIND_BSDF
-        if bsdf.any():
+        if bsdf.any():   # an aBSDF's through part passes straight (ts, a smooth lobe)
             i = np.flatnonzero(bsdf)
             rd[i], td[i] = eng._bsdf_albedo(tri.take(i), s.d.take(i, axis=0))
+            j = i[ts.take(i) > 0]
+            if len(j):
+                ts[j] = eng._bsdf_through(tri.take(j), s.d.take(j, axis=0))
         return Vertex(p, nf, tri, kind, rd, rs, alpha, td, ts, dist)
 
     def estimate(self, s: PathState, v: Vertex, n_orig: int) -> None:
@@ -472,16 +475,19 @@ class PathTracer:
         e1, e2 = ev == 1, ev == 2
         smooth = e1 & (alpha <= 0)
         d = s.d
+        bsdf = v.kind == KIND_BSDF
         if self.portals is not None:   # the portal density of the direction, pane by pane
             through_glass = (ev == 3) & (v.kind == KIND_GLASS)
-            on = (through_glass | passing) & (s.covered >= COVERED)
+            # an aBSDF's through part keeps the cover, as a pass does (the estimate's beam
+            # crosses it with the same transmittance)
+            straight_bsdf = (ev == 3) & bsdf
+            on = (through_glass | passing | straight_bsdf) & (s.covered >= COVERED)
             if on.any():
                 i = np.flatnonzero(on)
                 s.travel[i] += v.dist.take(i)
                 g = i[through_glass.take(i)]
                 cos_g = np.abs(np.einsum("ij,ij->i", d.take(g, axis=0), nf.take(g, axis=0)))
                 s.pdf_l[g] += s.travel.take(g) ** 2 / (self.portals.area * np.maximum(cos_g, 1e-12))
-        bsdf = v.kind == KIND_BSDF
         i_diff = np.flatnonzero(diffuse & alive & ~bsdf)
         i_bsdf = np.flatnonzero(diffuse & alive & bsdf)
         if len(i_bsdf):  # drawn from the BSDF's matrix for the arriving direction
@@ -543,7 +549,7 @@ class PathTracer:
                                                    nf.take(i_diff, axis=0))) / np.pi
                 s.pdf_l[i_diff] = 0.0
                 s.travel[i_diff] = 0.0
-            s.covered = np.where(passing, s.covered, np.where(
+            s.covered = np.where(passing | straight_bsdf, s.covered, np.where(
                 through_glass, np.where(s.covered >= COVERED, COVERED_GLASS, COVERED_NONE),
                 np.where((ev == 0) & ~bsdf, COVERED, COVERED_NONE))).astype(np.int8)
         s.n_diff += diffuse

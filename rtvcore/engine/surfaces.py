@@ -35,7 +35,9 @@ ts            specular transmission, straight through (thin surface)
   lobes; the table holds 1 where it reflects or transmits at all, a flag the engine replaces by
   each ray's hemispherical reflectance and transmittance; paths leave it in directions drawn
   from its matrix, the sun is reached through its tabulated function, beams are stopped (as
-  Radiance's shadow rays are by a BSDF surface).
+  Radiance's shadow rays are by a BSDF surface).  ``aBSDF``: the same, and its through peak
+  (m_bsdf.c's compute_through) is a specular transmission per ray that beams pass (ts 1 in the
+  table: a flag).
 
 Radiance's small Fresnel increase of plastic and metal specularity at
 grazing angles is modelled for the sun's images in smooth planes only
@@ -108,9 +110,10 @@ class SurfaceTable:
                 t["rd"][i], t["td"][i] = max(front, back), trans_d
                 t["rs"][i] = float(m.function.reflects)
                 t["ts"][i] = float(m.function.transmits)
-            elif m.mtype == "BSDF" and m.bsdf is not None:
+            elif m.mtype in ("BSDF", "aBSDF") and m.bsdf is not None:
                 kind[i] = KIND_BSDF
                 t["rd"][i] = t["td"][i] = 1.0
+                t["ts"][i] = float(m.bsdf.through)     # a flag: each ray's through part
         return cls(kind, t["rd"], t["rs"], t["alpha"], t["td"], t["ts"], t["tn"], ior)
 
 

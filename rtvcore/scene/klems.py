@@ -23,8 +23,10 @@ is the other one by reciprocity; a missing reflection block is none (the real ar
 diffuse values still apply, added to the matrix as Radiance adds them).  Values are the
 "Visible" (CIE Y) blocks: photopic, as everything in this package.
 
-Only Klems matrices are read here; a tensor-tree BSDF, a BSDF of non-zero thickness (a
-proxy) and ``aBSDF`` are Radiance's to render (``engine: radiance``).
+``aBSDF`` (the same arguments without the thickness) is the same matrix with its through
+peak taken out and passed straight, as m_bsdf.c's compute_through finds it
+(:meth:`KlemsMaterial.through`).  Only Klems matrices are read here; a tensor-tree BSDF and a
+BSDF of non-zero thickness (a proxy) are Radiance's to render (``engine: radiance``).
 """
 
 from __future__ import annotations
@@ -228,22 +230,25 @@ class BsdfSpec:
     up : (3,) float, the up vector (world)
     rargs : tuple of float, front / back diffuse reflectance and diffuse transmittance
         (r g b each; 0, 3, 6 or 9 of them)
+    through : bool, ``aBSDF``: a strong "through" component is extracted and passes
+        straight (:meth:`KlemsMaterial.through`)
     """
 
     file: str
     text: str
     up: tuple[float, float, float]
     rargs: tuple[float, ...]
+    through: bool = False
 
     def to_json(self) -> str:
         return json.dumps({"file": self.file, "text": self.text, "up": self.up,
-                           "rargs": self.rargs})
+                           "rargs": self.rargs, "through": self.through})
 
     @classmethod
     def from_json(cls, text: str) -> "BsdfSpec":
         d = json.loads(text)
         return cls(d["file"], d["text"], tuple(float(x) for x in d["up"]),
-                   tuple(float(x) for x in d["rargs"]))
+                   tuple(float(x) for x in d["rargs"]), bool(d.get("through", False)))
 
     @property
     def diffuse(self) -> tuple[float, float, float]:
@@ -253,9 +258,11 @@ class BsdfSpec:
 
 
 def bsdf_spec_of(ident: str, sargs: tuple[str, ...], rargs: tuple[float, ...], path: str,
-                 line: int) -> BsdfSpec:
-    """The :class:`BsdfSpec` of a ``BSDF`` primitive, its XML read and checked before any job
-    runs.
+                 line: int, ptype: str = "BSDF") -> BsdfSpec:
+    """The :class:`BsdfSpec` of a ``BSDF`` or ``aBSDF`` primitive (``ptype``), its XML read and
+    checked before any job runs.  ``aBSDF`` has no thickness argument::
+
+        mod aBSDF id  5+ BSDFfile ux uy uz funcfile [transform]  0  0|3|6|9 ...
 
     Raises
     ------
@@ -265,36 +272,50 @@ def bsdf_spec_of(ident: str, sargs: tuple[str, ...], rargs: tuple[float, ...], p
     InputError
         Wrong argument counts, a file not found or not a BSDF file; naming file and line.
     """
-    if len(sargs) < 6 or len(rargs) not in (0, 3, 6, 9):
-        raise InputError(f"BSDF '{ident}' needs 6 string arguments (thickness, XML file, up "
-                         "vector ux uy uz, function file) and 0, 3, 6 or 9 real arguments, got "
+    thick_args = 1 if ptype == "BSDF" else 0
+    if len(sargs) < 5 + thick_args or len(rargs) not in (0, 3, 6, 9):
+        raise InputError(f"{ptype} '{ident}' needs {5 + thick_args} string arguments ("
+                         + ("thickness, " if thick_args else "") + "XML file, up vector ux uy uz, "
+                         "function file) and 0, 3, 6 or 9 real arguments, got "
                          f"{len(sargs)} and {len(rargs)}", path, line)
+    thick, name = (sargs[0], sargs[1]) if thick_args else ("0", sargs[0])
+    rest = sargs[1 + thick_args:]
     try:
-        thick = float(sargs[0])
-        up = tuple(float(x) for x in sargs[2:5])
+        thick = float(thick)
+        up = tuple(float(x) for x in rest[:3])
     except ValueError:
-        raise NotKlems(f"BSDF '{ident}': the Embree engine takes the thickness and the up "
-                         f"vector as numbers (got '{sargs[0]}', '{' '.join(sargs[2:5])}'); set "
-                         "engine: radiance for expressions of a function file", path, line) from None
+        raise NotKlems(f"{ptype} '{ident}': the Embree engine takes the thickness and the up "
+                       f"vector as numbers (got '{thick}', '{' '.join(rest[:3])}'); set "
+                       "engine: radiance for expressions of a function file", path, line) from None
     if thick != 0:
-        raise NotKlems(f"BSDF '{ident}' has thickness {thick}: a proxy BSDF is rendered by "
-                         "engine: radiance; the Embree engine renders thin BSDFs (thickness 0)",
-                         path, line)
-    if len(sargs) > 6:
-        raise NotKlems(f"BSDF '{ident}': a transform ({' '.join(sargs[6:])}) is rendered by "
-                         "engine: radiance; the Embree engine takes none", path, line)
+        raise NotKlems(f"{ptype} '{ident}' has thickness {thick}: a proxy BSDF is rendered by "
+                       "engine: radiance; the Embree engine renders thin BSDFs (thickness 0)",
+                       path, line)
+    if len(rest) > 4:
+        raise NotKlems(f"{ptype} '{ident}': a transform ({' '.join(rest[4:])}) is rendered by "
+                       "engine: radiance; the Embree engine takes none", path, line)
+    sargs = (str(thick), name, *rest)
     if np.linalg.norm(up) == 0:
-        raise InputError(f"BSDF '{ident}': the up vector is 0 0 0", path, line)
+        raise InputError(f"{ptype} '{ident}': the up vector is 0 0 0", path, line)
     found = find_beside(sargs[1], path)
     if found is None:
-        raise InputError(f"BSDF '{ident}': file '{sargs[1]}' not found beside {path}, in the "
+        raise InputError(f"{ptype} '{ident}': file '{sargs[1]}' not found beside {path}, in the "
                          "working folder or Radiance's library", path, line)
     text = found.read_text(errors="replace")
     try:
         parse_klems(text, str(found))
     except InputError as exc:
-        raise type(exc)(f"BSDF '{ident}' ({sargs[1]}): {exc.reason}", path, line) from None
-    return BsdfSpec(sargs[1], text, up, tuple(float(v) for v in rargs))
+        raise type(exc)(f"{ptype} '{ident}' ({sargs[1]}): {exc.reason}", path, line) from None
+    return BsdfSpec(sargs[1], text, up, tuple(float(v) for v in rargs), ptype == "aBSDF")
+
+
+#: where m_bsdf.c's compute_through looks for a through peak about the straight-through
+#: direction: offsets in units of the square root of the smallest patch's projected solid
+#: angle, in the BSDF plane (the centre, then 8 directions at 0.6, 1.2 and 1.8, 4 at 2.4)
+THROUGH_OFFSETS = np.array([(0.0, 0.0)] + [
+    (r * dx, r * dy) for r in (0.6, 1.2, 1.8)
+    for dx, dy in ((-1, 0), (0, 1), (0, -1), (1, 0), (-1, 1), (-1, -1), (1, 1), (1, -1))]
+    + [(-2.4, 0.0), (0.0, 2.4), (0.0, -2.4), (2.4, 0.0)])
 
 
 class KlemsMaterial:
@@ -304,6 +325,8 @@ class KlemsMaterial:
     the viewer's patch from each source patch, W[view, source] = f(source -> view) x the
     source patch's projected solid angle: a row sums to the hemispherical reflectance or
     transmittance for that viewer direction and is the distribution a reverse path samples.
+    An ``aBSDF``'s through peak (:meth:`through`) is taken out of the transmission tables: it
+    passes straight.
 
     Parameters
     ----------
@@ -317,11 +340,13 @@ class KlemsMaterial:
         self.up = np.asarray(spec.up, dtype=np.float64)
         mats = parse_klems(spec.text, where)
         rf, rb, td = spec.diffuse
-        lamb = {(1, 1): rf, (-1, -1): rb, (1, -1): td, (-1, 1): td}
+        self.extra = {(1, 1): rf, (-1, -1): rb, (1, -1): td, (-1, 1): td}
         #: (viewer side, source side) -> (viewer basis, viewer is the matrix's incident,
-        #: source basis, source is incident, W (n_view, n_source))
+        #: source basis, source is incident, W (n_view, n_source), its cumulative rows,
+        #: the matrix values f [1/sr] (n_view, n_source), the smallest patch's projected
+        #: solid angle, the matrix's Lambertian part [1/sr] as bsdf_m.c extracts it)
         self.tables = {}
-        for (view, src), extra in lamb.items():
+        for (view, src), extra in self.extra.items():
             # as Radiance's reverse tracing queries the library: the viewer's direction is the
             # incident one and the source's the exiting one (by reciprocity the same for a
             # physical BSDF), the component chosen by those sides
@@ -336,8 +361,14 @@ class KlemsMaterial:
             else:
                 vb = sb = KlemsBasis("LBNL/Klems Full", *STANDARD_BASES["LBNL/Klems Full"])
                 val, view_inc = np.zeros((vb.size, sb.size)), True
+            min_psa = float(min(vb.projected_solid_angle().min(), sb.projected_solid_angle().min()))
+            lamb = float(val.min()) if val.min() > 0.01 / np.pi else 0.0
             w = (val + extra / np.pi) * sb.projected_solid_angle()[None, :]
-            self.tables[(view, src)] = (vb, view_inc, sb, not view_inc, w, np.cumsum(w, axis=1))
+            self.tables[(view, src)] = [vb, view_inc, sb, not view_inc, w, None, val, min_psa, lamb]
+        if spec.through:
+            self._take_out_peaks()
+        for t in self.tables.values():
+            t[5] = np.cumsum(t[4], axis=1)
 
     def frames(self, n: np.ndarray) -> np.ndarray:
         """(m, 3, 3) rows X, Y, Z of the BSDF frame on surfaces of normals ``n`` (m, 3)."""
@@ -362,28 +393,115 @@ class KlemsMaterial:
             if len(rows):
                 yield key, rows
 
-    def value(self, a: np.ndarray, b: np.ndarray, n: np.ndarray) -> np.ndarray:
+    def _through_local(self, b_loc: np.ndarray, key) -> tuple[np.ndarray, np.ndarray]:
+        """m_bsdf.c's compute_through for viewer directions ``b_loc`` (m, 3, local) on the side
+        ``key[0]``: the BTDF is looked up at :data:`THROUGH_OFFSETS` about the straight-through
+        direction; the brightest distinct values that stay within 1/8 of the peak's running
+        mean (on patches no larger than 1.5 x the smallest) are the peak, the rest its
+        surround; the through transmittance is the peak's f x projected solid angle less the
+        Lambertian part, none where the surround is too small (< 0.2 of the peak's solid angle)
+        or the peak below 0.0005.  Returns the through transmittance (m,) and the surround's
+        mean f [1/sr] (m,) (nan where there is no through component)."""
+        vb, view_inc, sb, src_inc, _, _, val, min_psa, lamb = self.tables[key]
+        m, k = len(b_loc), len(THROUGH_OFFSETS)
+        r = np.sqrt(min_psa)
+        t = np.empty((m, k, 3))
+        t[..., 0] = -b_loc[:, None, 0] + THROUGH_OFFSETS[None, :, 0] * r
+        t[..., 1] = -b_loc[:, None, 1] + THROUGH_OFFSETS[None, :, 1] * r
+        t[..., 2] = -b_loc[:, None, 2]
+        t /= np.linalg.norm(t, axis=2, keepdims=True)
+        iv = self._index(vb, b_loc, view_inc)
+        isrc = self._index(sb, t.reshape(-1, 3), src_inc).reshape(m, k)
+        f = val[iv[:, None], isrc]
+        tom = np.minimum(vb.projected_solid_angle()[iv][:, None], sb.projected_solid_angle()[isrc])
+        order = np.argsort(-f, axis=1, kind="stable")
+        f = np.take_along_axis(f, order, axis=1)
+        tom = np.take_along_axis(tom, order, axis=1)
+        peak, t_peak, y_peak, n_peak = (np.zeros(m) for _ in range(4))
+        surr, t_surr = np.zeros(m), np.zeros(m)
+        none = f[:, 0] <= 1e-9
+        for i in range(k):      # in descending order, each distinct value once
+            fresh = np.ones(m, dtype=bool) if i == 0 else f[:, i] != f[:, i - 1]
+            in_peak = (tom[:, i] <= 1.5 * min_psa) & ~(y_peak > 8 * f[:, i] * n_peak)
+            if i == 0:
+                none |= ~in_peak
+            p = fresh & in_peak
+            q = fresh & ~in_peak
+            peak += np.where(p, f[:, i] * tom[:, i], 0.0)
+            t_peak += np.where(p, tom[:, i], 0.0)
+            y_peak += np.where(p, f[:, i], 0.0)
+            n_peak += p
+            surr += np.where(q, f[:, i] * tom[:, i], 0.0)
+            t_surr += np.where(q, tom[:, i], 0.0)
+        none |= t_surr < 0.2 * t_peak
+        surround = surr / np.maximum(t_surr, 1e-300)
+        thru = np.maximum(peak - t_peak * lamb, 0.0)
+        none |= thru < 0.0005
+        return np.where(none, 0.0, thru), np.where(none, np.nan, np.maximum(surround, lamb))
+
+    def _take_out_peaks(self) -> None:
+        """An aBSDF's transmission tables without the through peak: for each viewer patch, the
+        source patch straight through it weighs the surround's f (the peak passes straight)."""
+        for key in ((1, -1), (-1, 1)):
+            vb, view_inc, sb, src_inc, w, _, val, _, _ = self.tables[key]
+            c = vb.direction(np.arange(vb.size), np.full((vb.size, 2), 0.5))
+            s = -1.0 if view_inc else 1.0
+            b_loc = np.stack([s * c[:, 0], s * c[:, 1], key[0] * c[:, 2]], axis=1)
+            thru, surround = self._through_local(b_loc, key)
+            j = np.flatnonzero(thru > 0)
+            i = self._index(sb, -b_loc[j], src_inc)
+            w[j, i] = (surround[j] + self.extra[key] / np.pi) * sb.projected_solid_angle()[i]
+
+    def through(self, b: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """An ``aBSDF``'s through component for viewer directions ``b`` (m, 3) on normals ``n``
+        (m, 3): the transmittance of what passes straight along -b (m,) (0 for a plain BSDF or
+        no peak) and the surround's f [1/sr] (m,), see :meth:`_through_local`."""
+        thru, surround = np.zeros(len(b)), np.full(len(b), np.nan)
+        if not self.spec.through:
+            return thru, surround
+        b_loc = np.einsum("mij,mj->mi", self.frames(n), b)
+        view_side = np.where(b_loc[:, 2] >= 0, 1, -1)
+        for side in (1, -1):
+            rows = np.flatnonzero(view_side == side)
+            if len(rows):
+                thru[rows], surround[rows] = self._through_local(b_loc[rows], (side, -side))
+        return thru, surround
+
+    def value(self, a: np.ndarray, b: np.ndarray, n: np.ndarray, omega: float = 0.0) -> np.ndarray:
         """f(a -> b) [1/sr] for source directions ``a`` (m, 3) and viewer directions ``b``
-        (m, 3) (both away from the surface) on normals ``n`` (m, 3), (m,) float64."""
+        (m, 3) (both away from the surface) on normals ``n`` (m, 3), (m,) float64.  An
+        ``aBSDF`` gives a source of solid angle ``omega`` [sr] near its through direction the
+        surround's f instead (the through part reaches the viewer straight), as m_bsdf.c's
+        direct_specular_OK."""
         fr = self.frames(n)
         a_loc = np.einsum("mij,mj->mi", fr, np.broadcast_to(a, b.shape))
         b_loc = np.einsum("mij,mj->mi", fr, b)
         out = np.zeros(len(b))
         for key, rows in self._groups(b_loc, np.where(a_loc[:, 2] >= 0, 1, -1)):
-            vb, view_inc, sb, src_inc, w, _ = self.tables[key]
+            vb, view_inc, sb, src_inc, _, _, val, min_psa, _ = self.tables[key]
             iv = self._index(vb, b_loc[rows], view_inc)
             isrc = self._index(sb, a_loc[rows], src_inc)
-            out[rows] = w[iv, isrc] / sb.projected_solid_angle()[isrc]
+            out[rows] = val[iv, isrc] + self.extra[key] / np.pi
+            if self.spec.through and key[0] != key[1]:
+                al, bl = a_loc[rows], b_loc[rows]
+                tom = omega * np.abs(al[:, 2])
+                near = (al[:, 0] + bl[:, 0]) ** 2 + (al[:, 1] + bl[:, 1]) ** 2 \
+                    <= (2.5 * 4 / np.pi) * (tom + min_psa + 2 * np.sqrt(tom * min_psa))
+                if near.any():
+                    thru, surround = self._through_local(bl[near], key)
+                    k = np.flatnonzero(near)[thru > 0]
+                    out[rows[k]] = surround[thru > 0] + self.extra[key] / np.pi
         return out
 
     def albedo(self, b: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Hemispherical reflectance (sources on the viewer's side) and transmittance (the
-        other side) for viewer directions ``b`` (m, 3) on normals ``n`` (m, 3), (m,) each."""
+        other side; an aBSDF's through part left out) for viewer directions ``b`` (m, 3) on
+        normals ``n`` (m, 3), (m,) each."""
         b_loc = np.einsum("mij,mj->mi", self.frames(n), b)
         out = [np.zeros(len(b)), np.zeros(len(b))]
         for side in (1, -1):
             for key, rows in self._groups(b_loc, np.full(len(b), side)):
-                vb, view_inc, _, _, w, cum = self.tables[key]
+                vb, view_inc, _, _, w, cum = self.tables[key][:6]
                 out[0 if key[0] == key[1] else 1][rows] = cum[self._index(vb, b_loc[rows], view_inc), -1]
         return out[0], out[1]
 
@@ -397,7 +515,7 @@ class KlemsMaterial:
         src_side = np.where(transmit, -view_side, view_side)
         a_loc = np.zeros_like(b_loc)
         for key, rows in self._groups(b_loc, src_side):
-            vb, view_inc, sb, src_inc, w, cum = self.tables[key]
+            vb, view_inc, sb, src_inc, w, cum = self.tables[key][:6]
             iv = self._index(vb, b_loc[rows], view_inc)
             c = cum[iv]
             k = np.minimum((c < (u[rows, 0] * c[:, -1])[:, None]).sum(1), sb.size - 1)

@@ -53,6 +53,7 @@ MATERIAL_NREALS: dict[str, tuple[int, ...]] = {
     "illum": (3,),
     "BRTDfunc": (9,),     # at least 9 (more are the function file's arguments)
     "BSDF": (0, 3, 6, 9),  # a Klems matrix (tensor trees: engine radiance)
+    "aBSDF": (0, 3, 6, 9),  # the same with its through peak passing straight
 }
 #: number of string arguments allowed per material type
 MATERIAL_NSTRS: dict[str, tuple[int, ...]] = {
@@ -73,8 +74,7 @@ UNSUPPORTED = {
     "specpict": "patterns",
     "mixfunc": "mixtures", "mixdata": "mixtures", "mixpict": "mixtures",
     "mixtext": "mixtures", "antimatter": "antimatter", "prism1": "prisms",
-    "prism2": "prisms", "mist": "participating media",
-    "aBSDF": "BSDF materials with peak extraction", "interface": "dielectric interfaces",
+    "prism2": "prisms", "mist": "participating media", "interface": "dielectric interfaces",
     "dielectric": "dielectrics", "plasfunc": "procedural materials",
     "metfunc": "procedural materials", "transfunc": "procedural materials",
     "plasdata": "data materials", "metdata": "data materials",
@@ -145,7 +145,8 @@ class Material:
     def foreign(self) -> bool:
         """A material only Radiance renders (:data:`FOREIGN`, or a ``BSDF`` that is no thin
         Klems matrix)."""
-        return self.mtype not in MATERIAL_NREALS or (self.mtype == "BSDF" and self.bsdf is None)
+        return self.mtype not in MATERIAL_NREALS or (self.mtype in ("BSDF", "aBSDF")
+                                                      and self.bsdf is None)
 
     @property
     def transmits(self) -> bool:
@@ -266,9 +267,10 @@ class MaterialTable:
                              "materials must be modified by void (patterns, textures and "
                              "mixtures are not supported by the Embree engine; with engine: "
                              "radiance, Radiance applies them)", prim.path, prim.line)
-        if prim.ptype == "BSDF":
+        if prim.ptype in ("BSDF", "aBSDF"):
             try:
-                spec = bsdf_spec_of(prim.ident, prim.sargs, prim.rargs, prim.path, prim.line)
+                spec = bsdf_spec_of(prim.ident, prim.sargs, prim.rargs, prim.path, prim.line,
+                                    prim.ptype)
             except NotKlems:
                 if not foreign_ok:
                     raise

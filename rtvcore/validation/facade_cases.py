@@ -21,7 +21,9 @@ south face is the case:
   Radiance's ``bsdf2klems`` from :data:`FABRIC_CAL`: openness 5 % at normal incidence as a
   narrow forward lobe, diffuse transmittance 8 %, reflectance 0.5 outside / 0.55 inside), as
   honeybee and ClimateStudio users bring shades; behind it the sun is spread over its Klems
-  patch, as Radiance renders a ``BSDF``.
+  patch, as Radiance renders a ``BSDF``;
+- ``klems_absdf``: the same XML as an ``aBSDF``: its through peak (the openness) passes
+  straight, so the sun seen through the shade is a disc again.
 
 :func:`case_text` gives a case's Radiance scene text; :func:`case_views` its view points
 (position, direction); :func:`selection_case` the case whose sun images (or directly seen
@@ -117,6 +119,8 @@ fabric(ix, iy, iz, ox, oy, oz) = if(iz * oz, if(iz, 0.5, 0.55) / PI,
 #: the fabric shade 5 cm inside the south window, its front (the BSDF's) facing out
 KLEMS_SHADE = ("void BSDF fabric\n6 0 fabric.xml 0 0 1 .\n0\n0\n"
                "fabric polygon shade\n0\n0\n12 .5 .05 .8 4.5 .05 .8 4.5 .05 2.4 .5 .05 2.4\n")
+#: the same as an aBSDF (m_bsdf.c's through peak extraction)
+KLEMS_ABSDF = KLEMS_SHADE.replace("void BSDF fabric\n6 0 fabric.xml", "void aBSDF fabric\n5 fabric.xml")
 
 
 def fabric_xml(folder) -> str:
@@ -146,7 +150,7 @@ SOUTH_VIEWS = {
     "side": (np.array([1.2, 2.0, 1.2]), np.array([np.sin(np.radians(30)), -np.cos(np.radians(30)), 0.0])),
 }
 #: the cases in the south room, whose views look south
-SOUTH_CASES = ("rough_pane", "roller_shade", "klems_shade")
+SOUTH_CASES = ("rough_pane", "roller_shade", "klems_shade", "klems_absdf")
 #: every case
 ALL_CASES = (*CASES, *SOUTH_CASES)
 
@@ -161,6 +165,8 @@ def case_text(case: str) -> str:
         return SOUTH_ROOM + ROLLER
     if case == "klems_shade":
         return SOUTH_ROOM + KLEMS_SHADE
+    if case == "klems_absdf":
+        return SOUTH_ROOM + KLEMS_ABSDF
     if case not in CASES:
         raise KeyError(f"unknown facade case '{case}'; cases: {', '.join(ALL_CASES)}")
     return ROOM + CASES[case]
@@ -171,7 +177,7 @@ def case_files(case: str, folder=".") -> dict[str, str]:
     XML made in ``folder``)."""
     if case == "roller_shade":
         return {"roller.cal": ROLLER_CAL}
-    if case == "klems_shade":
+    if case in ("klems_shade", "klems_absdf"):
         return {"fabric.xml": fabric_xml(folder)}
     return {}
 

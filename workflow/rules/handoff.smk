@@ -61,6 +61,31 @@ rule report_tables:
         report_tables(input, output)
 
 
+# the study's own page: tables, maps, plots, fisheyes and each lightfield grid's points
+rule study_page:
+    input:
+        summary=f"{OUT}/summary.csv",
+        compliance=f"{OUT}/compliance.csv",
+        glare=f"{OUT}/glare_summary.csv",
+        plan=f"{OUT}/plots/plan.png",
+        grid_plots=expand(f"{OUT}/plots/grid_{{grid}}.png", grid=GRIDS),
+        dgp_plots=expand(f"{OUT}/plots/dgp_{{view}}.png", view=VIEWS),
+        glare_grids=[f"{OUT}/glare_grid_summary.csv"] if GLARE_GRIDS else [],
+        glare_grid_plots=expand(f"{OUT}/plots/glare_grid_{{grid}}.png", grid=GLARE_GRIDS),
+        glare_grid_h5=expand(f"{OUT}/glare_grids/{{grid}}.h5", grid=GLARE_GRIDS),
+        images=f"{OUT}/report/images",
+    output:
+        f"{OUT}/report/index.html",
+    params:
+        thresholds=STUDY_CONFIG["outputs"]["dgp_thresholds"],
+    run:
+        from rtvcore.h5store import write_text_atomic
+        from rtvcore.outputs.study_page import study_page
+
+        write_text_atomic(output[0], study_page(OUT, os.path.join(workflow.basedir, "workflow", "report"),
+                                                STUDY, params.thresholds))
+
+
 rule report_images:
     input:
         done=expand(f"{OUT}/images/{{view}}.done", view=IMAGE_VIEWS),
