@@ -25,7 +25,7 @@ REPO = Path(__file__).resolve().parent.parent
 SCRIPT = REPO / "scripts" / "slurm_local.sh"
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 #: what a cluster without accounting and without these placeholders' names needs on top of
-#: profiles/slurm (README: running on a cluster)
+#: profiles/slurm (docs/cluster.md)
 SLURM_ARGS = ["--workflow-profile", str(REPO / "profiles" / "slurm"),
               "--slurm-status-command", "squeue", "--slurm-no-account",
               "--slurm-init-seconds-before-status-checks", "5", "--jobs", "4",

@@ -1,5 +1,5 @@
-# SLURM clusters: pip install 'rtvcore[cluster]'; set your account and partition (README:
-# Profiles). Rule resources (mem_mb, runtime in minutes, threads) map to sbatch --mem, --time,
+# SLURM clusters: pip install 'rtvcore[cluster]'; set your account and partition (docs/cluster.md).
+# Rule resources (mem_mb, runtime in minutes, threads) map to sbatch --mem, --time,
 # --cpus-per-task. Without an accounting database (no sacct) add --slurm-status-command squeue;
 # tests/test_slurm.py runs the test study so on a one-node SLURM (scripts/slurm_local.sh).
 executor: slurm

@@ -335,10 +335,7 @@ class EmbreeEngine(EngineQueries):
         local points ``p`` (m, 3): (rd, rs, td, ts) (m,) float64 each, rd the side's diffuse
         reflectance, rs / ts the specular expressions' values."""
         out = [np.zeros(len(tri)) for _ in range(4)]
-        mat = self.material_index[tri]
-        for i in np.unique(mat):
-            rows = np.flatnonzero(mat == i)
-            f = self._functions[int(i)]
+        for f, rows in self._by_material(self._functions, tri):
             n = self.normals[tri[rows]].astype(np.float64)
             dd = np.asarray(d, dtype=np.float64)[rows]
             out[0][rows] = f.diffuse_reflectance(dd, n)
@@ -400,16 +397,13 @@ class EmbreeEngine(EngineQueries):
         f = np.flatnonzero(self._brtd_tri[tri])
         if len(f):
             wo_f = np.broadcast_to(np.asarray(wo, dtype=np.float64), (len(d), 3))[f]
-            t = tri[f]
-            mat = self.material_index[t]
-            n = self.normals[t].astype(np.float64)
+            n = self.normals[tri[f]].astype(np.float64)
             dd = np.asarray(d, dtype=np.float64)[f]
             pp = np.asarray(p, dtype=np.float64)[f]
             cos = np.abs(np.einsum("ij,ij->i", wo_f, n))
             val = np.zeros(len(f))
-            for i in np.unique(mat):
-                r = np.flatnonzero(mat == i)
-                val[r] = self._functions[int(i)].brtd(dd[r], n[r], pp[r], wo_f[r], SUN_SOLID_ANGLE)
+            for fm, r in self._by_material(self._functions, tri[f]):
+                val[r] = fm.brtd(dd[r], n[r], pp[r], wo_f[r], SUN_SOLID_ANGLE)
             out[f] += np.maximum(val, 0.0) * cos
         k = np.flatnonzero(self._bsdf_tri[tri])
         if len(k):      # a BSDF's tabulated function times |cos|, as m_bsdf.c's dir_bsdf

@@ -180,7 +180,8 @@ def _explorer(h5: Path, thresholds: list[float]) -> tuple[str, dict]:
     return block, {grid: data}
 
 
-def study_page(out_dir: Path, captions_dir: Path, title: str, thresholds: list[float]) -> str:
+def study_page(out_dir: Path, captions_dir: Path, title: str, thresholds: list[float],
+               grid_plots=(), dgp_plots=(), glare_grid_plots=(), glare_grid_h5=()) -> str:
     """The page's HTML for the study whose results are in ``out_dir``.
 
     Parameters
@@ -189,6 +190,8 @@ def study_page(out_dir: Path, captions_dir: Path, title: str, thresholds: list[f
     captions_dir : the folder of the figure captions (workflow/report)
     title : the study's name
     thresholds : (k,) the configured DGP thresholds, ascending
+    grid_plots, dgp_plots, glare_grid_plots, glare_grid_h5 : the study's files of each kind
+        (the workflow's own lists: a file left from a removed grid or view is not shown)
     """
     out = Path(out_dir)
     thresholds = sorted(float(t) for t in thresholds)
@@ -213,13 +216,13 @@ def study_page(out_dir: Path, captions_dir: Path, title: str, thresholds: list[f
     if (plots / "plan.png").is_file():
         section("plan", "Plan", _figure(plots / "plan.png", cap("plan"), "Plan"))
     section("grids", "Illuminance grids", "".join(
-        _figure(p, cap("grid"), f"Grid {p.stem[5:]}") for p in sorted(plots.glob("grid_*.png"))))
+        _figure(p, cap("grid"), f"Grid {p.stem[5:]}") for p in map(Path, grid_plots)))
     section("glare", "Glare at the views", "".join(
-        _figure(p, cap("dgp"), f"View {p.stem[4:]}") for p in sorted(plots.glob("dgp_*.png"))))
+        _figure(p, cap("dgp"), f"View {p.stem[4:]}") for p in map(Path, dgp_plots)))
     data: dict = {}
     glare_grids = "".join(_figure(p, cap("glare_grid"), f"Glare autonomy, grid {p.stem[11:]}")
-                          for p in sorted(plots.glob("glare_grid_*.png")))
-    for h5 in sorted((out / "glare_grids").glob("*.h5")):
+                          for p in map(Path, glare_grid_plots))
+    for h5 in map(Path, glare_grid_h5):
         block, d = _explorer(h5, thresholds)
         glare_grids += block
         data.update(d)

@@ -82,8 +82,9 @@ rule study_page:
         from rtvcore.h5store import write_text_atomic
         from rtvcore.outputs.study_page import study_page
 
-        write_text_atomic(output[0], study_page(OUT, os.path.join(workflow.basedir, "workflow", "report"),
-                                                STUDY, params.thresholds))
+        write_text_atomic(output[0], study_page(
+            OUT, os.path.join(workflow.basedir, "workflow", "report"), STUDY, params.thresholds,
+            input.grid_plots, input.dgp_plots, input.glare_grid_plots, input.glare_grid_h5))
 
 
 rule report_images:
