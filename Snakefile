@@ -7,7 +7,7 @@ import sys
 import yaml
 from snakemake.utils import min_version, validate
 
-from rtvcore.config import (ConfigError, check_files, coerce_overrides, deep_merge,
+from rtvcore.settings.config import (ConfigError, check_files, coerce_overrides, deep_merge,
                             override_paths, validate_config)
 from rtvcore.errors import InputError
 

@@ -45,9 +45,9 @@ def cost(st: DefaultStudy, bounces: int, preset: str = "default") -> dict:
     """CPU seconds and rays of one grid chunk and one view point at ``bounces``."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.metrics.grid import grid_components
-    from rtvcore.presets import accuracy_settings
-    from rtvcore.settings import engine_settings, lightfield_settings
-    from rtvcore.study import view_suns
+    from rtvcore.settings.presets import accuracy_settings
+    from rtvcore.settings.jobs import engine_settings, lightfield_settings
+    from rtvcore.sky.annual import view_suns
     cfg = st.cfg
     cfg["accuracy"] = {**cfg.get("accuracy", {}), "preset": preset, "bounces": bounces}
     eng = make_engine("embree", st.scene, engine_settings(cfg))

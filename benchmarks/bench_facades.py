@@ -42,14 +42,15 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
              bounces: int | None = None) -> pd.DataFrame:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
-    from rtvcore.presets import accuracy_settings
+    from rtvcore.settings.presets import accuracy_settings
     from rtvcore.sampling import samplers as sampling
     from rtvcore.sampling.lightfield import make_point_lightfield
     from rtvcore.scene.model import compile_scene
-    from rtvcore.settings import engine_settings, lightfield_settings
+    from rtvcore.settings.jobs import engine_settings, lightfield_settings
     from rtvcore.sky.annual import build_sky
     from rtvcore.sky.weather import read_epw
-    from rtvcore.study import sun_discs, view_suns
+    from rtvcore.metrics.annual_glare import sun_discs
+    from rtvcore.sky.annual import view_suns
     from rtvcore.validation.facade_cases import case_files, case_text, case_views, selection_case
     from rtvcore.validation.radiance_reference import radiance_view
 

@@ -37,11 +37,13 @@ from rtvcore.engine.radiance import RadianceEngine  # noqa: E402
 from rtvcore.geometry.view_geometry import fisheye_directions, parse_view  # noqa: E402
 from rtvcore.outputs.images import write_fisheye  # noqa: E402
 from rtvcore.validation.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
-from rtvcore.settings import engine_settings  # noqa: E402
+from rtvcore.settings.jobs import engine_settings  # noqa: E402
 from rtvcore.sky.radsky import write_hour_sky  # noqa: E402
 from rtvcore.outputs.render import disc_picture, render_fisheye, view_string  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.study import hour_index, study_engine  # noqa: E402
+from rtvcore.sky.annual import hour_index  # noqa: E402
+from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.settings.study import study_settings
 
 BOX_PICTURES = [  # position, direction name, direction, month, day, hour, angle
     ([2.5, 2.0, 1.2], "south", [0, -1, 0], 12, 21, 12, 180),
@@ -80,7 +82,7 @@ def main() -> None:
     (tmp / "box.rad").write_text(BOX_ROOM)
     files = {"office": [str(REPO / f) for f in cfg["scene"]["files"]],
              "box": [str(tmp / "box.rad")]}
-    engines = {"office": study_engine(cfg, study.scene),
+    engines = {"office": study_engine(study_settings(cfg), study.scene),
                "box": make_engine("embree", compile_scene(files["box"]), engine_settings(cfg))}
     print(f"size {size}, samples {samples}, bounces {bounces}, mf {cfg['sky']['mf']}, "
           f"rpict with the sun seen at {args.oversample} x the size, averaged down")

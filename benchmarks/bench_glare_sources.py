@@ -40,11 +40,13 @@ from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.metrics.glare import glare_from_picture, sample_graph, source_raster
 from rtvcore.outputs.hdr import read_hdr
 from rtvcore.scene.points import read_points
-from rtvcore.presets import accuracy_settings
+from rtvcore.settings.presets import accuracy_settings
 from rtvcore.scene.radfile import radiance_bin_env
 from rtvcore.scene.model import Scene
 from rtvcore.sky.annual import AnnualSky
-from rtvcore.study import hour_index, study_engine, view_lightfield, view_suns
+from rtvcore.sky.annual import hour_index, view_suns
+from rtvcore.steps.inputs import study_engine, view_lightfield
+from rtvcore.settings.study import study_settings
 from rtvcore.validation.radiance_reference import AMBIENT, RPICT_RESOLUTION, sky_description
 from rtvcore.sky.weather import read_weather
 
@@ -77,7 +79,7 @@ def main(run_dir: str, reuse: bool = False) -> None:
     sky.suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
     _, views = read_points(run / "points.h5")
     w = read_weather(cfg["weather"]["file"])
-    eng = study_engine(cfg, scene)
+    eng = study_engine(study_settings(cfg), scene)
     env = radiance_bin_env()
     bounces = accuracy_settings(cfg).bounces
     fields = {}

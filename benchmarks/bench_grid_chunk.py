@@ -39,10 +39,11 @@ from bench_large_grid import study_config  # noqa: E402
 from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.metrics.grid import grid_suns  # noqa: E402
-from rtvcore.scene.points import grids_from_config  # noqa: E402
-from rtvcore.presets import accuracy_settings  # noqa: E402
+from rtvcore.scene.points import make_grids  # noqa: E402
+from rtvcore.settings.presets import accuracy_settings  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.study import study_engine  # noqa: E402
+from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.settings.study import study_settings
 
 
 class Clock:
@@ -70,7 +71,7 @@ def setup(scene_name: str, n: int, start: int | None):
     for w in cfg["window_groups"]:
         w.setdefault("shade_transmittance", 0.05)
     scene = compile_scene(cfg["scene"]["files"])
-    g = grids_from_config(cfg["grids"])[0]
+    g = make_grids(study_settings(cfg).grids)[0]
     a = len(g.positions) // 2 if start is None else start
     return cfg, scene, study.sky, g.positions[a:a + n], g.normals[a:a + n], a, len(g.positions)
 
@@ -87,7 +88,7 @@ def main() -> None:
     args = ap.parse_args()
     cfg, scene, sky, pos, nrm, a, total = setup(args.scene, args.points, args.start)
     acc = accuracy_settings(cfg)
-    eng = study_engine(cfg, scene, acc, sky)
+    eng = study_engine(study_settings(cfg), scene, acc, sky)
     closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
     from rtvcore.metrics.grid import grid_components
     clock = Clock()
@@ -122,7 +123,7 @@ def accuracy(args, cfg, scene, sky, pos, nrm, comp) -> dict:
     used = np.unique(rep[rep >= 0])
     if not ref_path.exists():
         acc = accuracy_settings(cfg)
-        eng = study_engine(cfg, scene, acc, sky)
+        eng = study_engine(study_settings(cfg), scene, acc, sky)
         closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
         arrays = {"pos": pos}
         for e, tag in ((eng, "open"), (closed, "closed")):
@@ -137,7 +138,7 @@ def accuracy(args, cfg, scene, sky, pos, nrm, comp) -> dict:
     # the chunk's reflected sun is its sky + sun minus the reference's sky part: recompute the
     # chunk's own sky part with the same engine seed (deterministic) to split them
     acc = accuracy_settings(cfg)
-    eng = study_engine(cfg, scene, acc, sky)
+    eng = study_engine(study_settings(cfg), scene, acc, sky)
     closed = eng.with_closed_shades([w["shade_transmittance"] for w in cfg["window_groups"]])
     out = {}
     cols = np.flatnonzero(rep >= 0)

@@ -51,8 +51,8 @@ def main() -> None:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.grid import grid_components, grid_metrics, grid_suns
     from rtvcore.scene.points import floor_grid
-    from rtvcore.presets import accuracy_settings
-    from rtvcore.settings import engine_settings
+    from rtvcore.settings.presets import accuracy_settings
+    from rtvcore.settings.jobs import engine_settings
     from rtvcore.scene.model import compile_scene
 
     study = DefaultStudy()

@@ -3,12 +3,15 @@
 For a finished study folder (``results/<study>``) with one illuminance grid, this copies the
 ``honeybee/`` export beside a minimal honeybee model (the grid's sensors as 0.61 m squares,
 which WELL weights by area), runs honeybee-radiance-postprocess's LEED v4.1 option 1 (its
-default ``--shade-transmittance 0.02`` and ``--use-states``), WELL v2 L06 / L01 and EN 17037
-commands, and prints each figure beside ours.
+default ``--shade-transmittance 0.02`` and ``--use-states``), WELL v2 L06 / L01, EN 17037 and
+BREEAM Hea 01 (``breeam-4b``: the model gets one room around the grid, honeybee-energy's default
+office program, which it reads as BREEAM's office occupied spaces) commands, and prints each
+figure beside ours.
 
 honeybee-radiance-postprocess is not a dependency of this project: install it in a venv of its
 own and name that venv, e.g.
-``python3 -m venv /tmp/hbvenv && /tmp/hbvenv/bin/pip install honeybee-radiance-postprocess``, then
+``python3 -m venv /tmp/hbvenv && /tmp/hbvenv/bin/pip install honeybee-radiance-postprocess
+honeybee-energy``, then
 ``.venv/bin/python benchmarks/bench_honeybee_compliance.py results/office_default --hb-venv /tmp/hbvenv``.
 """
 
@@ -37,8 +40,16 @@ for i, (x, y, z) in enumerate(pos):
     verts += [Point3D(x - h, y - h, z), Point3D(x + h, y - h, z), Point3D(x + h, y + h, z),
               Point3D(x - h, y + h, z)]
     faces.append((4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3))
-model = Model("study")
-model.properties.radiance.add_sensor_grid(SensorGrid.from_mesh3d(name, Mesh3D(verts, faces)))
+grid = SensorGrid.from_mesh3d(name, Mesh3D(verts, faces))
+# the room the grid lies in (BREEAM reads the space type from its program; honeybee-energy's
+# default office program maps to BREEAM::Office_buildings::Occupied_spaces, ours too)
+from honeybee.room import Room
+xs, ys, zs = zip(*pos)
+room = Room.from_box("room", max(xs) - min(xs) + 2 * h, max(ys) - min(ys) + 2 * h, 3.0,
+                     origin=Point3D(min(xs) - h, min(ys) - h, min(zs) - 0.76))
+grid.room_identifier = room.identifier
+model = Model("study", rooms=[room])
+model.properties.radiance.add_sensor_grid(grid)
 model.to_hbjson("study", out)
 """
 
@@ -86,6 +97,9 @@ def main() -> None:
                  for k in ("leed_default", "leed_states")}
         l06, l01 = read("well/l06_well_summary.json")[0], read("well/l01_well_summary.json")[0]
         en = read("en17037/summary.json")
+        run("breeam", "breeam-4b", "results", "-m", "study.hbjson", "-sf", "breeam")
+        breeam = read("breeam/program_summary.json")[0]
+        breeam_grid = read("breeam/grid_summary.json")
     levels = [(n, en[f"Target Illuminance {t}"]["passes"] and en[f"Minimum Illuminance {m}"]["passes"])
               for n, t, m in (("minimum", 300, 100), ("medium", 500, 300), ("high", 750, 500))]
     en_level = next((n for n, ok in reversed(levels) if ok), "none")
@@ -103,6 +117,13 @@ def main() -> None:
         ("WELL L01 sDA150/50% [%]", l01["sda"], ours["well_l01_sda_150"]),
         ("WELL L01 complies", l01["comply"], ours["well_l01_complies"]),
         ("EN 17037 daylight provision level", en_level, ours["en17037_level"]),
+        ("BREEAM Hea 01 average-illuminance hours (office, 300 lx)",
+         next(iter(breeam_grid.values()))["average-illuminance-hours"],
+         int(ours["breeam_average_hours"])),
+        ("BREEAM Hea 01 minimum-illuminance hours (office, 90 lx)",
+         next(iter(breeam_grid.values()))["minimum-illuminance-hours"],
+         int(ours["breeam_minimum_hours"])),
+        ("BREEAM Hea 01 credits (office)", breeam["credits"], ours["breeam_space_type_credits"]),
     ]
     print(f"\n{args.study.name}, grid {grid}\n")
     print("| figure | honeybee-radiance-postprocess | ours |\n|---|---:|---:|")

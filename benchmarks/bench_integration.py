@@ -29,7 +29,7 @@ from default_study import DefaultStudy  # noqa: E402
 from rtvcore.metrics.annual_glare import annual_view_glare  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky  # noqa: E402
 
 

@@ -239,7 +239,9 @@ def plan_study(scene: str, work: Path, cfg: dict, cores: int | None) -> None:
         raise SystemExit(proc.stderr[-3000:])
     from rtvcore.job_plan import dry_run_job_counts, grid_sizes
     jobs = dry_run_job_counts(proc.stdout + proc.stderr)
-    n = grid_sizes(cfg)
+    from rtvcore.settings.config import validate_config
+    from rtvcore.settings.study import study_settings
+    n = grid_sizes(study_settings(validate_config(cfg)).grids)
     print(f"\n{scene}: snakemake -n planned {sum(jobs.values())} jobs in {wall:.1f} s; "
           f"{sum(n.values())} points in {len(n)} grids")
     print("  " + ", ".join(f"{k} {v}" for k, v in jobs.items()))

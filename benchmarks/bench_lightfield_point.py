@@ -59,12 +59,14 @@ def worker(view: int, seed: int, out: str, sources: str) -> None:
     sampling = rtv_module("rtvcore.sampling.samplers")
     annual_view_glare = rtv_module("rtvcore.metrics.annual_glare").annual_view_glare
     from rtvcore.engine import make_engine
-    from rtvcore import presets
+    presets = rtv_module("rtvcore.settings.presets")
     lightfield = rtv_module("rtvcore.sampling.lightfield")
     make_point_lightfield, write_lightfields = lightfield.make_point_lightfield, lightfield.write_lightfields
-    settings = rtv_module("rtvcore.settings")
+    settings = rtv_module("rtvcore.settings.jobs")
     engine_settings, lightfield_settings = settings.engine_settings, settings.lightfield_settings
-    from rtvcore.study import view_suns
+    view_suns = getattr(rtv_module("rtvcore.sky.annual"), "view_suns", None)
+    if view_suns is None:                   # trees before rtvcore/steps/
+        from rtvcore.study import view_suns
 
     st = DefaultStudy()
     cfg = st.cfg

@@ -40,7 +40,7 @@ def cost(repeats: int = 3) -> None:
     polished metal (perfectly specular, no virtual sun), default preset."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.engine import make_engine
-    from rtvcore.settings import engine_settings, lightfield_settings
+    from rtvcore.settings.jobs import engine_settings, lightfield_settings
     from rtvcore.scene.model import compile_scene
     az, al = np.meshgrid(np.radians(np.linspace(-60, 60, 5)), np.radians([15, 30, 45, 60]))
     suns = np.stack([np.sin(az) * np.cos(al), -np.cos(az) * np.cos(al), np.sin(al)], -1).reshape(-1, 3)
@@ -81,8 +81,8 @@ def main() -> None:
         cost()
         return
     from rtvcore.engine import EngineSettings, make_engine
-    from rtvcore.presets import PRESETS
-    from rtvcore.settings import engine_settings
+    from rtvcore.settings.presets import PRESETS
+    from rtvcore.settings.jobs import engine_settings
     office = REPO / "config" / "scene" / "office.rad"
     make, sun, sensors, views = (
         (box_scene, SUN, SENSORS, VIEWS) if args.scene == "box" else

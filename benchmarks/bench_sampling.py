@@ -27,9 +27,10 @@ from default_study import DefaultStudy  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.sampling.lightfield import make_point_lightfield, write_lightfields  # noqa: E402
 from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky, sample_sun, sun_reaches  # noqa: E402
-from rtvcore.study import view_suns  # noqa: E402
+from rtvcore.settings.presets import PRESETS  # noqa: E402
+from rtvcore.sky.annual import view_suns  # noqa: E402
 
 
 
@@ -67,7 +68,7 @@ def main() -> None:
                          samples=ls.ray_samples)
     rows.append(("sky dense uniform", len(uv), eng.rays_traced * 16, (time.perf_counter() - t) * 16,
                  int(len(uv) * (12 + 4 + 8 * ls.ray_samples))))
-    suns = view_suns(sky)
+    suns = view_suns(sky, PRESETS["default"].view_sun_spacing)
     done = 0
     for j in range(suns.n):
         if done >= args.suns:

@@ -33,10 +33,10 @@ from default_study import DefaultStudy  # noqa: E402
 from rtvcore.sampling import samplers as sampling  # noqa: E402
 from rtvcore.validation.box_room import BOX_POINTS, BOX_ROOM  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.presets import accuracy_settings
-from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings.presets import accuracy_settings
+from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.study import view_suns  # noqa: E402
+from rtvcore.sky.annual import view_suns  # noqa: E402
 
 
 def main() -> None:

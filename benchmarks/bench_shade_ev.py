@@ -64,17 +64,19 @@ def main() -> None:
     args = ap.parse_args()
 
     from rtvcore.engine import make_engine
-    from rtvcore.presets import accuracy_settings
+    from rtvcore.settings.presets import accuracy_settings
     from rtvcore.sampling.lightfield import make_point_lightfield
     from rtvcore.sampling.samplers import sample_sky
     from rtvcore.scene.model import compile_scene
     from rtvcore.scene.radfile import radiance_bin_env
-    from rtvcore.settings import engine_settings, lightfield_settings
+    from rtvcore.settings.jobs import engine_settings, lightfield_settings
     from rtvcore.shading import GroupShading, ShadeState, state_engine
     from rtvcore.sky.annual import build_sky
     from rtvcore.sky.radsky import write_hour_sky
     from rtvcore.sky.weather import read_epw
-    from rtvcore.study import operated_view_glare, sample_sun_share, view_suns
+    from rtvcore.steps.view_glare import operated_view_glare
+    from rtvcore.sampling.samplers import sample_sun_share
+    from rtvcore.sky.annual import view_suns
     from rtvcore.validation.radiance_reference import rtrace_illuminance
 
     acc = {"preset": "default"}

@@ -89,15 +89,18 @@ def main() -> None:
 
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
-    from rtvcore.presets import accuracy_settings
+    from rtvcore.settings.presets import accuracy_settings
     from rtvcore.sampling.lightfield import make_point_lightfield
     from rtvcore.sampling.samplers import sample_sky
     from rtvcore.scene.model import compile_scene
-    from rtvcore.settings import engine_settings, lightfield_settings
+    from rtvcore.settings.jobs import engine_settings, lightfield_settings
     from rtvcore.shading import GroupShading, ShadeState, state_engine
     from rtvcore.sky.annual import build_sky
     from rtvcore.sky.weather import read_epw
-    from rtvcore.study import operated_view_glare, sample_sun_share, sun_discs, view_suns
+    from rtvcore.steps.view_glare import operated_view_glare
+    from rtvcore.sampling.samplers import sample_sun_share
+    from rtvcore.metrics.annual_glare import sun_discs
+    from rtvcore.sky.annual import view_suns
     from rtvcore.validation.radiance_reference import radiance_view
 
     cfg = {"accuracy": {"preset": args.preset}, "sky": {"mf": 4}}

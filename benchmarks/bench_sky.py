@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
 from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance  # noqa: E402
 from rtvcore.sky.annual import build_sky  # noqa: E402
+from rtvcore.sky.schedule import AnalysisSchedule
 from rtvcore.sky.skypatches import sky_patches  # noqa: E402
 from rtvcore.sky.weather import read_epw  # noqa: E402
 
@@ -53,7 +54,7 @@ def accuracy(epw: Path, tmp: Path) -> None:
         wt = p.solid_angle[1:] * np.sin(p.altitude[1:])
         ok = w.dhi > 50
         for hours in (3, 1):
-            ours = build_sky(w, mf, dew_point_hours=hours, schedule={"kind": "all"}).patch_luminance
+            ours = build_sky(w, mf, dew_point_hours=hours, schedule=AnalysisSchedule("all")).patch_luminance
             rel = (ours[ok, 1:] @ wt) / (ref[ok, 1:] @ wt) - 1
             pl = np.abs(ours[ok, 1:] / ref[ok, 1:] - 1)
             g = ours[ok, 0] / ref[ok, 0] - 1
@@ -68,7 +69,7 @@ def timing(epw: Path, tmp: Path, runs: int) -> None:
     for _ in range(runs):
         ref_t.append(run_gendaymtx(epw, 4, tmp / "g4.smx", sky_only=False))
         t = time.perf_counter()
-        sky = build_sky(read_epw(epw), 4, schedule={"kind": "all"})
+        sky = build_sky(read_epw(epw), 4, schedule=AnalysisSchedule("all"))
         our_t.append(time.perf_counter() - t)
         sky.write_smx(tmp / "ours.smx", with_sun=True)
         our_w.append(time.perf_counter() - t)

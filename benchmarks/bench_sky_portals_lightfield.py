@@ -25,7 +25,7 @@ from bench_engine import overcast_vector
 
 from rtvcore.validation.box_room import BOX_POINTS, BOX_ROOM
 from rtvcore.engine import make_engine
-from rtvcore.settings import engine_settings, lightfield_settings
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
 from rtvcore.sampling.samplers import sample_sky
 from rtvcore.sampling.lightfield import voronoi_solid_angles
 from rtvcore.scene.model import compile_scene

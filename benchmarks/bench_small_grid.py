@@ -41,9 +41,9 @@ from rtvcore.validation.box_room import BOX_ROOM
 from bench_two_phase import metrics, radiance_two_phase
 from bench_workflow import REPO, run_study
 
-from rtvcore.config import load_config
+from rtvcore.settings.config import load_config
 from rtvcore.scene.points import read_points
-from rtvcore.settings import engine_settings
+from rtvcore.settings.jobs import engine_settings
 from rtvcore.sky.annual import AnnualSky
 
 

@@ -28,9 +28,10 @@ from default_study import DefaultStudy  # noqa: E402
 
 from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
 from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.settings import lightfield_settings  # noqa: E402
+from rtvcore.settings.jobs import lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
-from rtvcore.study import study_engine  # noqa: E402
+from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.settings.study import study_settings
 
 HOURS = (1812, 3345)       # 17 March 13:00 and 20 May 10:00, clear (the trade-off study's test hours)
 
@@ -42,7 +43,7 @@ def main() -> None:
     args = ap.parse_args()
     study = DefaultStudy()
     cfg, sky, views = study.cfg, study.sky, study.views
-    eng = study_engine(cfg, study.scene)
+    eng = study_engine(study_settings(cfg), study.scene)
     ls = lightfield_settings(cfg)
     p, vd = views.positions[args.view], np.array([1.0, 0.0, 0.0])
     lf = make_point_lightfield("v", p, sample_sky(eng, p, ls))

@@ -28,9 +28,10 @@ from rtvcore.metrics.annual_glare import hourly_view_metrics  # noqa: E402
 from rtvcore.engine import make_engine  # noqa: E402
 from rtvcore.sky.solar import SUN_SOLID_ANGLE  # noqa: E402
 from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
-from rtvcore.study import view_suns  # noqa: E402
+from rtvcore.settings.presets import PRESETS  # noqa: E402
+from rtvcore.sky.annual import view_suns  # noqa: E402
 
 
 
@@ -53,7 +54,7 @@ def main() -> None:
     args = ap.parse_args()
     study = DefaultStudy()
     cfg, scene, sky = study.cfg, study.scene, study.sky
-    suns = view_suns(sky)
+    suns = view_suns(sky, PRESETS["default"].view_sun_spacing)
     eng = make_engine("embree", scene, engine_settings(cfg))
     ls = lightfield_settings(cfg)
     views = study.views

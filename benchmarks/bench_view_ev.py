@@ -37,7 +37,7 @@ from default_study import REPO, DefaultStudy  # noqa: E402
 
 from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
 from rtvcore.sampling.lightfield import voronoi_solid_angles  # noqa: E402
-from rtvcore.settings import engine_settings, lightfield_settings  # noqa: E402
+from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
 from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
 from rtvcore.sampling.samplers import sample_sky  # noqa: E402
 from rtvcore.scene.model import compile_scene  # noqa: E402

@@ -130,7 +130,9 @@ def main(argv=None) -> None:
                for r in per_rule[0]}
         rows[setting] = (statistics.median(walls), med, same)
     from rtvcore.job_plan import grid_sizes
-    n_grid = sum(grid_sizes(study_config(args.views, "auto")).values())
+    from rtvcore.settings.config import validate_config
+    from rtvcore.settings.study import study_settings
+    n_grid = sum(grid_sizes(study_settings(validate_config(study_config(args.views, "auto"))).grids).values())
     ref = settings[0]
     print(f"# workflow cost, {args.views} view points x 1 direction, {n_grid} grid points, "
           f"{args.cores} cores, medians of {args.runs}")

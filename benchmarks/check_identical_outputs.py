@@ -40,13 +40,15 @@ def run(out: str, tree: Path) -> None:
     annual_view_glare = rtv_module("rtvcore.metrics.annual_glare").annual_view_glare
     from rtvcore.engine import make_engine
     make_point_lightfield = rtv_module("rtvcore.sampling.lightfield").make_point_lightfield
-    settings = rtv_module("rtvcore.settings")
+    settings = rtv_module("rtvcore.settings.jobs")
     engine_settings, lightfield_settings = settings.engine_settings, settings.lightfield_settings
     samplers = rtv_module("rtvcore.sampling.samplers")
     sample_sky, sample_suns = samplers.sample_sky, samplers.sample_suns
     compile_scene = rtv_module("rtvcore.scene.model").compile_scene
     AnnualSky = rtv_module("rtvcore.sky.annual").AnnualSky
-    from rtvcore.study import view_suns
+    view_suns = getattr(rtv_module("rtvcore.sky.annual"), "view_suns", None)
+    if view_suns is None:                   # trees before rtvcore/steps/
+        from rtvcore.study import view_suns
     from rtvcore.tradeoff import methods
 
     assert Path(rtvcore.__file__).resolve().is_relative_to(tree.resolve()), rtvcore.__file__

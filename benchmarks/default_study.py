@@ -10,10 +10,11 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from rtvcore.config import load_config  # noqa: E402
-from rtvcore.scene.points import grids_from_config, make_views  # noqa: E402
+from rtvcore.settings.config import load_config  # noqa: E402
+from rtvcore.scene.points import make_grids, make_views  # noqa: E402
+from rtvcore.settings.study import study_settings
 from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.sky.annual import sky_from_config  # noqa: E402
+from rtvcore.steps.inputs import study_sky  # noqa: E402
 
 
 class DefaultStudy:
@@ -31,12 +32,12 @@ class DefaultStudy:
 
     @cached_property
     def sky(self):
-        return sky_from_config(self.cfg)
+        return study_sky(study_settings(self.cfg))
 
     @cached_property
     def views(self):
-        return make_views(self.cfg["views"])
+        return make_views(study_settings(self.cfg).views)
 
     @cached_property
     def grid(self):
-        return grids_from_config(self.cfg["grids"])[0]
+        return make_grids(study_settings(self.cfg).grids)[0]

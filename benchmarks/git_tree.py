@@ -18,11 +18,13 @@ def extract(revision: str, dest: Path) -> Path:
 
 
 # modules that moved when rtvcore's flat modules became pipeline subpackages
-# (scene/, sky/, geometry/, sampling/, metrics/, outputs/): their flat names in older trees
-FLAT_NAMES = {"rtvcore.metrics.grid": "rtvcore.grid", "rtvcore.metrics.annual_glare": "rtvcore.annual_glare",
-              "rtvcore.sampling.lightfield": "rtvcore.lightfield", "rtvcore.sampling.samplers": "rtvcore.sampling",
-              "rtvcore.scene.model": "rtvcore.scene", "rtvcore.sky.annual": "rtvcore.sky",
-              "rtvcore.settings": "rtvcore.presets"}
+# (scene/, sky/, geometry/, sampling/, metrics/, outputs/) and when the config layer became
+# rtvcore/settings/: their names in older trees, newest first
+FLAT_NAMES = {"rtvcore.metrics.grid": ["rtvcore.grid"], "rtvcore.metrics.annual_glare": ["rtvcore.annual_glare"],
+              "rtvcore.sampling.lightfield": ["rtvcore.lightfield"], "rtvcore.sampling.samplers": ["rtvcore.sampling"],
+              "rtvcore.scene.model": ["rtvcore.scene"], "rtvcore.sky.annual": ["rtvcore.sky"],
+              "rtvcore.settings.jobs": ["rtvcore.settings", "rtvcore.presets"],
+              "rtvcore.settings.presets": ["rtvcore.presets"]}
 
 
 def rtv_module(name: str):
@@ -33,7 +35,7 @@ def rtv_module(name: str):
     import rtvcore
 
     # the editable install of the main checkout would supply a module an older tree lacks
-    # (e.g. rtvcore.settings): take only the tree's own
+    # (e.g. rtvcore.settings.jobs): take only the tree's own
     root = Path(rtvcore.__file__).resolve().parent
     try:
         spec = importlib.util.find_spec(name)
@@ -41,4 +43,9 @@ def rtv_module(name: str):
         spec = None
     if spec is not None and spec.origin and Path(spec.origin).resolve().is_relative_to(root):
         return importlib.import_module(name)
-    return importlib.import_module(FLAT_NAMES[name])
+    for old in FLAT_NAMES[name]:
+        try:
+            return importlib.import_module(old)
+        except ModuleNotFoundError:
+            continue
+    raise ModuleNotFoundError(f"{name} (or {', '.join(FLAT_NAMES[name])}) in {root}")

@@ -1,6 +1,6 @@
 # The embedded default study: an open-plan office near McGuire AFB, New Jersey
 # (NREL TMY3). Every key is described in config/README.md (generated from
-# rtvcore/schemas/config.schema.yaml).
+# rtvcore/settings/schemas/config.schema.yaml).
 study: office_default
 engine: embree
 

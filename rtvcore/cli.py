@@ -18,7 +18,7 @@ import numpy as np
 from rtvcore import __version__
 from rtvcore.errors import RtvError
 from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD
-from rtvcore.presets import PRESETS
+from rtvcore.settings.presets import PRESETS
 
 #: command groups (``rtv <group> <command>``) and their help
 GROUPS = {"scene": "compile and inspect scenes",
@@ -62,8 +62,15 @@ def command(name: str, help: str, *options, step: bool = False):
 
 
 def _cfg(path):
-    from rtvcore.config import load_config
+    from rtvcore.settings.config import load_config
     return load_config(path)
+
+
+def _job(path, step: str, item: str | None = None):
+    """The settings of workflow step ``step`` from ``--config``: the slice the workflow wrote
+    for it, or a whole study config (``item``: the grid or view of an item step)."""
+    from rtvcore.settings.jobs import load_job
+    return load_job(path, step, item)
 
 
 @command("scene compile", "Radiance files / meshes -> scene.h5",
@@ -79,21 +86,19 @@ def _cfg(path):
                   "engine: radiance in a config does the same): only the radiance engine "
                   "renders such a scene"))
 def _scene_compile(args) -> None:
-    from rtvcore.config import load_config
     from rtvcore.scene.model import compile_scene
 
     from rtvcore.outputs.formats import check_extension
     check_extension(args.output, "h5", "rtv scene compile")
-    files, meshes, groups = list(args.files), [], []
+    files, meshes, groups = list(args.files), (), ()
     tol, allow, foreign_ok = args.tolerance, args.allow_commands, args.radiance
     if args.config:
-        cfg = load_config(args.config)
-        files = files or cfg["scene"]["files"]
-        meshes = cfg["scene"].get("meshes", [])
-        groups = cfg.get("window_groups", [])
-        tol = cfg["scene"]["tessellation_tolerance"] if tol is None else tol
-        allow = allow or cfg["scene"]["allow_commands"]
-        foreign_ok = foreign_ok or cfg["engine"] == "radiance"
+        job = _job(args.config, "scene")
+        files = files or list(job.scene.files)
+        meshes, groups = job.scene.meshes, job.groups
+        tol = job.scene.tessellation_tolerance if tol is None else tol
+        allow = allow or job.scene.allow_commands
+        foreign_ok = foreign_ok or job.engine == "radiance"
     if not files:
         raise RtvError("rtv scene compile: give scene files or --config")
     scene = compile_scene(files, meshes, 0.01 if tol is None else tol, allow, groups, foreign_ok)
@@ -127,29 +132,32 @@ def _scene_plan(args) -> None:
 
 
 @command("points", "grids and views of a study -> points.h5",
-         arg("config"), arg("-o", "--output", required=True),
+         arg("config", help="a study config, or the workflow's slice of step points, grid_points or "
+                            "view_point"),
+         arg("-o", "--output", required=True),
+         arg("--grid", help="with a study config: only this grid"),
+         arg("--view", help="with a study config: only this view"),
          arg("--pts-dir", help="also write one Radiance .pts file per grid here"),
          arg("--scene", help="compiled scene: refuse points inside geometry or on a surface"))
 def _points(args) -> None:
-    from rtvcore.config import check_files, load_config
-    from rtvcore.scene.points import grids_from_config, make_views, write_points, write_pts
+    from rtvcore.scene.points import make_grids, make_views, write_points, write_pts
+    from rtvcore.settings.jobs import points_job
 
     from rtvcore.outputs.formats import check_extension
     check_extension(args.output, "h5", "rtv points")
-    cfg = load_config(args.config)
-    check_files(cfg)
-    grids = grids_from_config(cfg["grids"])
-    views = make_views(cfg.get("views", []))
+    job = points_job(args.config, args.grid, args.view)
+    grids = make_grids(job.grids)
+    views = make_views(job.views)
     if args.scene:
         from rtvcore.engine.embree import EmbreeEngine
         from rtvcore.scene.point_check import check_points
         from rtvcore.scene.model import Scene
         eng = EmbreeEngine(Scene.read(args.scene), geometry_only=True)   # intersections only
-        for g, spec in zip(grids, cfg["grids"]):
-            check_points(eng, g.positions, f"grid {g.name}", mode=spec["point_check"])
-        for name, p, spec in zip(views.names, views.positions, cfg.get("views", [])):
-            check_points(eng, p[None], f"view {name}", mode=spec["point_check"])
-    write_points(args.output, grids, views, {"study": cfg["study"]})
+        for g, spec in zip(grids, job.grids):
+            check_points(eng, g.positions, f"grid {g.name}", mode=spec.point_check)
+        for name, p, spec in zip(views.names, views.positions, job.views):
+            check_points(eng, p[None], f"view {name}", mode=spec.point_check)
+    write_points(args.output, grids, views, {"study": job.study})
     if args.pts_dir:
         Path(args.pts_dir).mkdir(parents=True, exist_ok=True)
         for g in grids:
@@ -162,7 +170,7 @@ def _points(args) -> None:
 @command("config check", "validate a study config and its files",
          arg("config"), arg("--resolved", help="write the config with defaults filled in (JSON)"))
 def _config_check(args) -> None:
-    from rtvcore.config import check_files, load_config
+    from rtvcore.settings.config import check_files, load_config
 
     cfg = load_config(args.config)
     check_files(cfg)
@@ -190,8 +198,8 @@ def _config_check(args) -> None:
              help="number format of a Radiance matrix (default float)"),
          arg("--with-sun", action="store_true", help="smx: add the sun to the patch that holds it"))
 def _sky(args) -> None:
-    from rtvcore.config import load_config
-    from rtvcore.sky.annual import build_sky, sky_from_config, sky_summary
+    from rtvcore.sky.annual import build_sky, sky_summary
+    from rtvcore.sky.schedule import AnalysisSchedule
     from rtvcore.sky.weather import read_weather
     from rtvcore.outputs.formats import output_format
 
@@ -200,12 +208,13 @@ def _sky(args) -> None:
         raise RtvError(f"rtv sky: {args.output} is HDF5 (it holds the sun separately); "
                        "--with-sun and --matrix-format apply to Radiance matrices (-o *.smx)")
     if args.config:
-        sky = sky_from_config(load_config(args.config))
+        from rtvcore.steps.inputs import study_sky
+        sky = study_sky(_job(args.config, "sky"))
     else:
         if not args.weather:
             raise RtvError("rtv sky: give a weather file or --config")
         sky = build_sky(read_weather(args.weather), args.mf, args.ground_reflectance,
-                        args.north_rotation, {"kind": args.schedule}, args.sun_spacing,
+                        args.north_rotation, AnalysisSchedule(args.schedule), args.sun_spacing,
                         args.chunk_hours, args.dew_point_hours)
     if fmt == "h5":
         sky.write(args.output)
@@ -268,8 +277,8 @@ _GLARE_STATES = arg("--glare-states", help="the study's work/glare_states.h5 (wi
 @command("grid-chunk", "hourly illuminance parts of a grid chunk",
          arg("--grid", required=True), arg("--chunk", type=int, required=True), step=True)
 def _grid_chunk(args) -> None:
-    from rtvcore.study import run_grid_chunk
-    run_grid_chunk(_cfg(args.config), args.scene, args.sky, args.points, args.grid, args.chunk,
+    from rtvcore.steps.grids import run_grid_chunk
+    run_grid_chunk(_job(args.config, "grid_chunk"), args.scene, args.sky, args.points, args.grid, args.chunk,
                    args.output)
     print(f"{args.output}: grid {args.grid} chunk {args.chunk}")
 
@@ -278,8 +287,8 @@ def _grid_chunk(args) -> None:
          arg("--grid", required=True), arg("--h5", required=True), arg("--summary", required=True),
          arg("chunks", nargs="+"), _GLARE_STATES, step=True)
 def _grid_report(args) -> None:
-    from rtvcore.study import run_grid_report
-    summary = run_grid_report(_cfg(args.config), args.sky, args.points, args.grid, args.chunks,
+    from rtvcore.steps.grids import run_grid_report
+    summary = run_grid_report(_job(args.config, "grid_report"), args.sky, args.points, args.grid, args.chunks,
                               args.output, args.h5, args.glare_states)
     from rtvcore.h5store import write_text_atomic
     write_text_atomic(args.summary, json.dumps(summary))
@@ -300,13 +309,15 @@ _SHADE_FIELD = arg("--shade-field", default="open",
          _SHADE_FIELD, step=True)
 def _sample_view(args) -> None:
     from rtvcore.job_plan import sun_jobs
-    from rtvcore.study import run_sample_view_sky, run_sample_view_suns
-    cfg = _cfg(args.config)
+    from rtvcore.steps.sampling import run_sample_view_sky, run_sample_view_suns
+    shade = "" if args.shade_field == "open" else "shade_"
     if args.sun_chunk is None:
-        run_sample_view_sky(cfg, args.scene, args.points, args.view, args.output, args.shade_field)
+        job = _job(args.config, f"sample_view_{shade}sky")
+        run_sample_view_sky(job, args.scene, args.points, args.view, args.output, args.shade_field)
     else:
-        n_chunks = args.sun_chunks or sun_jobs(cfg["chunks"]["sun_jobs"], 1, 1)
-        run_sample_view_suns(cfg, args.scene, args.sky, args.points, args.sky_lightfield, args.view,
+        job = _job(args.config, f"sample_view_{shade}suns")
+        n_chunks = args.sun_chunks or sun_jobs(job.sun_jobs, 1, 1)
+        run_sample_view_suns(job, args.scene, args.sky, args.points, args.sky_lightfield, args.view,
                              args.sun_chunk, n_chunks, args.output, args.shade_field)
     print(f"{args.output}: view {args.view}, shade field {args.shade_field}")
 
@@ -318,8 +329,9 @@ _POINT_CHUNK = arg("--chunk", type=int, required=True, help="point chunk")
 @command("glare-grid sky", "sky lightfields of a point chunk", _GRID, _POINT_CHUNK, _SHADE_FIELD,
          step=True)
 def _glare_grid_sky(args) -> None:
-    from rtvcore.glare_grid import run_sample_grid_sky
-    run_sample_grid_sky(_cfg(args.config), args.scene, args.points, args.grid, args.chunk,
+    from rtvcore.steps.sampling import run_sample_grid_sky
+    shade = "" if args.shade_field == "open" else "shade_"
+    run_sample_grid_sky(_job(args.config, f"glare_grid_{shade}sky", args.grid), args.scene, args.points, args.grid, args.chunk,
                         args.output, args.shade_field)
     print(f"{args.output}: glare grid {args.grid} sky chunk {args.chunk}")
 
@@ -330,11 +342,12 @@ def _glare_grid_sky(args) -> None:
              help="number of sun jobs (default: the config's chunks.lightfield_sun_jobs; auto: 1)"),
          arg("--sky-lightfield", required=True), _SHADE_FIELD, step=True)
 def _glare_grid_suns(args) -> None:
-    from rtvcore.glare_grid import run_sample_grid_suns
     from rtvcore.job_plan import sun_jobs
-    cfg = _cfg(args.config)
-    n_jobs = args.sun_jobs or sun_jobs(cfg["chunks"]["lightfield_sun_jobs"], 1, 1)
-    run_sample_grid_suns(cfg, args.scene, args.sky, args.sky_lightfield, args.grid, args.chunk,
+    from rtvcore.steps.sampling import run_sample_grid_suns
+    shade = "" if args.shade_field == "open" else "shade_"
+    job = _job(args.config, f"glare_grid_{shade}suns", args.grid)
+    n_jobs = args.sun_jobs or sun_jobs(job.sun_jobs, 1, 1)
+    run_sample_grid_suns(job, args.scene, args.sky, args.sky_lightfield, args.grid, args.chunk,
                          args.sun_job, n_jobs, args.output, args.shade_field)
     print(f"{args.output}: glare grid {args.grid} suns chunk {args.chunk}")
 
@@ -344,8 +357,8 @@ def _glare_grid_suns(args) -> None:
          arg("--blinds-grid", help="grids/<grid>.h5 whose shade states the glare takes "
                                    "(shades: operated)"), _GLARE_STATES, step=True)
 def _glare_grid_glare(args) -> None:
-    from rtvcore.glare_grid import run_grid_glare
-    run_grid_glare(_cfg(args.config), args.scene, args.sky, args.points, args.grid, args.chunk,
+    from rtvcore.steps.glare_grids import run_grid_glare
+    run_grid_glare(_job(args.config, "glare_grid", args.grid), args.scene, args.sky, args.points, args.grid, args.chunk,
                    args.lightfields, args.output, args.blinds_grid, args.glare_states)
     print(f"{args.output}: glare grid {args.grid} glare chunk {args.chunk}")
 
@@ -354,14 +367,14 @@ def _glare_grid_glare(args) -> None:
          arg("--h5", required=True), arg("--summary", required=True), arg("--plot"),
          arg("chunks", nargs="+"), step=True)
 def _glare_grid_report(args) -> None:
-    from rtvcore.glare_grid import plot_glare_grid, run_glare_grid_report
     from rtvcore.h5store import write_text_atomic
-    cfg = _cfg(args.config)
-    summary = run_glare_grid_report(cfg, args.points, args.grid, args.chunks, args.h5, args.output)
+    from rtvcore.steps.glare_grids import plot_glare_grid, run_glare_grid_report
+    job = _job(args.config, "glare_grid_report", args.grid)
+    summary = run_glare_grid_report(job, args.points, args.grid, args.chunks, args.h5, args.output)
     write_text_atomic(args.summary, json.dumps(summary))
     if args.plot:
         plot_glare_grid(Path(args.output), Path(args.plot),
-                        f"{cfg.get('study', '')}: glare autonomy, grid {args.grid}", args.scene)
+                        f"{job.study}: glare autonomy, grid {args.grid}", args.scene)
     print(json.dumps(summary))
 
 
@@ -370,8 +383,8 @@ def _glare_grid_report(args) -> None:
          arg("--blinds-grid", help="grids/<grid>.h5 whose blinds rule labels the hours"), _GLARE_STATES,
          step=True)
 def _view_glare(args) -> None:
-    from rtvcore.study import run_view_glare
-    info = run_view_glare(_cfg(args.config), args.scene, args.sky, args.points, args.view,
+    from rtvcore.steps.view_glare import run_view_glare
+    info = run_view_glare(_job(args.config, "view_glare"), args.scene, args.sky, args.points, args.view,
                           args.lightfields, args.output, blinds_h5=args.blinds_grid,
                           glare_states=args.glare_states)
     print(json.dumps(info))
@@ -380,8 +393,8 @@ def _view_glare(args) -> None:
 @command("view-field-glare", "DGP of a view in each shade state of the groups of rule glare",
          arg("--view", required=True), arg("lightfields", nargs="+"), step=True)
 def _view_field_glare(args) -> None:
-    from rtvcore.study import run_view_field_glare
-    run_view_field_glare(_cfg(args.config), args.scene, args.sky, args.points, args.view,
+    from rtvcore.steps.view_glare import run_view_field_glare
+    run_view_field_glare(_job(args.config, "view_field_glare"), args.scene, args.sky, args.points, args.view,
                          args.lightfields, args.output)
     print(f"{args.output}: view {args.view}")
 
@@ -390,8 +403,8 @@ def _view_field_glare(args) -> None:
          arg("--config", required=True), arg("-o", "--output", required=True),
          arg("fields", nargs="+", help="work/glare_fields/<view>.h5 files"))
 def _glare_states(args) -> None:
-    from rtvcore.study import run_glare_states
-    print(json.dumps(run_glare_states(_cfg(args.config), args.fields, args.output)))
+    from rtvcore.steps.view_glare import run_glare_states
+    print(json.dumps(run_glare_states(_job(args.config, "glare_states"), args.fields, args.output)))
 
 
 @command("images", "fisheye HDR + false-colour PNG for configured hours (traced per pixel)",
@@ -399,8 +412,8 @@ def _glare_states(args) -> None:
          arg("--blinds-grid", help="grids/<grid>.h5 whose shade states the pictures take"),
          _GLARE_STATES, step=True)
 def _images(args) -> None:
-    from rtvcore.study import run_images
-    names = run_images(_cfg(args.config), args.scene, args.sky, args.points, args.view,
+    from rtvcore.steps.images import run_images
+    names = run_images(_job(args.config, "images", args.view), args.scene, args.sky, args.points, args.view,
                        args.out_dir, blinds_h5=args.blinds_grid, glare_states=args.glare_states)
     print("\n".join(names))
 
@@ -416,8 +429,9 @@ def _images(args) -> None:
          arg("--compliance", help="compliance.csv: blinds-open sDA in the grid map titles"))
 def _report(args) -> None:
     from rtvcore.outputs.report import write_report
-    cfg = _cfg(args.config)
-    write_report(cfg, Path(args.out_dir), [Path(p) for p in args.grid_summaries],
+    job = _job(args.config, "report")
+    write_report(job.study, job.dgp_thresholds, list(job.scene_files) + [job.weather_file],
+                 Path(args.out_dir), [Path(p) for p in args.grid_summaries],
                  [Path(p) for p in args.grid_h5], [Path(p) for p in args.glare],
                  Path(args.study_json or args.config),
                  [Path(p) for p in args.grid_csv] if args.grid_csv else None,
@@ -439,8 +453,8 @@ def _summary(args) -> None:
          arg("--glare", nargs="*", default=[], help="glare/<view>.csv files"),
          arg("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5"), _GLARE_STATES)
 def _handoff(args) -> None:
-    from rtvcore.outputs.exports import run_handoff
-    print(json.dumps(run_handoff(_cfg(args.config), args.sky, _grid_chunk_paths(args.chunks),
+    from rtvcore.steps.handoff import run_handoff
+    print(json.dumps(run_handoff(_job(args.config, "handoff"), args.sky, _grid_chunk_paths(args.chunks),
                                  args.out_dir, args.scene, args.points, args.glare,
                                  args.glare_states)))
 
@@ -457,8 +471,8 @@ def _grid_chunk_paths(paths) -> dict[str, list]:
          arg("--config", required=True), arg("--sky", required=True), arg("--out-dir", required=True),
          arg("chunks", nargs="*", help="grid chunk files work/grid/<grid>/chunk_<k>.h5"), _GLARE_STATES)
 def _honeybee(args) -> None:
-    from rtvcore.outputs.exports import run_honeybee
-    run_honeybee(_cfg(args.config), args.sky, _grid_chunk_paths(args.chunks), args.out_dir,
+    from rtvcore.steps.handoff import run_honeybee
+    run_honeybee(_job(args.config, "honeybee"), args.sky, _grid_chunk_paths(args.chunks), args.out_dir,
                  args.glare_states)
 
 

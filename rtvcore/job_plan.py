@@ -8,7 +8,30 @@ job with the whole package imported, 3 s with these modules).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from rtvcore.scene.points import GridSpec
+
+
+@dataclass(frozen=True)
+class ChunkSettings:
+    """Config ``chunks``: how the work is split into jobs.
+
+    ``points`` / ``grid_jobs``: points per illuminance-grid job, and at most this many jobs per
+    grid; ``sun_jobs``: sun-lightfield jobs per view point (an int or ``auto``,
+    :func:`sun_jobs`); ``lightfield_points`` / ``lightfield_sun_jobs``: points per lightfield
+    grid chunk and sun jobs per chunk.
+    """
+
+    points: int = 64
+    grid_jobs: int = 16
+    sun_jobs: int | str = "auto"
+    lightfield_points: int = 16
+    lightfield_sun_jobs: int | str = "auto"
 
 
 def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
@@ -16,29 +39,21 @@ def point_chunks(n: int, size: int) -> list[tuple[int, int]]:
     return [(a, min(n, a + size)) for a in range(0, n, size)]
 
 
-def grid_chunk_size(n: int, chunks: dict) -> int:
-    """Points per job of an illuminance grid of ``n`` points: ``chunks.points``, or more so
-    that the grid has at most ``chunks.grid_jobs`` jobs.
-
-    Parameters
-    ----------
-    n : int, points of the grid
-    chunks : dict, the config's ``chunks`` section (``points``, ``grid_jobs``)
-    """
-    per_job = int(chunks["points"])
-    jobs = int(chunks["grid_jobs"])
-    return max(per_job, -(-n // jobs))
+def grid_chunk_size(n: int, points: int, grid_jobs: int) -> int:
+    """Points per job of an illuminance grid of ``n`` points: ``points`` (config
+    ``chunks.points``), or more so that the grid has at most ``grid_jobs`` jobs."""
+    return max(int(points), -(-n // int(grid_jobs)))
 
 
-def grid_chunks(n: int, chunks: dict) -> list[tuple[int, int]]:
+def grid_chunks(n: int, points: int, grid_jobs: int) -> list[tuple[int, int]]:
     """[start, stop) of the jobs of an illuminance grid of ``n`` points (:func:`grid_chunk_size`)."""
-    return point_chunks(n, grid_chunk_size(n, chunks))
+    return point_chunks(n, grid_chunk_size(n, points, grid_jobs))
 
 
-def lightfield_grid_chunks(n: int, chunks: dict) -> list[tuple[int, int]]:
+def lightfield_grid_chunks(n: int, lightfield_points: int) -> list[tuple[int, int]]:
     """[start, stop) of the point chunks of a lightfield grid of ``n`` points, each
-    ``chunks.lightfield_points`` points (the last the rest)."""
-    return point_chunks(n, int(chunks["lightfield_points"]))
+    ``lightfield_points`` points (config ``chunks.lightfield_points``; the last the rest)."""
+    return point_chunks(n, int(lightfield_points))
 
 
 def sun_share(n_suns: int, n_jobs: int, job: int) -> np.ndarray:
@@ -84,19 +99,13 @@ def sun_jobs_text(views: int, view_jobs: int, chunks: int, grid_jobs: int, worke
     return f"work split for {workers} worker(s): {text}"
 
 
-def grid_sizes(cfg: dict) -> dict[str, int]:
-    """Points per grid, computed from the config as the points step does."""
-    from rtvcore.scene.points import grids_from_config
-    return {g.name: len(g.positions) for g in grids_from_config(cfg["grids"])}
+def grid_sizes(grids: Sequence[GridSpec]) -> dict[str, int]:
+    """Points per grid, computed as the points step does."""
+    from rtvcore.scene.points import make_grids
+    return {g.name: len(g.positions) for g in make_grids(grids)}
 
 
-def view_grid(cfg: dict, view: str) -> str | None:
-    """The grid whose blinds rule labels a view's glare hours (:func:`grid_at` its point)."""
-    v = next(x for x in cfg.get("views", []) if x["name"] == view)
-    return grid_at(cfg, v["position"])
-
-
-def grid_at(cfg: dict, position) -> str | None:
+def grid_at(grids: Sequence[GridSpec], position) -> str | None:
     """The illuminance grid whose blinds states a glare point takes.
 
     Of the illuminance grids (LM-83, with a blinds rule), the first whose floor
@@ -105,24 +114,24 @@ def grid_at(cfg: dict, position) -> str | None:
     """
     from matplotlib.path import Path as PolyPath
 
-    grids = [g for g in cfg.get("grids", []) if g.get("mode", "illuminance") == "illuminance"]
+    grids = [g for g in grids if g.mode == "illuminance"]
     for g in grids if position is not None else []:
-        if "floor" in g and g.get("floor_z", 0.0) <= position[2] \
-                and PolyPath(np.asarray(g["floor"], dtype=float)).contains_point(position[:2]):
-            return g["name"]
-    return grids[0]["name"] if grids else None
+        if g.floor is not None and g.floor_z <= position[2] \
+                and PolyPath(np.asarray(g.floor, dtype=float)).contains_point(position[:2]):
+            return g.name
+    return grids[0].name if grids else None
 
 
-def lightfield_grid_blinds(cfg: dict, grid: str) -> str | None:
+def lightfield_grid_blinds(grids: Sequence[GridSpec], grid: str) -> str | None:
     """The illuminance grid whose blinds states a lightfield grid of ``shades: operated`` takes
     (:func:`grid_at` the centroid of its floor at its height; the first without a floor)."""
-    spec = next(g for g in cfg.get("grids", []) if g["name"] == grid)
-    if spec.get("shades", "open") != "operated":
+    spec = next(g for g in grids if g.name == grid)
+    if spec.shades != "operated":
         return None
-    if "floor" not in spec:
-        return grid_at(cfg, None)
-    c = np.asarray(spec["floor"], dtype=float).mean(axis=0)
-    return grid_at(cfg, [c[0], c[1], spec.get("floor_z", 0.0) + spec.get("height", 1.2)])
+    if spec.floor is None:
+        return grid_at(grids, None)
+    c = np.asarray(spec.floor, dtype=float).mean(axis=0)
+    return grid_at(grids, [c[0], c[1], spec.floor_z + spec.height])
 
 
 def dry_run_job_counts(text: str) -> dict[str, int]:

@@ -19,8 +19,9 @@ state, ``closed``, of ``shade_transmittance`` (LM-83's 5 % by default).  The rul
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -44,14 +45,12 @@ class ShadeState:
 
 
 @dataclass(frozen=True)
-class GroupShading:
-    """A window group's shade states (beyond open, most open first) and its rule."""
+class GroupStates:
+    """A window group's shade states beyond open, most open first (what its shade fields are
+    sampled with; the rule that picks one each hour is :class:`GroupShading`'s)."""
 
     name: str
     states: tuple[ShadeState, ...]
-    rule: str = "lm83"
-    schedule: str | None = None
-    glare_limit: float = GLARE_LIMIT
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -59,32 +58,33 @@ class GroupShading:
         return ("open",) + tuple(s.name for s in self.states)
 
 
-def group_shading(cfg: dict, glare_states: str | None = None) -> list[GroupShading]:
-    """Each window group's :class:`GroupShading` from a validated config (or a step's slice
-    holding ``window_groups``); ``glare_states``: the study's ``work/glare_states.h5``, the
-    schedule of the groups whose rule is ``glare``."""
-    out = []
-    for g in cfg.get("window_groups", []):
-        states = []
-        for st in g.get("states", []):
-            t = st.get("transmittance")
-            states.append(ShadeState(st["name"], None if t is None else float(t),
-                                     float(st.get("reflectance", 0.4)), st.get("material")))
-        if not states:
-            states = [ShadeState("closed", float(g.get("shade_transmittance", 0.05)))]
-        rule = g.get("rule", "lm83")
-        out.append(GroupShading(g["name"], tuple(states), rule,
-                                glare_states if rule == "glare" else g.get("schedule"),
-                                float(g.get("glare_limit", GLARE_LIMIT))))
-    return out
+@dataclass(frozen=True)
+class GroupShading(GroupStates):
+    """A window group's shade states and its rule (``schedule``: the rule ``schedule``'s
+    CSV file, or for the rule ``glare`` the study's ``work/glare_states.h5`` once known)."""
+
+    rule: str = "lm83"
+    schedule: str | None = None
+    glare_limit: float = GLARE_LIMIT
+
+    def states_only(self) -> GroupStates:
+        """The group's states without its rule."""
+        return GroupStates(self.name, self.states)
 
 
-def state_count(shading: list[GroupShading]) -> int:
+def with_glare_states(shading: Sequence[GroupShading],
+                      glare_states: str | None) -> list[GroupShading]:
+    """``shading`` with ``glare_states`` (the study's ``work/glare_states.h5``) as the schedule
+    of the groups whose rule is ``glare``."""
+    return [replace(s, schedule=glare_states) if s.rule == "glare" else s for s in shading]
+
+
+def state_count(shading: Sequence[GroupStates]) -> int:
     """The most states beyond open any group has (the closed components a grid computes)."""
     return max((len(s.states) for s in shading), default=0)
 
 
-def component_states(shading: list[GroupShading], k: int) -> np.ndarray:
+def component_states(shading: Sequence[GroupStates], k: int) -> np.ndarray:
     """(g,) int64, each group's state index in a grid's component ``k`` (1-based): its k-th
     state, or its last for a group with fewer (a component no hour uses)."""
     return np.array([min(k, len(s.states)) for s in shading], dtype=np.int64)
@@ -98,7 +98,7 @@ Field = tuple[tuple[int, int], ...]
 COMBINATION_FACTOR = 1.5
 
 
-def view_fields(shading: list[GroupShading], has_grid: bool) -> list[Field]:
+def view_fields(shading: Sequence[GroupShading], has_grid: bool) -> list[Field]:
     """The shade fields a view samples beside its open lightfield.
 
     A group takes part when its rule can close it in some hour (``lm83`` only with an
@@ -124,13 +124,13 @@ def view_fields(shading: list[GroupShading], has_grid: bool) -> list[Field]:
     return singles + multi
 
 
-def field_name(shading: list[GroupShading], field: Field) -> str:
+def field_name(shading: Sequence[GroupStates], field: Field) -> str:
     """A shade field's name in file paths: ``open``, or ``<group>.<state index>`` of each group
     not open, joined by ``+``."""
     return "+".join(f"{shading[g].name}.{k}" for g, k in field) or "open"
 
 
-def parse_field(shading: list[GroupShading], name: str) -> Field:
+def parse_field(shading: Sequence[GroupStates], name: str) -> Field:
     """The :data:`Field` a :func:`field_name` names (empty for ``open``)."""
     if name == "open":
         return ()
@@ -147,7 +147,7 @@ def parse_field(shading: list[GroupShading], name: str) -> Field:
     return tuple(sorted(out))
 
 
-def field_states(shading: list[GroupShading], field: Field) -> np.ndarray:
+def field_states(shading: Sequence[GroupStates], field: Field) -> np.ndarray:
     """(g,) int64, each group's state index in a shade field (0: open)."""
     states = np.zeros(len(shading), dtype=np.int64)
     for g, k in field:
@@ -155,7 +155,7 @@ def field_states(shading: list[GroupShading], field: Field) -> np.ndarray:
     return states
 
 
-def state_transmittances(shading: list[GroupShading], states) -> tuple[np.ndarray, np.ndarray]:
+def state_transmittances(shading: Sequence[GroupStates], states) -> tuple[np.ndarray, np.ndarray]:
     """(transmittance, reflectance), (g,) float64 each, of the groups in the state indices
     ``states`` (g,) for an engine's ``with_closed_shades``: NaN transmittance where a group is
     open (state 0)."""
@@ -167,7 +167,7 @@ def state_transmittances(shading: list[GroupShading], states) -> tuple[np.ndarra
     return t, r
 
 
-def state_engine(engine, shading: list[GroupShading], states):
+def state_engine(engine, shading: Sequence[GroupStates], states):
     """``engine`` with each group in its state index of ``states`` (g,): a state's material
     on the group's surfaces (``with_group_materials``), a diffusing shade over them
     (``with_closed_shades``); the engine itself when every group is open."""
@@ -243,7 +243,7 @@ def read_glare_states(shading: GroupShading) -> np.ndarray:
     return out
 
 
-def hour_states(shading: list[GroupShading], lm83_closed: np.ndarray, hours: np.ndarray,
+def hour_states(shading: Sequence[GroupShading], lm83_closed: np.ndarray, hours: np.ndarray,
                 base: Path | None = None) -> np.ndarray:
     """(g, a) int8: each group's state index in the analysis hours, its rule applied to one
     grid's LM-83 state ``lm83_closed`` ((g, a) bool); ``hours``: (a,) the columns' rows of

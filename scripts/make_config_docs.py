@@ -1,4 +1,4 @@
-"""Write config/README.md (every study config key) from rtvcore/schemas/config.schema.yaml.
+"""Write config/README.md (every study config key) from rtvcore/settings/schemas/config.schema.yaml.
 
 Run after changing the schema: ``.venv/bin/python scripts/make_config_docs.py``
 (tests/test_config.py fails while the file is out of date).
@@ -6,7 +6,7 @@ Run after changing the schema: ``.venv/bin/python scripts/make_config_docs.py``
 
 from pathlib import Path
 
-from rtvcore.config import config_docs
+from rtvcore.settings.config import config_docs
 
 if __name__ == "__main__":
     out = Path(__file__).resolve().parent.parent / "config" / "README.md"

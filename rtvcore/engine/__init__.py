@@ -31,7 +31,7 @@ __all__ = ["Engine", "EngineSettings", "EngineSpec", "engine_for", "make_engine"
 @dataclass(frozen=True)
 class EngineSpec:
     """Everything a study step's engine is made of, built once from the validated config
-    (:func:`rtvcore.settings.engine_spec`): :func:`engine_for` turns it into the engine.
+    (:func:`rtvcore.settings.jobs.engine_spec`): :func:`engine_for` turns it into the engine.
 
     Attributes
     ----------

@@ -7,7 +7,7 @@ from typing import Protocol
 
 import numpy as np
 
-from rtvcore.presets import PRESETS, AccuracySettings
+from rtvcore.settings.presets import PRESETS, AccuracySettings
 from rtvcore.sky.solar import SUN_DIAMETER_DEG
 
 _DEFAULT = PRESETS["default"]

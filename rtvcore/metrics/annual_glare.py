@@ -359,3 +359,19 @@ def most_open_state(dgp: np.ndarray, limit: float) -> np.ndarray:
         return np.zeros(dgp.shape[2], dtype=np.int8)
     ok = ~(np.nan_to_num(dgp, nan=0.0) > limit).any(axis=1)          # (s + 1, a)
     return np.where(ok.any(axis=0), ok.argmax(axis=0), dgp.shape[0] - 1).astype(np.int8)
+
+
+def sun_discs(eng, position: np.ndarray, suns: np.ndarray, dni: np.ndarray | None = None) -> dict:
+    """Each hour's sun discs seen from a point, as ``annual_view_glare`` takes them.
+
+    ``disc``: the directly seen disc (``disc_view``); ``images``: its images in glass,
+    polished surfaces and mirrors (``mirror_discs``: the Embree engine's sun layers leave them
+    out, the Radiance engine's hold them and it reports none), the planes that show the
+    point no image in any hour left out; ``lobes``: the glossy lobes of rough planar
+    reflectors narrower than the representative suns' spacing (``glossy_lobes``, likewise;
+    ``dni`` (k,): the hours without direct-normal illuminance get none).
+    """
+    d, t, vis = eng.mirror_discs(position, suns)
+    seen = np.flatnonzero(vis.max(axis=0, initial=0.0) > 0)
+    return {"disc": eng.disc_view(position, suns), "images": (d[:, seen], t[:, seen], vis[:, seen]),
+            "lobes": eng.glossy_lobes(position, suns, dni)}

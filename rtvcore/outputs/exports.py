@@ -35,7 +35,6 @@ blinds-operated illuminance of ``grids/<grid>.h5``; with every group in state
 
 from __future__ import annotations
 
-import dataclasses
 
 import json
 from pathlib import Path
@@ -44,17 +43,16 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from rtvcore.metrics.compliance import (BREEAM_SPACE_TYPES, EN17037_DAYLIGHT_HOURS, LEED_SPACE_SDA,
+from rtvcore.metrics.compliance import (LEED_SPACE_SDA,
                                         WELL_L01_LUX, breeam_grid_credits, breeam_grid_hours,
                                         breeam_space_type_credits, breeam_thresholds,
-                                        daylight_hours, en17037_counts, en17037_level_from_counts,
+                                        en17037_counts, en17037_level_from_counts,
                                         leed_ase_justification, leed_option_one, leed_sda_points,
                                         well_l01_complies, well_l06_points)
 from rtvcore.metrics.grid import (ASE_HOURS, ASE_LUX, BLINDS_FRACTION, GridComponents,
                                   hourly_illuminance, sda_share, spatial_daylight_autonomy)
-from rtvcore.h5store import atomic_path, write_csv_atomic, write_text_atomic
+from rtvcore.h5store import atomic_path, write_text_atomic
 from rtvcore.outputs.fixed_text import fixed_point_text
-from rtvcore.shading import group_shading
 
 STATIC = "__static_apertures__"
 #: a grid's BREEAM Hea 01 space type unless ``grids[].breeam_space_type`` says otherwise
@@ -422,7 +420,7 @@ def write_honeybee(folder, comps: dict[str, GridComponents], closed: dict[str, n
     hb.finish()
 
 
-def _analysis_hours(sky_path):
+def analysis_hours(sky_path):
     """The sky's hour table (8760 rows), its analysis hours (a,) and their hour_of_year (a,)."""
     with h5py.File(sky_path, "r") as f:
         month, day, hour = f["hours/month"][()], f["hours/day"][()], f["hours/hour"][()]
@@ -432,111 +430,8 @@ def _analysis_hours(sky_path):
     return table, hours, table["hour_of_year"].to_numpy()[hours]
 
 
-def run_handoff(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
-                scene_path=None, points_path=None, glare_csvs=(), glare_states=None) -> dict:
-    """compliance.csv and blinds/<group>.csv of a study (the honeybee folder: :func:`run_honeybee`).
-
-    Each grid's chunks are read one at a time (:class:`~rtvcore.outputs.grid_chunks.GridChunks`).
-
-    Parameters
-    ----------
-    cfg : dict, the validated study config
-    sky_path : path of sky.h5
-    grid_chunk_paths : dict grid -> the grid's chunk files (``work/grid/<grid>/chunk_*.h5``)
-    out_dir : path, results/<study>
-    scene_path, points_path, glare_csvs : optional
-        scene.h5, points.h5 and glare/<view>.csv: add the glare rule's state
-        (column ``glare_rule``) to the blinds schedules.
-    glare_states : path of the study's work/glare_states.h5 (groups whose rule is ``glare``)
-
-    Returns
-    -------
-    dict: the LEED points and EN 17037 levels (for the log)
-    """
-    from rtvcore.outputs.grid_chunks import GridChunks
-    from rtvcore.sky.weather import read_weather
-
-    out_dir = Path(out_dir)
-    groups = [g["name"] for g in cfg.get("window_groups", [])]
-    table, hours, hoys = _analysis_hours(sky_path)
-    w = read_weather(cfg["weather"]["file"])
-    if len(w.dhi) != len(table):
-        raise ValueError(f"weather has {len(w.dhi)} hours, the sky {len(table)}")
-    day_mask = daylight_hours(w.dhi, EN17037_DAYLIGHT_HOURS)
-    space_types = {}
-    for g in cfg.get("grids", []):
-        space_types[g["name"]] = g.get("breeam_space_type", DEFAULT_BREEAM_SPACE_TYPE)
-    shading = group_shading(cfg, glare_states)
-    # LEED and WELL take LM-83's blinds, whatever rule operates a group in the building (a group
-    # of rule open has no shades)
-    lm83 = [s if s.rule == "open" else dataclasses.replace(s, rule="lm83", schedule=None)
-            for s in shading]
-    closed, parts = {}, []
-    for grid, paths in grid_chunk_paths.items():
-        chunks = GridChunks(paths)
-        closed[grid] = chunks.blinds_states(shading, hours)
-        leed_states = chunks.blinds_states(lm83, hours)
-        comp = GridCompliance(grid, hours, day_mask, space_types.get(grid, DEFAULT_BREEAM_SPACE_TYPE))
-        for _, _, c in chunks:
-            comp.add(hourly_illuminance(c, leed_states), hourly_illuminance(c), c.beam,
-                     c.beam_group, leed_states)
-        parts.append((comp, comp.ase()))
-    with h5py.File(sky_path, "r") as f:
-        sun_up = f["sun/altitude"][()] > 0
-    sun_up[hours] = False
-    comp = compliance_rows(parts, day_mask, int(sun_up.sum()))
-    write_csv_atomic(comp, out_dir / "compliance.csv", "%.2f")
-    tabs = blinds_schedules(table.iloc[hours].reset_index(drop=True), closed, groups,
-                            [s.state_names for s in shading])
-    if glare_csvs and scene_path is not None and points_path is not None:
-        from rtvcore.scene.points import read_points
-        from rtvcore.scene.model import Scene
-        scene = Scene.read(scene_path)
-        _, views = read_points(points_path)
-        from rtvcore.scene.model import group_modifiers
-        mods = [group_modifiers(g) for g in cfg.get("window_groups", [])]
-        sees = {(views.names[int(vi)], name): groups_in_view(scene, mods, views.positions[int(vi)], d)
-                for name, vi, d in zip(views.direction_names, views.direction_view, views.directions)}
-        rule = glare_rule_schedule({Path(p).stem: pd.read_csv(p) for p in glare_csvs}, sees, hoys,
-                                   len(groups))
-        for k, name in enumerate(groups):
-            tabs[name]["glare_rule"] = rule[k].astype(np.int8)
-    for name, t in tabs.items():
-        write_csv_atomic(t, out_dir / "blinds" / f"{name}.csv")
-    return {"grids": comp.get("grid", pd.Series(dtype=str)).tolist(),
-            "leed_points": int(comp["leed_points"].iloc[0]) if len(comp) else None,
-            "en17037": comp.get("en17037_level", pd.Series(dtype=str)).tolist()}
-
-
-def run_honeybee(cfg: dict, sky_path, grid_chunk_paths: dict[str, list], out_dir,
-                 glare_states=None) -> None:
-    """The honeybee folder ``out_dir/honeybee`` of a study, each grid's chunks read one at a
-    time (its own job beside :func:`run_handoff`, so the report need not wait for it).
-
-    Parameters
-    ----------
-    cfg : dict, the validated study config (its ``window_groups``)
-    sky_path : path of sky.h5
-    grid_chunk_paths : dict grid -> the grid's chunk files (``work/grid/<grid>/chunk_*.h5``)
-    out_dir : path, results/<study>
-    glare_states : path of the study's work/glare_states.h5 (groups whose rule is ``glare``)
-    """
-    from rtvcore.outputs.grid_chunks import GridChunks
-
-    _, hours, hoys = _analysis_hours(sky_path)
-    shading = group_shading(cfg, glare_states)
-    hb = HoneybeeFolder(Path(out_dir) / "honeybee", hoys, [s.name for s in shading],
-                        [len(s.states) for s in shading])
-    for grid, paths in grid_chunk_paths.items():
-        chunks = GridChunks(paths)
-        closed = chunks.blinds_states(shading, hours)
-        hb.write_grid(grid, ((a, b, c, hourly_illuminance(c, closed)) for a, b, c in chunks),
-                      chunks.n, closed)
-    hb.finish()
-
-
 __all__ = ["GridCompliance", "HoneybeeFolder", "blinds_schedules", "compliance_rows",
-           "compliance_table", "hour_table", "run_handoff", "run_honeybee", "write_honeybee",
+           "compliance_table", "hour_table", "write_honeybee",
            "leed_ase_justification"]
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Sequence
 
 import h5py
 import numpy as np
@@ -116,12 +117,13 @@ def grid_hour_columns(grid_hours: np.ndarray, hours: np.ndarray) -> np.ndarray:
 GLARE_BLINDS_STATE = "open"
 
 
-def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, np.ndarray | str]:
+def glare_blinds_columns(group_names: Sequence[str], blinds_h5,
+                         hours: np.ndarray) -> dict[str, np.ndarray | str]:
     """Columns that label annual glare rows with the blinds state.
 
     Parameters
     ----------
-    cfg : dict, the study config or a slice (window group names if the grid file lacks them)
+    group_names : the window groups' names (if the grid file lacks them)
     blinds_h5 : path of grids/<grid>.h5 or None (its ``window_groups`` attribute names the rows)
     hours : (a,) int, the glare table's hours (indices into the 8760-hour year)
 
@@ -138,7 +140,7 @@ def glare_blinds_columns(cfg: dict, blinds_h5, hours: np.ndarray) -> dict[str, n
         gh = f["hours"][()]
         closed = f["blinds_closed"][()]
         names = json.loads(f.attrs["window_groups"]) if "window_groups" in f.attrs else \
-            [g["name"] for g in cfg.get("window_groups", [])]
+            list(group_names)
     if len(names) != len(closed):
         raise ValueError(f"{blinds_h5}: {len(closed)} blinds rows, {len(names)} group names")
     idx = grid_hour_columns(gh, hours)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import platform
 from pathlib import Path
+from typing import Sequence
 
 import h5py
 import numpy as np
@@ -197,7 +198,8 @@ def plot_dgp_map(csv: Path, out: Path, title: str, thresholds=(0.35, 0.40, 0.45)
     plt.close(fig)
 
 
-def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: list[Path],
+def write_report(study: str, dgp_thresholds: Sequence[float], input_files: Sequence[str],
+                 out_dir: Path, grid_jsons: list[Path], grid_h5s: list[Path],
                  glare_csvs: list[Path], study_json: Path,
                  grid_csvs: list[Path] | None = None, scene_path: Path | None = None,
                  compliance_csv: Path | None = None) -> None:
@@ -205,9 +207,12 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
 
     Parameters
     ----------
-    cfg : dict
-        The study config or the report's slice (``study``, ``scene.files``,
-        ``weather.file``, ``outputs.dgp_thresholds``).
+    study : str
+        The study's name (the plots' titles).
+    dgp_thresholds : list of float
+        The glare tables' DGP thresholds.
+    input_files : list of path
+        The scene and weather files, whose SHA-256 go into study.h5.
     study_json : Path
         The whole validated config, stored in study.h5.
     grid_csvs : list of Path, optional
@@ -227,7 +232,8 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
     summaries = [json.loads(Path(p).read_text()) for p in grid_jsons]
     write_csv_atomic(pd.DataFrame(summaries, columns=["grid", "points", "sda_300_50", "ase_1000_250",
                                                 "blinds_closed_hours"]), out_dir / "summary.csv")
-    gs = glare_summary(glare_csvs, cfg["outputs"]["dgp_thresholds"])
+    thresholds = list(dgp_thresholds)
+    gs = glare_summary(glare_csvs, thresholds)
     write_csv_atomic(gs, out_dir / "glare_summary.csv")
     (out_dir / "plots").mkdir(parents=True, exist_ok=True)
     by_name = {s["grid"]: s for s in summaries}
@@ -235,17 +241,16 @@ def write_report(cfg: dict, out_dir: Path, grid_jsons: list[Path], grid_h5s: lis
     for p in csvs:
         name = Path(p).stem
         plot_grid(Path(p), out_dir / "plots" / f"grid_{name}.png",
-                  grid_plot_title(cfg["study"], name, by_name[name], comp.get(name)), scene=scene)
+                  grid_plot_title(study, name, by_name[name], comp.get(name)), scene=scene)
     for p in glare_csvs:
         plot_dgp_map(p, out_dir / "plots" / f"dgp_{Path(p).stem}.png",
-                     f"{cfg['study']}: DGP by day and hour, view {Path(p).stem}",
-                     cfg["outputs"]["dgp_thresholds"])
+                     f"{study}: DGP by day and hour, view {Path(p).stem}", thresholds)
     import pvlib, scipy, snakemake, trimesh  # their versions go into the provenance
     versions = {"rtvcore": __version__, "python": platform.python_version(), "numpy": np.__version__,
                 "scipy": scipy.__version__, "h5py": h5py.__version__, "pandas": pd.__version__,
                 "pvlib": pvlib.__version__, "trimesh": trimesh.__version__,
                 "snakemake": snakemake.__version__}
-    inputs = {f: sha256_file(f) for f in cfg["scene"]["files"] + [cfg["weather"]["file"]]}
+    inputs = {f: sha256_file(f) for f in input_files}
     attrs = {"config": study_json.read_text(), "versions": json.dumps(versions),
              "input_sha256": json.dumps(inputs)}
     with atomic_h5(out_dir / "study.h5", "rtv-study", 1, attrs) as f:

@@ -40,18 +40,16 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 from scipy import sparse
 
 from rtvcore.sampling import cellmap
 from rtvcore.sampling.fields import SkyField, SunField
 from rtvcore.geometry.mapping import sphere_to_square, square_to_cone, square_to_sphere
-from rtvcore.presets import PRESETS, AccuracySettings
 from rtvcore.sky.skypatches import sky_patches
 from rtvcore.sky.solar import SUN_DIAMETER_DEG
-from rtvcore.sampling.wavelet_sampler import SamplerSettings, level0_uv, wavelet_sample, wavelet_sample_many
+from rtvcore.sampling.settings import LightfieldSettings
+from rtvcore.sampling.wavelet_sampler import level0_uv, wavelet_sample, wavelet_sample_many
 
 #: ground weight of the guiding scalar (a ground of 0.2 x the sky's luminance)
 GUIDE_GROUND = 0.2
@@ -67,59 +65,6 @@ RERENDER_SEED = 1_000_003
 CONE_RADII = 2.0
 #: view layers encoded as leaves together (rasters of 131072 cells each at the default preset)
 ENCODE_STACK = 16
-
-
-_DEFAULT = PRESETS["default"]
-
-#: the cone sampler about the sun (``direct_cone``): start resolution, levels, threshold,
-#: seed offset from the accuracy's seed, budget (no preset sets it)
-CONE_SAMPLER = (8, 4, 0.05, 2, 1.0)
-
-
-def sampler_settings(acc: AccuracySettings) -> tuple[SamplerSettings, SamplerSettings, SamplerSettings]:
-    """The sky, sun and cone samplers of a resolved accuracy (seeds ``seed``, +1, +2)."""
-    start, levels, threshold, offset, budget = CONE_SAMPLER
-    return (SamplerSettings(acc.start_resolution, acc.levels, acc.threshold, acc.seed, acc.sky_budget),
-            SamplerSettings(acc.sun_start, acc.sun_levels, acc.threshold, acc.seed + 1),
-            SamplerSettings(start, levels, threshold, acc.seed + offset, budget))
-
-
-@dataclass(frozen=True)
-class LightfieldSettings:
-    """Settings of the sky and sun samplers (frozen: derive others with
-    ``dataclasses.replace``).  Without arguments: the ``default`` accuracy preset."""
-
-    sky: SamplerSettings = field(default_factory=lambda: sampler_settings(_DEFAULT)[0])
-    sun: SamplerSettings = field(default_factory=lambda: sampler_settings(_DEFAULT)[1])
-    cone: SamplerSettings = field(default_factory=lambda: sampler_settings(_DEFAULT)[2])
-    max_specular_search: int = 4000
-    ray_samples: int = _DEFAULT.ray_samples
-    coarse_factor: int = 2
-    sun_ray_samples: int = _DEFAULT.sun_ray_samples
-    scatter_resolution: int = _DEFAULT.scatter_resolution
-    scatter_samples: int = _DEFAULT.scatter_samples
-    scatter_cell: float = 0.2
-    direct_cone: bool = False
-
-    """``ray_samples``: paths per sample direction; level-0 samples, each of which
-    stands for a large solid angle, get ``coarse_factor`` times as many.  The
-    scattered sun is sampled on a uniform 2 ``scatter_resolution`` x
-    ``scatter_resolution`` grid with ``scatter_samples`` paths per direction, vertices
-    within ``scatter_cell`` [m] of each other on a triangle sharing their shadow rays
-    (0.2 m: half the shadow rays of 0.1 m, and the same error of each sun's scattered
-    total against exact shadow rays with 8x the paths on the office, 1.8 %; 2.3 / 2.9 %
-    against 1.5 / 2.5 % in the box room 2 / 7 m from its window; 0.3 m: 2.2 % and
-    3.5 / 4.0 %; ``benchmarks/bench_scatter_cell.py``).
-    ``direct_cone``: also sample the directly seen disc in a cone about the sun (the workflow
-    takes each hour's own disc from the engine's ``disc_view`` instead)."""
-
-    @classmethod
-    def from_accuracy(cls, acc: AccuracySettings) -> "LightfieldSettings":
-        """The sampler settings of a resolved accuracy."""
-        sky, sun, cone = sampler_settings(acc)
-        return cls(sky=sky, sun=sun, cone=cone, ray_samples=acc.ray_samples,
-                   sun_ray_samples=acc.sun_ray_samples, scatter_resolution=acc.scatter_resolution,
-                   scatter_samples=acc.scatter_samples)
 
 
 def sample_sky(engine, point: np.ndarray, settings: LightfieldSettings) -> SkyField:
@@ -394,3 +339,17 @@ def _sample_cone(engine, point, s, settings: LightfieldSettings):
     omega = np.bincount(near, minlength=len(cone.uv)) * (2 * np.pi * (1 - np.cos(half)) / fine ** 2)
     return (square_to_cone(cone.uv, s, half).astype(np.float32), cone.values[:, 0].astype(np.float32),
             omega.astype(np.float32))
+
+
+def sample_sun_share(engine, lf, suns, idx: np.ndarray, mf: int,
+                     settings: LightfieldSettings) -> None:
+    """Sample the suns ``idx`` of ``suns`` (:class:`~rtvcore.sky.suns.RepresentativeSuns`)
+    that can reach the point of ``lf`` (a :class:`~rtvcore.sampling.lightfield.PointLightfield`
+    with its sky) into ``lf.suns`` (one :func:`sample_suns` call); ``lf.skipped`` (suns.n,)
+    marks the others."""
+    reach = np.array([sun_reaches(lf.sky, suns.directions[j], mf) for j in idx], dtype=bool)
+    lf.skipped = np.zeros(suns.n, dtype=bool)
+    lf.skipped[idx[~reach]] = True
+    todo = idx[reach]
+    lf.suns = dict(zip(todo.tolist(), sample_suns(engine, lf.position, suns.directions[todo],
+                                                  lf.sky, settings)))

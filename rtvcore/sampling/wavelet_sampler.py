@@ -24,43 +24,13 @@ import numpy as np
 from scipy import sparse
 
 from rtvcore.sampling import cellmap
+from rtvcore.sampling.settings import SamplerSettings
 
 if TYPE_CHECKING:   # scipy.spatial is imported where a tree is built: not every job builds one
     from scipy.spatial import cKDTree
 
 #: samplers whose estimate images are stacked in one array (:func:`wavelet_sample_many`)
 STACK = 2
-
-
-@dataclass(frozen=True)
-class SamplerSettings:
-    """Adaptive sampling settings (frozen: derive others with ``dataclasses.replace``).
-
-    Attributes
-    ----------
-    start_resolution : int
-        Cells along v at level 0 (the double square has twice as many along u).
-    levels : int
-        Number of levels; the finest grid has ``start_resolution * 2**(levels - 1)`` cells along v.
-    threshold : float
-        Accuracy: a cell is refined with probability detail / (threshold x mean value).
-    seed : int
-    max_fraction : float
-        At most this share of a level's cells is drawn (the most detailed first), which
-        bounds the cost of noisy guides.
-    """
-
-    start_resolution: int = 16
-    levels: int = 5
-    threshold: float = 0.1
-    seed: int = 1
-    max_fraction: float = 0.02
-
-    def resolution(self, level: int) -> int:
-        return self.start_resolution * 2 ** level
-
-    def max_resolution(self) -> int:
-        return self.resolution(self.levels - 1)
 
 
 @dataclass

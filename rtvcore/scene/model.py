@@ -36,6 +36,7 @@ import json
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 import h5py
 import numpy as np
@@ -225,15 +226,41 @@ class Scene:
                    dropped, shash, sources, curved, foreign)
 
 
-def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np.ndarray, np.ndarray]]:
+@dataclass(frozen=True)
+class MeshSpec:
+    """A mesh file of the scene (config ``scene.meshes[]``): OBJ / PLY / glTF, its materials
+    by mesh material or object name, a ``default`` material, a ``scale`` to metres."""
+
+    file: str
+    materials: dict[str, str] = field(default_factory=dict)
+    default: str | None = None
+    scale: float = 1.0
+
+    def identity(self) -> str:
+        """Canonical JSON of the spec (part of the scene hash)."""
+        d = {"file": self.file, "materials": self.materials, "scale": self.scale}
+        if self.default is not None:
+            d["default"] = self.default
+        return json.dumps(d, sort_keys=True)
+
+
+@dataclass(frozen=True)
+class WindowGroup:
+    """A window group as the scene sees it (config ``window_groups[]``): the glazing modifiers
+    of its windows and its apertures, openings without glass, each a plane polygon
+    ((k, 3) [m] vertices)."""
+
+    name: str
+    modifiers: tuple[str, ...] = ()
+    apertures: tuple[tuple[tuple[float, float, float], ...], ...] = ()
+
+
+def _load_mesh(spec: MeshSpec, table: MaterialTable) -> list[tuple[str, str, int, np.ndarray, np.ndarray]]:
     """Load an OBJ / PLY / glTF file with trimesh and assign materials by name.
 
     Parameters
     ----------
-    spec : dict
-        ``file`` (path), ``materials`` (mesh material or object name ->
-        Radiance material name), optional ``default`` material, optional
-        ``scale`` (factor to metres).
+    spec : MeshSpec
 
     Returns
     -------
@@ -241,16 +268,14 @@ def _load_mesh(spec: dict, table: MaterialTable) -> list[tuple[str, str, int, np
     """
     import trimesh
 
-    path = Path(spec["file"])
+    path = Path(spec.file)
     if not path.is_file():
         raise InputError("mesh file not found", str(path))
     try:
         loaded = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many types for bad files
         raise InputError(f"mesh could not be read: {exc}", str(path)) from None
-    mapping = spec.get("materials", {})
-    default = spec.get("default")
-    scale = float(spec.get("scale", 1.0))
+    mapping, default, scale = spec.materials, spec.default, float(spec.scale)
     out = []
     seen: list[str] = []
     for node in loaded.graph.nodes_geometry:
@@ -295,15 +320,15 @@ def aperture_modifier(group: str) -> str:
     return APERTURE_PREFIX + group
 
 
-def group_modifiers(group: dict) -> list[str]:
+def group_modifiers(group: WindowGroup) -> list[str]:
     """Every modifier whose surfaces belong to a window group: its glazing and its apertures."""
-    mods = list(group.get("modifiers", []))
-    if group.get("apertures"):
-        mods.append(aperture_modifier(group["name"]))
+    mods = list(group.modifiers)
+    if group.apertures:
+        mods.append(aperture_modifier(group.name))
     return mods
 
 
-def aperture_text(groups: list[dict] | None) -> str:
+def aperture_text(groups: Sequence[WindowGroup] | None) -> str:
     """Radiance text of the window groups' aperture polygons.
 
     Each group with ``apertures`` gets a material ``rtv_aperture.<group>``:
@@ -321,11 +346,11 @@ def aperture_text(groups: list[dict] | None) -> str:
     """
     out = []
     for i, g in enumerate(groups or []):
-        polys = g.get("apertures") or []
+        polys = g.apertures
         if not polys:
             continue
-        mod = aperture_modifier(g["name"])
-        out.append(f"# window group '{g['name']}': apertures (open: no reflection, no absorption)\n"
+        mod = aperture_modifier(g.name)
+        out.append(f"# window group '{g.name}': apertures (open: no reflection, no absorption)\n"
                    f"void glass {mod}\n0\n0\n4 1 1 1 1\n")
         for k, poly in enumerate(polys):
             key = f"config.window_groups[{i}].apertures[{k}]"
@@ -343,27 +368,27 @@ def aperture_text(groups: list[dict] | None) -> str:
                                  f"its plane; allowed: {APERTURE_PLANARITY * 1000:g} mm (split it "
                                  "into plane polygons)")
             coords = "  ".join(" ".join(f"{x:.9g}" for x in row) for row in v)
-            out.append(f"{mod} polygon {g['name']}.aperture.{k}\n0\n0\n{3 * len(v)} {coords}\n")
+            out.append(f"{mod} polygon {g.name}.aperture.{k}\n0\n0\n{3 * len(v)} {coords}\n")
     return "".join(out)
 
 
-def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
+def compile_scene(rad_files: Sequence[str], meshes: Sequence[MeshSpec] | None = None,
                   tolerance: float = 0.01, allow_commands: bool = False,
-                  window_groups: list[dict] | None = None, foreign_ok: bool = False) -> Scene:
+                  window_groups: Sequence[WindowGroup] | None = None,
+                  foreign_ok: bool = False) -> Scene:
     """Compile Radiance files and meshes into a :class:`Scene`.
 
     Parameters
     ----------
     rad_files : list of path
         Radiance scene files, read in order (materials before use).
-    meshes : list of dict, optional
-        Mesh specifications, see :func:`_load_mesh`.
+    meshes : list of MeshSpec, optional
     tolerance : float
         Tessellation tolerance for curved surfaces [m].
     allow_commands : bool
         Run ``!command`` lines with the pyradiance tools.
-    window_groups : list of dict, optional
-        ``config.window_groups``: their ``apertures`` become surfaces (see
+    window_groups : list of WindowGroup, optional
+        Their ``apertures`` become surfaces (see
         :func:`aperture_text`), read after the files and meshes.
     foreign_ok : bool
         ``engine: radiance``: accept every primitive Radiance knows
@@ -436,10 +461,10 @@ def compile_scene(rad_files: list[str], meshes: list[dict] | None = None,
         mesh_parts = _load_mesh(spec, table)
         parts.extend(mesh_parts)
         curved.extend([False] * len(mesh_parts))
-        digest = sha256_file(spec["file"])
+        digest = sha256_file(spec.file)
         hasher.update(digest.encode())
-        hasher.update(json.dumps(spec, sort_keys=True).encode())
-        sources.append({"file": str(spec["file"]), "sha256": digest})
+        hasher.update(spec.identity().encode())
+        sources.append({"file": str(spec.file), "sha256": digest})
     for mat in table.materials:     # a BRTDfunc's function file, a BSDF's XML are inputs
         for spec in (mat.function, mat.bsdf):
             if spec is not None:
@@ -502,7 +527,7 @@ def glazing_modifiers(scene: Scene) -> list[str]:
                   if m.transmits and not n.startswith(APERTURE_PREFIX))
 
 
-def check_window_groups(scene: Scene, groups: list[dict]) -> None:
+def check_window_groups(scene: Scene, groups: Sequence[WindowGroup]) -> None:
     """Refuse window groups whose modifiers name no glazing surface of the scene.
 
     A group's blinds act on the surfaces its modifiers name; a misspelt
@@ -511,8 +536,7 @@ def check_window_groups(scene: Scene, groups: list[dict]) -> None:
     Parameters
     ----------
     scene : Scene
-    groups : list of dict
-        ``config.window_groups`` entries (``name``, ``modifiers``).
+    groups : list of WindowGroup
 
     Raises
     ------
@@ -524,12 +548,12 @@ def check_window_groups(scene: Scene, groups: list[dict]) -> None:
     glazing = ", ".join(glazing_modifiers(scene)) or "none"
     defined = {m.name: m for m in scene.materials}
     for i, g in enumerate(groups):
-        if g.get("apertures") and aperture_modifier(g["name"]) not in mods:
-            raise InputError(f"config.window_groups[{i}].apertures: window group '{g['name']}' has "
+        if g.apertures and aperture_modifier(g.name) not in mods:
+            raise InputError(f"config.window_groups[{i}].apertures: window group '{g.name}' has "
                              "apertures, but the scene was compiled without them; compile it with "
                              "'rtv scene compile --config' (the workflow's scene step does)")
-        for j, mod in enumerate(g.get("modifiers", [])):
-            key = f"config.window_groups[{i}].modifiers[{j}]: '{mod}' of window group '{g['name']}'"
+        for j, mod in enumerate(g.modifiers):
+            key = f"config.window_groups[{i}].modifiers[{j}]: '{mod}' of window group '{g.name}'"
             if mod in mods and mods[mod].transmits:
                 continue
             if mod in mods:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 import h5py
 import numpy as np
@@ -202,24 +203,79 @@ def write_pts(path: str | Path, positions: np.ndarray, normals: np.ndarray) -> N
     np.savetxt(path, np.column_stack([positions, normals]), fmt="%.6f")
 
 
-def make_views(specs: list[dict]) -> Views:
-    """Build :class:`Views` from config entries.
+@dataclass(frozen=True)
+class NamedDirection:
+    """A named view direction (config ``views[].directions[]``, ``grids[].directions[]``)."""
 
-    Each entry has ``name``, ``position`` [x, y, z], ``directions`` (a list
-    of [dx, dy, dz] or of mappings ``{name, direction}``) and optional
-    ``up`` (default [0, 0, 1]).
+    name: str
+    direction: tuple[float, float, float]
+
+
+def named_directions(entries) -> tuple[NamedDirection, ...]:
+    """A config list of directions, each ``[dx, dy, dz]`` (named ``d0``, ``d1``, ...) or
+    ``{name, direction}``, as :class:`NamedDirection` (the names the outputs use)."""
+    out = []
+    for j, d in enumerate(entries):
+        vec = d["direction"] if isinstance(d, dict) else d
+        name = d.get("name", f"d{j}") if isinstance(d, dict) else f"d{j}"
+        out.append(NamedDirection(str(name), tuple(float(x) for x in vec)))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class ViewSpec:
+    """A view point (config ``views[]``): eye ``position`` [m], ``up`` and its directions."""
+
+    name: str
+    position: tuple[float, float, float]
+    directions: tuple[NamedDirection, ...]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    point_check: str = "error"
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A grid (config ``grids[]``): a ``floor`` outline in plan (minus ``holes``) filled at
+    ``spacing`` [m], ``height`` above ``floor_z``, ``margin`` from the walls, or a ``pts``
+    file; ``mode`` ``illuminance`` or ``lightfield``; a lightfield grid's ``shades``
+    (``open`` or ``operated``), view directions (``directions``, else ``view_directions``
+    horizontal ones) and ``glare_sources`` (None: the study's); the BREEAM space type."""
+
+    name: str
+    floor: tuple[tuple[float, float], ...] | None = None
+    holes: tuple[tuple[tuple[float, float], ...], ...] | None = None
+    pts: str | None = None
+    floor_z: float = 0.0
+    spacing: float = 0.61
+    height: float = 0.76
+    margin: float = 0.3
+    mode: str = "illuminance"
+    shades: str = "open"
+    view_directions: int | None = None
+    directions: tuple[NamedDirection, ...] | None = None
+    glare_sources: str | None = None
+    breeam_space_type: str = "office/occupied_spaces"
+    point_check: str = "error"
+
+
+def make_views(specs: Sequence[ViewSpec]) -> Views:
+    """Build :class:`Views` from view specs (unit up vectors and directions).
+
+    Raises
+    ------
+    InputError
+        A zero-length up vector or direction, or a direction parallel to the up vector.
     """
     v = Views()
     pos, ups, dirs, dview, dnames = [], [], [], [], []
     for i, spec in enumerate(specs):
-        name = spec["name"]
-        up = np.asarray(spec.get("up", [0, 0, 1]), dtype=np.float64)
+        name = spec.name
+        up = np.asarray(spec.up, dtype=np.float64)
         if np.linalg.norm(up) == 0:
             raise InputError(f"view '{name}': up vector has zero length")
         up = up / np.linalg.norm(up)
-        for j, d in enumerate(spec["directions"]):
-            dname = d.get("name", f"d{j}") if isinstance(d, dict) else f"d{j}"
-            vec = np.asarray(d["direction"] if isinstance(d, dict) else d, dtype=np.float64)
+        for j, d in enumerate(spec.directions):
+            vec = np.asarray(d.direction, dtype=np.float64)
             norm = np.linalg.norm(vec)
             if norm == 0:
                 raise InputError(f"view '{name}' direction {j}: zero length")
@@ -228,8 +284,8 @@ def make_views(specs: list[dict]) -> Views:
                 raise InputError(f"view '{name}' direction {j}: parallel to the up vector")
             dirs.append(vec)
             dview.append(i)
-            dnames.append(dname)
-        pos.append(spec["position"])
+            dnames.append(d.name)
+        pos.append(spec.position)
         ups.append(up)
         v.names.append(name)
     if specs:
@@ -241,22 +297,20 @@ def make_views(specs: list[dict]) -> Views:
     return v
 
 
-def grids_from_config(specs: list[dict], base: Path | None = None) -> list[Grid]:
-    """Build grids from config entries (``floor`` polygon or ``pts`` file)."""
+def make_grids(specs: Sequence[GridSpec], base: Path | None = None) -> list[Grid]:
+    """Build grids from grid specs (``floor`` polygon or ``pts`` file, relative to ``base``)."""
     grids = []
     for spec in specs:
-        name = spec["name"]
-        if "pts" in spec:
-            path = Path(spec["pts"])
+        if spec.pts is not None:
+            path = Path(spec.pts)
             if base is not None and not path.is_absolute():
                 path = base / path
             pos, nrm = read_pts(path)
         else:
-            pos = floor_grid(spec["floor"], spec.get("spacing", 0.61), spec.get("height", 0.76),
-                             spec.get("floor_z", 0.0), spec.get("margin", 0.3),
-                             spec.get("holes"), name)
+            pos = floor_grid(spec.floor, spec.spacing, spec.height, spec.floor_z, spec.margin,
+                             spec.holes, spec.name)
             nrm = np.tile(np.array([0, 0, 1], dtype=np.float32), (len(pos), 1))
-        grids.append(Grid(name, pos, nrm, spec.get("mode", "illuminance")))
+        grids.append(Grid(spec.name, pos, nrm, spec.mode))
     return grids
 
 

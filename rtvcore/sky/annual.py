@@ -35,6 +35,7 @@ DNI > 0 whose mid-hour sun is below the horizon).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,11 +46,11 @@ from rtvcore.errors import InputError
 from rtvcore.h5store import atomic_h5, open_checked, sha256_file
 from rtvcore.sky.perez import patch_luminance, sky_conditions
 from rtvcore.sky.radmatrix import write_matrix
-from rtvcore.sky.schedule import analysis_mask, day_of_year
+from rtvcore.sky.schedule import AnalysisSchedule, analysis_mask, day_of_year
 from rtvcore.sky.skypatches import sky_patches
 from rtvcore.sky.solar import solar_position
 from rtvcore.sky.suns import RepresentativeSuns, representative_suns
-from rtvcore.sky.weather import Weather, read_weather
+from rtvcore.sky.weather import Weather
 
 SCHEMA = "rtv-sky"
 SCHEMA_VERSION = 1
@@ -218,7 +219,7 @@ def hour_chunks(n: int, size: int) -> np.ndarray:
 
 
 def build_sky(weather: Weather, mf: int = 4, ground_reflectance: float = 0.2,
-              north_rotation: float = 0.0, schedule: dict | None = None,
+              north_rotation: float = 0.0, schedule: AnalysisSchedule | None = None,
               sun_spacing: float = 3.0, chunk_hours: int = 8760,
               dew_point_hours: int = 3) -> AnnualSky:
     """Compute the annual sky for a weather file.
@@ -231,8 +232,8 @@ def build_sky(weather: Weather, mf: int = 4, ground_reflectance: float = 0.2,
     ground_reflectance : float
     north_rotation : float
         Angle [deg] from the model's +Y axis to true north, counter-clockwise.
-    schedule : dict
-        See :func:`rtvcore.sky.schedule.analysis_mask` (default LM-83).
+    schedule : AnalysisSchedule, optional
+        The analysis hours (default LM-83's).
     sun_spacing : float
         Representative sun cell size [deg].
     chunk_hours : int
@@ -241,7 +242,7 @@ def build_sky(weather: Weather, mf: int = 4, ground_reflectance: float = 0.2,
         Trailing mean of the dew point over this many hours (3, as gendaymtx
         does, smooths the hourly readings; 1 uses each hour's own value).
     """
-    schedule = schedule or {"kind": "lm83"}
+    schedule = schedule or AnalysisSchedule()
     doy = day_of_year(weather.month, weather.day)
     pos = solar_position(weather.month, weather.day, weather.hour, weather.latitude,
                          weather.longitude, weather.timezone, weather.elevation,
@@ -270,7 +271,8 @@ def build_sky(weather: Weather, mf: int = 4, ground_reflectance: float = 0.2,
              "site_name": weather.name, "weather_file": Path(weather.path).name,
              "weather_sha256": sha256_file(weather.path), "repairs": json.dumps(weather.repairs),
              "mf": mf, "ground_reflectance": ground_reflectance, "north_rotation": north_rotation,
-             "sun_spacing": sun_spacing, "schedule": json.dumps(schedule),
+             "sun_spacing": sun_spacing,
+             "schedule": json.dumps(dataclasses.asdict(schedule), sort_keys=True),
              "sun_error_max": emax, "sun_error_mean": emean, "direct_dropped_hours": dropped,
              "dew_point_hours": dew_point_hours, "solar_position": "NREL SPA (pvlib), apparent"}
     epw = {"global_horizontal": weather.ghi_illum, "direct_normal": weather.dni_illum,
@@ -280,11 +282,19 @@ def build_sky(weather: Weather, mf: int = 4, ground_reflectance: float = 0.2,
                      mf, attrs)
 
 
-def sky_from_config(cfg: dict) -> AnnualSky:
-    """Build the annual sky a validated study config describes."""
-    weather = read_weather(cfg["weather"]["file"])
-    return build_sky(weather, cfg["sky"]["mf"], cfg["site"]["ground_reflectance"],
-                     cfg["site"]["north_rotation"], cfg["schedule"], cfg["sky"]["sun_spacing"])
+def view_suns(sky: AnnualSky, spacing: float) -> RepresentativeSuns:
+    """Representative suns for view lightfields: analysis hours with sun only, at the accuracy's
+    ``view_sun_spacing`` [deg]."""
+    has = sky.analysis & sky.sun_hours()
+    return representative_suns(sky.sun_direction, has, spacing)
+
+
+def hour_index(sky: AnnualSky, month: int, day: int, hour: float) -> int:
+    """Row of the sky's hour table for a month, day and hour ending (standard time)."""
+    m = np.flatnonzero((sky.month == month) & (sky.day == day) & (np.abs(sky.hour - hour) < 0.01))
+    if len(m) == 0:
+        raise InputError(f"no hour {month}/{day} {hour:g}:00 in the weather year")
+    return int(m[0])
 
 
 def sky_summary(sky: AnnualSky) -> str:

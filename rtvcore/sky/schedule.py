@@ -14,6 +14,7 @@ moves hours outside any daytime window).
 from __future__ import annotations
 
 import datetime as dt
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -49,23 +50,35 @@ def dst_days(rule: str, year: int = REFERENCE_YEAR) -> tuple[int, int]:
     return start.timetuple().tm_yday, end.timetuple().tm_yday - 1
 
 
-def analysis_mask(month, day, hour_ending, schedule: dict, sun_altitude=None) -> np.ndarray:
+@dataclass(frozen=True)
+class AnalysisSchedule:
+    """Which hours count (config ``schedule``): ``kind`` ``lm83`` (08:00-18:00 every day of
+    the year), ``daylight`` (sun up), ``all`` or ``hours`` (``start_hour`` to ``end_hour``
+    in ``months``), on the ``clock`` ``standard``, ``dst_us`` or ``dst_eu``."""
+
+    kind: str = "lm83"
+    clock: str = "standard"
+    start_hour: float = 8.0
+    end_hour: float = 18.0
+    months: tuple[int, ...] = tuple(range(1, 13))
+
+
+def analysis_mask(month, day, hour_ending, schedule: AnalysisSchedule,
+                  sun_altitude=None) -> np.ndarray:
     """Boolean mask of the analysis hours.
 
     Parameters
     ----------
     month, day : (n,) int
     hour_ending : (n,) float, 1..24 local standard time
-    schedule : dict
-        ``kind`` (lm83, daylight, all, hours), ``clock`` (standard, dst_us,
-        dst_eu), ``start_hour``, ``end_hour``, ``months``.
+    schedule : AnalysisSchedule
     sun_altitude : (n,) float [deg], needed for ``kind: daylight``
 
     Returns
     -------
     (n,) bool
     """
-    kind = schedule.get("kind", "lm83")
+    kind = schedule.kind
     month = np.asarray(month, dtype=int)
     h = np.asarray(hour_ending, dtype=np.float64)
     if kind == "all":
@@ -74,10 +87,9 @@ def analysis_mask(month, day, hour_ending, schedule: dict, sun_altitude=None) ->
         if sun_altitude is None:
             raise ValueError("schedule kind 'daylight' needs sun altitudes")
         return np.asarray(sun_altitude) > 0
-    start, end = (8.0, 18.0) if kind == "lm83" else (schedule.get("start_hour", 8),
-                                                     schedule.get("end_hour", 18))
-    months = list(range(1, 13)) if kind == "lm83" else schedule.get("months", list(range(1, 13)))
-    clock = schedule.get("clock", "standard")
+    start, end = (8.0, 18.0) if kind == "lm83" else (schedule.start_hour, schedule.end_hour)
+    months = list(range(1, 13)) if kind == "lm83" else list(schedule.months)
+    clock = schedule.clock
     shift = np.zeros(len(h))
     if clock != "standard":
         first, last = dst_days(clock.split("_")[1])

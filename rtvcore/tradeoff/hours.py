@@ -27,7 +27,7 @@ import pandas as pd
 from rtvcore.sampling.fields import KIND_REFLECTED
 from rtvcore.sampling.lightfield import make_point_lightfield
 from rtvcore.scene.points import Views
-from rtvcore.presets import accuracy_settings
+from rtvcore.settings.presets import accuracy_settings
 from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun
 from rtvcore.sky.annual import AnnualSky
 

@@ -24,7 +24,8 @@ from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD, simplified_dgp
 from rtvcore.sampling.samplers import CONE_RADII, LightfieldSettings, sample_sky, sample_sun, sun_reaches
 from rtvcore.sky.annual import AnnualSky
 from rtvcore.sky.solar import SUN_DIAMETER_DEG
-from rtvcore.study import sun_discs, view_suns
+from rtvcore.metrics.annual_glare import sun_discs
+from rtvcore.sky.annual import view_suns
 
 #: resolution (cells along v of the double square) of the dense reference: every cell of the
 #: default preset's finest sky level, 2 x 512 x 512 = 524288 directions

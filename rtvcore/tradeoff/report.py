@@ -150,12 +150,13 @@ def write_report(cfg: dict, folder, out_dir) -> str:
     """errors.csv, errors_by_label.csv, grid_errors.csv, pareto.png and tradeoff.md; returns
     the markdown."""
     from rtvcore.h5store import write_csv_atomic, write_text_atomic
-    from rtvcore.sky.annual import sky_from_config
+    from rtvcore.settings.study import study_settings
+    from rtvcore.steps.inputs import study_sky
     from rtvcore.tradeoff.settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, describe, render_key, render_keys, setting_config
 
     folder, out_dir = Path(folder), Path(out_dir)
     hours = pd.read_csv(folder / "hours.csv")
-    sky = sky_from_config(cfg)
+    sky = study_sky(study_settings(cfg))
     ah = sky.analysis_hours
     sun_hours = int(sky.sun_hours(ah).sum())
     dense, dense_cost = {}, {}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import copy
 
 from rtvcore.errors import InputError
-from rtvcore.presets import PRESETS, accuracy_settings
+from rtvcore.settings.presets import PRESETS, accuracy_settings
 
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
 #: the one-parameter variations are taken around ``BASE`` (the default preset before the study:

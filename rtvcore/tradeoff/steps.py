@@ -18,11 +18,12 @@ from rtvcore.errors import InputError
 from rtvcore.metrics.grid import open_illuminance
 from rtvcore.h5store import atomic_h5, open_checked, write_csv_atomic, write_text_atomic
 from rtvcore.scene.points import read_points
-from rtvcore.presets import accuracy_settings
+from rtvcore.settings.presets import accuracy_settings
 from rtvcore.sampling.samplers import LightfieldSettings
 from rtvcore.scene.model import Scene
-from rtvcore.sky.annual import AnnualSky, sky_from_config
-from rtvcore.study import study_engine
+from rtvcore.sky.annual import AnnualSky
+from rtvcore.steps.inputs import study_engine, study_sky
+from rtvcore.settings.study import study_settings
 from rtvcore.sky.weather import read_weather
 from rtvcore.tradeoff import methods
 from rtvcore.tradeoff.hours import select_test_hours
@@ -53,7 +54,7 @@ def read_hours(path) -> pd.DataFrame:
 def run_hours(cfg: dict, scene_path, sky_path, points_path, out) -> pd.DataFrame:
     scene = Scene.read(scene_path)
     _, views = read_points(points_path)
-    rows = select_test_hours(study_engine(cfg, scene), AnnualSky.read(sky_path), views, cfg)
+    rows = select_test_hours(study_engine(study_settings(cfg), scene), AnnualSky.read(sky_path), views, cfg)
     write_csv_atomic(rows, out, "%.2f")
     return rows
 
@@ -82,11 +83,11 @@ def run_method(cfg: dict, method: str, scene_path, points_path, hours_path, view
         raise InputError(f"unknown trade-off method '{method}'; known: dense_b<bounces>_mf<mf>, "
                          f"{', '.join(COMPARISON_METHODS)}, {', '.join(TRADEOFF_SETTINGS)}")
     scene = Scene.read(scene_path)
-    sky = sky_from_config(run_cfg)
+    sky = study_sky(study_settings(run_cfg))
     hours = read_hours(hours_path)["hour"].to_numpy()
     point, up, dirs, names = _view(points_path, view)
     acc = accuracy_settings(run_cfg)
-    eng = study_engine(run_cfg, scene, acc, sky)
+    eng = study_engine(study_settings(run_cfg), scene, acc, sky)
     ls = LightfieldSettings.from_accuracy(acc)
     args = (eng, view, point, up, dirs, names, sky, hours)
     if method.startswith("dense_"):
@@ -111,7 +112,7 @@ def _adaptive_mean_samples(path) -> int:
 
 
 def run_radiance(cfg: dict, points_path, hours_path, view: str, out_csv, out_json) -> None:
-    sky = sky_from_config(cfg)
+    sky = study_sky(study_settings(cfg))
     w = read_weather(cfg["weather"]["file"])
     hours = read_hours(hours_path)["hour"].to_numpy()
     point, up, dirs, names = _view(points_path, view)
@@ -131,7 +132,7 @@ def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:
     scene = Scene.read(scene_path)
     grids, _ = read_points(points_path)
     g = grids[0]
-    sky = sky_from_config(rc)
+    sky = study_sky(study_settings(rc))
     acc = accuracy_settings(rc)
     t = time.perf_counter()
     eng = make_engine(rc.get("engine", "embree"), scene, EngineSettings.from_accuracy(acc, sky.mf),

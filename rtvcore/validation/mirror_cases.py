@@ -58,7 +58,7 @@ def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float
     """View Ev per unit DNI from the layered sun lightfield of a preset (no sky)."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.sampling.lightfield import make_point_lightfield
-    from rtvcore.settings import lightfield_settings
+    from rtvcore.settings.jobs import lightfield_settings
     ls = lightfield_settings({"accuracy": {"preset": preset}, "sky": {"mf": mf}})
     sky = sampling.sample_sky(eng, point, ls)
     lf = make_point_lightfield("v", point, sky)

@@ -186,7 +186,7 @@ def test_breeam_space_types_are_the_schema_enum():
     import yaml
     from rtvcore.metrics.compliance import BREEAM_SPACE_TYPES
     from conftest import REPO
-    schema = yaml.safe_load((REPO / "rtvcore" / "schemas" / "config.schema.yaml").read_text())
+    schema = yaml.safe_load((REPO / "rtvcore" / "settings" / "schemas" / "config.schema.yaml").read_text())
     grid = schema["properties"]["grids"]["items"]["properties"]["breeam_space_type"]
     assert sorted(grid["enum"]) == sorted(BREEAM_SPACE_TYPES)
 

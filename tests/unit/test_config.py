@@ -3,7 +3,7 @@ import copy
 import pytest
 import yaml
 
-from rtvcore.config import check_files, load_config, validate_config
+from rtvcore.settings.config import check_files, load_config, validate_config
 from rtvcore.errors import ConfigError
 
 from conftest import REPO
@@ -106,7 +106,7 @@ def test_yaml_tags_that_construct_objects_are_refused(tmp_path):
 # ---- command-line overrides ------------------------------------------------------------------
 
 def test_overrides_get_the_schema_types_and_merge_key_by_key(default_cfg):
-    from rtvcore.config import coerce_overrides, deep_merge, override_paths
+    from rtvcore.settings.config import coerce_overrides, deep_merge, override_paths
     # what snakemake's --config gives for "sky={'mf': 2}" etc. (YAML base loader: strings)
     raw = {"sky": {"mf": "2"}, "outputs": {"dgp_thresholds": ["0.3", "0.5"]},
            "accuracy": {"preset": "quick", "threshold": "1.5"}, "scene": {"allow_commands": "true"},
@@ -139,176 +139,280 @@ def test_overrides_get_the_schema_types_and_merge_key_by_key(default_cfg):
 
 # ---- config slices per step ------------------------------------------------------------------
 
-def test_step_slices_hold_only_their_keys_resolved(default_cfg, tmp_path):
-    from rtvcore.config import schema_keys
-    from rtvcore.presets import accuracy_settings
-    from rtvcore.step_config import ITEM_STEPS, STEP_KEYS, step_config, write_step_config
-    cfg = copy.deepcopy(default_cfg)
-    cfg["accuracy"] = {"preset": "high", "levels": 3}
-    cfg = validate_config(cfg)
-    keys = {p for p, _ in schema_keys()}
-    for step, paths in STEP_KEYS.items():
-        assert set(paths) <= keys, (step, set(paths) - keys)
-        item = cfg["views"][0]["name"] if ITEM_STEPS.get(step) == "views" else (
-            cfg["grids"][0]["name"] if step in ITEM_STEPS else None)
-        part = step_config(cfg, step, item)
-        top = {p.split(".")[0].replace("[]", "") for p in paths}
-        assert set(part) <= top | {"grids", "views", "outputs"}, step
-        if "accuracy" in part:   # the resolved values the step reads, as from the whole config
-            full, sliced = accuracy_settings(cfg), accuracy_settings(part)
-            for p in paths:
-                if p.startswith("accuracy."):
-                    key = p.split(".")[1]
-                    assert getattr(sliced, key) == getattr(full, key), (step, p)
-    assert step_config(cfg, "sky", None)["sky"] == cfg["sky"]
-    # the scene compiles the groups' apertures, not their shades (a shade change keeps the scene)
-    assert step_config(cfg, "scene")["window_groups"] == [
-        {"name": g["name"], "modifiers": g["modifiers"]} for g in cfg["window_groups"]]
-    assert "accuracy" not in step_config(cfg, "report") and "views" not in step_config(cfg, "grid_chunk")
-    one = step_config(cfg, "view_point", "west_desk")
-    assert [v["name"] for v in one["views"]] == ["west_desk"] and one["grids"] == []
-    assert [i["view"] for i in step_config(cfg, "images", "centre")["outputs"]["images"]] == ["centre"]
-    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: glare_grid, "):
-        step_config(cfg, "glare")
-    with pytest.raises(ConfigError, match="config.views: no entry named 'nowhere'"):
-        step_config(cfg, "view_point", "nowhere")
-    # the rtv commands read a slice file as its slice, a study config whole
-    path = tmp_path / "grid_chunk.json"
-    write_step_config(cfg, "grid_chunk", path)
-    loaded = load_config(path)
-    assert loaded == step_config(cfg, "grid_chunk") and "weather" not in loaded
-    # a slice as written is not validated again: a job reading it imports no jsonschema
+def _item(step: str, cfg: dict):
+    from rtvcore.settings.jobs import ITEM_STEPS
+    section = ITEM_STEPS.get(step)
+    if section == "views":
+        return cfg["views"][0]["name"]
+    if section == "grids":
+        return next(g["name"] for g in cfg["grids"] if g["mode"] == "lightfield") \
+            if step.startswith("glare_grid") else cfg["grids"][0]["name"]
+    return None
+
+
+def _texts(cfg: dict) -> dict[str, str]:
+    """Every step's slice text of a validated config."""
+    from rtvcore.settings.jobs import JOBS, job_text
+    from rtvcore.settings.study import study_settings
+    study = study_settings(validate_config(cfg))
+    return {step: job_text(study, step, _item(step, cfg)) for step in JOBS}
+
+
+def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
+    import dataclasses
+    import json
     import subprocess
     import sys
-    code = (f"import sys; from rtvcore.config import load_config; load_config({str(path)!r}); "
-            "print('jsonschema' in sys.modules)")
+    from rtvcore.settings.jobs import JOBS, job_settings, load_job, write_job
+    from rtvcore.settings.presets import PRESETS
+    from rtvcore.settings.study import study_settings
+    cfg = copy.deepcopy(default_cfg)
+    cfg["accuracy"] = {"preset": "high", "levels": 3}
+    cfg["grids"].append({"name": "glare_floor", "mode": "lightfield",
+                         "floor": [[1, 1], [5, 1], [5, 5], [1, 5]]})
+    cfg = validate_config(cfg)
+    study = study_settings(cfg)
+    assert study.accuracy == dataclasses.replace(PRESETS["high"], levels=3)
+    for step, spec in JOBS.items():       # each slice reads back as the settings it was written from
+        item = _item(step, cfg)
+        job = job_settings(study, step, item)
+        assert isinstance(job, spec.job)
+        path = tmp_path / f"{step}.json"
+        write_job(study, step, path, item)
+        assert load_job(path, step) == job, step
+        assert load_job(REPO / "config" / "config.yaml", step, item) is not None
+    # resolved: the samplers' settings of the preset with the override, the engine's with sky.mf
+    sky = job_settings(study, "sample_view_sky")
+    assert sky.lightfield.sky.levels == 3 and sky.engine.settings.bounces == PRESETS["high"].bounces
+    assert sky.engine.window_groups == () and sky.states == ()     # the blinds-open field
+    shade = job_settings(study, "sample_view_shade_sky")
+    assert [g.name for g in shade.states] == [g["name"] for g in cfg["window_groups"]]
+    # the scene compiles the groups' apertures, not their shades (a shade change keeps the scene)
+    scene = job_settings(study, "scene")
+    assert [g.modifiers for g in scene.groups] == [tuple(g["modifiers"]) for g in cfg["window_groups"]]
+    one = job_settings(study, "view_point", "west_desk")
+    assert [v.name for v in one.views] == ["west_desk"] and one.grids == ()
+    assert [i.view for i in job_settings(study, "images", "centre").images] == ["centre"]
+    with pytest.raises(ConfigError, match="step 'glare' has no config slice; allowed steps: glare_grid, "):
+        job_settings(study, "glare")
+    with pytest.raises(ConfigError, match="config.views: no entry named 'nowhere'; defined: "):
+        job_settings(study, "view_point", "nowhere")
+    with pytest.raises(ConfigError, match="step 'view_point': give the view name"):
+        job_settings(study, "view_point")
+    # a slice as written is read without validation: a job reading it imports no jsonschema
+    path = tmp_path / "grid_chunk.json"
+    code = (f"import sys; from rtvcore.settings.jobs import load_job; "
+            f"load_job({str(path)!r}, 'grid_chunk'); print('jsonschema' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True).stdout.split() == ["False"]
-    import json
+    # a slice changed by hand, or given to a step of another class, is refused
     doc = json.loads(path.read_text())
-    doc["config"]["sky"]["mf"] = 5
+    doc["settings"]["engine"]["settings"]["mf"] = 5
     path.write_text(json.dumps(doc))
-    with pytest.raises(ConfigError, match=r"step grid_chunk\): config.sky.mf: value 5 is not allowed"):
-        load_config(path)
+    with pytest.raises(ConfigError, match="grid_chunk.json: the config slice was changed after "):
+        load_job(path, "grid_chunk")
+    with pytest.raises(ConfigError, match=r"holds 'SkyJob' settings; step grid_chunk takes GridChunkJob"):
+        load_job(tmp_path / "sky.json", "grid_chunk")
+    with pytest.raises(ConfigError, match="a step's config slice, not a study config"):
+        load_config(tmp_path / "sky.json")
+
+
+@pytest.mark.parametrize("key, value, changed", [
+    # only the steps that read a key rerun when it changes
+    (("outputs", "dgp_thresholds"), [0.3, 0.4], {"report", "glare_grid_report"}),
+    (("outputs", "image_size"), 200, {"images"}),
+    (("chunks", "points"), 32, {"grid_chunk"}),
+    (("sky", "sun_spacing"), 3.0, {"sky", "grid_chunk"}),
+    (("site", "north_rotation"), 10.0, {"sky"}),
+])
+def test_a_setting_changes_only_the_slices_of_the_steps_that_read_it(default_cfg, key, value,
+                                                                       changed):
+    before = _texts(default_cfg)
+    cfg = copy.deepcopy(default_cfg)
+    cfg[key[0]][key[1]] = value
+    after = _texts(cfg)
+    assert {s for s in before if before[s] != after[s]} == changed
+
+
+def test_a_shade_rule_reruns_no_sampling_and_a_sampler_setting_no_grid(default_cfg):
+    before = _texts(default_cfg)
+    cfg = copy.deepcopy(default_cfg)
+    cfg["window_groups"][0]["rule"] = "closed"
+    after = _texts(cfg)
+    assert not {s for s in before if before[s] != after[s]
+                if s.startswith(("sample_", "glare_grid_s", "grid_chunk", "scene", "sky"))}
+    cfg = copy.deepcopy(default_cfg)
+    cfg["accuracy"] = {"levels": 2}
+    after = _texts(cfg)
+    moved = {s for s in before if before[s] != after[s]}
+    assert "sample_view_sky" in moved and "grid_chunk" not in moved and "view_glare" not in moved
 
 
 # ---- every key documented and read by code ---------------------------------------------------
 
 def test_every_key_is_described_and_config_readme_is_current():
-    from rtvcore.config import config_docs, schema_keys
+    from rtvcore.settings.config import config_docs, schema_keys
     missing = [p for p, prop in schema_keys() if not prop.get("description")]
     assert not missing, f"keys without a description: {missing}"
     readme = REPO / "config" / "README.md"
     assert readme.read_text() == config_docs(), "run: python scripts/make_config_docs.py"
 
 
-def _sources() -> dict[str, list[str]]:
-    files = [p for p in (REPO / "rtvcore").rglob("*.py") if p.name not in ("config.py", "step_config.py")]
-    files += list((REPO / "workflow").rglob("*.smk")) + [REPO / "Snakefile"]
-    return {str(p): p.read_text().splitlines() for p in files}
+def _leaf_fields(obj, path=""):
+    """(path, value) of every leaf field of a settings tree (tuples of settings walked)."""
+    import dataclasses
+    if dataclasses.is_dataclass(obj):
+        for f in dataclasses.fields(obj):
+            yield from _leaf_fields(getattr(obj, f.name), f"{path}.{f.name}" if path else f.name)
+    elif isinstance(obj, tuple) and obj and dataclasses.is_dataclass(obj[0]):
+        yield from _leaf_fields(obj[0], path + "[0]")
+    else:
+        yield path, obj
 
 
-def _accessor(name: str) -> str:
-    import re
-    n = re.escape(name)
-    return rf"""\[\s*["']{n}["']\s*\]|\.get\(\s*["']{n}["']"""
+def _changed(value):
+    """Another value of the same type (a translated polygon, a longer tuple, ...)."""
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, (int, float)):
+        return value + 1
+    if isinstance(value, str):
+        return value + "x"
+    if isinstance(value, tuple):
+        if value and isinstance(value[0], tuple):
+            return tuple(_changed(v) for v in value)
+        return tuple(_changed(v) for v in value) if value else (1.0,)
+    if isinstance(value, dict):
+        return {**value, "x": "y"}
+    return 1.0 if value is None else value
 
 
-#: functions that a section (or its entries) is handed to whole: their bodies read its keys
-SECTION_READERS = {"schedule": r"def analysis_mask\(",
-                   "grids": r"def grids_from_config\(|def grid_view_directions\(",
-                   "views": r"def make_views\(", "meshes": r"def _load_mesh\(",
-                   "window_groups": r"def group_modifiers\(|def aperture_text\(",
-                   "accuracy": r"def from_accuracy\(|def sampler_settings\(",
-                   "chunks": r"def grid_chunk_size\("}
-#: accuracy values are read resolved, as attributes of accuracy_settings' result (``acc.key``)
-SECTION_ALSO = {"accuracy": r"accuracy_settings\("}
-ATTRIBUTE = {"accuracy"}
-WINDOW = 30   # lines after a section is reached in which its keys are looked for
+def _replaced(obj, path: str, value):
+    import dataclasses
+    head, _, rest = path.partition(".")
+    name, index = (head[:-3], True) if head.endswith("[0]") else (head, False)
+    child = getattr(obj, name)
+    if index:
+        first = _replaced(child[0], rest, value) if rest else value
+        return dataclasses.replace(obj, **{name: (first,) + child[1:]})
+    return dataclasses.replace(obj, **{name: _replaced(child, rest, value) if rest else value})
 
 
-def unread_keys(paths: list[str], sources: dict[str, list[str]]) -> list[str]:
-    """Key paths that no source reads.  A key is read where its section is reached and the key
-    taken from it: on the same line (``cfg["chunks"]["points"]``, ``[w["name"] for w in
-    cfg["window_groups"]]``), or from the variable the section was bound to (``out =
-    cfg.get("outputs", {})`` or ``for spec in cfg["grids"]``) within WINDOW lines, or in the
-    body of a function the section is handed to (SECTION_READERS)."""
-    import re
-    out = []
-    for path in paths:
-        parts = [k.rstrip("[]") for k in path.split(".")]
-        key = _accessor(parts[-1])
-        if len(parts) > 1 and parts[-2] in ATTRIBUTE:
-            key += rf"|(\bacc|\))\.{re.escape(parts[-1])}\b"
-        if len(parts) == 1:
-            found = any(re.search(key, line) for lines in sources.values() for line in lines)
-            if not found:
-                out.append(path)
+#: leaf fields no step's slice holds, and why
+UNSLICED = {
+    "engine": "the name reaches the steps inside each slice's EngineSpec (engine.name)",
+    "accuracy.preset": "no field: the preset's values are what the slices hold",
+}
+
+
+def test_every_setting_reaches_some_steps_slice(default_cfg):
+    """No knob that no step reads: changing any leaf of the study's settings (one entry of each
+    list) changes the slice of some step."""
+    from rtvcore.settings.jobs import JOBS, job_text
+    from rtvcore.settings.study import study_settings
+    cfg = copy.deepcopy(default_cfg)
+    cfg["grids"].append({"name": "glare_floor", "mode": "lightfield", "shades": "operated",
+                         "floor": [[1, 1], [5, 1], [5, 5], [1, 5]], "glare_sources": "samples"})
+    cfg["outputs"]["task_angle"] = 30
+    study = study_settings(validate_config(cfg))
+
+    def texts(s):
+        return {step: job_text(s, step, _item(step, cfg)) for step in JOBS}
+
+    base = texts(study)
+    unread = []
+    for path, value in _leaf_fields(study):
+        if path in UNSLICED or path.endswith(".name") or path.startswith("grids[0].directions"):
+            continue    # names are the items' keys (renaming one renames its files)
+        if texts(_replaced(study, path, _changed(value))) == base:
+            unread.append(path)
+    assert not unread, f"settings no step's slice holds: {unread}"
+
+
+def test_every_schema_key_becomes_a_setting(default_cfg):
+    """Every key of the schema reaches the typed settings (a key the tree leaves out would be
+    accepted and silently ignored): changing it to another valid value changes the settings."""
+    from rtvcore.settings.config import is_leaf, schema_keys
+    from rtvcore.settings.study import study_settings
+    cfg = validate_config(default_cfg)
+    base = study_settings(cfg)
+    samples = {   # another valid value of each leaf (paths with [] take the first entry)
+        "study": "other", "engine": "radiance", "scene.files": ["config/scene/office.rad"] * 2,
+        "scene.meshes[].file": "x.obj", "scene.meshes[].materials": {"a": "b"},
+        "scene.meshes[].default": "wall", "scene.meshes[].scale": 0.001,
+        "scene.tessellation_tolerance": 0.02, "scene.allow_commands": True, "weather.file": "x.epw",
+        "site.ground_reflectance": 0.3, "site.north_rotation": 5, "sky.mf": 2, "sky.sun_spacing": 3,
+        "schedule.kind": "all", "schedule.clock": "dst_us", "schedule.start_hour": 9,
+        "schedule.end_hour": 17, "schedule.months": [1], "grids[].name": "g2",
+        "grids[].floor": [[0, 0], [2, 0], [2, 2]], "grids[].holes": [[[0, 0], [1, 0], [1, 1]]],
+        "grids[].pts": "x.pts", "grids[].floor_z": 1, "grids[].spacing": 1, "grids[].height": 1,
+        "grids[].margin": 0.5, "grids[].mode": "lightfield", "grids[].shades": "operated",
+        "grids[].view_directions": 8, "grids[].directions[].name": "b",
+        "grids[].directions[].direction": [0, 1, 0],
+        "grids[].glare_sources": "samples", "grids[].breeam_space_type": "x",
+        "grids[].point_check": "warn", "views[].name": "v2", "views[].position": [0, 0, 0],
+        "views[].point_check": False, "views[].up": [0, 1, 0], "views[].directions[].name": "b",
+        "views[].directions[].direction": [0, 1, 0],
+        "window_groups[].name": "w2", "window_groups[].modifiers": ["x"],
+        "window_groups[].apertures": [[[0, 0, 0], [1, 0, 0], [1, 1, 0]]],
+        "window_groups[].shade_transmittance": 0.1, "window_groups[].states[].name": "s",
+        "window_groups[].states[].transmittance": 0.2, "window_groups[].states[].reflectance": 0.3,
+        "window_groups[].states[].material": "m", "window_groups[].rule": "closed",
+        "window_groups[].glare_limit": 0.35, "window_groups[].schedule": "x.csv",
+        "chunks.points": 8, "chunks.grid_jobs": 2, "chunks.sun_jobs": 3,
+        "chunks.lightfield_points": 4, "chunks.lightfield_sun_jobs": 2,
+        "outputs.images[].view": "x", "outputs.images[].month": 2, "outputs.images[].day": 2,
+        "outputs.images[].hour": 10, "outputs.images[].angle": 360, "outputs.image_size": 100,
+        "outputs.image_samples": 2, "outputs.image_range": [1, 10],
+        "outputs.glare_threshold": 1000, "outputs.glare_sources": "samples", "outputs.task_angle": 30,
+        "outputs.dgp_thresholds": [0.3]}
+    for path, prop in schema_keys():
+        if not is_leaf(prop):
             continue
-        sec = parts[-2]
-        section = re.compile(_accessor(sec) + (f"|{SECTION_ALSO[sec]}" if sec in SECTION_ALSO else ""))
-        reader = re.compile(SECTION_READERS[sec]) if sec in SECTION_READERS else None
-        found = False
-        for lines in sources.values():
-            for i, line in enumerate(lines):
-                if reader is not None and reader.search(line):
-                    if any(re.search(key, x) for x in lines[i:i + WINDOW + 1]):
-                        found = True
-                        break
-                if not section.search(line):
-                    continue
-                if re.search(key, line):
-                    found = True
-                    break
-                bound = re.match(r"\s*(\w+)\s*=", line) or re.search(r"\bfor\s+(?:\w+\s*,\s*)*(\w+)\s+in\b", line)
-                if bound:
-                    var = re.escape(bound.group(1))
-                    name = re.escape(parts[-1])
-                    attr = rf"|\.{name}\b" if sec in ATTRIBUTE else ""
-                    use = rf"""\b{var}(\[\s*["']{name}["']\s*\]|\.get\(\s*["']{name}["']{attr})"""
-                    if any(re.search(use, x) for x in lines[i:i + WINDOW + 1]):
-                        found = True
-                        break
-            if found:
-                break
-        if not found:
-            out.append(path)
-    return out
-
-
-def test_every_schema_key_is_read_by_some_step_and_some_code():
-    """A knob that no code reads fails here (config.py's file checks and the slice table
-    itself do not count)."""
-    from rtvcore.config import is_leaf, schema_keys
-    from rtvcore.step_config import STEP_KEYS
-    sources = _sources()
-    listed = {p.replace("[]", "") for paths in STEP_KEYS.values() for p in paths}
-    listed.add("accuracy.preset")   # written with every slice's resolved accuracy values
-    leaves = [p for p, prop in schema_keys() if is_leaf(prop)]
-    # the step that reads a key gets it: the key or one of its sections is in a slice
-    unsliced = [p for p in leaves
-                if not any(".".join(k.rstrip("[]") for k in p.split(".")[:i]) in listed
-                           for i in range(1, p.count(".") + 2))]
-    assert not unsliced, f"keys in no step's config slice: {unsliced}"
-    unread = unread_keys(leaves, sources)
-    assert not unread, f"keys read by no code: {unread}"
-    # the check is precise about the path: keys dropped or never wired are caught
-    dropped = ["chunks.hours", "chunks.suns", "sky.colour", "window_groups[].shade", "accuracy.sun_budget"]
-    assert unread_keys(dropped, sources) == dropped
+        if path.startswith("accuracy."):
+            key = path.split(".", 1)[1]
+            c = copy.deepcopy(cfg)
+            c["accuracy"] = {"preset": "high"} if key == "preset" else {key: prop.get(
+                "enum", [None, "on"])[-1] if "enum" in prop else (7 if "integer" in str(prop) else 0.5)}
+        else:
+            assert path in samples, f"no sample value for {path}"
+            c = copy.deepcopy(cfg)
+            c.setdefault("scene", {}).setdefault("meshes", [])
+            if path.startswith("scene.meshes") and not c["scene"]["meshes"]:
+                c["scene"]["meshes"] = [{"file": "a.obj", "materials": {}, "scale": 1.0}]
+            if path.startswith("outputs.images") and not c["outputs"]["images"]:
+                c["outputs"]["images"] = [{"view": "centre", "month": 1, "day": 1, "hour": 12,
+                                           "angle": 180}]
+            if path.startswith("window_groups[].states"):
+                c["window_groups"][0]["states"] = [{"name": "a", "transmittance": 0.1}]
+            for section in ("grids", "views"):
+                if path.startswith(f"{section}[].directions[]"):
+                    c[section][0]["directions"] = [{"name": "a", "direction": [1, 0, 0]}]
+            parts = path.split(".")
+            node = c
+            for k in parts[:-1]:
+                node = node[k[:-2]][0] if k.endswith("[]") else node[k]
+            node[parts[-1]] = copy.deepcopy(samples[path])
+        if path == "window_groups[].schedule":
+            c["window_groups"][0]["rule"] = "schedule"
+        if path in ("window_groups[].states[].material",):
+            c["window_groups"][0]["states"][0].pop("transmittance")
+        assert study_settings(c) != base, f"{path} does not reach the settings"
 
 
 def test_grid_jobs_cap_the_jobs_of_a_large_grid_and_leave_a_small_one_alone():
-    from rtvcore.config import load_config
+    from rtvcore.settings.config import load_config
     from rtvcore.job_plan import grid_chunks, grid_sizes
+    from rtvcore.settings.study import study_settings
     cfg = load_config(REPO / "config" / "config.yaml")
-    n = grid_sizes(cfg)["open_office"]
-    assert grid_chunks(n, cfg["chunks"]) == [(0, 64), (64, 128), (128, 192), (192, n)]
+    n = grid_sizes(study_settings(cfg).grids)["open_office"]
+    assert grid_chunks(n, 64, 16) == [(0, 64), (64, 128), (128, 192), (192, n)]
     for n, jobs in ((20_000, 16), (1024, 16), (1025, 16), (1023, 16), (64 * 16 + 1, 16), (5, 1)):
-        parts = grid_chunks(n, {"points": 64, "grid_jobs": jobs})
+        parts = grid_chunks(n, 64, jobs)
         assert len(parts) <= jobs and parts[0][0] == 0 and parts[-1][1] == n
         assert all(a[1] == b[0] for a, b in zip(parts, parts[1:]))       # every point once
-    assert len(grid_chunks(20_000, {"points": 64, "grid_jobs": 16})) == 16
-    assert len(grid_chunks(20_000, {"points": 64, "grid_jobs": 1000})) == 313
+    assert len(grid_chunks(20_000, 64, 16)) == 16
+    assert len(grid_chunks(20_000, 64, 1000)) == 313
 
 
 def test_sun_jobs_auto_fills_the_workers_and_an_integer_is_kept():
@@ -321,7 +425,7 @@ def test_sun_jobs_auto_fills_the_workers_and_an_integer_is_kept():
 
 
 def test_a_bad_sun_jobs_value_names_the_key_and_what_is_allowed(tmp_path):
-    from rtvcore.config import ConfigError, validate_config
+    from rtvcore.settings.config import ConfigError, validate_config
     cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     cfg["chunks"]["sun_jobs"] = "six"
     with pytest.raises(ConfigError, match=r"chunks.sun_jobs: value 'six' .* an integer >= 1 or 'auto'"):
@@ -330,8 +434,8 @@ def test_a_bad_sun_jobs_value_names_the_key_and_what_is_allowed(tmp_path):
 
 def test_one_planner_for_the_chunks_the_rules_and_steps_share():
     from rtvcore.job_plan import lightfield_grid_chunks, sun_share
-    assert lightfield_grid_chunks(35, {"lightfield_points": 16}) == [(0, 16), (16, 32), (32, 35)]
-    assert lightfield_grid_chunks(0, {"lightfield_points": 16}) == []
+    assert lightfield_grid_chunks(35, 16) == [(0, 16), (16, 32), (32, 35)]
+    assert lightfield_grid_chunks(0, 16) == []
     shares = [sun_share(10, 3, k).tolist() for k in range(3)]
     assert shares == [[0, 1, 2, 3], [4, 5, 6], [7, 8, 9]]
     with pytest.raises(ValueError, match="sun job 3 does not exist"):

@@ -13,7 +13,8 @@ import pytest
 from rtvcore.outputs.exports import (STATIC, blinds_schedules, compliance_table, hour_table,
                                      write_honeybee)
 from rtvcore.outputs.grid_chunks import glare_blinds_columns
-from rtvcore.job_plan import view_grid
+from rtvcore.job_plan import grid_at
+from rtvcore.scene.points import GridSpec
 from rtvcore.metrics.grid import GridComponents, grid_metrics, hourly_illuminance
 
 #: a Python with honeybee-radiance-postprocess installed (optional; the layout is tested anyway)
@@ -86,28 +87,28 @@ def test_glare_rows_carry_the_blinds_state_and_the_rule(tmp_path):
     with h5py.File(tmp_path / "open_office.h5", "w") as f:
         f["hours"] = np.array([8, 9, 10, 11])
         f["blinds_closed"] = closed
-    cfg = {"window_groups": [{"name": "south"}, {"name": "west"}]}
-    cols = glare_blinds_columns(cfg, tmp_path / "open_office.h5", np.array([9, 11]))
+    names = ["south", "west"]
+    cols = glare_blinds_columns(names, tmp_path / "open_office.h5", np.array([9, 11]))
     assert cols["blinds"] == "open" and cols["rule_grid"] == "open_office"
     assert cols["rule_closed_south"].tolist() == [1, 0] and cols["rule_closed_west"].tolist() == [0, 0]
     with pytest.raises(ValueError):
-        glare_blinds_columns(cfg, tmp_path / "open_office.h5", np.array([7]))
-    assert glare_blinds_columns(cfg, None, np.array([9])) == {"blinds": "open"}
+        glare_blinds_columns(names, tmp_path / "open_office.h5", np.array([7]))
+    assert glare_blinds_columns(names, None, np.array([9])) == {"blinds": "open"}
     # the grid file's window_groups attribute names the rows (a view_glare slice has no groups)
     with h5py.File(tmp_path / "named.h5", "w") as f:
         f["hours"] = np.array([8, 9, 10, 11])
         f["blinds_closed"] = closed
         f.attrs["window_groups"] = json.dumps(["s", "w"])
-    cols = glare_blinds_columns({}, tmp_path / "named.h5", np.array([8]))
+    cols = glare_blinds_columns([], tmp_path / "named.h5", np.array([8]))
     assert cols["rule_closed_s"].tolist() == [0] and cols["rule_closed_w"].tolist() == [1]
 
 
 def test_view_grid_is_the_grid_under_the_view():
-    cfg = {"grids": [{"name": "a", "floor": [[0, 0], [1, 0], [1, 1], [0, 1]]},
-                     {"name": "b", "floor": [[5, 0], [9, 0], [9, 4], [5, 4]]}],
-           "views": [{"name": "v", "position": [6, 1, 1.2]}, {"name": "w", "position": [20, 1, 1.2]}]}
-    assert view_grid(cfg, "v") == "b" and view_grid(cfg, "w") == "a"
-    assert view_grid({"grids": [], "views": cfg["views"]}, "v") is None
+    grids = [GridSpec("a", floor=((0, 0), (1, 0), (1, 1), (0, 1))),
+             GridSpec("b", floor=((5, 0), (9, 0), (9, 4), (5, 4))),
+             GridSpec("c", floor=((5, 0), (9, 0), (9, 4), (5, 4)), mode="lightfield")]
+    assert grid_at(grids, [6, 1, 1.2]) == "b" and grid_at(grids, [20, 1, 1.2]) == "a"
+    assert grid_at(grids[2:], [6, 1, 1.2]) is None and grid_at(grids, None) == "a"
 
 
 def _sum_light_paths(folder: Path, grid: str, groups, states: np.ndarray) -> np.ndarray:

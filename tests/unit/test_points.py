@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.scene.points import (floor_grid, grids_from_config, make_views, read_points, read_pts,
-                            write_points, write_pts)
+from rtvcore.scene.points import (GridSpec, ViewSpec, floor_grid, make_grids, make_views,
+                                  named_directions, read_points, read_pts, write_points, write_pts)
 
 from conftest import write
 
@@ -57,18 +57,16 @@ def test_pts_round_trip_and_errors(tmp_path):
 
 
 def test_views_and_points_file(tmp_path):
-    views = make_views([{"name": "a", "position": [1, 2, 1.2],
-                         "directions": [[0, 2, 0], {"name": "east", "direction": [1, 0, 0]}]},
-                        {"name": "b", "position": [3, 3, 1.2], "up": [0, 0, 2],
-                         "directions": [[0, -1, 0]]}])
+    views = make_views([ViewSpec("a", (1, 2, 1.2), named_directions(
+                            [[0, 2, 0], {"name": "east", "direction": [1, 0, 0]}])),
+                        ViewSpec("b", (3, 3, 1.2), named_directions([[0, -1, 0]]), up=(0, 0, 2))])
     assert views.direction_view.tolist() == [0, 0, 1]
     assert np.allclose(views.directions[0], [0, 1, 0])
     assert views.direction_names == ["d0", "east", "d0"]
-    grids = grids_from_config([{"name": "g", "floor": [[0, 0], [3, 0], [3, 3], [0, 3]],
-                                "mode": "lightfield"}])
+    grids = make_grids([GridSpec("g", floor=((0, 0), (3, 0), (3, 3), (0, 3)), mode="lightfield")])
     write_points(tmp_path / "p.h5", grids, views)
     g2, v2 = read_points(tmp_path / "p.h5")
     assert g2[0].mode == "lightfield" and np.allclose(g2[0].positions, grids[0].positions)
     assert v2.names == ["a", "b"] and np.allclose(v2.directions, views.directions)
     with pytest.raises(InputError, match="parallel to the up vector"):
-        make_views([{"name": "c", "position": [0, 0, 0], "directions": [[0, 0, 1]]}])
+        make_views([ViewSpec("c", (0, 0, 0), named_directions([[0, 0, 1]]))])

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from rtvcore.errors import InputError
-from rtvcore.scene.model import Scene, compile_scene, scene_info
+from rtvcore.scene.model import MeshSpec, Scene, compile_scene, scene_info
 
 from conftest import BOX_ROOM, write
 
@@ -85,15 +85,15 @@ def test_obj_mesh_with_materials_by_name(tmp_path):
     obj = tmp_path / "box.obj"
     box.export(obj)
     mats = write(tmp_path / "m.rad", BOX_ROOM)
-    scene = compile_scene([str(mats)], [{"file": str(obj), "default": "white"}])
+    scene = compile_scene([str(mats)], [MeshSpec(str(obj), default="white")])
     assert scene.n_triangles == 2 + 12
     mesh_tris = np.array([s.startswith("box.obj") for s in scene.surfaces])[scene.surface_index]
     assert mesh_tris.sum() == 12
     assert scene.areas()[mesh_tris].sum() == pytest.approx(6.0)
     with pytest.raises(InputError, match="no material assigned to mesh part"):
-        compile_scene([str(mats)], [{"file": str(obj)}])
+        compile_scene([str(mats)], [MeshSpec(str(obj))])
     with pytest.raises(InputError, match="assigned material 'nope'"):
-        compile_scene([str(mats)], [{"file": str(obj), "default": "nope"}])
+        compile_scene([str(mats)], [MeshSpec(str(obj), default="nope")])
 
 
 def test_empty_scene_is_an_error(tmp_path):

@@ -4,10 +4,10 @@ import dataclasses
 
 import pytest
 
-from rtvcore.config import load_config, load_schema
+from rtvcore.settings.config import load_config, load_schema
 from rtvcore.engine import EngineSettings
 from rtvcore.errors import ConfigError, InputError
-from rtvcore.presets import OVERRIDABLE, PRESETS, AccuracySettings, accuracy_settings
+from rtvcore.settings.presets import OVERRIDABLE, PRESETS, AccuracySettings, accuracy_settings
 from rtvcore.sampling.samplers import LightfieldSettings
 
 from conftest import EPW_TMY3, REPO
@@ -27,7 +27,7 @@ def test_defaults_are_the_default_preset():
     assert PRESETS["default"] == AccuracySettings()
     assert EngineSettings() == EngineSettings.from_accuracy(PRESETS["default"], mf)
     assert LightfieldSettings() == LightfieldSettings.from_accuracy(PRESETS["default"])
-    # the table of rtvcore/presets.py's docstring: default 8 bounces, 6 paths per sky direction
+    # the table of rtvcore/settings/presets.py's docstring: default 8 bounces, 6 paths per sky direction
     assert (EngineSettings().bounces, LightfieldSettings().ray_samples) == (8, 6)
     assert LightfieldSettings().sky.max_fraction == PRESETS["default"].sky_budget == 0.004
     # rtv dc's defaults are the preset's too
@@ -57,8 +57,9 @@ def test_settings_are_frozen_and_resolved_once_from_the_config():
 def sky_mf1():
     pytest.importorskip("pyradiance")
     from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.schedule import AnalysisSchedule
     from rtvcore.sky.weather import read_epw
-    return build_sky(read_epw(EPW_TMY3), 1, schedule={"kind": "all"})
+    return build_sky(read_epw(EPW_TMY3), 1, schedule=AnalysisSchedule("all"))
 
 
 @pytest.mark.parametrize("scene_name", ["office", "box"])
@@ -67,7 +68,8 @@ def test_engine_and_sky_agree_on_mf(scene_name, sky_mf1, office_scene, tmp_path)
     from conftest import write
     from rtvcore.scene.model import compile_scene
     from rtvcore.validation.box_room import genbox_room
-    from rtvcore.study import study_engine
+    from rtvcore.steps.inputs import study_engine
+    from rtvcore.settings.study import study_settings
     cfg = load_config(REPO / "config" / "config.yaml")
     if scene_name == "office":
         scene = office_scene
@@ -76,9 +78,9 @@ def test_engine_and_sky_agree_on_mf(scene_name, sky_mf1, office_scene, tmp_path)
         cfg["window_groups"] = []
     assert cfg["sky"]["mf"] == 4
     with pytest.raises(InputError, match=r"the sky file has MF 1 .* but config.sky.mf is 4"):
-        study_engine(cfg, scene, sky=sky_mf1)
+        study_engine(study_settings(cfg), scene, sky=sky_mf1)
     cfg["sky"]["mf"] = 1
     acc = accuracy_settings(cfg)
-    eng = study_engine(cfg, scene, acc, sky=sky_mf1)
+    eng = study_engine(study_settings(cfg), scene, acc, sky=sky_mf1)
     assert eng.settings == EngineSettings.from_accuracy(acc, 1)
     assert eng.patches.n == sky_mf1.patch_luminance.shape[1]   # coefficients fit the sky

@@ -12,9 +12,9 @@ HEAVY = ("pandas", "scipy.stats", "matplotlib", "jsonschema", "scipy.spatial")
 
 @pytest.mark.parametrize("modules, allowed", [
     # a sampling job: the CLI, the steps, the engine and the samplers
-    ("rtvcore.cli, rtvcore.study, rtvcore.engine.embree, rtvcore.sampling.samplers", ()),
+    ("rtvcore.cli, rtvcore.settings.jobs, rtvcore.steps.sampling, rtvcore.steps.grids, rtvcore.engine.embree, rtvcore.sampling.samplers", ()),
     # a glare job also imports the glare metrics, which build trees and hulls
-    ("rtvcore.glare_grid, rtvcore.metrics.annual_glare", ("scipy.spatial",)),
+    ("rtvcore.steps.glare_grids, rtvcore.steps.view_glare, rtvcore.metrics.annual_glare", ("scipy.spatial",)),
 ])
 def test_a_job_imports_no_heavy_module_before_it_needs_it(modules, allowed):
     code = (f"import sys; import {modules}; "

@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 import yaml
 
-from rtvcore.config import validate_config
+from rtvcore.settings.config import validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError, InputError
-from rtvcore.scene.model import (aperture_modifier, check_window_groups, compile_scene, glazing_modifiers,
-                           group_modifiers)
-from rtvcore.study import study_engine
+from rtvcore.scene.model import (WindowGroup, aperture_modifier, check_window_groups, compile_scene,
+                                 glazing_modifiers, group_modifiers)
+from rtvcore.steps.inputs import study_engine
+from rtvcore.settings.study import study_settings
 from rtvcore.validation.box_room import genbox_room
 
 from conftest import EPW_TMY3, write
@@ -24,6 +25,8 @@ pytest.importorskip("pyradiance")
 
 OPENING = [[1, 0, 0.9], [4, 0, 0.9], [4, 0, 2.4], [1, 0, 2.4]]
 GROUPS = [{"name": "south", "apertures": [OPENING], "shade_transmittance": 0.05}]
+#: the same group as the scene sees it
+SCENE_GROUPS = [WindowGroup("south", apertures=(tuple(tuple(float(x) for x in v) for v in OPENING),))]
 POINTS = np.array([[x, y, 0.76] for x in (1.3, 2.5, 3.7) for y in (1.5, 4.0, 8.0)])
 NORMALS = np.tile([0, 0, 1.0], (len(POINTS), 1))
 SUN = np.array([0.0, -0.8, 0.6])  # due south, 37 deg up: through the opening onto the floor near it
@@ -33,7 +36,7 @@ SUN = np.array([0.0, -0.8, 0.6])  # due south, 37 deg up: through the opening on
 def rooms(tmp_path_factory):
     d = tmp_path_factory.mktemp("apertures")
     rad = write(d / "room.rad", genbox_room(outward=False, glass=False))
-    return str(rad), compile_scene([str(rad)]), compile_scene([str(rad)], window_groups=GROUPS)
+    return str(rad), compile_scene([str(rad)]), compile_scene([str(rad)], window_groups=SCENE_GROUPS)
 
 
 def _cfg(rad, engine="embree", groups=GROUPS):
@@ -47,24 +50,24 @@ def _cfg(rad, engine="embree", groups=GROUPS):
 def test_apertures_become_invisible_group_surfaces(rooms):
     _, hole, scene = rooms
     mod = aperture_modifier("south")
-    assert group_modifiers(GROUPS[0]) == [mod]
+    assert group_modifiers(SCENE_GROUPS[0]) == [mod]
     tris = scene.triangles_of_modifiers([mod])
     assert tris.sum() == 2 and scene.areas()[tris].sum() == pytest.approx(4.5)
     assert scene.n_triangles == hole.n_triangles + 2 and scene.scene_hash != hole.scene_hash
     m = scene.materials[scene.material_index[tris][0]]
     assert (m.mtype, m.params[:3], m.params[7]) == ("glass", (1.0, 1.0, 1.0), 1.0)
     assert glazing_modifiers(scene) == []  # not a user glazing name
-    check_window_groups(scene, GROUPS)
+    check_window_groups(scene, SCENE_GROUPS)
     with pytest.raises(InputError, match=r"config.window_groups\[0\].apertures: window group 'south' has "
                                          r"apertures, but the scene was compiled without them"):
-        check_window_groups(hole, GROUPS)
+        check_window_groups(hole, SCENE_GROUPS)
 
 
 def test_open_aperture_changes_nothing_and_credits_the_group(rooms):
     rad, hole, scene = rooms
     st = EngineSettings(bounces=0, sensor_samples=1024, mf=1, sky_portals="off")  # one estimator
     e_hole = make_engine("embree", hole, st).sensor_sky_coefficients(POINTS, NORMALS)
-    eng = study_engine(_cfg(rad), scene)
+    eng = study_engine(study_settings(_cfg(rad)), scene)
     eng.settings = st
     assert eng.n_groups == 1 and (eng.tri_group >= 0).sum() == 2
     split = eng.sensor_sky_coefficients_by_group(POINTS, NORMALS)
@@ -78,7 +81,7 @@ def test_open_aperture_changes_nothing_and_credits_the_group(rooms):
 
 def test_closed_shade_on_an_aperture_with_interreflection(rooms):
     rad, hole, scene = rooms
-    eng = study_engine(_cfg(rad), scene)
+    eng = study_engine(study_settings(_cfg(rad)), scene)
     st = EngineSettings(bounces=2, sensor_samples=1024, mf=1)
     eng.settings = st
     hole_e = make_engine("embree", hole, st).sensor_sky_coefficients(POINTS, NORMALS).sum()
@@ -91,7 +94,7 @@ def test_closed_shade_on_an_aperture_with_interreflection(rooms):
 
 def test_beam_through_an_aperture_belongs_to_the_group(rooms):
     rad, hole, scene = rooms
-    eng = study_engine(_cfg(rad), scene)
+    eng = study_engine(study_settings(_cfg(rad)), scene)
     e, g = eng.direct_sun_groups(POINTS, NORMALS, SUN[None])
     e_hole, g_hole = make_engine("embree", hole).direct_sun_groups(POINTS, NORMALS, SUN[None])
     lit = e_hole[:, 0] > 0
@@ -103,7 +106,7 @@ def test_beam_through_an_aperture_belongs_to_the_group(rooms):
 
 def test_radiance_engine_credits_the_aperture_to_the_group(rooms):
     rad, hole, scene = rooms
-    eng = study_engine(_cfg(rad, "radiance"), scene)
+    eng = study_engine(study_settings(_cfg(rad, "radiance")), scene)
     assert eng.group_modifiers == [[aperture_modifier("south")]]
     e, g = eng.direct_sun_groups(POINTS, NORMALS, SUN[None])
     e_emb = make_engine("embree", hole).direct_sun(POINTS, NORMALS, SUN[None])
@@ -119,8 +122,8 @@ def test_config_window_group_by_apertures(rooms):
     with pytest.raises(ConfigError, match=r"config.window_groups\[0\]: give 'modifiers' \(glazing names\), "
                                           r"'apertures' \(opening polygons\) or both"):
         _cfg(rad, groups=[{"name": "south"}])
-    bent = copy.deepcopy(GROUPS)
-    bent[0]["apertures"][0][2] = [4, 0.05, 2.4]
+    bent = [WindowGroup("south", apertures=(SCENE_GROUPS[0].apertures[0][:2] + ((4.0, 0.05, 2.4),)
+                                            + SCENE_GROUPS[0].apertures[0][3:],))]
     with pytest.raises(InputError, match=r"config.window_groups\[0\].apertures\[0\]: the aperture's vertices "
                                          r"lie up to 12.5 mm off its plane; allowed: 1 mm"):
         compile_scene([rad], window_groups=bent)
@@ -143,7 +146,7 @@ def test_radiance_engine_sky_split_and_shade_on_an_aperture(rooms):
     rad, hole, scene = rooms
     cfg = _cfg(rad, "radiance")
     cfg["accuracy"].update(bounces=1, sensor_samples=1024)
-    eng = study_engine(cfg, scene)
+    eng = study_engine(study_settings(cfg), scene)
     split = eng.sensor_sky_coefficients_by_group(POINTS, NORMALS)
     total = split.sum()
     ref = make_engine("radiance", hole, eng.settings, rad_files=[rad]).sensor_sky_coefficients(
@@ -161,10 +164,10 @@ def test_the_workflow_scene_step_compiles_apertures_from_its_slice(rooms, tmp_pa
     import subprocess
     import sys
     from rtvcore.scene.model import Scene
-    from rtvcore.step_config import write_step_config
+    from rtvcore.settings.jobs import write_job
     rad, _, scene = rooms
     path = tmp_path / "scene.json"
-    write_step_config(_cfg(rad), "scene", path)
+    write_job(study_settings(_cfg(rad)), "scene", path)
     out = tmp_path / "scene.h5"
     proc = subprocess.run([sys.executable, "-m", "rtvcore.cli", "scene", "compile", "--config",
                            str(path), "-o", str(out)], capture_output=True, text=True, timeout=120)
@@ -174,13 +177,13 @@ def test_the_workflow_scene_step_compiles_apertures_from_its_slice(rooms, tmp_pa
 
 def test_engine_spec_carries_the_groups_and_the_radiance_engine_keeps_its_apertures(rooms):
     from rtvcore.engine import engine_for
-    from rtvcore.settings import engine_spec
+    from rtvcore.settings.jobs import engine_spec
     rad, _, scene = rooms
-    embree = engine_spec(_cfg(rad))
+    embree = engine_spec(study_settings(_cfg(rad)))
     assert embree.name == "embree" and embree.window_groups == ((aperture_modifier("south"),),)
     assert embree.rad_files == () and embree.rad_text == ""   # compiled into the scene
     assert (embree.settings.mf, embree.settings.bounces, embree.settings.sensor_samples) == (1, 2, 1024)
-    spec = engine_spec(_cfg(rad, "radiance"))
+    spec = engine_spec(study_settings(_cfg(rad, "radiance")))
     assert spec.rad_files == (rad,) and f"{aperture_modifier('south')} polygon south.aperture.0" in spec.rad_text
     eng = engine_for(scene, spec)
     # the apertures' text lives in the engine's own folder, read after the scene files

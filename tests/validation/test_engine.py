@@ -156,15 +156,17 @@ def test_ray_starting_on_a_surface_does_not_hit_it(tmp_path):
 
 def test_office_embree_against_radiance(office_scene, repo):
     """Sky daylight coefficients at grid points under three real skies agree within the noise."""
-    from rtvcore.config import load_config
-    from rtvcore.scene.points import grids_from_config
+    from rtvcore.settings.config import load_config
+    from rtvcore.scene.points import make_grids
+    from rtvcore.settings.study import study_settings
     from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.schedule import AnalysisSchedule
     from rtvcore.sky.weather import read_epw
 
     cfg = load_config(repo / "config" / "config.yaml")
-    grid = grids_from_config(cfg["grids"])[0]
+    grid = make_grids(study_settings(cfg).grids)[0]
     pos, nrm = grid.positions[::7], grid.normals[::7]
-    skies = three_skies(build_sky(read_epw(cfg["weather"]["file"]), 2, schedule={"kind": "all"}))
+    skies = three_skies(build_sky(read_epw(cfg["weather"]["file"]), 2, schedule=AnalysisSchedule("all")))
     st = EngineSettings(mf=2, sensor_samples=16384, bounces=2, seed=5)
     e = make_engine("embree", office_scene, st).sensor_sky_coefficients(pos, nrm) @ skies
     st2 = EngineSettings(mf=2, sensor_samples=16384, bounces=2, seed=6)

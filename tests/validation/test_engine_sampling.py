@@ -97,11 +97,12 @@ def test_sobol_paths_unbiased_and_less_noisy(office_scene, repo):
     noise (from two runs of each) explains, plus a tenth.  Less noisy: at 1024 samples
     against a 16384-sample reference the mean relative error is lower (measured 3.7 % against
     4.7 %, variance x 0.6)."""
-    from rtvcore.config import load_config
-    from rtvcore.scene.points import grids_from_config
+    from rtvcore.settings.config import load_config
+    from rtvcore.scene.points import make_grids
+    from rtvcore.settings.study import study_settings
 
     cfg = load_config(repo / "config" / "config.yaml")
-    grid = grids_from_config(cfg["grids"])[0]
+    grid = make_grids(study_settings(cfg).grids)[0]
     pos, nrm = grid.positions[::2], grid.normals[::2]
     p = sky_patches(2)
     sky = (1 + 2 * np.sin(p.altitude)) / 3

@@ -15,7 +15,7 @@ import pytest
 
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import InputError
-from rtvcore.scene.model import Scene, check_window_groups, compile_scene
+from rtvcore.scene.model import Scene, WindowGroup, check_window_groups, compile_scene
 from rtvcore.validation.facade_cases import ROOM
 
 from conftest import write
@@ -54,7 +54,7 @@ def test_embree_refuses_and_names_the_engine(tmp_path):
     assert len(scene.foreign) == 1 and "transfunc 'roller'" in scene.foreign[0]
     # geometry kept: the window is there for point checks, and a window group may name it
     assert scene.triangles_of_modifiers(["roller"]).sum() == 2
-    check_window_groups(scene, [{"name": "north", "modifiers": ["roller"]}])
+    check_window_groups(scene, [WindowGroup("north", ("roller",))])
     scene.write(tmp_path / "scene.h5")
     back = Scene.read(tmp_path / "scene.h5")
     assert back.foreign == scene.foreign and back.materials[0].mtype == "transfunc"

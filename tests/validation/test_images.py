@@ -13,17 +13,19 @@ import subprocess
 import numpy as np
 import pytest
 
-from rtvcore.config import load_config, validate_config
+from rtvcore.settings.config import load_config, validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError
 from rtvcore.geometry.view_geometry import fisheye_directions, parse_view
 from rtvcore.outputs.images import false_colour, picture_metrics, write_fisheye
 from rtvcore.scene.points import make_views
+from rtvcore.settings.study import study_settings
 from rtvcore.sky.radsky import write_hour_sky
 from rtvcore.outputs.render import disc_picture, render_fisheye, view_string
 from rtvcore.scene.model import compile_scene
 from rtvcore.sky.skypatches import sky_patches
 from rtvcore.sky.annual import build_sky
+from rtvcore.sky.schedule import AnalysisSchedule
 from rtvcore.sky.weather import read_epw
 
 from conftest import EPW_TMY3, REPO, write
@@ -35,7 +37,7 @@ AMBIENT_64 = ["-ad", "256", "-as", "128", "-aa", "0.25", "-ar", "32", "-lw", "1e
 
 @pytest.fixture(scope="module")
 def sky():
-    return build_sky(read_epw(EPW_TMY3), 4, schedule={"kind": "all"})
+    return build_sky(read_epw(EPW_TMY3), 4, schedule=AnalysisSchedule("all"))
 
 
 def _winter_noon(sky):
@@ -47,7 +49,7 @@ def _winter_noon(sky):
 
 def _office():
     cfg = load_config(REPO / "config" / "config.yaml")
-    views = make_views(cfg["views"])
+    views = make_views(study_settings(cfg).views)
     i = views.names.index("south_desk")
     files = [str(REPO / f) for f in cfg["scene"]["files"]]
     dirs = dict(zip(views.direction_names, views.directions))

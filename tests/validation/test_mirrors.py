@@ -18,8 +18,8 @@ from rtvcore.sky.solar import SUN_SOLID_ANGLE
 from rtvcore.engine.mirrors import mirror_planes
 from rtvcore.engine.surfaces import glass_fresnel
 from rtvcore.sampling.lightfield import voronoi_solid_angles
-from rtvcore.presets import PRESETS
-from rtvcore.settings import engine_settings
+from rtvcore.settings.presets import PRESETS
+from rtvcore.settings.jobs import engine_settings
 from rtvcore.scene.model import compile_scene
 
 from rtvcore.validation.mirror_cases import (OFFICE_SENSORS, OFFICE_SUN, OFFICE_VIEWS, SENSORS,
@@ -196,9 +196,10 @@ def test_annual_view_glare_counts_the_image_once(tmp_path, repo):
     from rtvcore.sampling import samplers as sampling
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.sampling.lightfield import make_point_lightfield
-    from rtvcore.settings import lightfield_settings
+    from rtvcore.settings.jobs import lightfield_settings
     from rtvcore.sky.annual import build_sky
-    from rtvcore.study import sun_discs, view_suns
+    from rtvcore.metrics.annual_glare import sun_discs
+    from rtvcore.sky.annual import view_suns
     from rtvcore.sky.weather import read_epw
     sky = build_sky(read_epw(repo / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"), 1)
     scene, path = box_scene(tmp_path)

@@ -14,10 +14,10 @@ import subprocess
 import numpy as np
 import pytest
 
-from rtvcore.config import load_config
+from rtvcore.settings.config import load_config
 from rtvcore.engine import make_engine
 from rtvcore.sampling.lightfield import voronoi_solid_angles
-from rtvcore.settings import engine_settings, lightfield_settings
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
 from rtvcore.sampling.samplers import sample_sky
 from rtvcore.scene.model import compile_scene
 from rtvcore.sky.skypatches import sky_patches

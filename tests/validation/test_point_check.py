@@ -4,8 +4,9 @@ import pytest
 from rtvcore.engine.embree import EmbreeEngine
 from rtvcore.errors import InputError
 from rtvcore.scene.point_check import check_points, probe_points
-from rtvcore.scene.points import grids_from_config
-from rtvcore.config import load_config
+from rtvcore.scene.points import make_grids
+from rtvcore.settings.study import study_settings
+from rtvcore.settings.config import load_config
 from rtvcore.scene.model import compile_scene
 from rtvcore.validation.box_room import GENBOX_MATERIALS, genbox_room
 
@@ -46,7 +47,7 @@ def test_points_inside_on_and_below_are_found(room):
 def test_default_study_points_are_clear(office_scene, repo):
     cfg = load_config(repo / "config" / "config.yaml")
     eng = EmbreeEngine(office_scene)
-    g = grids_from_config(cfg["grids"])[0]
+    g = make_grids(study_settings(cfg).grids)[0]
     inside, on, _ = probe_points(eng, g.positions)
     assert not inside.any() and not on.any()
     # a point inside the metal column is refused

@@ -84,13 +84,14 @@ def test_group_split_coefficients_agree(engines):
 
 def test_grid_step_runs_on_radiance(engines):
     """The whole grid computation (blinds open and closed, beam with its group) on Radiance."""
-    from rtvcore.config import load_config
+    from rtvcore.settings.config import load_config
     from rtvcore.metrics.grid import grid_metrics
-    from rtvcore.sky.annual import sky_from_config
+    from rtvcore.settings.study import study_settings
+    from rtvcore.steps.inputs import study_sky
     _, rad = engines
     cfg = load_config("config/config.yaml")
     cfg["sky"]["mf"] = 1
-    sky = sky_from_config(cfg)
+    sky = study_sky(study_settings(cfg))
     sky.analysis = sky.analysis & (sky.month == 3) & (sky.day == 21)
     pos = np.array([[2.0, 1.5, 0.76], [1.5, 4.0, 0.76], [6.0, 4.0, 0.76]])
     c = grid_components(rad, rad.with_closed_shades(0.05), pos, np.tile([0, 0, 1.0], (3, 1)), sky)

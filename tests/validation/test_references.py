@@ -5,9 +5,10 @@ import pytest
 import yaml
 
 from rtvcore.cli import main
-from rtvcore.config import validate_config
+from rtvcore.settings.config import validate_config
 from rtvcore.errors import ConfigError, InputError
-from rtvcore.scene.model import check_window_groups, compile_scene, glazing_modifiers
+from rtvcore.scene.model import (MeshSpec, WindowGroup, check_window_groups, compile_scene,
+                                 glazing_modifiers)
 
 from conftest import REPO, write
 
@@ -20,7 +21,8 @@ def default_cfg():
 
 def test_office_glazing_modifiers(office_scene, default_cfg):
     assert glazing_modifiers(office_scene) == ["glass_south", "glass_west", "skylight_trans"]
-    check_window_groups(office_scene, validate_config(default_cfg)["window_groups"])
+    from rtvcore.settings.study import study_settings
+    check_window_groups(office_scene, study_settings(validate_config(default_cfg)).groups)
 
 
 @pytest.mark.parametrize("modifier, why", [
@@ -29,8 +31,7 @@ def test_office_glazing_modifiers(office_scene, default_cfg):
                  "group names the glazing its blinds cover"),
 ])
 def test_window_group_modifier_must_name_glazing(office_scene, modifier, why):
-    groups = [{"name": "south", "modifiers": ["glass_south"]},
-              {"name": "west", "modifiers": ["glass_west", modifier]}]
+    groups = [WindowGroup("south", ("glass_south",)), WindowGroup("west", ("glass_west", modifier))]
     with pytest.raises(InputError) as err:
         check_window_groups(office_scene, groups)
     assert str(err.value) == (f"config.window_groups[1].modifiers[1]: '{modifier}' of window group "
@@ -44,7 +45,7 @@ def test_window_group_modifier_of_an_unused_material(tmp_path):
     scene = compile_scene([str(rad)])
     with pytest.raises(InputError, match=r"'spare' of window group 'g' is a material of the scene, "
                                          r"but no surface uses it; glazing modifiers in the scene: pane_mat"):
-        check_window_groups(scene, [{"name": "g", "modifiers": ["spare"]}])
+        check_window_groups(scene, [WindowGroup("g", ("spare",))])
 
 
 def test_scene_compile_refuses_a_misspelt_window_group(tmp_path, default_cfg, capsys):
@@ -105,11 +106,10 @@ def test_mesh_material_keys_must_name_mesh_parts(tmp_path):
                  "void glass clear\n0\n0\n3 .9 .9 .9\n")
     obj = tmp_path / "box.obj"
     trimesh.creation.box(extents=[1, 1, 1]).export(obj)
-    scene = compile_scene([str(mats)], [{"file": str(obj), "default": "white"}])
+    scene = compile_scene([str(mats)], [MeshSpec(str(obj), default="white")])
     parts = sorted({s for s in scene.surfaces})
     assert len(parts) == 1
     with pytest.raises(InputError, match=r"'materials' names 'Glas', which no part of the mesh is "
                                          r"called \(its material, geometry or node names: .+\); a "
                                          r"misspelt name would leave its part with the default"):
-        compile_scene([str(mats)], [{"file": str(obj), "default": "white",
-                                     "materials": {"Glas": "clear"}}])
+        compile_scene([str(mats)], [MeshSpec(str(obj), {"Glas": "clear"}, "white")])

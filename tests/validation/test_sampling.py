@@ -211,14 +211,16 @@ def test_lightfield_store_round_trip(tmp_path):
 
 def test_office_view_adaptive_against_dense_uniform(repo, office_scene):
     """Vertical illuminance under three skies at a workstation: adaptive vs dense uniform."""
-    from rtvcore.config import load_config
+    from rtvcore.settings.config import load_config
     from rtvcore.scene.points import make_views
+    from rtvcore.settings.study import study_settings
     from rtvcore.sky.annual import build_sky
+    from rtvcore.sky.schedule import AnalysisSchedule
     from rtvcore.sky.weather import read_epw
 
     cfg = load_config(repo / "config" / "config.yaml")
-    views = make_views(cfg["views"])
-    skies = three_skies(build_sky(read_epw(cfg["weather"]["file"]), 4, schedule={"kind": "all"}))
+    views = make_views(study_settings(cfg).views)
+    skies = three_skies(build_sky(read_epw(cfg["weather"]["file"]), 4, schedule=AnalysisSchedule("all")))
     point = views.positions[0]
     vdirs = views.directions[views.direction_view == 0]
 

@@ -137,7 +137,7 @@ def test_a_schedule_file_names_its_states_or_stops_at_the_line(tmp_path):
 ])
 def test_bad_states_or_rules_stop_at_the_config(group, message):
     import yaml
-    from rtvcore.config import ConfigError, validate_config
+    from rtvcore.settings.config import ConfigError, validate_config
     cfg = yaml.safe_load((REPO / ".test" / "config.yaml").read_text())
     for key in ("views", "engine"):
         if key in group:
@@ -256,13 +256,14 @@ def view_fields_case(office_scene):
     in the south) and four of June."""
     from rtvcore.engine import EngineSettings
     from rtvcore.engine.embree import EmbreeEngine
-    from rtvcore.presets import PRESETS
+    from rtvcore.settings.presets import PRESETS
     from rtvcore.sampling.lightfield import make_point_lightfield
     from rtvcore.sampling.samplers import LightfieldSettings, sample_sky
     from rtvcore.shading import state_engine
     from rtvcore.sky.annual import build_sky
     from rtvcore.sky.weather import read_epw
-    from rtvcore.study import sample_sun_share, view_suns
+    from rtvcore.sampling.samplers import sample_sun_share
+    from rtvcore.sky.annual import view_suns
     from conftest import EPW_TMY3
     acc = PRESETS["quick"]
     sky = build_sky(read_epw(EPW_TMY3), 1)
@@ -293,7 +294,8 @@ def test_operated_glare_takes_each_hours_field_and_discs(view_fields_case):
     diffusing shade, so every sunny hour looking at the window reads less glare."""
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.shading import state_engine
-    from rtvcore.study import operated_view_glare, sun_discs
+    from rtvcore.steps.view_glare import operated_view_glare
+    from rtvcore.metrics.annual_glare import sun_discs
     eng, shading, fields, sky, pos, hours = view_fields_case
     dirs, up = np.array([[0.0, -1.0, 0.0]]), np.array([0.0, 0.0, 1.0])
     sd, dni = sky.sun_direction[hours], sky.direct_normal[hours]
@@ -325,7 +327,7 @@ def test_two_groups_closed_superpose_their_fields(view_fields_case):
     sum of the three fields' Ev (the superposition is linear where no glazing is seen, and a
     group's own field where its glazing is)."""
     from rtvcore.sampling.superposed import SuperposedLightfield
-    from rtvcore.study import operated_view_glare
+    from rtvcore.steps.view_glare import operated_view_glare
     eng, shading, fields, sky, pos, hours = view_fields_case
     dirs, up = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]), np.array([0.0, 0.0, 1.0])
     ev = {}
@@ -345,7 +347,7 @@ def test_two_groups_closed_superpose_their_fields(view_fields_case):
     as_sampled = operated_view_glare(eng, both, shading, states, sky, pos, dirs, up, hours)["ev"]
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.shading import state_engine
-    from rtvcore.study import sun_discs
+    from rtvcore.metrics.annual_glare import sun_discs
     d = sun_discs(state_engine(eng, shading, [1, 1]), pos, sky.sun_direction[hours],
                   sky.direct_normal[hours])
     assert np.array_equal(as_sampled, annual_view_glare(fields["west.1"], sky, dirs, up,
@@ -409,7 +411,7 @@ def test_a_material_state_is_the_scene_with_that_material_on_the_groups_glazing(
 ])
 def test_material_states_are_checked_at_planning(state, message):
     import yaml
-    from rtvcore.config import ConfigError, check_files, validate_config
+    from rtvcore.settings.config import ConfigError, check_files, validate_config
     cfg = yaml.safe_load((REPO / ".test" / "config.yaml").read_text())
     cfg["window_groups"][0]["states"] = [state]
     with pytest.raises(ConfigError, match=message):
@@ -418,7 +420,7 @@ def test_material_states_are_checked_at_planning(state, message):
 
 def test_a_lightfield_grid_with_operated_shades_needs_an_illuminance_grid_and_embree():
     import yaml
-    from rtvcore.config import ConfigError, validate_config
+    from rtvcore.settings.config import ConfigError, validate_config
     cfg = yaml.safe_load((REPO / ".test" / "config.yaml").read_text())
     next(g for g in cfg["grids"] if g.get("mode") == "lightfield")["shades"] = "operated"
     validate_config(cfg)                                  # the .test study has desk_row

@@ -9,6 +9,7 @@ from rtvcore.sky.perez import patch_luminance, sky_conditions
 from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance, write_matrix
 from rtvcore.sky.schedule import analysis_mask
 from rtvcore.sky.annual import AnnualSky, build_sky
+from rtvcore.sky.schedule import AnalysisSchedule
 from rtvcore.sky.skypatches import sky_patches
 from rtvcore.sky.solar import direction_from_angles, solar_position
 from rtvcore.sky.weather import read_epw
@@ -71,7 +72,7 @@ def gendaymtx(epw, mf, tmp_path):
 @pytest.mark.parametrize("mf", [1, 2])
 def test_against_gendaymtx(tmy3, mf, tmp_path):
     ref = gendaymtx(EPW_TMY3, mf, tmp_path)
-    sky = build_sky(tmy3, mf, 0.2, dew_point_hours=3, schedule={"kind": "all"})
+    sky = build_sky(tmy3, mf, 0.2, dew_point_hours=3, schedule=AnalysisSchedule("all"))
     ours = sky.patch_luminance.astype(np.float64)
     assert ours.shape == ref.shape
     p = sky_patches(mf)
@@ -95,7 +96,7 @@ def test_against_gendaymtx(tmy3, mf, tmp_path):
 
 
 def test_horizontal_diffuse_against_epw_illuminance(tmy3):
-    sky = build_sky(tmy3, 1, schedule={"kind": "all"})
+    sky = build_sky(tmy3, 1, schedule=AnalysisSchedule("all"))
     p = sky_patches(1)
     e = sky.patch_luminance[:, 1:].astype(np.float64) @ (p.solid_angle[1:] * np.sin(p.altitude[1:]))
     ok = (tmy3.dhi > 50) & np.isfinite(tmy3.dhi_illum)
@@ -109,17 +110,17 @@ def test_horizontal_diffuse_against_epw_illuminance(tmy3):
 
 
 def test_lm83_schedule_counts_and_boundaries(tmy3):
-    m = analysis_mask(tmy3.month, tmy3.day, tmy3.hour, {"kind": "lm83", "clock": "standard"})
+    m = analysis_mask(tmy3.month, tmy3.day, tmy3.hour, AnalysisSchedule("lm83", "standard"))
     assert m.sum() == 3650
     day = (tmy3.month == 1) & (tmy3.day == 1)
     assert tmy3.hour[day & m].tolist() == list(range(9, 19))  # 08:00-09:00 ... 17:00-18:00
-    dst = analysis_mask(tmy3.month, tmy3.day, tmy3.hour, {"kind": "lm83", "clock": "dst_us"})
+    dst = analysis_mask(tmy3.month, tmy3.day, tmy3.hour, AnalysisSchedule("lm83", "dst_us"))
     assert dst.sum() == 3650
     july = (tmy3.month == 7) & (tmy3.day == 1)
     assert tmy3.hour[july & dst].tolist() == list(range(8, 18))  # clock 08:00 = standard 07:00
-    assert analysis_mask(tmy3.month, tmy3.day, tmy3.hour, {"kind": "all"}).sum() == 8760
+    assert analysis_mask(tmy3.month, tmy3.day, tmy3.hour, AnalysisSchedule("all")).sum() == 8760
     custom = analysis_mask(tmy3.month, tmy3.day, tmy3.hour,
-                           {"kind": "hours", "start_hour": 9, "end_hour": 17, "months": [6, 7]})
+                           AnalysisSchedule("hours", start_hour=9, end_hour=17, months=(6, 7)))
     assert custom.sum() == 8 * 61
 
 

@@ -129,12 +129,12 @@ def test_error_table():
 
 
 def test_settings_and_reference_keys(repo):
-    from rtvcore.config import load_config
+    from rtvcore.settings.config import load_config
     cfg = load_config(repo / "config" / "config.yaml")
     assert render_key(setting_config(cfg, "default")) == "b8_mf4"
     assert render_key(setting_config(cfg, "mf_2")) == "b3_mf2"
     assert set(render_keys(cfg)) >= {"b2_mf4", "b3_mf4", "b4_mf4", "b8_mf4", "b12_mf4", "b3_mf2"}
-    from rtvcore.settings import lightfield_settings
+    from rtvcore.settings.jobs import lightfield_settings
     c = setting_config(cfg, "budget_0.004")
     assert lightfield_settings(c).sky.max_fraction == 0.004
     assert cfg["accuracy"] == load_config(repo / "config" / "config.yaml")["accuracy"]  # copy

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rtvcore.metrics.annual_glare import hourly_view_metrics
-from rtvcore.config import validate_config
+from rtvcore.settings.config import validate_config
 from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.errors import ConfigError, InputError
 from rtvcore.sampling.lightfield import make_point_lightfield, read_lightfields, voronoi_solid_angles, write_lightfields

@@ -64,14 +64,14 @@ def test_wheel_holds_every_subpackage_and_data_file(installed):
                 if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"}
     assert expected <= names, sorted(expected - names)
     assert "rtvcore/engine/embree.py" in names and "rtvcore/tradeoff/steps.py" in names
-    assert "rtvcore/schemas/config.schema.yaml" in names
+    assert "rtvcore/settings/schemas/config.schema.yaml" in names
 
 
 def test_installed_package_runs_rtv_sky_and_a_workflow_step(installed, tmp_path):
     venv, src, _ = installed
     py = venv / "bin" / "python"
     where = subprocess.run([str(py), "-c", "import rtvcore, rtvcore.engine, rtvcore.tradeoff.steps, "
-                            "rtvcore.config as c; print(rtvcore.__file__); print(c.load_schema()['title'])"],
+                            "rtvcore.settings.config as c; print(rtvcore.__file__); print(c.load_schema()['title'])"],
                            capture_output=True, text=True, env=_env(), cwd=tmp_path, timeout=120)
     assert where.returncode == 0, where.stderr[-2000:]
     path, title = where.stdout.split("\n")[:2]

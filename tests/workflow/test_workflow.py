@@ -175,11 +175,11 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.engine import make_engine
     from rtvcore.sampling.lightfield import read_lightfields, read_sun_fields
-    from rtvcore.settings import engine_settings
+    from rtvcore.settings.jobs import engine_settings
     from rtvcore.scene.model import Scene
     from rtvcore.sky.annual import AnnualSky
-    from rtvcore.presets import accuracy_settings
-    from rtvcore.study import view_suns
+    from rtvcore.settings.presets import accuracy_settings
+    from rtvcore.sky.annual import view_suns
     folder, _ = finished
     out = folder / "results" / "test"
     work = out / "work" / "glare_grid" / "desk_glare"
@@ -274,13 +274,14 @@ def test_override_forms_keep_their_types(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert ("config overrides: sky.mf = 2, outputs.dgp_thresholds = [0.3, 0.5], "
             "accuracy.preset = 'default', accuracy.levels = 4, study = '2024'") in proc.stderr
-    sky, report, lf = (json.loads((folder / t).read_text())["config"] for t in targets)
+    sky, report, lf = (json.loads((folder / t).read_text())["settings"] for t in targets)
     assert sky["sky"] == {"mf": 2, "sun_spacing": 6.0} and isinstance(sky["sky"]["mf"], int)
     # single keys: the rest of the section stays as the config file has it
     assert sky["schedule"]["months"] == [6] and sky["schedule"]["kind"] == "hours"
-    assert report["outputs"]["dgp_thresholds"] == [0.3, 0.5] and report["study"] == "2024"
-    assert lf["accuracy"]["preset"] == "default" and lf["accuracy"]["levels"] == 4
-    assert lf["accuracy"]["sensor_samples"] == 128      # from the config file, kept
+    assert report["dgp_thresholds"] == [0.3, 0.5] and report["study"] == "2024"
+    # the slice holds the resolved values: the default preset's, levels overridden
+    assert lf["lightfield"]["sky"]["levels"] == 4 and lf["engine"]["settings"]["bounces"] == 8
+    assert lf["engine"]["settings"]["sensor_samples"] == 128      # from the config file, kept
 
 
 def test_overrides_of_the_default_study_merge_single_keys(tmp_path):
@@ -354,7 +355,9 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     assert total < 10_000 and elapsed < 60, (total, elapsed)
     assert jobs["sample_view_suns"] == 20   # chunks.sun_jobs auto: 20 view points fill 2 cores
     from rtvcore.job_plan import grid_sizes
-    assert min(grid_sizes(cfg).values()) >= 1900
+    from rtvcore.settings.config import validate_config
+    from rtvcore.settings.study import study_settings
+    assert min(grid_sizes(study_settings(validate_config(cfg)).grids).values()) >= 1900
 
 
 def test_auto_sun_jobs_split_a_point_only_to_fill_the_workers(tmp_path):
@@ -395,7 +398,9 @@ def test_lightfield_floor_plans_in_seconds(tmp_path):
     jobs = scheduled(run(folder, "-n", "--quiet", "rules", configfile=path))
     elapsed = time.perf_counter() - t
     from rtvcore.job_plan import grid_sizes
-    n = grid_sizes(cfg)["floor"]
+    from rtvcore.settings.config import validate_config
+    from rtvcore.settings.study import study_settings
+    n = grid_sizes(study_settings(validate_config(cfg)).grids)["floor"]
     chunks = -(-n // 16)   # chunks.lightfield_points default
     assert n >= 1900 and elapsed < 30, (n, elapsed)
     assert jobs["glare_grid_sky"] == chunks and jobs["glare_grid_chunk"] == chunks

@@ -1,20 +1,23 @@
 # Names and helpers the rules share.
-from rtvcore.step_config import ITEM_STEPS, STEP_KEYS
+from rtvcore.settings.jobs import ITEM_STEPS, JOBS
+from rtvcore.settings.study import study_settings
 
+# the study's typed settings, built once from the validated config
+SETTINGS = study_settings(STUDY_CONFIG)
 CFG = f"{OUT}/config"
 # the radiance engine reads the scene's Radiance files in every job that renders
-RADIANCE_FILES = STUDY_CONFIG["scene"]["files"] if STUDY_CONFIG["engine"] == "radiance" else []
+RADIANCE_FILES = list(SETTINGS.scene.files) if SETTINGS.engine == "radiance" else []
 # the window groups' shade schedules (rule: schedule): inputs of the steps that apply the rules
-SHADE_SCHEDULES = [g["schedule"] for g in STUDY_CONFIG.get("window_groups", []) if "schedule" in g]
+SHADE_SCHEDULES = [s.schedule for s in SETTINGS.shading if s.rule == "schedule"]
 # the glare rule's states (window groups of rule glare, from every view's shade fields): an input
 # of the same steps
-GLARE_STATES = ([f"{OUT}/work/glare_states.h5"] if any(g.get("rule") == "glare" for g in
-                STUDY_CONFIG.get("window_groups", [])) else [])
+GLARE_STATES = ([f"{OUT}/work/glare_states.h5"] if any(s.rule == "glare" for s in SETTINGS.shading)
+                else [])
 GLARE_STATES_ARG = f"--glare-states {GLARE_STATES[0]}" if GLARE_STATES else ""
 
 
 wildcard_constraints:
-    step="|".join(s for s in STEP_KEYS if s not in ITEM_STEPS),
+    step="|".join(s for s in JOBS if s not in ITEM_STEPS),
     item_step="|".join(ITEM_STEPS),
     item=r"[A-Za-z0-9_][A-Za-z0-9_.-]*",
 

@@ -3,12 +3,12 @@
 # glare per point chunk, then the whole grid (glare_grids/<grid>.h5, .csv, .json, plot).
 from rtvcore.job_plan import lightfield_grid_chunks
 
-GLARE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode") == "lightfield"]
-GLARE_GRID_CHUNKS = {g: len(lightfield_grid_chunks(GRID_SIZES[g], STUDY_CONFIG["chunks"]))
+GLARE_GRIDS = [g.name for g in SETTINGS.grids if g.mode == "lightfield"]
+GLARE_GRID_CHUNKS = {g: len(lightfield_grid_chunks(GRID_SIZES[g], SETTINGS.chunks.lightfield_points))
                      for g in GLARE_GRIDS}
 GG = f"{OUT}/work/glare_grid"
-GRID_SUN_CHUNKS = sun_jobs(STUDY_CONFIG["chunks"]["lightfield_sun_jobs"],
-                           sum(GLARE_GRID_CHUNKS.values()), WORKERS)
+GRID_SUN_CHUNKS = sun_jobs(SETTINGS.chunks.lightfield_sun_jobs, sum(GLARE_GRID_CHUNKS.values()),
+                           WORKERS)
 WORK_SPLIT = sun_jobs_text(len(VIEWS) * (1 + len(SHADE_FIELDS)), SUN_CHUNKS,
                            sum(GLARE_GRID_CHUNKS.values()), GRID_SUN_CHUNKS, WORKERS)
 
@@ -21,7 +21,7 @@ wildcard_constraints:
 
 # shades: operated: the grid's point chunks sample the views' shade fields too (SHADE_FIELDS)
 # in {GG}/<grid>/shade_<field>/, and its glare takes the states of LF_BLINDS[grid]
-LF_BLINDS = {g: lightfield_grid_blinds(STUDY_CONFIG, g) for g in GLARE_GRIDS}
+LF_BLINDS = {g: lightfield_grid_blinds(SETTINGS.grids, g) for g in GLARE_GRIDS}
 GRID_SHADE_FIELDS = {g: SHADE_FIELDS if LF_BLINDS[g] else [] for g in GLARE_GRIDS}
 
 

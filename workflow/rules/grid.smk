@@ -3,9 +3,10 @@
 from rtvcore.job_plan import grid_chunks, grid_sizes
 
 # points per grid from the config alone (geometry, no weather): the chunk count
-GRID_SIZES = grid_sizes(STUDY_CONFIG)
-ILLUMINANCE_GRIDS = [g["name"] for g in STUDY_CONFIG["grids"] if g.get("mode", "illuminance") == "illuminance"]
-GRID_CHUNKS = {g: len(grid_chunks(GRID_SIZES[g], STUDY_CONFIG["chunks"])) for g in ILLUMINANCE_GRIDS}
+GRID_SIZES = grid_sizes(SETTINGS.grids)
+ILLUMINANCE_GRIDS = [g.name for g in SETTINGS.grids if g.mode == "illuminance"]
+GRID_CHUNKS = {g: len(grid_chunks(GRID_SIZES[g], SETTINGS.chunks.points, SETTINGS.chunks.grid_jobs))
+               for g in ILLUMINANCE_GRIDS}
 
 
 rule grid_chunk:

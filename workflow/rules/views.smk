@@ -7,16 +7,16 @@
 # (group, state): that group in that state, the others open (rtvcore.shading.view_fields), in
 # work/lightfields/<view>/shade_<group>.<state>/; view_glare combines them hour by hour.
 from rtvcore.engine import views_take_shade_states
-from rtvcore.job_plan import sun_jobs, sun_jobs_text, view_grid
-from rtvcore.shading import field_name, group_shading, view_fields
+from rtvcore.job_plan import grid_at, sun_jobs, sun_jobs_text
+from rtvcore.shading import field_name, view_fields
 
-VIEWS = [v["name"] for v in STUDY_CONFIG["views"]]
-_SHADING = group_shading(STUDY_CONFIG)
-_HAS_GRID = any(g.get("mode", "illuminance") == "illuminance" for g in STUDY_CONFIG.get("grids", []))
-SHADE_FIELDS = ([field_name(_SHADING, f) for f in view_fields(_SHADING, _HAS_GRID)]
-                if views_take_shade_states(STUDY_CONFIG.get("engine", "embree")) else [])
-SUN_CHUNKS = sun_jobs(STUDY_CONFIG["chunks"]["sun_jobs"], len(VIEWS) * (1 + len(SHADE_FIELDS)),
-                      WORKERS)
+VIEWS = [v.name for v in SETTINGS.views]
+_HAS_GRID = any(g.mode == "illuminance" for g in SETTINGS.grids)
+SHADE_FIELDS = ([field_name(SETTINGS.shading, f) for f in view_fields(SETTINGS.shading, _HAS_GRID)]
+                if views_take_shade_states(SETTINGS.engine) else [])
+SUN_CHUNKS = sun_jobs(SETTINGS.chunks.sun_jobs, len(VIEWS) * (1 + len(SHADE_FIELDS)), WORKERS)
+# the grid whose LM-83 blinds rule labels a view's glare hours
+VIEW_GRID = {v.name: grid_at(SETTINGS.grids, v.position) for v in SETTINGS.views}
 
 wildcard_constraints:
     view=r"[^/]+",
@@ -167,8 +167,8 @@ rule view_glare:
         sky=f"{OUT}/sky.h5",
         points=f"{OUT}/work/points/view_{{view}}.h5",
         lfs=view_lightfields,
-        # the grid whose LM-83 blinds rule labels the glare hours (rtvcore.job_plan.view_grid)
-        blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [view_grid(STUDY_CONFIG, wc.view)] if g],
+        # the grid whose LM-83 blinds rule labels the glare hours (VIEW_GRID)
+        blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [VIEW_GRID[wc.view]] if g],
     output:
         f"{OUT}/glare/{{view}}.csv",
     log:
@@ -196,7 +196,7 @@ rule images:
         schedules=SHADE_SCHEDULES,
         glare_states=GLARE_STATES,
         # the grid whose shade states the pictures take (as view_glare's)
-        blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [view_grid(STUDY_CONFIG, wc.view)] if g],
+        blinds=lambda wc: [f"{OUT}/grids/{g}.h5" for g in [VIEW_GRID[wc.view]] if g],
     output:
         f"{OUT}/images/{{view}}.done",
     log:

@@ -1,1 +1,1 @@
-../../rtvcore/schemas/config.schema.yaml
+../../rtvcore/settings/schemas/config.schema.yaml

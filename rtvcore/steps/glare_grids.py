@@ -5,9 +5,9 @@ same samplers as the views) and, per point and direction, the hourly Ev,
 DGP, DGPs and UGR of the analysis hours.  The steps, each one job of the
 workflow:
 
-1. :func:`run_sample_grid_sky`: sky lightfields of one point chunk;
-2. :func:`run_sample_grid_suns`: sun lightfields of one point chunk for one
-   share of the view suns (sun-only files; the sky stays in step 1's file);
+1. :func:`rtvcore.steps.sampling.run_sample_grid_sky`: sky lightfields of one point chunk;
+2. :func:`rtvcore.steps.sampling.run_sample_grid_suns`: sun lightfields of one point chunk
+   for one share of the view suns (sun-only files; the sky stays in step 1's file);
 3. :func:`run_grid_glare`: annual glare of one point chunk, (n, d, h) float32;
 4. :func:`run_glare_grid_report`: the whole grid out of core, chunk by chunk:
    ``glare_grids/<grid>.h5`` (``points`` (n, 3), ``directions`` (d, 3),
@@ -24,7 +24,7 @@ workflow:
 
 Glare is computed with the blinds open, or with ``shades: operated`` each
 window group in its state of the hour as the views take it (shade fields per
-point chunk, :func:`rtvcore.study.operated_view_glare`; the states of the
+point chunk, :func:`rtvcore.steps.view_glare.operated_view_glare`; the states of the
 illuminance grid :func:`rtvcore.job_plan.lightfield_grid_blinds` names, the
 blinds-open DGP kept as ``dgp_open``); an hour whose Ev is 0 (a dark view) has
 no glare and counts as below every threshold.
@@ -39,17 +39,17 @@ import numpy as np
 
 from rtvcore.errors import InputError
 from rtvcore.h5store import atomic_h5, open_checked, write_csv_atomic
-from rtvcore.job_plan import lightfield_grid_chunks, sun_share
-from rtvcore.sampling.lightfield import (make_point_lightfield, read_lightfields, read_merged_lightfields,
-                         write_lightfields)
-from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD
 from rtvcore.metrics.compliance import (EN17037_GLARE_LEVELS, EN17037_LEVEL_NAMES, disturbing_glare,
                                         en17037_glare_level, spatial_disturbing_glare)
-from rtvcore.scene.points import read_points
-from rtvcore.presets import accuracy_settings
-from rtvcore.sampling.samplers import LightfieldSettings, sample_sky
+from rtvcore.sampling.lightfield import read_merged_lightfields
 from rtvcore.scene.model import Scene
-from rtvcore.sky.annual import AnnualSky
+from rtvcore.scene.points import GridSpec
+from rtvcore.settings.jobs import GlareJob, ReportJob
+from rtvcore.shading import with_glare_states
+from rtvcore.sky.annual import AnnualSky, view_suns
+from rtvcore.steps.inputs import step_engine, view_field_paths
+from rtvcore.steps.sampling import chunk_bounds, grid_points
+from rtvcore.steps.view_glare import operated_view_glare, view_hour_states
 
 CHUNK_SCHEMA, CHUNK_VERSION = "rtv-glare-grid-chunk", 1
 GRID_SCHEMA, GRID_VERSION = "rtv-glare-grid", 1
@@ -71,102 +71,27 @@ def horizontal_directions(n: int) -> np.ndarray:
     return d
 
 
-def grid_view_directions(spec: dict) -> tuple[list[str], np.ndarray]:
-    """Names and unit directions (d, 3) of a lightfield grid's view directions.
-
-    ``directions`` (a list as for views: vectors or ``{name, direction}``) if
-    given, else ``view_directions`` (default 4) horizontal directions.
-    """
-    if spec.get("directions"):
-        names, dirs = [], []
-        for j, d in enumerate(spec["directions"]):
-            vec = np.asarray(d["direction"] if isinstance(d, dict) else d, dtype=np.float64)
-            names.append(d.get("name", f"d{j}") if isinstance(d, dict) else f"d{j}")
-            dirs.append(vec / np.linalg.norm(vec))
-        return names, np.asarray(dirs)
-    d = horizontal_directions(spec.get("view_directions", 4))
+def grid_view_directions(spec: GridSpec) -> tuple[list[str], np.ndarray]:
+    """Names and unit directions (d, 3) of a lightfield grid's view directions: its
+    ``directions`` if given, else ``view_directions`` (default 4) horizontal directions."""
+    if spec.directions:
+        names = [d.name for d in spec.directions]
+        dirs = [np.asarray(d.direction, dtype=np.float64) for d in spec.directions]
+        return names, np.asarray([v / np.linalg.norm(v) for v in dirs])
+    d = horizontal_directions(spec.view_directions or 4)
     names = [f"az{int(round(np.degrees(np.arctan2(x, y)) % 360)):03d}" for x, y, _ in d]
     return names, d
 
 
-def glare_sources(spec: dict, outputs: dict) -> str:
-    """The grid's glare-source definition: its own ``glare_sources``, else the study's."""
-    return spec.get("glare_sources") or outputs.get("glare_sources", "evalglare")
-
-
-def _grid(cfg: dict, points_path, grid: str):
-    grids, _ = read_points(points_path)
-    g = next((x for x in grids if x.name == grid), None)
-    if g is None:
-        raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
-    spec = next((s for s in cfg["grids"] if s["name"] == grid), None)
-    if spec is None:
-        raise InputError(f"grid '{grid}' is not in the config (config.grids)")
-    return g, spec
-
-
-def chunk_bounds(cfg: dict, n: int, chunk: int) -> tuple[int, int]:
-    """[start, stop) of point chunk ``chunk`` of a lightfield grid of ``n`` points
-    (:func:`rtvcore.job_plan.lightfield_grid_chunks`, as the workflow planned them)."""
-    bounds = lightfield_grid_chunks(n, cfg["chunks"])
-    if not 0 <= chunk < max(len(bounds), 1):
-        raise InputError(f"point chunk {chunk} does not exist ({n} points in chunks of "
-                         f"{cfg['chunks']['lightfield_points']})")
-    return bounds[chunk] if bounds else (0, 0)
-
-
-def run_sample_grid_sky(cfg: dict, scene_path, points_path, grid: str, chunk: int, out,
-                        field: str = "open") -> None:
-    """Sky lightfields of the points of one chunk of a lightfield grid, in one shade field
-    (:func:`rtvcore.shading.field_name`; ``open``: blinds open)."""
-    from rtvcore.study import field_engine
-
-    scene = Scene.read(scene_path)
-    g, _ = _grid(cfg, points_path, grid)
-    a, b = chunk_bounds(cfg, len(g.positions), chunk)
-    acc = accuracy_settings(cfg)
-    eng = field_engine(cfg, scene, acc, field)
-    ls = LightfieldSettings.from_accuracy(acc)
-    fields = [make_point_lightfield(f"{grid}:{k}", g.positions[k], sample_sky(eng, g.positions[k], ls))
-              for k in range(a, b)]
-    write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "sky",
-                                    "field": field, "start": a, "stop": b}, half=True)
-
-
-def run_sample_grid_suns(cfg: dict, scene_path, sky_path, sky_lf_path, grid: str, chunk: int,
-                         sun_chunk: int, n_sun_chunks: int, out, field: str = "open") -> None:
-    """Sun lightfields of one point chunk for one share of the view suns (suns only), in the
-    shade field of its sky lightfields."""
-    from rtvcore.study import field_engine, sample_sun_share, view_suns
-
-    scene = Scene.read(scene_path)
-    sky = AnnualSky.read(sky_path, luminance=False)
-    fields = read_lightfields(sky_lf_path, scene.scene_hash)
-    acc = accuracy_settings(cfg)
-    suns = view_suns(sky, acc.view_sun_spacing)
-    idx = sun_share(suns.n, n_sun_chunks, sun_chunk)
-    eng = field_engine(cfg, scene, acc, field, sky)
-    ls = LightfieldSettings.from_accuracy(acc)
-    for lf in fields:
-        sample_sun_share(eng, lf, suns, idx, sky.mf, ls)
-    write_lightfields(out, fields, {"scene_hash": scene.scene_hash, "grid": grid, "part": "suns",
-                                    "field": field, "chunk": chunk, "sun_chunk": sun_chunk,
-                                    "suns": json.dumps(idx.tolist())}, half=True, with_sky=False)
-
-
-def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chunk: int,
+def run_grid_glare(job: GlareJob, scene_path, sky_path, points_path, grid: str, chunk: int,
                    lf_paths, out, blinds_h5=None, glare_states=None) -> None:
     """Annual Ev, DGP, DGPs, UGR of one point chunk in every view direction, (n, d, h): with
     ``blinds_h5`` (grids/<grid>.h5 of an illuminance grid, ``shades: operated``) each window
     group in that grid's state of the hour, the blinds-open DGP beside (``dgp_open``)."""
-    from rtvcore.shading import group_shading
-    from rtvcore.study import (operated_view_glare, study_engine, view_field_paths,
-                               view_hour_states, view_suns)
-
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
-    g, spec = _grid(cfg, points_path, grid)
-    a, b = chunk_bounds(cfg, len(g.positions), chunk)
+    g, spec = grid_points(points_path, grid), job.grid
+    a, b = chunk_bounds(job.lightfield_points, len(g.positions), chunk)
     by_field = {name: read_merged_lightfields(paths, scene.scene_hash)[0]
                 for name, paths in view_field_paths(lf_paths).items()}
     for name, fields in by_field.items():
@@ -176,20 +101,17 @@ def run_grid_glare(cfg: dict, scene_path, sky_path, points_path, grid: str, chun
                              str(lf_paths[0]))
     if "open" not in by_field:
         raise InputError(f"grid '{grid}' chunk {chunk}: no open lightfields", str(lf_paths[0]))
-    acc = accuracy_settings(cfg)
-    sky.suns = view_suns(sky, acc.view_sun_spacing)
+    sky.suns = view_suns(sky, job.view_sun_spacing)
     _, dirs = grid_view_directions(spec)
     up = np.array([0.0, 0.0, 1.0])
     hours = sky.analysis_hours
-    eng = study_engine(cfg, scene, acc, sky)
-    out_cfg = cfg.get("outputs", {})
-    glare = {"threshold": out_cfg.get("glare_threshold", SOURCE_THRESHOLD),
-             "task_angle": out_cfg.get("task_angle"), "sources": glare_sources(spec, out_cfg)}
-    shading = group_shading(cfg, glare_states)
+    eng = step_engine(scene, job.engine, job.groups, sky)
+    glare = job.glare.keywords(spec.glare_sources)
+    shading = with_glare_states(job.shading, glare_states)
     opened = np.zeros((len(shading), len(hours)), dtype=np.int8)
     states = opened
     if blinds_h5 is not None:    # shades: operated (engine embree: the config checks it)
-        states = view_hour_states(cfg, blinds_h5, hours, glare_states)
+        states = view_hour_states(shading, blinds_h5, hours)
     operated = bool(states.any())
     res = {m: np.zeros((b - a, len(dirs), len(hours)), dtype=np.float32)
            for m in METRICS + (("dgp_open",) if operated else ())}
@@ -217,13 +139,14 @@ def glare_autonomy(dgp: np.ndarray, limit: float = GA_DGP) -> np.ndarray:
     return 100.0 * np.mean(~(dgp >= limit), axis=-1)
 
 
-def run_glare_grid_report(cfg: dict, points_path, grid: str, chunk_paths, h5_out, csv_out) -> dict:
+def run_glare_grid_report(job: ReportJob, points_path, grid: str, chunk_paths, h5_out,
+                          csv_out) -> dict:
     """The whole lightfield grid from its chunks, chunk by chunk (never all in memory)."""
     import pandas as pd
-    g, spec = _grid(cfg, points_path, grid)
-    names, dirs = grid_view_directions(spec)
+    g = grid_points(points_path, grid)
+    names, dirs = grid_view_directions(job.grids[0])
     n, nd = len(g.positions), len(dirs)
-    thresholds = cfg.get("outputs", {}).get("dgp_thresholds", [0.35, 0.40, 0.45])
+    thresholds = job.dgp_thresholds
     parts = []
     for p in chunk_paths:
         with open_checked(p, CHUNK_SCHEMA, CHUNK_VERSION) as f:

@@ -417,7 +417,7 @@ properties:
     properties:
       preset:
         description: >
-          accuracy preset (rtvcore/presets.py: quick, default, high); every other accuracy key
+          accuracy preset (rtvcore/settings/presets.py: quick, default, high); every other accuracy key
           overrides one of its values
         type: string
         enum: [quick, default, high]

@@ -1,6 +1,6 @@
 """Accuracy presets and the config's accuracy overrides.
 
-The engine's and the samplers' settings derive from them (:mod:`rtvcore.settings`).
+The engine's and the samplers' settings derive from them (:mod:`rtvcore.settings.jobs`).
 
 =========  =======  =======  =======================  ============================  =========
 preset     bounces  sensor   sky sampler (paths/ray,  sun sampler: view part /      view suns

@@ -1,20 +1,19 @@
 """Study configuration: loading, schema validation with clear messages, defaults.
 
-The schema (``rtvcore/schemas/config.schema.yaml``, also used by the
+The schema (``rtvcore/settings/schemas/config.schema.yaml``, also used by the
 Snakefile through ``snakemake.utils.validate``) is the single definition of
 what a study may contain.  :func:`validate_config` reports the first
 problem as ``config.<key path>: <what is wrong>; <what is allowed>``.
 
-Also here: command-line overrides (:func:`coerce_overrides`, :func:`deep_merge`),
-the check of a step's config slice (:func:`validate_slice`; the slices are
-defined in :mod:`rtvcore.step_config`) and the schema as a table of keys
-(:func:`config_docs`, written to ``config/README.md``).
+Also here: command-line overrides (:func:`coerce_overrides`, :func:`deep_merge`)
+and the schema as a table of keys (:func:`config_docs`, written to
+``config/README.md``).  The validated config becomes typed settings in
+:mod:`rtvcore.settings.study`; the steps' slices are :mod:`rtvcore.settings.jobs`.
 """
 
 from __future__ import annotations
 
 import copy
-import hashlib
 import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -253,24 +252,23 @@ def check_files(cfg: dict, base: Path | None = None) -> None:
         Naming the key and the missing path.
     """
     base = base or Path.cwd()
-    scene = cfg.get("scene", {})   # a step's config slice may hold only some sections
-    items = [(f"config.scene.files[{i}]", f) for i, f in enumerate(scene.get("files", []))]
+    items = [(f"config.scene.files[{i}]", f) for i, f in enumerate(cfg["scene"]["files"])]
     items += [(f"config.scene.meshes[{i}].file", m["file"])
-              for i, m in enumerate(scene.get("meshes", []))]
-    if "file" in cfg.get("weather", {}):
-        items.append(("config.weather.file", cfg["weather"]["file"]))
-    items += [(f"config.grids[{i}].pts", g["pts"]) for i, g in enumerate(cfg.get("grids", []))
+              for i, m in enumerate(cfg["scene"]["meshes"])]
+    items.append(("config.weather.file", cfg["weather"]["file"]))
+    items += [(f"config.grids[{i}].pts", g["pts"]) for i, g in enumerate(cfg["grids"])
               if "pts" in g]
     items += [(f"config.window_groups[{i}].schedule", g["schedule"])
-              for i, g in enumerate(cfg.get("window_groups", [])) if "schedule" in g]
+              for i, g in enumerate(cfg["window_groups"]) if "schedule" in g]
     for key, path in items:
         p = Path(path)
         if not p.is_absolute():
             p = base / p
         if not p.is_file():
             raise ConfigError(f"{key}: file '{path}' does not exist (looked in {p.parent})")
-    from rtvcore.shading import group_shading, read_state_schedule
-    for shading in group_shading(cfg):     # every hour a state the group has, before any job
+    from rtvcore.settings.study import study_settings
+    from rtvcore.shading import read_state_schedule
+    for shading in study_settings(cfg).shading:   # every hour a state the group has, before any job
         if shading.rule == "schedule":
             read_state_schedule(shading, base)
     _check_state_materials(cfg, base)
@@ -297,74 +295,45 @@ def _check_state_materials(cfg: dict, base: Path) -> None:
                               f"{', '.join(dict.fromkeys(defined)) or 'none'}")
 
 
-def load_config(path: str | Path) -> dict:
-    """Read a study config and validate it.
-
-    ``path`` is a YAML (or JSON) study config, read with the safe loader only
-    and returned with defaults filled in, or a step's config slice written
-    by the workflow (:func:`rtvcore.step_config.write_step_config`), returned
-    as its slice: only the keys that step reads, already resolved.
+def read_config_file(path: str | Path) -> Any:
+    """The data of a YAML (safe loader only) or JSON file, unvalidated.
 
     Raises
     ------
     ConfigError
-        A missing file, unreadable YAML or JSON (with line) or a schema violation.
+        A missing file, unreadable YAML or JSON (with line).
     """
     p = Path(path)
     if not p.is_file():
         raise ConfigError(f"{p}: config file not found")
     if p.suffix == ".json":
         try:
-            data = json.loads(p.read_text())
+            return json.loads(p.read_text())
         except json.JSONDecodeError as exc:
             raise ConfigError(f"{p}:{exc.lineno}: not valid JSON: {exc.msg}") from None
-    else:
-        try:
-            with open(p) as f:
-                data = yaml.safe_load(f)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f":{mark.line + 1}" if mark is not None else ""
-            raise ConfigError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
-    if isinstance(data, dict) and STEP_CONFIG_MARK in data:
-        part = data.get("config")
-        if isinstance(part, dict) and data.get("digest") == slice_digest(part):
-            return part   # written from a validated config, unchanged since
-        return validate_slice(part, f"{p} (step {data.get('step', '?')})")
-    return validate_config(data)
+    try:
+        with open(p) as f:
+            return yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
 
 
-#: top-level key of a step's config slice file (its value: the slice format version)
-STEP_CONFIG_MARK = "rtv-step-config"
-
-
-def slice_digest(part: Any) -> str:
-    """SHA-256 of a config slice's canonical JSON: a slice file whose digest matches was written
-    from a validated config and is not validated again (a job then imports no jsonschema)."""
-    text = json.dumps(part, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def validate_slice(cfg: Any, where: str = "config slice") -> dict:
-    """Check a step's config slice: every key it holds must be valid under the schema.
-
-    A slice holds only some sections (no key is required) and is already
-    resolved, so no defaults are filled in: a step that reads a key its slice
-    lacks fails with a ``KeyError`` instead of silently taking a default.
+def load_config(path: str | Path) -> dict:
+    """Read a study config (YAML or JSON) and validate it: returned with defaults filled in.
 
     Raises
     ------
     ConfigError
-        Naming the key, the value and what is allowed.
+        A missing file, unreadable YAML or JSON (with line), a schema violation, or a step's
+        config slice (:mod:`rtvcore.settings.jobs`) where a study config is wanted.
     """
-    if not isinstance(cfg, dict):
-        raise ConfigError(f"{where}: expected a mapping of keys, got {type(cfg).__name__}")
-    schema = load_schema()
-    schema.pop("required", None)
-    error = _first_error(schema, cfg)
-    if error is not None:
-        raise ConfigError(f"{where}: {format_error(error)}")
-    return copy.deepcopy(cfg)
+    data = read_config_file(path)
+    if isinstance(data, dict) and "rtv-step-config" in data:
+        raise ConfigError(f"{path}: a step's config slice, not a study config (give the study's "
+                          "config.yaml, or the slice to the step it was written for)")
+    return validate_config(data)
 
 
 # ---- command-line overrides (snakemake --config key=value) ----------------------------------
@@ -555,12 +524,12 @@ def _allowed(prop: dict, root: dict) -> str:
 def config_docs() -> str:
     """config/README.md: every key of the schema with type, default, allowed values and
     description (``python scripts/make_config_docs.py`` writes it; a test keeps it current)."""
-    from rtvcore.presets import OVERRIDABLE, PRESETS
+    from rtvcore.settings.presets import OVERRIDABLE, PRESETS
 
     root = load_schema()
     required = set(root.get("required", []))
     lines = ["# Study configuration keys", "",
-             "Generated from `rtvcore/schemas/config.schema.yaml` by "
+             "Generated from `rtvcore/settings/schemas/config.schema.yaml` by "
              "`python scripts/make_config_docs.py`; do not edit by hand.", "",
              root.get("description", "").strip(), "",
              "Give a study with `--configfile study.yaml` (it replaces the embedded default study "
