@@ -23,6 +23,7 @@ errors.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -33,15 +34,14 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from default_study import DefaultStudy  # noqa: E402
 
-from rtvcore.settings.presets import accuracy_settings  # noqa: E402
 from rtvcore.sampling.samplers import LightfieldSettings  # noqa: E402
 from rtvcore.steps.inputs import study_sky  # noqa: E402
 from rtvcore.steps.inputs import study_engine  # noqa: E402
 from rtvcore.settings.study import study_settings
 from rtvcore.tradeoff import methods  # noqa: E402
 from rtvcore.tradeoff.hours import select_test_hours  # noqa: E402
-from rtvcore.tradeoff.settings import (DENSE_SKY_PATHS, DENSE_SUN_PATHS, render_config,  # noqa: E402
-                                       render_key, setting_config)
+from rtvcore.tradeoff.settings import (DENSE_SKY_PATHS, DENSE_SUN_PATHS, render_key,  # noqa: E402
+                                       render_study, setting_study)
 
 
 def _view(views, name: str):
@@ -52,11 +52,11 @@ def _view(views, name: str):
 
 
 def _dense(study, cfg, view, hours, sky_paths: int, sun_paths: int, seed: int):
-    run = render_config(cfg, render_key(setting_config(cfg, "default")))
-    run["accuracy"].update(ray_samples=sky_paths, sun_ray_samples=sun_paths)
-    sky = study_sky(study_settings(run))
-    acc = accuracy_settings(run)
-    eng = study_engine(study_settings(run), study.scene, acc, sky)
+    base = study_settings(cfg)
+    run = render_study(base, render_key(setting_study(base, "default")))
+    acc = dataclasses.replace(run.accuracy, ray_samples=sky_paths, sun_ray_samples=sun_paths)
+    sky = study_sky(run)
+    eng = study_engine(run, study.scene, acc, sky)
     ls = LightfieldSettings.from_accuracy(acc)
     t = time.perf_counter()
     rows, _ = methods.dense_view(eng, view, *_view(study.views, view), sky, hours, ls, seed=seed)
@@ -64,10 +64,10 @@ def _dense(study, cfg, view, hours, sky_paths: int, sun_paths: int, seed: int):
 
 
 def _default(study, cfg, view, hours):
-    run = setting_config(cfg, "default")
-    sky = study_sky(study_settings(run))
-    acc = accuracy_settings(run)
-    eng = study_engine(study_settings(run), study.scene, acc, sky)
+    run = setting_study(study_settings(cfg), "default")
+    sky = study_sky(run)
+    acc = run.accuracy
+    eng = study_engine(run, study.scene, acc, sky)
     t = time.perf_counter()
     rows, _ = methods.adaptive_view(eng, view, *_view(study.views, view), sky, hours,
                                     LightfieldSettings.from_accuracy(acc), acc.view_sun_spacing,
@@ -95,8 +95,8 @@ def main() -> None:
     f_sun = a.factor if a.sun_factor is None else a.sun_factor
     study = DefaultStudy()
     cfg = study.cfg
-    base_acc = accuracy_settings(setting_config(cfg, "default"))
-    hrs = select_test_hours(study_engine(study_settings(cfg), study.scene), study.sky, study.views, cfg)
+    base_acc = setting_study(study_settings(cfg), "default").accuracy
+    hrs = select_test_hours(study_engine(study_settings(cfg), study.scene), study.sky, study.views)
     hours = hrs["hour"].to_numpy()
     print(f"{len(hours)} test hours {hours.tolist()}, views {a.views}, default preset "
           f"{base_acc.bounces} bounces; dense paths {DENSE_SKY_PATHS}/{DENSE_SUN_PATHS} and "

@@ -5,7 +5,7 @@ operated"); this isolates it. For each ``--variant`` of the office (``as_is``; `
 the louvers without their gloss; ``opaque_skylight``: the skylight panel opaque), each
 ``--states`` (``south``: the south group closed; ``both``: both groups) and each ``--hours``,
 ours is the workflow's view path (a lightfield sampled with the shaded engine, each hour's sun
-discs, :func:`rtvcore.study.operated_view_glare`) at the south desk looking at the window, the
+discs, :func:`rtvcore.steps.view_glare.operated_view_glare`) at the south desk looking at the window, the
 reference ``rtrace -I -ab 9 -ad 2048 -aa 0`` averaged over ``--repeats`` traces
 (:func:`rtvcore.validation.radiance_reference.rtrace_illuminance`) of the same scene with the
 shaded glazing a Radiance ``trans`` (:func:`bench_shade_glare.shade_material`), on the study's

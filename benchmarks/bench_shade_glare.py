@@ -1,7 +1,7 @@
 """Annual view glare with a window group's shade closed against rpict + evalglare, and the
 two-group superposition against a lightfield sampled with both groups closed.
 
-Part 1, per scene, the workflow's operated glare (:func:`rtvcore.study.operated_view_glare`:
+Part 1, per scene, the workflow's operated glare (:func:`rtvcore.steps.view_glare.operated_view_glare`:
 the open lightfield and the group's shade field, each hour's sun discs in the engine of its
 state) with one group in its closed state (a diffusing shade, 5 % transmittance, 0.4
 reflectance), against Radiance rendering the same scene with that group's glazing a ``trans``

@@ -66,6 +66,13 @@ def _cfg(path):
     return load_config(path)
 
 
+def _study(path):
+    """A whole study config's :class:`~rtvcore.settings.study.StudySettings` (the trade-off
+    study's steps read the whole study)."""
+    from rtvcore.settings.study import study_settings
+    return study_settings(_cfg(path))
+
+
 def _job(path, step: str, item: str | None = None):
     """The settings of workflow step ``step`` from ``--config``: the slice the workflow wrote
     for it, or a whole study config (``item``: the grid or view of an item step)."""
@@ -502,7 +509,7 @@ _HOURS = arg("--hours", required=True)
 @command("tradeoff hours", "choose the test hours", step=True)
 def _tradeoff_hours(args) -> None:
     from rtvcore.tradeoff import steps
-    rows = steps.run_hours(_cfg(args.config), args.scene, args.sky, args.points, args.output)
+    rows = steps.run_hours(_study(args.config), args.scene, args.sky, args.points, args.output)
     print(rows.to_string(index=False))
 
 
@@ -512,7 +519,7 @@ def _tradeoff_hours(args) -> None:
          arg("--adaptive-costs", help="the default setting's cost JSON (for LOW)"), step=True)
 def _tradeoff_method(args) -> None:
     from rtvcore.tradeoff import steps
-    steps.run_method(_cfg(args.config), args.method, args.scene, args.points, args.hours, args.view,
+    steps.run_method(_study(args.config), args.method, args.scene, args.points, args.hours, args.view,
                      args.output, args.costs, args.adaptive_costs)
 
 
@@ -520,13 +527,13 @@ def _tradeoff_method(args) -> None:
          _VIEW, _HOURS, arg("--costs", required=True), step=True)
 def _tradeoff_radiance(args) -> None:
     from rtvcore.tradeoff import steps
-    steps.run_radiance(_cfg(args.config), args.points, args.hours, args.view, args.output, args.costs)
+    steps.run_radiance(_study(args.config), args.points, args.hours, args.view, args.output, args.costs)
 
 
 @command("tradeoff grid", "blinds-open grid illuminance of one run", arg("--run", required=True), step=True)
 def _tradeoff_grid(args) -> None:
     from rtvcore.tradeoff import steps
-    steps.run_grid(_cfg(args.config), args.run, args.scene, args.points, args.output)
+    steps.run_grid(_study(args.config), args.run, args.scene, args.points, args.output)
 
 
 @command("tradeoff report", "error tables and Pareto plot",
@@ -534,7 +541,7 @@ def _tradeoff_grid(args) -> None:
          arg("--out-dir", required=True))
 def _tradeoff_report(args) -> None:
     from rtvcore.tradeoff.report import write_report
-    print(write_report(_cfg(args.config), args.folder, args.out_dir))
+    print(write_report(_study(args.config), args.folder, args.out_dir))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -35,7 +35,6 @@ blinds-operated illuminance of ``grids/<grid>.h5``; with every group in state
 
 from __future__ import annotations
 
-
 import json
 from pathlib import Path
 

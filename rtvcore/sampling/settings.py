@@ -42,7 +42,6 @@ class SamplerSettings:
         return self.resolution(self.levels - 1)
 
 
-
 #: the cone sampler about the sun (``direct_cone``): start resolution, levels, threshold,
 #: seed offset from the accuracy's seed, budget (no preset sets it)
 CONE_SAMPLER = (8, 4, 0.05, 2, 1.0)

@@ -295,6 +295,10 @@ def _check_state_materials(cfg: dict, base: Path) -> None:
                               f"{', '.join(dict.fromkeys(defined)) or 'none'}")
 
 
+#: top-level key of a step's config slice file (:mod:`rtvcore.settings.jobs`)
+STEP_CONFIG_MARK = "rtv-step-config"
+
+
 def read_config_file(path: str | Path) -> Any:
     """The data of a YAML (safe loader only) or JSON file, unvalidated.
 
@@ -330,7 +334,7 @@ def load_config(path: str | Path) -> dict:
         config slice (:mod:`rtvcore.settings.jobs`) where a study config is wanted.
     """
     data = read_config_file(path)
-    if isinstance(data, dict) and "rtv-step-config" in data:
+    if isinstance(data, dict) and STEP_CONFIG_MARK in data:
         raise ConfigError(f"{path}: a step's config slice, not a study config (give the study's "
                           "config.yaml, or the slice to the step it was written for)")
     return validate_config(data)

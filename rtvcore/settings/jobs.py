@@ -16,6 +16,7 @@ takes a full study config as well.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ from typing import Callable, NamedTuple
 
 from rtvcore.engine import EngineSettings, EngineSpec
 from rtvcore.errors import ConfigError
+from rtvcore.settings.config import STEP_CONFIG_MARK
 from rtvcore.sampling.settings import LightfieldSettings
 from rtvcore.scene.model import WindowGroup, aperture_text, group_modifiers
 from rtvcore.scene.points import GridSpec, ViewSpec
@@ -33,19 +35,26 @@ from rtvcore.settings.study import (GlareSettings, ImageSpec, SceneSettings, Sit
 from rtvcore.shading import GroupShading, GroupStates
 from rtvcore.sky.schedule import AnalysisSchedule
 
-#: top-level key of a job's config slice file (its value: the slice format version)
-STEP_CONFIG_MARK = "rtv-step-config"
+#: the slice format version (the value of the file's :data:`STEP_CONFIG_MARK` key)
 SLICE_VERSION = 2
 
 
-def engine_spec(study: StudySettings, groups: bool = True) -> EngineSpec:
+def engine_spec(study: StudySettings, groups: bool = True, view_suns: bool = True) -> EngineSpec:
     """The study's engine: ``engine``, its settings (the accuracy with ``sky.mf``), and with
     ``groups`` the window groups' modifiers (glazing and apertures); for the radiance engine
-    the scene files and the apertures' text."""
+    the scene files and the apertures' text.
+
+    ``view_suns``: the step traces views with the view suns (their sun lightfields, glare), the
+    only use of the engine's ``view_sun_spacing`` (which rough reflectors get each hour's own
+    lobe); the other steps' engines keep the class default, so that a change of
+    ``accuracy.view_sun_spacing`` reruns only the steps that read it.
+    """
     wg = study.groups if groups else ()
     radiance = study.engine == "radiance"
-    return EngineSpec(name=study.engine,
-                      settings=EngineSettings.from_accuracy(study.accuracy, study.sky.mf),
+    settings = EngineSettings.from_accuracy(study.accuracy, study.sky.mf)
+    if not view_suns:
+        settings = dataclasses.replace(settings, view_sun_spacing=EngineSettings.view_sun_spacing)
+    return EngineSpec(name=study.engine, settings=settings,
                       window_groups=tuple(tuple(group_modifiers(g)) for g in wg),
                       rad_files=study.scene.files if radiance else (),
                       rad_text=aperture_text(wg) if radiance else "")
@@ -118,7 +127,7 @@ class GlareJob:
     """``rtv view-glare``, ``view-field-glare`` and ``glare-grid glare``: the engine with the
     window groups, the view suns' spacing [deg], the glare sources, the groups' shading; for a
     lightfield grid the grid and its points per chunk (its ``shading`` empty with the blinds
-    open, so a shade change leaves it alone)."""
+    open, so a shade change leaves it alone; ``glare`` with the grid's own sources)."""
 
     engine: EngineSpec
     groups: tuple[WindowGroup, ...]
@@ -139,7 +148,8 @@ class GlareStatesJob:
 @dataclass(frozen=True)
 class ImagesJob:
     """``rtv images``: the engine with the window groups, their shading, one view's pictures,
-    their size [px], samples per pixel, false-colour range [cd/m2] and glare sources."""
+    their size [px], samples per pixel, false-colour range [cd/m2], and the glare-source
+    threshold [cd/m2] and task angle [deg] of their metrics."""
 
     study: str
     engine: EngineSpec
@@ -149,7 +159,8 @@ class ImagesJob:
     image_size: int
     image_samples: int
     image_range: tuple[float, float]
-    glare: GlareSettings
+    glare_threshold: float
+    task_angle: float | None
 
 
 @dataclass(frozen=True)
@@ -191,7 +202,7 @@ def _sky(s: StudySettings, item) -> SkyJob:
 
 
 def _grid_chunk(s: StudySettings, item) -> GridChunkJob:
-    return GridChunkJob(engine_spec(s), s.groups, tuple(g.states_only() for g in s.shading),
+    return GridChunkJob(engine_spec(s, view_suns=False), s.groups, tuple(g.states_only() for g in s.shading),
                         s.sky.sun_spacing, s.accuracy.grid_sun_samples, s.chunks.points,
                         s.chunks.grid_jobs)
 
@@ -201,7 +212,8 @@ def _sampling(shade: bool, suns: bool, grid: bool) -> Callable[[StudySettings, s
         if grid:
             s.grid(item)     # the item must be a grid
         sun_jobs = (s.chunks.lightfield_sun_jobs if grid else s.chunks.sun_jobs) if suns else None
-        return SamplingJob(engine_spec(s, groups=shade), LightfieldSettings.from_accuracy(s.accuracy),
+        return SamplingJob(engine_spec(s, groups=shade, view_suns=suns),
+                           LightfieldSettings.from_accuracy(s.accuracy),
                            s.groups if shade else (),
                            tuple(g.states_only() for g in s.shading) if shade else (),
                            s.accuracy.view_sun_spacing if suns else None, sun_jobs,
@@ -217,17 +229,19 @@ def _view_glare(s: StudySettings, item) -> GlareJob:
 def _grid_glare(s: StudySettings, item) -> GlareJob:
     g = s.grid(item)
     operated = g.shades == "operated"
+    # the grid's own glare-source definition, else the study's
+    glare = dataclasses.replace(s.outputs.glare, sources=g.glare_sources or s.outputs.glare.sources)
     return GlareJob(engine_spec(s, groups=operated), s.groups if operated else (),
-                    s.shading if operated else (), s.accuracy.view_sun_spacing, s.outputs.glare,
+                    s.shading if operated else (), s.accuracy.view_sun_spacing, glare,
                     g, s.chunks.lightfield_points)
 
 
 def _images(s: StudySettings, item) -> ImagesJob:
     s.view(item)
     o = s.outputs
-    return ImagesJob(s.study, engine_spec(s), s.groups, s.shading,
+    return ImagesJob(s.study, engine_spec(s, view_suns=False), s.groups, s.shading,
                      tuple(i for i in o.images if i.view == item), o.image_size, o.image_samples,
-                     o.image_range, o.glare)
+                     o.image_range, o.glare.threshold, o.glare.task_angle)
 
 
 class Step(NamedTuple):
@@ -316,14 +330,21 @@ def write_job(study: StudySettings, step: str, path: str | Path, item: str | Non
     write_text_atomic(path, job_text(study, step, item))
 
 
-def read_slice(path: str | Path, data: dict, step: str):
-    """The settings of a slice file's contents ``data`` (see :func:`load_job`)."""
+def read_slice(path: str | Path, data: dict, step: str, item: str | None = None,
+               steps: tuple[str, ...] | None = None):
+    """The settings of a slice file's contents ``data`` (see :func:`load_job`): the slice of
+    ``step`` (with ``item``), or of any of ``steps`` (items free)."""
     want = JOBS[step].job
     if data.get(STEP_CONFIG_MARK) != SLICE_VERSION:
         raise ConfigError(f"{path}: a config slice of format {data.get(STEP_CONFIG_MARK)!r}; "
                           f"this rtv writes format {SLICE_VERSION} (rerun the workflow)")
+    written = str(data.get("step", "?"))
+    expected = step if item is None else f"{step}/{item}"
+    if (written.split("/")[0] not in steps) if steps else written != expected:
+        raise ConfigError(f"{path}: the config slice of step {written}, given to step "
+                          f"{' or '.join(steps) if steps else expected}")
     if data.get("job") != want.__name__:
-        raise ConfigError(f"{path}: the slice of step {data.get('step', '?')} holds "
+        raise ConfigError(f"{path}: the slice of step {written} holds "
                           f"{data.get('job')!r} settings; step {step} takes {want.__name__}")
     if data.get("digest") != slice_digest(data.get("settings")):
         raise ConfigError(f"{path}: the config slice was changed after the workflow wrote it; "
@@ -345,7 +366,7 @@ def load_job(path: str | Path, step: str, item: str | None = None):
     from rtvcore.settings.study import study_settings
     data = read_config_file(path)
     if isinstance(data, dict) and STEP_CONFIG_MARK in data:
-        return read_slice(path, data, step)
+        return read_slice(path, data, step, item)
     return job_settings(study_settings(validate_config(data)), step, item)
 
 
@@ -357,7 +378,7 @@ def points_job(path: str | Path, grid: str | None = None, view: str | None = Non
     from rtvcore.settings.study import study_settings
     data = read_config_file(path)
     if isinstance(data, dict) and STEP_CONFIG_MARK in data:
-        return read_slice(path, data, "points")
+        return read_slice(path, data, "points", steps=("points", "grid_points", "view_point"))
     cfg = validate_config(data)
     check_files(cfg)
     study = study_settings(cfg)
@@ -375,6 +396,7 @@ def engine_settings(cfg: dict) -> EngineSettings:
 
 
 def lightfield_settings(cfg: dict) -> LightfieldSettings:
-    """:class:`~rtvcore.sampling.samplers.LightfieldSettings` of a config's accuracy."""
+    """:class:`~rtvcore.sampling.settings.LightfieldSettings` of a config's accuracy: for
+    scripts that start from a config."""
     from rtvcore.settings.presets import accuracy_settings
     return LightfieldSettings.from_accuracy(accuracy_settings(cfg))

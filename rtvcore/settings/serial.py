@@ -65,15 +65,15 @@ def from_data(tp: Any, data: Any, where: str = "settings") -> Any:
             if type(None) in args:
                 return None
             raise _fail(where, data, " or ".join(_name(a) for a in args))
-        errors = []
-        for a in args:
-            if a is type(None):
-                continue
+        members = [a for a in args if a is not type(None)]
+        if len(members) == 1:             # an optional field: the member's own error
+            return from_data(members[0], data, where)
+        for a in members:
             try:
                 return from_data(a, data, where)
-            except ConfigError as e:
-                errors.append(e)
-        raise _fail(where, data, " or ".join(_name(a) for a in args if a is not type(None)))
+            except ConfigError:
+                continue
+        raise _fail(where, data, " or ".join(_name(a) for a in members))
     if origin is tuple:
         args = typing.get_args(tp)
         if not isinstance(data, (list, tuple)):

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from rtvcore.errors import ConfigError
 from rtvcore.job_plan import ChunkSettings
 from rtvcore.metrics.glare_indices import SOURCE_THRESHOLD
 from rtvcore.scene.model import MeshSpec, WindowGroup
@@ -59,11 +60,9 @@ class GlareSettings:
     sources: str = "evalglare"
     task_angle: float | None = None
 
-    def keywords(self, sources: str | None = None) -> dict:
-        """:func:`rtvcore.metrics.annual_glare.annual_view_glare`'s keyword arguments
-        (``sources``: a lightfield grid's own definition instead of the study's)."""
-        return {"threshold": self.threshold, "task_angle": self.task_angle,
-                "sources": sources or self.sources}
+    def keywords(self) -> dict:
+        """:func:`rtvcore.metrics.annual_glare.annual_view_glare`'s keyword arguments."""
+        return {"threshold": self.threshold, "task_angle": self.task_angle, "sources": self.sources}
 
 
 @dataclass(frozen=True)
@@ -115,11 +114,13 @@ class StudySettings:
     outputs: OutputSettings
 
     def grid(self, name: str) -> GridSpec:
-        """The grid of this name (:class:`KeyError` naming the grids otherwise)."""
+        """The grid of this name (:class:`~rtvcore.errors.ConfigError` naming the grids
+        otherwise)."""
         return _named(self.grids, name, "grids")
 
     def view(self, name: str) -> ViewSpec:
-        """The view of this name (:class:`KeyError` naming the views otherwise)."""
+        """The view of this name (:class:`~rtvcore.errors.ConfigError` naming the views
+        otherwise)."""
         return _named(self.views, name, "views")
 
 
@@ -127,7 +128,6 @@ def _named(items, name: str, section: str):
     for x in items:
         if x.name == name:
             return x
-    from rtvcore.errors import ConfigError
     raise ConfigError(f"config.{section}: no entry named '{name}'; defined: "
                       f"{', '.join(x.name for x in items) or 'none'}")
 

@@ -47,8 +47,8 @@ from rtvcore.scene.points import GridSpec
 from rtvcore.settings.jobs import GlareJob, ReportJob
 from rtvcore.shading import with_glare_states
 from rtvcore.sky.annual import AnnualSky, view_suns
-from rtvcore.steps.inputs import step_engine, view_field_paths
-from rtvcore.steps.sampling import chunk_bounds, grid_points
+from rtvcore.steps.inputs import grid_points, step_engine, view_field_paths
+from rtvcore.steps.sampling import chunk_bounds
 from rtvcore.steps.view_glare import operated_view_glare, view_hour_states
 
 CHUNK_SCHEMA, CHUNK_VERSION = "rtv-glare-grid-chunk", 1
@@ -106,7 +106,7 @@ def run_grid_glare(job: GlareJob, scene_path, sky_path, points_path, grid: str, 
     up = np.array([0.0, 0.0, 1.0])
     hours = sky.analysis_hours
     eng = step_engine(scene, job.engine, job.groups, sky)
-    glare = job.glare.keywords(spec.glare_sources)
+    glare = job.glare.keywords()
     shading = with_glare_states(job.shading, glare_states)
     opened = np.zeros((len(shading), len(hours)), dtype=np.int8)
     states = opened

@@ -15,11 +15,10 @@ from rtvcore.metrics.grid import (grid_components, grid_shares, grid_sun_count, 
                                   point_metrics)
 from rtvcore.outputs.grid_chunks import GRID_SCHEMA, GRID_VERSION, GridChunks
 from rtvcore.scene.model import Scene
-from rtvcore.scene.points import read_points
 from rtvcore.settings.jobs import GridChunkJob, ReportJob
 from rtvcore.shading import component_states, state_count, state_engine, with_glare_states
 from rtvcore.sky.annual import AnnualSky
-from rtvcore.steps.inputs import step_engine
+from rtvcore.steps.inputs import grid_points, step_engine
 
 
 def run_grid_chunk(job: GridChunkJob, scene_path, sky_path, points_path, grid: str, chunk: int,
@@ -28,10 +27,7 @@ def run_grid_chunk(job: GridChunkJob, scene_path, sky_path, points_path, grid: s
     and sun parts with the blinds open and in each shade state, the beam)."""
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path)
-    grids, _ = read_points(points_path)
-    g = next((x for x in grids if x.name == grid), None)
-    if g is None:
-        raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
+    g = grid_points(points_path, grid)
     a, b = grid_chunks(len(g.positions), job.points, job.grid_jobs)[chunk]
     eng = step_engine(scene, job.engine, job.groups, sky)
     # one component per shade state: every group in its k-th state, each with its own shade
@@ -70,8 +66,7 @@ def run_grid_report(job: ReportJob, sky_path, points_path, grid: str, chunk_path
     """
     import pandas as pd
     sky = AnnualSky.read(sky_path)
-    grids, _ = read_points(points_path)
-    g = next(x for x in grids if x.name == grid)
+    g = grid_points(points_path, grid)
     chunks = GridChunks(chunk_paths)
     if chunks.n != len(g.positions):
         raise InputError(f"grid '{grid}': chunks hold {chunks.n} points, the grid has "

@@ -80,7 +80,7 @@ def run_images(job: ImagesJob, scene_path, sky_path, points_path, view: str, out
                                  sun, dni, size=size, angle=angle, samples=samples, seed=seed + j)
             write_fisheye(out_dir / f"{name}.hdr", lum, text)
             pv = parse_view(text)
-            metrics = picture_metrics(lum, pv, job.glare.threshold, job.glare.task_angle)
+            metrics = picture_metrics(lum, pv, job.glare_threshold, job.task_angle)
             sun_px, sun_lum = None, 0.0
             if dni > 0 and sun[2] > 0:
                 row, col, seen = fisheye_pixels(sun[None], size, size, pv)

@@ -1,5 +1,6 @@
-"""What the steps share: the step's engine (checked against the sky and the scene) and a
-view's lightfields by shade field."""
+"""What the steps share: the step's engine (checked against the sky and the scene), a grid of
+the points file, a view's lightfields by shade field; for scripts, a whole study's engine and
+sky."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from rtvcore.engine import EngineSpec, engine_for
 from rtvcore.errors import InputError
 from rtvcore.sampling.lightfield import read_merged_lightfields
 from rtvcore.scene.model import Scene, WindowGroup, check_window_groups
+from rtvcore.scene.points import Grid, read_points
 from rtvcore.sky.annual import AnnualSky
 
 
@@ -66,3 +68,12 @@ def study_sky(settings) -> AnnualSky:
     return build_sky(read_weather(settings.weather_file), settings.sky.mf,
                      settings.site.ground_reflectance, settings.site.north_rotation,
                      settings.schedule, settings.sky.sun_spacing)
+
+
+def grid_points(points_path, grid: str) -> Grid:
+    """The grid ``grid`` of a points file (:class:`~rtvcore.errors.InputError` if absent)."""
+    grids, _ = read_points(points_path)
+    g = next((x for x in grids if x.name == grid), None)
+    if g is None:
+        raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
+    return g

@@ -12,11 +12,11 @@ from rtvcore.job_plan import lightfield_grid_chunks, sun_share
 from rtvcore.sampling.lightfield import make_point_lightfield, read_lightfields, write_lightfields
 from rtvcore.sampling.samplers import sample_sky, sample_sun_share
 from rtvcore.scene.model import Scene
-from rtvcore.scene.points import Grid, read_points
+from rtvcore.scene.points import read_points
 from rtvcore.settings.jobs import SamplingJob
 from rtvcore.shading import field_states, parse_field, state_engine
 from rtvcore.sky.annual import AnnualSky, view_suns
-from rtvcore.steps.inputs import step_engine
+from rtvcore.steps.inputs import grid_points, step_engine
 
 
 def field_engine(job: SamplingJob, scene: Scene, field: str = "open", sky: AnnualSky | None = None):
@@ -53,15 +53,6 @@ def run_sample_view_suns(job: SamplingJob, scene_path, sky_path, points_path, sk
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "field": field, "chunk": chunk, "suns": json.dumps(idx.tolist()),
                                   "skipped": int(lf.skipped.sum())}, half=True, with_sky=False)
-
-
-def grid_points(points_path, grid: str) -> Grid:
-    """The grid ``grid`` of a points file (:class:`~rtvcore.errors.InputError` if absent)."""
-    grids, _ = read_points(points_path)
-    g = next((x for x in grids if x.name == grid), None)
-    if g is None:
-        raise InputError(f"grid '{grid}' is not in the points file", str(points_path))
-    return g
 
 
 def chunk_bounds(lightfield_points: int, n: int, chunk: int) -> tuple[int, int]:

@@ -21,13 +21,15 @@ An hour is used once; a category without candidates is left out (and says so).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
 from rtvcore.sampling.fields import KIND_REFLECTED
 from rtvcore.sampling.lightfield import make_point_lightfield
 from rtvcore.scene.points import Views
-from rtvcore.settings.presets import accuracy_settings
+from rtvcore.settings.presets import PRESETS
 from rtvcore.sampling.samplers import LightfieldSettings, sample_sky, sample_sun
 from rtvcore.sky.annual import AnnualSky
 
@@ -44,7 +46,7 @@ def _beam_transmittance(engine, points: np.ndarray, suns: np.ndarray) -> np.ndar
     return e / np.maximum(suns[:, 2], 1e-9)[None, :]
 
 
-def select_test_hours(engine, sky: AnnualSky, views: Views, cfg: dict) -> pd.DataFrame:
+def select_test_hours(engine, sky: AnnualSky, views: Views) -> pd.DataFrame:
     """Test hours with their label and the view each was chosen for.
 
     Returns
@@ -89,7 +91,7 @@ def select_test_hours(engine, sky: AnnualSky, views: Views, cfg: dict) -> pd.Dat
     lit = (desk_t > 0.1) & (eye_t == 0)
     v_desk = int(np.argmax((lit * dni[sunny]).max(axis=1)))
     take("sun on desk", sunny, lit[v_desk], dni[sunny] * desk_t[v_desk], views.names[v_desk])
-    _take_specular(engine, sky, views, cfg, sunny, chosen)
+    _take_specular(engine, sky, views, sunny, chosen)
     no_beam = dni[hrs] <= 0
     take("overcast", hrs, no_beam, sky.diffuse_horizontal[hrs], "")
     weak = (dni[hrs] >= WEAK_BEAM[0]) & (dni[hrs] <= WEAK_BEAM[1])
@@ -107,7 +109,7 @@ def select_test_hours(engine, sky: AnnualSky, views: Views, cfg: dict) -> pd.Dat
     return rows
 
 
-def _take_specular(engine, sky, views, cfg, sunny, chosen) -> None:
+def _take_specular(engine, sky, views, sunny, chosen) -> None:
     """The hour and view with the brightest reflected sun among clear hours spread over the year."""
     used = {c["hour"] for c in chosen}
     clear = sunny[sky.direct_normal[sunny] > np.percentile(sky.direct_normal[sunny], 50)]
@@ -115,8 +117,7 @@ def _take_specular(engine, sky, views, cfg, sunny, chosen) -> None:
     if len(clear) == 0:
         return
     cand = clear[np.linspace(0, len(clear) - 1, min(SPECULAR_CANDIDATES, len(clear))).astype(int)]
-    quick = dict(cfg, accuracy={"preset": "quick", "seed": 11})
-    ls = LightfieldSettings.from_accuracy(accuracy_settings(quick))
+    ls = LightfieldSettings.from_accuracy(replace(PRESETS["quick"], seed=11))
     best = (0.0, -1, -1)
     for v, p in enumerate(views.positions):
         lf = make_point_lightfield("probe", p, sample_sky(engine, p, ls))

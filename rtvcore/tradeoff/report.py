@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from rtvcore.settings.study import StudySettings
+
 KEYS = ["view", "direction", "hour"]
 
 
@@ -112,9 +114,9 @@ def _load(folder: Path, method: str) -> tuple[pd.DataFrame, list[dict]]:
     return pd.concat(rows, ignore_index=True), costs
 
 
-def _grid_errors(cfg: dict, folder: Path) -> pd.DataFrame:
+def _grid_errors(study: StudySettings, folder: Path) -> pd.DataFrame:
     from rtvcore.metrics.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX
-    from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, grid_setting_of, render_key, setting_config
+    from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, grid_setting_of, render_key, setting_study
     from rtvcore.tradeoff.steps import read_grid
 
     def lm83(total, beam):
@@ -124,10 +126,10 @@ def _grid_errors(cfg: dict, folder: Path) -> pd.DataFrame:
     rad_total, rad_beam, rad_attrs = read_grid(folder / "grid" / "radiance.h5")
     rows = []
     for name in TRADEOFF_SETTINGS:
-        run = grid_setting_of(cfg, name)
+        run = grid_setting_of(study, name)
         total, beam, attrs = read_grid(folder / "grid" / f"{run}.h5")
         ref_total, ref_beam, ref_attrs = read_grid(
-            folder / "grid" / f"reference_{render_key(setting_config(cfg, name))}.h5")
+            folder / "grid" / f"reference_{render_key(setting_study(study, name))}.h5")
         sda, ase = lm83(total, beam)
         row = {"setting": name, "grid_run": run, "grid_seconds": float(attrs["seconds"]),
                "sda": sda, "ase": ase}
@@ -146,21 +148,21 @@ def _grid_errors(cfg: dict, folder: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def write_report(cfg: dict, folder, out_dir) -> str:
+def write_report(study: StudySettings, folder, out_dir) -> str:
     """errors.csv, errors_by_label.csv, grid_errors.csv, pareto.png and tradeoff.md; returns
     the markdown."""
     from rtvcore.h5store import write_csv_atomic, write_text_atomic
-    from rtvcore.settings.study import study_settings
     from rtvcore.steps.inputs import study_sky
-    from rtvcore.tradeoff.settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, describe, render_key, render_keys, setting_config
+    from rtvcore.tradeoff.settings import (COMPARISON_METHODS, TRADEOFF_SETTINGS, describe,
+                                           render_key, render_keys, setting_study)
 
     folder, out_dir = Path(folder), Path(out_dir)
     hours = pd.read_csv(folder / "hours.csv")
-    sky = study_sky(study_settings(cfg))
+    sky = study_sky(study)
     ah = sky.analysis_hours
     sun_hours = int(sky.sun_hours(ah).sum())
     dense, dense_cost = {}, {}
-    for key in render_keys(cfg):
+    for key in render_keys(study):
         rows, costs = _load(folder / "methods", f"dense_{key}")
         dense[key] = rows
         dense_cost[key] = dense_costs(costs, sun_hours, len(ah))
@@ -173,7 +175,7 @@ def write_report(cfg: dict, folder, out_dir) -> str:
     rate = integration_rate(_load(folder / "methods", "default")[1])
     for name in list(TRADEOFF_SETTINGS) + list(COMPARISON_METHODS):
         rows, costs = _load(folder / "methods", name)
-        key = render_key(setting_config(cfg, name if name in TRADEOFF_SETTINGS else "default"))
+        key = render_key(setting_study(study, name if name in TRADEOFF_SETTINGS else "default"))
         row = {"method": name, "reference_key": key, **adaptive_costs(costs, rate)}
         row["rays_fraction"] = row["rays_per_hour"] / dense_cost[key]["rays_per_hour"]
         if "rays_annual" in row:
@@ -188,14 +190,14 @@ def write_report(cfg: dict, folder, out_dir) -> str:
         for label, part in lab.groupby("label"):
             by_label.append({"method": name, "label": label,
                              **error_stats(part.drop(columns="label"), dense[key])})
-    for key in render_keys(cfg):
+    for key in render_keys(study):
         table.append({"method": f"dense_{key}", "reference_key": key, **dense_cost[key],
                       **{f"{k}_radiance": v for k, v in error_stats(dense[key], rad_rows).items()
                          if k != "cases"}})
     table.append({"method": "radiance", "t_annual": rad_annual})
     errors = pd.DataFrame(table)
     labels = pd.DataFrame(by_label)
-    grid = _grid_errors(cfg, folder)
+    grid = _grid_errors(study, folder)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(errors, out_dir / "errors.csv", "%.5g")
     write_csv_atomic(labels, out_dir / "errors_by_label.csv", "%.5g")

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import copy
+from dataclasses import replace
 
 from rtvcore.errors import InputError
-from rtvcore.settings.presets import PRESETS, accuracy_settings
+from rtvcore.settings.presets import PRESETS, AccuracySettings
+from rtvcore.settings.study import StudySettings
 
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
 #: the one-parameter variations are taken around ``BASE`` (the default preset before the study:
@@ -58,44 +59,43 @@ DENSE_SKY_PATHS, DENSE_SUN_PATHS = 64, 16
 COMPARISON_METHODS = ("low", "ill")
 
 
-def setting_config(cfg: dict, name: str) -> dict:
-    """A copy of the study config with the named setting's accuracy and sky subdivision."""
+def _accuracy(overrides: dict, seed: int) -> AccuracySettings:
+    """A preset (``overrides["preset"]``) with the other overrides and ``seed``."""
+    over = dict(overrides)
+    return replace(PRESETS[over.pop("preset", "default")], **over, seed=seed)
+
+
+def setting_study(study: StudySettings, name: str) -> StudySettings:
+    """The study with the named setting's accuracy and sky subdivision (its seed kept)."""
     if name not in TRADEOFF_SETTINGS:
         raise InputError(f"unknown trade-off setting '{name}'; known: {', '.join(TRADEOFF_SETTINGS)}")
     over = dict(TRADEOFF_SETTINGS[name])
-    out = copy.deepcopy(cfg)
-    if "mf" in over:
-        out["sky"]["mf"] = over.pop("mf")
-    seed = out.get("accuracy", {}).get("seed", 1)
-    out["accuracy"] = {**over, "seed": seed}
-    return out
+    mf = over.pop("mf", study.sky.mf)
+    return replace(study, accuracy=_accuracy(over, study.accuracy.seed), sky=replace(study.sky, mf=mf))
 
 
-def render_key(cfg: dict) -> str:
+def render_key(study: StudySettings) -> str:
     """Which dense reference a setting is compared with: same bounces and sky subdivision."""
-    return f"b{accuracy_settings(cfg).bounces}_mf{cfg['sky']['mf']}"
+    return f"b{study.accuracy.bounces}_mf{study.sky.mf}"
 
 
-def render_config(cfg: dict, key: str) -> dict:
-    """The config of a dense reference ``b<bounces>_mf<mf>`` (default preset otherwise)."""
+def render_study(study: StudySettings, key: str) -> StudySettings:
+    """The study of a dense reference ``b<bounces>_mf<mf>`` (default preset otherwise)."""
     try:
         b, mf = key.split("_")
         bounces, mf = int(b[1:]), int(mf[2:])
     except ValueError:
         raise InputError(f"render key '{key}' is not of the form b<bounces>_mf<mf>") from None
-    out = copy.deepcopy(cfg)
-    out["sky"]["mf"] = mf
     # fixed paths per direction (16 for the sky, 4 for the sun), whatever the presets say: the
     # dense grid's 2^19 directions average the per-direction noise away
-    out["accuracy"] = {"preset": "default", "bounces": bounces, "ray_samples": DENSE_SKY_PATHS,
-                       "sun_ray_samples": DENSE_SUN_PATHS,
-                       "seed": cfg.get("accuracy", {}).get("seed", 1)}
-    return out
+    acc = _accuracy({"bounces": bounces, "ray_samples": DENSE_SKY_PATHS,
+                     "sun_ray_samples": DENSE_SUN_PATHS}, study.accuracy.seed)
+    return replace(study, accuracy=acc, sky=replace(study.sky, mf=mf))
 
 
-def render_keys(cfg: dict) -> list[str]:
+def render_keys(study: StudySettings) -> list[str]:
     """The dense references the settings need, sorted."""
-    return sorted({render_key(setting_config(cfg, n)) for n in TRADEOFF_SETTINGS})
+    return sorted({render_key(setting_study(study, n)) for n in TRADEOFF_SETTINGS})
 
 
 def describe(name: str) -> str:
@@ -119,40 +119,38 @@ GRID_REFERENCE_SUN_SAMPLES = 2048
 GRID_RADIANCE_SAMPLES = 4096
 
 
-def _grid_key(c: dict) -> tuple:
+def _grid_key(s: StudySettings) -> tuple:
     """What a grid computation depends on."""
-    acc = accuracy_settings(c)
-    return acc.bounces, acc.sensor_samples, acc.grid_sun_samples, c["sky"]["mf"]
+    return s.accuracy.bounces, s.accuracy.sensor_samples, s.accuracy.grid_sun_samples, s.sky.mf
 
 
-def grid_runs(cfg: dict) -> dict[str, dict]:
-    """Distinct grid computations: setting name -> config (settings differing only in the
+def grid_runs(study: StudySettings) -> dict[str, StudySettings]:
+    """Distinct grid computations: setting name -> its study (settings differing only in the
     lightfield sampler share the default's grid), plus ``reference_<key>`` and ``radiance``."""
     runs, seen = {}, {}
     for name in TRADEOFF_SETTINGS:
-        c = setting_config(cfg, name)
+        c = setting_study(study, name)
         key = _grid_key(c)
         if key not in seen:
             seen[key] = name
             runs[name] = c
     for name, c in list(runs.items()):
-        ref = f"reference_b{accuracy_settings(c).bounces}_mf{c['sky']['mf']}"
+        ref = f"reference_{render_key(c)}"
         if ref not in runs:
-            rc = render_config(cfg, ref[len("reference_"):])
-            rc["accuracy"]["sensor_samples"] = GRID_REFERENCE_SAMPLES
-            rc["accuracy"]["grid_sun_samples"] = GRID_REFERENCE_SUN_SAMPLES
-            runs[ref] = rc
-    rad = setting_config(cfg, "default")
-    rad["engine"] = "radiance"
-    rad["accuracy"]["sensor_samples"] = GRID_RADIANCE_SAMPLES
-    runs["radiance"] = rad
+            rc = render_study(study, ref[len("reference_"):])
+            runs[ref] = replace(rc, accuracy=replace(rc.accuracy,
+                                                     sensor_samples=GRID_REFERENCE_SAMPLES,
+                                                     grid_sun_samples=GRID_REFERENCE_SUN_SAMPLES))
+    rad = setting_study(study, "default")
+    runs["radiance"] = replace(rad, engine="radiance",
+                               accuracy=replace(rad.accuracy, sensor_samples=GRID_RADIANCE_SAMPLES))
     return runs
 
 
-def grid_setting_of(cfg: dict, name: str) -> str:
+def grid_setting_of(study: StudySettings, name: str) -> str:
     """The grid run whose numbers a setting uses."""
-    key = _grid_key(setting_config(cfg, name))
-    for run, rc in grid_runs(cfg).items():
+    key = _grid_key(setting_study(study, name))
+    for run, rc in grid_runs(study).items():
         if not run.startswith(("reference_", "radiance")) and _grid_key(rc) == key:
             return run
     raise InputError(f"no grid run for setting '{name}'")

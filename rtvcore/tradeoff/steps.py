@@ -18,18 +18,17 @@ from rtvcore.errors import InputError
 from rtvcore.metrics.grid import open_illuminance
 from rtvcore.h5store import atomic_h5, open_checked, write_csv_atomic, write_text_atomic
 from rtvcore.scene.points import read_points
-from rtvcore.settings.presets import accuracy_settings
-from rtvcore.sampling.samplers import LightfieldSettings
+from rtvcore.sampling.settings import LightfieldSettings
 from rtvcore.scene.model import Scene
+from rtvcore.settings.study import StudySettings
 from rtvcore.sky.annual import AnnualSky
 from rtvcore.steps.inputs import study_engine, study_sky
-from rtvcore.settings.study import study_settings
 from rtvcore.sky.weather import read_weather
 from rtvcore.tradeoff import methods
 from rtvcore.tradeoff.hours import select_test_hours
 from rtvcore.validation.radiance_reference import radiance_view
 from rtvcore.tradeoff.settings import (COMPARISON_METHODS, TIMED_SETTINGS, TRADEOFF_SETTINGS, grid_runs,
-                                      render_config, setting_config)
+                                      render_study, setting_study)
 
 GRID_SCHEMA = "rtv-tradeoff-grid"
 
@@ -51,10 +50,10 @@ def read_hours(path) -> pd.DataFrame:
     return rows
 
 
-def run_hours(cfg: dict, scene_path, sky_path, points_path, out) -> pd.DataFrame:
+def run_hours(study: StudySettings, scene_path, sky_path, points_path, out) -> pd.DataFrame:
     scene = Scene.read(scene_path)
     _, views = read_points(points_path)
-    rows = select_test_hours(study_engine(study_settings(cfg), scene), AnnualSky.read(sky_path), views, cfg)
+    rows = select_test_hours(study_engine(study, scene), AnnualSky.read(sky_path), views)
     write_csv_atomic(rows, out, "%.2f")
     return rows
 
@@ -65,7 +64,7 @@ def _write(rows: pd.DataFrame, cost: dict, method: str, out_csv, out_json) -> No
     write_text_atomic(out_json, json.dumps({"method": method, **cost}, indent=1))
 
 
-def run_method(cfg: dict, method: str, scene_path, points_path, hours_path, view: str,
+def run_method(study: StudySettings, method: str, scene_path, points_path, hours_path, view: str,
                out_csv, out_json, adaptive_costs=None) -> None:
     """One method at the test hours for one view point.
 
@@ -74,20 +73,20 @@ def run_method(cfg: dict, method: str, scene_path, points_path, hours_path, view
     ``adaptive_costs``, the default setting's cost JSON of the same view (its sample count).
     """
     if method.startswith("dense_"):
-        run_cfg = render_config(cfg, method[len("dense_"):])
+        run = render_study(study, method[len("dense_"):])
     elif method in COMPARISON_METHODS:
-        run_cfg = setting_config(cfg, "default")
+        run = setting_study(study, "default")
     elif method in TRADEOFF_SETTINGS:
-        run_cfg = setting_config(cfg, method)
+        run = setting_study(study, method)
     else:
         raise InputError(f"unknown trade-off method '{method}'; known: dense_b<bounces>_mf<mf>, "
                          f"{', '.join(COMPARISON_METHODS)}, {', '.join(TRADEOFF_SETTINGS)}")
     scene = Scene.read(scene_path)
-    sky = study_sky(study_settings(run_cfg))
+    sky = study_sky(run)
     hours = read_hours(hours_path)["hour"].to_numpy()
     point, up, dirs, names = _view(points_path, view)
-    acc = accuracy_settings(run_cfg)
-    eng = study_engine(study_settings(run_cfg), scene, acc, sky)
+    acc = run.accuracy
+    eng = study_engine(run, scene, sky=sky)
     ls = LightfieldSettings.from_accuracy(acc)
     args = (eng, view, point, up, dirs, names, sky, hours)
     if method.startswith("dense_"):
@@ -111,37 +110,39 @@ def _adaptive_mean_samples(path) -> int:
     return int(c["samples_sky"] + (np.mean(c["samples_sun"]) if c["samples_sun"] else 0))
 
 
-def run_radiance(cfg: dict, points_path, hours_path, view: str, out_csv, out_json) -> None:
-    sky = study_sky(study_settings(cfg))
-    w = read_weather(cfg["weather"]["file"])
+def run_radiance(study: StudySettings, points_path, hours_path, view: str, out_csv,
+                 out_json) -> None:
+    sky = study_sky(study)
+    w = read_weather(study.weather_file)
     hours = read_hours(hours_path)["hour"].to_numpy()
     point, up, dirs, names = _view(points_path, view)
     sky_rows = [(sky.sun_direction[h], float(w.dni[h]), float(w.dhi[h])) for h in hours]
-    rows, cost = radiance_view(cfg["scene"]["files"], view, point, up, dirs, names, hours, sky_rows,
-                               accuracy_settings(cfg).bounces, cfg["site"]["ground_reflectance"])
+    rows, cost = radiance_view(list(study.scene.files), view, point, up, dirs, names, hours,
+                               sky_rows, study.accuracy.bounces, study.site.ground_reflectance)
     _write(rows, cost, "radiance", out_csv, out_json)
 
 
-def run_grid(cfg: dict, run: str, scene_path, points_path, out) -> None:
+def run_grid(study: StudySettings, run: str, scene_path, points_path, out) -> None:
     """Blinds-open hourly illuminance of the study's first grid for one grid run."""
+    import dataclasses
     import time
-    runs = grid_runs(cfg)
+    runs = grid_runs(study)
     if run not in runs:
         raise InputError(f"unknown grid run '{run}'; known: {', '.join(runs)}")
     rc = runs[run]
     scene = Scene.read(scene_path)
     grids, _ = read_points(points_path)
     g = grids[0]
-    sky = study_sky(study_settings(rc))
-    acc = accuracy_settings(rc)
+    sky = study_sky(rc)
+    acc = rc.accuracy
     t = time.perf_counter()
-    eng = make_engine(rc.get("engine", "embree"), scene, EngineSettings.from_accuracy(acc, sky.mf),
-                      rad_files=rc["scene"]["files"])
+    eng = make_engine(rc.engine, scene, EngineSettings.from_accuracy(acc, sky.mf),
+                      rad_files=list(rc.scene.files))
     total, beam = open_illuminance(eng, g.positions, g.normals, sky, sun_samples=acc.grid_sun_samples)
     elapsed = time.perf_counter() - t
     with atomic_h5(out, GRID_SCHEMA, 1, {"run": run, "grid": g.name, "seconds": elapsed,
-                                         "config": json.dumps(rc.get("accuracy", {})),
-                                         "engine": rc.get("engine", "embree"), "mf": rc["sky"]["mf"]}) as f:
+                                         "accuracy": json.dumps(dataclasses.asdict(acc)),
+                                         "engine": rc.engine, "mf": rc.sky.mf}) as f:
         f.create_dataset("total", data=total.astype(np.float32), compression="gzip")
         f.create_dataset("beam", data=beam.astype(np.float32), compression="gzip")
 

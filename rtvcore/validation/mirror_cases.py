@@ -54,12 +54,13 @@ def office_scene(folder: Path, office_rad: Path, mirror: bool = True):
     return compile_scene([str(path)]), path
 
 
-def view_ev(eng, point, direction, sun, preset: str, mf: int = 4) -> tuple[float, dict]:
+def view_ev(eng, point, direction, sun, preset: str) -> tuple[float, dict]:
     """View Ev per unit DNI from the layered sun lightfield of a preset (no sky)."""
     from rtvcore.sampling import samplers as sampling
     from rtvcore.sampling.lightfield import make_point_lightfield
-    from rtvcore.settings.jobs import lightfield_settings
-    ls = lightfield_settings({"accuracy": {"preset": preset}, "sky": {"mf": mf}})
+    from rtvcore.sampling.settings import LightfieldSettings
+    from rtvcore.settings.presets import PRESETS
+    ls = LightfieldSettings.from_accuracy(PRESETS[preset])
     sky = sampling.sample_sky(eng, point, ls)
     lf = make_point_lightfield("v", point, sky)
     lf.suns[0] = sampling.sample_suns(eng, point, sun[None], sky, ls)[0]

@@ -179,7 +179,7 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
         assert isinstance(job, spec.job)
         path = tmp_path / f"{step}.json"
         write_job(study, step, path, item)
-        assert load_job(path, step) == job, step
+        assert load_job(path, step, item) == job, step
         assert load_job(REPO / "config" / "config.yaml", step, item) is not None
     # resolved: the samplers' settings of the preset with the override, the engine's with sky.mf
     sky = job_settings(study, "sample_view_sky")
@@ -211,8 +211,22 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
     path.write_text(json.dumps(doc))
     with pytest.raises(ConfigError, match="grid_chunk.json: the config slice was changed after "):
         load_job(path, "grid_chunk")
-    with pytest.raises(ConfigError, match=r"holds 'SkyJob' settings; step grid_chunk takes GridChunkJob"):
+    with pytest.raises(ConfigError, match=r"sky.json: the config slice of step sky, given to step "
+                                          r"grid_chunk"):
         load_job(tmp_path / "sky.json", "grid_chunk")
+    # an item step's slice is its item's: another grid's slice is refused, not used
+    with pytest.raises(ConfigError, match=r"the config slice of step glare_grid/open_office_glare, given "
+                                          r"to step glare_grid/open_office"):
+        load_job(tmp_path / "glare_grid.json", "glare_grid", "open_office")
+    with pytest.raises(ConfigError, match="given to step sample_view_suns"):
+        load_job(tmp_path / "sample_view_sky.json", "sample_view_suns")
+    # a value of the wrong type names its key
+    from rtvcore.settings.jobs import GlareJob
+    from rtvcore.settings.serial import from_data, to_data
+    data = to_data(job_settings(study, "glare_grid", "glare_floor"))
+    data["grid"]["spacing"] = "x"
+    with pytest.raises(ConfigError, match=r"settings.grid.spacing: 'x' is not a number"):
+        from_data(GlareJob, data)
     with pytest.raises(ConfigError, match="a step's config slice, not a study config"):
         load_config(tmp_path / "sky.json")
 
@@ -223,6 +237,11 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
     (("outputs", "image_size"), 200, {"images"}),
     (("chunks", "points"), 32, {"grid_chunk"}),
     (("sky", "sun_spacing"), 3.0, {"sky", "grid_chunk"}),
+    # the view suns' spacing: the view sun jobs and the glare, not the sky or grid jobs
+    (("accuracy", "view_sun_spacing"), 3.0, {"sample_view_suns", "sample_view_shade_suns",
+                                             "glare_grid_suns", "glare_grid_shade_suns",
+                                             "view_glare", "view_field_glare", "glare_grid"}),
+    (("outputs", "glare_sources"), "samples", {"view_glare", "view_field_glare"}),
     (("site", "north_rotation"), 10.0, {"sky"}),
 ])
 def test_a_setting_changes_only_the_slices_of_the_steps_that_read_it(default_cfg, key, value,

@@ -15,7 +15,7 @@ from rtvcore.errors import InputError
 from rtvcore.sampling.lightfield import _hull_voronoi_areas, voronoi_solid_angles
 from rtvcore.scene.model import compile_scene
 from rtvcore.tradeoff.report import error_stats
-from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, render_key, render_keys, setting_config
+from rtvcore.tradeoff.settings import TRADEOFF_SETTINGS, grid_runs, render_key, render_keys, setting_study
 
 from conftest import write
 
@@ -129,15 +129,19 @@ def test_error_table():
 
 
 def test_settings_and_reference_keys(repo):
+    from rtvcore.sampling.settings import LightfieldSettings
     from rtvcore.settings.config import load_config
-    cfg = load_config(repo / "config" / "config.yaml")
-    assert render_key(setting_config(cfg, "default")) == "b8_mf4"
-    assert render_key(setting_config(cfg, "mf_2")) == "b3_mf2"
-    assert set(render_keys(cfg)) >= {"b2_mf4", "b3_mf4", "b4_mf4", "b8_mf4", "b12_mf4", "b3_mf2"}
-    from rtvcore.settings.jobs import lightfield_settings
-    c = setting_config(cfg, "budget_0.004")
-    assert lightfield_settings(c).sky.max_fraction == 0.004
-    assert cfg["accuracy"] == load_config(repo / "config" / "config.yaml")["accuracy"]  # copy
+    from rtvcore.settings.study import study_settings
+    study = study_settings(load_config(repo / "config" / "config.yaml"))
+    assert render_key(setting_study(study, "default")) == "b8_mf4"
+    assert render_key(setting_study(study, "mf_2")) == "b3_mf2"
+    assert set(render_keys(study)) >= {"b2_mf4", "b3_mf4", "b4_mf4", "b8_mf4", "b12_mf4", "b3_mf2"}
+    c = setting_study(study, "budget_0.004")
+    assert LightfieldSettings.from_accuracy(c.accuracy).sky.max_fraction == 0.004
+    assert c.accuracy.seed == study.accuracy.seed and c.views == study.views
     with pytest.raises(InputError, match="unknown trade-off setting 'nope'"):
-        setting_config(cfg, "nope")
+        setting_study(study, "nope")
+    runs = grid_runs(study)      # the grid's same-engine references and Radiance's
+    assert runs["radiance"].engine == "radiance" and runs["radiance"].accuracy.sensor_samples == 4096
+    assert runs["reference_b8_mf4"].accuracy.sensor_samples == 16384
     assert "default" in TRADEOFF_SETTINGS

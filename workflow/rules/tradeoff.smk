@@ -5,8 +5,8 @@ from rtvcore.tradeoff.settings import COMPARISON_METHODS, TRADEOFF_SETTINGS, gri
 
 TRADEOFF = f"{OUT}/tradeoff"
 TRADEOFF_METHODS = (list(TRADEOFF_SETTINGS) + list(COMPARISON_METHODS)
-                    + [f"dense_{k}" for k in render_keys(STUDY_CONFIG)])
-TRADEOFF_GRID_RUNS = list(grid_runs(STUDY_CONFIG))
+                    + [f"dense_{k}" for k in render_keys(SETTINGS)])
+TRADEOFF_GRID_RUNS = list(grid_runs(SETTINGS))
 
 
 wildcard_constraints:
@@ -56,7 +56,7 @@ rule tradeoff_method:
 
 rule tradeoff_radiance:
     input:
-        rad=STUDY_CONFIG["scene"]["files"],
+        rad=list(SETTINGS.scene.files),
         cfg=f"{OUT}/study.json",
         points=f"{OUT}/points.h5",
         hours=f"{TRADEOFF}/hours.csv",
