@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -27,16 +26,15 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-from bench_engine import overcast_vector  # noqa: E402
-from default_study import REPO, DefaultStudy  # noqa: E402
+from bench_engine import overcast_vector
+from default_study import REPO, DefaultStudy
 
-from rtvcore.validation.box_room import genbox_room  # noqa: E402
+from rtvcore.validation.box_room import genbox_room
 
-from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.validation.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.scene.model import compile_scene
+from rtvcore.validation.radiance_reference import overcast_sky_description, rtrace_illuminance
 
 BOX_POINTS = np.array([[2.5, y, 0.76] for y in (1.0, 3.0, 5.0, 7.0, 9.0)])
 

@@ -76,6 +76,7 @@ def main() -> None:
     ap.add_argument("--ref", type=int, default=32768)
     ap.add_argument("--portals", nargs="+", default=["auto", "off"])
     ap.add_argument("--hours", type=int, default=40)
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json")
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     sky = study.sky
@@ -106,13 +107,25 @@ def main() -> None:
         print(f"| {name} | {n} | {wall:.2f} | {e:.2f} |")
     print("\n| rfluxmtx -ad | its error % | cheapest rtv dc at least as accurate | time ratio rfluxmtx / ours |")
     print("|---:|---:|---|---:|")
+    matched = []
     for name, n, wall, e in scored:
         if name != "rfluxmtx":
             continue
         ok = [r for r in scored if r[0] != "rfluxmtx" and r[3] <= e]
         best = min(ok, key=lambda r: r[2]) if ok else None
+        matched.append([n, e, f"{best[0]}, {best[1]} samples" if best else "none",
+                        wall / best[2] if best else None])
         print(f"| {n} | {e:.2f} | " + (f"{best[0]}, {best[1]} samples, {best[2]:.2f} s | "
                                          f"{wall / best[2]:.1f} |" if best else "none | |"))
+    if args.record:
+        from results import record, table
+        record(args.record, "rtv dc against rfluxmtx at equal noise",
+               [table("", ["run", "samples", "time s", "error %"], [list(r) for r in scored]),
+                table("", ["rfluxmtx -ad", "its error %", "cheapest rtv dc at least as accurate",
+                           "time ratio rfluxmtx / ours"], matched)],
+               f"The side-lit box room, {len(pos)} points, MF 1, -ab 5 / --bounces 4, "
+               f"{args.hours} hours; error: normalised mean absolute difference of the hourly "
+               f"illuminance from rfluxmtx -ad {args.ref}; whole processes.")
     shutil.rmtree(tmp)
 
 

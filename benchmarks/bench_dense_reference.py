@@ -24,23 +24,20 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.sampling.samplers import LightfieldSettings  # noqa: E402
-from rtvcore.steps.inputs import study_sky  # noqa: E402
-from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.sampling.samplers import LightfieldSettings
+from rtvcore.steps.inputs import study_sky
+from rtvcore.steps.inputs import study_engine
 from rtvcore.settings.study import study_settings
-from rtvcore.tradeoff import methods  # noqa: E402
-from rtvcore.tradeoff.hours import select_test_hours  # noqa: E402
-from rtvcore.tradeoff.settings import (DENSE_SKY_PATHS, DENSE_SUN_PATHS, render_key,  # noqa: E402
+from rtvcore.tradeoff import methods
+from rtvcore.tradeoff.hours import select_test_hours
+from rtvcore.tradeoff.settings import (DENSE_SKY_PATHS, DENSE_SUN_PATHS, render_key,
                                        render_study, setting_study)
 
 

@@ -28,19 +28,16 @@ import argparse
 import dataclasses
 import resource
 import statistics
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.sky.skypatches import sky_patches  # noqa: E402
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.sky.skypatches import sky_patches
 
 
 def overcast_vector(mf: int) -> np.ndarray:

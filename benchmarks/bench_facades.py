@@ -118,16 +118,34 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
     return pd.DataFrame(rows)
 
 
-def summary(df: pd.DataFrame) -> str:
-    lines = ["| case | hours | DGP MAE | DGP mean error | Ev rel. MAE | hours in [0.25, 0.75] | "
-             "DGP MAE | DGP mean error | Ev rel. MAE |", "|---|---|---|---|---|---|---|---|---|"]
+#: columns of the summary: over all hours, then over those with reference DGP in [0.25, 0.75]
+SUMMARY_COLUMNS = ["case", "hours", "DGP MAE", "DGP mean error", "Ev rel. MAE %",
+                   "hours in [0.25, 0.75]", "DGP MAE", "DGP mean error", "Ev rel. MAE %",
+                   "Ev rel. MAE % against rtrace -I (which sees no sun in glass)"]
+
+
+def summary_rows(df: pd.DataFrame) -> list[list]:
+    """Per case: hours, DGP MAE, mean signed DGP error, Ev relative MAE against the picture
+    (all hours, then reference DGP in [0.25, 0.75]), and Ev against rtrace -I's."""
+    rows = []
     for case, g in df.groupby("case", sort=False):
-        parts = []
+        row = [case]
         for sub in (g, g[(g.dgp_ref >= 0.25) & (g.dgp_ref <= 0.75)]):
             e = sub.dgp - sub.dgp_ref
             rel = (np.abs(sub.ev - sub.ev_ref) / sub.ev_ref).mean() if len(sub) else np.nan
-            parts.append(f"{len(sub)} | {np.abs(e).mean():.4f} | {e.mean():+.4f} | {100 * rel:.2f} %")
-        lines.append(f"| {case} | " + " | ".join(parts) + " |")
+            row += [len(sub), float(np.abs(e).mean()), float(e.mean()), float(100 * rel)]
+        row.append(float(100 * (np.abs(g.ev - g.ev_rtrace) / g.ev_rtrace).mean()))
+        rows.append(row)
+    return rows
+
+
+def summary(df: pd.DataFrame) -> str:
+    lines = ["| case | hours | DGP MAE | DGP mean error | Ev rel. MAE | hours in [0.25, 0.75] | "
+             "DGP MAE | DGP mean error | Ev rel. MAE |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in summary_rows(df):
+        parts = [f"{n} | {mae:.4f} | {me:+.4f} | {rel:.2f} %" for n, mae, me, rel
+                 in (r[1:5], r[5:9])]
+        lines.append(f"| {r[0]} | " + " | ".join(parts) + " |")
     return "\n".join(lines)
 
 
@@ -150,6 +168,9 @@ def main() -> None:
                                             "from this earlier --csv (only ours is recomputed)")
     ap.add_argument("--from-csv", nargs="+", help="summarise these rows (of earlier --csv runs) "
                                                     "instead of running")
+    ap.add_argument("--record", help="record the table as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     a = ap.parse_args()
     if a.from_csv:
         df = pd.concat([pd.read_csv(f) for f in a.from_csv], ignore_index=True)
@@ -163,6 +184,14 @@ def main() -> None:
         df.to_csv(a.csv, index=False)
     table = summary(df)
     print(table)
+    if a.record:
+        from results import record, table as result_table
+        record(a.record, f"Facade and glazing cases: annual view glare against rpict + evalglare "
+               f"({a.record})", [result_table("", SUMMARY_COLUMNS, summary_rows(df))],
+               a.notes or (f"Preset {a.preset}{f', {a.bounces} bounces' if a.bounces else ''}, "
+                           f"{a.resolution} x {a.resolution} fisheyes, {a.sky} sky; the cases "
+                           "are `rtvcore/validation/facade_cases.py`; Ev against the picture's "
+                           "(rtrace -I does not see the sun in glass) and against rtrace -I's."))
     if a.md:
         Path(a.md).write_text(
             "# Facade and glazing cases against rpict + evalglare\n\n"

@@ -21,28 +21,26 @@ Run single-process: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_f
 from __future__ import annotations
 
 import argparse
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from rtvcore.validation.box_room import BOX_ROOM
-from default_study import REPO, DefaultStudy  # noqa: E402
+from default_study import REPO, DefaultStudy
 
-from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.engine.radiance import RadianceEngine  # noqa: E402
-from rtvcore.geometry.view_geometry import fisheye_directions, parse_view  # noqa: E402
-from rtvcore.outputs.images import write_fisheye  # noqa: E402
-from rtvcore.validation.picture_check import mean_luminance, picture_glare, rpict_fisheye  # noqa: E402
-from rtvcore.settings.jobs import engine_settings  # noqa: E402
-from rtvcore.sky.radsky import write_hour_sky  # noqa: E402
-from rtvcore.outputs.render import disc_picture, render_fisheye, view_string  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.sky.annual import hour_index  # noqa: E402
-from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.engine import make_engine
+from rtvcore.engine.radiance import RadianceEngine
+from rtvcore.geometry.view_geometry import fisheye_directions, parse_view
+from rtvcore.outputs.images import write_fisheye
+from rtvcore.validation.picture_check import mean_luminance, picture_glare, rpict_fisheye
+from rtvcore.settings.jobs import engine_settings
+from rtvcore.sky.radsky import write_hour_sky
+from rtvcore.outputs.render import disc_picture, render_fisheye, view_string
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.annual import hour_index
+from rtvcore.steps.inputs import study_engine
 from rtvcore.settings.study import study_settings
 
 BOX_PICTURES = [  # position, direction name, direction, month, day, hour, angle

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -32,17 +31,15 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parent))
 
-from bench_large_grid import study_config  # noqa: E402
-from default_study import DefaultStudy  # noqa: E402
+from bench_large_grid import study_config
+from default_study import DefaultStudy
 
-from rtvcore.metrics.grid import grid_suns  # noqa: E402
-from rtvcore.scene.points import make_grids  # noqa: E402
-from rtvcore.settings.presets import accuracy_settings  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.metrics.grid import grid_suns
+from rtvcore.scene.points import make_grids
+from rtvcore.settings.presets import accuracy_settings
+from rtvcore.scene.model import compile_scene
+from rtvcore.steps.inputs import study_engine
 from rtvcore.settings.study import study_settings
 
 

@@ -60,6 +60,7 @@ def main() -> None:
     ap.add_argument("--hb-venv", type=Path, required=True,
                     help="a venv with honeybee-radiance-postprocess installed")
     ap.add_argument("--spacing", type=float, default=0.61, help="the grid's spacing [m]")
+    ap.add_argument("--record", help="record the table as docs/results/<name>.json")
     args = ap.parse_args()
 
     from rtvcore.metrics.compliance import EN17037_DAYLIGHT_HOURS, daylight_hours
@@ -130,6 +131,15 @@ def main() -> None:
     for name, theirs, mine in rows:
         fmt = lambda v: f"{v:.2f}" if isinstance(v, (float, np.floating)) else str(v)
         print(f"| {name} | {fmt(theirs)} | {fmt(mine)} |")
+    if args.record:
+        from results import record, table
+        plain = lambda v: v.item() if hasattr(v, "item") else v       # noqa: E731
+        record(args.record, f"Certification tables against honeybee-radiance-postprocess "
+               f"({args.study.name})",
+               [table(f"grid {grid}", ["figure", "honeybee-radiance-postprocess", "ours"],
+                      [[n, plain(t), plain(m)] for n, t, m in rows])],
+               f"`compliance.csv` of the study `{args.study.name}` against "
+               "honeybee-radiance-postprocess run on the study's own `honeybee/` export.")
 
 
 if __name__ == "__main__":

@@ -15,22 +15,18 @@ from __future__ import annotations
 import argparse
 import resource
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.metrics.annual_glare import annual_view_glare  # noqa: E402
-from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.sampling.samplers import sample_sky  # noqa: E402
+from rtvcore.metrics.annual_glare import annual_view_glare
+from rtvcore.engine import make_engine
+from rtvcore.sampling.lightfield import make_point_lightfield
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
+from rtvcore.sampling.samplers import sample_sky
 
 
 

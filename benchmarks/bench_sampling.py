@@ -13,24 +13,21 @@ dense sky is 524288 directions).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.sampling.lightfield import make_point_lightfield, write_lightfields  # noqa: E402
-from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.sampling.samplers import sample_sky, sample_sun, sun_reaches  # noqa: E402
-from rtvcore.settings.presets import PRESETS  # noqa: E402
-from rtvcore.sky.annual import view_suns  # noqa: E402
+from rtvcore.engine import make_engine
+from rtvcore.sampling.lightfield import make_point_lightfield, write_lightfields
+from rtvcore.geometry.mapping import jittered_grid, square_to_sphere
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
+from rtvcore.sampling.samplers import sample_sky, sample_sun, sun_reaches
+from rtvcore.settings.presets import PRESETS
+from rtvcore.sky.annual import view_suns
 
 
 

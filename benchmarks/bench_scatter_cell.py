@@ -18,25 +18,22 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.sampling import samplers as sampling  # noqa: E402
-from rtvcore.validation.box_room import BOX_POINTS, BOX_ROOM  # noqa: E402
-from rtvcore.engine import make_engine  # noqa: E402
+from rtvcore.sampling import samplers as sampling
+from rtvcore.validation.box_room import BOX_POINTS, BOX_ROOM
+from rtvcore.engine import make_engine
 from rtvcore.settings.presets import accuracy_settings
-from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.sky.annual import view_suns  # noqa: E402
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
+from rtvcore.scene.model import compile_scene
+from rtvcore.sky.annual import view_suns
 
 
 def main() -> None:

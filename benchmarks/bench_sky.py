@@ -14,21 +14,19 @@ from __future__ import annotations
 import argparse
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance  # noqa: E402
-from rtvcore.sky.annual import build_sky  # noqa: E402
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance
+from rtvcore.sky.annual import build_sky
 from rtvcore.sky.schedule import AnalysisSchedule
-from rtvcore.sky.skypatches import sky_patches  # noqa: E402
-from rtvcore.sky.weather import read_epw  # noqa: E402
+from rtvcore.sky.skypatches import sky_patches
+from rtvcore.sky.weather import read_epw
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_EPW = REPO / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"

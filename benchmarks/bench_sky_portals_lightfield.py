@@ -17,8 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from default_study import DefaultStudy
 from bench_lightfield_point import DIRECTIONS
 from bench_engine import overcast_vector

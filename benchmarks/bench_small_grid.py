@@ -83,6 +83,7 @@ def main() -> None:
     ap.add_argument("--spacing", type=float, default=0.6)
     ap.add_argument("--runs", type=int, default=3, help="runs of each (medians)")
     ap.add_argument("--keep", help="keep the study folders here")
+    ap.add_argument("--record", help="record the table as docs/results/<name>.json")
     args = ap.parse_args()
     root = Path(args.keep or tempfile.mkdtemp(prefix="bench_small_grid_"))
     ours, sky_t, rad = [], [], []
@@ -122,6 +123,19 @@ def main() -> None:
           f"(with the sky); hourly difference {100 * diff:.2f} % ({100 * diff_dark:.2f} % in the "
           f"{dark.sum()} hours without sun)")
     print(f"study folders: {root}; command: {shlex.join(sys.argv)}")
+    if args.record:
+        from results import record, table
+        record(args.record, "A small LM-83 grid through the workflow against Radiance's two-phase",
+               [table("", ["run", "time s", "sDA %", "ASE %", "mean E lx"],
+                      [["Radiance two-phase + direct sun", t_r, *m_r],
+                       ["rtvcore grid jobs (chunks + report)", t_o, *m_o],
+                       ["rtvcore grid jobs + rtv sky", t_o + t_s, None, None, None]]),
+                table("", ["ratio rtvcore / Radiance (grid jobs)", "with the sky",
+                           "hourly difference %", "in the hours without sun %"],
+                      [[t_o / t_r, (t_o + t_s) / t_r, 100 * diff, 100 * diff_dark]])],
+               f"The side-lit box room of `rtvcore.validation.box_room`, {len(pos)} points, "
+               f"{len(hours)} hours, -ab {st.bounces} -ad {st.sensor_samples}, MF {st.mf}; "
+               f"medians of {args.runs} runs, job times start-up included.")
 
 
 if __name__ == "__main__":

@@ -15,22 +15,18 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.geometry.mapping import jittered_grid, square_to_sphere  # noqa: E402
-from rtvcore.settings.jobs import lightfield_settings  # noqa: E402
-from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
-from rtvcore.steps.inputs import study_engine  # noqa: E402
+from rtvcore.sampling.lightfield import make_point_lightfield
+from rtvcore.geometry.mapping import jittered_grid, square_to_sphere
+from rtvcore.settings.jobs import lightfield_settings
+from rtvcore.sampling.samplers import sample_sky, sample_sun
+from rtvcore.steps.inputs import study_engine
 from rtvcore.settings.study import study_settings
 
 HOURS = (1812, 3345)       # 17 March 13:00 and 20 May 10:00, clear (the trade-off study's test hours)

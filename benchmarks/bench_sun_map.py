@@ -14,24 +14,20 @@ Prints the per-hour values and the mean and largest differences.
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.metrics.annual_glare import hourly_view_metrics  # noqa: E402
-from rtvcore.engine import make_engine  # noqa: E402
-from rtvcore.sky.solar import SUN_SOLID_ANGLE  # noqa: E402
-from rtvcore.sampling.lightfield import make_point_lightfield  # noqa: E402
-from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.sampling.samplers import sample_sky, sample_sun  # noqa: E402
-from rtvcore.settings.presets import PRESETS  # noqa: E402
-from rtvcore.sky.annual import view_suns  # noqa: E402
+from rtvcore.metrics.annual_glare import hourly_view_metrics
+from rtvcore.engine import make_engine
+from rtvcore.sky.solar import SUN_SOLID_ANGLE
+from rtvcore.sampling.lightfield import make_point_lightfield
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
+from rtvcore.sampling.samplers import sample_sky, sample_sun
+from rtvcore.settings.presets import PRESETS
+from rtvcore.sky.annual import view_suns
 
 
 

@@ -21,25 +21,22 @@ from __future__ import annotations
 import argparse
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from default_study import DefaultStudy  # noqa: E402
+from default_study import DefaultStudy
 
-from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.sky.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE  # noqa: E402
-from rtvcore.metrics.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, open_illuminance  # noqa: E402
-from rtvcore.scene.points import floor_grid  # noqa: E402
-from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance, write_matrix  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.sky.solar import SUN_DIAMETER_DEG, SUN_SOLID_ANGLE
+from rtvcore.metrics.grid import ASE_HOURS, ASE_LUX, SDA_FRACTION, SDA_LUX, open_illuminance
+from rtvcore.scene.points import floor_grid
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.sky.radmatrix import read_matrix, rgb_to_luminance, write_matrix
+from rtvcore.scene.model import compile_scene
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -26,21 +26,19 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_two_phase import metrics, ours, radiance_two_phase  # noqa: E402
-from default_study import DefaultStudy  # noqa: E402
+from bench_two_phase import metrics, ours, radiance_two_phase
+from default_study import DefaultStudy
 
-from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.metrics.grid import open_illuminance  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.scene.points import floor_grid  # noqa: E402
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.metrics.grid import open_illuminance
+from rtvcore.scene.model import compile_scene
+from rtvcore.scene.points import floor_grid
 
 
 def _errors(total, ref, sunny) -> tuple[float, float]:

@@ -23,25 +23,23 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_engine import overcast_vector  # noqa: E402
+from bench_engine import overcast_vector
 from rtvcore.validation.box_room import BOX_ROOM
-from default_study import REPO, DefaultStudy  # noqa: E402
+from default_study import REPO, DefaultStudy
 
-from rtvcore.engine import EngineSettings, make_engine  # noqa: E402
-from rtvcore.sampling.lightfield import voronoi_solid_angles  # noqa: E402
-from rtvcore.settings.jobs import engine_settings, lightfield_settings  # noqa: E402
-from rtvcore.scene.radfile import radiance_bin_env  # noqa: E402
-from rtvcore.sampling.samplers import sample_sky  # noqa: E402
-from rtvcore.scene.model import compile_scene  # noqa: E402
-from rtvcore.validation.radiance_reference import overcast_sky_description, rtrace_illuminance  # noqa: E402
+from rtvcore.engine import EngineSettings, make_engine
+from rtvcore.sampling.lightfield import voronoi_solid_angles
+from rtvcore.settings.jobs import engine_settings, lightfield_settings
+from rtvcore.scene.radfile import radiance_bin_env
+from rtvcore.sampling.samplers import sample_sky
+from rtvcore.scene.model import compile_scene
+from rtvcore.validation.radiance_reference import overcast_sky_description, rtrace_illuminance
 
 #: view points and directions: the box room's back (7 m from the window) and front (2 m),
 #: the default study's workstation views
