@@ -96,6 +96,7 @@ rule all:
         f"{OUT}/report/images",
         f"{OUT}/report/index.html",
         [f"{OUT}/glare_grid_summary.csv"] if GLARE_GRIDS else [],
+        [f"{OUT}/sunlight_exposure.csv"] if SETTINGS.outputs.sunlight is not None else [],
         expand(f"{OUT}/images/{{view}}.done",
                view=sorted({i["view"] for i in STUDY_CONFIG["outputs"]["images"]})),
     default_target: True

@@ -414,6 +414,18 @@ def _glare_states(args) -> None:
     print(json.dumps(run_glare_states(_job(args.config, "glare_states"), args.fields, args.output)))
 
 
+@command("sunlight", "EN 17037 exposure to sunlight at each window's reference point",
+         arg("--config", required=True), arg("--scene", required=True),
+         arg("--points", required=True), arg("-o", "--output", required=True))
+def _sunlight(args) -> None:
+    from rtvcore.steps.sunlight import run_sunlight_exposure
+    rows = run_sunlight_exposure(_job(args.config, "sunlight_exposure"), args.scene, args.points,
+                                 args.output)
+    for r in rows:
+        print(f"{r['group']} / {r['window']}: {r['sun_hours']:.2f} h on {r['date']} "
+              f"({r['en17037_sunlight_level']})")
+
+
 @command("images", "fisheye HDR + false-colour PNG for configured hours (traced per pixel)",
          arg("--view", required=True), arg("--out-dir", required=True),
          arg("--blinds-grid", help="grids/<grid>.h5 whose shade states the pictures take"),

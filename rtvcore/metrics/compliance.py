@@ -112,6 +112,8 @@ EN17037_LEVEL_NAMES = ("none", "minimum", "medium", "high")
 EN17037_GLARE_LEVELS = (("high", 0.35), ("medium", 0.40), ("minimum", 0.45))
 #: EN 17037 protection from glare: share of the usage time the limit may be exceeded (inclusive)
 EN17037_GLARE_TIME = 0.05
+#: EN 17037 exposure to sunlight: hours of possible direct sun on the day each level needs
+EN17037_SUNLIGHT_LEVELS = (("high", 4.0), ("medium", 3.0), ("minimum", 1.5))
 #: ClimateStudio's spatial disturbing glare: DGP (inclusive) and share of hours (inclusive)
 SDG_DGP, SDG_TIME = 0.38, 0.05
 
@@ -460,3 +462,13 @@ def breeam_space_type_credits(grid_credits, weights, space_type: str) -> int:
         if w[c >= lv.credits].sum() / w.sum() >= lv.area - _TOL:
             return lv.credits
     return 0
+
+
+def en17037_sunlight_level(hours: float) -> str:
+    """The EN 17037 exposure-to-sunlight level of a window's hours of possible direct sun on
+    the day assessed (:data:`EN17037_SUNLIGHT_LEVELS`, boundaries inclusive): ``none`` below
+    1.5 h."""
+    for name, need in EN17037_SUNLIGHT_LEVELS:
+        if hours >= need - 1e-9:
+            return name
+    return "none"

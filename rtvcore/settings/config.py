@@ -237,6 +237,15 @@ def _check_references(cfg: dict) -> None:
     if rng[0] >= rng[1]:
         raise ConfigError(f"config.outputs.image_range: {rng} must be [low, high] with low below "
                           "high (luminance [cd/m2] of the false-colour scale)")
+    sun = cfg.get("outputs", {}).get("sunlight_exposure")
+    if sun is not None:
+        month, day = (int(x) for x in sun["date"].split("-"))
+        if not (month == 2 and 1 <= day <= 28) and not (month == 3 and 1 <= day <= 21):
+            raise ConfigError(f"config.outputs.sunlight_exposure.date: '{sun['date']}' is not a day "
+                              "EN 17037 assesses; allowed: 02-01 to 03-21 (1 February to 21 March)")
+        if not cfg.get("window_groups"):
+            raise ConfigError("config.outputs.sunlight_exposure: it is assessed at the windows of "
+                              "the window groups, and the study has none (config.window_groups)")
     sched = cfg.get("schedule", {})
     if sched.get("start_hour", 8) >= sched.get("end_hour", 18):
         raise ConfigError(f"config.schedule.start_hour: {sched['start_hour']} must be before "

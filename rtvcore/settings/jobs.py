@@ -31,7 +31,7 @@ from rtvcore.scene.model import WindowGroup, aperture_text, group_modifiers
 from rtvcore.scene.points import GridSpec, ViewSpec
 from rtvcore.settings.serial import from_data, to_data
 from rtvcore.settings.study import (GlareSettings, ImageSpec, SceneSettings, SiteSettings,
-                                    SkySettings, StudySettings)
+                                    SkySettings, StudySettings, SunlightSettings)
 from rtvcore.shading import GroupShading, GroupStates
 from rtvcore.sky.schedule import AnalysisSchedule
 
@@ -164,6 +164,18 @@ class ImagesJob:
 
 
 @dataclass(frozen=True)
+class SunlightJob:
+    """``rtv sunlight``: the engine with the window groups (blinds open), the weather file
+    (the site's latitude, longitude and time zone), the model's north and the assessment."""
+
+    engine: EngineSpec
+    groups: tuple[WindowGroup, ...]
+    weather_file: str
+    north_rotation: float
+    sunlight: SunlightSettings
+
+
+@dataclass(frozen=True)
 class ReportJob:
     """``rtv grid-report``, ``glare-grid report``, ``handoff``, ``honeybee`` and ``report``:
     the study's name, its window groups and their shading, the grids (one for a lightfield
@@ -236,6 +248,13 @@ def _grid_glare(s: StudySettings, item) -> GlareJob:
                     g, s.chunks.lightfield_points)
 
 
+def _sunlight(s: StudySettings, item) -> SunlightJob:
+    if s.outputs.sunlight is None:
+        raise ConfigError("step sunlight_exposure: the study sets no outputs.sunlight_exposure")
+    return SunlightJob(engine_spec(s, view_suns=False), s.groups, s.weather_file,
+                       s.site.north_rotation, s.outputs.sunlight)
+
+
 def _images(s: StudySettings, item) -> ImagesJob:
     s.view(item)
     o = s.outputs
@@ -269,6 +288,7 @@ JOBS: dict[str, Step] = {
     "view_glare": Step(GlareJob, _view_glare),
     "view_field_glare": Step(GlareJob, _view_glare),
     "glare_states": Step(GlareStatesJob, lambda s, i: GlareStatesJob(s.shading)),
+    "sunlight_exposure": Step(SunlightJob, _sunlight),
     "images": Step(ImagesJob, _images, "views"),
     "glare_grid_sky": Step(SamplingJob, _sampling(False, False, True), "grids"),
     "glare_grid_suns": Step(SamplingJob, _sampling(False, True, True), "grids"),

@@ -78,6 +78,17 @@ class ImageSpec:
 
 
 @dataclass(frozen=True)
+class SunlightSettings:
+    """EN 17037 exposure to sunlight (config ``outputs.sunlight_exposure``): the day assessed,
+    the minimum solar altitude [deg] and the floor level [m] of the reference points."""
+
+    month: int
+    day: int
+    min_altitude: float
+    floor_z: float = 0.0
+
+
+@dataclass(frozen=True)
 class OutputSettings:
     """Config ``outputs``: the pictures, their size [px], samples per pixel and false-colour
     range [cd/m2], the glare-source definition and the DGP thresholds of the tables."""
@@ -88,6 +99,7 @@ class OutputSettings:
     image_range: tuple[float, float] = (10.0, 100000.0)
     glare: GlareSettings = GlareSettings()
     dgp_thresholds: tuple[float, ...] = (0.35, 0.40, 0.45)
+    sunlight: SunlightSettings | None = None
 
 
 @dataclass(frozen=True)
@@ -203,4 +215,12 @@ def study_settings(cfg: dict) -> StudySettings:
             image_range=(float(out["image_range"][0]), float(out["image_range"][1])),
             glare=GlareSettings(float(out["glare_threshold"]), out["glare_sources"],
                                 None if out.get("task_angle") is None else float(out["task_angle"])),
-            dgp_thresholds=tuple(float(t) for t in out["dgp_thresholds"])))
+            dgp_thresholds=tuple(float(t) for t in out["dgp_thresholds"]),
+            sunlight=_sunlight(out.get("sunlight_exposure"))))
+
+
+def _sunlight(s: dict | None) -> SunlightSettings | None:
+    if s is None:
+        return None
+    month, day = (int(x) for x in s["date"].split("-"))
+    return SunlightSettings(month, day, float(s["min_altitude"]), float(s["floor_z"]))

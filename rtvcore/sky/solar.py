@@ -101,3 +101,22 @@ def solar_position(month, day, hour_ending, latitude: float, longitude: float, t
                                         pressure=pres, temperature=temp)
     return SolarPosition(90.0 - sp["apparent_zenith"].to_numpy(), sp["azimuth"].to_numpy(),
                          sp["zenith"].to_numpy())
+
+
+def sun_path(month: int, day: int, latitude: float, longitude: float, timezone: float,
+             elevation: float = 0.0, step_minutes: float = 1.0) -> tuple[np.ndarray, SolarPosition]:
+    """The sun over one day, at the middle of each ``step_minutes`` interval of local standard
+    time (NREL SPA, apparent altitude).
+
+    Returns
+    -------
+    clock : (n,) float64, local standard time of each sample [h] (0-24)
+    position : :class:`SolarPosition` of the samples
+    """
+    step = float(step_minutes) / 60.0
+    clock = (np.arange(int(round(24.0 / step))) + 0.5) * step
+    n = len(clock)
+    # solar_position evaluates hour_ending - 0.5
+    pos = solar_position(np.full(n, month), np.full(n, day), clock + 0.5, latitude, longitude,
+                         timezone, elevation)
+    return clock, pos

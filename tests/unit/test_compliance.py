@@ -231,3 +231,9 @@ def test_shades_as_a_two_percent_multiplier_leave_strong_sun_over_1000_lx():
     row = compliance_rows([(c, 0.0)], np.ones(8760, dtype=bool)).iloc[0]
     assert row["lm83_hours_sun_over_2_percent_shade_multiplier"] == 2
     assert row["leed_points_shade_multiplier"] == 0 and row["leed_points"] == 3
+
+
+def test_en17037_sunlight_levels_at_their_boundaries():
+    from rtvcore.metrics.compliance import en17037_sunlight_level
+    assert [en17037_sunlight_level(h) for h in (0.0, 1.49, 1.5, 2.99, 3.0, 3.99, 4.0, 9.0)] == [
+        "none", "none", "minimum", "minimum", "medium", "medium", "high", "high"]

@@ -155,7 +155,8 @@ def _texts(cfg: dict) -> dict[str, str]:
     from rtvcore.settings.jobs import JOBS, job_text
     from rtvcore.settings.study import study_settings
     study = study_settings(validate_config(cfg))
-    return {step: job_text(study, step, _item(step, cfg)) for step in JOBS}
+    return {step: job_text(study, step, _item(step, cfg)) for step in JOBS
+            if step != "sunlight_exposure" or study.outputs.sunlight is not None}
 
 
 def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
@@ -170,6 +171,7 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
     cfg["accuracy"] = {"preset": "high", "levels": 3}
     cfg["grids"].append({"name": "glare_floor", "mode": "lightfield",
                          "floor": [[1, 1], [5, 1], [5, 5], [1, 5]]})
+    cfg["outputs"]["sunlight_exposure"] = {"date": "03-21", "min_altitude": 10}
     cfg = validate_config(cfg)
     study = study_settings(cfg)
     assert study.accuracy == dataclasses.replace(PRESETS["high"], levels=3)
@@ -180,7 +182,11 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
         path = tmp_path / f"{step}.json"
         write_job(study, step, path, item)
         assert load_job(path, step, item) == job, step
-        assert load_job(REPO / "config" / "config.yaml", step, item) is not None
+        if step != "sunlight_exposure":           # the default study does not assess it
+            assert load_job(REPO / "config" / "config.yaml", step, item) is not None
+    with pytest.raises(ConfigError, match="step sunlight_exposure: the study sets no "
+                                          "outputs.sunlight_exposure"):
+        load_job(REPO / "config" / "config.yaml", "sunlight_exposure")
     # resolved: the samplers' settings of the preset with the override, the engine's with sky.mf
     sky = job_settings(study, "sample_view_sky")
     assert sky.lightfield.sky.levels == 3 and sky.engine.settings.bounces == PRESETS["high"].bounces
@@ -333,6 +339,7 @@ def test_every_setting_reaches_some_steps_slice(default_cfg):
     cfg["grids"].append({"name": "glare_floor", "mode": "lightfield", "shades": "operated",
                          "floor": [[1, 1], [5, 1], [5, 5], [1, 5]], "glare_sources": "samples"})
     cfg["outputs"]["task_angle"] = 30
+    cfg["outputs"]["sunlight_exposure"] = {"date": "03-21", "min_altitude": 10}
     study = study_settings(validate_config(cfg))
 
     def texts(s):
@@ -384,7 +391,8 @@ def test_every_schema_key_becomes_a_setting(default_cfg):
         "outputs.images[].hour": 10, "outputs.images[].angle": 360, "outputs.image_size": 100,
         "outputs.image_samples": 2, "outputs.image_range": [1, 10],
         "outputs.glare_threshold": 1000, "outputs.glare_sources": "samples", "outputs.task_angle": 30,
-        "outputs.dgp_thresholds": [0.3]}
+        "outputs.dgp_thresholds": [0.3], "outputs.sunlight_exposure.date": "02-01",
+        "outputs.sunlight_exposure.min_altitude": 12, "outputs.sunlight_exposure.floor_z": 1.0}
     for path, prop in schema_keys():
         if not is_leaf(prop):
             continue
@@ -404,6 +412,9 @@ def test_every_schema_key_becomes_a_setting(default_cfg):
                                            "angle": 180}]
             if path.startswith("window_groups[].states"):
                 c["window_groups"][0]["states"] = [{"name": "a", "transmittance": 0.1}]
+            if path.startswith("outputs.sunlight_exposure"):
+                c["outputs"]["sunlight_exposure"] = {"date": "03-21", "min_altitude": 10,
+                                                     "floor_z": 0.0}
             for section in ("grids", "views"):
                 if path.startswith(f"{section}[].directions[]"):
                     c[section][0]["directions"] = [{"name": "a", "direction": [1, 0, 0]}]

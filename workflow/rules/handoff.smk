@@ -29,6 +29,22 @@ rule handoff:
         "> {log} 2>&1"
 
 
+# EN 17037 exposure to sunlight (outputs.sunlight_exposure): the windows' sun hours on one day
+rule sunlight_exposure:
+    input:
+        cfg=f"{CFG}/sunlight_exposure.json",
+        scene=f"{OUT}/scene.h5",
+        points=f"{OUT}/points.h5",
+        weather=SETTINGS.weather_file,
+    output:
+        f"{OUT}/sunlight_exposure.csv",
+    log:
+        f"{OUT}/logs/sunlight_exposure.log",
+    shell:
+        "rtv sunlight --config {input.cfg} --scene {input.scene} --points {input.points} "
+        "-o {output} > {log} 2>&1"
+
+
 # its own job: the report waits for compliance.csv only
 rule honeybee:
     input:

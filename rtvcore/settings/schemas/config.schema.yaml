@@ -642,3 +642,30 @@ properties:
         type: array
         items: {type: number, minimum: 0, maximum: 1}
         default: [0.35, 0.40, 0.45]
+      sunlight_exposure:
+        description: >
+          EN 17037 exposure to sunlight (sunlight_exposure.csv): hours of possible direct sun on
+          one date at the reference point of each window of every window group (the middle of
+          its width, 1.2 m above the floor and 0.3 m above its sill, on the glazing's inner face),
+          counted while the sun is above min_altitude and seen through the window past every
+          obstruction and the window's own reveals; 1.5 / 3 / 4 h for minimum / medium / high
+        type: object
+        additionalProperties: false
+        required: [date, min_altitude]
+        properties:
+          date:
+            description: the day assessed, MM-DD, from 02-01 to 03-21 (EN 17037's range)
+            type: string
+            pattern: "^[0-9]{2}-[0-9]{2}$"
+          min_altitude:
+            description: >
+              the minimum solar altitude [deg] the sun counts from: EN 17037 gives it by the
+              site's latitude (its national annex may set another); no default, as it depends
+              on the site
+            type: number
+            minimum: 0
+            maximum: 60
+          floor_z:
+            description: the floor level the reference points' 1.2 m are measured from [m]
+            type: number
+            default: 0.0
