@@ -71,9 +71,13 @@ views:
       - {name: west, direction: [-1, 0, 0]}
 
 window_groups:
+  # the south windows have a diffusing roller shade (5 %), drawn in the hours a view that
+  # sees them would have DGP above 0.40 (rule: glare); the west window LM-83's 5 % blinds
   - name: south
     modifiers: [glass_south]
-    shade_transmittance: 0.05
+    states:
+      - {name: roller, transmittance: 0.05}
+    rule: glare
   - name: west
     modifiers: [glass_west]
     shade_transmittance: 0.05
@@ -91,3 +95,6 @@ outputs:
     - {view: centre, month: 3, day: 21, hour: 10, angle: 360}
   glare_threshold: 2000
   dgp_thresholds: [0.35, 0.40, 0.45]
+  # EN 17037 exposure to sunlight on 21 March; the standard's minimum solar altitude depends on
+  # the latitude (this site is not in Europe: 10 deg stands for the value of your site's)
+  sunlight_exposure: {date: "03-21", min_altitude: 10}

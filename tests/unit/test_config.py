@@ -182,11 +182,12 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
         path = tmp_path / f"{step}.json"
         write_job(study, step, path, item)
         assert load_job(path, step, item) == job, step
-        if step != "sunlight_exposure":           # the default study does not assess it
-            assert load_job(REPO / "config" / "config.yaml", step, item) is not None
+        assert load_job(REPO / "config" / "config.yaml", step, item) is not None
+    plain = copy.deepcopy(cfg)
+    del plain["outputs"]["sunlight_exposure"]
     with pytest.raises(ConfigError, match="step sunlight_exposure: the study sets no "
                                           "outputs.sunlight_exposure"):
-        load_job(REPO / "config" / "config.yaml", "sunlight_exposure")
+        job_settings(study_settings(validate_config(plain)), "sunlight_exposure")
     # resolved: the samplers' settings of the preset with the override, the engine's with sky.mf
     sky = job_settings(study, "sample_view_sky")
     assert sky.lightfield.sky.levels == 3 and sky.engine.settings.bounces == PRESETS["high"].bounces
@@ -248,7 +249,7 @@ def test_step_slices_are_the_job_settings_serialised(default_cfg, tmp_path):
                                              "glare_grid_suns", "glare_grid_shade_suns",
                                              "view_glare", "view_field_glare", "glare_grid"}),
     (("outputs", "glare_sources"), "samples", {"view_glare", "view_field_glare"}),
-    (("site", "north_rotation"), 10.0, {"sky"}),
+    (("site", "north_rotation"), 10.0, {"sky", "sunlight_exposure"}),
 ])
 def test_a_setting_changes_only_the_slices_of_the_steps_that_read_it(default_cfg, key, value,
                                                                        changed):
@@ -423,6 +424,8 @@ def test_every_schema_key_becomes_a_setting(default_cfg):
             for k in parts[:-1]:
                 node = node[k[:-2]][0] if k.endswith("[]") else node[k]
             node[parts[-1]] = copy.deepcopy(samples[path])
+        if path == "window_groups[].shade_transmittance":     # a group without states
+            c["window_groups"][0].pop("states", None)
         if path == "window_groups[].schedule":
             c["window_groups"][0]["rule"] = "schedule"
         if path in ("window_groups[].states[].material",):
