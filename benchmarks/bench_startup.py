@@ -70,6 +70,31 @@ def scratch_output(argv: list[str], scratch: Path, rule: str) -> list[str]:
     return argv
 
 
+#: writes a step's config slice with a tree's own slice code (the slices' format is the tree's)
+OWN_SLICE = """
+import sys
+from rtvcore.config import load_config
+from rtvcore.step_config import write_step_config
+write_step_config(load_config(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4] or None)
+"""
+
+
+def tree_argv(argv: list[str], tree: Path, folder: Path, out: Path) -> list[str]:
+    """``argv`` with its ``--config`` slice written again by ``tree``'s own code into ``out``
+    (a revision from before ``rtvcore/settings/`` reads only its own slice format)."""
+    if "--config" not in argv or not (tree / "rtvcore" / "step_config.py").is_file():
+        return argv
+    i = argv.index("--config") + 1
+    path = Path(argv[i])
+    parts = path.parts[path.parts.index("config") + 1:]
+    step, item = (parts[0][:-5], "") if len(parts) == 1 else (parts[0], parts[1][:-5])
+    new = out / path.name if not item else out / step / f"{item}.json"
+    new.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run([sys.executable, "-c", OWN_SLICE, str(folder / "study.yaml"), step, str(new),
+                    item], cwd=folder, env={**os.environ, "PYTHONPATH": str(tree)}, check=True)
+    return argv[:i] + [str(new)] + argv[i + 1:]
+
+
 def timed(tree: Path, argv: list[str], folder: Path, runs: int) -> tuple[float, float]:
     """(job, work) wall times [s], medians of ``runs``, of ``argv`` with ``tree`` on the path."""
     env = {**os.environ, "PYTHONPATH": str(tree), "OPENBLAS_NUM_THREADS": "1"}
@@ -114,7 +139,8 @@ def main() -> None:
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for rule in rules:
         argv = scratch_output(commands[rule], scratch, rule)
-        rj, rw = timed(ref, argv, folder, args.runs)
+        rj, rw = timed(ref, tree_argv(argv, ref, folder, root / "reference_slices"), folder,
+                       args.runs)
         oj, ow = timed(REPO, argv, folder, args.runs)
         print(f"| {rule} | {rj:.2f} | {rw:.2f} | {rj - rw:.2f} | {oj:.2f} | {ow:.2f} | "
               f"{oj - ow:.2f} | {(oj - ow) / max(rj - rw, 1e-9):.2f} |", flush=True)

@@ -389,6 +389,8 @@ def test_lightfield_floor_plans_in_seconds(tmp_path):
     cfg["grids"] = [{"name": "floor", "floor": [[0, 0], [27.5, 0], [27.5, 27.5], [0, 27.5]],
                      "mode": "lightfield", "view_directions": 4, "height": 1.2}]
     cfg["views"], cfg["outputs"]["images"] = [], []
+    for g in cfg["window_groups"]:      # no views: no glare rule
+        g["rule"] = "lm83"
     folder = workdir(tmp_path)
     (folder / "garbage.epw").write_text("not a weather file\n")
     cfg["weather"]["file"] = "garbage.epw"
