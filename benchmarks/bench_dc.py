@@ -1,6 +1,6 @@
 """``rtv dc`` against ``rfluxmtx`` at equal noise, each as a whole process, on a side-lit room.
 
-Usage: OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dc.py [--ours 64 256 1024] [--rad 256 1024 4096]
+Usage: OPENBLAS_NUM_THREADS=1 python benchmarks/bench_dc.py [--ours 1024 4096 16384 65536] [--rad 1024 4096 16384] [--ref 131072] [--portals auto on off] [--record dc]
 
 The box room of ``rtvcore.validation.box_room`` (5 x 10 x 3 m, one south window; the grids
 were not tuned on it), a floor grid at 0.76 m (0.6 m spacing, 0.3 m from the walls), MF 1.
@@ -71,10 +71,10 @@ def rtv_dc(tmp: Path, samples: int, portals: str) -> tuple[float, np.ndarray]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--ours", type=int, nargs="+", default=[64, 128, 256, 512, 1024])
-    ap.add_argument("--rad", type=int, nargs="+", default=[256, 1024, 4096])
-    ap.add_argument("--ref", type=int, default=32768)
-    ap.add_argument("--portals", nargs="+", default=["auto", "off"])
+    ap.add_argument("--ours", type=int, nargs="+", default=[1024, 4096, 16384, 65536])
+    ap.add_argument("--rad", type=int, nargs="+", default=[1024, 4096, 16384])
+    ap.add_argument("--ref", type=int, default=131072)
+    ap.add_argument("--portals", nargs="+", default=["auto", "on", "off"])
     ap.add_argument("--hours", type=int, default=40)
     ap.add_argument("--record", help="record the tables as docs/results/<name>.json")
     args = ap.parse_args()

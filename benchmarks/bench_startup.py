@@ -80,11 +80,12 @@ write_step_config(load_config(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4
 
 
 def tree_argv(argv: list[str], tree: Path, folder: Path, out: Path) -> list[str]:
-    """``argv`` with its ``--config`` slice written again by ``tree``'s own code into ``out``
+    """``argv`` with its config slice written again by ``tree``'s own code into ``out``
     (a revision from before ``rtvcore/settings/`` reads only its own slice format)."""
-    if "--config" not in argv or not (tree / "rtvcore" / "step_config.py").is_file():
+    slices = [k for k, a in enumerate(argv) if a.endswith(".json") and "config" in Path(a).parts]
+    if not slices or not (tree / "rtvcore" / "step_config.py").is_file():
         return argv
-    i = argv.index("--config") + 1
+    i = slices[0]              # after --config, or rtv points' positional config
     path = Path(argv[i])
     parts = path.parts[path.parts.index("config") + 1:]
     step, item = (parts[0][:-5], "") if len(parts) == 1 else (parts[0], parts[1][:-5])

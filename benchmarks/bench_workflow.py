@@ -42,6 +42,11 @@ def study_config(n_views: int, sun_jobs: str, states: int | None = None) -> dict
     """The default study cut down to its illuminance grid and ``n_views`` one-direction views;
     ``states``: each window group's diffusing states (0: the groups open all year)."""
     cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    # as measured since the benchmark exists: LM-83 blinds, no sunlight assessment (the default
+    # study's glare rule and EN 17037 sunlight came later)
+    cfg["outputs"].pop("sunlight_exposure", None)
+    for g in cfg["window_groups"]:
+        g["rule"] = "lm83"
     if states is not None:
         for g in cfg["window_groups"]:
             g.pop("shade_transmittance", None)
