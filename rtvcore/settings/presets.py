@@ -21,17 +21,11 @@ dense reference's rays per hour; measured at 3 bounces with one sky rendering:
 with 8 bounces and :func:`~rtvcore.sampling.samplers.render_again` about 1.3 %, not rerun),
 ``high`` the measured ``budget_0.032`` setting with the grid's samples raised.
 
-Bounces: Russian roulette ends paths after 5 interactions (``EngineSettings.rr_depth``),
-so a bounce cap above that costs little, and the cap is the only bias (the light of the
-bounces beyond it).  Measured under a CIE overcast sky against converged ``rtrace -I -aa 0
--as 0 -ab 12`` (``benchmarks/bench_bounces.py``): the mean of 27 office grid points reads
--4.0 / -1.6 / -0.7 / -0.0 / +0.2 % at 3 / 4 / 5 / 6 / 8 bounces; 7 and 9 m from the window
-of a 10 m deep ``genbox`` room (reflectance 0.5) -16 / -20 % at 3, -3 / -4 % at 8 (Radiance
-itself -0.3 / -2.5 % at -ab 9, -4 / -2 % at -ab 7), -1 / -0 % at 12.  CPU time against 3
-bounces: a grid job +17 / +20 / +21 %, a view's sun lightfields +13 / +19 / +26 % at 6 / 8 /
-12.  So ``default`` has 8 (was 3: the back of deep rooms read dark) and ``high`` 12;
-``quick`` keeps 2, a draft setting: -9 % on the office grid, -23 / -32 % at 7 / 9 m in the
-deep room (4 bounces would cost +28 % per grid job, +36 % per view's sun lightfields).
+Bounces: Russian roulette ends paths after 5 interactions (``EngineSettings.rr_depth``), so a
+bounce cap above that costs little, and the cap is the only bias (the light of the bounces
+beyond it, which the back of a deep room misses most): ``default`` has 8, ``high`` 12, and
+``quick`` keeps 2 as a draft setting. What each reads against converged Radiance and what it
+costs: docs/measurements.md, "Bounces and overcast view Ev" (``benchmarks/bench_bounces.py``).
 """
 
 from __future__ import annotations
