@@ -14,6 +14,7 @@ and the schema as a table of keys (:func:`config_docs`, written to
 from __future__ import annotations
 
 import copy
+import functools
 import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -28,10 +29,15 @@ if TYPE_CHECKING:   # jsonschema is imported where a config is validated, not by
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
 
-def load_schema() -> dict:
-    """The configuration JSON schema as a dict."""
+@functools.lru_cache(maxsize=1)
+def _parsed_schema() -> dict:
     with open(SCHEMA_PATH) as f:
         return yaml.safe_load(f)
+
+
+def load_schema() -> dict:
+    """The configuration JSON schema as a dict (a copy: the file is parsed once per process)."""
+    return copy.deepcopy(_parsed_schema())
 
 
 def _key(path) -> str:
