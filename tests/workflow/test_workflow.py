@@ -328,10 +328,31 @@ def test_cluster_generic_executor_with_a_fake_scheduler(tmp_path):
     assert "rule study_config" not in submitted and "rule step_config" not in submitted
 
 
+def plan_without_weather(tmp_path: Path, cfg: dict, name: str):
+    """A dry run (``-n --quiet rules``) of ``cfg`` whose weather file is not weather at all:
+    planning reads none (it would again in every cluster job). Returns (process, seconds)."""
+    import time
+    folder = workdir(tmp_path)
+    (folder / "garbage.epw").write_text("not a weather file\n")
+    cfg["weather"]["file"] = "garbage.epw"
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    t = time.perf_counter()
+    proc = run(folder, "-n", "--quiet", "rules", configfile=path)
+    return proc, time.perf_counter() - t
+
+
+def planned_grid_sizes(cfg: dict) -> dict[str, int]:
+    """Points per grid of a study config, as the workflow plans them."""
+    from rtvcore.job_plan import grid_sizes
+    from rtvcore.settings.config import validate_config
+    from rtvcore.settings.study import study_settings
+    return grid_sizes(study_settings(validate_config(cfg)).grids)
+
+
 def test_whole_building_dry_run_plans_quickly(tmp_path):
     """10 floors x ~2000 points x 20 views: planned in under a minute with fewer than 10^4 jobs,
     without reading the weather file at planning time."""
-    import time
     with open(REPO / "config" / "config.yaml") as f:
         cfg = yaml.safe_load(f)
     cfg["study"] = "building"
@@ -340,24 +361,12 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     cfg["views"] = [{"name": f"v{k:02d}", "position": [1 + k, 2, 1.2 + 3.5 * (k % 10)],
                      "directions": [[0, -1, 0], [1, 0, 0]]} for k in range(20)]
     cfg["outputs"]["images"] = []
-    folder = workdir(tmp_path)
-    # planning reads no weather (it would again in every cluster job): a file that is not
-    # weather at all plans fine
-    (folder / "garbage.epw").write_text("not a weather file\n")
-    cfg["weather"]["file"] = "garbage.epw"
-    path = tmp_path / "building.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    t = time.perf_counter()
-    proc = run(folder, "-n", "--quiet", "rules", configfile=path)
-    elapsed = time.perf_counter() - t
+    proc, elapsed = plan_without_weather(tmp_path, cfg, "building")
     jobs = scheduled(proc)
     total = sum(jobs.values())
     assert total < 10_000 and elapsed < 60, (total, elapsed)
     assert jobs["sample_view_suns"] == 20   # chunks.sun_jobs auto: 20 view points fill 2 cores
-    from rtvcore.job_plan import grid_sizes
-    from rtvcore.settings.config import validate_config
-    from rtvcore.settings.study import study_settings
-    assert min(grid_sizes(study_settings(validate_config(cfg)).grids).values()) >= 1900
+    assert min(planned_grid_sizes(cfg).values()) >= 1900
 
 
 def test_auto_sun_jobs_split_a_point_only_to_fill_the_workers(tmp_path):
@@ -382,7 +391,6 @@ def test_auto_sun_jobs_split_a_point_only_to_fill_the_workers(tmp_path):
 
 def test_lightfield_floor_plans_in_seconds(tmp_path):
     """A 2000-point x 4-direction lightfield floor: planned in seconds, every job small."""
-    import time
     with open(REPO / "config" / "config.yaml") as f:
         cfg = yaml.safe_load(f)
     cfg["study"] = "glarefloor"
@@ -391,18 +399,9 @@ def test_lightfield_floor_plans_in_seconds(tmp_path):
     cfg["views"], cfg["outputs"]["images"] = [], []
     for g in cfg["window_groups"]:      # no views: no glare rule
         g["rule"] = "lm83"
-    folder = workdir(tmp_path)
-    (folder / "garbage.epw").write_text("not a weather file\n")
-    cfg["weather"]["file"] = "garbage.epw"
-    path = tmp_path / "floor.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    t = time.perf_counter()
-    jobs = scheduled(run(folder, "-n", "--quiet", "rules", configfile=path))
-    elapsed = time.perf_counter() - t
-    from rtvcore.job_plan import grid_sizes
-    from rtvcore.settings.config import validate_config
-    from rtvcore.settings.study import study_settings
-    n = grid_sizes(study_settings(validate_config(cfg)).grids)["floor"]
+    proc, elapsed = plan_without_weather(tmp_path, cfg, "floor")
+    jobs = scheduled(proc)
+    n = planned_grid_sizes(cfg)["floor"]
     chunks = -(-n // 16)   # chunks.lightfield_points default
     assert n >= 1900 and elapsed < 30, (n, elapsed)
     assert jobs["glare_grid_sky"] == chunks and jobs["glare_grid_chunk"] == chunks
