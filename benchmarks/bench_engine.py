@@ -1,7 +1,7 @@
 """Sky daylight coefficients for the default grid: Embree engine against rcontrib at equal noise.
 
 Usage: python benchmarks/bench_engine.py [--runs 3] [--samples 1024] [--bounces 3] [--mf 4]
-       [--scene office|box] [--portals]
+       [--scene office|box] [--portals] [--record engine]
 
 Both engines compute illuminance coefficients (MF sky + ground) for the 212
 points of the default study (``--scene box``: the genbox-style 5 x 10 x 3 m side-lit room of
@@ -80,6 +80,53 @@ def time_at_noise(points, noise: float) -> tuple[float, bool]:
     return float(np.exp(lt[i[0]] + slope * (x - ln[i[0]]))), False
 
 
+#: the runs' table: the printed columns, noise in %, rays and Mrays/s empty for rcontrib
+RUN_COLUMNS = ["engine", "samples", "CPU [s]", "rays", "Mrays/s", "noise [%]", "time x noise^2"]
+#: each ladder at rcontrib's noise (and at 1 % noise)
+EQUAL_COLUMNS = ["ladder", "rcontrib noise [%]", "rcontrib CPU [s]", "CPU at rcontrib's noise [s]",
+                 "how", "x faster at equal noise", "x at equal samples", "CPU for 1 % noise [s]",
+                 "how (1 %)"]
+#: the shading overhead
+BARE_COLUMNS = ["rays", "bare intersection CPU [s]", "engine total CPU [s]",
+                "shading overhead [x intersection]"]
+
+
+def run_row(name: str, samples: int, t: float, noise: float, rays: int) -> list:
+    """A row of :data:`RUN_COLUMNS` from a run's median (CPU s, noise, rays)."""
+    return [name, samples, t, rays or None, rays / t / 1e6 if rays else None, 100 * noise,
+            t * (100 * noise) ** 2]
+
+
+def _run_line(row: list) -> str:
+    name, k, t, rays, rate, nz, tn2 = row
+    rate = f"{rate:8.2f}" if rays else f"{'-':>8}"
+    return f"{name:>10} {k:>8} {t:>9.3f} {rays if rays else '-':>9} {rate} {nz:>6.2f}% {tn2:>15.1f}"
+
+
+def _how(inside: bool) -> str:
+    return "interpolated" if inside else "extrapolated"
+
+
+def _equal_line(row: list) -> str:
+    name, nz, t_rc, t_equal, how, x_noise, x_samples, t_one, how_one = row
+    return (f"{name}: at rcontrib's noise ({nz:.2f} %): rcontrib {t_rc:.3f} s, {t_equal:.3f} s "
+            f"({how}): {x_noise:.2f}x faster at equal noise; {x_samples:.2f}x at equal samples; "
+            f"1 % noise in {t_one:.3f} s ({how_one})")
+
+
+def default_notes(args, n_points: int) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    scene = ("the default office's grid" if args.scene == "office" else
+             "the side-lit box room of `rtvcore.validation.box_room` (0.61 m floor grid)")
+    return (f"Sky daylight coefficients (MF {args.mf} sky + ground) of {n_points} points of "
+            f"{scene}, {args.bounces} bounces: our Embree engine on a ladder of sample counts "
+            f"against `rcontrib` at {args.samples} samples. Noise: mean absolute relative "
+            "difference of the illuminance under a CIE overcast sky from the same engine's own "
+            f"reference at {16 * args.samples} samples; ours interpolated to rcontrib's noise "
+            f"(log time against log noise); CPU times, medians of {args.runs} interleaved runs"
+            + (", a second Embree ladder with `sky_portals` on" if args.portals else "") + ".")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
@@ -89,6 +136,9 @@ def main() -> None:
     ap.add_argument("--scene", choices=("office", "box"), default="office")
     ap.add_argument("--portals", action="store_true",
                     help="also an Embree ladder with sky_portals (portal estimates of the sky)")
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
     study = DefaultStudy()
     cfg = study.cfg
@@ -138,37 +188,36 @@ def main() -> None:
     rc = med[("radiance", args.samples)]
     emb = {k: med[("embree", k)] for k in ladder}
 
-    print(f"sky coefficients, {len(pos)} points, MF {args.mf}, {args.bounces} bounces, median of "
-          f"{args.runs} runs; noise against the engine's own {16 * args.samples}-sample reference "
-          f"(Embree reference / Radiance reference: {100 * bias:+.2f} % mean)")
+    title = (f"sky coefficients, {len(pos)} points, MF {args.mf}, {args.bounces} bounces, median "
+             f"of {args.runs} runs; noise against the engine's own {16 * args.samples}-sample "
+             f"reference (Embree reference / Radiance reference: {100 * bias:+.2f} % mean)")
+    print(title)
     if args.portals:
         pb = np.mean(refs["portals"][0] / refs["embree"][0] - 1)
         print(f"(reference with portals / without: {100 * pb:+.2f} % mean, "
               f"{100 * np.mean(np.abs(refs['portals'][0] / refs['embree'][0] - 1)):.2f} % mean |.|)")
     print(f"{'engine':>10} {'samples':>8} {'CPU [s]':>9} {'rays':>9} {'Mrays/s':>8} {'noise':>7} "
           f"{'time x noise^2':>15}")
-    rows = [("rcontrib", args.samples, *rc)] + [(name, k, *med[(name, k)])
-                                                for name, lad in ladders.items() for k in lad]
-    for name, k, t, nz, rays in rows:
-        rate = f"{rays / t / 1e6:8.2f}" if rays else f"{'-':>8}"
-        print(f"{name:>10} {k:>8} {t:>9.3f} {rays if rays else '-':>9} {rate} {100 * nz:>6.2f}% "
-              f"{t * (100 * nz) ** 2:>15.1f}")
+    runs_rows = [run_row("rcontrib", args.samples, *rc)] + [
+        run_row(name, k, *med[(name, k)]) for name, lad in ladders.items() for k in lad]
+    for row in runs_rows:
+        print(_run_line(row))
     print()
+    equal_rows = []
     for name, lad in ladders.items():
         t_equal, inside = time_at_noise([med[(name, k)] for k in lad], rc[1])
         t_one, one_inside = time_at_noise([med[(name, k)] for k in lad], 0.01)
-        how = "interpolated" if inside else "extrapolated"
-        print(f"{name}: at rcontrib's noise ({100 * rc[1]:.2f} %): rcontrib {rc[0]:.3f} s, "
-              f"{t_equal:.3f} s ({how}): {rc[0] / t_equal:.2f}x faster at equal noise; "
-              f"{rc[0] / med[(name, args.samples)][0]:.2f}x at equal samples; 1 % noise in "
-              f"{t_one:.3f} s ({'interpolated' if one_inside else 'extrapolated'})")
+        equal_rows.append([name, 100 * rc[1], rc[0], t_equal, _how(inside), rc[0] / t_equal,
+                           rc[0] / med[(name, args.samples)][0], t_one, _how(one_inside)])
+        print(_equal_line(equal_rows[-1]))
 
     # what sky_portals "auto" (the default) picks for this grid, seed by seed
     from rtvcore.engine.portals import choose_portals
     picks = [choose_portals(make_engine("embree", scene, dataclasses.replace(
         settings(args.samples, seed=1 + run), sky_portals="auto")), pos, nrm) for run in range(args.runs)]
+    pick_rows = [[1 + run, "on" if on else "off", g] for run, (on, g) in enumerate(picks)]
     print(f"sky_portals auto (pilot, {args.runs} seeds): "
-          + ", ".join(f"{'on' if on else 'off'} (gain {g:.2f})" for on, g in picks) + "\n")
+          + ", ".join(f"{on} (gain {g:.2f})" for _, on, g in pick_rows) + "\n")
 
     # bare intersection of the same number of rays from the same points
     eng = make_engine("embree", scene, settings(args.samples))
@@ -186,8 +235,19 @@ def main() -> None:
             eng._embree.run(o32[a:a + step], d32[a:a + step], output=1)
         bare.append(cpu_time() - t)
     b = statistics.median(bare)
-    print(f"bare embreex intersection of the same {n} rays: {b:.3f} s; engine total "
-          f"{t_engine:.3f} s; shading overhead {(t_engine - b) / b:.2f}x the intersection time")
+    bare_rows = [[n, b, t_engine, (t_engine - b) / b]]
+    print("bare embreex intersection of the same {} rays: {:.3f} s; engine total {:.3f} s; "
+          "shading overhead {:.2f}x the intersection time".format(*bare_rows[0]))
+    if args.record:
+        from results import record, table
+        record(args.record, f"Sky daylight coefficients: Embree engine against rcontrib at equal "
+               f"noise ({args.scene})",
+               [table(title, RUN_COLUMNS, runs_rows),
+                table("at rcontrib's noise", EQUAL_COLUMNS, equal_rows),
+                table(f"sky_portals auto (pilot, {args.runs} seeds)", ["seed", "portals", "gain"],
+                      pick_rows),
+                table("bare embreex intersection of the same rays", BARE_COLUMNS, bare_rows)],
+               args.notes or default_notes(args, len(pos)))
 
 
 if __name__ == "__main__":

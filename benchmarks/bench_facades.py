@@ -37,9 +37,15 @@ WEATHER = REPO / "config" / "weather" / "USA_NJ_McGuire.AFB.724096_TMY3.epw"
 RADIANCE_OPTIONS = ("-st", "0")
 
 
+def spread(hours: np.ndarray, n: int) -> np.ndarray:
+    """At most ``n`` of ``hours`` spread evenly over them."""
+    return hours[np.linspace(0, len(hours) - 1, min(n, len(hours))).astype(int)] if len(hours) else hours
+
+
 def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int,
              reference: pd.DataFrame | None = None, patch_sky: bool = False,
-             bounces: int | None = None) -> pd.DataFrame:
+             bounces: int | None = None, hours_by: str = "images",
+             converged: tuple[int, int] | None = None, overrides: dict | None = None) -> pd.DataFrame:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.settings.presets import accuracy_settings
@@ -59,8 +65,8 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
     for name, text in case_files(case, folder).items():
         (folder / name).write_text(text)
     weather = read_epw(WEATHER)
-    cfg = {"accuracy": {"preset": preset, **({"bounces": bounces} if bounces else {})},
-           "sky": {"mf": 4}}
+    cfg = {"accuracy": {"preset": preset, **({"bounces": bounces} if bounces else {}),
+                        **(overrides or {})}, "sky": {"mf": 4}}
     sky = build_sky(weather, 4)
     eng = make_engine("embree", compile_scene([str(path)]), engine_settings(cfg))
     sel_case, by_image = selection_case(case)
@@ -78,41 +84,66 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
             _, _, vis = select.mirror_discs(p, sky.sun_direction[hours])
         else:
             vis = select.disc_view(p, sky.sun_direction[hours])[1][:, None]
-        cand = hours[(vis.max(axis=1) > 0.5) & (weather.dni[hours] > 200)]
-        sel = cand[np.linspace(0, len(cand) - 1, min(n_hours, len(cand))).astype(int)] if len(cand) else cand
+        seen = vis.max(axis=1) > 0.5
+        cand = hours[seen & (weather.dni[hours] > 200)]
+        # an earlier run's rpict rows of this case and view: their hours (same case text,
+        # weather, preset), only ours recomputed
+        old = None if reference is None else reference[(reference.case == case)
+                                                       & (reference.view == view)].set_index("hour")
+        by = "stored" if old is not None and len(old) else hours_by
+        if by == "stored":
+            cand = np.sort(old.index.to_numpy())
+        elif by == "in_range":     # sunny hours, first those the case's selection picks
+            cand = hours[weather.dni[hours] > 100]
         t = time.perf_counter()
         lf = make_point_lightfield(view, p, sampling.sample_sky(eng, p, ls))
         sky.suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
-        need = np.unique(sky.suns.hour_sun[sel])
+        # (the default's suns those of its hours alone: a sun's field is as it was measured)
+        need = np.unique(sky.suns.hour_sun[cand if by == "in_range" else spread(cand, n_hours)])
         need = need[need >= 0]
         for j, sf in zip(need, sampling.sample_suns(eng, p, sky.suns.directions[need], lf.sky, ls)):
             lf.suns[int(j)] = sf
-        ours = annual_view_glare(lf, sky, vd[None], up, hours=sel,
-                                 **sun_discs(eng, p, sky.sun_direction[sel], sky.direct_normal[sel]))
+
+        def glare(hs):
+            return annual_view_glare(lf, sky, vd[None], up, hours=hs,
+                                     **sun_discs(eng, p, sky.sun_direction[hs], sky.direct_normal[hs]))
+        if by == "in_range":
+            d = glare(cand)["dgp"][0]
+            ok = (d >= 0.25) & (d <= 0.75)
+            first = cand[ok & seen[np.searchsorted(hours, cand)]]
+            rest = np.setdiff1d(cand[ok], first)
+            cand = np.concatenate([spread(first, n_hours), spread(rest, n_hours - min(n_hours, len(first)))])
+            cand.sort()
+        sel = spread(cand, n_hours)
+        ours = glare(sel)
         t_ours = time.perf_counter() - t
-        # the same sun and sky as ours: gendaylit -L with the sky's illuminances
-        old = None if reference is None else reference[(reference.case == case)
-                                                       & (reference.view == view)].set_index("hour")
-        if old is not None and set(sel.tolist()) <= set(old.index):
-            # the earlier run's rpict rows of the same hours (same case text, weather, preset)
+        if by == "stored":
             ref = pd.DataFrame({"ev_image": old.loc[sel, "ev_ref"].to_numpy(),
                                 "ev": old.loc[sel, "ev_rtrace"].to_numpy(),
                                 "dgp": old.loc[sel, "dgp_ref"].to_numpy()})
             cost = {"t_rpict": [0.0]}
+            pictures = False
         else:
+            pictures = True
+        if pictures or converged:
             sky_rows = [(sky.sun_direction[h], float(sky.direct_normal[h]),
                          float(sky.diffuse_horizontal[h])) for h in sel]
-            ref, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
+            new, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
                                       eng.settings.bounces, 0.2, workdir=folder,
                                       resolution=resolution, photometric=True,
                                       options=RADIANCE_OPTIONS, mf=sky.mf,
                                       patch_skies=[sky.patch_luminance[h] for h in sel]
-                                      if patch_sky else None)
+                                      if patch_sky else None, converged=converged,
+                                      pictures=pictures)
+            ref = new if pictures else ref.assign(**{k: new[k].to_numpy() for k in
+                                                     ("ev_converged", "ev_converged_se")})
         for i, h in enumerate(sel):
             r = ref.iloc[i]
             rows.append({"case": case, "view": view, "hour": int(h), "ev": ours["ev"][0, i],
                          "dgp": ours["dgp"][0, i], "ev_ref": r["ev_image"], "ev_rtrace": r["ev"],
-                         "dgp_ref": r["dgp"]})
+                         "dgp_ref": r["dgp"],
+                         **({k: r[k] for k in ("ev_converged", "ev_converged_se")}
+                            if converged else {})})
         print(f"{case} {view}: {len(sel)} hours, ours {t_ours:.1f} s, rpict {sum(cost['t_rpict']):.1f} s",
               file=sys.stderr, flush=True)
     return pd.DataFrame(rows)
@@ -139,6 +170,26 @@ def summary_rows(df: pd.DataFrame) -> list[list]:
     return rows
 
 
+#: columns of the Ev table against the converged rtrace -I (``--converged``)
+CONVERGED_COLUMNS = ["case", "hours", "ours: mean error %", "ours: rel. MAE %",
+                     "picture: mean error %", "rtrace -I (cached): mean error %",
+                     "converged: mean standard error %"]
+
+
+def converged_rows(df: pd.DataFrame) -> list[list]:
+    """Per case: ours, the picture's Ev and the cached rtrace -I's against the converged Ev
+    (mean signed and mean absolute relative errors), and the converged Ev's own standard error."""
+    rows = []
+    for case, g in df.groupby("case", sort=False):
+        c = g.ev_converged
+        rows.append([case, len(g), float(100 * (g.ev / c - 1).mean()),
+                     float(100 * (np.abs(g.ev / c - 1)).mean()),
+                     float(100 * (g.ev_ref / c - 1).mean()),
+                     float(100 * (g.ev_rtrace / c - 1).mean()),
+                     float(100 * (g.ev_converged_se / c).mean())])
+    return rows
+
+
 def summary(df: pd.DataFrame) -> str:
     lines = ["| case | hours | DGP MAE | DGP mean error | Ev rel. MAE | hours in [0.25, 0.75] | "
              "DGP MAE | DGP mean error | Ev rel. MAE |", "|---|---|---|---|---|---|---|---|---|"]
@@ -147,6 +198,23 @@ def summary(df: pd.DataFrame) -> str:
                  in (r[1:5], r[5:9])]
         lines.append(f"| {r[0]} | " + " | ".join(parts) + " |")
     return "\n".join(lines)
+
+
+def labelled_rows(entry: str) -> pd.DataFrame:
+    """The rows of an earlier ``--csv``: ``PATH``, or ``LABEL=PATH`` whose cases are then
+    summarised as ``case (LABEL)`` (one case measured against several references)."""
+    label, _, path = entry.rpartition("=")
+    df = pd.read_csv(path)
+    if label:
+        df["case"] = df["case"] + f" ({label})"
+    return df
+
+
+def accuracy_override(text: str) -> tuple[str, object]:
+    """``KEY=VALUE`` of ``--accuracy``: the value as YAML reads it (a number, a word)."""
+    import yaml
+    key, _, value = text.partition("=")
+    return key, yaml.safe_load(value)
 
 
 def main() -> None:
@@ -159,35 +227,59 @@ def main() -> None:
     ap.add_argument("--bounces", type=int, help="diffuse bounces of both sides (ours and rpict's "
                     "-ab) instead of the preset's: a shade that scatters both ways makes the "
                     "reference's ambient tree costly at 8")
+    ap.add_argument("--hours-by", choices=("images", "in_range"), default="images",
+                    help="the hours: sunny ones whose sun the case shows (its image in the facade, "
+                         "or seen through the window), or sunny ones (DNI > 100 W/m2) whose DGP "
+                         "(ours) is in [0.25, 0.75], those first")
+    ap.add_argument("--converged", nargs=2, type=int, metavar=("AD", "REPEATS"),
+                    help="add the view's Ev by rtrace -I without the ambient cache (-aa 0, AD "
+                         "divisions, mean of REPEATS traces; with --reference-csv only that is "
+                         "run): the reference both Radiance figures approximate")
+    ap.add_argument("--accuracy", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="accuracy settings over the preset's (e.g. sky_budget=0.032)")
     ap.add_argument("--csv", help="write the rows here")
     ap.add_argument("--md", help="write the table here (markdown, with the command)")
     ap.add_argument("--sky", choices=("gendaylit", "patches"), default="gendaylit",
                     help="the reference's sky: gendaylit -L of the same illuminances, or the "
                          "study's own patch sky (the renderers compared alone)")
-    ap.add_argument("--reference-csv", help="take the rpict rows of the same case, view and hour "
+    ap.add_argument("--reference-csv", help="take the hours and rpict rows of each case and view "
                                             "from this earlier --csv (only ours is recomputed)")
-    ap.add_argument("--from-csv", nargs="+", help="summarise these rows (of earlier --csv runs) "
-                                                    "instead of running")
+    ap.add_argument("--from-csv", nargs="+", metavar="[LABEL=]PATH",
+                    help="summarise these rows (of earlier --csv runs) instead of running; a "
+                         "LABEL is added to the case names")
     ap.add_argument("--record", help="record the table as docs/results/<name>.json (and rewrite "
                                      "docs/validation.md)")
     ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     a = ap.parse_args()
+    from results import table as result_table
     if a.from_csv:
-        df = pd.concat([pd.read_csv(f) for f in a.from_csv], ignore_index=True)
+        df = pd.concat([labelled_rows(f) for f in a.from_csv], ignore_index=True)
     else:
         with tempfile.TemporaryDirectory() as tmp:
             ref = pd.read_csv(a.reference_csv) if a.reference_csv else None
             df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution, ref,
-                                     a.sky == "patches", a.bounces) for c in a.cases],
+                                     a.sky == "patches", a.bounces, a.hours_by,
+                                     tuple(a.converged) if a.converged else None,
+                                     dict(accuracy_override(x) for x in a.accuracy))
+                            for c in a.cases],
                            ignore_index=True)
     if a.csv:
         df.to_csv(a.csv, index=False)
     table = summary(df)
+    tables = [result_table("", SUMMARY_COLUMNS, summary_rows(df))]
+    if "ev_converged" in df:
+        crow = converged_rows(df)
+        tables.append(result_table("Ev against rtrace -I without the ambient cache",
+                                   CONVERGED_COLUMNS, crow))
+        table += ("\n\nEv against rtrace -I without the ambient cache:\n\n| "
+                  + " | ".join(CONVERGED_COLUMNS) + " |\n|" + "---|" * len(CONVERGED_COLUMNS)
+                  + "".join(f"\n| {r[0]} | {r[1]} | " + " | ".join(f"{x:+.2f}" for x in r[2:]) + " |"
+                            for r in crow))
     print(table)
     if a.record:
-        from results import record, table as result_table
+        from results import record
         record(a.record, f"Facade and glazing cases: annual view glare against rpict + evalglare "
-               f"({a.record})", [result_table("", SUMMARY_COLUMNS, summary_rows(df))],
+               f"({a.record})", tables,
                a.notes or (f"Preset {a.preset}{f', {a.bounces} bounces' if a.bounces else ''}, "
                            f"{a.resolution} x {a.resolution} fisheyes, {a.sky} sky; the cases "
                            "are `rtvcore/validation/facade_cases.py`; Ev against the picture's "

@@ -15,7 +15,8 @@ resolution and bounces, one jittered sample per pixel:
 - ``disc``: the illuminance of the drawn disc at the eye against the beam rtrace
   computes along the disc (``RadianceEngine.disc_view``).
 
-Run single-process: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_fisheye.py``.
+Run single-process: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_fisheye.py
+[--size N] [--samples N] [--scenes office box] [--only NAME] [--oversample N] [--record fisheye]``.
 """
 
 from __future__ import annotations
@@ -62,6 +63,36 @@ def pictures(study: DefaultStudy):
         yield "box", "box", np.array(pos, float), name, np.array(d, float), m, day, hour, angle
 
 
+#: the printed table's columns, the disc's "ours / rtrace" cell as two columns
+COLUMNS = ["scene", "picture", "ours [s]", "rpict [s]", "L ratio", "DGP ours", "DGP rpict", "dDGP",
+           "L ratio (no disc)", "dDGP (no disc)", "disc Ev ours [lx]", "disc Ev rtrace [lx]"]
+#: the worst of the pictures
+WORST_COLUMNS = ["max abs(L ratio - 1)", "max abs(dDGP) without the disc",
+                 "max disc Ev error [%]"]
+
+
+def _line(row: list) -> str:
+    label, name, t_ours, t_ref, ratio, g, gr, ddgp, ratio_n, ddgp_n, e_disc, e_ref = row
+    disc_txt = "-" if e_disc is None else f"{e_disc:.0f} / {e_ref:.0f}"
+    return (f"| {label} | {name} | {t_ours:.1f} | {t_ref:.1f} | {ratio:.3f} | {g:.3f} | "
+            f"{gr:.3f} | {ddgp:+.3f} | {ratio_n:.3f} | {ddgp_n:+.3f} | {disc_txt} |")
+
+
+def default_notes(args, size: int, samples: int, bounces: int) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    scenes = {"office": "the default study's configured pictures (`outputs.images`)",
+              "box": "the side-lit box room of `rtvcore.validation.box_room` at a winter noon and "
+                     "a March morning"}
+    return (f"Fisheyes traced per pixel ({size} px, {samples} paths per pixel, {bounces} bounces) "
+            "against `rpict` of the same view, hour and sky (the sky as the study writes it, the "
+            "trade-off reference's ambient settings, one jittered sample per pixel"
+            + (f", the sun seen at {args.oversample} x the size, averaged down"
+               if args.oversample > 1 else "")
+            + f") on {' and '.join(scenes[s] for s in scenes if s in args.scenes)}; DGP from "
+            "`evalglare -d` of rpict's picture, the disc's illuminance against the beam `rtrace` "
+            "computes along it.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, help="pixels (default: the study's image_size)")
@@ -70,6 +101,9 @@ def main() -> None:
     ap.add_argument("--only", nargs="+", help="pictures whose name contains one of these")
     ap.add_argument("--oversample", type=int, default=1,
                     help="rpict at N x the size, averaged down (the disc by area)")
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
     study = DefaultStudy()
     cfg, sky = study.cfg, study.sky
@@ -89,6 +123,7 @@ def main() -> None:
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     worst = {"ratio": 0.0, "ddgp": 0.0, "disc": 0.0}
+    rows = []
     for k, (label, view, pos, dname, d, m, day, hour, angle) in enumerate(pictures(study)):
         name = f"{view} {dname} {m:02d}{day:02d}_{hour:02d}" + (" 360" if angle == 360 else "")
         if label not in args.scenes or (args.only and not any(o in name for o in args.only)):
@@ -121,19 +156,26 @@ def main() -> None:
         dirs, om = fisheye_directions(size, size, pv)
         fwd = pv["vd"] / np.linalg.norm(pv["vd"])
         e_disc = float((disc * om * np.maximum(dirs @ fwd, 0)).sum())
-        disc_txt = "-"
+        disc_ev = [None, None]
         if e_disc > 0:
             tr, vis = RadianceEngine(files[label]).disc_view(pos, sun[None])
             e_ref = dni * float(tr[0] * vis[0]) * max(float(sun @ fwd), 0.0)
-            disc_txt = f"{e_disc:.0f} / {e_ref:.0f}"
+            disc_ev = [e_disc, e_ref]
             worst["disc"] = max(worst["disc"], abs(e_disc / e_ref - 1))
-        print(f"| {label} | {name} | {t_ours:.1f} | {t_ref:.1f} | {ratio:.3f} | {g['dgp']:.3f} | "
-              f"{gr['dgp']:.3f} | {g['dgp'] - gr['dgp']:+.3f} | {ratio_n:.3f} | "
-              f"{gn['dgp'] - grn['dgp']:+.3f} | {disc_txt} |", flush=True)
+        rows.append([label, name, t_ours, t_ref, ratio, g["dgp"], gr["dgp"], g["dgp"] - gr["dgp"],
+                     ratio_n, gn["dgp"] - grn["dgp"], *disc_ev])
+        print(_line(rows[-1]), flush=True)
         worst["ratio"] = max(worst["ratio"], abs(ratio - 1), abs(ratio_n - 1))
         worst["ddgp"] = max(worst["ddgp"], abs(gn["dgp"] - grn["dgp"]))
-    print(f"worst: |L ratio - 1| {worst['ratio']:.3f}, "
-          f"|dDGP| without the disc {worst['ddgp']:.3f}, disc Ev {100 * worst['disc']:.1f} %")
+    worst_rows = [[worst["ratio"], worst["ddgp"], 100 * worst["disc"]]]
+    print("worst: |L ratio - 1| {:.3f}, |dDGP| without the disc {:.3f}, disc Ev {:.1f} %"
+          .format(*worst_rows[0]))
+    if args.record:
+        from results import record, table
+        record(args.record, "Fisheye images against rpict",
+               [table(f"size {size}, samples {samples}, bounces {bounces}, mf {cfg['sky']['mf']}",
+                      COLUMNS, rows), table("worst", WORST_COLUMNS, worst_rows)],
+               args.notes or default_notes(args, size, samples, bounces))
 
 
 if __name__ == "__main__":

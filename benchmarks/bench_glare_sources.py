@@ -17,6 +17,7 @@ window directions of two view points:
 Needs the lightfields of a finished run (``snakemake ... --config "accuracy={'preset': 'quick'}"``)::
 
     PYTHONPATH=. python benchmarks/bench_glare_sources.py results/office_default [--reuse-radiance]
+        [--record glare_sources]
 
 (``--reuse-radiance``: take the Radiance and picture columns from the last run's CSV.)
 The annual ``evalglare`` definition keeps every peak alone (``peak_groups=False``); the column
@@ -25,9 +26,9 @@ The annual ``evalglare`` definition keeps every peak alone (``peak_groups=False`
 
 from __future__ import annotations
 
+import argparse
 import json
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -70,8 +71,64 @@ def _evalglare(path: Path, env) -> dict:
     return dict(zip(names.split(","), (float(v) for v in values.split())))
 
 
-def main(run_dir: str, reuse: bool = False) -> None:
-    run = Path(run_dir)
+#: the summary's columns: mean and max absolute differences from evalglare on the picture
+SUMMARY_COLUMNS = ["hours", "n", "glare sources", "DGP MAD", "DGP max", "UGR MAD", "UGR max"]
+#: the definitions the summary compares with evalglare
+KINDS = ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_evalglare_raster",
+         "lf_evalglare_grouped", "lf_samples")
+#: the cost's columns: the annual evaluation of one view, then the sample graph
+COST_COLUMNS = ["view", "directions", "hours", "sources", "pass", "time [s]"]
+GRAPH_COLUMNS = ["samples", "neighbour pairs", "time [s]"]
+
+
+def summary_rows(table: pd.DataFrame) -> list[list]:
+    """Per hour selection and glare-source definition: rows of :data:`SUMMARY_COLUMNS`."""
+    # the lightfield sees a sun disc at the window's edge that the picture's pixels miss in one
+    # hour (the same for every definition: a disc-visibility difference, not a source definition)
+    lf_ok = (table["dgp_lf_samples"] - table["dgp_evalglare"]).abs() < 0.2
+    sun = table["max_lum_image"] > 1e6
+    rows = []
+    for label, sel in (("all", np.ones(len(table), bool)), ("all but disc-visibility outliers", lf_ok),
+                       ("  sun in view", lf_ok & sun), ("  no sun in view", lf_ok & ~sun)):
+        x = table[sel]
+        for kind in KINDS:
+            dd = (x[f"dgp_{kind}"] - x["dgp_evalglare"]).abs()
+            du = (x[f"ugr_{kind}"] - x["ugr_evalglare"]).abs()
+            rows.append([label, len(x), kind, dd.mean(), dd.max(), du.mean(), du.max()])
+    return rows
+
+
+def _summary_line(row: list) -> str:
+    return ("{:34s} {:2d} {:21s} DGP MAD {:.4f} max {:.4f} | UGR MAD {:.2f} max {:.2f}"
+            .format(*row))
+
+
+def case_rows(table: pd.DataFrame) -> tuple[list[str], list[list]]:
+    """The per-hour table as recorded: its columns (luminance with its unit) and rows."""
+    columns = ["max_lum_image [cd/m2]" if c == "max_lum_image" else c for c in table.columns]
+    return columns, table.astype(object).values.tolist()
+
+
+def default_notes(run: Path) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    return (f"The annual path's glare sources on the lightfields of the study `{run.name}` "
+            "(`hourly_view_metrics` with `sources=\"evalglare\"`, grouped on the exact sample "
+            "graph and on the annual path's coarse fisheye, and with `sources=\"samples\"`), and "
+            "the picture's own pixels through `glare_metrics` (evalglare's sources; every pixel "
+            f"above 2000 cd/m2 a source), against `evalglare -d` on `rpict` {RPICT_RESOLUTION} x "
+            f"{RPICT_RESOLUTION} 180 deg fisheyes (the scene's .rad, the hour's `gendaylit` sky, "
+            f"the preset's bounces) for {len(CASES)} hours of the views' window directions (sun "
+            "in view, sun not in view, overcast, low light); then the cost of the annual "
+            "evaluation of both definitions for one view.")
+
+
+def compare(run: Path, reuse: bool = False) -> list[tuple]:
+    """The hours, the summary and the cost, printed.
+
+    Returns
+    -------
+    (title, columns, rows) of each table
+    """
     old = pd.read_csv(run / "bench_glare_sources.csv") if reuse else None
     cfg = json.loads((run / "study.json").read_text())
     scene = Scene.read(run / "scene.h5")
@@ -145,34 +202,48 @@ def main(run_dir: str, reuse: bool = False) -> None:
     table.to_csv(run / "bench_glare_sources.csv", index=False)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(table.round(3).to_string(index=False))
-    # the lightfield sees a sun disc at the window's edge that the picture's pixels miss in one
-    # hour (the same for every definition: a disc-visibility difference, not a source definition)
-    lf_ok = (table["dgp_lf_samples"] - table["dgp_evalglare"]).abs() < 0.2
-    sun = table["max_lum_image"] > 1e6
-    for label, sel in (("all", np.ones(len(table), bool)), ("all but disc-visibility outliers", lf_ok),
-                       ("  sun in view", lf_ok & sun), ("  no sun in view", lf_ok & ~sun)):
-        x = table[sel]
-        for kind in ("img_evalglare_def", "img_samples_def", "lf_evalglare", "lf_evalglare_raster",
-                     "lf_evalglare_grouped", "lf_samples"):
-            dd = (x[f"dgp_{kind}"] - x["dgp_evalglare"]).abs()
-            du = (x[f"ugr_{kind}"] - x["ugr_evalglare"]).abs()
-            print(f"{label:34s} {len(x):2d} {kind:21s} DGP MAD {dd.mean():.4f} max {dd.max():.4f} | "
-                  f"UGR MAD {du.mean():.2f} max {du.max():.2f}")
+    summary = summary_rows(table)
+    for row in summary:
+        print(_summary_line(row))
     # cost: all analysis hours of one view direction, both definitions
     view = "west_desk"
     i = views.names.index(view)
     dirs = views.directions[views.direction_view == i]
     disc = eng.disc_view(views.positions[i], sky.sun_direction[sky.analysis_hours])
-    for s in ("samples", "evalglare", "samples", "evalglare"):   # twice: warm caches, then measure
+    cost = []   # twice: warm caches, then measure
+    for k, s in enumerate(("samples", "evalglare", "samples", "evalglare")):
         t0 = time.perf_counter()
         annual_view_glare(fields[view], sky, dirs, views.up[i], disc=disc, sources=s)
-        print(f"annual {view} {len(dirs)} directions x {len(sky.analysis_hours)} h, sources={s}: "
-              f"{time.perf_counter() - t0:.1f} s")
+        cost.append([view, len(dirs), len(sky.analysis_hours), s, "warm-up" if k < 2 else "measured",
+                     time.perf_counter() - t0])
+        print("annual {} {} directions x {} h, sources={}: {:.1f} s".format(*cost[-1][:4], cost[-1][5]))
     d, *_ = fields[view].view_sphere(None)
     t0 = time.perf_counter()
     g = sample_graph(d)
-    print(f"sample graph of the sky view sphere ({len(d)} samples, {len(g.touch)} neighbour pairs): "
-          f"{time.perf_counter() - t0:.2f} s")
+    graph = [[len(d), len(g.touch), time.perf_counter() - t0]]
+    print("sample graph of the sky view sphere ({} samples, {} neighbour pairs): {:.2f} s"
+          .format(*graph[0]))
+    return [("per hour: DGP and UGR of each definition", *case_rows(table)),
+            ("mean (max) absolute difference from evalglare on the picture", SUMMARY_COLUMNS, summary),
+            (f"cost: all analysis hours of {view}", COST_COLUMNS, cost),
+            ("sample graph of the sky view sphere", GRAPH_COLUMNS, graph)]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", nargs="?", default="results/office_default",
+                    help="results/<study> of a finished run (its lightfields)")
+    ap.add_argument("--reuse-radiance", action="store_true",
+                    help="take the Radiance and picture columns from the last run's CSV")
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    args = ap.parse_args()
+    tables = compare(Path(args.run), args.reuse_radiance)
+    if args.record:
+        from results import record, table
+        record(args.record, f"Annual glare sources against evalglare ({Path(args.run).name})",
+               [table(*t) for t in tables], args.notes or default_notes(Path(args.run)))
 
 
 def glare_from_picture_samples(pic):
@@ -187,5 +258,4 @@ def glare_from_picture_samples(pic):
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    main(args[0] if args else "results/office_default", "--reuse-radiance" in sys.argv)
+    main()

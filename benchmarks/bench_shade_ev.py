@@ -12,8 +12,8 @@ shaded glazing a Radiance ``trans`` (:func:`bench_shade_glare.shade_material`), 
 own patch sky.
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_shade_ev.py --variant as_is
-matte_louvers --states south both --hours 1694 6614 37 [--view-sun-spacing 0.5]`` (about 10 s
-per row).
+matte_louvers --states south both --hours 1694 6614 37 [--view-sun-spacing 0.5] [--record shade_ev]``
+(about 10 s per row).
 """
 
 from __future__ import annotations
@@ -54,6 +54,27 @@ def reference_text(text: str, states: str) -> str:
     return text.replace(GLASS_SOUTH, shade_material("glass_south")).replace(GLASS_WEST, west)
 
 
+#: the printed table's columns, the reference's standard error a column of its own
+COLUMNS = ["office", "closed", "hour", "DNI [lx]", "ours Ev [lx]", "rtrace Ev [lx]",
+           "rtrace standard error [lx]", "ours / ref"]
+
+
+def _line(row: list) -> str:
+    variant, states, h, dni, ev, ref, se, ratio = row
+    return f"| {variant} | {states} | {h} | {dni:.0f} | {ev:.0f} | {ref:.0f} +- {se:.0f} | {ratio:.3f} |"
+
+
+def default_notes(args, spacing: float) -> str:
+    """What the recorded table compares (from the module's docstring)."""
+    return ("View Ev at the default office's south desk looking at the window with closed "
+            "diffusing shades: ours (the workflow's view path, `operated_view_glare`: a lightfield "
+            f"sampled with the shaded engine, each hour's sun discs; view suns every {spacing:g} "
+            "deg) against `rtrace -I -ab 9 -ad 2048 -aa 0` averaged over "
+            f"{args.repeats} traces of the same scene with the shaded glazing a Radiance `trans`, "
+            "on the study's own patch sky; office variants "
+            f"{', '.join(args.variant)}, closed groups {', '.join(args.states)}.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variant", nargs="+", default=["as_is"])
@@ -61,6 +82,9 @@ def main() -> None:
     ap.add_argument("--hours", nargs="+", type=int, default=[1694, 6614, 37])
     ap.add_argument("--view-sun-spacing", type=float, default=None)
     ap.add_argument("--repeats", type=int, default=24)
+    ap.add_argument("--record", help="record the table as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
 
     from rtvcore.engine import make_engine
@@ -96,6 +120,7 @@ def main() -> None:
           f"at the window, rtrace -I -ab 9 -ad 2048 -aa 0 x {args.repeats}\n")
     print("| office | closed | hour | DNI [lx] | ours Ev [lx] | rtrace Ev [lx] | ours / ref |")
     print("|---|---|---:|---:|---:|---:|---:|")
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         for variant in args.variant:
@@ -123,8 +148,16 @@ def main() -> None:
                                                repeats=args.repeats,
                                                env={**env, "RAYPATH": f"{folder}:{env.get('RAYPATH', '.')}"})
                     ref = 179.0 * m[0]
-                    print(f"| {variant} | {states} | {h} | {float(sky.direct_normal[h]):.0f} | "
-                          f"{ev:.0f} | {ref:.0f} +- {179 * se[0]:.0f} | {ev / ref:.3f} |", flush=True)
+                    rows.append([variant, states, int(h), float(sky.direct_normal[h]), ev, ref,
+                                 179 * se[0], ev / ref])
+                    print(_line(rows[-1]), flush=True)
+    if args.record:
+        from results import record, table
+        spacing = accuracy_settings(cfg).view_sun_spacing
+        record(args.record, "View Ev with closed diffusing shades against a converged rtrace -I",
+               [table(f"south desk looking at the window, view suns every {spacing:g} deg",
+                      COLUMNS, rows)],
+               args.notes or default_notes(args, spacing))
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ lightfield sampled with both shades closed: what the sum of one-group fields lea
 (light through one group reflected by the other group's shade).
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_shade_glare.py [--hours 8]
-[--resolution 512] [--csv docs/shade_glare.csv]`` (about 10 min at 8 hours).
+[--resolution 512] [--csv docs/shade_glare.csv] [--record shade_glare]`` (about 10 min at 8 hours).
 """
 
 from __future__ import annotations
@@ -79,12 +79,63 @@ def select_hours(sky, eng, p, n: int) -> np.ndarray:
     return np.sort(np.concatenate([pick(sunny, k), pick(dull, n - k)]))
 
 
+#: part 1's table: ours against rpict + evalglare (Ev: rtrace -I) per scene and view
+ONE_GROUP_TITLE = "One group closed: ours against rpict + evalglare (rtrace -I Ev)"
+ONE_GROUP_COLUMNS = ["scene", "view", "hours", "Ev ours / ref (mean)", "Ev rel. MAE [%]", "DGP MAE",
+                     "DGP mean error"]
+#: part 2's table: the superposed one-group fields against a field sampled with both closed
+BOTH_TITLE = ("Both office groups closed: the superposed one-group fields against a field sampled "
+              "with both closed")
+BOTH_COLUMNS = ["view", "hours", "Ev superposed / sampled (mean)", "Ev rel. MAE [%]", "DGP MAE",
+                "DGP mean error"]
+
+
+def one_group_rows(df: pd.DataFrame) -> list[list]:
+    """Part 1's rows (:data:`ONE_GROUP_COLUMNS`) from the hours' rows."""
+    rows = []
+    for (scene, view), g in df.groupby(["scene", "view"], sort=False):
+        e = g.dgp - g.dgp_ref
+        rows.append([scene, view, len(g), g.ev.mean() / g.ev_ref.mean(),
+                     100 * (np.abs(g.ev - g.ev_ref) / g.ev_ref).mean(), np.abs(e).mean(), e.mean()])
+    return rows
+
+
+def both_rows(two: pd.DataFrame) -> list[list]:
+    """Part 2's rows (:data:`BOTH_COLUMNS`) from the hours' rows."""
+    rows = []
+    for view, g in two.groupby("view", sort=False):
+        e = g.dgp - g.dgp_both
+        rows.append([view, len(g), g.ev.mean() / g.ev_both.mean(),
+                     100 * (np.abs(g.ev - g.ev_both) / g.ev_both).mean(), np.abs(e).mean(), e.mean()])
+    return rows
+
+
+def _line(row: list) -> str:
+    *labels, ratio, rel, mae, me = row
+    return "| " + " | ".join(map(str, labels)) + f" | {ratio:.3f} | {rel:.1f} % | {mae:.4f} | {me:+.4f} |"
+
+
+def default_notes(args) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    return (f"Annual view glare (preset {args.preset}, {args.hours} hours per view) with one window "
+            "group's diffusing shade closed (5 % transmittance, 0.4 reflectance): the workflow's "
+            "`operated_view_glare` against Radiance rendering the same scene with that glazing a "
+            f"`trans` of the same transmittance and reflectance (rpict {args.resolution} x "
+            f"{args.resolution} fisheye + `evalglare -d`, `rtrace -I` for Ev, the study's own "
+            "patch sky), on the genbox-style south room of `rtvcore.validation.facade_cases` and "
+            "the default office (south closed, west open); and, in the office, both groups closed: "
+            "the superposed one-group fields against a lightfield sampled with both shades closed.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hours", type=int, default=8)
     ap.add_argument("--resolution", type=int, default=512)
     ap.add_argument("--preset", default="default")
     ap.add_argument("--csv", type=Path)
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
 
     from rtvcore.engine import make_engine
@@ -159,27 +210,26 @@ def main() -> None:
                                                 "ev": sup["ev"][0], "dgp": sup["dgp"][0],
                                                 "ev_both": ref2["ev"][0], "dgp_both": ref2["dgp"][0]}))
     df = pd.DataFrame(rows)
-    print("\n## One group closed: ours against rpict + evalglare (rtrace -I Ev)\n")
+    print(f"\n## {ONE_GROUP_TITLE}\n")
     print("| scene | view | hours | Ev ours / ref (mean) | Ev rel. MAE | DGP MAE | DGP mean error |")
     print("|---|---|---:|---:|---:|---:|---:|")
-    for (scene, view), g in df.groupby(["scene", "view"], sort=False):
-        e = g.dgp - g.dgp_ref
-        print(f"| {scene} | {view} | {len(g)} | {g.ev.mean() / g.ev_ref.mean():.3f} | "
-              f"{100 * (np.abs(g.ev - g.ev_ref) / g.ev_ref).mean():.1f} % | "
-              f"{np.abs(e).mean():.4f} | {e.mean():+.4f} |")
+    tables = [(ONE_GROUP_TITLE, ONE_GROUP_COLUMNS, one_group_rows(df))]
+    for row in tables[-1][2]:
+        print(_line(row))
     if parts2:
         two = pd.concat(parts2)
-        print("\n## Both office groups closed: the superposed one-group fields against a field "
-              "sampled with both closed\n")
+        print(f"\n## {BOTH_TITLE}\n")
         print("| view | hours | Ev superposed / sampled (mean) | Ev rel. MAE | DGP MAE | DGP mean error |")
         print("|---|---:|---:|---:|---:|---:|")
-        for view, g in two.groupby("view", sort=False):
-            e = g.dgp - g.dgp_both
-            print(f"| {view} | {len(g)} | {g.ev.mean() / g.ev_both.mean():.3f} | "
-                  f"{100 * (np.abs(g.ev - g.ev_both) / g.ev_both).mean():.1f} % | "
-                  f"{np.abs(e).mean():.4f} | {e.mean():+.4f} |")
+        tables.append((BOTH_TITLE, BOTH_COLUMNS, both_rows(two)))
+        for row in tables[-1][2]:
+            print(_line(row))
     if args.csv:
         df.to_csv(args.csv, index=False)
+    if args.record:
+        from results import record, table
+        record(args.record, "Glare with the shades operated against rpict + evalglare",
+               [table(*t) for t in tables], args.notes or default_notes(args))
 
 
 if __name__ == "__main__":

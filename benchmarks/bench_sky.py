@@ -1,6 +1,6 @@
 """Annual sky: rtvcore against Radiance gendaymtx, accuracy and time, side by side.
 
-Usage: python benchmarks/bench_sky.py [--runs 5] [--epw FILE]
+Usage: python benchmarks/bench_sky.py [--runs 5] [--epw FILE] [--record sky]
 
 Prints (1) agreement of the horizontal illuminance and patch luminances with
 ``gendaymtx -s`` for MF 1, 2 and 4 (dew point averaged over 3 hours as
@@ -40,11 +40,26 @@ def run_gendaymtx(epw: Path, mf: int, out: Path, sky_only: bool = True) -> float
     return time.perf_counter() - t
 
 
-def accuracy(epw: Path, tmp: Path) -> None:
+#: the accuracy table's columns (the printed ones, with their units)
+ACCURACY_COLUMNS = ["MF", "dew point", "E_h within 1% [% of hours]", "E_h median [%]",
+                    "patch abs(dL) median [%]", "p90 [%]", "ground median [%]"]
+#: the timing table's columns
+TIMING_COLUMNS = ["gendaymtx -m 4 -of [s]", "rtvcore build [s]", "ratio",
+                  "build + write .smx [s]", "ratio with write"]
+
+
+def accuracy(epw: Path, tmp: Path) -> list[list]:
+    """Agreement with ``gendaymtx -s`` per MF and dew-point averaging, printed row by row.
+
+    Returns
+    -------
+    rows of :data:`ACCURACY_COLUMNS`
+    """
     w = read_epw(epw)
-    print(f"accuracy against gendaymtx -s ({epw.name}, hours with DHI > 50 W/m2)")
+    print(accuracy_title(epw))
     print(f"{'MF':>3} {'dew point':>10} {'E_h within 1%':>14} {'E_h median':>11} "
           f"{'patch |dL| median':>18} {'p90':>7} {'ground median':>14}")
+    rows = []
     for mf in (1, 2, 4):
         run_gendaymtx(epw, mf, tmp / "g.smx")
         ref = rgb_to_luminance(read_matrix(tmp / "g.smx")).T
@@ -57,12 +72,29 @@ def accuracy(epw: Path, tmp: Path) -> None:
             pl = np.abs(ours[ok, 1:] / ref[ok, 1:] - 1)
             g = ours[ok, 0] / ref[ok, 0] - 1
             label = "3 h mean" if hours == 3 else "hourly"
-            print(f"{mf:>3} {label:>10} {100 * np.mean(np.abs(rel) < 0.01):>13.1f}% "
-                  f"{100 * np.median(rel):>10.3f}% {100 * np.median(pl):>17.3f}% "
-                  f"{100 * np.percentile(pl, 90):>6.2f}% {100 * np.median(g):>13.3f}%")
+            rows.append([mf, label, 100 * np.mean(np.abs(rel) < 0.01), 100 * np.median(rel),
+                         100 * np.median(pl), 100 * np.percentile(pl, 90), 100 * np.median(g)])
+            print(_accuracy_line(rows[-1]))
+    return rows
 
 
-def timing(epw: Path, tmp: Path, runs: int) -> None:
+def accuracy_title(epw: Path) -> str:
+    return f"accuracy against gendaymtx -s ({epw.name}, hours with DHI > 50 W/m2)"
+
+
+def _accuracy_line(row: list) -> str:
+    mf, label, within, med, pl, p90, g = row
+    return (f"{mf:>3} {label:>10} {within:>13.1f}% {med:>10.3f}% {pl:>17.3f}% {p90:>6.2f}% "
+            f"{g:>13.3f}%")
+
+
+def timing(epw: Path, tmp: Path, runs: int) -> list[list]:
+    """Median wall times of an annual MF 4 sky, ours against ``gendaymtx``, printed.
+
+    Returns
+    -------
+    one row of :data:`TIMING_COLUMNS`
+    """
     ref_t, our_t, our_w = [], [], []
     for _ in range(runs):
         ref_t.append(run_gendaymtx(epw, 4, tmp / "g4.smx", sky_only=False))
@@ -72,22 +104,47 @@ def timing(epw: Path, tmp: Path, runs: int) -> None:
         sky.write_smx(tmp / "ours.smx", with_sun=True)
         our_w.append(time.perf_counter() - t)
     r, o, ow = statistics.median(ref_t), statistics.median(our_t), statistics.median(our_w)
-    print(f"\nannual MF 4 sky, 8760 hours, median of {runs} runs (wall time)")
+    rows = [[r, o, o / r, ow, ow / r]]
+    print(f"\n{timing_title(runs)}")
     print(f"{'gendaymtx -m 4 -of [s]':>24} {'rtvcore build [s]':>18} {'ratio':>6} "
           f"{'build + write .smx [s]':>23} {'ratio':>6}")
-    print(f"{r:>24.3f} {o:>18.3f} {o / r:>6.2f} {ow:>23.3f} {ow / r:>6.2f}")
+    print("{:>24.3f} {:>18.3f} {:>6.2f} {:>23.3f} {:>6.2f}".format(*rows[0]))
     print("(rtvcore includes reading the EPW with pvlib, NREL SPA, representative suns and the"
           " schedule; gendaymtx reads the EPW itself and uses Radiance's sun.c)")
+    return rows
+
+
+def timing_title(runs: int) -> str:
+    return f"annual MF 4 sky, 8760 hours, median of {runs} runs (wall time)"
+
+
+def default_notes(epw: Path, runs: int) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    return (f"Our annual sky (`build_sky`) against Radiance's `gendaymtx -s` on `{epw.name}`: "
+            "horizontal illuminance and patch luminances for MF 1, 2 and 4 in the hours with DHI "
+            "> 50 W/m2, with the dew point averaged over 3 hours as gendaymtx does and hourly; "
+            f"then the median wall time of {runs} runs of an annual MF 4 sky (`gendaymtx -m 4 "
+            "-of` against `build_sky`, alone and with writing the .smx), ours including reading "
+            "the EPW, the solar positions, the representative suns and the schedule.")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--epw", type=Path, default=DEFAULT_EPW)
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        accuracy(args.epw, Path(d))
-        timing(args.epw, Path(d), args.runs)
+        acc = accuracy(args.epw, Path(d))
+        tim = timing(args.epw, Path(d), args.runs)
+    if args.record:
+        from results import record, table
+        record(args.record, "Annual skies against gendaymtx",
+               [table(accuracy_title(args.epw), ACCURACY_COLUMNS, acc),
+                table(timing_title(args.runs), TIMING_COLUMNS, tim)],
+               args.notes or default_notes(args.epw, args.runs))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """A 2000-point LM-83 grid: rtvcore against a Radiance two-phase run, side by side in one run.
 
-Usage: python benchmarks/bench_two_phase.py [--spacing 0.2] [--samples 1024]
+Usage: python benchmarks/bench_two_phase.py [--spacing 0.2] [--samples 1024] [--record two_phase]
 
 Radiance, as consultants do it: daylight coefficients from rcontrib with the
 rfluxmtx sky receivers (ground + Reinhart MF patches), multiplied by a
@@ -92,6 +92,23 @@ def metrics(total, beam):
             total.mean())
 
 
+#: the printed table's columns (its first, the method's, has no heading when printed)
+COLUMNS = ["run", "time [s]", "sDA [%]", "ASE [%]", "mean E [lx]"]
+
+
+def default_notes(args, n_points: int, n_hours: int) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    scene = ("the default office" if args.scene == "office" else
+             "the side-lit box room of `rtvcore.validation.box_room` (5 x 10 x 3 m, one south window)")
+    return (f"A {n_points}-point LM-83 grid over {scene} at {args.spacing} m spacing, MF 1, "
+            f"{args.samples} samples, {args.bounces} bounces, {n_hours} hours, blinds open: "
+            "rtvcore's grid step (daylight coefficients, the exact hourly beam, the reflected sun "
+            f"per 6 deg representative sun, {args.sun_samples} paths per point) against a Radiance "
+            "two-phase run (rcontrib with rfluxmtx's sky receivers x gendaymtx, sun in 4 patches, "
+            "with dctimestep; a zero-bounce rcontrib over the representative suns for ASE), wall "
+            "times of one run each.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--spacing", type=float, default=0.2)
@@ -100,6 +117,9 @@ def main() -> None:
     ap.add_argument("--sun-samples", type=int, default=256,
                     help="paths per point and representative sun for the reflected sun")
     ap.add_argument("--scene", choices=("office", "box"), default="office")
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     cfg = study.cfg
@@ -120,12 +140,20 @@ def main() -> None:
     if args.scene == "box":
         shutil.rmtree(box.parent)
     m_r, m_o = metrics(tot_r, beam_r), metrics(tot_o, beam_o)
-    print(f"{args.scene}: {len(pos)} points, MF 1, {args.samples} samples, {args.bounces} bounces, "
-          f"{len(sky.analysis_hours)} hours, blinds open")
+    title = (f"{args.scene}: {len(pos)} points, MF 1, {args.samples} samples, {args.bounces} "
+             f"bounces, {len(sky.analysis_hours)} hours, blinds open")
+    rows = [["Radiance two-phase", t_rad, *m_r], ["rtvcore", t_our, *m_o]]
+    print(title)
     print(f"{'':>24} {'time [s]':>9} {'sDA [%]':>8} {'ASE [%]':>8} {'mean E [lx]':>12}")
-    print(f"{'Radiance two-phase':>24} {t_rad:>9.1f} {m_r[0]:>8.1f} {m_r[1]:>8.1f} {m_r[2]:>12.0f}")
-    print(f"{'rtvcore':>24} {t_our:>9.1f} {m_o[0]:>8.1f} {m_o[1]:>8.1f} {m_o[2]:>12.0f}")
+    for row in rows:
+        print("{:>24} {:>9.1f} {:>8.1f} {:>8.1f} {:>12.0f}".format(*row))
     print(f"ratio Radiance / rtvcore time: {t_rad / t_our:.2f}")
+    if args.record:
+        from results import record, table
+        record(args.record, f"An LM-83 grid against a Radiance two-phase run ({args.scene})",
+               [table(title, COLUMNS, rows),
+                table("", ["ratio Radiance / rtvcore time"], [[t_rad / t_our]])],
+               args.notes or default_notes(args, len(pos), len(sky.analysis_hours)))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """The LM-83 grid against Radiance's two-phase at equal hourly accuracy, both against a reference.
 
 Usage: OPENBLAS_NUM_THREADS=1 python benchmarks/bench_two_phase_accuracy.py [--scene office|box]
+       [--record two_phase_accuracy]
 
 ``bench_two_phase.py`` compares the two at equal settings; a consultant's question is the
 time to reach a given hourly accuracy.  Here each method runs on the whole grid at several
@@ -47,6 +48,52 @@ def _errors(total, ref, sunny) -> tuple[float, float]:
     return 100 * d.sum() / ref.sum(), 100 * d[:, sunny].sum() / ref[:, sunny].sum()
 
 
+#: the runs' table (the reference's row without time and errors)
+COLUMNS = ["method", "samples", "time [s]", "hourly NMAE [%]", "sunny hours NMAE [%]", "sDA [%]",
+           "ASE [%]"]
+#: each two-phase run against rtvcore's cheapest run at least as accurate
+EQUAL_COLUMNS = ["two-phase samples", "two-phase NMAE [%]", "rtvcore samples", "rtvcore NMAE [%]",
+                 "time ratio rtvcore / Radiance"]
+
+
+def equal_accuracy(rows: list[tuple]) -> list[list]:
+    """Per Radiance run (rows of :data:`COLUMNS`): rtvcore's cheapest run at least as accurate,
+    as rows of :data:`EQUAL_COLUMNS` (None where none is)."""
+    ourrows = [r for r in rows if r[0].startswith("rtvcore")]
+    out = []
+    for r in rows:
+        if not r[0].startswith("Radiance"):
+            continue
+        ok = [o for o in ourrows if o[3] <= r[3]]
+        best = min(ok, key=lambda o: o[2]) if ok else None
+        out.append([r[1], r[3], best[1], best[3], best[2] / r[2]] if best else
+                   [r[1], r[3], None, None, None])
+    return out
+
+
+def _equal_line(row: list) -> str:
+    rad, rad_err, ours, our_err, ratio = row
+    if ours is None:
+        return f"two-phase {rad} (NMAE {rad_err:.2f} %): no rtvcore run as accurate"
+    return (f"equal accuracy to two-phase {rad} (NMAE {rad_err:.2f} %): rtvcore {ours} "
+            f"(NMAE {our_err:.2f} %), time ratio rtvcore / Radiance {ratio:.2f}")
+
+
+def default_notes(args, n_points: int, n_compared: int, n_hours: int) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    scene = ("the default office" if args.scene == "office" else
+             "the side-lit box room of `rtvcore.validation.box_room`")
+    return (f"The LM-83 grid of {scene} ({n_points} points, {args.spacing} m), MF 1, "
+            f"{args.bounces} bounces, {n_hours} hours, blinds open: a Radiance two-phase run "
+            "(rcontrib + gendaymtx with the sun in 4 patches + dctimestep, direct sun per "
+            "representative sun for ASE) and rtvcore's grid step at several sample counts (wall "
+            f"time of each whole run), their hourly illuminance at {n_compared} points against a "
+            f"Radiance reference (rcontrib sky coefficients at {args.ref_samples} samples, "
+            f"`rtrace -I` per representative sun at {args.ref_sun_samples}, each hour's exact "
+            "beam from `rcontrib -ab 0`); NMAE: sum |E - E_ref| / sum E_ref over the points and "
+            "hours.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scene", choices=("office", "box"), default="office")
@@ -58,6 +105,9 @@ def main() -> None:
                     help="sky samples:sun paths of rtvcore's runs")
     ap.add_argument("--ref-samples", type=int, default=16384)
     ap.add_argument("--ref-sun-samples", type=int, default=2048)
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     cfg = study.cfg
@@ -105,22 +155,23 @@ def main() -> None:
     if tmp_scene is not None:
         shutil.rmtree(tmp_scene)
 
-    print(f"\n| method | samples | time [s] | hourly NMAE [%] | sunny hours NMAE [%] | sDA [%] "
-          f"| ASE [%] |\n|---|---|---|---|---|---|---|\n| reference | {args.ref_samples} / "
-          f"{args.ref_sun_samples} | | | | {m_ref[0]:.1f} | {m_ref[1]:.1f} |")
+    reference = ["reference", f"{args.ref_samples} / {args.ref_sun_samples}", None, None, None,
+                 *m_ref[:2]]
+    print(f"\n| {' | '.join(COLUMNS)} |\n|---|---|---|---|---|---|---|\n| {reference[0]} | "
+          f"{reference[1]} | | | | {reference[5]:.1f} | {reference[6]:.1f} |")
     for r in rows:
         print(f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.2f} | {r[4]:.2f} | {r[5]:.1f} | {r[6]:.1f} |")
-    ourrows = [r for r in rows if r[0].startswith("rtvcore")]
-    for r in rows:
-        if not r[0].startswith("Radiance"):
-            continue
-        ok = [o for o in ourrows if o[3] <= r[3]]
-        if ok:
-            best = min(ok, key=lambda o: o[2])
-            print(f"equal accuracy to two-phase {r[1]} (NMAE {r[3]:.2f} %): rtvcore {best[1]} "
-                  f"(NMAE {best[3]:.2f} %), time ratio rtvcore / Radiance {best[2] / r[2]:.2f}")
-        else:
-            print(f"two-phase {r[1]} (NMAE {r[3]:.2f} %): no rtvcore run as accurate")
+    equal = equal_accuracy(rows)
+    for row in equal:
+        print(_equal_line(row))
+    if args.record:
+        from results import record, table
+        record(args.record, f"The LM-83 grid against Radiance's two-phase at equal hourly "
+               f"accuracy ({args.scene})",
+               [table("", COLUMNS, [reference, *rows]),
+                table("equal accuracy: rtvcore's cheapest run at least as accurate", EQUAL_COLUMNS,
+                      equal)],
+               args.notes or default_notes(args, len(pos), len(sample), len(sky.analysis_hours)))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """View Ev under a CIE overcast sky: sky lightfield, the same engine's sensor, rtrace -I.
 
 Usage: python benchmarks/bench_view_ev.py [--bounces 3] [--seeds 1 2 3 4] [--ab 4 5]
-       [--repeats 64] [--scenes box office] [--gensky]
+       [--repeats 64] [--scenes box office] [--gensky] [--record view_ev]
 
 For view points of the side-lit box room (:mod:`rtvcore.validation.box_room`) and of
 the default office, per view direction: Ev of the sky lightfield (``sample_sky`` with the
@@ -60,6 +60,54 @@ def lightfield_ev(engine, point, direction, settings, sky_vector) -> float:
     return float(np.sum(np.where(cos > 0, om * cos * (sky.coefficients @ sky_vector), 0.0)))
 
 
+def columns(args) -> list[str]:
+    """The views' table: the printed line's values, deviations and standard errors in %."""
+    cols = ["scene", "point", "direction", "sensor", "sensor +- [%]"]
+    cols += [f"lightfield - sensor, seed {seed} [%]" for seed in args.seeds]
+    cols += ["lightfield - sensor, mean [%]", "lightfield time each [s]"]
+    for ab in args.ab:
+        cols += [f"rtrace -ab {ab}", f"rtrace -ab {ab} +- [%]", f"sensor - rtrace -ab {ab} [%]"]
+    if args.gensky:
+        cols += [f"gensky -c -ab {max(args.ab)}", "gensky -c +- [%]",
+                 "gensky -c - sharp horizon [%]"]
+    return cols
+
+
+def _point(x: np.ndarray) -> str:
+    """A point or direction as recorded: ``(2.5, 7.0, 1.2)``."""
+    return str(tuple(float(v) for v in x))
+
+
+def _view_line(view: str, row: list, args) -> str:
+    """A row of :func:`columns` as printed, ``view`` its point and direction."""
+    _, _, _, ref, sd, *rest = row
+    n = len(args.seeds)
+    dev, (mean, t), rest = rest[:n], rest[n:n + 2], rest[n + 2:]
+    line = (f"  {view}: sensor {ref:.5g} (+-{sd:.1f}%), "
+            f"lightfield - sensor {' '.join(f'{x:+.1f}%' for x in dev)} (mean {mean:+.1f}%, "
+            f"{t:.2f} s each)")
+    for ab in args.ab:
+        m, se, d, rest = *rest[:3], rest[3:]
+        line += f"; rtrace -ab {ab} {m:.5g} (+-{se:.1f}%): sensor {d:+.1f}%"
+    if args.gensky:
+        g, gse, d = rest
+        line += f"; gensky -c {g:.5g} (+-{gse:.1f}%): {d:+.1f}% of the sharp horizon"
+    return line
+
+
+def default_notes(args) -> str:
+    """What the recorded tables compare (from the module's docstring)."""
+    scenes = {"box": "the side-lit box room of `rtvcore.validation.box_room`",
+              "office": "the default office"}
+    return ("View Ev under a CIE overcast sky with a sharp horizon at view points of "
+            f"{' and '.join(scenes[s] for s in scenes if s in args.scenes)}, "
+            f"{args.bounces} bounces: the sky lightfield (`sample_sky` with the default preset's "
+            "sampler, Voronoi solid angles; one lightfield per seed) against the same engine's "
+            "dense sensor (4 x 16384 paths), and that sensor against `rtrace -I -aa 0 -as 0` "
+            f"(mean of {args.repeats} traces at -ad 2048) at -ab {', '.join(map(str, args.ab))}"
+            + ("; also `gensky -c` against the sharp horizon" if args.gensky else "") + ".")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--bounces", type=int, default=3)
@@ -68,12 +116,15 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=64)
     ap.add_argument("--scenes", nargs="+", default=["box", "office"], choices=list(VIEWS))
     ap.add_argument("--gensky", action="store_true")
+    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
+                                     "docs/validation.md)")
+    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
     args = ap.parse_args()
     st = DefaultStudy()
     cfg = st.cfg
     sky_vector = overcast_vector(4)
     env = radiance_bin_env()
-    devs = []
+    devs, rows = [], []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         (tmp / "sky.rad").write_text(overcast_sky_description(0.2, tmp))
@@ -109,19 +160,27 @@ def main() -> None:
                 t = (time.perf_counter() - t) / len(args.seeds)
                 dev = np.array(evs) / ref - 1
                 devs.append(dev)
-                line = (f"  {tuple(pt)} -> {tuple(vd)}: sensor {ref:.5g} (+-{sens.std(ddof=1) / 2 / ref:.1%}), "
-                        f"lightfield - sensor {' '.join(f'{x:+.1%}' for x in dev)} (mean {dev.mean():+.1%}, "
-                        f"{t:.2f} s each)")
+                row = [name, _point(pt), _point(vd), ref, 100 * (sens.std(ddof=1) / 2 / ref),
+                       *(100 * x for x in dev), 100 * dev.mean(), t]
                 for ab in args.ab:
                     m, se = rtrace_illuminance(octree, pt[None], vd[None], ab, repeats=args.repeats, env=env)
-                    line += f"; rtrace -ab {ab} {m[0]:.5g} (+-{se[0] / m[0]:.1%}): sensor {ref / m[0] - 1:+.1%}"
+                    row += [m[0], 100 * (se[0] / m[0]), 100 * (ref / m[0] - 1)]
                 if args.gensky:
                     g, gse = rtrace_illuminance(tmp / f"{name}_gensky.oct", pt[None], vd[None], max(args.ab),
                                                 repeats=args.repeats, env=env)
-                    line += f"; gensky -c {g[0]:.5g} (+-{gse[0] / g[0]:.1%}): {g[0] / m[0] - 1:+.1%} of the sharp horizon"
-                print(line, flush=True)
+                    row += [g[0], 100 * (gse[0] / g[0]), 100 * (g[0] / m[0] - 1)]
+                rows.append(row)
+                print(_view_line(f"{tuple(pt)} -> {tuple(vd)}", row, args), flush=True)
     a = np.concatenate(devs)
-    print(f"all views and seeds: lightfield - sensor mean {a.mean():+.2%}, mean |.| {np.abs(a).mean():.2%}")
+    overall = [[100 * a.mean(), 100 * np.abs(a).mean()]]
+    print("all views and seeds: lightfield - sensor mean {:+.2f}%, mean |.| {:.2f}%".format(*overall[0]))
+    if args.record:
+        from results import record, table
+        record(args.record, "View Ev under a CIE overcast sky: sky lightfield, sensor, rtrace -I",
+               [table(f"bounces {args.bounces}", columns(args), rows),
+                table("all views and seeds", ["lightfield - sensor, mean [%]",
+                                              "lightfield - sensor, mean abs. [%]"], overall)],
+               args.notes or default_notes(args))
 
 
 if __name__ == "__main__":

@@ -34,8 +34,8 @@ class EngineSettings:
         Random seed; the same seed and inputs give the same result.
     rr_depth : int
         Interactions (diffuse and specular) after which Russian roulette may end paths;
-        5 leaves the first three diffuse bounces whole (measured: rr 3 raised the noise
-        at equal time by 1.5-2x, benchmarks/bench_engine.py).
+        5 leaves the first three diffuse bounces whole, which carry most of the light (an
+        earlier cut costs more noise at equal time than it saves; benchmarks/bench_engine.py).
     max_specular : int
         Specular interactions allowed on top of the diffuse bounces (``-lr``).
     batch_paths : int

@@ -151,7 +151,7 @@ class EmbreeEngine(EngineQueries):
                                    self.material_index, scene.materials, scene.curved_triangles())
         self._image_first = self.images.plane_of >= 0
         #: planes of rough reflectors whose sun lobe each hour's own sun traces for views
-        self.lobe_planes, self.lobe_alpha = lobe_planes(
+        self.lobe_planes, self.lobe_alpha, self.lobe_transmission = lobe_planes(
             scene.vertices, scene.triangles, self.normals, self.material_index, scene.materials,
             self.settings.view_sun_spacing, scene.curved_triangles())
         self._lobe_first = self.lobe_planes.plane_of >= 0
@@ -1068,11 +1068,12 @@ class EmbreeEngine(EngineQueries):
                            suns, rays)
 
     def glossy_lobes(self, origin, suns, dni=None):
-        """Each sun's glossy lobe in the rough planar reflectors of ``self.lobe_planes`` seen
+        """Each sun's glossy lobe in the rough planar surfaces of ``self.lobe_planes`` seen
         from one point, as source samples (:func:`rtvcore.engine.glossy_images.glossy_lobes`):
         directions (k, m, 3), solid angles (k, m) [sr], luminance per unit direct-normal
         illuminance (k, m) [cd/m2 per lx], plane (k, m); the sun layers of view paths leave
         them out.
         ``dni`` (k,): suns without direct-normal illuminance get none."""
         return glossy_lobes(self, self.scene.to_local(np.asarray(origin, dtype=np.float64)),
-                            suns, self.lobe_planes, self.lobe_alpha, dni)
+                            suns, self.lobe_planes, self.lobe_alpha, self.lobe_transmission,
+                            dni)

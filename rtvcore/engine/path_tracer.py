@@ -416,16 +416,17 @@ class PathTracer:
             i = np.flatnonzero(bsdf)     # estimate is its function (lobe_sun), no portal one
             rd, td = v.rd.copy(), v.td.copy()
             rd[i] = td[i] = 0.0
+        tg = v.tg
         if mode.hour_lobes and mode.view_rays:
             own = self.eng._lobe_first.take(v.tri[o]) & s.delta[o] & (s.reflected[o] == REFLECTED_NONE)
             if own.any():
-                rs = v.rs.copy()
-                rs[np.flatnonzero(own)] = 0.0
+                rs, tg = v.rs.copy(), v.tg.copy()
+                rs[np.flatnonzero(own)] = tg[np.flatnonzero(own)] = 0.0
         if mode.record is not None:
             rows = np.flatnonzero(seen if mode.record_view else ~seen) if mode.split_view \
                 else np.arange(n_orig)
             mode.record.append(take((v.p, s.d, v.nf, s.w, s.rid, s.n_diff, rd, rs, v.alpha, td,
-                                     v.tg, v.tri, s.pgroup), rows))
+                                     tg, v.tri, s.pgroup), rows))
         if self.portals is not None:   # the diffuse reflection lobe where a bounce may follow
             rows = np.flatnonzero((s.n_diff[o] < self.st.bounces) & (rd[o] > 0))
             if len(rows):
@@ -434,7 +435,7 @@ class PathTracer:
                                      2 + 2 * s.n_diff.take(rows).astype(np.int64))
         if mode.sun is None:
             return
-        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, rd, rs, v.alpha, td, v.tg)
+        fields_ = (v.p, s.d, v.nf, s.w, s.rid, s.n_diff, rd, rs, v.alpha, td, tg)
         if mode.split_view and seen.any():
             for rows, li, lw in ((np.flatnonzero(seen), t.view_i, t.view_w),
                                  (np.flatnonzero(~seen), t.acc_i, t.acc_w)):

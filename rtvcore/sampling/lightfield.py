@@ -41,7 +41,7 @@ from rtvcore.h5store import atomic_h5, open_checked
 from rtvcore.sampling import cellmap
 from rtvcore.sampling.cellmap import Leaves
 from rtvcore.sampling.fields import SkyField, SunField
-from rtvcore.geometry.mapping import square_to_sphere
+from rtvcore.geometry.mapping import sphere_to_square, square_to_sphere
 
 if TYPE_CHECKING:   # scipy.spatial is imported where a tree is built: not every job builds one
     from scipy.spatial import cKDTree
@@ -146,6 +146,8 @@ class PointLightfield:
         self._sky_tree = None
         self._cell_grids: dict = {}       # (base, top) -> finest cells' directions, sky samples
         self._grid_counts: dict = {}      # (base, top) -> finest cells nearest to each sky sample
+        self._orphans: dict = {}          # (base, top) -> sky samples without one, their cells
+        self._cell_leaf: dict = {}        # (base, top) -> a finest cell -> leaf buffer (-1 unset)
         self._scatter_cells: dict = {}    # r -> the sky samples' cells in a (2 r, r) scattered grid
 
     @property
@@ -168,13 +170,45 @@ class PointLightfield:
             self._grid_counts[key] = np.bincount(near, minlength=len(self.sky_omega))
         return self._cell_grids[key]
 
+    def orphan_cells(self, base: int, top: int) -> tuple[np.ndarray, np.ndarray]:
+        """The sky samples finer than a sun layer's finest cells, which no cell is nearest to
+        (:meth:`cell_grid`): their indices (o,) int64 and the finest cell holding each (o,)
+        int64.  Their Voronoi cells stay whole with them, so :meth:`sun_layer` gives them the
+        layer's value at their own direction."""
+        key = (int(base), int(top))
+        if key not in self._orphans:
+            self.cell_grid(base, top)
+            orphan = np.flatnonzero(self._grid_counts[key] == 0)
+            r = cellmap.resolution(base, top)
+            iu, iv = cellmap.cells_at(sphere_to_square(self.sky.directions[orphan].astype(np.float64)),
+                                      base, top)
+            self._orphans[key] = (orphan, iu * r + iv)
+        return self._orphans[key]
+
+    def _orphan_values(self, sf: SunField, cells: np.ndarray, leaf: np.ndarray) -> tuple:
+        """The sky samples of :meth:`orphan_cells` that the sun layer ``sf`` covers (its finest
+        ``cells`` and their ``leaf``), and its view value there."""
+        key = (int(sf.base), int(sf.top))
+        orphan, cell = self.orphan_cells(*key)
+        if not len(orphan):
+            return orphan, np.zeros(0)
+        if key not in self._cell_leaf:
+            self._cell_leaf[key] = np.full(2 * cellmap.resolution(*key) ** 2, -1, dtype=np.int64)
+        buf = self._cell_leaf[key]
+        buf[cells] = leaf
+        at = buf[cell]
+        buf[cells] = -1                     # the buffer back to unset for the next layer
+        hit = at >= 0
+        return orphan[hit], sf.view.value[at[hit]].astype(np.float64)
+
     def sun_layer(self, sun: int | None = None, direct: bool = True):
         """The sky samples and one sun's view layer laid over each other as one view sphere.
 
         The sun's view layer is a set of cells (:mod:`rtvcore.sampling.cellmap`); each of its
         finest cells takes the sky sample nearest to it, and every (view leaf, sky sample)
         pair becomes a piece of the sphere with its own solid angle, taken from that sky
-        sample's Voronoi cell.  The scattered layer is added at every direction from its
+        sample's Voronoi cell; a sky sample finer than those cells, nearest to none of them,
+        takes the layer's value at its own direction.  The scattered layer is added at every direction from its
         grid.  Without ``sun`` (or one not sampled): the sky samples alone.
 
         Returns
@@ -199,6 +233,10 @@ class PointLightfield:
         sky_v = sf.scatter.ravel()[self._scatter_cells[r]].astype(np.float64)
         parts_d, parts_om, parts_i, parts_v = [sky_d], [omega], [np.arange(n_sky)], [sky_v]
         if len(cells):
+            # sky samples finer than the layer's cells own none of them: the layer's value at
+            # their direction (else the layer's light over their solid angle would be lost)
+            orphan, value = self._orphan_values(sf, cells, leaf)
+            sky_v[orphan] += value
             key = leaf * n_sky + grid_near[cells]
             uniq, inv, count = np.unique(key, return_inverse=True, return_counts=True)
             inv = inv.ravel()

@@ -307,8 +307,8 @@ def _sample_view_layers(engine, origin: np.ndarray, suns: np.ndarray, sky: SkyFi
         return np.split(values, np.cumsum(sizes)[:-1])
 
     # guided by the noise-free view part only: guiding on noisy scattered values refines
-    # around samples that came out high by chance and shrinks their cells (measured:
-    # reflected-sun illuminance 20-45 % low)
+    # around samples that came out high by chance and shrinks their cells, which biases the
+    # reflected sun low
     lookup = _search_lookup(sky)
     extra = [specular_search(sky, s, engine.settings.mf, settings, lookup) for s in suns]
     refl, owners = wavelet_sample_many(evaluate_all, lambda v: v[:, 0], settings.sun, len(suns),

@@ -77,10 +77,8 @@ class LightfieldSettings:
     scattered sun is sampled on a uniform 2 ``scatter_resolution`` x
     ``scatter_resolution`` grid with ``scatter_samples`` paths per direction, vertices
     within ``scatter_cell`` [m] of each other on a triangle sharing their shadow rays
-    (0.2 m: half the shadow rays of 0.1 m, and the same error of each sun's scattered
-    total against exact shadow rays with 8x the paths on the office, 1.8 %; 2.3 / 2.9 %
-    against 1.5 / 2.5 % in the box room 2 / 7 m from its window; 0.3 m: 2.2 % and
-    3.5 / 4.0 %; ``benchmarks/bench_scatter_cell.py``).
+    (0.2 m: half the shadow rays of 0.1 m at about the same error of each sun's scattered
+    total; ``benchmarks/bench_scatter_cell.py``, docs/measurements.md "Scattered-sun cells").
     ``direct_cone``: also sample the directly seen disc in a cone about the sun (the workflow
     takes each hour's own disc from the engine's ``disc_view`` instead)."""
 

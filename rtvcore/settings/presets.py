@@ -16,9 +16,8 @@ Grids use each hour's exact sun for the beam and ``grid_sun_samples`` (128 /
 256 / 1024) paths per point and 6 deg representative sun for its reflections;
 view glare each hour's exact sun disc.  Chosen from the speed/accuracy study
 (``snakemake tradeoff``, docs/tradeoff.md): ``default`` is the cheapest
-measured setting that meets every target of the study (under 1 % of the
-dense reference's rays per hour; measured at 3 bounces with one sky rendering:
-with 8 bounces and :func:`~rtvcore.sampling.samplers.render_again` about 1.3 %, not rerun),
+measured setting that meets every target of the study (at about 1 % of the
+dense reference's rays per hour),
 ``high`` the measured ``budget_0.032`` setting with the grid's samples raised.
 
 Bounces: Russian roulette ends paths after 5 interactions (``EngineSettings.rr_depth``), so a

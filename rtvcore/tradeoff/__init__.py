@@ -1,6 +1,6 @@
 """The speed/accuracy trade of the lightfield method, measured against reference simulations.
 
-The study behind ``snakemake tradeoff`` (issue 8).  For a set of test hours
+The study behind ``snakemake tradeoff``.  For a set of test hours
 (:mod:`.hours`) and every view point and view direction of a study it runs:
 
 - ``adaptive``: the lightfield method at one accuracy setting (:mod:`.settings`);

@@ -11,7 +11,7 @@ from rtvcore.settings.study import StudySettings
 #: name -> overrides on a preset (``mf`` is the sky subdivision, everything else an accuracy key)
 #: the one-parameter variations are taken around ``BASE`` (the default preset before the study:
 #: 16 paths per sky sample, sky budget 1.6 % per level, a 128 x 64 scattered-sun grid, and the
-#: 3 bounces they were measured with; the default has 8 since issue 14 item 8)
+#: 3 bounces they were measured with; the default preset now has 8)
 BASE = {"preset": "default", "bounces": 3, "scatter_resolution": 64, "ray_samples": 16,
         "sky_budget": 0.016}
 #: the first round's pick, the second round's base

@@ -10,6 +10,11 @@ south face is the case:
   roughness 0 (the smooth limit of a metal-like cladding);
 - ``metal_facade``: the same facade with roughness 0.02, a metal-like cladding whose
   reflection of the sun is a glossy lobe;
+- ``clear_south``: the room turned round, its south window of clear glass with the sun seen
+  through it;
+- ``ec_tinted``: the same window of electrochromic glass in its tinted state, 1 % visible
+  transmittance (65 % clear, the state the other cases' clear glass stands for), the sun
+  still a glare source through it;
 - ``rough_pane``: the room turned round, its window in the south wall a rough translucent
   pane (``trans``, roughness 0.04, specular transmittance 0.32) with the sun behind it, no
   building across;
@@ -79,6 +84,10 @@ SOUTH_ROOM = ROOM.replace("wall polygon s\n0\n0\n12 0 0 0 5 0 0 5 0 3 0 0 3\n", 
     "wall polygon n_right\n0\n0\n12 4.5 10 .8 5 10 .8 5 10 2.4 4.5 10 2.4\n"
     "pane polygon window\n0\n0\n12 .5 10 .8 .5 10 2.4 4.5 10 2.4 4.5 10 .8\n",
     "wall polygon n\n0\n0\n12 0 10 0 0 10 3 5 10 3 5 10 0\n")
+#: the south room without its pane's material (the cases that give the pane another)
+_SOUTH_OPENING = SOUTH_ROOM.replace("void glass pane\n0\n0\n3 .96 .96 .96\n", "")
+#: Radiance's glass of 1 % normal transmittance (transmissivity 0.0109)
+EC_TINTED = "void glass pane\n0\n0\n3 .0109 .0109 .0109\n"
 #: rd = C (1 - t) = 0.36, td = C t (1 - ts) = 0.216, ts = C t ts = 0.324
 FROSTED = "void trans pane\n0\n0\n7 .9 .9 .9 0 .04 .6 .6\n"
 
@@ -150,7 +159,8 @@ SOUTH_VIEWS = {
     "side": (np.array([1.2, 2.0, 1.2]), np.array([np.sin(np.radians(30)), -np.cos(np.radians(30)), 0.0])),
 }
 #: the cases in the south room, whose views look south
-SOUTH_CASES = ("rough_pane", "roller_shade", "klems_shade", "klems_absdf")
+SOUTH_CASES = ("clear_south", "ec_tinted", "rough_pane", "roller_shade", "klems_shade",
+               "klems_absdf")
 #: every case
 ALL_CASES = (*CASES, *SOUTH_CASES)
 
@@ -158,9 +168,11 @@ ALL_CASES = (*CASES, *SOUTH_CASES)
 def case_text(case: str) -> str:
     """The Radiance scene text of a case: the room and the building across (or the pane)."""
     if case == "rough_pane":
-        return FROSTED + SOUTH_ROOM.replace("void glass pane\n0\n0\n3 .96 .96 .96\n", "")
+        return FROSTED + _SOUTH_OPENING
     if case == "clear_south":
         return SOUTH_ROOM
+    if case == "ec_tinted":
+        return EC_TINTED + _SOUTH_OPENING
     if case == "roller_shade":
         return SOUTH_ROOM + ROLLER
     if case == "klems_shade":

@@ -73,7 +73,8 @@ def evalglare_metrics(path: Path, env) -> dict:
 def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours, sky_rows,
                   bounces: int, ground: float, workdir: str | Path | None = None,
                   resolution: int = RPICT_RESOLUTION, photometric: bool = False,
-                  options: tuple[str, ...] = (), patch_skies: list | None = None, mf: int = 4):
+                  options: tuple[str, ...] = (), patch_skies: list | None = None, mf: int = 4,
+                  converged: tuple[int, int] | None = None, pictures: bool = True):
     """Rows (direction, hour) of the Radiance reference for one view point, and costs.
 
     ``sky_rows``: for each hour, (sun direction (3,), DNI, DHI) in W/m2, or in lx with
@@ -91,6 +92,10 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
     ``sky_rows`` in lx: Radiance then renders exactly the sky the engine integrates, and the
     comparison is of the renderers alone (gendaylit's Perez distribution differs from the
     study's, which follows gendaymtx, by a few percent on vertical planes).
+    ``converged``: (ambient divisions, repeats) of :func:`rtrace_illuminance` at the eye,
+    which adds ``ev_converged`` [lx] and its standard error ``ev_converged_se``: the view's
+    Ev without the ambient cache that both ``ev`` and the picture interpolate; with
+    ``pictures`` False, only that (no rpict, evalglare or cached rtrace).
     """
     from rtvcore.sky.radsky import write_hour_sky
     env = radiance_bin_env()
@@ -112,28 +117,37 @@ def radiance_view(rad_files: list[str], view: str, point, up, dirs, names, hours
             amb = tmp / f"h{h}.amb"
             common = ["-ab", str(bounces), *AMBIENT, *options, "-af", str(amb)]
             for vd, name in zip(dirs, names):
-                img = tmp / "view.hdr"
-                t = time.perf_counter()
-                with open(img, "wb") as f:
-                    subprocess.run(["rpict", "-vta", "-vp", *map(str, point), "-vd", *map(str, vd),
-                                    "-vu", *map(str, up), "-vh", "180", "-vv", "180",
-                                    "-x", str(resolution), "-y", str(resolution),
-                                    "-ps", "1", *common, str(tmp / "s.oct")],
-                                   stdout=f, stderr=subprocess.DEVNULL, env=env, check=True)
-                t_pict.append(time.perf_counter() - t)
-                rec = evalglare_metrics(img, env)
-                t = time.perf_counter()
-                ray = " ".join(f"{x:.6f}" for x in (*point, *vd)) + "\n"
-                # a sensor's hemisphere is itself the first ambient level: -ab bounces + 1
-                # counts the same interreflections as the view rays' -ab bounces
-                sensor = ["-ab", str(bounces + 1), *AMBIENT, *options, "-af", str(tmp / f"h{h}i.amb")]
-                out = subprocess.run(["rtrace", "-I+", "-h", "-w", *sensor, str(tmp / "s.oct")],
-                                     input=ray, capture_output=True, text=True, env=env,
-                                     check=True).stdout.split()
-                t_ev.append(time.perf_counter() - t)
-                rgb = np.array([float(x) for x in out[:3]])
-                ev = 179.0 * float(rgb @ np.array([0.265, 0.670, 0.065]))
-                rows.append({"view": view, "direction": name, "hour": int(h), "ev": ev, **rec})
+                row = {"view": view, "direction": name, "hour": int(h)}
+                if pictures:
+                    img = tmp / "view.hdr"
+                    t = time.perf_counter()
+                    with open(img, "wb") as f:
+                        subprocess.run(["rpict", "-vta", "-vp", *map(str, point), "-vd", *map(str, vd),
+                                        "-vu", *map(str, up), "-vh", "180", "-vv", "180",
+                                        "-x", str(resolution), "-y", str(resolution),
+                                        "-ps", "1", *common, str(tmp / "s.oct")],
+                                       stdout=f, stderr=subprocess.DEVNULL, env=env, check=True)
+                    t_pict.append(time.perf_counter() - t)
+                    rec = evalglare_metrics(img, env)
+                    t = time.perf_counter()
+                    ray = " ".join(f"{x:.6f}" for x in (*point, *vd)) + "\n"
+                    # a sensor's hemisphere is itself the first ambient level: -ab bounces + 1
+                    # counts the same interreflections as the view rays' -ab bounces
+                    sensor = ["-ab", str(bounces + 1), *AMBIENT, *options, "-af", str(tmp / f"h{h}i.amb")]
+                    out = subprocess.run(["rtrace", "-I+", "-h", "-w", *sensor, str(tmp / "s.oct")],
+                                         input=ray, capture_output=True, text=True, env=env,
+                                         check=True).stdout.split()
+                    t_ev.append(time.perf_counter() - t)
+                    rgb = np.array([float(x) for x in out[:3]])
+                    row.update(ev=179.0 * float(rgb @ np.array([0.265, 0.670, 0.065])), **rec)
+                if converged is not None:
+                    t = time.perf_counter()
+                    mean, se = rtrace_illuminance(tmp / "s.oct", np.asarray(point)[None],
+                                                  np.asarray(vd)[None], bounces + 1, *converged,
+                                                  env=env, options=options)
+                    t_ev.append(time.perf_counter() - t)
+                    row.update(ev_converged=179.0 * mean[0], ev_converged_se=179.0 * se[0])
+                rows.append(row)
     return pd.DataFrame(rows), {"t_rpict": t_pict, "t_rtrace": t_ev}
 
 
@@ -165,7 +179,8 @@ def overcast_sky_description(ground: float, folder: str | Path) -> str:
 
 
 def rtrace_illuminance(octree: str | Path, positions, normals, ab: int, ad: int = 2048,
-                       repeats: int = 64, env=None) -> tuple[np.ndarray, np.ndarray]:
+                       repeats: int = 64, env=None,
+                       options: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
     """Irradiance of sensors by ``rtrace -I -ab ab`` (:data:`CONVERGED`), mean of repeats.
 
     Each sensor is traced ``repeats`` times (with ``-aa 0`` every trace draws new
@@ -177,6 +192,7 @@ def rtrace_illuminance(octree: str | Path, positions, normals, ab: int, ad: int 
     positions, normals : (n, 3) float64, world [m]
     ab : ambient bounces; the sensor's hemisphere is the first (``-ab`` = engine bounces + 1)
     ad, repeats : hemisphere samples per trace, traces per sensor
+    options : more rtrace options (e.g. ``("-st", "0")``)
 
     Returns
     -------
@@ -189,7 +205,7 @@ def rtrace_illuminance(octree: str | Path, positions, normals, ab: int, ad: int 
                       np.asarray(normals, dtype=np.float64).reshape(-1, 3)])
     text = "".join(" ".join(f"{x:.6f}" for x in r) + "\n" for r in rays) * repeats
     out = subprocess.run(["rtrace", "-I+", "-h", "-w", "-ab", str(ab), "-ad", str(ad), *CONVERGED,
-                          str(octree)], input=text, capture_output=True, text=True, env=env,
+                          *options, str(octree)], input=text, capture_output=True, text=True, env=env,
                          check=True).stdout
     rgb = np.array(out.split(), dtype=np.float64).reshape(repeats, len(rays), 3)
     e = rgb @ np.array([0.265, 0.670, 0.065])

@@ -17,7 +17,7 @@ from rtvcore.engine import EngineSettings, make_engine
 from rtvcore.engine.mirrors import image_planes, smooth_fresnel
 from rtvcore.scene.model import compile_scene
 from rtvcore.scene.radfile import radiance_bin_env
-from rtvcore.validation.facade_cases import VIEWS, case_text
+from rtvcore.validation.facade_cases import SOUTH_VIEWS, VIEWS, case_text
 
 pytest.importorskip("pyradiance")
 
@@ -173,8 +173,9 @@ def _rtrace_rays(rad: str, sun: np.ndarray, origin, dirs, folder, extra=()) -> n
 
 def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
     """A rough translucent pane (trans, roughness 0.04, specular transmission): the sun seen
-    through it is Radiance's transmitted lobe, not a crisp disc; no beam passes it (as
-    Radiance's shadow rays), and a sensor behind it gets the sun through the lobe."""
+    through it is Radiance's transmitted lobe, not a crisp disc, traced for the hour's own sun
+    (``glossy_lobes``) while the view paths keep the pane's diffuse glow; no beam passes it
+    (as Radiance's shadow rays), and a sensor behind it gets the sun through the lobe."""
     path = tmp_path / "frosted.rad"
     path.write_text("void trans frosted\n0\n0\n7 .8 .8 .8 0 .04 .6 .55\n"
                     "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n")
@@ -186,9 +187,22 @@ def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
     u, _ = orthonormal_basis(s[None])
     dirs = np.array([np.cos(np.radians(a)) * s + np.sin(np.radians(a)) * u[0] for a in (0, 1, 2, 4, 8)])
     ref = _rtrace_rays(str(path), s, pos, dirs, tmp_path)
-    ours = eng.view_sun(np.repeat(pos[None], len(dirs), 0), dirs, s[None], samples=1)[:, 0]
-    np.testing.assert_allclose(ours, ref, rtol=2e-3)
     assert ref[0] < 0.01 / 6.8e-5          # a lobe, far below the crisp disc's 0.26 / omega
+    # the view paths hold the glow alone (the same at every direction), the lobe is the hour's
+    glow = eng.view_sun(np.repeat(pos[None], len(dirs), 0), dirs, s[None], samples=1)[:, 0]
+    np.testing.assert_allclose(glow, 0.8 * 0.6 * 0.45 * s[2] / np.pi, rtol=1e-3)   # td cos / pi
+    assert ref[-1] == pytest.approx(glow[-1], rel=0.01)    # 8 deg out: the lobe's tail only
+    d, om, c, plane = eng.glossy_lobes(pos, s[None])
+    valid = np.flatnonzero(plane[0] >= 0)
+    assert len(valid) > 50
+    pick = valid[np.argsort(-c[0, valid])][[0, 5, 20, 40, 60]]     # from the peak down
+    ref = _rtrace_rays(str(path), s, pos, d[0, pick], tmp_path)
+    np.testing.assert_allclose(glow[0] + c[0, pick], ref, rtol=2e-3)
+    assert ref[0] > 30 * ref[-1] > 0
+    # the samples hold the lobe's whole light: over the cone it integrates to the rough
+    # specular transmittance ts (per unit direct-normal illuminance)
+    total = (c[0, valid] * om[0, valid]).sum()
+    assert total == pytest.approx(0.8 * 0.6 * 0.55, rel=0.05)
     assert eng.disc_view(pos, s[None])[1][0] == 0.0
     assert eng.direct_sun(pos[None], np.array([[0, 0, 1.0]]), s[None])[0, 0] == 0.0
     # a sensor facing up behind the pane: the lobe and the diffuse transmission, once; the
@@ -205,3 +219,25 @@ def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
     assert e_ref / SUN_SOLID_ANGLE == pytest.approx(analytic, rel=0.04)
     e = eng.sensor_sun(pos[None], np.array([[0, 0, 1.0]]), s, samples=65536)[0]
     assert e == pytest.approx(analytic, rel=0.01)
+
+
+@pytest.mark.parametrize("case", ["clear_south", "ec_tinted"])
+def test_sun_disc_through_glass_matches_rtrace(tmp_path, case):
+    """The directly seen sun through clear glass and through tinted electrochromic glass (1 %)
+    carries the glass's transmittance at the sun's own incidence, as rtrace -ab 0 sees it."""
+    path = tmp_path / f"{case}.rad"
+    path.write_text(case_text(case))
+    eng = make_engine("embree", compile_scene([str(path)]), EngineSettings(ray_samples=4))
+    suns = np.array([_sun(*s) for s in SUNS])
+    seen = 0
+    for name, (pos, _) in SOUTH_VIEWS.items():
+        t, vis = eng.disc_view(pos, suns)
+        for k, s in enumerate(suns):
+            if vis[k] < 1.0:
+                continue
+            ref = _rtrace_along(str(path), s, pos, s, tmp_path)
+            assert t[k] == pytest.approx(ref, rel=2e-3), (name, k)
+            seen += 1
+    assert seen >= 4
+    if case == "ec_tinted":
+        assert 0.002 < t[vis == 1.0].max() < 0.011

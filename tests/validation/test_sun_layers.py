@@ -207,6 +207,36 @@ def test_sun_layers_store_and_integrate(room, layered, tmp_path):
     assert stored.sum() == pytest.approx(exact.sum(), rel=2e-3)      # no bias from the rounding
 
 
+def test_sun_layers_keep_their_light_under_a_finer_sky(room):
+    """Where the sky is sampled finer than a sun's view layer, some sky samples are nearest to
+    none of the layer's cells: they carry the layer's value at their own direction, so the
+    layered sphere integrates the view layer as the layer does on its own (else the light
+    over their solid angles is lost, more of it the finer the sky)."""
+    eng = make_engine("embree", room, EngineSettings(mf=2, bounces=2))
+    ls = LightfieldSettings(sky=SamplerSettings(16, 5, 1.0, 1, 0.1), sun=SamplerSettings(16, 2, 1.0, 2),
+                            ray_samples=4, scatter_resolution=16, scatter_samples=8)
+    point = np.array([2.0, 4.5, 1.2])
+    sky = sample_sky(eng, point, ls)
+    lf = make_point_lightfield("p", point, sky)
+    lf.suns = dict(enumerate(sample_suns(eng, point, SUNS, sky, ls)))
+    lit = 0
+    for j, sf in lf.suns.items():
+        d, om, si, sv = lf.sun_layer(j, direct=False)
+        cells, leaf = cellmap.finest_cells(sf.view, sf.base, sf.top)
+        orphan, value = lf._orphan_values(sf, cells, leaf)
+        cos = np.maximum(d[:, 2], 0)
+        e_view = (cellmap.cell_omega(sf.base, sf.view.level) * sf.view.value
+                  * np.maximum(sf.view_directions[:, 2], 0)).sum()
+        if e_view == 0:
+            continue
+        lit += 1
+        e_layered = (om * (sv - sf.scatter_at(d)) * cos).sum()
+        assert e_layered == pytest.approx(e_view, rel=0.06), j
+        # the sky samples 4x finer than the layer: most of its light is on those it owns none of
+        assert (om[orphan] * value * cos[orphan]).sum() > 0.5 * e_view
+    assert lit >= 2
+
+
 def test_layered_graph_groups_as_the_hull_of_the_union(layered):
     """Annual evalglare sources on a sun-layered sphere: the sky's graph with each piece joined
     to its sky sample gives the glare of the union's own convex-hull graph."""
