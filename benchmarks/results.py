@@ -44,12 +44,16 @@ def machine() -> dict:
 
 
 def commit() -> str:
-    """The checkout's commit, ``+changes`` when its tracked files differ from it."""
+    """The checkout's commit, ``+changes`` when its tracked files (but the recorded results)
+    differ from it."""
     def git(*args):
         return subprocess.run(["git", "-C", str(REPO), *args], capture_output=True,
                               text=True).stdout.strip()
     head = git("rev-parse", "--short", "HEAD") or "unknown"
-    return head + ("+changes" if git("status", "--porcelain", "--untracked-files=no") else "")
+    # what recording writes (the results and the page made of them) is not a change of the code
+    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                  ":(exclude)docs/results", ":(exclude)docs/validation.md")
+    return head + ("+changes" if changed else "")
 
 
 def table(title: str, columns: list[str], rows: list[list]) -> dict:
