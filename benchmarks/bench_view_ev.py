@@ -176,7 +176,8 @@ def main() -> None:
     print("all views and seeds: lightfield - sensor mean {:+.2f}%, mean |.| {:.2f}%".format(*overall[0]))
     if args.record:
         from results import record, table
-        record(args.record, "View Ev under a CIE overcast sky: sky lightfield, sensor, rtrace -I",
+        record(args.record, "View Ev under a CIE overcast sky: sky lightfield, sensor, rtrace -I"
+               + (" (and gensky -c)" if args.gensky else ""),
                [table(f"bounces {args.bounces}", columns(args), rows),
                 table("all views and seeds", ["lightfield - sensor, mean [%]",
                                               "lightfield - sensor, mean abs. [%]"], overall)],
