@@ -400,8 +400,9 @@ class KlemsMaterial:
         mean (on patches no larger than 1.5 x the smallest) are the peak, the rest its
         surround; the through transmittance is the peak's f x projected solid angle less the
         Lambertian part, none where the surround is too small (< 0.2 of the peak's solid angle)
-        or the peak below 0.0005.  Returns the through transmittance (m,) and the surround's
-        mean f [1/sr] (m,) (nan where there is no through component)."""
+        or the peak below 0.0005.  Returns the through transmittance (m,), the surround's
+        mean f [1/sr] (m,) (nan where there is no through component) and the source patches
+        of the peak (m, k) int64 (-1: not in it, or no through component)."""
         vb, view_inc, sb, src_inc, _, _, val, min_psa, lamb = self.tables[key]
         m, k = len(b_loc), len(THROUGH_OFFSETS)
         r = np.sqrt(min_psa)
@@ -417,6 +418,8 @@ class KlemsMaterial:
         order = np.argsort(-f, axis=1, kind="stable")
         f = np.take_along_axis(f, order, axis=1)
         tom = np.take_along_axis(tom, order, axis=1)
+        isrc = np.take_along_axis(isrc, order, axis=1)
+        in_peak_src = np.full((m, k), -1, dtype=np.int64)
         peak, t_peak, y_peak, n_peak = (np.zeros(m) for _ in range(4))
         surr, t_surr = np.zeros(m), np.zeros(m)
         none = f[:, 0] <= 1e-9
@@ -427,6 +430,7 @@ class KlemsMaterial:
                 none |= ~in_peak
             p = fresh & in_peak
             q = fresh & ~in_peak
+            in_peak_src[:, i] = np.where(p, isrc[:, i], -1)
             peak += np.where(p, f[:, i] * tom[:, i], 0.0)
             t_peak += np.where(p, tom[:, i], 0.0)
             y_peak += np.where(p, f[:, i], 0.0)
@@ -437,19 +441,23 @@ class KlemsMaterial:
         surround = surr / np.maximum(t_surr, 1e-300)
         thru = np.maximum(peak - t_peak * lamb, 0.0)
         none |= thru < 0.0005
-        return np.where(none, 0.0, thru), np.where(none, np.nan, np.maximum(surround, lamb))
+        in_peak_src[none] = -1
+        return (np.where(none, 0.0, thru), np.where(none, np.nan, np.maximum(surround, lamb)),
+                in_peak_src)
 
     def _take_out_peaks(self) -> None:
-        """An aBSDF's transmission tables without the through peak: for each viewer patch, the
-        source patch straight through it weighs the surround's f (the peak passes straight)."""
+        """An aBSDF's transmission tables without the through peak: for each viewer patch,
+        every source patch of its peak (the straight-through one and those next to it that
+        :meth:`_through_local` counts in the peak) weighs the surround's f (the peak passes
+        straight; m_bsdf.c drops the scattering within the peak likewise)."""
         for key in ((1, -1), (-1, 1)):
             vb, view_inc, sb, src_inc, w, _, val, _, _ = self.tables[key]
             c = vb.direction(np.arange(vb.size), np.full((vb.size, 2), 0.5))
             s = -1.0 if view_inc else 1.0
             b_loc = np.stack([s * c[:, 0], s * c[:, 1], key[0] * c[:, 2]], axis=1)
-            thru, surround = self._through_local(b_loc, key)
-            j = np.flatnonzero(thru > 0)
-            i = self._index(sb, -b_loc[j], src_inc)
+            _, surround, peak_src = self._through_local(b_loc, key)
+            j, col = np.nonzero(peak_src >= 0)
+            i = peak_src[j, col]
             w[j, i] = (surround[j] + self.extra[key] / np.pi) * sb.projected_solid_angle()[i]
 
     def through(self, b: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -464,7 +472,7 @@ class KlemsMaterial:
         for side in (1, -1):
             rows = np.flatnonzero(view_side == side)
             if len(rows):
-                thru[rows], surround[rows] = self._through_local(b_loc[rows], (side, -side))
+                thru[rows], surround[rows], _ = self._through_local(b_loc[rows], (side, -side))
         return thru, surround
 
     def value(self, a: np.ndarray, b: np.ndarray, n: np.ndarray, omega: float = 0.0) -> np.ndarray:
@@ -488,7 +496,7 @@ class KlemsMaterial:
                 near = (al[:, 0] + bl[:, 0]) ** 2 + (al[:, 1] + bl[:, 1]) ** 2 \
                     <= (2.5 * 4 / np.pi) * (tom + min_psa + 2 * np.sqrt(tom * min_psa))
                 if near.any():
-                    thru, surround = self._through_local(bl[near], key)
+                    thru, surround, _ = self._through_local(bl[near], key)
                     k = np.flatnonzero(near)[thru > 0]
                     out[rows[k]] = surround[thru > 0] + self.extra[key] / np.pi
         return out

@@ -197,3 +197,24 @@ def test_an_absdf_passes_its_through_peak_straight_as_rtrace_does(apanel):
                   ("-ab", "1", "-ad", "131072", "-aa", "0", "-lw", "1e-7", "-st", "0"),
                   irradiance=True) / 1e6
     np.testing.assert_allclose(eng.sensor_sun(pos, nrm, sun) * SUN_SOLID_ANGLE, ref, rtol=0.02)
+
+
+def test_an_absdf_takes_its_whole_through_peak_out_of_the_scattered_part(apanel):
+    """The through peak passes straight and leaves the tables the scattered light is sampled
+    from: for every viewer direction with a through part, that part and the table's
+    transmittance add up to the plain BSDF's transmittance of the same XML (when only the
+    straight-through patch was taken out, the peak's other patches were counted twice: +17 %
+    on this fabric)."""
+    write(apanel / "plain.rad", APANEL.replace("void aBSDF shade\n5 fabric.xml",
+                                               "void BSDF shade\n6 0 fabric.xml"))
+    mats = [next(iter(make_engine("embree", compile_scene([str(apanel / f)]),
+                                  EngineSettings())._bsdfs.values()))
+            for f in ("panel.rad", "plain.rad")]
+    rng = np.random.default_rng(2)
+    b = _unit(rng.normal(size=(2000, 3)))
+    n = _unit(np.tile([0.0, -0.05, 1.0], (len(b), 1)))
+    thru = mats[0].through(b, n)[0]
+    has = thru > 0
+    assert has.sum() > 200
+    ratio = (mats[0].albedo(b, n)[1] + thru)[has] / mats[1].albedo(b, n)[1][has]
+    assert ratio.mean() == pytest.approx(1.0, abs=0.05)
