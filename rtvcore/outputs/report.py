@@ -126,7 +126,7 @@ def plot_grid(csv: Path, out: Path, title: str, scene=None, cut_height: float = 
 
 def grid_plot_title(study: str, name: str, summary: dict, compliance: dict | None = None) -> str:
     """The grid map's title: sDA (blinds operated and open) and ASE."""
-    s = (f"{study}, grid {name}: sDA300/50% {summary['sda_300_50']:.1f} % (LM-83 blinds)")
+    s = (f"{study}, grid {name}: sDA300/50% {summary['sda_300_50']:.1f} % (blinds operated)")
     if compliance is not None:
         s += f", {compliance['sda_300_50_blinds_open']:.1f} % blinds open"
     return s + f";  ASE1000,250 {summary['ase_1000_250']:.1f} %"
