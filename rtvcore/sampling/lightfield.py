@@ -208,8 +208,8 @@ class PointLightfield:
         finest cells takes the sky sample nearest to it, and every (view leaf, sky sample)
         pair becomes a piece of the sphere with its own solid angle, taken from that sky
         sample's Voronoi cell; a sky sample finer than those cells, nearest to none of them,
-        takes the layer's value at its own direction.  The scattered layer is added at every direction from its
-        grid.  Without ``sun`` (or one not sampled): the sky samples alone.
+        takes the layer's value at its own direction.  The scattered layer is added at every
+        direction from its grid.  Without ``sun`` (or one not sampled): the sky samples alone.
 
         Returns
         -------
