@@ -129,9 +129,8 @@ def main() -> None:
     ap.add_argument("--cost", action="store_true")
     ap.add_argument("--preset", default="default")
     ap.add_argument("--no-accuracy", action="store_true", help="only the --cost table")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     st = DefaultStudy()
     env = radiance_bin_env()

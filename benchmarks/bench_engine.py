@@ -136,9 +136,8 @@ def main() -> None:
     ap.add_argument("--scene", choices=("office", "box"), default="office")
     ap.add_argument("--portals", action="store_true",
                     help="also an Embree ladder with sky_portals (portal estimates of the sky)")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     study = DefaultStudy()
     cfg = study.cfg

@@ -247,9 +247,8 @@ def main() -> None:
     ap.add_argument("--from-csv", nargs="+", metavar="[LABEL=]PATH",
                     help="summarise these rows (of earlier --csv runs) instead of running; a "
                          "LABEL is added to the case names")
-    ap.add_argument("--record", help="record the table as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     a = ap.parse_args()
     from results import table as result_table
     if a.from_csv:

@@ -101,9 +101,8 @@ def main() -> None:
     ap.add_argument("--only", nargs="+", help="pictures whose name contains one of these")
     ap.add_argument("--oversample", type=int, default=1,
                     help="rpict at N x the size, averaged down (the disc by area)")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     study = DefaultStudy()
     cfg, sky = study.cfg, study.sky

@@ -235,9 +235,8 @@ def main() -> None:
                     help="results/<study> of a finished run (its lightfields)")
     ap.add_argument("--reuse-radiance", action="store_true",
                     help="take the Radiance and picture columns from the last run's CSV")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     tables = compare(Path(args.run), args.reuse_radiance)
     if args.record:

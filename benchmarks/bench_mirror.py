@@ -122,9 +122,8 @@ def main() -> None:
     ap.add_argument("--cost", action="store_true", help="time the virtual suns instead")
     ap.add_argument("--ab", type=int, nargs="+", default=[5],
                     help="rtrace -ab of the references (5; or the preset's bounces + 1: 0)")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     if args.cost:
         tables = [("virtual suns' cost", COST_COLUMNS, cost())]

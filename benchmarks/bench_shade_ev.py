@@ -82,9 +82,8 @@ def main() -> None:
     ap.add_argument("--hours", nargs="+", type=int, default=[1694, 6614, 37])
     ap.add_argument("--view-sun-spacing", type=float, default=None)
     ap.add_argument("--repeats", type=int, default=24)
-    ap.add_argument("--record", help="record the table as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
 
     from rtvcore.engine import make_engine

@@ -132,9 +132,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--epw", type=Path, default=DEFAULT_EPW)
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
         acc = accuracy(args.epw, Path(d))

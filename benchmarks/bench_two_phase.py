@@ -117,9 +117,8 @@ def main() -> None:
     ap.add_argument("--sun-samples", type=int, default=256,
                     help="paths per point and representative sun for the reflected sun")
     ap.add_argument("--scene", choices=("office", "box"), default="office")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     cfg = study.cfg

@@ -105,9 +105,8 @@ def main() -> None:
                     help="sky samples:sun paths of rtvcore's runs")
     ap.add_argument("--ref-samples", type=int, default=16384)
     ap.add_argument("--ref-sun-samples", type=int, default=2048)
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     study = DefaultStudy(mf=1)
     cfg = study.cfg

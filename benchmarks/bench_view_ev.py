@@ -116,9 +116,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=64)
     ap.add_argument("--scenes", nargs="+", default=["box", "office"], choices=list(VIEWS))
     ap.add_argument("--gensky", action="store_true")
-    ap.add_argument("--record", help="record the tables as docs/results/<name>.json (and rewrite "
-                                     "docs/validation.md)")
-    ap.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+    from results import record_arguments
+    record_arguments(ap)
     args = ap.parse_args()
     st = DefaultStudy()
     cfg = st.cfg

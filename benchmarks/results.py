@@ -56,6 +56,13 @@ def commit() -> str:
     return head + ("+changes" if changed else "")
 
 
+def record_arguments(parser) -> None:
+    """A benchmark's ``--record NAME`` and ``--notes TEXT`` options (an argparse parser)."""
+    parser.add_argument("--record", help="record the tables as docs/results/<name>.json (and "
+                                         "rewrite docs/validation.md)")
+    parser.add_argument("--notes", default="", help="with --record: what the run is (markdown)")
+
+
 def table(title: str, columns: list[str], rows: list[list]) -> dict:
     """One table of a result."""
     return {"title": title, "columns": list(columns), "rows": [list(r) for r in rows]}
