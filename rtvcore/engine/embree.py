@@ -6,8 +6,9 @@ followed through the lobes of :mod:`rtvcore.engine.surfaces`; the sky is
 reached by escaping rays (binned into Reinhart patches, ground below the
 horizon); the sun, a 0.533 deg disc, is reached by next-event estimation
 from every non-delta interaction (shadow rays pass through glass, smooth specular
-transmission and ``illum`` surfaces with their transmittance; rough lobes are
-Radiance's source lobes) and by escaping rays that reached it through smooth
+transmission and ``illum`` surfaces with their transmittance, those from path vertices
+also narrow rough transmitters, :func:`~rtvcore.engine.surfaces.narrow_transmitter`; rough
+lobes are Radiance's source lobes) and by escaping rays that reached it through smooth
 delta lobes only (mirror, glass) from the view ray or sensor; after a diffuse or
 rough event such a path is a caustic that only chance would find, and it is left
 out, as in Radiance.  Planar ``mirror`` surfaces are Radiance's virtual sources
@@ -49,7 +50,8 @@ from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portal
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces, shadow_cells
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_BSDF, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
-                                     SurfaceTable, diffuse_sun, glass_fresnel, glossy_side, glossy_sun)
+                                     SurfaceTable, diffuse_sun, glass_fresnel, glossy_side, glossy_sun,
+                                     narrow_transmitter)
 from rtvcore.scene.function_materials import FunctionMaterial
 from rtvcore.scene.klems import KlemsMaterial
 
@@ -140,7 +142,7 @@ class EmbreeEngine(EngineQueries):
         #: window group of each triangle (-1: none); see set_window_groups
         self.tri_group = np.full(len(scene.triangles), -1, dtype=np.int64)
         self.n_groups = 0
-        self._blocker_scene = None
+        self._blocker_scenes = {}    # blocker_parts(through_narrow): made on first use
         self._portal_set = False     # _portals(): not made yet
         #: planes of the mirror triangles, each a virtual sun (rtvcore.engine.mirrors)
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
@@ -219,7 +221,7 @@ class EmbreeEngine(EngineQueries):
         other.lobe_planes = dataclasses.replace(self.lobe_planes,
                                                 plane_of=np.where(g, -1, self.lobe_planes.plane_of))
         other._lobe_first = other.lobe_planes.plane_of >= 0
-        other._blocker_scene = None             # the closed shades stop the beam
+        other._blocker_scenes = {}              # the closed shades stop the beam
         other._portal_set = False               # and are no portals
         other.portal_choice = None
         return other
@@ -259,16 +261,23 @@ class EmbreeEngine(EngineQueries):
         when there are none."""
         return self.blocker_parts()[0]
 
-    def blocker_parts(self):
+    def blocker_parts(self, through_narrow: bool = False):
         """The blockers' Embree scene (or None) and, per primitive of it, the scene triangle
         (k,) int64 and its convex piece (:func:`~rtvcore.engine.shadow_regions.convex_pieces`);
-        then the same Embree scene and triangles of the rest, what a beam passes."""
-        if self._blocker_scene is None:
+        then the same Embree scene and triangles of the rest, what a beam passes.
+
+        A rough transmitter (``trans`` of roughness > 0) stops a beam, as Radiance's shadow
+        rays: an eye or a sensor gets the sun through its lobe
+        (:func:`~rtvcore.engine.surfaces.transmission_lobe`).  With ``through_narrow`` (the
+        shadow rays of path vertices) a narrow one
+        (:func:`~rtvcore.engine.surfaces.narrow_transmitter`) passes it.
+        """
+        if through_narrow not in self._blocker_scenes:
             kind, ts, alpha = self._lobes["kind"], self._lobes["ts"], self._lobes["alpha"]
-            # a rough transmitter (trans of roughness > 0) stops a beam, as Radiance's shadow
-            # rays: the sun reaches what is behind it through its lobe (surfaces.transmission_lobe)
             stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == KIND_FUNC) & (ts > 0))
                      | ((kind == KIND_BSDF) & (ts > 0)) | ((kind == 0) & (ts > 0) & (alpha <= 0)))
+            if through_narrow:
+                stop &= ~narrow_transmitter(kind, ts, alpha)
             parts = []
             for mask in (stop, ~stop):
                 scene = None
@@ -276,14 +285,17 @@ class EmbreeEngine(EngineQueries):
                     scene = rtcore_scene.EmbreeScene()
                     TriangleMesh(scene, self.scene.vertices[self.scene.triangles[mask]].astype(np.float32))
                 parts += [scene, np.flatnonzero(mask)]
-            self._blocker_scene = (*parts[:2], convex_pieces(self.scene, parts[1]), *parts[2:])
-        return self._blocker_scene
+            self._blocker_scenes[through_narrow] = (*parts[:2], convex_pieces(self.scene, parts[1]),
+                                                    *parts[2:])
+        return self._blocker_scenes[through_narrow]
 
-    def _transmittance(self, p: np.ndarray, s: np.ndarray, groups: bool = False):
+    def _transmittance(self, p: np.ndarray, s: np.ndarray, groups: bool = False,
+                       through_narrow: bool = False):
         """Beam transmittance from local points ``p`` along directions ``s`` to the sky.
 
         With ``groups`` also the window group of the first transparent surface
-        crossed (-1 for none), as a second array.
+        crossed (-1 for none), as a second array; ``through_narrow``: narrow rough
+        transmitters pass the beam (:meth:`blocker_parts`).
         """
         n = len(p)
         trans = np.ones(n)
@@ -294,7 +306,7 @@ class EmbreeEngine(EngineQueries):
         # the rest are followed through glass and pass-through surfaces layer by layer
         # (the rays not stopped are followed among what a beam passes, where every hit is a layer)
         pf = np.asarray(p, dtype=np.float32)
-        blockers, _, _, passers, pass_tri = self.blocker_parts()
+        blockers, _, _, passers, pass_tri = self.blocker_parts(through_narrow)
         blocked = np.zeros(n, dtype=bool)
         if blockers is not None and n:
             blocked = blockers.run(pf + np.float32(self.eps) * d, d, query="OCCLUDED") == 0
@@ -316,7 +328,7 @@ class EmbreeEngine(EngineQueries):
             unset = first_group[idx] < 0
             first_group[idx[unset]] = tg[unset]
             dd = d[idx]
-            factor = self._layer_transmittance(tri, dd, o + dist[:, None] * dd)
+            factor = self._layer_transmittance(tri, dd, o + dist[:, None] * dd, through_narrow)
             trans[idx] *= factor
             go = factor > 0
             idx, o, dist, dd = idx[go], o[go], dist[go], dd[go]
@@ -328,12 +340,13 @@ class EmbreeEngine(EngineQueries):
         return trans
 
     def _layer_transmittance(self, tri: np.ndarray, d: np.ndarray,
-                             p: np.ndarray | None = None) -> np.ndarray:
+                             p: np.ndarray | None = None, through_narrow: bool = False) -> np.ndarray:
         """Beam transmittance of crossing triangles ``tri`` (n,) along directions ``d`` (n, 3)
         at local points ``p`` (n, 3; None: the origin, for expressions of the point): glass
         by Fresnel at the incidence, ``illum`` 1, a ``BRTDfunc`` its specular transmission
-        expression for the beam, an ``aBSDF`` its through part, other surfaces their specular
-        transmission (0: a blocker), (n,) float64."""
+        expression for the beam, an ``aBSDF`` its through part, other surfaces their smooth
+        specular transmission (0: a blocker) and, ``through_narrow``, a narrow rough
+        transmitter's (:meth:`blocker_parts`), (n,) float64."""
         mat = self.material_index[tri]
         kind = self._lobes["kind"][tri]
         factor = np.zeros(len(tri))
@@ -351,8 +364,11 @@ class EmbreeEngine(EngineQueries):
         if len(bsdf):
             factor[bsdf] = self._bsdf_through(tri[bsdf], d[bsdf])
         opaque = kind == 0
-        factor[opaque] = np.where(self._lobes["alpha"][tri[opaque]] > 0, 0.0,
-                                  self._lobes["ts"][tri[opaque]])
+        ts, alpha = self._lobes["ts"][tri[opaque]], self._lobes["alpha"][tri[opaque]]
+        passes = alpha <= 0
+        if through_narrow:
+            passes |= narrow_transmitter(0, ts, alpha)
+        factor[opaque] = np.where(passes, ts, 0.0)
         return factor
 
     def _function_lobes(self, tri: np.ndarray, d: np.ndarray, p: np.ndarray):
@@ -480,11 +496,12 @@ class EmbreeEngine(EngineQueries):
                               for q in range(self.mirrors.n)]
 
     def _source_transmittance(self, start, sun, plane: int, groups: bool = False):
-        """Beam transmittance from local ``start`` points to the sun (plane -1) or along the
-        virtual sun of a mirror plane (reflectance included); see :meth:`_transmittance`."""
+        """Beam transmittance from local ``start`` points of path vertices to the sun (plane
+        -1) or along the virtual sun of a mirror plane (reflectance included), narrow rough
+        transmitters passing it; see :meth:`_transmittance`."""
         if plane < 0:
-            return self._transmittance(start, sun, groups=groups)
-        return virtual_transmittance(self, start, sun, plane, groups=groups)
+            return self._transmittance(start, sun, groups=groups, through_narrow=True)
+        return virtual_transmittance(self, start, sun, plane, groups=groups, through_narrow=True)
 
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tg, sun, acc_i, acc_w,
                    slots=None, tri=None):

@@ -190,10 +190,12 @@ def _plane_lobes(engine, o: np.ndarray, suns: np.ndarray, lit: np.ndarray, plane
     if len(live) == 0:
         return None
     hit, sun_of, lobe = hit[live], sun_of[live], lobe[live]
-    # the shadow ray towards the sun starts on the plane's sun side
+    # the shadow ray towards the sun starts on the plane's sun side (a vertex's: narrow rough
+    # transmitters beyond pass it)
     p = o + dist[hit, None] * flat[hit] + (-engine.eps if through else engine.eps) * nf
     t2 = engine._transmittance(p.astype(np.float32),
-                               np.ascontiguousarray(suns[sun_of], dtype=np.float32))
+                               np.ascontiguousarray(suns[sun_of], dtype=np.float32),
+                               through_narrow=True)
     c = t1[hit] * lobe * t2
     keep = c > 0
     n = int(keep.sum())

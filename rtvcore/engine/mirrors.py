@@ -218,7 +218,7 @@ def reflect_about(directions: np.ndarray, normal: np.ndarray) -> np.ndarray:
 
 def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: int,
                           groups: bool = False, planes: MirrorPlanes | None = None,
-                          through: bool = False):
+                          through: bool = False, through_narrow: bool = False):
     """Shadow test of the virtual sun of one reflecting plane from local ``points``.
 
     Parameters
@@ -233,6 +233,8 @@ def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: i
     through : the leg from the point to the plane may cross what a beam passes (glass,
         specular transmission, ``illum``) with its transmittance; else the plane must be
         the first surface hit
+    through_narrow : both legs pass narrow rough transmitters (the shadow rays of path
+        vertices, ``EmbreeEngine.blocker_parts``)
 
     Returns
     -------
@@ -251,14 +253,16 @@ def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: i
     ok = np.flatnonzero((s_n * side > 0) & (np.abs(s_n) > 1e-9))
     if len(ok):
         img = reflect_about(s[ok], nq)
-        first, dist = _reach_plane(engine, p[ok], img, mp, plane, MAX_LAYERS_TO_PLANE if through else 1)
+        first, dist = _reach_plane(engine, p[ok], img, mp, plane,
+                                   MAX_LAYERS_TO_PLANE if through else 1, through_narrow)
         idx = np.flatnonzero(first > 0)
         if len(idx):
             rows = ok[idx]
             x = p[rows] + dist[idx, None] * img[idx]
             start = x + (engine.eps * np.sign(side[rows]))[:, None] * nq
             t, g = engine._transmittance(start.astype(np.float32),
-                                         np.ascontiguousarray(s[rows], dtype=np.float32), groups=True)
+                                         np.ascontiguousarray(s[rows], dtype=np.float32), groups=True,
+                                         through_narrow=through_narrow)
             out[rows] = mp.reflectance_at(plane, s_n[rows]) * first[idx] * t
             grp[rows] = g
     return (out, grp) if groups else out
@@ -269,9 +273,11 @@ def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: i
 MAX_LAYERS_TO_PLANE = 16
 
 
-def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: int, layers: int):
+def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: int, layers: int,
+                 through_narrow: bool = False):
     """Follow rays from local points ``p`` (m, 3) along ``d`` (m, 3) to the first triangle of
-    ``plane``, through at most ``layers - 1`` surfaces a beam passes.
+    ``plane``, through at most ``layers - 1`` surfaces a beam passes (``through_narrow``: also
+    narrow rough transmitters).
 
     Returns
     -------
@@ -293,7 +299,7 @@ def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: 
         go = hit & ~on
         if layer + 1 == layers or not go.any():
             break
-        f = engine._layer_transmittance(tri[go], dd[live[go]])
+        f = engine._layer_transmittance(tri[go], dd[live[go]], None, through_narrow)
         keep = f > 0
         go_i = np.flatnonzero(go)[keep]
         total[live[go_i]] += dist[go_i]

@@ -29,7 +29,7 @@ from scipy import sparse
 from rtvcore.engine.mirrors import REFLECTED_NONE, REFLECTED_OTHER, REFLECTED_VIRTUAL
 from rtvcore.engine.portals import COVERED, COVERED_GLASS, COVERED_NONE, mis_weight, portal_rays
 from rtvcore.engine.surfaces import (KIND_BSDF, KIND_FUNC, KIND_GLASS, KIND_PASS, cosine_sample, glass_fresnel, lobe_sample,
-                                     reflect, transmission_sample)
+                                     narrow_transmitter, reflect, transmission_sample)
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 
 #: transparent layers a path may cross on top of its bounces and specular events
@@ -417,11 +417,18 @@ class PathTracer:
             rd, td = v.rd.copy(), v.td.copy()
             rd[i] = td[i] = 0.0
         tg = v.tg
+        # past a diffuse or rough event, the vertex before had the sun through a narrow rough
+        # transmitter as a beam (its shadow ray passes it): not again through the pane's lobe
+        chain = s.delta | ((s.n_spec == 0) & (s.n_diff == 0))
+        beamed = narrow_transmitter(v.kind, tg, v.alpha) & ~chain
+        if beamed.any():
+            tg = np.where(beamed, 0.0, tg)
         if mode.hour_lobes and mode.view_rays:
-            own = self.eng._lobe_first.take(v.tri[o]) & s.delta[o] & (s.reflected[o] == REFLECTED_NONE)
-            if own.any():
-                rs, tg = v.rs.copy(), v.tg.copy()
-                rs[np.flatnonzero(own)] = tg[np.flatnonzero(own)] = 0.0
+            own = np.flatnonzero(self.eng._lobe_first.take(v.tri[o]) & s.delta[o]
+                                 & (s.reflected[o] == REFLECTED_NONE))
+            if len(own):
+                rs, tg = v.rs.copy(), tg.copy()
+                rs[own] = tg[own] = 0.0
         if mode.record is not None:
             rows = np.flatnonzero(seen if mode.record_view else ~seen) if mode.split_view \
                 else np.arange(n_orig)

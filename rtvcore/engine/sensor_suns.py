@@ -157,7 +157,8 @@ def _add_source(ctx, dirs, s, plane, part) -> None:
     cs = sides["nf"] @ d32.T                                 # (sides, c) cosines
     want = (diffuse_sun(cs, sides["rd"], sides["td"]) > 0) | (sides["rough_r"] & (cs > 0)) \
         | (sides["rough_t"] & (cs < 0))
-    blockers, _, pieces = engine.blocker_parts()[:3] if plane < 0 else (None, None, None)
+    blockers, _, pieces = engine.blocker_parts(through_narrow=True)[:3] if plane < 0 \
+        else (None, None, None)
     ci, sj, rays = shadow_regions.candidate_pairs(regions, want, s, blockers, engine.eps, pieces)
     engine.rays_traced += rays
     cs = np.einsum("ij,ij->i", cv["nf"][ci], d32[sj])

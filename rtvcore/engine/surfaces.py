@@ -17,8 +17,11 @@ ts            specular transmission, straight through (thin surface)
 - ``metal``: rd = C (1 - s), rs = C s;
 - ``trans``: rd = C (1 - s)(1 - t), rs = s, td = C (1 - s) t (1 - ts),
   ts = C (1 - s) t ts (straight when the roughness is 0; else a Gaussian lobe about
-  the straight-through direction, :func:`transmission_lobe`, which no beam passes:
-  as in Radiance, the sun reaches what is behind a rough pane through that lobe);
+  the straight-through direction, :func:`transmission_lobe`).  What an eye or a sensor sees
+  through a rough pane is that lobe (no beam passes it, as Radiance's shadow rays); the
+  shadow rays of path vertices past a diffuse or rough event pass a narrow one
+  (:func:`narrow_transmitter`) as a beam of its ``ts``, and the pane's own lobe estimate is
+  left out on such paths (``PathTracer.estimate``);
 - ``mirror``: rs = C, delta;
 - ``glass``: thin pane, Fresnel reflection and transmission for both
   polarisations with internal reflections and the transmissivity per unit
@@ -235,6 +238,19 @@ def transmission_lobe(wi: np.ndarray, wo: np.ndarray, n: np.ndarray, alpha: np.n
     cos_o = np.maximum(-(wo * n).sum(1), 0.0)
     cos_i = np.maximum(-(wi * n).sum(1), 1e-3)
     return np.exp((2 * (wi * wo).sum(1) - 2) / a) / (np.pi * a) * np.sqrt(cos_o / cos_i)
+
+
+#: rough ``trans`` panes up to this roughness have a transmitted lobe narrow enough (its RMS
+#: width about this many radians, 5.7 deg at 0.1) to reach what lies behind them as a beam
+NARROW_ROUGHNESS = 0.1
+
+
+def narrow_transmitter(kind: np.ndarray, ts: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """Rough specular transmitters (``trans``, 0 < roughness <= :data:`NARROW_ROUGHNESS`) whose
+    lobe reaches diffuse receivers behind them as a beam of transmittance ``ts``: the light a
+    path past a diffuse or rough bounce would otherwise find only where its direction falls
+    into the narrow lobe, a rare hit of great weight (arrays broadcast, bool)."""
+    return (kind == 0) & (ts > 0) & (alpha > 0) & (alpha <= NARROW_ROUGHNESS)
 
 
 def glossy_sun(wi: np.ndarray, wo: np.ndarray, n: np.ndarray, alpha: np.ndarray, rs: np.ndarray,

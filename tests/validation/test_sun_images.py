@@ -174,8 +174,9 @@ def _rtrace_rays(rad: str, sun: np.ndarray, origin, dirs, folder, extra=()) -> n
 def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
     """A rough translucent pane (trans, roughness 0.04, specular transmission): the sun seen
     through it is Radiance's transmitted lobe, not a crisp disc, traced for the hour's own sun
-    (``glossy_lobes``) while the view paths keep the pane's diffuse glow; no beam passes it
-    (as Radiance's shadow rays), and a sensor behind it gets the sun through the lobe."""
+    (``glossy_lobes``) while the view paths keep the pane's diffuse glow; no beam reaches the
+    eye or a sensor through it (as Radiance's shadow rays), a sensor behind it gets the sun
+    through the lobe."""
     path = tmp_path / "frosted.rad"
     path.write_text("void trans frosted\n0\n0\n7 .8 .8 .8 0 .04 .6 .55\n"
                     "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n")
@@ -219,6 +220,30 @@ def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
     assert e_ref / SUN_SOLID_ANGLE == pytest.approx(analytic, rel=0.04)
     e = eng.sensor_sun(pos[None], np.array([[0, 0, 1.0]]), s, samples=65536)[0]
     assert e == pytest.approx(analytic, rel=0.01)
+
+
+def test_a_floor_behind_a_rough_pane_gets_the_sun_as_a_beam(tmp_path):
+    """A diffuse floor under the rough pane (sun only), seen by a sensor facing down: the sun
+    reaches the floor through the narrow lobe as a beam of the pane's transmittance, so 256
+    paths read the analytic value rho (td + ts) cos / (1 - rho rd) (the floor lit through the
+    pane, its light between floor and pane) as closely as under a smooth pane; found only
+    where a path off the floor falls into the 2 deg lobe, 8 runs spread by about 45 %."""
+    s = _sun(60, 10)
+    values = {}
+    for rough in (0.0, 0.04):
+        path = tmp_path / f"frosted_floor_{rough}.rad"
+        path.write_text(f"void trans frosted\n0\n0\n7 .8 .8 .8 0 {rough} .6 .55\n"
+                        "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n"
+                        "void plastic floor\n0\n0\n5 .5 .5 .5 0 0\n"
+                        "floor polygon ground\n0\n0\n12 -100 -100 0 -100 100 0 100 100 0 100 -100 0\n")
+        scene = compile_scene([str(path)])
+        eng = make_engine("embree", scene, EngineSettings())
+        values[rough] = np.array([eng.sensor_sun(np.array([[0.0, 0.0, 1.0]]), np.array([[0, 0, -1.0]]),
+                                                 s, samples=256, seed=k)[0] for k in range(8)])
+    analytic = 0.5 * (0.8 * 0.6) * s[2] / (1 - 0.5 * 0.8 * 0.4)
+    for rough, v in values.items():
+        assert v.mean() == pytest.approx(analytic, rel=0.01), rough
+        np.testing.assert_allclose(v, analytic, rtol=0.03)
 
 
 @pytest.mark.parametrize("case", ["clear_south", "ec_tinted"])
