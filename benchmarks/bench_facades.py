@@ -45,7 +45,8 @@ def spread(hours: np.ndarray, n: int) -> np.ndarray:
 def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int,
              reference: pd.DataFrame | None = None, patch_sky: bool = False,
              bounces: int | None = None, hours_by: str = "images",
-             converged: tuple[int, int] | None = None, overrides: dict | None = None) -> pd.DataFrame:
+             converged: tuple[int, int] | None = None, overrides: dict | None = None,
+             extend: bool = False) -> pd.DataFrame:
     from rtvcore.engine import make_engine
     from rtvcore.metrics.annual_glare import annual_view_glare
     from rtvcore.settings.presets import accuracy_settings
@@ -90,16 +91,24 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
         # weather, preset), only ours recomputed
         old = None if reference is None else reference[(reference.case == case)
                                                        & (reference.view == view)].set_index("hour")
-        by = "stored" if old is not None and len(old) else hours_by
+        stored = np.sort(old.index.to_numpy()) if old is not None else np.zeros(0, dtype=int)
+        by = "stored" if len(stored) and not extend else hours_by
         if by == "stored":
-            cand = np.sort(old.index.to_numpy())
+            cand = stored
         elif by == "in_range":     # sunny hours, first those the case's selection picks
             cand = hours[weather.dni[hours] > 100]
+        # --extend: the stored hours and up to n_hours in all, the new ones picked as hours_by
+        # picks them among the others (only they are rendered)
+        n_new = n_hours
+        if extend:
+            cand = np.setdiff1d(cand, stored)
+            n_new = max(n_hours - len(stored), 0)
         t = time.perf_counter()
         lf = make_point_lightfield(view, p, sampling.sample_sky(eng, p, ls))
         sky.suns = view_suns(sky, accuracy_settings(cfg).view_sun_spacing)
         # (the default's suns those of its hours alone: a sun's field is as it was measured)
-        need = np.unique(sky.suns.hour_sun[cand if by == "in_range" else spread(cand, n_hours)])
+        need = np.unique(sky.suns.hour_sun[np.concatenate(
+            [stored, cand if by == "in_range" else spread(cand, n_new)]).astype(np.int64)])
         need = need[need >= 0]
         for j, sf in zip(need, sampling.sample_suns(eng, p, sky.suns.directions[need], lf.sky, ls)):
             lf.suns[int(j)] = sf
@@ -112,31 +121,46 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
             ok = (d >= 0.25) & (d <= 0.75)
             first = cand[ok & seen[np.searchsorted(hours, cand)]]
             rest = np.setdiff1d(cand[ok], first)
-            cand = np.concatenate([spread(first, n_hours), spread(rest, n_hours - min(n_hours, len(first)))])
+            cand = np.concatenate([spread(first, n_new), spread(rest, n_new - min(n_new, len(first)))])
             cand.sort()
-        sel = spread(cand, n_hours)
+        fresh = spread(cand, n_new) if by != "stored" else np.zeros(0, dtype=int)
+        sel = np.sort(np.concatenate([stored, fresh]).astype(np.int64)) if extend \
+            else (cand if by == "stored" else fresh)
         ours = glare(sel)
         t_ours = time.perf_counter() - t
-        if by == "stored":
-            ref = pd.DataFrame({"ev_image": old.loc[sel, "ev_ref"].to_numpy(),
-                                "ev": old.loc[sel, "ev_rtrace"].to_numpy(),
-                                "dgp": old.loc[sel, "dgp_ref"].to_numpy()})
-            cost = {"t_rpict": [0.0]}
-            pictures = False
-        else:
-            pictures = True
-        if pictures or converged:
+        kept = np.isin(sel, stored)
+        ref = pd.DataFrame(index=range(len(sel)), columns=["ev_image", "ev", "dgp"], dtype=float)
+        stored_cols = {"ev_image": "ev_ref", "ev": "ev_rtrace", "dgp": "dgp_ref"}
+        if converged and extend and "ev_converged" in old:     # kept as stored
+            stored_cols.update(ev_converged="ev_converged", ev_converged_se="ev_converged_se")
+        for k, col in stored_cols.items():
+            if kept.any():
+                ref.loc[kept, k] = old.loc[sel[kept], col].to_numpy()
+
+        def radiance_rows(rows_at, pictures):
+            """rpict + evalglare (``pictures``) and / or the converged rtrace -I at these rows."""
+            hs = sel[rows_at]
             sky_rows = [(sky.sun_direction[h], float(sky.direct_normal[h]),
-                         float(sky.diffuse_horizontal[h])) for h in sel]
-            new, cost = radiance_view([str(path)], view, p, up, vd[None], ["d"], sel, sky_rows,
-                                      eng.settings.bounces, 0.2, workdir=folder,
-                                      resolution=resolution, photometric=True,
-                                      options=RADIANCE_OPTIONS, mf=sky.mf,
-                                      patch_skies=[sky.patch_luminance[h] for h in sel]
-                                      if patch_sky else None, converged=converged,
-                                      pictures=pictures)
-            ref = new if pictures else ref.assign(**{k: new[k].to_numpy() for k in
-                                                     ("ev_converged", "ev_converged_se")})
+                         float(sky.diffuse_horizontal[h])) for h in hs]
+            new, c = radiance_view([str(path)], view, p, up, vd[None], ["d"], hs, sky_rows,
+                                   eng.settings.bounces, 0.2, workdir=folder,
+                                   resolution=resolution, photometric=True,
+                                   options=RADIANCE_OPTIONS, mf=sky.mf,
+                                   patch_skies=[sky.patch_luminance[h] for h in hs]
+                                   if patch_sky else None, converged=converged,
+                                   pictures=pictures)
+            keys = (("ev_image", "ev", "dgp") if pictures else ()) + \
+                (("ev_converged", "ev_converged_se") if converged else ())
+            for k in keys:
+                ref.loc[rows_at, k] = new[k].to_numpy()
+            return sum(c["t_rpict"])
+
+        # pictures of the hours not stored; the converged rtrace -I wherever it is not stored
+        t_rpict = 0.0
+        if (~kept).any():
+            t_rpict += radiance_rows(np.flatnonzero(~kept), True)
+        if converged and kept.any() and "ev_converged" not in stored_cols:
+            t_rpict += radiance_rows(np.flatnonzero(kept), False)
         for i, h in enumerate(sel):
             r = ref.iloc[i]
             rows.append({"case": case, "view": view, "hour": int(h), "ev": ours["ev"][0, i],
@@ -144,7 +168,8 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
                          "dgp_ref": r["dgp"],
                          **({k: r[k] for k in ("ev_converged", "ev_converged_se")}
                             if converged else {})})
-        print(f"{case} {view}: {len(sel)} hours, ours {t_ours:.1f} s, rpict {sum(cost['t_rpict']):.1f} s",
+        print(f"{case} {view}: {len(sel)} hours ({int((~kept).sum())} rendered), ours {t_ours:.1f} s, "
+              f"rpict {t_rpict:.1f} s",
               file=sys.stderr, flush=True)
     return pd.DataFrame(rows)
 
@@ -244,12 +269,18 @@ def main() -> None:
                          "study's own patch sky (the renderers compared alone)")
     ap.add_argument("--reference-csv", help="take the hours and rpict rows of each case and view "
                                             "from this earlier --csv (only ours is recomputed)")
+    ap.add_argument("--extend", action="store_true",
+                    help="with --reference-csv: keep its hours and rows and add hours (picked as "
+                         "--hours-by picks them among the others) up to --hours per view; only "
+                         "the new ones are rendered")
     ap.add_argument("--from-csv", nargs="+", metavar="[LABEL=]PATH",
                     help="summarise these rows (of earlier --csv runs) instead of running; a "
                          "LABEL is added to the case names")
     from results import record_arguments
     record_arguments(ap)
     a = ap.parse_args()
+    if a.extend and not a.reference_csv:
+        ap.error("--extend adds hours to a --reference-csv")
     from results import table as result_table
     if a.from_csv:
         df = pd.concat([labelled_rows(f) for f in a.from_csv], ignore_index=True)
@@ -259,7 +290,7 @@ def main() -> None:
             df = pd.concat([run_case(c, a.hours, a.preset, Path(tmp), a.resolution, ref,
                                      a.sky == "patches", a.bounces, a.hours_by,
                                      tuple(a.converged) if a.converged else None,
-                                     dict(accuracy_override(x) for x in a.accuracy))
+                                     dict(accuracy_override(x) for x in a.accuracy), a.extend)
                             for c in a.cases],
                            ignore_index=True)
     if a.csv:

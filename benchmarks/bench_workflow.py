@@ -10,6 +10,9 @@ the tables they write are compared too (identical or the largest difference).
 
     .venv/bin/python benchmarks/bench_workflow.py --sun-jobs 6 auto --runs 3
 
+``--reference REV`` runs each setting with the code of git revision REV too (its Snakefile and
+rtvcore, unpacked into the run folder), first: ours against it, side by side, as ratios.
+
 ``--states 0 2`` compares shade states instead (sun jobs auto): 0 leaves both window groups
 open all year (no shade fields), k gives each group k diffusing states (rule lm83), so the views
 sample k shade fields per group (and, while few, their combinations); the lightfields stored
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import shutil
 import statistics
 import subprocess
@@ -30,11 +34,13 @@ from pathlib import Path
 
 import yaml
 
+from git_tree import extract
+
 REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [str(Path(sys.executable).with_name("snakemake"))]
 
 #: rule families: the rules whose jobs a view point or a grid point pays for
-VIEW_RULES = ("sample_view_sky", "sample_view_suns", "view_glare", "view_field_glare")
+VIEW_RULES = ("sample_view_sky", "sample_view_suns", "sample_view", "view_glare", "view_field_glare")
 GRID_RULES = ("grid_chunk", "grid_report")
 
 
@@ -63,18 +69,20 @@ def study_config(n_views: int, sun_jobs: str, states: int | None = None) -> dict
     return cfg
 
 
-def run_study(cfg: dict, folder: Path, cores: int, extra: tuple[str, ...] = ()) -> float:
-    """Run the study in ``folder`` (config/ linked in), ``extra`` snakemake arguments; the wall
-    time [s]."""
+def run_study(cfg: dict, folder: Path, cores: int, extra: tuple[str, ...] = (),
+              tree: Path = REPO) -> float:
+    """Run the study in ``folder`` (config/ linked in), ``extra`` snakemake arguments, with the
+    Snakefile and rtvcore of ``tree`` (a checkout or an unpacked revision); the wall time [s]."""
     folder.mkdir(parents=True)
-    (folder / "config").symlink_to(REPO / "config")
+    (folder / "config").symlink_to(tree / "config")
     path = folder / "study.yaml"
     path.write_text(yaml.safe_dump(cfg))
+    env = dict(os.environ, PYTHONPATH=str(tree)) if tree != REPO else None
     t = time.perf_counter()
-    proc = subprocess.run(SNAKEMAKE + ["-s", str(REPO / "Snakefile"), "-d", str(folder),
-                                       "--workflow-profile", str(REPO / "profiles" / "local"),
+    proc = subprocess.run(SNAKEMAKE + ["-s", str(tree / "Snakefile"), "-d", str(folder),
+                                       "--workflow-profile", str(tree / "profiles" / "local"),
                                        "--cores", str(cores), "--configfile", str(path), *extra],
-                          capture_output=True, text=True, cwd=folder)
+                          capture_output=True, text=True, cwd=folder, env=env)
     wall = time.perf_counter() - t
     if proc.returncode:
         raise SystemExit(proc.stderr[-3000:])
@@ -113,18 +121,29 @@ def main(argv=None) -> None:
     ap.add_argument("--keep", help="keep the run folders here")
     ap.add_argument("--states", nargs="+", type=int,
                     help="compare shade states per window group instead (0: open all year)")
+    ap.add_argument("--reference", help="git revision: each setting with its code first")
     args = ap.parse_args(argv)
     root = Path(args.keep or tempfile.mkdtemp(prefix="bench_workflow_"))
     rows, first_tables, stored = {}, None, {}
-    settings = ([f"states_{k}" for k in args.states] if args.states else args.sun_jobs)
-    for setting in settings:
+    trees = {"": REPO}
+    if args.reference:
+        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", args.reference],
+                             capture_output=True, text=True, check=True).stdout.strip()
+        ref_tree = root / f"tree_{rev}"
+        if not ref_tree.is_dir():
+            extract(args.reference, ref_tree)
+        trees = {f"{rev} ": ref_tree, "ours ": REPO}
+    settings = [(label + s, tree, s) for s in
+                ([f"states_{k}" for k in args.states] if args.states else args.sun_jobs)
+                for label, tree in trees.items()]
+    for setting, tree, plain in settings:
         walls, per_rule = [], []
         for k in range(args.runs):
-            folder = root / f"sun_jobs_{setting}_{k}"
+            folder = root / f"sun_jobs_{setting.replace(' ', '_')}_{k}"
             shutil.rmtree(folder, ignore_errors=True)
-            cfg = (study_config(args.views, "auto", int(setting.split("_")[1])) if args.states
-                   else study_config(args.views, setting))
-            walls.append(run_study(cfg, folder, args.cores))
+            cfg = (study_config(args.views, "auto", int(plain.split("_")[1])) if args.states
+                   else study_config(args.views, plain))
+            walls.append(run_study(cfg, folder, args.cores, tree=tree))
             out = folder / "results" / cfg["study"]
             per_rule.append(job_times(out))
             stored[setting] = sum(p.stat().st_size for p in (out / "work" / "lightfields").rglob("*.h5"))
@@ -138,7 +157,7 @@ def main(argv=None) -> None:
     from rtvcore.settings.config import validate_config
     from rtvcore.settings.study import study_settings
     n_grid = sum(grid_sizes(study_settings(validate_config(study_config(args.views, "auto"))).grids).values())
-    ref = settings[0]
+    ref = settings[0][0]
     print(f"# workflow cost, {args.views} view points x 1 direction, {n_grid} grid points, "
           f"{args.cores} cores, medians of {args.runs}")
     print("| setting | rule | jobs | job time s | cpu s | per point s | ratio to ref |")
@@ -148,8 +167,9 @@ def main(argv=None) -> None:
             for r in rules:
                 if r in med:
                     j, s, c = med[r]
+                    ref_s = rows[ref][1].get(r, (0, 0.0))[1]
                     print(f"| {setting} | {r} | {int(j)} | {s:.1f} | {c:.1f} | {s / n:.3f} | "
-                          f"{s / max(rows[ref][1].get(r, (0, 1e-9))[1], 1e-9):.2f} |")
+                          f"{f'{s / ref_s:.2f}' if ref_s else ''} |")
             s = sum(med[r][1] for r in rules if r in med)
             s_ref = sum(rows[ref][1][r][1] for r in rules if r in rows[ref][1])
             print(f"| {setting} | **{family} total** | | {s:.1f} | | {s / n:.3f} | "

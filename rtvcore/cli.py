@@ -313,12 +313,22 @@ _SHADE_FIELD = arg("--shade-field", default="open",
          arg("--sun-chunks", type=int, default=None,
              help="number of sun chunks (default: the config's chunks.sun_jobs; auto: 1)"),
          arg("--sky-lightfield", help="the view's sky lightfield (for --sun-chunk)"),
+         arg("--suns-output", help="also sample all the view suns into this file, on the sky "
+                                   "lightfield just written (one sun job; needs --suns-config)"),
+         arg("--suns-config", help="the sun step's config, for --suns-output"),
          _SHADE_FIELD, step=True)
 def _sample_view(args) -> None:
     from rtvcore.job_plan import sun_jobs
-    from rtvcore.steps.sampling import run_sample_view_sky, run_sample_view_suns
+    from rtvcore.steps.sampling import run_sample_view, run_sample_view_sky, run_sample_view_suns
     shade = "" if args.shade_field == "open" else "shade_"
-    if args.sun_chunk is None:
+    if args.suns_output:
+        if args.sun_chunk is not None or not args.suns_config:
+            raise RtvError("rtv sample: --suns-output samples the sky and every sun: give "
+                           "--suns-config, not --sun-chunk")
+        run_sample_view(_job(args.config, f"sample_view_{shade}sky"),
+                        _job(args.suns_config, f"sample_view_{shade}suns"), args.scene, args.sky,
+                        args.points, args.view, args.output, args.suns_output, args.shade_field)
+    elif args.sun_chunk is None:
         job = _job(args.config, f"sample_view_{shade}sky")
         run_sample_view_sky(job, args.scene, args.points, args.view, args.output, args.shade_field)
     else:

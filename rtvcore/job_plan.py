@@ -92,7 +92,8 @@ def sun_jobs_text(views: int, view_jobs: int, chunks: int, grid_jobs: int, worke
     """One line for the run summary: how the suns were split over jobs."""
     parts = []
     if views:
-        parts.append(f"{views} view lightfield(s) x {view_jobs} sun job(s)")
+        parts.append(f"{views} view lightfield(s) x {view_jobs} sun job(s)"
+                     + (" (each with its sky in the same job)" if view_jobs == 1 else ""))
     if chunks:
         parts.append(f"{chunks} lightfield point chunk(s) x {grid_jobs} sun job(s)")
     text = "; ".join(parts) or "no sun-lightfield jobs"

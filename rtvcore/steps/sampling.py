@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from rtvcore.errors import InputError
 from rtvcore.job_plan import lightfield_grid_chunks, sun_share
 from rtvcore.sampling.lightfield import make_point_lightfield, read_lightfields, write_lightfields
@@ -30,13 +32,8 @@ def run_sample_view_sky(job: SamplingJob, scene_path, points_path, view: str, ou
                         field: str = "open") -> None:
     """The sky lightfield of a view point, in one shade field (``open``: blinds open)."""
     scene = Scene.read(scene_path)
-    _, views = read_points(points_path)
-    i = views.names.index(view)
-    eng = field_engine(job, scene, field)
-    s = sample_sky(eng, views.positions[i], job.lightfield)
-    lf = make_point_lightfield(view, views.positions[i], s)
-    write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky",
-                                  "field": field}, half=True)
+    _sample_view_sky(job, scene, _view_position(points_path, view), field_engine(job, scene, field),
+                     view, out, field)
 
 
 def run_sample_view_suns(job: SamplingJob, scene_path, sky_path, points_path, sky_lf_path,
@@ -45,10 +42,44 @@ def run_sample_view_suns(job: SamplingJob, scene_path, sky_path, points_path, sk
     the shade field of the sky lightfield ``sky_lf_path``."""
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path, luminance=False)
+    _sample_view_suns(job, scene, sky, field_engine(job, scene, field, sky), sky_lf_path, view,
+                      chunk, n_chunks, out, field)
+
+
+def run_sample_view(sky_job: SamplingJob, suns_job: SamplingJob, scene_path, sky_path,
+                    points_path, view: str, sky_out, suns_out, field: str = "open") -> None:
+    """A view point's sky lightfield and all its suns in one job (one sun job per point: one
+    start-up, one scene read and engine for both), the same files as the sky job and one sun
+    job write: the suns are sampled on the sky lightfield as written (``sky_out``), as a
+    separate sun job reads it."""
+    scene = Scene.read(scene_path)
+    sky = AnnualSky.read(sky_path, luminance=False)
+    eng = field_engine(sky_job, scene, field, sky)
+    _sample_view_sky(sky_job, scene, _view_position(points_path, view), eng, view, sky_out, field)
+    if (suns_job.engine, suns_job.groups, suns_job.states) != (sky_job.engine, sky_job.groups,
+                                                                 sky_job.states):
+        eng = field_engine(suns_job, scene, field, sky)
+    _sample_view_suns(suns_job, scene, sky, eng, sky_out, view, 0, 1, suns_out, field)
+
+
+def _view_position(points_path, view: str) -> np.ndarray:
+    """The position (3,) of view point ``view`` in a points file."""
+    _, views = read_points(points_path)
+    return views.positions[views.names.index(view)]
+
+
+def _sample_view_sky(job: SamplingJob, scene: Scene, position, eng, view: str, out,
+                     field: str) -> None:
+    lf = make_point_lightfield(view, position, sample_sky(eng, position, job.lightfield))
+    write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky",
+                                  "field": field}, half=True)
+
+
+def _sample_view_suns(job: SamplingJob, scene: Scene, sky: AnnualSky, eng, sky_lf_path, view: str,
+                      chunk: int, n_chunks: int, out, field: str) -> None:
     lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
     suns = view_suns(sky, job.view_sun_spacing)
     idx = sun_share(suns.n, n_chunks, chunk)
-    eng = field_engine(job, scene, field, sky)
     sample_sun_share(eng, lf, suns, idx, sky.mf, job.lightfield)
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "suns",
                                   "field": field, "chunk": chunk, "suns": json.dumps(idx.tolist()),

@@ -3,6 +3,7 @@
 checkout)."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -91,7 +92,7 @@ def test_installed_package_runs_rtv_sky_and_a_workflow_step(installed, tmp_path)
     # and the embedded default study plans from it
     plan = _snakemake(venv, src, tmp_path, "-n", "--quiet", "rules", configfile=None)
     assert plan.returncode == 0, plan.stderr[-3000:]
-    assert "sample_view_suns" in plan.stdout + plan.stderr
+    assert re.search(r"\bsample_view\b", plan.stdout + plan.stderr)
 
 
 def _snakemake(venv, src, folder, *args, configfile=".test/config.yaml"):

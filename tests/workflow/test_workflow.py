@@ -290,8 +290,9 @@ def test_overrides_of_the_default_study_merge_single_keys(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     # sky.sun_spacing and the rest of the default study are kept: the whole study is planned
     jobs = scheduled(proc)
-    # 4 view points on 2 cores: one sun job each (chunks.sun_jobs auto)
-    assert jobs["view_glare"] == 4 and jobs["grid_chunk"] == 4 and jobs["sample_view_suns"] == 4
+    # 4 view points on 2 cores: one sun job each (chunks.sun_jobs auto), with the sky in one job
+    assert jobs["view_glare"] == 4 and jobs["grid_chunk"] == 4 and jobs["sample_view"] == 4
+    assert "sample_view_sky" not in jobs and "sample_view_suns" not in jobs
     bad = run(folder, "-n", "--config", "sky={'mf': 'four'}", configfile=None)
     assert bad.returncode != 0
     assert "config.sky.mf: value 'four' has the wrong type; expected integer" in bad.stderr + bad.stdout
@@ -365,7 +366,7 @@ def test_whole_building_dry_run_plans_quickly(tmp_path):
     jobs = scheduled(proc)
     total = sum(jobs.values())
     assert total < 10_000 and elapsed < 60, (total, elapsed)
-    assert jobs["sample_view_suns"] == 20   # chunks.sun_jobs auto: 20 view points fill 2 cores
+    assert jobs["sample_view"] == 20   # chunks.sun_jobs auto: 20 view points fill 2 cores
     assert min(planned_grid_sizes(cfg).values()) >= 1900
 
 
@@ -382,7 +383,9 @@ def test_auto_sun_jobs_split_a_point_only_to_fill_the_workers(tmp_path):
         proc = run(folder, "-n", "--cores", str(cores), configfile=path)
         jobs = scheduled(run(folder, "-n", "--quiet", "rules", "--cores", str(cores),
                              configfile=path))
-        assert jobs["sample_view_suns"] == view_jobs, (cores, jobs)
+        # one sun job: the sky and the suns are one job (sample_view)
+        assert jobs["sample_view_suns" if view_jobs > 1 else "sample_view"] == view_jobs, (cores, jobs)
+        assert ("sample_view_sky" in jobs) == (view_jobs > 1), (cores, jobs)
         assert jobs["glare_grid_suns"] == 2 * grid_jobs, (cores, jobs)
         out = proc.stdout + proc.stderr
         assert f"suns_{view_jobs - 1}of{view_jobs}.h5" in out
@@ -539,7 +542,9 @@ def test_shade_states_and_rules_reach_the_grid_the_blinds_and_honeybee(tmp_path)
     (folder / "one.pts").write_text("3.3 1.2 1.2 0 0 1\n")
     lf = next(g for g in cfg["grids"] if g.get("mode") == "lightfield")
     lf.update(pts="one.pts", shades="operated")
-    cfg["chunks"]["lightfield_sun_jobs"] = 1
+    # one sun job per view lightfield: each field's sky and suns are one job (sample_view,
+    # sample_view_shade); the .test study's fixture runs them split
+    cfg["chunks"].update(lightfield_sun_jobs=1, sun_jobs=1)
     rows = ["dim" if h % 24 < 12 else "dark" for h in range(8760)]
     (folder / "south.csv").write_text("state\n" + "\n".join(rows) + "\n")
     cfg["study"] = "states"
@@ -583,6 +588,11 @@ def test_shade_states_and_rules_reach_the_grid_the_blinds_and_honeybee(tmp_path)
     # groups shaded superposed)
     assert sorted(p.name for p in (out / "work" / "lightfields" / "desk").glob("shade_*")) == \
         ["shade_south.1", "shade_south.2", "shade_west.1"]
+    assert sorted(p.name for p in (out / "benchmarks").glob("sample_view*")) == \
+        ["sample_view_desk.tsv"] + [f"sample_view_shade_desk_shade_{f}.tsv"
+                                    for f in ("south.1", "south.2", "west.1")]
+    assert (out / "work" / "lightfields" / "desk" / "shade_west.1" / "suns_0of1.h5").is_file()
+    assert "4 view lightfield(s) x 1 sun job(s) (each with its sky in the same job)" in proc.stderr
     assert (glare["blinds"] == "operated").all()
     assert (glare["state_south"] == np.where(glare["hour"] <= 12, "dim", "dark")).all()
     assert (west_view["state_west"] == west["desk_row"]).all()

@@ -2,7 +2,8 @@
 # The view suns are known only once the sky is built (weather, schedule, spacing), so they are
 # split evenly into a number of jobs per view fixed at planning (chunks.sun_jobs, auto: only to
 # keep the workers busy): planning reads no weather. The count is in the sun files' names
-# (suns_<k>of<n>.h5), so files of another split are never merged.
+# (suns_<k>of<n>.h5), so files of another split are never merged. With one sun job per view
+# (the usual case) the sky and its suns are one job (rules sample_view, sample_view_shade).
 # A view with window groups whose shades close in some hours also samples one shade field per
 # (group, state): that group in that state, the others open (rtvcore.shading.view_fields), in
 # work/lightfields/<view>/shade_<group>.<state>/; view_glare combines them hour by hour.
@@ -30,95 +31,147 @@ def view_lightfields(wc):
             [f"{d}/sky.h5"] + [f"{d}/suns_{k}of{SUN_CHUNKS}.h5" for k in range(SUN_CHUNKS)]]
 
 
-rule sample_view_sky:
-    input:
-        rad=RADIANCE_FILES,
-        cfg=f"{CFG}/sample_view_sky.json",
-        scene=f"{OUT}/scene.h5",
-        points=f"{OUT}/work/points/view_{{view}}.h5",
-    output:
-        f"{OUT}/work/lightfields/{{view}}/sky.h5",
-    log:
-        f"{OUT}/logs/sample_sky_{{view}}.log",
-    benchmark:
-        f"{OUT}/benchmarks/sample_view_sky_{{view}}.tsv"
-    resources:
-        mem_mb=4000,
-        runtime=60,
-    shell:
-        "rtv sample --config {input.cfg} --scene {input.scene} --points {input.points} "
-        "--view {wildcards.view} -o {output} > {log} 2>&1"
+if SUN_CHUNKS == 1:
+    # one sun job per lightfield: the sky and all its suns in one job (one start-up, scene read
+    # and engine), the same two files; a sky change then samples the sky lightfield again too
+
+    rule sample_view:
+        input:
+            rad=RADIANCE_FILES,
+            cfg=f"{CFG}/sample_view_sky.json",
+            suns_cfg=f"{CFG}/sample_view_suns.json",
+            scene=f"{OUT}/scene.h5",
+            sky=f"{OUT}/sky.h5",
+            points=f"{OUT}/work/points/view_{{view}}.h5",
+        output:
+            sky=f"{OUT}/work/lightfields/{{view}}/sky.h5",
+            suns=f"{OUT}/work/lightfields/{{view}}/suns_0of1.h5",
+        log:
+            f"{OUT}/logs/sample_{{view}}.log",
+        benchmark:
+            f"{OUT}/benchmarks/sample_view_{{view}}.tsv"
+        resources:
+            mem_mb=4000,
+            runtime=150,
+        shell:
+            "rtv sample --config {input.cfg} --suns-config {input.suns_cfg} --scene {input.scene} "
+            "--sky {input.sky} --points {input.points} --view {wildcards.view} -o {output.sky} "
+            "--suns-output {output.suns} > {log} 2>&1"
+
+    rule sample_view_shade:
+        input:
+            rad=RADIANCE_FILES,
+            cfg=f"{CFG}/sample_view_shade_sky.json",
+            suns_cfg=f"{CFG}/sample_view_shade_suns.json",
+            scene=f"{OUT}/scene.h5",
+            sky=f"{OUT}/sky.h5",
+            points=f"{OUT}/work/points/view_{{view}}.h5",
+        output:
+            sky=f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/sky.h5",
+            suns=f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/suns_0of1.h5",
+        log:
+            f"{OUT}/logs/sample_{{view}}_shade_{{field}}.log",
+        benchmark:
+            f"{OUT}/benchmarks/sample_view_shade_{{view}}_shade_{{field}}.tsv"
+        resources:
+            mem_mb=4000,
+            runtime=150,
+        shell:
+            "rtv sample --config {input.cfg} --suns-config {input.suns_cfg} --scene {input.scene} "
+            "--sky {input.sky} --points {input.points} --view {wildcards.view} "
+            "--shade-field {wildcards.field} -o {output.sky} --suns-output {output.suns} "
+            "> {log} 2>&1"
+
+else:
+    rule sample_view_sky:
+        input:
+            rad=RADIANCE_FILES,
+            cfg=f"{CFG}/sample_view_sky.json",
+            scene=f"{OUT}/scene.h5",
+            points=f"{OUT}/work/points/view_{{view}}.h5",
+        output:
+            f"{OUT}/work/lightfields/{{view}}/sky.h5",
+        log:
+            f"{OUT}/logs/sample_sky_{{view}}.log",
+        benchmark:
+            f"{OUT}/benchmarks/sample_view_sky_{{view}}.tsv"
+        resources:
+            mem_mb=4000,
+            runtime=60,
+        shell:
+            "rtv sample --config {input.cfg} --scene {input.scene} --points {input.points} "
+            "--view {wildcards.view} -o {output} > {log} 2>&1"
 
 
-rule sample_view_suns:
-    input:
-        rad=RADIANCE_FILES,
-        cfg=f"{CFG}/sample_view_suns.json",
-        scene=f"{OUT}/scene.h5",
-        sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/work/points/view_{{view}}.h5",
-        skylf=f"{OUT}/work/lightfields/{{view}}/sky.h5",
-    output:
-        f"{OUT}/work/lightfields/{{view}}/suns_{{chunk}}of{{nchunks}}.h5",
-    wildcard_constraints:
-        nchunks=r"\d+",
-    log:
-        f"{OUT}/logs/sample_suns_{{view}}_{{chunk}}of{{nchunks}}.log",
-    benchmark:
-        f"{OUT}/benchmarks/sample_view_suns_{{view}}_{{chunk}}of{{nchunks}}.tsv"
-    resources:
-        mem_mb=4000,
-        runtime=120,
-    shell:
-        "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
-        "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
-        "--sun-chunk {wildcards.chunk} --sun-chunks {wildcards.nchunks} -o {output} > {log} 2>&1"
+    rule sample_view_suns:
+        input:
+            rad=RADIANCE_FILES,
+            cfg=f"{CFG}/sample_view_suns.json",
+            scene=f"{OUT}/scene.h5",
+            sky=f"{OUT}/sky.h5",
+            points=f"{OUT}/work/points/view_{{view}}.h5",
+            skylf=f"{OUT}/work/lightfields/{{view}}/sky.h5",
+        output:
+            f"{OUT}/work/lightfields/{{view}}/suns_{{chunk}}of{{nchunks}}.h5",
+        wildcard_constraints:
+            nchunks=r"\d+",
+        log:
+            f"{OUT}/logs/sample_suns_{{view}}_{{chunk}}of{{nchunks}}.log",
+        benchmark:
+            f"{OUT}/benchmarks/sample_view_suns_{{view}}_{{chunk}}of{{nchunks}}.tsv"
+        resources:
+            mem_mb=4000,
+            runtime=120,
+        shell:
+            "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+            "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
+            "--sun-chunk {wildcards.chunk} --sun-chunks {wildcards.nchunks} -o {output} > {log} 2>&1"
 
 
-rule sample_view_shade_sky:
-    input:
-        rad=RADIANCE_FILES,
-        cfg=f"{CFG}/sample_view_shade_sky.json",
-        scene=f"{OUT}/scene.h5",
-        points=f"{OUT}/work/points/view_{{view}}.h5",
-    output:
-        f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/sky.h5",
-    log:
-        f"{OUT}/logs/sample_sky_{{view}}_shade_{{field}}.log",
-    benchmark:
-        f"{OUT}/benchmarks/sample_view_sky_{{view}}_shade_{{field}}.tsv"
-    resources:
-        mem_mb=4000,
-        runtime=60,
-    shell:
-        "rtv sample --config {input.cfg} --scene {input.scene} --points {input.points} "
-        "--view {wildcards.view} --shade-field {wildcards.field} -o {output} > {log} 2>&1"
+    rule sample_view_shade_sky:
+        input:
+            rad=RADIANCE_FILES,
+            cfg=f"{CFG}/sample_view_shade_sky.json",
+            scene=f"{OUT}/scene.h5",
+            points=f"{OUT}/work/points/view_{{view}}.h5",
+        output:
+            f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/sky.h5",
+        log:
+            f"{OUT}/logs/sample_sky_{{view}}_shade_{{field}}.log",
+        benchmark:
+            f"{OUT}/benchmarks/sample_view_sky_{{view}}_shade_{{field}}.tsv"
+        resources:
+            mem_mb=4000,
+            runtime=60,
+        shell:
+            "rtv sample --config {input.cfg} --scene {input.scene} --points {input.points} "
+            "--view {wildcards.view} --shade-field {wildcards.field} -o {output} > {log} 2>&1"
 
 
-rule sample_view_shade_suns:
-    input:
-        rad=RADIANCE_FILES,
-        cfg=f"{CFG}/sample_view_shade_suns.json",
-        scene=f"{OUT}/scene.h5",
-        sky=f"{OUT}/sky.h5",
-        points=f"{OUT}/work/points/view_{{view}}.h5",
-        skylf=f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/sky.h5",
-    output:
-        f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/suns_{{chunk}}of{{nchunks}}.h5",
-    wildcard_constraints:
-        nchunks=r"\d+",
-    log:
-        f"{OUT}/logs/sample_suns_{{view}}_shade_{{field}}_{{chunk}}of{{nchunks}}.log",
-    benchmark:
-        f"{OUT}/benchmarks/sample_view_suns_{{view}}_shade_{{field}}_{{chunk}}of{{nchunks}}.tsv"
-    resources:
-        mem_mb=4000,
-        runtime=120,
-    shell:
-        "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
-        "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
-        "--shade-field {wildcards.field} --sun-chunk {wildcards.chunk} "
-        "--sun-chunks {wildcards.nchunks} -o {output} > {log} 2>&1"
+    rule sample_view_shade_suns:
+        input:
+            rad=RADIANCE_FILES,
+            cfg=f"{CFG}/sample_view_shade_suns.json",
+            scene=f"{OUT}/scene.h5",
+            sky=f"{OUT}/sky.h5",
+            points=f"{OUT}/work/points/view_{{view}}.h5",
+            skylf=f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/sky.h5",
+        output:
+            f"{OUT}/work/lightfields/{{view}}/shade_{{field}}/suns_{{chunk}}of{{nchunks}}.h5",
+        wildcard_constraints:
+            nchunks=r"\d+",
+        log:
+            f"{OUT}/logs/sample_suns_{{view}}_shade_{{field}}_{{chunk}}of{{nchunks}}.log",
+        benchmark:
+            f"{OUT}/benchmarks/sample_view_suns_{{view}}_shade_{{field}}_{{chunk}}of{{nchunks}}.tsv"
+        resources:
+            mem_mb=4000,
+            runtime=120,
+        shell:
+            "rtv sample --config {input.cfg} --scene {input.scene} --sky {input.sky} "
+            "--points {input.points} --view {wildcards.view} --sky-lightfield {input.skylf} "
+            "--shade-field {wildcards.field} --sun-chunk {wildcards.chunk} "
+            "--sun-chunks {wildcards.nchunks} -o {output} > {log} 2>&1"
 
 
 # the glare rule (window groups of rule glare): each view's DGP in each state of such a group,
