@@ -131,11 +131,13 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
         kept = np.isin(sel, stored)
         ref = pd.DataFrame(index=range(len(sel)), columns=["ev_image", "ev", "dgp"], dtype=float)
         stored_cols = {"ev_image": "ev_ref", "ev": "ev_rtrace", "dgp": "dgp_ref"}
-        if converged and extend and "ev_converged" in old:     # kept as stored
+        if converged and extend and "ev_converged" in old:     # kept where stored
             stored_cols.update(ev_converged="ev_converged", ev_converged_se="ev_converged_se")
         for k, col in stored_cols.items():
             if kept.any():
                 ref.loc[kept, k] = old.loc[sel[kept], col].to_numpy()
+        have_converged = ref["ev_converged"].notna().to_numpy() if "ev_converged" in ref \
+            else np.zeros(len(sel), dtype=bool)
 
         def radiance_rows(rows_at, pictures):
             """rpict + evalglare (``pictures``) and / or the converged rtrace -I at these rows."""
@@ -159,8 +161,8 @@ def run_case(case: str, n_hours: int, preset: str, folder: Path, resolution: int
         t_rpict = 0.0
         if (~kept).any():
             t_rpict += radiance_rows(np.flatnonzero(~kept), True)
-        if converged and kept.any() and "ev_converged" not in stored_cols:
-            t_rpict += radiance_rows(np.flatnonzero(kept), False)
+        if converged and (kept & ~have_converged).any():
+            t_rpict += radiance_rows(np.flatnonzero(kept & ~have_converged), False)
         for i, h in enumerate(sel):
             r = ref.iloc[i]
             rows.append({"case": case, "view": view, "hour": int(h), "ev": ours["ev"][0, i],

@@ -40,6 +40,7 @@ REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [str(Path(sys.executable).with_name("snakemake"))]
 
 #: rule families: the rules whose jobs a view point or a grid point pays for
+#: (the shade fields' jobs count under their open rule: their benchmark files share its prefix)
 VIEW_RULES = ("sample_view_sky", "sample_view_suns", "sample_view", "view_glare", "view_field_glare")
 GRID_RULES = ("grid_chunk", "grid_report")
 

@@ -322,12 +322,16 @@ def _sample_view(args) -> None:
     from rtvcore.steps.sampling import run_sample_view, run_sample_view_sky, run_sample_view_suns
     shade = "" if args.shade_field == "open" else "shade_"
     if args.suns_output:
-        if args.sun_chunk is not None or not args.suns_config:
-            raise RtvError("rtv sample: --suns-output samples the sky and every sun: give "
-                           "--suns-config, not --sun-chunk")
+        if not (args.suns_config and args.sky) or args.sun_chunk is not None \
+                or args.sun_chunks not in (None, 1) or args.sky_lightfield:
+            raise RtvError("rtv sample: --suns-output samples the sky lightfield and every sun in "
+                           "one job: give --suns-config and --sky, not --sun-chunk, --sun-chunks "
+                           "or --sky-lightfield")
         run_sample_view(_job(args.config, f"sample_view_{shade}sky"),
                         _job(args.suns_config, f"sample_view_{shade}suns"), args.scene, args.sky,
                         args.points, args.view, args.output, args.suns_output, args.shade_field)
+        print(f"{args.output}, {args.suns_output}: view {args.view}, shade field {args.shade_field}")
+        return
     elif args.sun_chunk is None:
         job = _job(args.config, f"sample_view_{shade}sky")
         run_sample_view_sky(job, args.scene, args.points, args.view, args.output, args.shade_field)

@@ -43,15 +43,15 @@ from rtvcore.geometry.mapping import jittered_grid, square_to_disk
 from rtvcore.sky.solar import COS_SUN, SUN_SOLID_ANGLE
 from rtvcore.engine.base import EngineQueries, EngineSettings, disc_directions, disc_summary
 from rtvcore.engine.glossy_images import glossy_lobes, lobe_planes
-from rtvcore.engine.mirrors import (image_discs, image_planes, mirror_planes, reflect_about,
-                                   virtual_transmittance)
+from rtvcore.engine.mirrors import (image_discs, image_planes, mirror_planes, mirror_triangles,
+                                   reflect_about, virtual_transmittance)
 from rtvcore.engine.path_tracer import MAX_LAYERS, VERTEX_FIELDS, PathTracer, TraceMode
 from rtvcore.engine.portals import PILOT_SAMPLES, PORTAL_SAMPLE_FRACTION, Portals, choose_portals
 from rtvcore.engine.qmc import PathSequence
 from rtvcore.engine.shadow_regions import convex_pieces, shadow_cells
 from rtvcore.engine.surfaces import (KIND_BLACK, KIND_BSDF, KIND_FUNC, KIND_GLASS, KIND_OPAQUE, KIND_PASS,
                                      SurfaceTable, diffuse_sun, glass_fresnel, glossy_side, glossy_sun,
-                                     narrow_transmitter)
+                                     narrow_transmitter, passes_beam)
 from rtvcore.scene.function_materials import FunctionMaterial
 from rtvcore.scene.klems import KlemsMaterial
 
@@ -148,6 +148,7 @@ class EmbreeEngine(EngineQueries):
         self.mirrors = mirror_planes(scene.vertices, scene.triangles, self.normals,
                                      self.material_index, scene.materials)
         self._virtual_first = self.mirrors.plane_of >= 0
+        self._mirror_tri = mirror_triangles(self.material_index, scene.materials)
         #: planes of every smooth reflector (mirrors first): the sun images a view sees
         self.images = image_planes(scene.vertices, scene.triangles, self.normals,
                                    self.material_index, scene.materials, scene.curved_triangles())
@@ -272,12 +273,12 @@ class EmbreeEngine(EngineQueries):
         shadow rays of path vertices) a narrow one
         (:func:`~rtvcore.engine.surfaces.narrow_transmitter`) passes it.
         """
+        kind, ts, alpha = self._lobes["kind"], self._lobes["ts"], self._lobes["alpha"]
+        if through_narrow and through_narrow not in self._blocker_scenes \
+                and not narrow_transmitter(kind, ts, alpha).any():   # the same scene
+            self._blocker_scenes[True] = self.blocker_parts(False)
         if through_narrow not in self._blocker_scenes:
-            kind, ts, alpha = self._lobes["kind"], self._lobes["ts"], self._lobes["alpha"]
-            stop = ~((kind == KIND_GLASS) | (kind == KIND_PASS) | ((kind == KIND_FUNC) & (ts > 0))
-                     | ((kind == KIND_BSDF) & (ts > 0)) | ((kind == 0) & (ts > 0) & (alpha <= 0)))
-            if through_narrow:
-                stop &= ~narrow_transmitter(kind, ts, alpha)
+            stop = ~passes_beam(kind, ts, alpha, through_narrow)
             parts = []
             for mask in (stop, ~stop):
                 scene = None
@@ -363,12 +364,9 @@ class EmbreeEngine(EngineQueries):
         bsdf = np.flatnonzero(kind == KIND_BSDF)
         if len(bsdf):
             factor[bsdf] = self._bsdf_through(tri[bsdf], d[bsdf])
-        opaque = kind == 0
+        opaque = kind == KIND_OPAQUE
         ts, alpha = self._lobes["ts"][tri[opaque]], self._lobes["alpha"][tri[opaque]]
-        passes = alpha <= 0
-        if through_narrow:
-            passes |= narrow_transmitter(0, ts, alpha)
-        factor[opaque] = np.where(passes, ts, 0.0)
+        factor[opaque] = np.where(passes_beam(KIND_OPAQUE, ts, alpha, through_narrow), ts, 0.0)
         return factor
 
     def _function_lobes(self, tri: np.ndarray, d: np.ndarray, p: np.ndarray):
@@ -497,11 +495,13 @@ class EmbreeEngine(EngineQueries):
 
     def _source_transmittance(self, start, sun, plane: int, groups: bool = False):
         """Beam transmittance from local ``start`` points of path vertices to the sun (plane
-        -1) or along the virtual sun of a mirror plane (reflectance included), narrow rough
-        transmitters passing it; see :meth:`_transmittance`."""
+        -1) or along the virtual sun of a mirror plane (reflectance included; the leg to the
+        mirror through what a beam passes, as Radiance's shadow rays towards a virtual source),
+        narrow rough transmitters passing it; see :meth:`_transmittance`."""
         if plane < 0:
             return self._transmittance(start, sun, groups=groups, through_narrow=True)
-        return virtual_transmittance(self, start, sun, plane, groups=groups, through_narrow=True)
+        return virtual_transmittance(self, start, sun, plane, groups=groups, through=True,
+                                     through_narrow=True)
 
     def _sun_event(self, p, d, nf, w, rid, n_diff, rd, rs, alpha, td, tg, sun, acc_i, acc_w,
                    slots=None, tri=None):
@@ -1064,7 +1064,7 @@ class EmbreeEngine(EngineQueries):
         step = max(1, self.settings.batch_paths)
         for a in range(0, len(pi), step):
             p_, s_ = pi[a:a + step], si[a:a + step]
-            t, g = virtual_transmittance(self, pos[p_], suns[s_], plane, groups=True)
+            t, g = virtual_transmittance(self, pos[p_], suns[s_], plane, groups=True, through=True)
             out[p_, s_] += (t * cos[p_, s_]).astype(np.float32)
             grp[p_, s_] = np.where(grp[p_, s_] >= 0, grp[p_, s_], np.where(t > 0, g, -1))
 

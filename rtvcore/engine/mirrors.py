@@ -120,6 +120,13 @@ def mirror_planes(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarr
     return _planes(vertices, triangles, normals, material_index, materials, _is_mirror(materials))
 
 
+def mirror_triangles(material_index: np.ndarray, materials: list[Material]) -> np.ndarray:
+    """(t,) bool: the triangles of reflecting ``mirror`` materials, whose back is black (as
+    Radiance's ``m_mirror``: no reflection and no virtual source from behind)."""
+    is_mirror = _is_mirror(materials)
+    return is_mirror[material_index] if len(is_mirror) else np.zeros(len(material_index), dtype=bool)
+
+
 def _is_mirror(materials: list[Material]) -> np.ndarray:
     """(materials,) bool: ``mirror`` materials that reflect (Radiance's virtual sources)."""
     return np.array([m.mtype == "mirror" and m.reflectance > 0 for m in materials], dtype=bool)
@@ -233,7 +240,7 @@ def virtual_transmittance(engine, points: np.ndarray, suns: np.ndarray, plane: i
     through : the leg from the point to the plane may cross what a beam passes (glass,
         specular transmission, ``illum``) with its transmittance; else the plane must be
         the first surface hit
-    through_narrow : both legs pass narrow rough transmitters (the shadow rays of path
+    through_narrow : both legs also pass narrow rough transmitters (the shadow rays of path
         vertices, ``EmbreeEngine.blocker_parts``)
 
     Returns
@@ -294,6 +301,10 @@ def _reach_plane(engine, p: np.ndarray, d: np.ndarray, mp: MirrorPlanes, plane: 
         hit = tri >= 0
         on = np.zeros(len(live), dtype=bool)
         on[hit] = mp.plane_of[tri[hit]] == plane
+        # a mirror reflects from its front only (its back is black: the ray ends there)
+        th = tri[on]
+        back = engine._mirror_tri[th] & (np.einsum("ij,ij->i", dd[live[on]], engine.normals[th]) > 0)
+        on[np.flatnonzero(on)[back]] = False
         trans[live[on]] = w[on]
         total[live[on]] = total[live[on]] + dist[on]
         go = hit & ~on

@@ -127,6 +127,11 @@ class PathState:
     pdf_l: np.ndarray      # (m,) float64 covered: the portal density of it so far [1/sr]
     travel: np.ndarray     # (m,) float64 covered: distance from the diffuse vertex [m]
 
+    def smooth_chain(self) -> np.ndarray:
+        """(m,) bool: a smooth specular chain from the view ray (``delta`` from the start) or
+        from the sensor's own sample (its first event): any rough or diffuse event ends it."""
+        return self.delta | ((self.n_spec == 0) & (self.n_diff == 0))
+
     def take(self, rows: np.ndarray) -> "PathState":
         """The rows ``rows`` (a compaction, or a split when rows repeat)."""
         return PathState(*take(tuple(getattr(self, f.name) for f in fields(self)), rows))
@@ -402,6 +407,9 @@ class PathTracer:
             j = i[ts.take(i) > 0]
             if len(j):
                 ts[j] = eng._bsdf_through(tri.take(j), s.d.take(j, axis=0))
+        back = eng._mirror_tri.take(tri) & (cos_i > 0)      # a mirror's back is black
+        if back.any():
+            rd[back] = rs[back] = td[back] = ts[back] = 0.0
         return Vertex(p, nf, tri, kind, rd, rs, alpha, td, ts, dist)
 
     def estimate(self, s: PathState, v: Vertex, n_orig: int) -> None:
@@ -419,8 +427,7 @@ class PathTracer:
         tg = v.tg
         # past a diffuse or rough event, the vertex before had the sun through a narrow rough
         # transmitter as a beam (its shadow ray passes it): not again through the pane's lobe
-        chain = s.delta | ((s.n_spec == 0) & (s.n_diff == 0))
-        beamed = narrow_transmitter(v.kind, tg, v.alpha) & ~chain
+        beamed = narrow_transmitter(v.kind, tg, v.alpha) & ~s.smooth_chain()
         if beamed.any():
             tg = np.where(beamed, 0.0, tg)
         if mode.hour_lobes and mode.view_rays:
@@ -524,25 +531,25 @@ class PathTracer:
             d[rough_t] = wo
             alive[np.flatnonzero(rough_t)[(wo * nf[rough_t]).sum(1) >= 0]] = False
         side = np.where(ev >= 2, np.float32(-eng.eps), np.float32(eng.eps))
-        # a smooth chain from the view ray (delta from the start) or from the sensor's own
-        # sample (its first event): any rough or diffuse event ends it for good, so the sun
-        # along a rough lobe is its next-event estimate's alone
-        chain = s.delta | ((s.n_spec == 0) & (s.n_diff == 0))
+        # a smooth chain (PathState.smooth_chain) ends for good at any rough or diffuse event,
+        # so the sun along a rough lobe is its next-event estimate's alone
+        chain = s.smooth_chain()
         before = s.delta
         s.delta = np.where(passing, s.delta, (straight | smooth) & chain)
         s.seen &= passing | straight | smooth
         if mode.view_only:
             alive &= s.seen
-        # a first-hit mirror reflection followed by transmissions only reaches the sun
-        # along that plane's virtual sun, and a view path's first reflection off any image
+        # a mirror reflection reached along smooth transmissions only and followed by
+        # transmissions only reaches the sun along that plane's virtual sun (whose beam
+        # crosses them, mirrors.virtual_transmittance), and a view path's first reflection off any image
         # plane (after specular transmissions only) along that plane's image disc (both
         # counted exactly by the callers that ask for reflected_only); any other reflection
         # is counted along the path
         virt = e1 & smooth & (s.n_diff == 0) & (s.reflected == REFLECTED_NONE)
         if mode.view_rays:   # along a smooth chain (not behind a rough pane: no image there)
             virt &= before & eng._image_first.take(v.tri)
-        else:
-            virt &= (s.n_spec == 0) & eng._virtual_first.take(v.tri)
+        else:   # (reached along smooth transmissions only: the virtual sun's beam crosses them)
+            virt &= chain & eng._virtual_first.take(v.tri)
         s.reflected = np.where(e1, np.where(virt, REFLECTED_VIRTUAL, REFLECTED_OTHER),
                                s.reflected).astype(np.int8)
         if mode.by_group:

@@ -19,9 +19,9 @@ ts            specular transmission, straight through (thin surface)
   ts = C (1 - s) t ts (straight when the roughness is 0; else a Gaussian lobe about
   the straight-through direction, :func:`transmission_lobe`).  What an eye or a sensor sees
   through a rough pane is that lobe (no beam passes it, as Radiance's shadow rays); the
-  shadow rays of path vertices past a diffuse or rough event pass a narrow one
+  shadow rays of diffuse or rough path vertices (the first bounce's too) pass a narrow one
   (:func:`narrow_transmitter`) as a beam of its ``ts``, and the pane's own lobe estimate is
-  left out on such paths (``PathTracer.estimate``);
+  left out on the paths that reached it from such a vertex (``PathTracer.estimate``);
 - ``mirror``: rs = C, delta;
 - ``glass``: thin pane, Fresnel reflection and transmission for both
   polarisations with internal reflections and the transmissivity per unit
@@ -246,11 +246,34 @@ NARROW_ROUGHNESS = 0.1
 
 
 def narrow_transmitter(kind: np.ndarray, ts: np.ndarray, alpha: np.ndarray) -> np.ndarray:
-    """Rough specular transmitters (``trans``, 0 < roughness <= :data:`NARROW_ROUGHNESS`) whose
-    lobe reaches diffuse receivers behind them as a beam of transmittance ``ts``: the light a
-    path past a diffuse or rough bounce would otherwise find only where its direction falls
-    into the narrow lobe, a rare hit of great weight (arrays broadcast, bool)."""
-    return (kind == 0) & (ts > 0) & (alpha > 0) & (alpha <= NARROW_ROUGHNESS)
+    """Rough specular transmitters whose lobe reaches the diffuse and glossy surfaces behind
+    them as a beam of transmittance ``ts``: the light a path off such a surface would
+    otherwise find only where its direction falls into the narrow lobe, a rare hit of great
+    weight.
+
+    Parameters
+    ----------
+    kind, ts, alpha : arrays of lobe kinds, specular transmittances and roughnesses
+        (broadcast)
+
+    Returns
+    -------
+    bool array: ``trans`` (kind :data:`KIND_OPAQUE`) with ``ts`` > 0 and 0 < roughness <=
+    :data:`NARROW_ROUGHNESS`
+    """
+    return (kind == KIND_OPAQUE) & (ts > 0) & (alpha > 0) & (alpha <= NARROW_ROUGHNESS)
+
+
+def passes_beam(kind: np.ndarray, ts: np.ndarray, alpha: np.ndarray,
+                through_narrow: bool = False) -> np.ndarray:
+    """Surfaces a beam (a shadow ray) passes with a transmittance, bool: glass, ``illum``, a
+    ``BRTDfunc`` with a specular transmission, an ``aBSDF``'s through part, a smooth specular
+    transmitter and, ``through_narrow`` (the shadow rays of path vertices), a
+    :func:`narrow_transmitter`; every other surface stops it (arrays broadcast)."""
+    out = (kind == KIND_GLASS) | (kind == KIND_PASS) \
+        | (((kind == KIND_FUNC) | (kind == KIND_BSDF)) & (ts > 0)) \
+        | ((kind == KIND_OPAQUE) & (ts > 0) & (alpha <= 0))
+    return out | narrow_transmitter(kind, ts, alpha) if through_narrow else out
 
 
 def glossy_sun(wi: np.ndarray, wo: np.ndarray, n: np.ndarray, alpha: np.ndarray, rs: np.ndarray,

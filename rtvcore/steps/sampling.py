@@ -49,9 +49,9 @@ def run_sample_view_suns(job: SamplingJob, scene_path, sky_path, points_path, sk
 def run_sample_view(sky_job: SamplingJob, suns_job: SamplingJob, scene_path, sky_path,
                     points_path, view: str, sky_out, suns_out, field: str = "open") -> None:
     """A view point's sky lightfield and all its suns in one job (one sun job per point: one
-    start-up, one scene read and engine for both), the same files as the sky job and one sun
-    job write: the suns are sampled on the sky lightfield as written (``sky_out``), as a
-    separate sun job reads it."""
+    start-up and scene read, one engine where both steps' engine settings agree), the same
+    files as the sky job and one sun job write: the suns are sampled on the sky lightfield as
+    written (``sky_out``), as a separate sun job reads it."""
     scene = Scene.read(scene_path)
     sky = AnnualSky.read(sky_path, luminance=False)
     eng = field_engine(sky_job, scene, field, sky)
@@ -70,6 +70,7 @@ def _view_position(points_path, view: str) -> np.ndarray:
 
 def _sample_view_sky(job: SamplingJob, scene: Scene, position, eng, view: str, out,
                      field: str) -> None:
+    """Sample and write the sky lightfield of view point ``view`` at ``position`` (3,)."""
     lf = make_point_lightfield(view, position, sample_sky(eng, position, job.lightfield))
     write_lightfields(out, [lf], {"scene_hash": scene.scene_hash, "view": view, "part": "sky",
                                   "field": field}, half=True)
@@ -77,6 +78,8 @@ def _sample_view_sky(job: SamplingJob, scene: Scene, position, eng, view: str, o
 
 def _sample_view_suns(job: SamplingJob, scene: Scene, sky: AnnualSky, eng, sky_lf_path, view: str,
                       chunk: int, n_chunks: int, out, field: str) -> None:
+    """Sample share ``chunk`` of ``n_chunks`` of the view suns on the sky lightfield file
+    ``sky_lf_path`` and write them (suns only)."""
     lf = read_lightfields(sky_lf_path, scene.scene_hash)[0]
     suns = view_suns(sky, job.view_sun_spacing)
     idx = sun_share(suns.n, n_chunks, chunk)

@@ -8,7 +8,6 @@ directional-diffuse transmission, the sun disc through its openness), and behind
 illuminance ``rtrace -I -ab 1`` gives.
 """
 
-import os
 import subprocess
 
 import numpy as np

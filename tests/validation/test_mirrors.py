@@ -226,3 +226,46 @@ def test_annual_view_glare_counts_the_image_once(tmp_path, repo):
     img = discs["images"][0][:, 0]
     for h, j in enumerate(sky.suns.hour_sun[sel]):
         assert lf.suns[int(j)].radiance(img[h][None])[0] < 1.0
+
+
+#: a sun in the west-ish sky, and a vertical mirror 5 m east whose front faces it (or away)
+WEST_SUN = np.array([-0.5, 0.0, 0.866]) / np.linalg.norm([-0.5, 0.0, 0.866])
+_FLOOR = ("void plastic floor\n0\n0\n5 .5 .5 .5 0 0\n"
+          "floor polygon ground\n0\n0\n12 -100 -100 0 -100 100 0 100 100 0 100 -100 0\n")
+_PANES = {"none": "",
+          "trans": "void trans t\n0\n0\n7 .8 .8 .8 0 0 .6 .55\n"
+                   "t polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n",
+          "glass": "void glass g\n0\n0\n3 .96 .96 .96\n"
+                   "g polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n"}
+_WALL = {"front": "12 5 -100 10 5 100 10 5 100 2.1 5 -100 2.1",
+         "back": "12 5 -100 2.1 5 100 2.1 5 100 10 5 -100 10"}
+
+
+@pytest.mark.parametrize("facing", ["front", "back"])
+@pytest.mark.parametrize("pane", ["none", "trans", "glass"])
+def test_a_mirror_reflects_from_its_front_through_what_a_beam_passes(tmp_path, pane, facing):
+    """A vertical mirror above a pane over a floor: Radiance's ``m_mirror`` is black from
+    behind and makes no virtual source there; from the front its virtual sun reaches the floor
+    through glass or a smooth ``trans``. The beam of the sun and of its virtual sun on floor
+    sensors equals Radiance's (``rcontrib -ab 0`` through the Radiance engine), and a path that
+    meets the mirror's back ends there."""
+    path = write(tmp_path / "m.rad", _FLOOR + _PANES[pane]
+                 + f"void mirror m\n0\n0\n3 .9 .9 .9\nm polygon wall\n0\n0\n{_WALL[facing]}\n")
+    scene = compile_scene([str(path)])
+    pos = np.array([[x, 0.0, 0.01] for x in (-2.0, 0.0, 1.5, 3.0, 6.0)])
+    up = np.tile([0.0, 0.0, 1.0], (len(pos), 1))
+    ours = make_engine("embree", scene, EngineSettings()).direct_sun(pos, up, WEST_SUN[None])[:, 0]
+    ref = make_engine("radiance", scene, EngineSettings(), rad_files=[str(path)]).direct_sun(
+        pos, up, WEST_SUN[None])[:, 0]
+    np.testing.assert_allclose(ours, ref, rtol=2e-3, atol=1e-4)
+    beam = {"none": 1.0, "trans": 0.8 * 0.6 * 0.55, "glass": None}[pane]
+    lit = ours[2] / ours[0]          # x = 1.5 is in the mirror's beam, x = -2 is not
+    if facing == "back":
+        assert lit == pytest.approx(1.0, rel=1e-3)
+    elif beam is not None:
+        assert lit == pytest.approx(1.9, rel=1e-3)      # the sun and R = 0.9 of it
+    # a view ray at the mirror's back sees black; at its front, the sunlit floor in it
+    eng = make_engine("embree", scene, EngineSettings())
+    at = eng.view_sun(np.array([[4.0, 0.0, 5.0]]), np.array([[1.0, 0.0, -0.3]]), WEST_SUN[None],
+                      samples=4)[0, 0]
+    assert (at == 0.0) == (facing == "back")

@@ -213,6 +213,45 @@ def test_lightfield_grid_point_sees_the_illuminance_grids_light(finished):
     assert np.mean(e_sky) == pytest.approx(np.mean(e_sensor), rel=0.03)
 
 
+def _h5_contents(path: Path) -> dict:
+    """Every dataset's dtype, shape and bytes and every attribute of an HDF5 file."""
+    import h5py
+    out = {}
+
+    def visit(name, obj):
+        attrs = {k: np.asarray(v).tobytes() for k, v in obj.attrs.items()}
+        out[name] = (attrs, (obj.dtype.str, obj.shape, obj[()].tobytes())
+                     if isinstance(obj, h5py.Dataset) else None)
+    with h5py.File(path, "r") as f:
+        visit("/", f)
+        f.visititems(visit)
+    return out
+
+
+def test_one_job_writes_what_the_sky_job_and_a_sun_job_write(finished, tmp_path):
+    """``rtv sample --suns-output`` (rule sample_view: one sun job per view, the sky lightfield
+    and its suns in one process) writes the sky job's file and that of one sun job of one
+    chunk, dataset for dataset and attribute for attribute."""
+    folder, _ = finished
+    out = folder / "results" / "test"
+    rtv = [sys.executable, "-m", "rtvcore.cli", "sample", "--scene", str(out / "scene.h5"),
+           "--points", str(out / "work" / "points" / "view_desk.h5"), "--view", "desk"]
+    sky_cfg, suns_cfg = (str(out / "config" / f"sample_view_{p}.json") for p in ("sky", "suns"))
+    split = [rtv + ["--config", sky_cfg, "-o", str(tmp_path / "sky.h5")],
+             rtv + ["--config", suns_cfg, "--sky", str(out / "sky.h5"), "--sky-lightfield",
+                    str(tmp_path / "sky.h5"), "--sun-chunk", "0", "--sun-chunks", "1", "-o",
+                    str(tmp_path / "suns.h5")]]
+    one = rtv + ["--config", sky_cfg, "--suns-config", suns_cfg, "--sky", str(out / "sky.h5"),
+                 "-o", str(tmp_path / "one_sky.h5"), "--suns-output", str(tmp_path / "one_suns.h5")]
+    for argv in split + [one]:
+        proc = subprocess.run(argv, capture_output=True, text=True, cwd=folder)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+    assert _h5_contents(tmp_path / "one_sky.h5") == _h5_contents(tmp_path / "sky.h5")
+    assert _h5_contents(tmp_path / "one_suns.h5") == _h5_contents(tmp_path / "suns.h5")
+    bad = subprocess.run(one + ["--sun-chunk", "0"], capture_output=True, text=True, cwd=folder)
+    assert bad.returncode != 0 and "not --sun-chunk" in bad.stderr + bad.stdout
+
+
 def test_a_report_only_change_reruns_only_the_report(finished):
     folder, _ = finished
     proc = run(folder, "-n", "--quiet", "rules", "--config", "outputs={'dgp_thresholds': [0.3, 0.5]}")
@@ -589,7 +628,7 @@ def test_shade_states_and_rules_reach_the_grid_the_blinds_and_honeybee(tmp_path)
     assert sorted(p.name for p in (out / "work" / "lightfields" / "desk").glob("shade_*")) == \
         ["shade_south.1", "shade_south.2", "shade_west.1"]
     assert sorted(p.name for p in (out / "benchmarks").glob("sample_view*")) == \
-        ["sample_view_desk.tsv"] + [f"sample_view_shade_desk_shade_{f}.tsv"
+        ["sample_view_desk.tsv"] + [f"sample_view_desk_shade_{f}.tsv"
                                     for f in ("south.1", "south.2", "west.1")]
     assert (out / "work" / "lightfields" / "desk" / "shade_west.1" / "suns_0of1.h5").is_file()
     assert "4 view lightfield(s) x 1 sun job(s) (each with its sky in the same job)" in proc.stderr

@@ -72,7 +72,7 @@ if SUN_CHUNKS == 1:
         log:
             f"{OUT}/logs/sample_{{view}}_shade_{{field}}.log",
         benchmark:
-            f"{OUT}/benchmarks/sample_view_shade_{{view}}_shade_{{field}}.tsv"
+            f"{OUT}/benchmarks/sample_view_{{view}}_shade_{{field}}.tsv"
         resources:
             mem_mb=4000,
             runtime=150,
