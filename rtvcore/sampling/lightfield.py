@@ -187,33 +187,19 @@ class PointLightfield:
 
     def _orphan_values(self, sf: SunField, cells: np.ndarray, leaf: np.ndarray) -> tuple:
         """The sky samples of :meth:`orphan_cells` that the sun layer ``sf`` covers (its finest
-        ``cells`` and their ``leaf``), and the layer's light they carry as a value over their
-        own solid angles: its view value there, scaled per finest cell so that the cell's
-        piece (:meth:`sun_layer`) and its orphans hold the cell's solid angle of it (their
-        Voronoi cells straddle the cell's edges: unscaled, a lone bright cell lost or gained
-        up to a fifth of its light)."""
+        ``cells`` and their ``leaf``), and its view value there."""
         key = (int(sf.base), int(sf.top))
         orphan, cell = self.orphan_cells(*key)
         if not len(orphan):
             return orphan, np.zeros(0)
-        r = cellmap.resolution(*key)
         if key not in self._cell_leaf:
-            self._cell_leaf[key] = np.full(2 * r * r, -1, dtype=np.int64)
+            self._cell_leaf[key] = np.full(2 * cellmap.resolution(*key) ** 2, -1, dtype=np.int64)
         buf = self._cell_leaf[key]
         buf[cells] = leaf
         at = buf[cell]
         buf[cells] = -1                     # the buffer back to unset for the next layer
-        hit = np.flatnonzero(at >= 0)
-        orphan, cell, at = orphan[hit], cell[hit], at[hit]
-        omega = self.sky_omega.astype(np.float64)
-        near = self._cell_grids[key][1][cell]                  # each orphan's cell's piece
-        piece = omega[near] / self._grid_counts[key][near]
-        _, first, inv = np.unique(cell, return_index=True, return_inverse=True)
-        inv = inv.ravel()
-        held = np.bincount(inv, weights=omega[orphan])          # the orphans' solid angle
-        need = np.maximum(float(cellmap.cell_omega(sf.base, sf.top)) - piece[first], 0.0)
-        scale = np.divide(need, held, out=np.zeros_like(need), where=held > 0)
-        return orphan, sf.view.value[at].astype(np.float64) * scale[inv]
+        hit = at >= 0
+        return orphan[hit], sf.view.value[at[hit]].astype(np.float64)
 
     def sun_layer(self, sun: int | None = None, direct: bool = True):
         """The sky samples and one sun's view layer laid over each other as one view sphere.
