@@ -108,7 +108,8 @@ def test_view_ev_near_a_floor_mirror_matches_rtrace(room, preset):
     preset's bounces; the image disc is exact and the same under both presets.
 
     Facing the patch, against rtrace -ab 9: ``default`` (8 bounces) +0.3 %, ``high`` (12)
-    +2.2 % (measured; at 3 / 4 bounces they read 3.5 % low / 0.8 % high against -ab 4 / 5).
+    +1.5 to +3.2 % (the reference itself spreads by 1.6 % from run to run: 0.01025-0.01042; at
+    3 / 4 bounces they read 3.5 % low / 0.8 % high against -ab 4 / 5).
     The scattered layer (32 x 64 directions x 16 paths) carries about 4 % noise per point here
     (unbiased over 8 seeds), and the view layer's adaptive sampling reads the sharp-edged
     patch 1.9 % low under both presets (against 2e5 uniform view paths)."""
@@ -117,7 +118,7 @@ def test_view_ev_near_a_floor_mirror_matches_rtrace(room, preset):
     ref = refs["converged"][1]
     eng = make_engine("embree", scene, engine_settings({"accuracy": {"preset": preset},
                                                         "sky": {"mf": 4}}))
-    for k, tol in enumerate((0.03, 0.03)):       # measured +0.3 / +2.2 % and 0.0 / 0.0 %
+    for k, tol in enumerate((0.04, 0.03)):       # measured +0.3 / +3.2 % and 0.0 / 0.0 %
         ev, parts = view_ev(eng, VIEWS[0][k], VIEWS[1][k], SUN, preset)
         assert ev == pytest.approx(ref[k], rel=tol), (k, parts)
     # the image's share: R T cos(30 deg), Radiance's virtual source at -ab 0 exactly
