@@ -222,6 +222,24 @@ def test_sun_through_a_rough_pane_is_radiances_lobe(tmp_path):
     assert e == pytest.approx(analytic, rel=0.01)
 
 
+#: a diffuse floor under a horizontal frosted pane (``{rough}``: its roughness), both 200 m wide
+FLOOR_UNDER_PANE = ("void trans frosted\n0\n0\n7 .8 .8 .8 0 {rough} .6 .55\n"
+                    "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n"
+                    "void plastic floor\n0\n0\n5 .5 .5 .5 0 0\n"
+                    "floor polygon ground\n0\n0\n12 -100 -100 0 -100 100 0 100 100 0 100 -100 0\n")
+#: a mirror wall above the pane, its front facing -x
+MIRROR_ABOVE = "void mirror m\n0\n0\n3 .9 .9 .9\nm polygon wall\n0\n0\n12 5 -100 10 5 100 10 5 100 2.1 5 -100 2.1\n"
+
+
+def _facing_down(path, text: str, point, sun, runs: int) -> np.ndarray:
+    """Sun-only illuminance (per unit DNI) of a sensor facing down at ``point`` in the scene
+    ``text`` (written to ``path``), 256 paths per run, one seed per run, (runs,)."""
+    path.write_text(text)
+    eng = make_engine("embree", compile_scene([str(path)]), EngineSettings())
+    return np.array([eng.sensor_sun(np.array([point], dtype=float), np.array([[0, 0, -1.0]]), sun,
+                                    samples=256, seed=k)[0] for k in range(runs)])
+
+
 def test_a_floor_behind_a_rough_pane_gets_the_sun_as_a_beam(tmp_path):
     """A diffuse floor under the rough pane (sun only), seen by a sensor facing down: the sun
     reaches the floor through the narrow lobe as a beam of the pane's transmittance, so 256
@@ -230,36 +248,18 @@ def test_a_floor_behind_a_rough_pane_gets_the_sun_as_a_beam(tmp_path):
     off the floor found it only by falling into the 2 deg lobe, 8 runs spread by 45 %); and
     with a mirror above the pane, its virtual sun reaches the floor through either pane."""
     s = _sun(60, 10)
-    values = {}
-    for rough in (0.0, 0.04):
-        path = tmp_path / f"frosted_floor_{rough}.rad"
-        path.write_text(f"void trans frosted\n0\n0\n7 .8 .8 .8 0 {rough} .6 .55\n"
-                        "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n"
-                        "void plastic floor\n0\n0\n5 .5 .5 .5 0 0\n"
-                        "floor polygon ground\n0\n0\n12 -100 -100 0 -100 100 0 100 100 0 100 -100 0\n")
-        scene = compile_scene([str(path)])
-        eng = make_engine("embree", scene, EngineSettings())
-        values[rough] = np.array([eng.sensor_sun(np.array([[0.0, 0.0, 1.0]]), np.array([[0, 0, -1.0]]),
-                                                 s, samples=256, seed=k)[0] for k in range(8)])
     analytic = 0.5 * (0.8 * 0.6) * s[2] / (1 - 0.5 * 0.8 * 0.4)
-    for rough, v in values.items():
+    for rough in (0.0, 0.04):
+        v = _facing_down(tmp_path / f"floor_{rough}.rad", FLOOR_UNDER_PANE.format(rough=rough),
+                         [0.0, 0.0, 1.0], s, 8)
         assert v.mean() == pytest.approx(analytic, rel=0.01), rough
         np.testing.assert_allclose(v, analytic, rtol=0.03)
     # a mirror above the pane: the floor's shadow rays towards its virtual sun cross the narrow
     # pane as they cross the smooth one (the pane's lobe no longer counts it on the way)
     sun = np.array([-0.5, 0.0, 0.866]) / np.linalg.norm([-0.5, 0.0, 0.866])
-    lit = {}
-    for rough in (0.0, 0.04):
-        path = tmp_path / f"frosted_mirror_{rough}.rad"
-        path.write_text(f"void trans frosted\n0\n0\n7 .8 .8 .8 0 {rough} .6 .55\n"
-                        "frosted polygon sheet\n0\n0\n12 -100 -100 2 100 -100 2 100 100 2 -100 100 2\n"
-                        "void plastic floor\n0\n0\n5 .5 .5 .5 0 0\n"
-                        "floor polygon ground\n0\n0\n12 -100 -100 0 -100 100 0 100 100 0 100 -100 0\n"
-                        "void mirror m\n0\n0\n3 .9 .9 .9\n"
-                        "m polygon wall\n0\n0\n12 5 -100 10 5 100 10 5 100 2.1 5 -100 2.1\n")
-        eng = make_engine("embree", compile_scene([str(path)]), EngineSettings())
-        lit[rough] = np.mean([eng.sensor_sun(np.array([[1.5, 0.0, 0.5]]), np.array([[0, 0, -1.0]]),
-                                             sun, samples=256, seed=k)[0] for k in range(6)])
+    lit = {rough: _facing_down(tmp_path / f"mirror_{rough}.rad",
+                               FLOOR_UNDER_PANE.format(rough=rough) + MIRROR_ABOVE,
+                               [1.5, 0.0, 0.5], sun, 6).mean() for rough in (0.0, 0.04)}
     assert lit[0.04] == pytest.approx(lit[0.0], rel=0.015)
     assert lit[0.0] > 1.4 * analytic / s[2] * sun[2]       # the mirror's sun is there
 
